@@ -1,0 +1,40 @@
+"""``twistkit plot``: figures of a trajectory file written by ``twistkit simulate``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from . import CliError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "plot",
+        help="time history, space-time plot and final state of a trajectory file",
+        description="Render the time history (every 100th node from the 50th, mod 2 pi), a "
+        "space-time plot (cyclic colour map) and the final state with its fitted leading term.",
+    )
+    p.add_argument("file", help="a NetCDF file written by twistkit simulate")
+    p.add_argument("--out", default=".", help="output folder (default: current folder)")
+    p.add_argument("--format", default="png", choices=["png", "pdf", "svg"])
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import plots
+    from ..io import open_dataset
+
+    path = Path(args.file)
+    if not path.is_file():
+        raise CliError(f"file: {args.file!r} does not exist")
+    try:
+        ds = open_dataset(path)
+    except Exception as err:  # noqa: BLE001 - any reader failure is bad input here
+        raise CliError(f"file: {args.file!r} is not a twistkit NetCDF file ({err})") from None
+    if "u" not in ds or "time" not in ds.dims:
+        raise CliError(f"file: {args.file!r} has no u(time, node) trajectory")
+    written = plots.save_trajectory_figures(ds, Path(args.out), fmt=args.format)
+    for w in written:
+        print(w)
+    return 0

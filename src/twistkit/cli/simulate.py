@@ -1,0 +1,69 @@
+"""``twistkit simulate``: one run of the KM or the CL."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .._progress import Progress
+from ..io import write_netcdf
+from ..simulate import simulate
+from . import CliError
+from .common import (
+    add_model_args,
+    add_run_args,
+    modes_from_args,
+    params_from_args,
+    print_json,
+    settings_from_args,
+)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="simulate the KM (eq. dsys) or its continuum limit (eq. csys)",
+        description="Simulate the feedback-controlled Kuramoto model or its continuum limit "
+        "from the paper's random initial condition and report the steady-state observables.",
+    )
+    add_model_args(p)
+    add_run_args(p)
+    p.add_argument("--out", default=None, help="write the trajectory to FILE.nc (NetCDF)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def check_out(out: str | None, suffixes: tuple[str, ...] = (".nc",)) -> Path | None:
+    if out is None:
+        return None
+    path = Path(out)
+    if path.suffix not in suffixes:
+        raise CliError(f"--out: {out!r} must end with {' or '.join(suffixes)}")
+    if path.exists() and path.is_dir():
+        raise CliError(f"--out: {out!r} is a directory")
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    params = params_from_args(args)
+    settings = settings_from_args(args)
+    modes = modes_from_args(args)
+    out = check_out(args.out)
+    with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
+        res = simulate(params, settings, model=args.model, graph=args.graph, modes=modes,
+                       progress=bar)
+    summary = res.summary()
+    if out is not None:
+        write_netcdf(res.dataset, out)
+        summary["path"] = str(out)
+    if args.json:
+        print_json({**summary, "params": params.to_dict()})
+    else:
+        keys = ["model", "t_end", "max_deviation", "r", "psi", "Omega_t", "oscillating",
+                "rotation_period", "order_parameter", "nfev", "wall_s"]
+        for k in keys:
+            v = summary.get(k)
+            print(f"{k:>16}: {v:.6g}" if isinstance(v, float) else f"{k:>16}: {v}")
+        if out is not None:
+            print(f"{'written':>16}: {out}")
+    return 0

@@ -1,0 +1,133 @@
+"""The continuum limit (CL), eq. (eqn:csys), by a Fourier pseudo-spectral method.
+
+On ``x in [0, 1)`` the state is the periodic part ``v(t, x) = u(t, x) - 2 pi q x - Omega t``
+(eq. (eqn:csys1) with eq. (eqn:tsol)), sampled on ``M`` equispaced points ``x_m = m / M``.
+The coupling integral is a convolution of ``exp(i u)`` with the box kernel of half-width
+``kappa`` (``W(x, y) = 1`` iff the cyclic distance is at most ``kappa``, section 1.3)::
+
+    int_{x-kappa}^{x+kappa} exp(i u(y)) dy = sum_k  hat z_k  K_k  exp(2 pi i k x),
+    K_0 = 2 kappa,   K_k = sin(2 pi k kappa) / (pi k),
+
+which is diagonal in Fourier space (``exp(i u)`` is periodic because ``q`` is an integer).
+Then ``int W sin(u(y) - u(x) + sigma) dy = Im(exp(-i (u(x) - sigma)) (K * exp(i u))(x))``.
+``Omega`` is eq. (eqn:Omega); with the default ``omega`` of eq. (omega) it is zero.
+
+The error is spectrally small in ``M`` for smooth solutions (tests measure it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft as sfft
+
+from .params import ParameterError, Params
+
+__all__ = ["ContinuumProblem", "box_kernel_multipliers", "interpolate_periodic"]
+
+
+def box_kernel_multipliers(modes: int, kappa: float) -> np.ndarray:
+    """Fourier multipliers ``K_k`` of the box kernel of half-width ``kappa``, FFT order."""
+    k = sfft.fftfreq(modes, d=1.0 / modes)
+    out = np.empty(modes)
+    nz = k != 0
+    out[nz] = np.sin(2 * np.pi * k[nz] * kappa) / (np.pi * k[nz])
+    out[~nz] = 2 * kappa
+    if modes % 2 == 0:
+        # The Nyquist mode of a real-valued grid function is ambiguous (+-M/2); the
+        # multiplier is even in k, so either sign gives the same value.
+        pass
+    return out
+
+
+def interpolate_periodic(values: np.ndarray, points: int) -> np.ndarray:
+    """Trigonometric interpolation of periodic samples on ``M`` points to ``points`` points.
+
+    Exact for band-limited data; used to compare the CL with a network of ``n`` nodes at the
+    node positions ``j / n``.  ``points`` must be a multiple of ``M``... or any size: the
+    spectrum is zero-padded (or truncated) symmetrically.
+    """
+    values = np.asarray(values, dtype=float)
+    m = values.shape[-1]
+    spec = sfft.rfft(values, axis=-1)
+    out_spec = np.zeros(values.shape[:-1] + (points // 2 + 1,), dtype=complex)
+    keep = min(spec.shape[-1], out_spec.shape[-1])
+    out_spec[..., :keep] = spec[..., :keep]
+    if m % 2 == 0 and keep == m // 2 + 1 and points > m:
+        out_spec[..., m // 2] *= 0.5  # split the Nyquist coefficient symmetrically
+    return sfft.irfft(out_spec, n=points, axis=-1) * (points / m)
+
+
+class ContinuumProblem:
+    """The CL eq. (eqn:csys) on ``modes`` collocation points.
+
+    Parameters
+    ----------
+    params : Params
+        Model parameters (``n`` is not used).
+    modes : int
+        Number of collocation points / Fourier modes ``M``, ``M > 2 q`` and ``M >= 8``.
+    """
+
+    model = "cl"
+
+    def __init__(self, params: Params, modes: int = 256):
+        if isinstance(modes, bool) or not isinstance(modes, int | np.integer) or modes < 8:
+            raise ParameterError("modes", modes, "an integer modes >= 8")
+        if modes <= 2 * params.q:
+            raise ParameterError("modes", modes, f"modes > 2 q (q = {params.q})")
+        self.params = params
+        self.modes = self.n = int(modes)
+        self.x = np.arange(self.modes) / self.modes
+        self.theta = 2 * np.pi * params.q * self.x
+        self.kernel = box_kernel_multipliers(self.modes, params.kappa)
+        #: Omega of eq. (eqn:Omega).
+        self.Omega = params.Omega
+        self.Omega_D = self.Omega
+        self._drift = params.omega - self.Omega
+        self._eis = np.exp(1j * params.sigma)
+        self.target_residual = 0.0
+
+    def convolve(self, z: np.ndarray) -> np.ndarray:
+        """``int_{x-kappa}^{x+kappa} z(y) dy`` on the grid (last axis)."""
+        return sfft.ifft(sfft.fft(z, axis=-1) * self.kernel, axis=-1)
+
+    def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
+        """``dv/dt`` for the periodic part ``v`` on the grid."""
+        p = self.params
+        z = np.exp(1j * (self.theta + v))
+        coupling = np.imag(np.conj(z) * self.convolve(z) * self._eis)
+        out = coupling + self._drift
+        if p.b1:
+            out -= p.b1 * v
+        if p.b3:
+            out -= p.b3 * v * v * v
+        return out
+
+    def target(self, t: float | np.ndarray) -> np.ndarray:
+        """``hat u(t, x) = 2 pi q x + Omega t`` (eq. (eqn:tsol)) on the grid."""
+        t = np.asarray(t, dtype=float)
+        return self.theta + self.Omega * t[..., None]
+
+    def to_phase(self, t: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.asarray(v) + self.target(t)
+
+    def from_phase(self, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return np.asarray(u) - self.target(t)
+
+    def initial_deviation(self, seed: int) -> np.ndarray:
+        """Random initial state, uniform on ``[-pi, pi]`` per grid point (as the KM).
+
+        This is not smooth; the CL's spectral accuracy needs a smooth profile, so pass one
+        explicitly (``simulate(..., v0=...)``) for convergence studies.
+        """
+        rng = np.random.default_rng(seed)
+        return rng.uniform(-np.pi, np.pi, size=self.modes)
+
+    def describe(self) -> dict:
+        return {
+            "model": "cl",
+            "modes": self.modes,
+            "Omega": self.Omega,
+            "target_residual": 0.0,
+            "target_exact": True,
+        }

@@ -1,0 +1,155 @@
+"""Estimators of the paper's observables from simulated phases.
+
+The leading term of the modulated / oscillating twisted solutions (Theorems thm:4a, thm:4b)
+is eq. (eqn:ss), ``u(x) = 2 pi q x + r sin(2 pi q x + psi) + Omega t``.  Its least-squares fit
+on the nodes ``x_k = k/n`` (eq. (eqn:ss1)) uses the deviation ``v_k = u_k - 2 pi q k/n``::
+
+    Omega t = mean_k v_k,
+    c = mean_k v_k cos(2 pi q k/n),   s = mean_k v_k sin(2 pi q k/n),
+    r = 2 sqrt(c^2 + s^2),            psi = atan2(c, s).
+
+Two corrections to the printed eq. (eqn:ss1) are made (``docs/errata.md``): the projection is
+on mode ``q`` (the printed ``cos(2 pi k / n)`` is mode 1, which carries nothing of a ``q >= 2``
+state), and ``psi = atan2(c, s)`` (since ``r sin(theta + psi) = r sin(psi) cos(theta) +
+r cos(psi) sin(theta)``), not ``arctan(s / c)``.  On ``n > 2q`` equispaced nodes the functions
+``1, cos(q theta), sin(q theta)`` are orthogonal, so these projections are the exact
+least-squares fit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "LeadingTerm",
+    "leading_term",
+    "leading_term_profile",
+    "max_deviation",
+    "order_parameter",
+    "Rotation",
+    "rotation",
+]
+
+
+@dataclass
+class LeadingTerm:
+    """Fitted leading term, arrays over time (or scalars for one snapshot)."""
+
+    Omega_t: np.ndarray
+    r: np.ndarray
+    psi: np.ndarray
+    c: np.ndarray
+    s: np.ndarray
+
+
+def _twist_angle(q: int, npts: int, offset: int) -> np.ndarray:
+    k = np.arange(offset, npts + offset)
+    return 2 * np.pi * q * k / npts
+
+
+def leading_term(u: np.ndarray, q: int, *, offset: int = 1) -> LeadingTerm:
+    """Least-squares fit of eq. (eqn:ss) to phases ``u`` (last axis: nodes).
+
+    Parameters
+    ----------
+    u : ndarray, shape (..., n)
+        Unwrapped phases at one or more times.
+    q : int
+        Twist.
+    offset : int
+        Index of the first node: ``1`` for the KM (nodes ``k = 1..n``), ``0`` for the CL grid
+        ``x_m = m / M``.
+    """
+    u = np.asarray(u, dtype=float)
+    npts = u.shape[-1]
+    th = _twist_angle(q, npts, offset)
+    v = u - th
+    omega_t = v.mean(axis=-1)
+    c = (v * np.cos(th)).mean(axis=-1)
+    s = (v * np.sin(th)).mean(axis=-1)
+    return LeadingTerm(
+        Omega_t=omega_t,
+        r=2 * np.hypot(c, s),
+        psi=np.arctan2(c, s),
+        c=c,
+        s=s,
+    )
+
+
+def leading_term_profile(fit: LeadingTerm, q: int, x: np.ndarray) -> np.ndarray:
+    """Evaluate eq. (eqn:ss) ``2 pi q x + r sin(2 pi q x + psi) + Omega t`` at ``x``."""
+    th = 2 * np.pi * q * np.asarray(x)
+    r = np.asarray(fit.r)[..., None]
+    psi = np.asarray(fit.psi)[..., None]
+    om = np.asarray(fit.Omega_t)[..., None]
+    return th + r * np.sin(th + psi) + om
+
+
+def max_deviation(u: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``max_k |u_k - hat u_k|``, the deviation from the target orbit (last axis)."""
+    return np.max(np.abs(np.asarray(u) - np.asarray(target)), axis=-1)
+
+
+def order_parameter(u: np.ndarray, q: int = 0, *, offset: int = 1) -> np.ndarray:
+    """Kuramoto order parameter ``|mean_k exp(i (u_k - 2 pi q k/n))|``.
+
+    ``q = 0`` gives the classical order parameter (near 0 for a twisted state); ``q`` the
+    twist gives the q-twisted order parameter (1 on the exact twisted state).
+    """
+    u = np.asarray(u, dtype=float)
+    th = _twist_angle(q, u.shape[-1], offset) if q else 0.0
+    return np.abs(np.mean(np.exp(1j * (u - th)), axis=-1))
+
+
+@dataclass
+class Rotation:
+    """Summary of the phase ``psi(t)`` of the leading term over a window.
+
+    ``oscillating`` is true when the amplitude is resolved (``r > r_min``) and ``psi``
+    turns at a steady rate; ``period = 2 pi / |rate|`` then (Theorem thm:4b predicts
+    ``2 pi / nu_q``).
+    """
+
+    oscillating: bool
+    rate: float
+    period: float
+    r_mean: float
+    r_rel_variation: float
+    rate_rel_variation: float
+
+
+def rotation(
+    t: np.ndarray, fit: LeadingTerm, *, r_min: float = 1e-5, rate_min: float = 1e-3
+) -> Rotation:
+    """Detect a steadily rotating ``psi(t)`` (an oscillating twisted state).
+
+    Parameters
+    ----------
+    t : ndarray
+        Times of the window (at least 4).
+    fit : LeadingTerm
+        The fit at those times.
+    r_min : float
+        Amplitudes below this are treated as the twisted state itself (``psi`` undefined).
+    rate_min : float
+        Smallest rotation rate counted as rotating.
+    """
+    t = np.asarray(t, dtype=float)
+    r = np.asarray(fit.r, dtype=float)
+    psi = np.unwrap(np.asarray(fit.psi, dtype=float))
+    r_mean = float(np.mean(r))
+    r_var = float((r.max() - r.min()) / r_mean) if r_mean > 0 else 0.0
+    if len(t) < 4 or r_mean <= r_min:
+        return Rotation(False, 0.0, float("inf"), r_mean, r_var, 0.0)
+    rate = float(np.polyfit(t, psi, 1)[0])
+    half = len(t) // 2
+    rates = [
+        np.polyfit(t[:half], psi[:half], 1)[0] if half >= 2 else rate,
+        np.polyfit(t[half:], psi[half:], 1)[0] if len(t) - half >= 2 else rate,
+    ]
+    rate_var = float(abs(rates[1] - rates[0]) / abs(rate)) if rate else 0.0
+    osc = abs(rate) > rate_min
+    period = float(2 * np.pi / abs(rate)) if osc else float("inf")
+    return Rotation(bool(osc), rate, period, r_mean, r_var, rate_var)

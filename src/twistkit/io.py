@@ -1,0 +1,168 @@
+"""Self-describing output: provenance attributes and atomic NetCDF writing.
+
+Every file twistkit writes carries ``twistkit_version``, ``git_commit``, ``created``,
+``python``, ``numpy``, ``scipy`` and the full parameter set as attributes (nested values as
+JSON strings).  Files are written to a temporary name in the destination folder and renamed
+into place, so a failed or killed write never leaves a half-written file where a good one
+was expected.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import functools
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "provenance",
+    "git_commit",
+    "atomic_path",
+    "write_netcdf",
+    "open_dataset",
+    "json_default",
+    "to_json",
+]
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+@functools.lru_cache(maxsize=1)
+def git_commit() -> str:
+    """Commit of the twistkit checkout (``"unknown"`` outside a git work tree)."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=False,
+        )
+        commit = out.stdout.strip()
+        if out.returncode != 0 or not commit:
+            return "unknown"
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=False,
+        ).stdout.strip()
+        return commit + ("-dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def provenance(**extra: Any) -> dict[str, str]:
+    """Provenance attributes (strings), plus ``extra`` entries (JSON-encoded if nested)."""
+    import scipy
+
+    attrs: dict[str, str] = {
+        "twistkit_version": _version(),
+        "git_commit": git_commit(),
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "command": " ".join(sys.argv) if sys.argv else "",
+    }
+    for k, v in extra.items():
+        attrs[k] = v if isinstance(v, str) else to_json(v)
+    return attrs
+
+
+def json_default(obj: Any) -> Any:
+    """``json.dumps`` fallback for NumPy scalars/arrays, complex numbers and paths."""
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, complex):
+        return {"re": obj.real, "im": obj.imag}
+    if isinstance(obj, Path):
+        return str(obj)
+    if hasattr(obj, "to_dict"):
+        return obj.to_dict()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None if np.isnan(obj) else ("inf" if obj > 0 else "-inf")
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    return obj
+
+
+def to_json(obj: Any, **kw: Any) -> str:
+    """Strict JSON (non-finite floats become ``null`` / ``"inf"``)."""
+    return json.dumps(_clean(json.loads(json.dumps(obj, default=json_default))), **kw)
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
+
+    On any exception the temporary file is removed and ``path`` is left untouched.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{path.name}.", suffix=suffix or ".tmp", dir=path.parent
+    )
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        with open(tmp_path, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp_path, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp_path.unlink()
+        raise
+
+
+def write_netcdf(ds, path: str | os.PathLike) -> Path:
+    """Write an xarray Dataset to NetCDF-4 (h5netcdf engine) atomically."""
+    path = Path(path)
+    with atomic_path(path, suffix=".nc.tmp") as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+    return path
+
+
+def open_dataset(path: str | os.PathLike):
+    """Open a NetCDF file written by twistkit (loads it into memory and closes the file)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
+    """Write a text file atomically."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return path

@@ -1,0 +1,153 @@
+"""The feedback-controlled Kuramoto model, eq. (eqn:dsys), and its q-twisted target.
+
+The target orbit is eq. (eqn:ts), ``hat u_k(t) = 2 pi q k / n + Omega_D^n t`` for nodes
+``k = 1..n``, with ``Omega_D^n = omega + (1/n) sum_j w_kj sin(2 pi q (j - k)/n + sigma)``
+computed from the actual graph (eq. (eqn:OmegaD*); on the complete graph with even ``n`` the
+printed sum over ``|j| <= n kappa`` would count the node at distance ``n/2`` twice, see
+``docs/errata.md``).
+
+The integrated state is the deviation ``v_k = u_k - hat u_k(t)`` (the variables of
+eq. (eqn:dsys1)).  Its equation is eq. (eqn:dsys) written in the frame of the target:
+
+    dv_k/dt = omega - Omega_D^n + (1/n) sum_j w_kj sin(u_j - u_k + sigma) - b1 v_k - b3 v_k^3,
+
+with ``u_j - u_k = 2 pi q (j - k)/n + v_j - v_k``.  This is the same vector field, but the
+integrator's absolute tolerance now bounds the error of the deviation itself, which is what
+resolving deviations of ``1e-10`` on phases of size ``2 pi q`` needs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .graphs import Coupling, make_graph
+from .params import Params
+
+__all__ = ["KuramotoProblem", "paper_initial_deviation"]
+
+
+def paper_initial_deviation(n: int, seed: int) -> np.ndarray:
+    """The paper's initial condition (section 5) as a deviation from the target.
+
+    ``u_k(0)`` is uniform on ``[-pi + 2 pi q k/n, pi + 2 pi q k/n]`` independently for each
+    node, i.e. ``v_k(0)`` is uniform on ``[-pi, pi]``.  Drawn with
+    ``numpy.random.default_rng(seed)``, so the same seed gives the same array.
+    """
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-np.pi, np.pi, size=n)
+
+
+class KuramotoProblem:
+    """Eq. (eqn:dsys) on a graph, with its target orbit and Jacobian.
+
+    Parameters
+    ----------
+    params : Params
+        Model parameters (``n`` is taken from here).
+    graph : Coupling or str, optional
+        The coupling operator, or a graph kind for :func:`twistkit.graphs.make_graph`.
+        Default: the nearest-neighbour ring (complete at ``kappa = 1/2``).
+    """
+
+    model = "km"
+
+    def __init__(self, params: Params, graph: Coupling | str = "ring"):
+        self.params = params
+        if isinstance(graph, str):
+            graph = make_graph(graph, params.n, params.kappa)
+        if graph.n != params.n:
+            raise ValueError(f"graph has {graph.n} nodes but params.n = {params.n}")
+        self.graph = graph
+        self.n = params.n
+        self.k = np.arange(1, self.n + 1)
+        self.x = self.k / self.n
+        self.theta = 2 * np.pi * params.q * self.k / self.n
+        sums = graph.twisted_sums(params.q, params.sigma)
+        #: Omega_D^n of eq. (eqn:ts), from the actual graph (node average if not circulant).
+        self.Omega_network = float(params.omega + np.mean(sums))
+        #: Rotation speed of the target orbit: Omega_D^n, or the CL's Omega (params.target).
+        self.Omega_D = self.Omega_network if params.target == "network" else params.Omega
+        #: Residual of the target orbit in eq. (eqn:dsys): max_k |d hat u_k/dt - f_k(hat u)|;
+        #: zero (to rounding) on circulant graphs with the network target.
+        self.target_residual = float(np.max(np.abs(params.omega + sums - self.Omega_D)))
+        self._drift = params.omega - self.Omega_D
+        self._eis = np.exp(1j * params.sigma)
+
+    # ------------------------------------------------------------------ vector field
+    def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
+        """``dv/dt`` of the deviation from the target (works on ``(..., n)`` arrays)."""
+        p = self.params
+        u = self.theta + v
+        z = np.exp(1j * u)
+        s = self.graph.apply(z)
+        coupling = np.imag(np.conj(z) * s * self._eis)
+        out = coupling + self._drift
+        if p.b1:
+            out -= p.b1 * v
+        if p.b3:
+            out -= p.b3 * v * v * v
+        return out
+
+    def coupling_sums(self, u: np.ndarray) -> np.ndarray:
+        """``(1/n) sum_j w_kj sin(u_j - u_k + sigma)`` for phases ``u``."""
+        z = np.exp(1j * np.asarray(u))
+        return np.imag(np.conj(z) * self.graph.apply(z) * self._eis)
+
+    def phase_rhs(self, t: float, u: np.ndarray) -> np.ndarray:
+        """Eq. (eqn:dsys) literally, in the phases ``u`` (used to cross-check :meth:`rhs`)."""
+        p = self.params
+        e = self.target(t) - u
+        return p.omega + self.coupling_sums(u) + p.b1 * e + p.b3 * e**3
+
+    # ------------------------------------------------------------------ target orbit
+    def target(self, t: float | np.ndarray) -> np.ndarray:
+        """``hat u_k(t) = 2 pi q k / n + Omega_D^n t``, shape ``(..., n)``."""
+        t = np.asarray(t, dtype=float)
+        return self.theta + self.Omega_D * t[..., None]
+
+    def to_phase(self, t: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Unwrapped phases ``u = v + hat u(t)``."""
+        return np.asarray(v) + self.target(t)
+
+    def from_phase(self, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Deviation ``v = u - hat u(t)``."""
+        return np.asarray(u) - self.target(t)
+
+    def initial_deviation(self, seed: int) -> np.ndarray:
+        """The paper's random initial condition, see :func:`paper_initial_deviation`."""
+        return paper_initial_deviation(self.n, seed)
+
+    # ------------------------------------------------------------------ linearisation
+    def jacobian(self, v: np.ndarray | None = None) -> np.ndarray:
+        """Dense Jacobian ``d(dv/dt)/dv`` at ``v`` (default: the twisted state ``v = 0``).
+
+        ``J_kj = (1/n) w_kj cos(u_j - u_k + sigma)`` for ``j != k`` and
+        ``J_kk = -(1/n) sum_{j != k} w_kj cos(u_j - u_k + sigma) - b1 - 3 b3 v_k^2``.
+        O(n^2) memory: meant for tests and moderate ``n``; the exact circulant spectrum is in
+        :mod:`twistkit.theory.spectrum`.
+        """
+        p = self.params
+        v = np.zeros(self.n) if v is None else np.asarray(v, dtype=float)
+        u = self.theta + v
+        w = self.graph.dense()
+        c = w * np.cos(u[None, :] - u[:, None] + p.sigma) / self.n
+        np.fill_diagonal(c, 0.0)
+        jac = c - np.diag(c.sum(axis=1))
+        jac -= np.diag(p.b1 + 3 * p.b3 * v**2)
+        return jac
+
+    def describe(self) -> dict:
+        return {
+            "model": "km",
+            "graph": self.graph.describe(),
+            "Omega_D": self.Omega_D,
+            "Omega_network": self.Omega_network,
+            "target": self.params.target,
+            "target_residual": self.target_residual,
+            "target_exact": bool(self.graph.circulant and self.params.target == "network"),
+        }
+
+
+def km_problem(params: Params, graph: Coupling | str = "ring") -> KuramotoProblem:
+    """Shorthand for :class:`KuramotoProblem`."""
+    return KuramotoProblem(params, graph)

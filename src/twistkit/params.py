@@ -1,0 +1,360 @@
+"""Validated model parameters, run settings and the safe expression parser.
+
+The symbols follow the paper (section 1): ``n`` oscillators, a ``q``-twisted target,
+neighbourhood size ``kappa`` (``kappa = 1/2`` is the complete graph), phase lag ``sigma``,
+natural frequency ``omega`` and the feedback gains ``b1`` (linear) and ``b3`` (cubic) of
+eq. (eqn:dsys).  The default ``omega`` is eq. (omega),
+``omega = -sin(2 pi q kappa) sin(sigma) / (pi q)``, which makes the rotation speed of the
+continuum-limit twisted solution, eq. (eqn:Omega), vanish.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+import warnings
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
+
+__all__ = [
+    "ParameterError",
+    "Params",
+    "RunSettings",
+    "default_omega",
+    "parse_expr",
+    "parse_number",
+]
+
+
+class ParameterError(ValueError):
+    """A parameter is malformed or outside its allowed range.
+
+    ``str(err)`` is a single line naming the parameter and the allowed range; the CLI prints
+    it and exits with status 2.
+    """
+
+    def __init__(self, name: str, value: Any, allowed: str, reason: str | None = None):
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        why = reason or "out of range"
+        super().__init__(f"{name} = {value!r} is {why}; allowed: {allowed}")
+
+
+# --------------------------------------------------------------------------- safe parser
+_BINOPS = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
+_UNOPS = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_NAMES = {"pi": math.pi, "tau": math.tau, "e": math.e}
+_FUNCS = {
+    "sqrt": math.sqrt,
+    "sin": math.sin,
+    "cos": math.cos,
+    "tan": math.tan,
+    "exp": math.exp,
+    "log": math.log,
+    "abs": abs,
+}
+
+
+def parse_expr(text: str, name: str = "value") -> float:
+    """Evaluate a small arithmetic expression such as ``pi/3``, ``-pi/6`` or ``2*0.2``.
+
+    Only numbers, the constants ``pi``, ``tau`` and ``e``, the operators ``+ - * / **``,
+    parentheses and the functions ``sqrt sin cos tan exp log abs`` are accepted.  The
+    expression is parsed with :mod:`ast` and walked node by node; nothing is ever passed to
+    ``eval``.
+
+    Parameters
+    ----------
+    text : str
+        The expression.
+    name : str
+        Parameter name used in the error message.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ParameterError
+        If the text is not such an expression or does not evaluate to a finite number.
+    """
+    allowed = "a number or an expression such as pi/3, -pi/6, 0.4"
+    if isinstance(text, int | float) and not isinstance(text, bool):
+        return float(text)
+    if not isinstance(text, str) or not text.strip() or len(text) > 200:
+        raise ParameterError(name, text, allowed, "not a number")
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError:
+        raise ParameterError(name, text, allowed, "not a valid expression") from None
+
+    def ev(node: ast.AST) -> float:
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, int | float) and not (
+            isinstance(node.value, bool)
+        ):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id in _NAMES:
+            return _NAMES[node.id]
+        if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+            left, right = ev(node.left), ev(node.right)
+            if isinstance(node.op, ast.Pow) and abs(right) > 64:
+                raise ValueError("exponent too large")
+            return _BINOPS[type(node.op)](left, right)
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
+            return _UNOPS[type(node.op)](ev(node.operand))
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in _FUNCS
+            and len(node.args) == 1
+            and not node.keywords
+        ):
+            return float(_FUNCS[node.func.id](ev(node.args[0])))
+        raise ValueError(f"unsupported element {type(node).__name__}")
+
+    try:
+        value = float(ev(tree))
+    except (ValueError, ZeroDivisionError, OverflowError, TypeError):
+        raise ParameterError(name, text, allowed, "not a valid expression") from None
+    if not math.isfinite(value):
+        raise ParameterError(name, text, "a finite number", "not finite")
+    return value
+
+
+def parse_number(text: Any, name: str) -> float:
+    """Parse a float given as a number or an expression (see :func:`parse_expr`)."""
+    return parse_expr(text, name)
+
+
+def _as_int(value: Any, name: str, allowed: str) -> int:
+    if isinstance(value, bool):
+        raise ParameterError(name, value, allowed, "not an integer")
+    if isinstance(value, int):
+        return int(value)
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    if isinstance(value, str):
+        try:
+            return int(value.strip())
+        except ValueError:
+            raise ParameterError(name, value, allowed, "not an integer") from None
+    try:
+        import numpy as np
+
+        if isinstance(value, np.integer):
+            return int(value)
+    except ImportError:  # pragma: no cover
+        pass
+    raise ParameterError(name, value, allowed, "not an integer")
+
+
+def _as_float(value: Any, name: str) -> float:
+    if isinstance(value, str):
+        return parse_expr(value, name)
+    if isinstance(value, bool):
+        raise ParameterError(name, value, "a finite number", "not a number")
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "a finite number", "not a number") from None
+    if not math.isfinite(out):
+        raise ParameterError(name, value, "a finite number", "not finite")
+    return out
+
+
+#: Choices of the target's rotation speed (see :class:`Params`).
+TARGETS = ("network", "continuum")
+
+
+def default_omega(q: int, kappa: float, sigma: float) -> float:
+    """Natural frequency of eq. (omega): ``-sin(2 pi q kappa) sin(sigma) / (pi q)``.
+
+    With it the CL twisted solution rotates with ``Omega = 0`` (eq. (eqn:Omega)).
+    """
+    return -math.sin(2.0 * math.pi * q * kappa) * math.sin(sigma) / (math.pi * q)
+
+
+@dataclass(frozen=True)
+class Params:
+    """Model parameters of eq. (eqn:dsys) and its continuum limit eq. (eqn:csys).
+
+    Parameters
+    ----------
+    n : int
+        Number of oscillators, ``n >= 3``.  Ignored by the continuum limit, whose resolution
+        is its number of modes.
+    q : int
+        Twist of the target, ``1 <= q < n/2``.
+    kappa : float
+        Neighbourhood size, ``0 < kappa <= 1/2``; ``kappa = 1/2`` is the complete graph.
+    sigma : float
+        Phase lag.  The theory assumes ``|sigma| < pi/2``; other finite values are allowed
+        with a warning.
+    omega : float or None
+        Natural frequency; ``None`` selects eq. (omega).
+    b1, b3 : float
+        Linear and cubic feedback gains, finite and ``>= 0`` (``0`` is the uncontrolled
+        model).
+    target : {"network", "continuum"}
+        Rotation speed of the KM target orbit eq. (eqn:ts): ``"network"`` (default) uses
+        ``Omega_D^n`` of the actual graph, so the target is an exact solution; ``"continuum"``
+        uses the CL's ``Omega`` of eq. (eqn:Omega) (zero with the default ``omega``), which is
+        what the paper's simulations appear to have used (``docs/errata.md``).
+    """
+
+    n: int = 1000
+    q: int = 1
+    kappa: float = 0.4
+    sigma: float = 0.0
+    omega: float | None = None
+    b1: float = 0.0
+    b3: float = 0.0
+    target: str = "network"
+
+    def __post_init__(self) -> None:
+        n = _as_int(self.n, "n", "an integer n >= 3")
+        if n < 3:
+            raise ParameterError("n", self.n, "an integer n >= 3")
+        q = _as_int(self.q, "q", "an integer 1 <= q < n/2")
+        if q < 1 or 2 * q >= n:
+            raise ParameterError("q", self.q, f"an integer 1 <= q < n/2 (n = {n})")
+        kappa = _as_float(self.kappa, "kappa")
+        if not (0.0 < kappa <= 0.5):
+            raise ParameterError("kappa", self.kappa, "0 < kappa <= 1/2")
+        sigma = _as_float(self.sigma, "sigma")
+        if abs(sigma) >= math.pi / 2:
+            warnings.warn(
+                f"sigma = {sigma:g} is outside (-pi/2, pi/2), where the paper's theory holds",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        b1 = _as_float(self.b1, "b1")
+        if b1 < 0:
+            raise ParameterError("b1", self.b1, "a finite number b1 >= 0")
+        b3 = _as_float(self.b3, "b3")
+        if b3 < 0:
+            raise ParameterError("b3", self.b3, "a finite number b3 >= 0")
+        if self.target not in TARGETS:
+            raise ParameterError("target", self.target, " or ".join(TARGETS), "unknown")
+        omega = default_omega(q, kappa, sigma) if self.omega is None else _as_float(
+            self.omega, "omega"
+        )
+        for k, v in dict(n=n, q=q, kappa=kappa, sigma=sigma, omega=omega, b1=b1, b3=b3).items():
+            object.__setattr__(self, k, v)
+
+    def replace(self, **changes: Any) -> Params:
+        """Return a copy with some fields changed (``omega`` is re-derived unless given)."""
+        if "omega" not in changes and any(k in changes for k in ("q", "kappa", "sigma")):
+            if self.omega == default_omega(self.q, self.kappa, self.sigma):
+                changes["omega"] = None
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain ``dict`` of the fields (all resolved, JSON-serialisable)."""
+        return asdict(self)
+
+    @property
+    def Omega(self) -> float:  # noqa: N802 - the paper's symbol
+        """Rotation speed of the CL twisted solution, eq. (eqn:Omega)."""
+        return self.omega + math.sin(2 * math.pi * self.q * self.kappa) * math.sin(
+            self.sigma
+        ) / (math.pi * self.q)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Integration settings shared by the KM and CL simulators.
+
+    Parameters
+    ----------
+    t_end : float
+        Final time, ``> 0``.
+    save_every : float
+        Output interval, ``0 < save_every <= t_end``; outputs are at ``0, save_every, ...``
+        and always include ``t_end``.
+    rtol, atol : float
+        Relative and absolute tolerances of the integrator, ``> 0``.  The state integrated is
+        the deviation from the target orbit, so ``atol`` bounds the resolvable deviation; the
+        defaults resolve deviations of ``1e-10``.
+    seed : int
+        Seed of the paper's random initial condition, ``>= 0``.
+    method : str
+        Integrator name, a key of :data:`twistkit.integrate.METHODS`.
+    max_step : float
+        Largest step the integrator may take (``inf`` for no limit).
+    """
+
+    t_end: float = 1000.0
+    save_every: float = 1.0
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    seed: int = 0
+    method: str = "DOP853"
+    max_step: float = math.inf
+    extra: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        t_end = _as_float(self.t_end, "t_end")
+        if t_end <= 0:
+            raise ParameterError("t_end", self.t_end, "a finite number t_end > 0")
+        save_every = _as_float(self.save_every, "save_every")
+        if not (0 < save_every <= t_end):
+            raise ParameterError(
+                "save_every", self.save_every, f"0 < save_every <= t_end (t_end = {t_end:g})"
+            )
+        if t_end / save_every > 5e7:
+            raise ParameterError("save_every", self.save_every, "at most 5e7 output times")
+        for name in ("rtol", "atol"):
+            val = _as_float(getattr(self, name), name)
+            if not (0 < val < 1):
+                raise ParameterError(name, getattr(self, name), f"0 < {name} < 1")
+            object.__setattr__(self, name, val)
+        seed = _as_int(self.seed, "seed", "an integer seed >= 0")
+        if seed < 0:
+            raise ParameterError("seed", self.seed, "an integer seed >= 0")
+        max_step = math.inf if self.max_step in (None, math.inf) else _as_float(
+            self.max_step, "max_step"
+        )
+        if not max_step > 0:
+            raise ParameterError("max_step", self.max_step, "max_step > 0")
+        from .integrate import METHODS  # local import: integrate imports params
+
+        if self.method not in METHODS:
+            raise ParameterError("method", self.method, "one of " + ", ".join(sorted(METHODS)))
+        object.__setattr__(self, "t_end", t_end)
+        object.__setattr__(self, "save_every", save_every)
+        object.__setattr__(self, "seed", seed)
+        object.__setattr__(self, "max_step", max_step)
+
+    def t_eval(self):
+        """Output times ``0, save_every, 2 save_every, ...`` and ``t_end``."""
+        import numpy as np
+
+        m = int(math.floor(self.t_end / self.save_every * (1 + 1e-12)))
+        t = np.arange(m + 1, dtype=float) * self.save_every
+        if self.t_end - t[-1] > 1e-9 * self.t_end:
+            t = np.append(t, self.t_end)
+        else:
+            t[-1] = self.t_end
+        return t
+
+    def replace(self, **changes: Any) -> RunSettings:
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "extra"}
+        if math.isinf(d["max_step"]):
+            d["max_step"] = "inf"
+        d.update(self.extra)
+        return d

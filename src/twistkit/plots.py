@@ -1,0 +1,179 @@
+"""Figures of trajectories, one function per figure kind (each returns a Figure).
+
+The kinds follow the paper's section 5: time histories of every 100th node from the 50th
+(fig:5a1), space-time plots with a cyclic colour map (fig:5a1'), the final state with the
+fitted leading term eq. (eqn:ss) (fig:5a2) and the deviation from the twisted state
+(fig:5a3).  All functions take the ``xarray.Dataset`` of a run.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .estimators import leading_term, leading_term_profile  # noqa: E402
+
+__all__ = [
+    "sample_nodes",
+    "time_history",
+    "space_time",
+    "final_state",
+    "deviation",
+    "save_trajectory_figures",
+]
+
+TWO_PI = 2 * np.pi
+
+
+def _space(ds):
+    return "node" if "node" in ds["u"].dims else "x"
+
+
+def _q(ds) -> int:
+    return int(ds.attrs["q"])
+
+
+def _offset(ds) -> int:
+    return 1 if _space(ds) == "node" else 0
+
+
+def _title(ds, extra: str = "") -> str:
+    a = ds.attrs
+    size = f"n={a['n']}" if _space(ds) == "node" else f"CL, {a.get('modes', '?')} modes"
+    return (
+        f"{size}, q={a['q']}, κ={float(a['kappa']):g}, σ={float(a['sigma']):.4g}, "
+        f"b1={float(a['b1']):g}, b3={float(a['b3']):g}{extra}"
+    )
+
+
+def sample_nodes(n: int) -> np.ndarray:
+    """Every ``n/10``-th node from the ``n/20``-th: 50, 150, ..., 950 for ``n = 1000``."""
+    step = max(1, n // 10)
+    start = max(1, step // 2)
+    return np.arange(start, n + 1, step)
+
+
+def time_history(ds, ax=None, nodes: np.ndarray | None = None):
+    """``u_k(t) mod 2 pi`` of sampled nodes against time (fig:5a1)."""
+    fig, ax = _fig_ax(ax)
+    u = ds["u"].values
+    npts = u.shape[1]
+    idx = (sample_nodes(npts) if nodes is None else np.asarray(nodes)) - _offset(ds)
+    idx = idx[(idx >= 0) & (idx < npts)]
+    t = ds["time"].values
+    colors = plt.cm.tab10(np.linspace(0, 1, len(idx)))
+    for c, i in zip(colors, idx, strict=True):
+        ax.plot(t, np.mod(u[:, i], TWO_PI), ".", ms=1.0, color=c, label=f"k={i + _offset(ds)}")
+    ax.set_xlabel("t")
+    ax.set_ylabel(r"$u_k$ mod 2π")
+    ax.set_ylim(0, TWO_PI)
+    ax.set_title(_title(ds), fontsize=8)
+    ax.legend(fontsize=5, markerscale=6, ncol=5, loc="upper right")
+    return fig
+
+
+def space_time(ds, ax=None):
+    """Space-time plot of ``u_k(t) mod 2 pi`` with a cyclic colour map (fig:5a1')."""
+    fig, ax = _fig_ax(ax)
+    u = np.mod(ds["u"].values, TWO_PI)
+    t = ds["time"].values
+    npts = u.shape[1]
+    im = ax.imshow(
+        u.T,
+        aspect="auto",
+        origin="lower",
+        cmap="twilight",
+        vmin=0,
+        vmax=TWO_PI,
+        extent=(t[0], t[-1], _offset(ds), npts - 1 + _offset(ds)),
+        interpolation="nearest",
+    )
+    ax.set_xlabel("t")
+    ax.set_ylabel("node k" if _space(ds) == "node" else "grid point")
+    ax.set_title(_title(ds), fontsize=8)
+    cb = fig.colorbar(im, ax=ax, ticks=[0, np.pi, TWO_PI])
+    cb.ax.set_yticklabels(["0", "π", "2π"])
+    return fig
+
+
+def final_state(ds, ax=None, time_index: int = -1):
+    """State at the last output (mod 2 pi, red dots) with the fitted leading term (blue)."""
+    fig, ax = _fig_ax(ax)
+    q = _q(ds)
+    u = ds["u"].values[time_index]
+    npts = u.size
+    k = np.arange(_offset(ds), npts + _offset(ds))
+    fit = leading_term(u, q, offset=_offset(ds))
+    xf = np.linspace(k[0], k[-1], 4000) / npts
+    prof = leading_term_profile(fit, q, xf)
+    ax.plot(k, np.mod(u, TWO_PI), ".", ms=2, color="red", label="simulation")
+    ax.plot(xf * npts, np.mod(prof, TWO_PI), ".", ms=0.6, color="blue",
+            label=f"leading term r={float(fit.r):.4g}")
+    ax.set_xlabel("k")
+    ax.set_ylabel(r"$u_k$ mod 2π")
+    ax.set_ylim(0, TWO_PI)
+    t = float(ds["time"].values[time_index])
+    ax.set_title(_title(ds, f", t={t:g}"), fontsize=8)
+    ax.legend(fontsize=6, markerscale=4, loc="upper right")
+    return fig
+
+
+def deviation(ds, ax=None, time_index: int = -1):
+    """Deviation ``u_k - 2 pi q k/n`` (red) and its leading-term estimate (blue) (fig:5a3)."""
+    fig, ax = _fig_ax(ax)
+    q = _q(ds)
+    u = ds["u"].values[time_index]
+    npts = u.size
+    k = np.arange(_offset(ds), npts + _offset(ds))
+    th = TWO_PI * q * k / npts
+    fit = leading_term(u, q, offset=_offset(ds))
+    ax.plot(k, u - th, ".", ms=2, color="red", label="simulation")
+    ax.plot(k, leading_term_profile(fit, q, k / npts) - th, "-", lw=1, color="blue",
+            label="leading term")
+    ax.set_xlabel("k")
+    ax.set_ylabel(r"$u_k - 2\pi q k/n$")
+    t = float(ds["time"].values[time_index])
+    ax.set_title(_title(ds, f", t={t:g}"), fontsize=8)
+    ax.legend(fontsize=6, markerscale=4)
+    return fig
+
+
+def _fig_ax(ax):
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120, layout="constrained")
+        return fig, ax
+    return ax.figure, ax
+
+
+def save_trajectory_figures(ds, outdir: Path, fmt: str = "png") -> list[Path]:
+    """Write ``time_history``, ``space_time``, ``final_state`` and ``deviation`` figures."""
+    from .io import atomic_path
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, fn in (
+        ("time_history", time_history),
+        ("space_time", space_time),
+        ("final_state", final_state),
+        ("deviation", deviation),
+    ):
+        fig = fn(ds)
+        path = outdir / f"{name}.{fmt}"
+        with atomic_path(path, suffix=f".{fmt}") as tmp:
+            fig.savefig(tmp, format=fmt)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def params_of(ds) -> dict:
+    """The parameter dict stored in a dataset's attributes."""
+    return json.loads(ds.attrs["params"])
