@@ -65,12 +65,16 @@ def time_history(ds, ax=None, nodes: np.ndarray | None = None):
     fig, ax = _fig_ax(ax)
     u = ds["u"].values
     npts = u.shape[1]
+    # A dataset holding only some nodes (their numbers in the ``node`` coordinate) has all of
+    # them drawn: sample_nodes(npts) then selects every column.
     idx = (sample_nodes(npts) if nodes is None else np.asarray(nodes)) - _offset(ds)
     idx = idx[(idx >= 0) & (idx < npts)]
     t = ds["time"].values
     colors = plt.cm.tab10(np.linspace(0, 1, len(idx)))
+    space = _space(ds)
+    names = ds[space].values if space in ds.coords else np.arange(npts) + _offset(ds)
     for c, i in zip(colors, idx, strict=True):
-        ax.plot(t, np.mod(u[:, i], TWO_PI), ".", ms=1.0, color=c, label=f"k={i + _offset(ds)}")
+        ax.plot(t, np.mod(u[:, i], TWO_PI), ".", ms=1.0, color=c, label=f"k={names[i]:g}")
     ax.set_xlabel("t")
     ax.set_ylabel(r"$u_k$ mod 2π")
     ax.set_ylim(0, TWO_PI)

@@ -1,0 +1,82 @@
+"""``twistkit reproduce``: the whole paper (sections 3-6) into one browser-checked report."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from . import CliError
+from .common import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "reproduce",
+        help="reproduce every figure, Table 1 and the claims of sections 3-6 (HTML report)",
+        description="Compute Table 1, the theory figures, all simulation figures of sections "
+        "5 and 6 and the text's numerical claims, and write DIR/index.html comparing every "
+        "published number with ours.  The default mode takes a few minutes on 2 cores (fewer "
+        "b1 values per bifurcation diagram, listed on the report); --full is the paper's "
+        "resolution.  A rerun reuses the finished simulations cached in DIR.",
+    )
+    p.add_argument("--full", action="store_true",
+                   help="the paper's resolution (21 b1 values per bifurcation panel)")
+    p.add_argument("--out", default="reproduce-out",
+                   help="output folder (default %(default)s); index.html is written there")
+    p.add_argument("--scheduler", default=None,
+                   help="address of a Dask scheduler (default: an embedded local cluster)")
+    p.add_argument("--workers", default=None,
+                   help="worker processes of the embedded cluster (default: CPU count, <= 8)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    # Testing only: a tiny configuration that still draws every figure.
+    p.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)
+    p.set_defaults(func=run)
+
+
+def _workers(text: str | None) -> int | None:
+    if text is None:
+        return None
+    try:
+        w = int(text)
+    except ValueError:
+        raise CliError(
+            f"--workers: {text!r} is not an integer; allowed: 1 <= workers <= 64"
+        ) from None
+    if not 1 <= w <= 64:
+        raise CliError(f"--workers: {w} is out of range; allowed: 1 <= workers <= 64")
+    return w
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..reproduce import reproduce
+
+    if args.full and args.smoke:
+        raise CliError("--full and --smoke exclude each other")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--out: {args.out!r} exists and is not a directory")
+    workers = _workers(args.workers)
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise CliError("--scheduler: empty address; allowed: tcp://HOST:PORT")
+    mode = "full" if args.full else "smoke" if args.smoke else "default"
+    res = reproduce(out, mode=mode, scheduler=args.scheduler, workers=workers)
+    summary = {
+        "index": str(res["index"]),
+        "mode": mode,
+        "claims_agree": res["agree"],
+        "claims_evaluated": res["evaluated"],
+        "claims_total": res["total"],
+        "timings": res["timings"],
+        "missing": res["info"]["missing"],
+    }
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"report: {os.fspath(res['index'])}")
+        print(f"claims: {res['agree']} of {res['evaluated']} evaluated agree "
+              f"({res['total']} in all)")
+        print(f"wall time: {res['timings']['total_s']:.1f} s")
+        for m in res["info"]["missing"]:
+            print(f"missing: {m}")
+    return 0

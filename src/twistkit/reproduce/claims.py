@@ -1,0 +1,542 @@
+"""The paper's numerical statements as checkable claims.
+
+A :class:`Claim` has an ``id``, the ``statement`` (quoted or paraphrased from the paper, with
+its figure or section), the ``paper`` value, ``ours``, the ``rule`` deciding agreement and the
+verdict ``agrees`` (``None`` when it could not be evaluated, e.g. a needed module is missing).
+
+Tolerance rules (module functions, tested on synthetic inputs):
+
+* :func:`about_at_most` -- "about X at most": our maximum lies within one decade of ``X``
+  (``X/10 <= ours <= 10 X``), the resolution of a statement given as a power of ten.
+* :func:`at_most` -- our value does not exceed a bound derived from the statement.
+* :func:`relative` -- ``|ours - ref| <= tol |ref|``.
+
+Each claim's rule and its tolerance are printed in the report next to the verdict.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Claim",
+    "about_at_most",
+    "at_most",
+    "relative",
+    "all_true",
+    "ClaimContext",
+    "evaluate_claims",
+    "CLAIM_IDS",
+]
+
+
+@dataclass
+class Claim:
+    """One numerical statement of the paper and our verdict on it."""
+
+    id: str
+    statement: str
+    source: str
+    paper: str
+    ours: str
+    rule: str
+    agrees: bool | None
+    note: str = ""
+    values: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+# ------------------------------------------------------------------ tolerance rules
+def about_at_most(ours: float, paper: float) -> bool:
+    """``True`` iff ``paper / 10 <= ours <= 10 paper`` ("about ``paper`` at most")."""
+    if not (math.isfinite(ours) and paper > 0):
+        return False
+    return paper / 10.0 <= abs(ours) <= 10.0 * paper
+
+
+def at_most(ours: float, bound: float) -> bool:
+    """``True`` iff ``ours`` is finite and ``<= bound``."""
+    return bool(math.isfinite(ours) and ours <= bound)
+
+
+def relative(ours: float, ref: float, tol: float) -> bool:
+    """``True`` iff ``|ours - ref| <= tol |ref|``."""
+    return bool(math.isfinite(ours) and math.isfinite(ref) and abs(ours - ref) <= tol * abs(ref))
+
+
+def all_true(flags) -> bool:
+    flags = list(flags)
+    return bool(flags) and all(bool(f) for f in flags)
+
+
+def _e(x: float) -> str:
+    return f"{x:.3g}" if x is not None and math.isfinite(x) else str(x)
+
+
+# ------------------------------------------------------------------ context
+@dataclass
+class ClaimContext:
+    """What the claims are evaluated on.
+
+    ``panel_run(fig_id, label)`` returns the cached run ``Dataset`` of a trajectory panel;
+    ``bif(fig_id)`` the bifurcation figure's dataset (``None`` if not computed);
+    ``evidence`` extra runs (``{"network_target": {label: Dataset}}``); ``theory`` the
+    :mod:`twistkit.theory` package or ``None``.
+    """
+
+    experiments: dict
+    panel_run: Callable[[str, str], Any]
+    bif: Callable[[str], Any]
+    t_end: float
+    evidence: dict = field(default_factory=dict)
+    theory: Any = None
+
+    def panels(self, fig_id: str, column: str | None = None):
+        ps = self.experiments[fig_id].panels
+        return [p for p in ps if column is None or p.column == column]
+
+    def summary(self, fig_id: str, label: str) -> dict:
+        import json
+
+        return json.loads(self.panel_run(fig_id, label).attrs["summary"])
+
+
+def _final(ds, name: str) -> float:
+    return float(ds[name].values[-1])
+
+
+def _fit_residual(ds) -> tuple[float, float]:
+    """``(max_k |u_k - leading term|, r)`` of the final state."""
+    from ..estimators import leading_term, leading_term_profile
+
+    u = ds["u_final"].values
+    q = int(ds.attrs["q"])
+    n = u.size
+    fit = leading_term(u, q, offset=1)
+    prof = leading_term_profile(fit, q, np.arange(1, n + 1) / n)
+    return float(np.max(np.abs(u - prof))), float(fit.r)
+
+
+# ------------------------------------------------------------------ the claims
+def _c_deviation(ctx, cid, figs, paper, source, statement):
+    vals = {}
+    for f in figs:
+        for p in ctx.panels(f, "left"):
+            vals[f"{f}({p.label})"] = _final(ctx.panel_run(f, p.label), "shape_deviation")
+    worst = max(vals.values())
+    return Claim(
+        cid, statement, source, f"about {paper:.0e} at most", f"max {_e(worst)}",
+        "about X at most: X/10 <= max <= 10 X; deviation = max_k |v_k - mean_k v_k| "
+        "(distance from the twisted family eq. (eqn:tsol0); the uniform shift is the "
+        "separately reported Omega t)",
+        about_at_most(worst, paper), values=vals,
+    )
+
+
+def _c_omega_t(ctx, cid, fig, paper, statement):
+    vals = {f"{fig}({p.label})": abs(_final(ctx.panel_run(fig, p.label), "Omega_t"))
+            for p in ctx.panels(fig)}
+    worst = max(vals.values())
+    note = ""
+    net = ctx.evidence.get("network_target", {})
+    if net:
+        nw = max(abs(_final(ds, "Omega_t")) for ds in net.values())
+        note = (f"with the exact network target Omega_D^n of eq. (eqn:ts) instead: max "
+                f"|Omega t| = {_e(nw)} (contradicts the paper; see errata)")
+    return Claim(
+        cid, statement, "section 5, after eq. (eqn:ss1)", f"about {paper:.0e} at most",
+        f"max {_e(worst)}", "about X at most: X/10 <= max |Omega t(1000)| <= 10 X "
+        "(target rotating with the continuum Omega = 0)",
+        about_at_most(worst, paper), note=note, values=vals,
+    )
+
+
+def _c_target_choice(ctx):
+    net = ctx.evidence.get("network_target", {})
+    if not net:
+        return Claim("omega-t-target", "The paper's simulations use a target rotating with the "
+                     "continuum Omega (= 0) rather than Omega_D^n", "eqs. (eqn:ts), (eqn:ss1)",
+                     "Omega t about 1e-2 at most (sigma = pi/3)", "not evaluated",
+                     "needs the network-target evidence runs", None)
+    cont = max(abs(_final(ctx.panel_run("fig:5b2", p.label), "Omega_t"))
+               for p in ctx.panels("fig:5b2"))
+    nw = max(abs(_final(ds, "Omega_t")) for ds in net.values())
+    ok = about_at_most(cont, 1e-2) and not about_at_most(nw, 1e-2)
+    return Claim(
+        "omega-t-target",
+        "Which target the paper integrated: the reported Omega t (about 1e-2 at most for "
+        "sigma = pi/3, kappa = 0.4) is reproduced only by one of the two targets",
+        "section 5 and eq. (eqn:ts)", "about 1e-2 at most",
+        f"continuum target {_e(cont)}; exact Omega_D^n target {_e(nw)}",
+        "the continuum-target value satisfies 'about 1e-2 at most' and the Omega_D^n one does "
+        "not", ok,
+        note="twistkit reproduces the paper with Params(target='continuum'); see errata",
+        values={"continuum": cont, "network": nw},
+    )
+
+
+def _c_no_rotation(ctx):
+    vals = {}
+    half = ctx.t_end / 2
+    for p in ctx.panels("fig:5b1"):
+        ds = ctx.panel_run("fig:5b1", p.label)
+        t = ds["time"].values
+        om = ds["Omega_t"].values
+        i = int(np.searchsorted(t, half))
+        vals[f"fig:5b1({p.label})"] = float(abs(om[-1] - om[i]))
+    worst = max(vals.values())
+    return Claim(
+        "no-rotation-5b", "No rotation is observed even when sigma = pi/3 (fig:5b1)",
+        "section 5", "no rotation", f"max drift of Omega t over [T/2, T]: {_e(worst)} rad",
+        "drift of the mean phase over the second half of the run <= 1e-2 rad (the resolution "
+        "of the paper's Omega t statement)", at_most(worst, 1e-2), values=vals,
+    )
+
+
+def _c_oscillation(ctx, cid, fig, column, expect, source):
+    vals = {}
+    for p in ctx.panels(fig, column):
+        s = ctx.summary(fig, p.label)
+        vals[f"{fig}({p.label})"] = bool(s.get("oscillating"))
+    ok = all(v == expect for v in vals.values())
+    what = "oscillate" if expect else "are steady (no oscillation)"
+    n_osc = sum(vals.values())
+    return Claim(
+        cid, f"The {column} column of {fig} (b1 {'below' if column == 'right' else 'above'} "
+        f"b1q) {what}", source, f"all {len(vals)} {what}",
+        f"{n_osc} of {len(vals)} oscillate",
+        "psi(t) of the leading-term fit turns at a steady rate > 1e-3 with r > 1e-5 over the "
+        "last 20% of the run (twistkit.estimators.rotation)", ok, values=vals,
+    )
+
+
+def _c_modulated(ctx, cid, fig, source):
+    vals = {}
+    for p in ctx.panels(fig, "right"):
+        s = ctx.summary(fig, p.label)
+        vals[f"{fig}({p.label})"] = {"r": s["r"], "oscillating": s["oscillating"]}
+    ok = all(v["r"] > 1e-3 and not v["oscillating"] for v in vals.values())
+    rmin = min(v["r"] for v in vals.values())
+    return Claim(
+        cid, f"Right column of {fig} (b1 below b1q, sigma = 0): the response converges to a "
+        "steady modulated twisted state", source, "modulated twisted states (r > 0, steady)",
+        f"min r = {_e(rmin)}; oscillating: "
+        f"{sum(v['oscillating'] for v in vals.values())}", "r > 1e-3 and not oscillating",
+        ok, values=vals,
+    )
+
+
+def _c_converged(ctx, cid, fig):
+    vals = {}
+    for p in ctx.panels(fig):
+        ds = ctx.panel_run(fig, p.label)
+        t, r = ds["time"].values, ds["r"].values
+        i = int(np.searchsorted(t, ctx.t_end / 2))
+        vals[f"{fig}({p.label})"] = float(abs(r[-1] - r[i]))
+    worst = max(vals.values())
+    return Claim(
+        cid, f"The responses in {fig} converge to their steady states rapidly",
+        "sections 5, 6", "converged well before t = 1000",
+        f"max |r(T) - r(T/2)| = {_e(worst)}",
+        "the amplitude r of the leading term changes by <= 1e-3 over the second half",
+        at_most(worst, 1e-3), values=vals,
+    )
+
+
+def _c_leading_term(ctx, cid, fig, statement):
+    vals = {}
+    for p in ctx.panels(fig):
+        res, _r = _fit_residual(ctx.panel_run(fig, p.label))
+        vals[f"{fig}({p.label})"] = res
+    worst = max(vals.values())
+    return Claim(
+        cid, statement, fig, "coincide almost completely", f"max residual {_e(worst)} rad",
+        "max_k |u_k - leading term eq. (eqn:ss)| <= 0.05 rad (under 1% of the plotted 2 pi "
+        "range: indistinguishable in the figure)", at_most(worst, 0.05), values=vals,
+    )
+
+
+def _c_deviation_fit(ctx, cid, fig, labels, statement, tol=0.1):
+    vals = {}
+    for p in ctx.panels(fig):
+        if p.label in labels:
+            res, r = _fit_residual(ctx.panel_run(fig, p.label))
+            vals[f"{fig}({p.label})"] = res / r if r > 0 else math.inf
+    worst = max(vals.values())
+    return Claim(
+        cid, statement, fig, "agreement fine", f"max residual/r = {_e(worst)}",
+        f"max_k |deviation - leading-term estimate| <= {tol:g} r", at_most(worst, tol),
+        values=vals,
+    )
+
+
+def _c_5a3_exception(ctx):
+    rel = {}
+    for p in ctx.panels("fig:5a3"):
+        res, r = _fit_residual(ctx.panel_run("fig:5a3", p.label))
+        rel[p.label] = res / r if r > 0 else math.inf
+    others = max(rel[k] for k in "bcd")
+    ok = rel["a"] > 0.1 and rel["a"] > 2 * others
+    return Claim(
+        "fit-5a3-q1-exception",
+        "fig:5a3: the agreement is fine except in (a) (q = 1, kappa = 0.4), where the 2q mode "
+        "is excited", "fig:5a3 and text", "visible disagreement in (a) only",
+        f"residual/r: (a) {_e(rel['a'])}, worst of (b)-(d) {_e(others)}",
+        "(a) residual/r > 0.1 and more than twice the worst of (b)-(d)", ok,
+        values={f"fig:5a3({k})": v for k, v in rel.items()},
+    )
+
+
+def _theory_missing(cid, statement, source, paper):
+    return Claim(cid, statement, source, paper, "not evaluated",
+                 "needs twistkit.theory (not installed in this checkout)", None)
+
+
+def _c_b1_straddle(ctx, fig):
+    cid = f"b1-straddle-{fig[4:]}"
+    st = (f"{fig}: the b1 of the left / right columns are larger / smaller than the "
+          "bifurcation point b1q")
+    if ctx.theory is None:
+        return _theory_missing(cid, st, "sections 5, 6", "left > b1q > right")
+    vals, ok = {}, True
+    ps = ctx.panels(fig)
+    for left, right in zip(ps[::2], ps[1::2], strict=True):
+        b1q = float(ctx.theory.spectrum.b1q(left.q, left.kappa, left.sigma))
+        vals[f"q={left.q}"] = {"left": left.b1, "b1q": b1q, "right": right.b1}
+        ok &= left.b1 > b1q > right.b1
+    return Claim(cid, st, "sections 5, 6", "left > b1q > right",
+                 "; ".join(f"{k}: {v['left']:g} > {v['b1q']:.5f} > {v['right']:g}"
+                           for k, v in vals.items()),
+                 "b1q of eq. (eqn:b1q) strictly between the two gains of each row", bool(ok),
+                 values=vals)
+
+
+def _c_period(ctx, fig):
+    cid = f"period-{fig[4:]}"
+    st = (f"{fig}: the oscillating states have period approximately 2 pi / nu_q "
+          "(Theorem thm:4b)")
+    if ctx.theory is None:
+        return _theory_missing(cid, st, "Theorem thm:4b", "2 pi / nu_q")
+    vals = {}
+    for p in ctx.panels(fig, "right"):
+        s = ctx.summary(fig, p.label)
+        per = s.get("rotation_period") or math.inf
+        th = float(ctx.theory.normal_form.hopf_period(p.q, p.kappa, p.sigma))
+        vals[f"{fig}({p.label})"] = {"simulated": per, "theory": th}
+    ok = all_true(relative(v["simulated"], v["theory"], 0.1) for v in vals.values())
+    worst = max(abs(v["simulated"] - v["theory"]) / v["theory"] for v in vals.values())
+    return Claim(cid, st, "Theorem thm:4b", "period ~ 2 pi / nu_q",
+                 "; ".join(f"{k}: {_e(v['simulated'])} vs {_e(v['theory'])}"
+                           for k, v in vals.items()),
+                 "|T - 2 pi/nu_q| <= 0.1 (2 pi/nu_q) (leading order in mu = b1 - b1q)", ok,
+                 note=f"max relative difference {_e(worst)}", values=vals)
+
+
+def _bif_errors(ds, t_end: float, panels: str):
+    """Relative errors of ``r`` against eq. (eqn:rth) below ``b1q`` (converged points)."""
+    from ..theory import normal_form
+
+    errs, above = {}, {}
+    for lab in panels:
+        sel = ds.sel(panel=lab)
+        b1q = float(sel["b1q"])
+        q, kappa, sigma, b3 = (float(sel[k]) for k in ("q", "kappa", "sigma", "b3"))
+        for b1, r in zip(sel["b1"].values, sel["r"].values, strict=True):
+            # Relaxation at rate |b1 - b1q|: a point is converged at t_end only if
+            # |b1 - b1q| t_end >= 10 (e^-10 of its initial distance left).
+            if abs(b1 - b1q) * t_end < 10:
+                continue
+            if b1 < b1q:
+                rth = float(normal_form.predicted_r(b1, int(q), kappa, sigma, b3))
+                errs[f"({lab}) b1={b1:.4g}"] = abs(r - rth) / rth
+            else:
+                above[f"({lab}) b1={b1:.4g}"] = float(r)
+    return errs, above
+
+
+def _c_bif(ctx, fig, panels, tol, statement, cid):
+    if ctx.theory is None:
+        return _theory_missing(cid, statement, fig, "agreement with eq. (eqn:rth)")
+    ds = ctx.bif(fig)
+    if ds is None:
+        return Claim(cid, statement, fig, "agreement", "not computed", "", None)
+    errs, _ = _bif_errors(ds, ctx.t_end, panels)
+    if not errs:
+        return Claim(cid, statement, fig, "agreement", "no converged point below b1q",
+                     "needs points with (b1q - b1) t_end >= 10", None)
+    worst = max(errs.values())
+    return Claim(cid, statement, fig, "agreement with eq. (eqn:rth)",
+                 f"max |r - r_th|/r_th = {_e(worst)} over {len(errs)} points",
+                 f"<= {tol:g} at every converged point below b1q "
+                 "(points with |b1 - b1q| t_end < 10 are not converged and skipped)",
+                 at_most(worst, tol), values=errs)
+
+
+def _c_bif_above(ctx, fig):
+    cid = f"bif-zero-{fig[4:]}"
+    st = f"{fig}: above the bifurcation point the twisted state is recovered (r = 0)"
+    if ctx.theory is None:
+        return _theory_missing(cid, st, fig, "r = 0 for b1 > b1q")
+    ds = ctx.bif(fig)
+    if ds is None:
+        return Claim(cid, st, fig, "r = 0", "not computed", "", None)
+    _, above = _bif_errors(ds, ctx.t_end, "abcd")
+    if not above:
+        return Claim(cid, st, fig, "r = 0 for b1 > b1q", "no converged point above b1q",
+                     "", None)
+    worst = max(above.values())
+    return Claim(cid, st, fig, "r = 0 for b1 > b1q", f"max r = {_e(worst)}",
+                 "r <= 1e-3 at every converged point above b1q", at_most(worst, 1e-3),
+                 values=above)
+
+
+def _c_theory(ctx):
+    """Statements of sections 3, 4 and 6 about the theory (need twistkit.theory)."""
+    out = []
+    th = ctx.theory
+    if th is None:
+        for cid, st in (("zeta0", "phi(zeta) = 1 has the root zeta0 = 2.1391... in (0, pi)"),
+                        ("b1q-kappa05", "b1q = 0.5 (sigma = 0) and 0.25 (sigma = pi/3) at "
+                         "kappa = 0.5"),
+                        ("beta1bar-kappa05", "beta1bar = 0 at kappa = 1/2"),
+                        ("beta1sigma-kappa05", "beta1sigma-bar = 3 cos s sin^2 s / (2 (4 - 3 "
+                         "cos^2 s)) at kappa = 1/2"),
+                        ("b1q-positive-04", "kappa = 0.4: condition (eqn:ls) fails for l = q "
+                         "at b1 = 0 (b1q > 0, q = 1-4)"),
+                        ("beta1sigma-sign", "beta1sigma-bar > 0 on 0 < sigma < pi/2 for q = 2-4 "
+                         "(kappa = 0.4) and kappa = 0.5; only in part of it for q = 1")):
+            out.append(_theory_missing(cid, st, "sections 3-4, 6", "see statement"))
+        return out
+    sp, nf = th.spectrum, th.normal_form
+    # zeta0 as 2 pi q kappa_q, kappa_q the root of chi1(q, q; kappa) (independent of varphi)
+    from scipy.optimize import brentq
+
+    roots = [2 * math.pi * q * brentq(lambda k, q=q: float(sp.chi1(q, q, k)),
+                                      0.05 / q, 0.49 / q) for q in (1, 2, 3, 4)]
+    z = float(np.mean(roots))
+    out.append(Claim("zeta0", "phi(zeta) = 1 has a unique root zeta0 = 2.1391... in (0, pi); "
+                     "chi1(q, q) changes sign at kappa_q = zeta0 / (2 pi q)", "section 3",
+                     "2.1391...", f"{z:.6f}", "2.1391 <= zeta0 < 2.1392 (the printed digits); "
+                     "computed as 2 pi q kappa_q with kappa_q the root of chi1(q,q;kappa), q=1-4",
+                     2.1391 <= z < 2.1392, values={"roots": roots}))
+    b0 = [float(sp.b1q(q, 0.5, 0.0)) for q in (1, 2, 3, 4)]
+    b3 = [float(sp.b1q(q, 0.5, math.pi / 3)) for q in (1, 2, 3, 4)]
+    out.append(Claim("b1q-kappa05", "At kappa = 0.5 the bifurcation point is b1q = 0.5 "
+                     "(sigma = 0) and 0.25 (sigma = pi/3) for every q", "section 6",
+                     "0.5 and 0.25", f"{[round(x, 12) for x in b0]}, "
+                     f"{[round(x, 12) for x in b3]}", "|diff| <= 1e-12",
+                     all(abs(x - 0.5) < 1e-12 for x in b0)
+                     and all(abs(x - 0.25) < 1e-12 for x in b3)))
+    bb = [float(nf.coefficients(q, 0.5, 0.0, 0.5).beta1bar) for q in (1, 2, 3, 4)]
+    out.append(Claim("beta1bar-kappa05", "beta1bar = 0 when kappa = 1/2", "section 4.2",
+                     "0", f"max |beta1bar| = {_e(max(map(abs, bb)))}", "|beta1bar| <= 1e-12",
+                     max(map(abs, bb)) <= 1e-12))
+    sig = np.linspace(0.05, math.pi / 2 - 0.05, 12)
+    diffs = []
+    for s in sig:
+        closed = 3 * math.cos(s) * math.sin(s) ** 2 / (2 * (4 - 3 * math.cos(s) ** 2))
+        for q in (1, 2, 3, 4):
+            diffs.append(abs(float(nf.coefficients(q, 0.5, s, 0.5).beta1sigma) - closed))
+    out.append(Claim("beta1sigma-kappa05", "At kappa = 1/2, beta1sigma-bar = 3 cos(sigma) "
+                     "sin^2(sigma) / (2 (4 - 3 cos^2 sigma)), independent of q", "section 4.3",
+                     "closed form", f"max |general - closed form| = {_e(max(diffs))}",
+                     "<= 1e-10 on 12 sigma in (0, pi/2), q = 1-4", max(diffs) <= 1e-10))
+    pos = [float(sp.b1q(q, 0.4, 0.0)) for q in (1, 2, 3, 4)]
+    out.append(Claim("b1q-positive-04", "kappa = 0.4: the q-twisted solution is unstable "
+                     "without control since condition (eqn:ls) fails for l = q at b1 = 0",
+                     "section 5", "chi1(q,q) > 0 (Table 1)",
+                     f"chi1(q,q) = {[round(x, 5) for x in pos]}", "all > 0",
+                     all(x > 0 for x in pos)))
+    sig = np.linspace(0.01, math.pi / 2 - 0.01, 60)
+
+    def b1s(q, kappa):
+        return np.array([float(nf.coefficients(q, kappa, s, 0.0).beta1sigma) for s in sig])
+
+    ok = all((b1s(q, 0.4) > 0).all() for q in (2, 3, 4)) and (b1s(1, 0.5) > 0).all()
+    q1 = b1s(1, 0.4)
+    ok_q1 = bool((q1 > 0).any() and (q1 <= 0).any())
+    out.append(Claim("beta1sigma-sign", "With b3 = 0 the oscillating family is stable "
+                     "(beta1sigma-bar > 0) for all sigma in (0, pi/2) if q = 2-4 or kappa = 0.5, "
+                     "and only in some range of sigma if q = 1, kappa = 0.4", "section 4.3",
+                     "as stated", f"q=2-4 and kappa=0.5 positive: {ok}; q=1 mixed sign: "
+                     f"{ok_q1} (positive on {int((q1 > 0).sum())}/60 sigma)",
+                     "sign of beta1sigma-bar on 60 sigma in (0, pi/2)", ok and ok_q1))
+    return out
+
+
+def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
+    """Evaluate every claim on ``ctx`` (see :data:`CLAIM_IDS` for the list)."""
+    c: list[Claim] = [
+        _c_deviation(ctx, "dev-5-left", ["fig:5a2", "fig:5b2"], 1e-7,
+                     "fig:5a2, fig:5b2", "kappa = 0.4: the deviation from the twisted state is "
+                     "about 1e-7 at most in the left column of each figure"),
+        _c_deviation(ctx, "dev-6a-left", ["fig:6a2"], 1e-11, "fig:6a2",
+                     "kappa = 0.5, sigma = 0, b1 = 0.52: deviation about 1e-11 at most"),
+        _c_deviation(ctx, "dev-6b-left", ["fig:6b2"], 1e-6, "fig:6b2",
+                     "kappa = 0.5, sigma = pi/3, b1 = 0.26: deviation about 1e-6 at most"),
+        _c_omega_t(ctx, "omega-t-5a", "fig:5a2", 1e-12,
+                   "Estimated Omega t at t = 1000 is about 1e-12 at most for sigma = 0"),
+        _c_omega_t(ctx, "omega-t-5b", "fig:5b2", 1e-2,
+                   "Estimated Omega t at t = 1000 is about 1e-2 at most for sigma = pi/3"),
+        _c_target_choice(ctx),
+        _c_no_rotation(ctx),
+        _c_oscillation(ctx, "osc-5b-right", "fig:5b1", "right", True, "section 5, fig:5b1"),
+        _c_oscillation(ctx, "osc-5b-left", "fig:5b1", "left", False, "section 5, fig:5b2"),
+        _c_oscillation(ctx, "osc-6b-right", "fig:6b1", "right", True, "section 6, fig:6b1"),
+        _c_oscillation(ctx, "osc-6b-left", "fig:6b1", "left", False, "section 6, fig:6b2"),
+        _c_modulated(ctx, "modulated-5a", "fig:5a2", "section 5, Theorem thm:4a"),
+        _c_modulated(ctx, "modulated-6a", "fig:6a2", "section 6, Theorem thm:4a"),
+    ]
+    for f in ("fig:5a1", "fig:5b1", "fig:6a1", "fig:6b1"):
+        c.append(_c_converged(ctx, f"converged-{f[4:]}", f))
+    for f in ("fig:5a2", "fig:5b2", "fig:6a2", "fig:6b2"):
+        c.append(_c_leading_term(ctx, f"fit-{f[4:]}", f, f"{f}: simulation and fitted leading "
+                                 "term eq. (eqn:ss) coincide almost completely"))
+    c.append(_c_deviation_fit(ctx, "fit-5a3-bcd", "fig:5a3", "bcd",
+                              "fig:5a3 (b)-(d): deviation and leading-term estimate agree"))
+    c.append(_c_5a3_exception(ctx))
+    c.append(_c_deviation_fit(ctx, "fit-5b3", "fig:5b3", "abcd",
+                              "fig:5b3: deviation and leading-term estimate agree"))
+    c.append(_c_deviation_fit(ctx, "fit-6a3", "fig:6a3", "abcd",
+                              "fig:6a3: both results coincide almost completely"))
+    c.append(_c_deviation_fit(ctx, "fit-6b3", "fig:6b3", "abcd",
+                              "fig:6b3: both results coincide almost completely"))
+    for f in ("fig:5a1", "fig:5b1", "fig:6a1", "fig:6b1"):
+        c.append(_c_b1_straddle(ctx, f))
+    for f in ("fig:5b1", "fig:6b1"):
+        c.append(_c_period(ctx, f))
+    c.append(_c_bif(ctx, "fig:5a4", "bc", 0.1, "fig:5a4: good agreement with the theory "
+                    "lines, especially in (b) and (c)", "bif-5a4-bc"))
+    c.append(_c_bif(ctx, "fig:5a4", "ad", 0.3, "fig:5a4 (a), (d): slight differences from the "
+                    "theory lines", "bif-5a4-ad"))
+    c.append(_c_bif(ctx, "fig:5b4", "abcd", 0.3, "fig:5b4: agreement with slight differences",
+                    "bif-5b4"))
+    c.append(_c_bif(ctx, "fig:6a4", "abcd", 0.1, "fig:6a4: good agreement with the theory "
+                    "lines", "bif-6a4"))
+    c.append(_c_bif(ctx, "fig:6b4", "abcd", 0.3, "fig:6b4: agreement with slight differences",
+                    "bif-6b4"))
+    for f in ("fig:5a4", "fig:5b4", "fig:6a4", "fig:6b4"):
+        c.append(_c_bif_above(ctx, f))
+    c.extend(_c_theory(ctx))
+    return c
+
+
+#: Identifiers of the claims, in report order (kept in sync by a test).
+CLAIM_IDS = (
+    "dev-5-left", "dev-6a-left", "dev-6b-left", "omega-t-5a", "omega-t-5b", "omega-t-target",
+    "no-rotation-5b", "osc-5b-right", "osc-5b-left", "osc-6b-right", "osc-6b-left",
+    "modulated-5a", "modulated-6a", "converged-5a1", "converged-5b1", "converged-6a1",
+    "converged-6b1", "fit-5a2", "fit-5b2", "fit-6a2", "fit-6b2", "fit-5a3-bcd",
+    "fit-5a3-q1-exception", "fit-5b3", "fit-6a3", "fit-6b3", "b1-straddle-5a1",
+    "b1-straddle-5b1", "b1-straddle-6a1", "b1-straddle-6b1", "period-5b1", "period-6b1",
+    "bif-5a4-bc", "bif-5a4-ad", "bif-5b4", "bif-6a4", "bif-6b4", "bif-zero-5a4", "bif-zero-5b4",
+    "bif-zero-6a4", "bif-zero-6b4", "zeta0", "b1q-kappa05", "beta1bar-kappa05",
+    "beta1sigma-kappa05", "b1q-positive-04", "beta1sigma-sign",
+)

@@ -1,0 +1,343 @@
+"""``reproduce``: every figure, the table and the claims of sections 3-6 into one folder.
+
+Layout of the output folder ``DIR``::
+
+    index.html            the report (self-contained: inline CSS, relative image links)
+    claims.json           list of {id, statement, paper, ours, agrees, ...}
+    table1.csv            Table 1 (tbl:4a): published against ours
+    timings.json          wall time of every stage, counts of computed and reused runs
+    figures/<fig>.png     one multi-panel figure per paper figure
+    data/<fig>.nc         the data drawn in each figure (NetCDF)
+    cache/runs/<key>.nc   finished simulations (reused by a rerun)
+
+Everything is written atomically; a rerun with the same mode reuses the cached runs and the
+figures whose inputs did not change.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import importlib
+import io
+import json
+import math
+import os
+import time
+from dataclasses import asdict, is_dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from .._progress import Progress
+from ..io import atomic_path, provenance, to_json, write_netcdf, write_text_atomic
+from . import claims as claims_mod
+from .experiments import MODES, Experiment, Mode, RunSpec, bifurcation_runs, experiments
+from .experiments import trajectory_runs as _trajectory_runs
+from .figures import bifurcation_figure, fig_4a, trajectory_figure
+from .runner import RunCache, local_client, run_all
+
+__all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
+
+#: Bumped when the drawing of figures changes (invalidates cached figures).
+FIGURE_SCHEMA = 1
+TABLE1_FIELDS = ("quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged")
+
+
+def load_theory():
+    """The :mod:`twistkit.theory` package with the modules the report needs, or ``None``."""
+    try:
+        pkg = importlib.import_module("twistkit.theory")
+        for name in ("spectrum", "normal_form", "table1", "figures"):
+            importlib.import_module(f"twistkit.theory.{name}")
+        return pkg
+    except ImportError:
+        return None
+
+
+def _row_dict(row) -> dict:
+    if is_dataclass(row):
+        d = asdict(row)
+    elif hasattr(row, "_asdict"):
+        d = dict(row._asdict())
+    elif isinstance(row, dict):
+        d = dict(row)
+    else:
+        d = dict(zip(TABLE1_FIELDS, row, strict=False))
+    return {k: d.get(k) for k in TABLE1_FIELDS}
+
+
+def _hash(obj: Any) -> str:
+    return hashlib.sha256(to_json(obj, sort_keys=True).encode()).hexdigest()[:16]
+
+
+class _Figures:
+    """Writes figure PNGs and data, skipping those whose key did not change."""
+
+    def __init__(self, out: Path):
+        self.out = out
+        self.fig_dir = out / "figures"
+        self.data_dir = out / "data"
+        self.reused = 0
+        self.drawn = 0
+        self.pending: list = []
+
+    def paths(self, exp: Experiment) -> tuple[Path, Path, Path]:
+        return (self.fig_dir / f"{exp.slug}.png", self.data_dir / f"{exp.slug}.nc",
+                self.fig_dir / f".{exp.slug}.key")
+
+    def make(self, exp: Experiment, key: str, client, fn, *args) -> dict:
+        """Entry of ``exp``: reused from disk if its key matches, else drawn on ``client``."""
+        png, nc, keyfile = self.paths(exp)
+        if png.is_file() and nc.is_file() and keyfile.is_file() and keyfile.read_text() == key:
+            self.reused += 1
+            return {"png": png, "nc": nc, "reused": True}
+        fut = client.submit(render, fn, *args, key=f"twistkit-figure-{exp.slug}-{key}",
+                            pure=False)
+        self.pending.append((exp, key, fut))
+        return {"png": png, "nc": nc, "reused": False}
+
+    def finish(self, progress=None) -> None:
+        """Write the figures drawn on the workers as they arrive."""
+        from distributed import as_completed
+
+        by_fut = {f.key: (e, k) for e, k, f in self.pending}
+        done = 0
+        for fut in as_completed([f for _, _, f in self.pending]):
+            exp, key = by_fut[fut.key]
+            png_bytes, ds = fut.result()
+            png, nc, keyfile = self.paths(exp)
+            ds.attrs.update(provenance(figure=exp.id, caption=exp.caption))
+            write_netcdf(ds, nc)
+            with atomic_path(png, suffix=".png") as tmp:
+                tmp.write_bytes(png_bytes)
+            write_text_atomic(keyfile, key)
+            self.drawn += 1
+            done += 1
+            if progress:
+                progress(done)
+        self.pending.clear()
+
+
+def render(fn, *args):
+    """Run a figure builder ``fn(*args) -> (Figure, Dataset)``; return ``(png bytes, ds)``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ds = fn(*args)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue(), ds
+
+
+def reproduce(
+    out: str | os.PathLike = "reproduce-out",
+    *,
+    mode: str | Mode = "default",
+    scheduler: str | None = None,
+    workers: int | None = None,
+    processes: bool = True,
+    progress: bool | None = None,
+) -> dict[str, Any]:
+    """Reproduce the paper's sections 3-6 into the folder ``out``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created); a rerun reuses its cache.
+    mode : {"default", "full", "smoke"} or Mode
+        ``default`` fits a 2-core laptop in minutes (fewer ``b1`` per bifurcation panel,
+        listed on the report); ``full`` is the paper's resolution; ``smoke`` is a tiny
+        configuration for tests.
+    scheduler : str, optional
+        Address of a Dask scheduler; default an embedded ``LocalCluster``.
+    workers : int, optional
+        Worker processes of the embedded cluster (default: CPU count, at most 8).
+    processes : bool
+        Embedded cluster with worker processes (default) or threads.
+    progress : bool, optional
+        Progress bar on stderr (default: when stderr is a terminal).
+
+    Returns
+    -------
+    dict
+        ``index`` (path of the report), ``claims`` (list of dicts), ``agree`` / ``total``
+        counts and ``timings``.
+    """
+    t_start = time.perf_counter()
+    mode = MODES[mode] if isinstance(mode, str) else mode
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    timings: dict[str, float] = {}
+    theory = load_theory()
+    missing = [] if theory is not None else [
+        "twistkit.theory (spectrum, normal_form, table1, figures) is not installed: Table 1, "
+        "fig:3a, fig:4b, fig:4c, the bifurcation diagrams and the theory claims are missing"
+    ]
+    exps = experiments(mode, with_b1_grids=theory is not None)
+    by_id = {e.id: e for e in exps}
+
+    traj = _trajectory_runs(exps, mode)
+    bif = bifurcation_runs(exps, mode)
+    evidence = [replace(s, target="network", store="point") for s in traj
+                if s.kappa == 0.4 and s.sigma != 0]
+    specs: list[RunSpec] = traj + bif + evidence
+
+    t0 = time.perf_counter()
+    cache = RunCache(out / "cache" / "runs")
+    bar = Progress(len(specs), desc=f"reproduce ({mode.name}): runs", enabled=progress)
+    with local_client(scheduler, workers, processes) as client:
+        timings["cluster_start_s"] = time.perf_counter() - t0
+        nworkers = len(client.scheduler_info().get("workers", {}))
+        t1 = time.perf_counter()
+        runs = run_all(specs, cache, client,
+                       progress=lambda d, t: bar.update(d, extra=f"{d}/{t} runs"))
+        bar.close()
+        timings["simulations_s"] = time.perf_counter() - t1
+        stats = runs.pop("__stats__")
+
+        # ------------------------------------------------------------- figures and table
+        t2 = time.perf_counter()
+        figs = _Figures(out)
+        entries: dict[str, dict] = {}
+        table_rows: list[dict] | None = None
+        for e in exps:
+            entry: dict[str, Any] = {"exp": e, "missing": None}
+            try:
+                entry.update(_figure_job(e, figs, client, runs, mode, theory))
+                if e.kind == "table" and theory is not None:
+                    table_rows = [_row_dict(r) for r in theory.table1.table1()]
+                    _write_table_csv(out / "table1.csv", table_rows)
+                    entry["csv"] = out / "table1.csv"
+            except ImportError as err:  # a theory sub-module without the expected function
+                entry["missing"] = f"needs {err}"
+            except AttributeError as err:
+                entry["missing"] = f"twistkit.theory lacks {err}"
+            entries[e.id] = entry
+        fbar = Progress(max(1, len(figs.pending)), desc="reproduce: figures", enabled=progress)
+        figs.finish(progress=fbar.update)
+        fbar.close()
+    if table_rows is None:
+        _write_table_csv(out / "table1.csv", [])
+    timings["figures_s"] = time.perf_counter() - t2
+
+    # ----------------------------------------------------------------- claims
+    t3 = time.perf_counter()
+
+    def panel_run(fig_id: str, label: str):
+        p = next(p for p in by_id[fig_id].panels if p.label == label)
+        from .experiments import _spec
+
+        return runs[_spec(p, mode, "trajectory").key()]
+
+    def bif_ds(fig_id: str):
+        entry = entries.get(fig_id, {})
+        if entry.get("nc") is None:
+            return None
+        from ..io import open_dataset
+
+        return open_dataset(entry["nc"])
+
+    net = {}
+    for s in evidence:
+        net[s.label()] = runs[s.key()]
+    ctx = claims_mod.ClaimContext(experiments=by_id, panel_run=panel_run, bif=bif_ds,
+                                  t_end=mode.t_end, evidence={"network_target": net},
+                                  theory=theory)
+    claims = [c.to_dict() for c in claims_mod.evaluate_claims(ctx)]
+    write_text_atomic(out / "claims.json", to_json(claims, indent=1))
+    timings["claims_s"] = time.perf_counter() - t3
+
+    agree = sum(1 for c in claims if c["agrees"] is True)
+    evaluated = sum(1 for c in claims if c["agrees"] is not None)
+    timings["total_s"] = time.perf_counter() - t_start
+    info = {
+        "mode": mode.to_dict(),
+        "scheduler": scheduler or f"embedded LocalCluster ({nworkers} workers)",
+        "workers": nworkers,
+        "runs": {"total": len(specs), **stats},
+        "figures": {"drawn": figs.drawn, "reused": figs.reused},
+        "timings": {k: round(v, 2) for k, v in timings.items()},
+        "missing": missing,
+        "claims": {"agree": agree, "evaluated": evaluated, "total": len(claims)},
+        "provenance": provenance(),
+        "cpu_count": os.cpu_count(),
+    }
+    write_text_atomic(out / "timings.json", to_json(info, indent=1))
+    from .report import write_report
+
+    index = write_report(out, mode=mode, entries=entries, exps=exps, claims=claims,
+                         table_rows=table_rows, info=info, history=_history(out, info))
+    return {"index": index, "claims": claims, "agree": agree, "evaluated": evaluated,
+            "total": len(claims), "timings": info["timings"], "info": info}
+
+
+def _figure_job(e: Experiment, figs: _Figures, client, runs: dict, mode: Mode,
+                theory) -> dict:
+    """Submit (or reuse) the figure of experiment ``e``; ``{"missing": why}`` if impossible."""
+    from .experiments import _spec, replace_b1
+
+    if e.kind in ("time_history", "space_time", "steady_state", "deviation"):
+        keys = [_spec(p, mode, "trajectory").key() for p in e.panels]
+        key = _hash([FIGURE_SCHEMA, e.id, repr(e.panels), mode.to_dict(), keys])
+        sub = {k: runs[k] for k in keys}
+        return figs.make(e, key, client, trajectory_figure, e, sub, mode)
+    if e.kind == "bifurcation":
+        if theory is None:
+            return {"missing": "needs twistkit.theory (b1q and eq. (eqn:rth))"}
+        keys = [_spec(replace_b1(p, b), mode, "point").key() for p in e.panels
+                for b in p.b1_values]
+        key = _hash([FIGURE_SCHEMA, e.id, repr(e.panels), mode.to_dict(), keys,
+                     _theory_version(theory)])
+        sub = {k: runs[k] for k in keys}
+        return figs.make(e, key, client, bifurcation_figure, e, sub, mode)
+    if e.id == "fig:4a":
+        return figs.make(e, _hash([FIGURE_SCHEMA, e.id]), client, fig_4a)
+    if e.kind == "theory":
+        if theory is None:
+            return {"missing": "needs twistkit.theory.figures"}
+        fn = getattr(theory.figures, e.id.replace("fig:", "fig_"))
+        key = _hash([FIGURE_SCHEMA, e.id, _theory_version(theory)])
+        return figs.make(e, key, client, fn)
+    if e.kind == "table" and theory is None:
+        return {"missing": "needs twistkit.theory.table1"}
+    return {}
+
+
+def _theory_version(theory) -> str:
+    files = []
+    for name in ("spectrum", "normal_form", "table1", "figures"):
+        mod = getattr(theory, name, None)
+        f = getattr(mod, "__file__", None)
+        if f and Path(f).is_file():
+            files.append(hashlib.sha256(Path(f).read_bytes()).hexdigest()[:12])
+    return ",".join(files)
+
+
+def _write_table_csv(path: Path, rows: list[dict]) -> None:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(TABLE1_FIELDS), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+    write_text_atomic(path, buf.getvalue())
+
+
+def _history(out: Path, info: dict) -> list[dict]:
+    """Wall times of previous reproductions into this folder (``DIR/history.json``)."""
+    path = out / "history.json"
+    try:
+        hist = json.loads(path.read_text()) if path.is_file() else []
+    except (OSError, ValueError):
+        hist = []
+    hist.append({"mode": info["mode"]["name"], "total_s": info["timings"]["total_s"],
+                 "computed": info["runs"]["computed"], "reused": info["runs"]["reused"],
+                 "created": info["provenance"]["created"], "cpu_count": info["cpu_count"]})
+    write_text_atomic(path, to_json(hist[-50:], indent=1))
+    return hist[-50:]
+
+
+def isfinite(x) -> bool:
+    return isinstance(x, int | float) and math.isfinite(x)

@@ -1,0 +1,204 @@
+"""Run the reproduction's simulations on Dask, with a per-run cache in the output folder.
+
+Every :class:`~twistkit.reproduce.experiments.RunSpec` is simulated by :func:`execute` (a
+plain function, so any Dask worker with twistkit installed can run it) and the compact result
+is written atomically to ``DIR/cache/runs/<key>.nc``, ``key`` being a hash of every parameter
+that affects the result.  A rerun loads finished runs from the cache and computes only the
+missing ones, so an interrupted reproduction resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..io import open_dataset, to_json, write_netcdf
+from .experiments import RunSpec
+
+__all__ = ["execute", "RunCache", "run_all", "local_client", "sample_nodes"]
+
+
+def sample_nodes(n: int) -> np.ndarray:
+    """Every 100th node from the 50th for ``n = 1000`` (``twistkit.plots.sample_nodes``)."""
+    from ..plots import sample_nodes as _s
+
+    return _s(n)
+
+
+def execute(spec: RunSpec):
+    """Simulate one run and return its compact ``xarray.Dataset``.
+
+    Contents: ``u_final(node)`` (float64), the leading-term fit eq. (eqn:ss1) over time
+    (``r``, ``psi``, ``Omega_t``), ``max_deviation`` (from the target orbit) and
+    ``shape_deviation`` (``max_k |v_k - mean v|``, the distance from the nearest member of
+    the twisted family eq. (eqn:tsol0)) over time; for ``store="trajectory"`` also
+    ``u_hist(time, hist_node)`` at the sampled nodes and ``u_frames(frame, node)`` (float32,
+    about ``spec.frames`` times) for the space-time plots.  The run's summary and parameters
+    are attributes.
+    """
+    import xarray as xr
+
+    from ..io import provenance
+    from ..params import Params, RunSettings
+    from ..simulate import simulate
+
+    params = Params(n=spec.n, q=spec.q, kappa=spec.kappa, sigma=spec.sigma, b1=spec.b1,
+                    b3=spec.b3, target=spec.target)
+    settings = RunSettings(t_end=spec.t_end, save_every=spec.save_every, seed=spec.seed,
+                           method=spec.method, rtol=spec.rtol, atol=spec.atol)
+    t0 = time.perf_counter()
+    res = simulate(params, settings, raise_on_failure=False)
+    wall = time.perf_counter() - t0
+    t, u = res.t, res.u
+    fit = res.fit()
+    k = res.problem.k
+    v = u - 2 * np.pi * spec.q * k / spec.n
+    shape_dev = np.max(np.abs(v - v.mean(axis=1, keepdims=True)), axis=1)
+    data: dict[str, Any] = {
+        "u_final": (("node",), u[-1]),
+        "r": (("time",), fit.r),
+        "psi": (("time",), fit.psi),
+        "Omega_t": (("time",), fit.Omega_t),
+        "max_deviation": (("time",), np.max(np.abs(res.v), axis=1)),
+        "shape_deviation": (("time",), shape_dev),
+    }
+    coords: dict[str, Any] = {"time": t, "node": k}
+    if spec.store == "trajectory":
+        hist = sample_nodes(spec.n)
+        data["u_hist"] = (("time", "hist_node"), u[:, hist - 1])
+        coords["hist_node"] = hist
+        stride = max(1, int(math.ceil(len(t) / max(spec.frames, 2))))
+        idx = np.unique(np.r_[np.arange(0, len(t), stride), len(t) - 1])
+        data["u_frames"] = (("frame", "node"), u[idx].astype(np.float32))
+        coords["frame_time"] = (("frame",), t[idx])
+    summary = res.summary()
+    summary["shape_deviation"] = float(shape_dev[-1]) if len(shape_dev) else None
+    summary["wall_s"] = round(wall, 4)
+    attrs = provenance(spec={k: v for k, v in spec.__dict__.items() if k != "extra"},
+                       summary=summary, params=params.to_dict(), settings=settings.to_dict())
+    attrs.update(key=spec.key(), q=spec.q, n=spec.n, kappa=spec.kappa, sigma=spec.sigma,
+                 b1=spec.b1, b3=spec.b3, Omega_D=res.problem.Omega_D, target=spec.target,
+                 status=res.solution.status.name.lower(), wall_s=wall)
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+class RunCache:
+    """Finished runs under ``root`` (``root/<key>.nc``), written atomically."""
+
+    def __init__(self, root: str | os.PathLike):
+        self.root = Path(root)
+
+    def path(self, spec: RunSpec) -> Path:
+        return self.root / f"{spec.key()}.nc"
+
+    def has(self, spec: RunSpec) -> bool:
+        return self.path(spec).is_file()
+
+    def load(self, spec: RunSpec):
+        return open_dataset(self.path(spec))
+
+    def store(self, spec: RunSpec, ds) -> Path:
+        return write_netcdf(ds, self.path(spec))
+
+
+@contextlib.contextmanager
+def local_client(scheduler: str | None = None, workers: int | None = None,
+                 processes: bool = True) -> Iterator[Any]:
+    """A ``distributed.Client``: to ``scheduler`` if given, else an embedded LocalCluster.
+
+    The embedded cluster has ``workers`` single-threaded worker processes (default: the CPU
+    count, at most 8); the folder holding the imported twistkit package is put on the
+    workers' ``PYTHONPATH`` so that an uninstalled checkout works too.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        client = Client(scheduler, timeout="20s")
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    import twistkit
+
+    src = str(Path(twistkit.__file__).resolve().parents[1])
+    old = os.environ.get("PYTHONPATH")
+    parts = [src] + ([old] if old else [])
+    os.environ["PYTHONPATH"] = os.pathsep.join(parts)
+    nworkers = workers or min(8, os.cpu_count() or 1)
+    try:
+        with LocalCluster(n_workers=nworkers, threads_per_worker=1, processes=processes,
+                          dashboard_address=None, silence_logs=40) as cluster, \
+                Client(cluster) as client:
+            yield client
+    finally:
+        if old is None:
+            os.environ.pop("PYTHONPATH", None)
+        else:
+            os.environ["PYTHONPATH"] = old
+
+
+def run_all(
+    specs: list[RunSpec],
+    cache: RunCache,
+    client: Any,
+    *,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
+    """Compute the runs missing from ``cache`` on ``client`` and return all, by key.
+
+    Results are stored as they arrive, so an interruption loses only the runs in flight.
+    Returns ``{key: Dataset}``; ``stats`` (computed / reused counts, CPU seconds of the new
+    runs) is in the returned dict under ``"__stats__"``.
+    """
+    from distributed import as_completed
+
+    out: dict[str, Any] = {}
+    todo = []
+    for s in specs:
+        if cache.has(s):
+            try:
+                out[s.key()] = cache.load(s)
+                continue
+            except Exception:  # unreadable (e.g. foreign) file: recompute it
+                cache.path(s).unlink(missing_ok=True)
+        todo.append(s)
+    total, done = len(specs), len(out)
+    if progress:
+        progress(done, total)
+    cpu = 0.0
+    if todo:
+        by_key = {s.key(): s for s in todo}
+        # Longest first: sigma != 0 runs oscillate and take several times longer.
+        todo.sort(key=lambda s: (s.sigma == 0, -s.n))
+        futures = client.map(execute, todo, key=[f"twistkit-run-{s.key()}" for s in todo],
+                             pure=False)
+        for fut in as_completed(futures):
+            ds = fut.result()
+            key = ds.attrs["key"]
+            cache.store(by_key[key], ds)
+            out[key] = ds
+            cpu += float(ds.attrs.get("wall_s", 0.0))
+            done += 1
+            if progress:
+                progress(done, total)
+    out["__stats__"] = {"computed": len(todo), "reused": total - len(todo), "run_cpu_s": cpu}
+    return out
+
+
+def summary_of(ds) -> dict:
+    """The run summary stored in a cached run's attributes."""
+    import json
+
+    return json.loads(ds.attrs["summary"])
+
+
+def spec_json(spec: RunSpec) -> str:
+    return to_json({k: v for k, v in spec.__dict__.items() if k != "extra"})
