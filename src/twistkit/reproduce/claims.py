@@ -233,20 +233,31 @@ def _c_modulated(ctx, cid, fig, source):
     )
 
 
+#: Visual resolution of the paper's phase plots: 1% of their 2 pi ordinate range.
+VISUAL = 0.01 * 2 * math.pi
+
+
+def _window_mean(t, x, lo: float, hi: float) -> float:
+    sel = (t > lo) & (t <= hi)
+    return float(np.mean(x[sel])) if sel.any() else float(x[-1])
+
+
 def _c_converged(ctx, cid, fig):
     vals = {}
+    T = ctx.t_end
     for p in ctx.panels(fig):
         ds = ctx.panel_run(fig, p.label)
         t, r = ds["time"].values, ds["r"].values
-        i = int(np.searchsorted(t, ctx.t_end / 2))
-        vals[f"{fig}({p.label})"] = float(abs(r[-1] - r[i]))
+        vals[f"{fig}({p.label})"] = abs(_window_mean(t, r, 0.9 * T, T)
+                                        - _window_mean(t, r, 0.4 * T, 0.5 * T))
     worst = max(vals.values())
     return Claim(
         cid, f"The responses in {fig} converge to their steady states rapidly",
         "sections 5, 6", "converged well before t = 1000",
-        f"max |r(T) - r(T/2)| = {_e(worst)}",
-        "the amplitude r of the leading term changes by <= 1e-3 over the second half",
-        at_most(worst, 1e-3), values=vals,
+        f"max change of mean r from [0.4T, 0.5T] to [0.9T, T]: {_e(worst)} rad",
+        "the amplitude r of the leading term (window means) changes by at most 1% of 2 pi "
+        "(the figures' visual resolution) over the second half of the run",
+        at_most(worst, VISUAL), values=vals,
     )
 
 
@@ -258,39 +269,75 @@ def _c_leading_term(ctx, cid, fig, statement):
     worst = max(vals.values())
     return Claim(
         cid, statement, fig, "coincide almost completely", f"max residual {_e(worst)} rad",
-        "max_k |u_k - leading term eq. (eqn:ss)| <= 0.05 rad (under 1% of the plotted 2 pi "
-        "range: indistinguishable in the figure)", at_most(worst, 0.05), values=vals,
+        "max_k |u_k - leading term eq. (eqn:ss)| <= 1% of 2 pi = 0.0628 rad (the figure's "
+        "ordinate range is 2 pi: indistinguishable)", at_most(worst, VISUAL), values=vals,
     )
 
 
-def _c_deviation_fit(ctx, cid, fig, labels, statement, tol=0.1):
-    vals = {}
+def _mu_residuals(ctx, fig, labels):
+    """``{panel: (max residual, |b1 - b1q|)}`` of the leading-term fit at the final time."""
+    out = {}
     for p in ctx.panels(fig):
         if p.label in labels:
-            res, r = _fit_residual(ctx.panel_run(fig, p.label))
-            vals[f"{fig}({p.label})"] = res / r if r > 0 else math.inf
+            res, _r = _fit_residual(ctx.panel_run(fig, p.label))
+            mu = abs(p.b1 - float(ctx.theory.spectrum.b1q(p.q, p.kappa, p.sigma)))
+            out[p.label] = (res, mu)
+    return out
+
+
+_MU_RULE = ("max_k |deviation - leading-term estimate| <= 2 |b1 - b1q|: the terms the leading "
+            "term neglects are O(b1 - b1q) (eqs. (eqn:thm4a), (eqn:thm4b)), so agreement means "
+            "a remainder of that order with a unit-size constant")
+
+
+def _c_deviation_fit(ctx, cid, fig, labels, statement):
+    if ctx.theory is None:
+        return _theory_missing(cid, statement, fig, "agreement fine")
+    rm = _mu_residuals(ctx, fig, labels)
+    vals = {f"{fig}({k})": res / mu for k, (res, mu) in rm.items()}
     worst = max(vals.values())
     return Claim(
-        cid, statement, fig, "agreement fine", f"max residual/r = {_e(worst)}",
-        f"max_k |deviation - leading-term estimate| <= {tol:g} r", at_most(worst, tol),
-        values=vals,
+        cid, statement, fig, "agreement fine",
+        f"max residual / |b1 - b1q| = {_e(worst)}", _MU_RULE, at_most(worst, 2.0),
+        values={**vals, **{f"residual {fig}({k})": res for k, (res, _) in rm.items()}},
     )
 
 
 def _c_5a3_exception(ctx):
-    rel = {}
-    for p in ctx.panels("fig:5a3"):
-        res, r = _fit_residual(ctx.panel_run("fig:5a3", p.label))
-        rel[p.label] = res / r if r > 0 else math.inf
+    st = ("fig:5a3: the agreement is fine except in (a) (q = 1, kappa = 0.4), where the 2q "
+          "mode is excited")
+    if ctx.theory is None:
+        return _theory_missing("fit-5a3-q1-exception", st, "fig:5a3", "disagreement in (a)")
+    rm = _mu_residuals(ctx, "fig:5a3", "abcd")
+    rel = {k: res / mu for k, (res, mu) in rm.items()}
     others = max(rel[k] for k in "bcd")
-    ok = rel["a"] > 0.1 and rel["a"] > 2 * others
+    ok = rel["a"] > 2.0 >= others
     return Claim(
-        "fit-5a3-q1-exception",
-        "fig:5a3: the agreement is fine except in (a) (q = 1, kappa = 0.4), where the 2q mode "
-        "is excited", "fig:5a3 and text", "visible disagreement in (a) only",
-        f"residual/r: (a) {_e(rel['a'])}, worst of (b)-(d) {_e(others)}",
-        "(a) residual/r > 0.1 and more than twice the worst of (b)-(d)", ok,
+        "fit-5a3-q1-exception", st, "fig:5a3 and text", "visible disagreement in (a) only",
+        f"residual / |b1 - b1q|: (a) {_e(rel['a'])}, worst of (b)-(d) {_e(others)}",
+        "(a) exceeds and (b)-(d) satisfy the rule: " + _MU_RULE, ok,
         values={f"fig:5a3({k})": v for k, v in rel.items()},
+    )
+
+
+def _c_caption_5a1p(ctx):
+    printed = ctx.evidence.get("fig5a1p_printed", {})
+    st = ("fig:5a1' uses the gains of fig:5a1, as the text says (its caption prints the "
+          "sigma = pi/3 gains of fig:5b1 for rows q = 2-4)")
+    if not printed:
+        return Claim("caption-5a1p", st, "fig:5a1' caption and text", "text: same b1 as fig:5a1",
+                     "not evaluated", "needs the printed-gain evidence runs", None)
+    left = {k: float(ds["r"].values[-1]) for k, ds in printed.items() if ds.attrs["left"]}
+    ours_left = [float(ctx.panel_run("fig:5a1", p.label)["r"].values[-1])
+                 for p in ctx.panels("fig:5a1", "left")]
+    ok = min(left.values()) > 1e-3 and max(ours_left) < 1e-6
+    return Claim(
+        "caption-5a1p", st, "fig:5a1' caption and text", "text: same b1 as fig:5a1",
+        f"printed gains, left column (q=2-4): r = {', '.join(_e(v) for v in left.values())} "
+        f"(modulated); fig:5a1 gains, left column: max r = {_e(max(ours_left))} (twisted)",
+        "with the printed gains the left column would not show the twisted state (r > 1e-3), "
+        "so the printed caption contradicts the figure's design; fig:5a1's gains do (r < 1e-6)",
+        ok, note="see errata: fig:5a1' caption", values={**left, "fig5a1_left_max": max(ours_left)},
     )
 
 
@@ -499,6 +546,7 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
     for f in ("fig:5a2", "fig:5b2", "fig:6a2", "fig:6b2"):
         c.append(_c_leading_term(ctx, f"fit-{f[4:]}", f, f"{f}: simulation and fitted leading "
                                  "term eq. (eqn:ss) coincide almost completely"))
+    c.append(_c_caption_5a1p(ctx))
     c.append(_c_deviation_fit(ctx, "fit-5a3-bcd", "fig:5a3", "bcd",
                               "fig:5a3 (b)-(d): deviation and leading-term estimate agree"))
     c.append(_c_5a3_exception(ctx))
@@ -525,7 +573,21 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
     for f in ("fig:5a4", "fig:5b4", "fig:6a4", "fig:6b4"):
         c.append(_c_bif_above(ctx, f))
     c.extend(_c_theory(ctx))
+    for claim in c:
+        if claim.agrees is False and claim.id in EXPLANATIONS:
+            claim.note = (claim.note + " " if claim.note else "") + EXPLANATIONS[claim.id]
     return c
+
+
+#: Why a claim may not agree, from the evidence collected for it (docs/errata.md has more).
+EXPLANATIONS = {
+    "dev-6a-left": (
+        "Not reproduced: the slowest mode decays like exp(-(b1 - b1q) t) = exp(-0.02 * 1000) "
+        "= 2e-9 from an initial amplitude of about 0.1 (the random initial condition), which "
+        "predicts about 1e-10, as found for seeds 0-3 (8e-11 to 1.3e-10 for the worst q) and "
+        "looser tolerances; the paper's 1e-11 is a decade below that (errata)."
+    ),
+}
 
 
 #: Identifiers of the claims, in report order (kept in sync by a test).
@@ -533,8 +595,8 @@ CLAIM_IDS = (
     "dev-5-left", "dev-6a-left", "dev-6b-left", "omega-t-5a", "omega-t-5b", "omega-t-target",
     "no-rotation-5b", "osc-5b-right", "osc-5b-left", "osc-6b-right", "osc-6b-left",
     "modulated-5a", "modulated-6a", "converged-5a1", "converged-5b1", "converged-6a1",
-    "converged-6b1", "fit-5a2", "fit-5b2", "fit-6a2", "fit-6b2", "fit-5a3-bcd",
-    "fit-5a3-q1-exception", "fit-5b3", "fit-6a3", "fit-6b3", "b1-straddle-5a1",
+    "converged-6b1", "fit-5a2", "fit-5b2", "fit-6a2", "fit-6b2", "caption-5a1p",
+    "fit-5a3-bcd", "fit-5a3-q1-exception", "fit-5b3", "fit-6a3", "fit-6b3", "b1-straddle-5a1",
     "b1-straddle-5b1", "b1-straddle-6a1", "b1-straddle-6b1", "period-5b1", "period-6b1",
     "bif-5a4-bc", "bif-5a4-ad", "bif-5b4", "bif-6a4", "bif-6b4", "bif-zero-5a4", "bif-zero-5b4",
     "bif-zero-6a4", "bif-zero-6b4", "zeta0", "b1q-kappa05", "beta1bar-kappa05",

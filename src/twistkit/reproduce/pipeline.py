@@ -183,7 +183,10 @@ def reproduce(
     bif = bifurcation_runs(exps, mode)
     evidence = [replace(s, target="network", store="point") for s in traj
                 if s.kappa == 0.4 and s.sigma != 0]
-    specs: list[RunSpec] = traj + bif + evidence
+    from .experiments import FIG_5A1P_AS_PRINTED, _spec
+
+    printed = [(p, replace(_spec(p, mode, "point"))) for p in FIG_5A1P_AS_PRINTED if p.q > 1]
+    specs: list[RunSpec] = traj + bif + evidence + [s for _, s in printed]
 
     t0 = time.perf_counter()
     cache = RunCache(out / "cache" / "runs")
@@ -228,8 +231,6 @@ def reproduce(
 
     def panel_run(fig_id: str, label: str):
         p = next(p for p in by_id[fig_id].panels if p.label == label)
-        from .experiments import _spec
-
         return runs[_spec(p, mode, "trajectory").key()]
 
     def bif_ds(fig_id: str):
@@ -243,8 +244,15 @@ def reproduce(
     net = {}
     for s in evidence:
         net[s.label()] = runs[s.key()]
+    as_printed = {}
+    for p, s in printed:
+        ds = runs[s.key()]
+        ds.attrs["left"] = int(p.column == "left")
+        as_printed[f"({p.label}) q={p.q} b1={p.b1:g}"] = ds
     ctx = claims_mod.ClaimContext(experiments=by_id, panel_run=panel_run, bif=bif_ds,
-                                  t_end=mode.t_end, evidence={"network_target": net},
+                                  t_end=mode.t_end,
+                                  evidence={"network_target": net,
+                                            "fig5a1p_printed": as_printed},
                                   theory=theory)
     claims = [c.to_dict() for c in claims_mod.evaluate_claims(ctx)]
     write_text_atomic(out / "claims.json", to_json(claims, indent=1))
