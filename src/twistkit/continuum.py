@@ -32,10 +32,8 @@ def box_kernel_multipliers(modes: int, kappa: float) -> np.ndarray:
     nz = k != 0
     out[nz] = np.sin(2 * np.pi * k[nz] * kappa) / (np.pi * k[nz])
     out[~nz] = 2 * kappa
-    if modes % 2 == 0:
-        # The Nyquist mode of a real-valued grid function is ambiguous (+-M/2); the
-        # multiplier is even in k, so either sign gives the same value.
-        pass
+    # The Nyquist mode (k = -M/2 for even M) is ambiguous in sign; K is even in k, so either
+    # sign gives the same multiplier.
     return out
 
 
@@ -43,8 +41,8 @@ def interpolate_periodic(values: np.ndarray, points: int) -> np.ndarray:
     """Trigonometric interpolation of periodic samples on ``M`` points to ``points`` points.
 
     Exact for band-limited data; used to compare the CL with a network of ``n`` nodes at the
-    node positions ``j / n``.  ``points`` must be a multiple of ``M``... or any size: the
-    spectrum is zero-padded (or truncated) symmetrically.
+    node positions ``j / n``.  The spectrum is zero-padded (or truncated) symmetrically, so
+    ``points`` may be any size; values are returned at ``j / points``, ``j = 0..points-1``.
     """
     values = np.asarray(values, dtype=float)
     m = values.shape[-1]

@@ -115,8 +115,9 @@ def _scipy_method(name: str) -> Callable[..., Solution]:
                 max_step=max_step,
             )
         wall = time.perf_counter() - t0
-        y = res.y.T.copy()
-        t = res.t
+        y0 = np.asarray(y0, dtype=float)
+        y = np.asarray(res.y, dtype=float).T.reshape(-1, y0.size).copy()
+        t = np.asarray(res.t, dtype=float)
         if res.status == 0 and np.all(np.isfinite(y)):
             status, msg = Status.SUCCESS, Status.SUCCESS.message
         elif y.size and not np.all(np.isfinite(y)):
@@ -128,7 +129,7 @@ def _scipy_method(name: str) -> Callable[..., Solution]:
             t, y = t[:first_bad], y[:first_bad]
         else:
             reached = float(t[-1]) if len(t) else float(t_eval[0])
-            last_state = y[-1] if len(y) else np.asarray(y0, dtype=float)
+            last_state = y[-1] if len(y) else y0
             with np.errstate(all="ignore"):
                 finite_rhs = bool(np.all(np.isfinite(rhs(reached, last_state))))
             status = Status.SOLVER_FAILED if finite_rhs else Status.NONFINITE

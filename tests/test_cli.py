@@ -1,0 +1,136 @@
+"""The command line: simulate / plot, bad input, atomic output."""
+
+import json
+import subprocess
+
+import pytest
+
+from twistkit.cli import main
+
+SMALL = ["--n", "60", "--q", "2", "--kappa", "0.4", "--b1", "0.3", "--b3", "0.5",
+         "--t-end", "5", "--save-every", "1"]
+
+
+def run_cli(args, capsys):
+    code = main(args)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_simulate_json_has_required_keys(capsys):
+    code, out, err = run_cli(["simulate", *SMALL, "--sigma", "pi/3", "--json"], capsys)
+    assert code == 0, err
+    obj = json.loads(out)
+    for key in ("max_deviation", "r", "psi", "Omega_t", "t_end", "nfev", "wall_s"):
+        assert key in obj
+    assert obj["t_end"] == 5.0
+    assert obj["params"]["sigma"] == pytest.approx(1.0471975511965976)
+
+
+def test_simulate_writes_netcdf_and_plot_renders(tmp_path, capsys):
+    out = tmp_path / "run.nc"
+    code, text, err = run_cli(["simulate", *SMALL, "--out", str(out)], capsys)
+    assert code == 0, err
+    assert out.is_file() and "written" in text
+    from twistkit.io import open_dataset
+
+    ds = open_dataset(out)
+    assert ds["u"].shape == (6, 60)
+    assert json.loads(ds.attrs["settings"])["t_end"] == 5.0
+    figs = tmp_path / "figs"
+    code, text, err = run_cli(["plot", str(out), "--out", str(figs)], capsys)
+    assert code == 0, err
+    for name in ("time_history", "space_time", "final_state", "deviation"):
+        png = figs / f"{name}.png"
+        assert png.is_file() and png.stat().st_size > 5000
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cl_model_from_cli(capsys):
+    code, out, err = run_cli(["simulate", "--model", "cl", "--modes", "32", "--q", "1",
+                              "--b1", "0.3", "--t-end", "3", "--json"], capsys)
+    assert code == 0, err
+    assert json.loads(out)["model"] == "cl"
+
+
+@pytest.mark.parametrize(
+    "args, flag",
+    [
+        (["--kappa", "0.7"], "--kappa"),
+        (["--kappa", "0"], "--kappa"),
+        (["--kappa", "pi/"], "--kappa"),
+        (["--sigma", "__import__('os')"], "--sigma"),
+        (["--sigma", "inf"], "--sigma"),
+        (["--n", "2"], "--n"),
+        (["--n", "12.5"], "--n"),
+        (["--q", "0"], "--q"),
+        (["--q", "30"], "--q"),
+        (["--b1", "-0.1"], "--b1"),
+        (["--b3", "nan"], "--b3"),
+        (["--omega", "1/0"], "--omega"),
+        (["--t-end", "0"], "--t-end"),
+        (["--t-end", "-1"], "--t-end"),
+        (["--save-every", "100"], "--save-every"),
+        (["--rtol", "0"], "--rtol"),
+        (["--atol", "-1"], "--atol"),
+        (["--seed", "-3"], "--seed"),
+        (["--seed", "x"], "--seed"),
+        (["--method", "Euler"], "--method"),
+        (["--model", "pde"], "--model"),
+        (["--graph", "torus"], "--graph"),
+        (["--graph", "complete", "--kappa", "0.4"], "--kappa"),
+        (["--modes", "4", "--model", "cl"], "--modes"),
+        (["--target", "moon"], "--target"),
+    ],
+)
+def test_bad_input_one_line_exit_2_no_file(args, flag, tmp_path, capsys):
+    out = tmp_path / "bad.nc"
+    code, text, err = run_cli(["simulate", *SMALL, *args, "--out", str(out)], capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert flag in lines[0] and "Traceback" not in err
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_out_suffix_and_unknown_flag(tmp_path, capsys):
+    code, _, err = run_cli(["simulate", *SMALL, "--out", str(tmp_path / "x.txt")], capsys)
+    assert code == 2 and "--out" in err
+    with pytest.raises(SystemExit) as ex:
+        main(["simulate", "--bogus", "1"])
+    assert ex.value.code == 2
+
+
+def test_failed_run_keeps_previous_file_and_exits_1(tmp_path, capsys):
+    out = tmp_path / "run.nc"
+    assert main(["simulate", *SMALL, "--out", str(out)]) == 0
+    before = out.read_bytes()
+    code, _, err = run_cli(["simulate", *SMALL, "--b3", "1e308", "--out", str(out)], capsys)
+    assert code == 1
+    assert "failed" in err and "b3=1e+308" in err and "Traceback" not in err
+    assert out.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]
+
+
+def test_plot_rejects_missing_and_foreign_files(tmp_path, capsys):
+    code, _, err = run_cli(["plot", str(tmp_path / "none.nc")], capsys)
+    assert code == 2 and "does not exist" in err
+    junk = tmp_path / "junk.nc"
+    junk.write_text("not netcdf")
+    code, _, err = run_cli(["plot", str(junk)], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_console_entry_point_subprocess(python, subprocess_env, tmp_path):
+    bad = subprocess.run([python, "-m", "twistkit", "simulate", "--kappa", "0.9"],
+                         capture_output=True, text=True, env=subprocess_env, timeout=120)
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == (
+        "twistkit simulate: error: --kappa: 0.9 is out of range; allowed: 0 < kappa <= 1/2"
+    )
+    ok = subprocess.run([python, "-m", "twistkit", "simulate", *SMALL, "--json"],
+                        capture_output=True, text=True, env=subprocess_env, timeout=120)
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stderr == ""  # no progress bar when not on a terminal
+    json.loads(ok.stdout)
