@@ -70,7 +70,25 @@ def markdown_to_html(md: str) -> str:
             out.append("<ul>" + "".join(f"<li>{_inline(i)}</li>" for i in lst) + "</ul>")
             lst.clear()
 
+    table: list[list[str]] = []
+
+    def flush_table():
+        if not table:
+            return
+        rows = [r for r in table if not all(re.fullmatch(r":?-{2,}:?", c.strip()) for c in r)]
+        head, body = rows[0], rows[1:]
+        out.append("<table><tr>" + "".join(f"<th>{_inline(c.strip())}</th>" for c in head)
+                   + "</tr>" + "".join("<tr>" + "".join(f"<td>{_inline(c.strip())}</td>"
+                                                        for c in r) + "</tr>" for r in body)
+                   + "</table>")
+        table.clear()
+
     for line in md.splitlines():
+        if code is None and line.strip().startswith("|") and line.strip().endswith("|"):
+            flush()
+            table.append(line.strip()[1:-1].split("|"))
+            continue
+        flush_table()
         if code is not None:
             if line.strip().startswith("```"):
                 out.append("<pre>" + html.escape("\n".join(code)) + "</pre>")
@@ -100,6 +118,7 @@ def markdown_to_html(md: str) -> str:
             para.append(s)
     if code is not None:
         out.append("<pre>" + html.escape("\n".join(code)) + "</pre>")
+    flush_table()
     flush()
     return "\n".join(out)
 
