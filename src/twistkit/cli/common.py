@@ -99,7 +99,9 @@ def modes_from_args(args: argparse.Namespace) -> int:
     try:
         modes = int(str(args.modes))
     except ValueError:
-        raise ParameterError("modes", args.modes, "an integer modes >= 8", "not an integer") from None
+        raise ParameterError(
+            "modes", args.modes, "an integer modes >= 8", "not an integer"
+        ) from None
     if modes < 8:
         raise ParameterError("modes", args.modes, "an integer modes >= 8")
     return modes

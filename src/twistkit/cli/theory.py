@@ -1,0 +1,62 @@
+"""``twistkit theory``: linear stability, normal-form coefficients and predictions."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..params import ParameterError, parse_expr
+from .common import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "theory",
+        help="linear stability, centre-manifold coefficients and bifurcation predictions",
+        description="Sections 3-4 of the paper for one parameter set: the CL spectrum and "
+        "critical gain, the coefficients of eq. (ifex), beta_0 / beta_sigma with the "
+        "independent Galerkin value, and (with --b1/--n) stability and predicted amplitude.",
+    )
+    p.add_argument("--q", default="1", help="twist q >= 1 (default %(default)s)")
+    p.add_argument("--kappa", default="0.4", help="0 < kappa <= 1/2, e.g. 2/5 (default 0.4)")
+    p.add_argument("--sigma", default="0", help="phase lag |sigma| < pi/2, e.g. pi/3")
+    p.add_argument("--b3", default="0", help="cubic gain b3 >= 0 (default %(default)s)")
+    p.add_argument("--b1", default=None, help="evaluate stability and amplitude at this gain")
+    p.add_argument("--n", default=None, help="ring size for the finite-n critical gain")
+    p.add_argument("--graph", default="ring", help="graph for --n: ring or complete")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def _int(text: str, name: str, allowed: str) -> int:
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        raise ParameterError(name, text, allowed, "not an integer") from None
+    return value
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..theory import analyse
+
+    q = _int(args.q, "q", "an integer q >= 1")
+    kappa = parse_expr(args.kappa, "kappa")
+    sigma = parse_expr(args.sigma, "sigma")
+    b3 = parse_expr(args.b3, "b3")
+    b1 = None if args.b1 is None else parse_expr(args.b1, "b1")
+    n = None if args.n is None else _int(args.n, "n", "an integer n >= 3")
+    if args.graph not in ("ring", "complete"):
+        raise ParameterError("graph", args.graph, "ring or complete", "unknown")
+    if args.graph == "complete" and kappa != 0.5:
+        raise ParameterError("kappa", args.kappa, "kappa = 1/2 with --graph complete")
+    out = analyse(q, kappa, sigma, b3, b1=b1, n=n, graph=args.graph)
+    if args.json:
+        print_json(out)
+        return 0
+    for key, value in out.items():
+        if isinstance(value, float):
+            text = f"{value:.10g}" if math.isfinite(value) else str(value)
+        else:
+            text = str(value)
+        print(f"{key:>24}: {text}")
+    return 0

@@ -1,0 +1,256 @@
+"""Centre-manifold coefficients of the bifurcation at ``b1 = b_{1q}`` (section 4).
+
+Every formula of eq. (eqn:ifex), Proposition prop:4a, eqs. (eqn:beta1), (eqn:beta1s) and
+(eqn:beta1s') is implemented here once, as printed.  Each was checked against the
+independent Galerkin computation of :mod:`twistkit.theory.numerical` (which reads the
+coefficients off the CL vector field and computes the cubic normal-form coefficient with
+Kuznetsov's formula); they agree to rounding for q = 1..8 (tests, ``docs/theory.md``).
+
+Two printed statements of section 4 do *not* follow from these formulas and are corrected
+(``docs/errata.md``):
+
+- the kappa = 1/2 closed form of ``bar beta_{1 sigma}`` is
+  ``cos(sigma) sin^2(sigma) / (2 (4 - 3 cos^2 sigma))`` (:func:`beta1sigma_half`), not
+  ``3 cos(sigma) sin^2(sigma) / (2 (4 - 3 cos^2 sigma))`` (:func:`beta1sigma_half_published`);
+- ``mu_{2q} = -b_{1q} + chi_1(2q, q)`` (the definition in eq. (eqn:ifex)) is not
+  ``-kappa + sin(2 pi q kappa)/(2 pi q)`` except at kappa = 1/2.
+
+The definition of ``mu_j`` is used for every ``j != q`` (the printed ``j in N \\ {1}`` is a
+typo for ``N \\ {q}``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from .spectrum import b1q as _b1q
+from .spectrum import check_kappa, check_q, chi1, chi2, sup_mode_eigen_real
+
+__all__ = [
+    "a1",
+    "a2",
+    "mu",
+    "nu",
+    "NormalFormCoefficients",
+    "coefficients",
+    "beta1sigma_half",
+    "beta1sigma_half_published",
+    "predicted_r",
+    "hopf_period",
+]
+
+PI = math.pi
+
+
+def a1(q: int, j: int, kappa: float) -> float:
+    """``a_1(q, j)`` of section 4 (integers ``q >= 1``, ``j >= 0``)."""
+    q, kappa = check_q(q), check_kappa(kappa)
+    j = int(j)
+    if j == q:
+        return math.sin(4 * PI * q * kappa) / (4 * PI * q) - kappa
+    return (
+        q * math.sin(2 * PI * j * kappa) * math.cos(2 * PI * q * kappa)
+        - j * math.cos(2 * PI * j * kappa) * math.sin(2 * PI * q * kappa)
+    ) / (PI * (q * q - j * j))
+
+
+def a2(q: int, j: int, kappa: float) -> float:
+    """``a_2(q, j)`` of section 4 (integers ``q >= 1``, ``j >= 0``)."""
+    q, kappa = check_q(q), check_kappa(kappa)
+    j = int(j)
+    if j == q:
+        return -math.sin(4 * PI * q * kappa) / (4 * PI * q) - kappa
+    return (
+        j * math.sin(2 * PI * j * kappa) * math.cos(2 * PI * q * kappa)
+        - q * math.cos(2 * PI * j * kappa) * math.sin(2 * PI * q * kappa)
+    ) / (PI * (q * q - j * j))
+
+
+def mu(j, q: int, kappa: float, sigma: float):
+    """``mu_j = -b_{1q} + chi_1(j, q) cos(sigma)`` (eq. (eqn:ifex)), vectorised over ``j``.
+
+    The real part of the eigenvalue of mode ``j`` at ``b1 = b_{1q}``; defined for every
+    ``j != q`` (``mu_q = 0``).
+    """
+    return -_b1q(q, kappa, sigma) + chi1(j, q, kappa) * math.cos(sigma)
+
+
+def nu(j, q: int, kappa: float, sigma: float):
+    """``nu_j = chi_2(j, q) sin(sigma)`` (eq. (eqn:ifex)), vectorised over ``j``."""
+    return chi2(j, q, kappa) * math.sin(sigma)
+
+
+def beta1sigma_half(sigma: float) -> float:
+    """``bar beta_{1 sigma}`` at kappa = 1/2, any ``q``: ``cos s sin^2 s / (2 (4 - 3 cos^2 s))``.
+
+    Derived from eq. (eqn:beta1s') with the kappa = 1/2 values ``beta_1 = 1/4``,
+    ``delta_1 = -1/2``, ``delta_2 = 0``, ``rho_1 = -1/4``, ``rho_2 = +1/4``,
+    ``mu_2q = -cos(s)/2``, ``nu_q = sin(s)/2``, ``nu_2q = 0``; confirmed by the Galerkin
+    normal form and CL simulations (``docs/errata.md``).
+    """
+    c, s = math.cos(sigma), math.sin(sigma)
+    return c * s * s / (2 * (4 - 3 * c * c))
+
+
+def beta1sigma_half_published(sigma: float) -> float:
+    """The closed form printed in section 4.3 (three times too large, ``docs/errata.md``)."""
+    c, s = math.cos(sigma), math.sin(sigma)
+    return 3 * c * s * s / (2 * (4 - 3 * c * c))
+
+
+@dataclass(frozen=True)
+class NormalFormCoefficients:
+    """Coefficients of eqs. (eqn:ifex), prop:4a, (eqn:beta1), (eqn:beta1s), (eqn:beta1s').
+
+    ``beta`` is ``beta_0`` (eq. (eqn:beta1)) for ``sigma = 0`` and ``beta_sigma``
+    (eq. (eqn:beta1s)) otherwise; ``bifurcation`` is ``"pitchfork"`` (sigma = 0, a circle of
+    modulated twisted equilibria by the translation symmetry) or ``"hopf"``.
+    ``supercritical`` is ``beta > 0`` (the bifurcating family exists for ``b1 < b_{1q}``);
+    ``hypotheses_hold`` adds ``mu_j < 0`` for every ``j != q`` (Theorems thm:4a/thm:4b), i.e.
+    the family is stable; ``mu_max``/``mu_max_mode`` give the largest ``mu_j``, ``j != q``.
+    """
+
+    q: int
+    kappa: float
+    sigma: float
+    b3: float
+    b1q: float
+    beta1: float
+    beta2: float
+    delta1: float
+    delta2: float
+    rho1: float
+    rho2: float
+    mu2q: float
+    nuq: float
+    nu2q: float
+    c1: float
+    c2: float
+    beta1bar: float
+    beta1sigma: float
+    beta: float
+    bifurcation: str
+    supercritical: bool
+    hypotheses_hold: bool
+    mu_max: float
+    mu_max_mode: int
+
+    def to_dict(self) -> dict:
+        """Plain ``dict`` of the fields."""
+        return asdict(self)
+
+
+def _mu_max_other(q: int, kappa: float, sigma: float) -> tuple[float, int]:
+    """Upper bound of ``sup_{j != q} mu_j`` (exact when attained) and the mode attaining it."""
+    _, mode, upper, _ = sup_mode_eigen_real(q, kappa, sigma, exclude=q)
+    return upper - _b1q(q, kappa, sigma), mode
+
+
+def coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCoefficients:
+    """All centre-manifold coefficients of section 4 at ``(q, kappa, sigma, b3)``.
+
+    Parameters
+    ----------
+    q : int
+        Twist, ``q >= 1`` (the formulas are those printed "for q in [4]"; the Galerkin check
+        confirms them for every ``q`` tested, see ``docs/theory.md``).
+    kappa : float
+        ``0 < kappa <= 1/2``.
+    sigma : float
+        Phase lag, ``|sigma| < pi/2``.
+    b3 : float
+        Cubic gain, ``>= 0``.
+    """
+    q, kappa = check_q(q), check_kappa(kappa)
+    sigma, b3 = float(sigma), float(b3)
+    cs, sn = math.cos(sigma), math.sin(sigma)
+    A1 = lambda j: a1(q, j, kappa)  # noqa: E731
+    A2 = lambda j: a2(q, j, kappa)  # noqa: E731
+    beta1 = 3 / 8 * A2(0) - 1 / 2 * A2(q) + 1 / 8 * A2(2 * q)
+    beta2 = 1 / 4 * A1(q) - 1 / 8 * A1(2 * q)
+    delta1 = A1(q) - 1 / 2 * A1(2 * q)
+    delta2 = 1 / 2 * A2(0) - 1 / 2 * A2(2 * q)
+    rho1 = 1 / 2 * A1(q) - 1 / 4 * A1(2 * q)
+    rho2 = 1 / 4 * A2(0) - 1 / 2 * A2(q) + 1 / 4 * A2(2 * q)
+    b1q = _b1q(q, kappa, sigma)
+    mu2q = float(mu(2 * q, q, kappa, sigma))
+    nuq = float(nu(q, q, kappa, sigma))
+    nu2q = float(nu(2 * q, q, kappa, sigma))
+    w = 2 * nuq - nu2q
+    den = mu2q**2 + w**2
+    # Proposition prop:4a
+    c1 = (w * rho1 * cs - mu2q * rho2 * sn) / den
+    c2 = (mu2q * rho1 * cs - w * rho2 * sn) / den
+    # eq. (eqn:beta1): bar beta_1 (the sigma = 0 coefficient)
+    beta1bar = beta1 + delta1 * rho1 / (-_b1q(q, kappa, 0.0) + float(chi1(2 * q, q, kappa)))
+    # eq. (eqn:beta1s')
+    beta1sigma = beta1 * cs + (
+        mu2q * (delta1 * rho1 + delta2 * rho2)
+        + mu2q * (delta1 * rho1 - delta2 * rho2) * math.cos(2 * sigma)
+        + w * (delta1 * rho2 - delta2 * rho1) * math.sin(2 * sigma)
+    ) / (2 * den)
+    if sigma == 0.0:
+        bifurcation = "pitchfork"
+        beta = 0.75 * b3 + beta1bar  # beta_0
+    else:
+        bifurcation = "hopf"
+        beta = 0.75 * b3 + beta1sigma  # beta_sigma
+    mu_max, mu_mode = _mu_max_other(q, kappa, sigma)
+    supercritical = bool(beta > 0)
+    hypotheses = bool(supercritical and mu_max < 0 and (sigma == 0.0 or nuq != 0.0))
+    return NormalFormCoefficients(
+        q=q,
+        kappa=kappa,
+        sigma=sigma,
+        b3=b3,
+        b1q=b1q,
+        beta1=beta1,
+        beta2=beta2,
+        delta1=delta1,
+        delta2=delta2,
+        rho1=rho1,
+        rho2=rho2,
+        mu2q=mu2q,
+        nuq=nuq,
+        nu2q=nu2q,
+        c1=c1,
+        c2=c2,
+        beta1bar=beta1bar,
+        beta1sigma=beta1sigma,
+        beta=beta,
+        bifurcation=bifurcation,
+        supercritical=supercritical,
+        hypotheses_hold=hypotheses,
+        mu_max=float(mu_max),
+        mu_max_mode=mu_mode,
+    )
+
+
+def predicted_r(
+    b1: float, q: int, kappa: float, sigma: float, b3: float, b1c: float | None = None
+) -> float:
+    """Amplitude ``r = sqrt(-(b1 - b1c)/beta)`` of the bifurcating family, eq. (eqn:rth).
+
+    ``b1c`` defaults to the CL ``b_{1q}``; pass the finite-n critical gain
+    (:func:`~twistkit.theory.spectrum.finite_n_critical_b1`) to predict a KM run.  Returns
+    ``0.0`` for ``b1 >= b1c`` (the twisted state itself) and ``nan`` when ``beta <= 0`` (no
+    small-amplitude family below ``b1c``: subcritical).
+    """
+    nf = coefficients(q, kappa, sigma, b3)
+    ref = nf.b1q if b1c is None else float(b1c)
+    b1 = float(b1)
+    if b1 >= ref:
+        return 0.0
+    if nf.beta <= 0:
+        return float("nan")
+    return math.sqrt(-(b1 - ref) / nf.beta)
+
+
+def hopf_period(q: int, kappa: float, sigma: float) -> float:
+    """Period ``2 pi / |nu_q|`` of the oscillating twisted solutions (Theorem thm:4b).
+
+    ``inf`` for ``sigma = 0`` (pitchfork: equilibria).
+    """
+    n = float(nu(q, q, kappa, sigma))
+    return math.inf if n == 0 else 2 * math.pi / abs(n)

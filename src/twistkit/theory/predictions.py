@@ -1,0 +1,134 @@
+"""Predictions of Theorems thm:4a and thm:4b for one parameter set (``twistkit theory``).
+
+:func:`analyse` gathers the linear theory (section 3), the centre-manifold coefficients
+(section 4), the independent Galerkin value of ``beta`` and, optionally, what happens at a
+given gain ``b1`` (CL and/or an ``n``-node ring).  Its dict is exactly the ``--json`` output
+of ``twistkit theory``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..params import ParameterError
+from .normal_form import coefficients, hopf_period
+from .numerical import numerical_normal_form
+from .spectrum import (
+    _check_b1,
+    check_kappa,
+    check_q,
+    check_sigma,
+    critical_b1,
+    finite_n_critical_b1,
+    is_stable,
+    kappa_q,
+    zeta0,
+)
+
+__all__ = ["analyse"]
+
+
+def _amplitude(b1: float, b1c: float, beta: float) -> float:
+    if b1 >= b1c:
+        return 0.0
+    if beta <= 0:
+        return float("nan")
+    return math.sqrt(-(b1 - b1c) / beta)
+
+
+def analyse(
+    q: int,
+    kappa: float,
+    sigma: float,
+    b3: float,
+    b1: float | None = None,
+    n: int | None = None,
+    graph: str = "ring",
+) -> dict[str, Any]:
+    """Linear and weakly nonlinear theory of the q-twisted state.
+
+    Parameters
+    ----------
+    q, kappa, sigma, b3
+        Model parameters (``q >= 1``, ``0 < kappa <= 1/2``, ``|sigma| < pi/2``, ``b3 >= 0``).
+    b1 : float, optional
+        A gain at which to evaluate stability and the predicted amplitude.
+    n : int, optional
+        Number of oscillators of a ring for the finite-n critical gain.
+
+    Returns
+    -------
+    dict
+        Keys ``zeta0, kappa_q, b1q, critical_b1, critical_mode, beta1, beta2, delta1,
+        delta2, rho1, rho2, mu2q, nuq, nu2q, c1, c2, beta1bar, beta1sigma, beta,
+        beta_numerical, beta_rel_diff, bifurcation, supercritical, hypotheses_hold, mu_max,
+        mu_max_mode, hopf_period``; with ``b1`` also ``stable``, ``predicted_r`` and (Hopf)
+        ``hopf_period_corrected`` (period including the ``O(r^2)`` frequency shift
+        ``-Im(c_1) r^2/4`` of the Galerkin normal form); with ``n`` also
+        ``finite_n_critical_b1``, ``finite_n_critical_mode``; with both also ``stable_finite_n``
+        and ``predicted_r_finite_n`` (eq. (eqn:rth) with the finite-n critical gain).
+        ``beta`` is ``beta_0`` for ``sigma = 0`` and ``beta_sigma`` otherwise.
+    """
+    q = check_q(q)
+    kappa = check_kappa(kappa)
+    sigma = check_sigma(sigma)
+    b3 = float(b3)
+    if not (math.isfinite(b3) and b3 >= 0):
+        raise ParameterError("b3", b3, "a finite number b3 >= 0")
+    nf = coefficients(q, kappa, sigma, b3)
+    num = numerical_normal_form(q, kappa, sigma, b3)
+    b1c, mode = critical_b1(q, kappa, sigma)
+    out: dict[str, Any] = {
+        "q": q,
+        "kappa": kappa,
+        "sigma": sigma,
+        "b3": b3,
+        "zeta0": zeta0(),
+        "kappa_q": kappa_q(q),
+        "b1q": nf.b1q,
+        "critical_b1": b1c,
+        "critical_mode": mode,
+    }
+    for key in (
+        "beta1", "beta2", "delta1", "delta2", "rho1", "rho2", "mu2q", "nuq", "nu2q",
+        "c1", "c2", "beta1bar", "beta1sigma", "beta",
+    ):
+        out[key] = getattr(nf, key)
+    out["beta_numerical"] = num.beta
+    out["beta_rel_diff"] = (
+        abs(num.beta - nf.beta) / abs(num.beta) if num.beta != 0 else abs(nf.beta)
+    )
+    out.update(
+        bifurcation=nf.bifurcation,
+        supercritical=nf.supercritical,
+        hypotheses_hold=nf.hypotheses_hold,
+        mu_max=nf.mu_max,
+        mu_max_mode=nf.mu_max_mode,
+        hopf_period=hopf_period(q, kappa, sigma),
+    )
+    if mode != q:
+        out["note"] = (
+            f"the first mode to lose stability is l = {mode}, not q: the twisted state is "
+            f"already unstable at b1 = b1q"
+        )
+    if b1 is not None:
+        b1 = _check_b1(b1)
+        out["b1"] = b1
+        out["stable"] = is_stable(q, kappa, sigma, b1)
+        r = _amplitude(b1, nf.b1q, nf.beta)
+        out["predicted_r"] = r
+        if nf.bifurcation == "hopf":
+            rate = -nf.nuq + num.c1.imag * (r * r if math.isfinite(r) else 0.0) / 4
+            out["hopf_period_corrected"] = 2 * math.pi / abs(rate) if rate else math.inf
+    if n is not None:
+        if isinstance(n, bool) or not isinstance(n, int) or n < 3 or 2 * q >= n:
+            raise ParameterError("n", n, f"an integer n >= 3 with n > 2 q (q = {q})")
+        fb1, fmode = finite_n_critical_b1(n, q, kappa, sigma, graph)
+        out["n"] = n
+        out["finite_n_critical_b1"] = fb1
+        out["finite_n_critical_mode"] = fmode
+        if b1 is not None:
+            out["stable_finite_n"] = is_stable(q, kappa, sigma, b1, n=n, graph=graph)
+            out["predicted_r_finite_n"] = _amplitude(b1, fb1, nf.beta)
+    return out
