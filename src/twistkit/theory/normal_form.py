@@ -6,12 +6,17 @@ independent Galerkin computation of :mod:`twistkit.theory.numerical` (which read
 coefficients off the CL vector field and computes the cubic normal-form coefficient with
 Kuznetsov's formula); they agree to rounding for q = 1..8 (tests, ``docs/theory.md``).
 
-Two printed statements of section 4 do *not* follow from these formulas and are corrected
+Three printed statements of section 4 do *not* follow from these formulas and are corrected
 (``docs/errata.md``):
 
 - the kappa = 1/2 closed form of ``bar beta_{1 sigma}`` is
   ``cos(sigma) sin^2(sigma) / (2 (4 - 3 cos^2 sigma))`` (:func:`beta1sigma_half`), not
   ``3 cos(sigma) sin^2(sigma) / (2 (4 - 3 cos^2 sigma))`` (:func:`beta1sigma_half_published`);
+- ``c_2`` of Proposition prop:4a: the sign of its ``rho_2 sin(sigma)`` term is reversed in
+  print; solving the homological equation for ``w = xi_2q + i eta_2q = (c_1 - i c_2) z^2``
+  (``z = xi_q + i eta_q``) gives ``c_2 = (mu_2q rho_1 cos s + (2 nu_q - nu_2q) rho_2 sin s)/D``,
+  confirmed by the Galerkin centre manifold.  ``c2`` is the corrected value and
+  ``c2_published`` the printed one (they agree at sigma = 0);
 - ``mu_{2q} = -b_{1q} + chi_1(2q, q)`` (the definition in eq. (eqn:ifex)) is not
   ``-kappa + sin(2 pi q kappa)/(2 pi q)`` except at kappa = 1/2.
 
@@ -21,6 +26,7 @@ typo for ``N \\ {q}``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -127,6 +133,7 @@ class NormalFormCoefficients:
     nu2q: float
     c1: float
     c2: float
+    c2_published: float
     beta1bar: float
     beta1sigma: float
     beta: float
@@ -143,11 +150,21 @@ class NormalFormCoefficients:
 
 def _mu_max_other(q: int, kappa: float, sigma: float) -> tuple[float, int]:
     """Upper bound of ``sup_{j != q} mu_j`` (exact when attained) and the mode attaining it."""
-    _, mode, upper, _ = sup_mode_eigen_real(q, kappa, sigma, exclude=q)
-    return upper - _b1q(q, kappa, sigma), mode
+    b1 = _b1q(q, kappa, sigma)
+    _, mode, upper, _ = sup_mode_eigen_real(q, kappa, sigma, exclude=q, stop_below=b1)
+    return upper - b1, mode
 
 
 def coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCoefficients:
+    """All centre-manifold coefficients of section 4 (cached wrapper of :func:`_coefficients`).
+
+    See :func:`_coefficients` for the parameters.
+    """
+    return _coefficients(check_q(q), check_kappa(kappa), float(sigma), float(b3))
+
+
+@functools.lru_cache(maxsize=4096)
+def _coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCoefficients:
     """All centre-manifold coefficients of section 4 at ``(q, kappa, sigma, b3)``.
 
     Parameters
@@ -181,7 +198,10 @@ def coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCoe
     den = mu2q**2 + w**2
     # Proposition prop:4a
     c1 = (w * rho1 * cs - mu2q * rho2 * sn) / den
-    c2 = (mu2q * rho1 * cs - w * rho2 * sn) / den
+    # Printed: (mu2q rho1 cos - w rho2 sin)/den; the homological equation (and the Galerkin
+    # centre manifold) give + w rho2 sin (docs/errata.md).  Both are kept.
+    c2 = (mu2q * rho1 * cs + w * rho2 * sn) / den
+    c2_published = (mu2q * rho1 * cs - w * rho2 * sn) / den
     # eq. (eqn:beta1): bar beta_1 (the sigma = 0 coefficient)
     beta1bar = beta1 + delta1 * rho1 / (-_b1q(q, kappa, 0.0) + float(chi1(2 * q, q, kappa)))
     # eq. (eqn:beta1s')
@@ -216,6 +236,7 @@ def coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCoe
         nu2q=nu2q,
         c1=c1,
         c2=c2,
+        c2_published=c2_published,
         beta1bar=beta1bar,
         beta1sigma=beta1sigma,
         beta=beta,

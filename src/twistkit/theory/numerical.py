@@ -204,7 +204,9 @@ class NumericalNormalForm:
     ``c1``: Kuznetsov's cubic coefficient in ``z``; ``beta = -Re(c1)/4``; ``beta1sigma`` is
     ``beta - 3 b3 / 4`` (the b3-free part, comparable with ``bar beta_{1 sigma}``);
     ``lyapunov`` is the first Lyapunov coefficient ``Re(c1)/omega0`` (nan at ``omega0 = 0``);
-    ``truncation``/``grid`` the Galerkin size used.
+    ``truncation``/``grid`` the Galerkin size used; ``cm_c1``/``cm_c2`` the centre-manifold
+    coefficients of Proposition prop:4a, ``Re``/``Im`` of the ``exp(4 pi i q x)`` coefficient of
+    ``h20`` over 4 (since ``v_2q = h20_2q z^2 / 2`` and ``z = (xi_q - i eta_q)/2``).
     """
 
     q: int
@@ -219,6 +221,8 @@ class NumericalNormalForm:
     lyapunov: float
     truncation: int
     grid: int
+    cm_c1: float
+    cm_c2: float
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -259,6 +263,7 @@ def numerical_normal_form(
     c1 = 0.5 * g.coeff(total, g.q)
     beta = -c1.real / 4
     lyap = c1.real / w0 if abs(w0) > 1e-14 else float("nan")
+    h20_2q = g.coeff(h20, 2 * g.q)
     return NumericalNormalForm(
         q=g.q,
         kappa=g.kappa,
@@ -272,6 +277,8 @@ def numerical_normal_form(
         lyapunov=float(lyap),
         truncation=g.K,
         grid=g.M,
+        cm_c1=float(h20_2q.real / 4),
+        cm_c2=float(h20_2q.imag / 4),
     )
 
 

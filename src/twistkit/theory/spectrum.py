@@ -192,7 +192,13 @@ def cl_eigenvalues(l, q: int, kappa: float, sigma: float, b1: float):
 
 
 def sup_mode_eigen_real(
-    q: int, kappa: float, sigma: float, *, exclude: int | None = None, l_max: int = 1_000_000
+    q: int,
+    kappa: float,
+    sigma: float,
+    *,
+    exclude: int | None = None,
+    l_max: int = 1_000_000,
+    stop_below: float | None = None,
 ) -> tuple[float, int, float, int]:
     """``sup_{l in N, l != exclude} chi_1(l, q) cos(sigma)`` with a justified truncation.
 
@@ -200,6 +206,8 @@ def sup_mode_eigen_real(
     found exceeds ``cos(sigma) lim + |cos sigma| / (pi (L - q))``, the bound on every
     ``l > L`` (module docstring): the supremum is then attained and exact.  If ``l_max`` is
     reached first, the supremum lies in ``[max(best, cos(sigma) lim), max(best, bound)]``.
+    With ``stop_below``, the search also stops once that upper end is below ``stop_below``
+    (enough to decide a sign, e.g. ``mu_j < 0``).
 
     Returns
     -------
@@ -223,7 +231,7 @@ def sup_mode_eigen_real(
         tail = lim + abs(cs) / (math.pi * (big_l - q))
         if best > tail:
             return best, mode, best, big_l
-        if big_l >= l_max:
+        if big_l >= l_max or (stop_below is not None and max(best, tail) < stop_below):
             return max(best, lim), mode, max(best, tail), big_l
         big_l = min(4 * big_l, l_max)
 
