@@ -15,6 +15,8 @@ from .io import open_dataset, write_netcdf
 from .model import KuramotoProblem
 from .params import ParameterError, Params, RunSettings, default_omega, parse_expr
 from .simulate import SimulationError, SimulationResult, simulate, wrap
+from .steady import SteadyState, run_to_steady_state
+from .sweep import open_sweep, run_sweep
 
 __all__ = [
     "__version__",
@@ -44,4 +46,8 @@ __all__ = [
     "rotation",
     "open_dataset",
     "write_netcdf",
+    "run_to_steady_state",
+    "SteadyState",
+    "run_sweep",
+    "open_sweep",
 ]

@@ -21,6 +21,8 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError"]
 SUBCOMMANDS = [
     "simulate",
     "plot",
+    "sweep",
+    "bifurcation",
 ]
 
 

@@ -1,0 +1,80 @@
+"""``twistkit bifurcation``: r against b1 with the theory of eq. (eqn:rth)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..io import atomic_path
+from ..params import ParameterError
+from ..sweep import SweepStoreError, parse_values
+from . import CliError
+from .common import (
+    add_model_args,
+    add_run_args,
+    modes_from_args,
+    params_from_args,
+    print_json,
+    settings_from_args,
+)
+from .sweep import add_sweep_args, print_stats, sweep_options
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "bifurcation",
+        help="bifurcation diagram: steady-state r against b1 with the theory (eq. rth)",
+        description="Sweep b1 (on Dask, resumable), run each point to a steady state and "
+        "plot the amplitude r of the leading term (red dots) with the prediction "
+        "r = sqrt(-(b1 - b1c)/beta) for the CL b1q and the n-node critical b1 (black lines).",
+        conflict_handler="resolve",
+    )
+    add_model_args(p, defaults={"b3": "0.5"})
+    p.add_argument("--b1", required=True, metavar="START:STOP:COUNT",
+                   help="b1 axis: START:STOP:COUNT (inclusive) or V1,V2,...")
+    add_run_args(p)
+    add_sweep_args(p)
+    p.add_argument("--plot", default=None, metavar="FILE.png", help="write the diagram")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..bifurcation import bifurcation_diagram, plot_bifurcation
+
+    b1 = parse_values("b1", args.b1)
+    if (b1 < 0).any():
+        raise ParameterError("b1", args.b1, "values b1 >= 0")
+    base = params_from_args(argparse.Namespace(**{**vars(args), "b1": "0"}))
+    settings = settings_from_args(args)
+    modes = modes_from_args(args)
+    plot = None
+    if args.plot is not None:
+        plot = Path(args.plot)
+        if plot.suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise CliError(f"--plot: {args.plot!r} must end with .png, .pdf or .svg")
+    opts = sweep_options(args)
+    stats: dict = {}
+    try:
+        ds = bifurcation_diagram(
+            base.q, base.kappa, base.sigma, base.b3, b1, n=base.n, out=args.out,
+            settings=settings, omega=base.omega, target=base.target, model=args.model,
+            graph=args.graph, modes=modes, stats=stats, **opts,
+        )
+    except SweepStoreError as err:
+        raise CliError(str(err)) from None
+    if plot is not None:
+        fig = plot_bifurcation(ds)
+        with atomic_path(plot, suffix=plot.suffix) as tmp:
+            fig.savefig(tmp, dpi=150, format=plot.suffix[1:].lower())
+        stats["plot"] = str(plot)
+    theory = {k: ds.attrs[k] for k in ds.attrs if k.startswith("theory_")}
+    if args.json:
+        print_json({**stats, **theory, "b1": b1.tolist(), "r": ds["r"].values.tolist(),
+                    "converged_flags": ds["converged"].values.tolist()})
+    else:
+        print_stats(stats, ds)
+        for k, v in theory.items():
+            print(f"{k:>16}: {v:.6g}" if isinstance(v, float) else f"{k:>16}: {v}")
+        if plot is not None:
+            print(f"{'plot':>16}: {plot}")
+    return 0

@@ -1,0 +1,128 @@
+"""``twistkit sweep``: steady states over a grid of parameters, on Dask."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..params import ParameterError, parse_expr
+from ..sweep import SweepStoreError, parse_grid, run_sweep
+from . import CliError
+from .common import (
+    add_model_args,
+    add_run_args,
+    modes_from_args,
+    params_from_args,
+    print_json,
+    settings_from_args,
+)
+
+
+def add_sweep_args(p: argparse.ArgumentParser, *, out_required: bool = True) -> None:
+    """Execution, store and stationarity flags shared by ``sweep`` and ``bifurcation``."""
+    g = p.add_argument_group("sweep")
+    g.add_argument("--out", required=out_required, metavar="PATH",
+                   help="sweep store (a directory); rerunning the same command resumes it")
+    g.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="existing Dask scheduler (tcp://HOST:PORT or a scheduler file); "
+                   "default: an embedded LocalCluster on 127.0.0.1")
+    g.add_argument("--workers", default=None, metavar="N",
+                   help="workers of the embedded cluster (default: one per core)")
+    g.add_argument("--threads", action="store_true",
+                   help="run the embedded cluster's workers as threads of this process")
+    g.add_argument("--t-max", default=None,
+                   help="longest run of a point (default 10 t_end); --t-end is the shortest")
+    g.add_argument("--chunk", default=None,
+                   help="continuation length between stationarity tests (default t_end/2)")
+    g.add_argument("--rtol-r", default="1e-3", help="relative tolerance on r and the "
+                   "rotation rate of the stationarity test (default %(default)s)")
+    g.add_argument("--atol-r", default="1e-6",
+                   help="absolute tolerance on r (default %(default)s)")
+    g.add_argument("--save-final", action="store_true", help="store each point's final state")
+    g.add_argument("--retry-failed", action="store_true",
+                   help="recompute points recorded as failed")
+    g.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "sweep",
+        help="steady states over a parameter grid, on Dask (resumable)",
+        description="Run the model to a steady state at every point of a grid over model "
+        "parameters and run settings, on an embedded Dask LocalCluster or an existing Dask "
+        "cluster.  Each finished point is stored at once; rerunning the same command "
+        "computes only the missing points.",
+    )
+    add_model_args(p)
+    add_run_args(p)
+    p.add_argument("--grid", action="append", required=True, metavar="NAME=SPEC",
+                   help="NAME=START:STOP:COUNT or NAME=V1,V2,... (repeatable; NAME one of "
+                   "n q kappa sigma omega b1 b3 seed t_end save_every rtol atol max_step)")
+    add_sweep_args(p)
+    p.set_defaults(func=run)
+
+
+def sweep_options(args: argparse.Namespace) -> dict:
+    """The keyword arguments of :func:`twistkit.sweep.run_sweep` set by the sweep flags."""
+    workers = None
+    if args.workers is not None:
+        try:
+            workers = int(str(args.workers))
+        except ValueError:
+            raise ParameterError("workers", args.workers, "an integer workers >= 1",
+                                 "not an integer") from None
+        if workers < 1:
+            raise ParameterError("workers", args.workers, "an integer workers >= 1")
+    opts = {
+        "scheduler": args.scheduler,
+        "workers": workers,
+        "processes": not args.threads,
+        "t_max": None if args.t_max is None else parse_expr(args.t_max, "t_max"),
+        "chunk": None if args.chunk is None else parse_expr(args.chunk, "chunk"),
+        "rtol_r": parse_expr(args.rtol_r, "rtol_r"),
+        "atol_r": parse_expr(args.atol_r, "atol_r"),
+        "save_final": args.save_final,
+        "retry_failed": args.retry_failed,
+    }
+    for name in ("rtol_r", "atol_r"):
+        if not opts[name] > 0:
+            raise ParameterError(name, opts[name], f"{name} > 0")
+    if args.scheduler is not None and (args.workers is not None or args.threads):
+        raise CliError("--workers/--threads apply to the embedded cluster, not to --scheduler")
+    return opts
+
+
+def print_stats(stats: dict, ds) -> None:
+    for k in ("points", "computed", "reused", "failed", "converged", "wall_s", "path"):
+        v = stats.get(k)
+        print(f"{k:>10}: {v:.4g}" if isinstance(v, float) else f"{k:>10}: {v}")
+    statuses = ds["status"].values.ravel()
+    messages = ds["message"].values.ravel()
+    for status, message in zip(statuses, messages, strict=True):
+        if status != "success":
+            print(f"{'first fail':>10}: {message}")
+            break
+
+
+def run(args: argparse.Namespace) -> int:
+    params = params_from_args(args)
+    settings = settings_from_args(args)
+    modes = modes_from_args(args)
+    grid: dict = {}
+    for spec in args.grid:
+        name, values = parse_grid(spec)
+        if name in grid:
+            raise ParameterError("grid", name, "each parameter at most once", "repeated")
+        grid[name] = values
+    opts = sweep_options(args)
+    stats: dict = {}
+    try:
+        ds = run_sweep(params, settings, grid, out=args.out, model=args.model,
+                       graph=args.graph, modes=modes, stats=stats, **opts)
+    except SweepStoreError as err:
+        raise CliError(str(err)) from None
+    if args.json:
+        print_json({**stats, "dims": {k: int(ds.sizes[k]) for k in grid}})
+    else:
+        print_stats(stats, ds)
+    return 0
+
