@@ -558,7 +558,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
         n_workers=workers or default_workers(),
         threads_per_worker=1,
         processes=processes,
-        dashboard_address=None,
+        # The scheduler's HTTP server (health/metrics; a dashboard only if bokeh is
+        # installed) listens on a free port of 127.0.0.1, never on every interface.
+        dashboard_address="127.0.0.1:0",
+        worker_dashboard_address="127.0.0.1:0",
         silence_logs=logging.ERROR,
         **net,
     )

@@ -1,0 +1,210 @@
+"""Tests of twistkit.sweep: grids, the durable store, resumption, failures, real clusters."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from twistkit import Params, RunSettings, open_sweep, run_sweep, simulate
+from twistkit.integrate import METHODS, Solution, Status, register_method
+from twistkit.params import ParameterError
+from twistkit.steady import run_to_steady_state
+from twistkit.sweep import SweepStoreError, parse_grid, plan_sweep
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+BASE = Params(n=64, q=1, kappa=0.4, b1=0.1, b3=1.0)
+SET = RunSettings(t_end=40, save_every=1)
+OPTS = dict(t_max=200, processes=False, workers=2, progress=False)
+
+
+# ------------------------------------------------------------------ grids
+def test_parse_grid_forms():
+    name, v = parse_grid("b1=0.1:0.3:3")
+    assert name == "b1" and np.allclose(v, [0.1, 0.2, 0.3])
+    name, v = parse_grid("sigma=0,pi/3")
+    assert name == "sigma" and np.allclose(v, [0, math.pi / 3])
+    name, v = parse_grid("seed=0:4:5")
+    assert v.dtype.kind == "i" and v.tolist() == [0, 1, 2, 3, 4]
+    assert parse_grid("b3=0.5")[1].tolist() == [0.5]
+
+
+@pytest.mark.parametrize(
+    "spec, name",
+    [("b1=0:1:0", "grid b1 COUNT"), ("bogus=1,2", "grid"), ("b1", "grid"),
+     ("b1=0:1", "grid b1"), ("n=10.5,20", "grid n"), ("b1=0.1,0.1", "grid b1"),
+     ("b1=0:1:x", "grid b1 COUNT"), ("b1=0:1:1", "grid b1"), ("b1=__import__", "grid b1")],
+)
+def test_parse_grid_errors(spec, name):
+    with pytest.raises(ParameterError) as err:
+        parse_grid(spec)
+    assert err.value.name == name
+
+
+def test_plan_validates_every_point():
+    with pytest.raises(ParameterError) as err:
+        plan_sweep(BASE, SET, {"kappa": [0.3, 0.6]})
+    assert err.value.name == "kappa"
+    with pytest.raises(ParameterError) as err:
+        plan_sweep(BASE, SET, {"t_end": [40, 400]}, t_max=200)
+    assert err.value.name == "t_max"
+    with pytest.raises(ParameterError):
+        plan_sweep(BASE, SET, {"n": [64, 80]}, save_final=True)
+    plan = plan_sweep(BASE, SET, {"b1": [0.1, 0.2], "sigma": [0, 0.5]})
+    assert plan.shape == (2, 2) and plan.size == 4
+    # omega follows eq. (omega) along a sigma axis when the base used the default
+    assert plan.params[1].omega == pytest.approx(
+        -math.sin(2 * math.pi * 0.4) * math.sin(0.5) / math.pi
+    )
+
+
+# ------------------------------------------------------------------ results
+def test_sweep_matches_direct_runs(tmp_path):
+    st: dict = {}
+    grid = {"b1": [0.05, 0.3], "seed": [0, 1]}
+    ds = run_sweep(BASE, SET, grid, out=tmp_path / "s", save_final=True, stats=st, **OPTS)
+    assert dict(ds.sizes) == {"b1": 2, "seed": 2, "node": 64}
+    assert st["points"] == 4 and st["computed"] == 4 and st["reused"] == 0
+    for b1 in grid["b1"]:
+        for seed in grid["seed"]:
+            ss = run_to_steady_state(BASE.replace(b1=b1), SET.replace(seed=seed), t_max=200)
+            pt = ds.sel(b1=b1, seed=seed)
+            assert float(pt.r) == ss.r and float(pt.t_reached) == ss.t_reached
+            assert bool(pt.converged) == ss.converged and int(pt.nfev) == ss.nfev
+            np.testing.assert_array_equal(pt.v_final.values, ss.v)
+    assert (ds.r.sel(b1=0.3) < 1e-5).all() and (ds.r.sel(b1=0.05) > 0.1).all()
+    again = open_sweep(tmp_path / "s")
+    xr.testing.assert_identical(ds, again)
+    assert json.loads(again.attrs["config"])["grid"] == {"b1": [0.05, 0.3], "seed": [0, 1]}
+    assert "git_commit" in again.attrs and again.attrs["complete"] == 1
+
+
+def test_interrupted_sweep_resumes_and_equals_uninterrupted(tmp_path):
+    grid = {"b1": [0.05, 0.1, 0.2, 0.3]}
+
+    def stop_after_two(p):
+        if p["done"] == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(BASE, SET, grid, out=tmp_path / "a", **{**OPTS, "workers": 1, "progress": stop_after_two})
+
+    done = sorted((tmp_path / "a" / "points").glob("*.json"))
+    assert len(done) == 2
+    partial = open_sweep(tmp_path / "a")
+    assert (partial.status == "missing").sum() == 2 and partial.attrs["complete"] == 0
+    st: dict = {}
+    ds = run_sweep(BASE, SET, grid, out=tmp_path / "a", stats=st, **OPTS)
+    assert st["reused"] == 2 and st["computed"] == 2
+    ref = run_sweep(BASE, SET, grid, out=tmp_path / "b", **OPTS)
+    xr.testing.assert_equal(ds.drop_vars("wall_s"), ref.drop_vars("wall_s"))
+
+
+def test_store_of_other_configuration_is_refused(tmp_path):
+    run_sweep(BASE, SET, {"b1": [0.1]}, out=tmp_path / "s", **OPTS)
+    with pytest.raises(SweepStoreError, match="different configuration"):
+        run_sweep(BASE, SET, {"b1": [0.1, 0.2]}, out=tmp_path / "s", **OPTS)
+    with pytest.raises(SweepStoreError, match="different configuration"):
+        run_sweep(BASE.replace(b3=2.0), SET, {"b1": [0.1]}, out=tmp_path / "s", **OPTS)
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / "x").write_text("x")
+    with pytest.raises(SweepStoreError, match="not a twistkit sweep store"):
+        run_sweep(BASE, SET, {"b1": [0.1]}, out=tmp_path / "junk", **OPTS)
+
+
+def _fail_when_rtol_is_2e_9(rhs, y0, t_eval, rtol, atol, max_step=np.inf, progress=None):
+    if rtol == 2e-9:
+        return Solution(t_eval[:1], np.asarray(y0)[None, :], Status.NONFINITE,
+                        "the state became non-finite (test)")
+    return METHODS["DOP853"](rhs, y0, t_eval, rtol, atol, max_step, progress)
+
+
+def test_failed_point_is_recorded_and_sweep_goes_on(tmp_path):
+    register_method("test-fail", _fail_when_rtol_is_2e_9)
+    st: dict = {}
+    ds = run_sweep(BASE, SET.replace(method="test-fail"), {"rtol": [1e-9, 2e-9, 3e-9]},
+                   out=tmp_path / "s", stats=st, **OPTS)
+    assert ds.status.values.tolist() == ["success", "nonfinite", "success"]
+    assert "non-finite (test)" in str(ds.message.sel(rtol=2e-9).values)
+    assert not bool(ds.converged.sel(rtol=2e-9)) and st["failed"] == 1
+    assert np.isfinite(ds.r.sel(rtol=1e-9)) and np.isfinite(ds.r.sel(rtol=3e-9))
+    st2: dict = {}
+    run_sweep(BASE, SET.replace(method="test-fail"), {"rtol": [1e-9, 2e-9, 3e-9]},
+              out=tmp_path / "s", stats=st2, **OPTS)
+    assert st2["computed"] == 0  # failures are results too; --retry-failed recomputes
+    run_sweep(BASE, SET.replace(method="test-fail"), {"rtol": [1e-9, 2e-9, 3e-9]},
+              out=tmp_path / "s", stats=st2, retry_failed=True, **OPTS)
+    assert st2["computed"] == 1
+
+
+# ------------------------------------------------------------------ a real cluster
+def _spawn(args, log):
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    return subprocess.Popen([sys.executable, "-m", *args], env=env, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+@pytest.mark.slow
+def test_real_cluster_survives_worker_death(tmp_path):
+    from distributed import Client
+
+    sched_file = tmp_path / "scheduler.json"
+    log = open(tmp_path / "cluster.log", "w")  # noqa: SIM115
+    procs = [_spawn(["distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+                     "--no-dashboard", "--scheduler-file", str(sched_file)], log)]
+    try:
+        deadline = time.monotonic() + 60
+        while not sched_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        workers = [
+            _spawn(["distributed.cli.dask_worker", "--scheduler-file", str(sched_file),
+                    "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"],
+                   log)
+            for _ in range(2)
+        ]
+        procs += workers
+        watcher = Client(address, timeout=30)
+        watcher.wait_for_workers(2, timeout=60)
+        pid_of = watcher.run(os.getpid)
+        killed = {}
+
+        def kill_busy_worker(p):
+            if killed:
+                return
+            busy = [a for a, tasks in watcher.processing().items() if tasks]
+            target = next(w for w in workers if w.pid == pid_of[busy[0]])
+            killed["tasks"] = watcher.processing()[busy[0]]
+            target.send_signal(signal.SIGKILL)
+            target.wait(10)
+
+        grid = {"b1": [0.05, 0.08, 0.1, 0.15, 0.2, 0.3]}
+        settings = RunSettings(t_end=60, save_every=1)
+        st: dict = {}
+        ds = run_sweep(BASE, settings, grid, out=tmp_path / "s", scheduler=address,
+                       t_max=300, progress=kill_busy_worker, stats=st)
+        watcher.close()
+        assert killed["tasks"]  # the worker was killed with work assigned to it
+        assert workers[0].poll() is not None or workers[1].poll() is not None
+        assert st["computed"] == 6 and st["failed"] == 0
+        assert (ds.status == "success").all()
+        for b1 in grid["b1"]:
+            pt = ds.sel(b1=b1)
+            ref = simulate(BASE.replace(b1=b1), settings.replace(t_end=float(pt.t_reached)))
+            assert float(pt.r) == pytest.approx(ref.summary()["r"], rel=1e-6, abs=1e-9)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait(10)
+        log.close()
