@@ -96,8 +96,8 @@ def test_interrupted_sweep_resumes_and_equals_uninterrupted(tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(BASE, SET, grid, out=tmp_path / "a", **{**OPTS, "workers": 1, "progress": stop_after_two})
-
+        run_sweep(BASE, SET, grid, out=tmp_path / "a",
+                  **{**OPTS, "workers": 1, "progress": stop_after_two})
     done = sorted((tmp_path / "a" / "points").glob("*.json"))
     assert len(done) == 2
     partial = open_sweep(tmp_path / "a")
