@@ -23,6 +23,8 @@ SUBCOMMANDS = [
     "plot",
     "theory",
     "table1",
+    "sweep",
+    "bifurcation",
 ]
 
 
