@@ -10,36 +10,14 @@ import pytest
 
 from twistkit import Params, RunSettings
 from twistkit.bifurcation import (
-    _fallback_coefficients,
-    _fallback_finite_n_critical_b1,
     bifurcation_diagram,
     plot_bifurcation,
     predicted_r,
     theory,
 )
 from twistkit.cli import main
-from twistkit.model import KuramotoProblem
 from twistkit.steady import run_to_steady_state
-
-
-@pytest.mark.parametrize("q, kappa, sigma", [(1, 0.4, 0.0), (2, 0.4, math.pi / 3), (2, 0.5, 0)])
-def test_finite_n_critical_b1_is_the_dense_jacobians(q, kappa, sigma):
-    # Independent route: eigenvalues of the dense Jacobian of the KM at the twisted state.
-    n = 40
-    b1c, mode = _fallback_finite_n_critical_b1(n, q, kappa, sigma)
-    jac = KuramotoProblem(Params(n=n, q=q, kappa=kappa, sigma=sigma), "ring").jacobian()
-    re = np.sort(np.linalg.eigvals(jac).real)
-    # drop the zero eigenvalue of the uniform mode (phase shift)
-    nonzero = np.delete(re, np.argmin(np.abs(re)))
-    assert b1c == pytest.approx(nonzero.max(), abs=1e-12)
-    assert mode == q
-
-
-def test_finite_n_critical_b1_tends_to_cl_b1q():
-    co = _fallback_coefficients(2, 0.4, math.pi / 3, 0.5)
-    errs = [abs(_fallback_finite_n_critical_b1(n, 2, 0.4, math.pi / 3)[0] - co.b1q)
-            for n in (250, 1000, 4000)]
-    assert errs[2] < errs[1] < errs[0] and errs[2] < 1e-4
+from twistkit.theory.normal_form import coefficients
 
 
 @pytest.mark.parametrize("sigma", [0.0, math.pi / 3])
@@ -47,7 +25,7 @@ def test_beta_against_cl_simulations(sigma):
     # Independent route for beta (eq. (eqn:beta1s')): the steady amplitude of the CL at two
     # distances mu = b1q - b1, extrapolated linearly in mu to mu = 0, gives 1 / beta.
     q, kappa, b3 = 1, 0.5, 0.5
-    co = _fallback_coefficients(q, kappa, sigma, b3)
+    co = coefficients(q, kappa, sigma, b3)
     est = []
     for mu in (0.01, 0.005):
         p = Params(n=64, q=q, kappa=kappa, sigma=sigma, b1=co.b1q - mu, b3=b3)

@@ -7,10 +7,8 @@ eq. (eqn:rth), ``r = sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c`` and ``r = 0`` a
 lines, once with the CL bifurcation point ``b1c = b1q`` of eq. (eqn:b1q) (solid) and once
 with the critical ``b1`` of the network of ``n`` nodes (dashed).
 
-The coefficients come from :mod:`twistkit.theory` when it is installed.  Until then a
-private fallback (:func:`_fallback_coefficients`, :func:`_fallback_finite_n_critical_b1`,
-marked ``FALLBACK`` below) computes them from the paper's formulas; it is to be removed once
-:mod:`twistkit.theory` is on main.
+The coefficients come from :mod:`twistkit.theory` (``normal_form.coefficients``,
+``spectrum.finite_n_critical_b1``).
 """
 
 from __future__ import annotations
@@ -25,119 +23,9 @@ from typing import Any
 import numpy as np
 
 from .params import Params, RunSettings
+from .theory import normal_form, spectrum
 
 __all__ = ["Theory", "theory", "bifurcation_diagram", "plot_bifurcation", "predicted_r"]
-
-
-# ============================================================================ FALLBACK
-# Private stand-in for twistkit.theory (normal_form.coefficients, normal_form.predicted_r,
-# spectrum.finite_n_critical_b1), used only while that module is not importable.  Remove
-# this block (down to "END FALLBACK") after twistkit.theory lands on main.
-@dataclass(frozen=True)
-class _FallbackCoefficients:
-    b1q: float
-    beta: float
-    beta1_bar: float
-    nu_q: float
-
-
-def _chi1(ell: int, q: int, kappa: float) -> float:
-    """``chi_1(l, q)`` of section 3 (eigenvalue ``chi_1 cos sigma - b1 -+ i chi_2 sin sigma``)."""
-    pi = math.pi
-    if ell == q:
-        return kappa + math.sin(4 * pi * q * kappa) / (4 * pi * q) - math.sin(
-            2 * pi * q * kappa
-        ) / (pi * q)
-    return (
-        math.sin(2 * pi * (ell - q) * kappa) / (2 * pi * (ell - q))
-        + math.sin(2 * pi * (ell + q) * kappa) / (2 * pi * (ell + q))
-        - math.sin(2 * pi * q * kappa) / (pi * q)
-    )
-
-
-def _chi2(ell: int, q: int, kappa: float) -> float:
-    pi = math.pi
-    if ell == q:
-        return kappa - math.sin(4 * pi * q * kappa) / (4 * pi * q)
-    return math.sin(2 * pi * (ell - q) * kappa) / (2 * pi * (ell - q)) - math.sin(
-        2 * pi * (ell + q) * kappa
-    ) / (2 * pi * (ell + q))
-
-
-def _a1(q: int, j: int, kappa: float) -> float:
-    pi = math.pi
-    if j == q:
-        return math.sin(4 * pi * q * kappa) / (4 * pi * q) - kappa
-    return (
-        q * math.sin(2 * pi * j * kappa) * math.cos(2 * pi * q * kappa)
-        - j * math.cos(2 * pi * j * kappa) * math.sin(2 * pi * q * kappa)
-    ) / (pi * (q * q - j * j))
-
-
-def _a2(q: int, j: int, kappa: float) -> float:
-    pi = math.pi
-    if j == q:
-        return -math.sin(4 * pi * q * kappa) / (4 * pi * q) - kappa
-    return (
-        j * math.sin(2 * pi * j * kappa) * math.cos(2 * pi * q * kappa)
-        - q * math.cos(2 * pi * j * kappa) * math.sin(2 * pi * q * kappa)
-    ) / (pi * (q * q - j * j))
-
-
-def _fallback_coefficients(q: int, kappa: float, sigma: float, b3: float):
-    """``b1q`` (eq. (eqn:b1q)) and ``beta`` (eqs. (eqn:beta1), (eqn:beta1s), (eqn:beta1s'))."""
-    b1q = _chi1(q, q, kappa) * math.cos(sigma)
-    a1q, a12q = _a1(q, q, kappa), _a1(q, 2 * q, kappa)
-    a20, a2q, a22q = _a2(q, 0, kappa), _a2(q, q, kappa), _a2(q, 2 * q, kappa)
-    beta1 = 3 / 8 * a20 - a2q / 2 + a22q / 8
-    delta1 = a1q - a12q / 2
-    delta2 = (a20 - a22q) / 2
-    rho1 = a1q / 2 - a12q / 4
-    rho2 = a20 / 4 - a2q / 2 + a22q / 4
-    mu2q = -b1q + _chi1(2 * q, q, kappa) * math.cos(sigma)
-    nu_q = _chi2(q, q, kappa) * math.sin(sigma)
-    dnu = 2 * nu_q - _chi2(2 * q, q, kappa) * math.sin(sigma)
-    beta1_bar = beta1 * math.cos(sigma) + (
-        mu2q * (delta1 * rho1 + delta2 * rho2)
-        + mu2q * (delta1 * rho1 - delta2 * rho2) * math.cos(2 * sigma)
-        + dnu * (delta1 * rho2 - delta2 * rho1) * math.sin(2 * sigma)
-    ) / (2 * (mu2q**2 + dnu**2))
-    return _FallbackCoefficients(b1q, 0.75 * b3 + beta1_bar, beta1_bar, nu_q)
-
-
-def _fallback_finite_n_critical_b1(n: int, q: int, kappa: float, sigma: float):
-    """Largest ``b1`` at which the KM twisted state of ``n`` nodes is not linearly stable.
-
-    The Jacobian at the twisted state is circulant; on ``exp(2 pi i l k / n)`` its eigenvalue
-    is ``(1/n) sum_d w(d) cos(2 pi q d / n + sigma) (exp(2 pi i l d / n) - 1) - b1``, so the
-    critical ``b1`` is the largest real part over ``l = 1..n-1`` of the sum.
-    """
-    from .graphs import make_graph
-
-    w = make_graph("ring", n, kappa).offset_weights()
-    d = np.arange(n)
-    c = w * np.cos(2 * np.pi * q * d / n + sigma) / n
-    ell = np.arange(1, n // 2 + 1)
-    re = (c[None, :] * (np.cos(2 * np.pi * np.outer(ell, d) / n) - 1)).sum(axis=1)
-    k = int(np.argmax(re))
-    return float(re[k]), int(ell[k])
-
-
-def _fallback_predicted_r(b1, q, kappa, sigma, b3, b1c=None):
-    co = _fallback_coefficients(q, kappa, sigma, b3)
-    b1c = co.b1q if b1c is None else b1c
-    x = -(np.asarray(b1, dtype=float) - b1c) / co.beta
-    return np.sqrt(np.clip(x, 0.0, None)) if co.beta > 0 else np.full_like(x, np.nan)
-# ============================================================================ END FALLBACK
-
-
-def _theory_module():
-    """``(normal_form, spectrum)`` of :mod:`twistkit.theory`, or ``None`` (lazy import)."""
-    try:
-        from .theory import normal_form, spectrum
-    except ImportError:
-        return None
-    return normal_form, spectrum
 
 
 @dataclass(frozen=True)
@@ -158,41 +46,27 @@ class Theory:
     def r(self, b1: np.ndarray, finite_n: bool = False) -> np.ndarray:
         """Eq. (eqn:rth) on the branch ``b1 < b1c``, ``0`` above (nan if ``beta <= 0``)."""
         b1c = self.b1c_n if finite_n else self.b1q
-        mod = _theory_module()
-        if mod is not None:
-            return np.asarray(
-                mod[0].predicted_r(b1, self.q, self.kappa, self.sigma, self.b3, b1c=b1c), float
-            )
-        return _fallback_predicted_r(b1, self.q, self.kappa, self.sigma, self.b3, b1c=b1c)
+        return np.asarray(
+            normal_form.predicted_r(b1, self.q, self.kappa, self.sigma, self.b3, b1c=b1c),
+            float,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
 
 
 def theory(q: int, kappa: float, sigma: float, b3: float, n: int | None = None) -> Theory:
-    """The coefficients of eq. (eqn:rth) from :mod:`twistkit.theory` (or the fallback)."""
-    mod = _theory_module()
-    if mod is not None:
-        normal_form, spectrum = mod
-        co = normal_form.coefficients(q, kappa, sigma, b3)
-        b1q, beta = float(co.b1q), float(co.beta)
-        b1c, mode = spectrum.finite_n_critical_b1(n, q, kappa, sigma) if n else (b1q, q)
-        source = "twistkit.theory"
-    else:
-        co = _fallback_coefficients(q, kappa, sigma, b3)
-        b1q, beta = co.b1q, co.beta
-        b1c, mode = _fallback_finite_n_critical_b1(n, q, kappa, sigma) if n else (b1q, q)
-        source = "twistkit.bifurcation fallback"
+    """The coefficients of eq. (eqn:rth) from :mod:`twistkit.theory`."""
+    co = normal_form.coefficients(q, kappa, sigma, b3)
+    b1q, beta = float(co.b1q), float(co.beta)
+    b1c, mode = spectrum.finite_n_critical_b1(n, q, kappa, sigma) if n else (b1q, q)
     return Theory(int(q), float(kappa), float(sigma), float(b3), n, b1q, beta, float(b1c),
-                  int(mode), source)
+                  int(mode), "twistkit.theory")
 
 
 def predicted_r(b1, q: int, kappa: float, sigma: float, b3: float, b1c: float | None = None):
     """Eq. (eqn:rth): ``sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c``, else 0 (``b1c = b1q``)."""
-    mod = _theory_module()
-    if mod is not None:
-        return mod[0].predicted_r(b1, q, kappa, sigma, b3, b1c=b1c)
-    return _fallback_predicted_r(b1, q, kappa, sigma, b3, b1c=b1c)
+    return normal_form.predicted_r(b1, q, kappa, sigma, b3, b1c=b1c)
 
 
 def bifurcation_diagram(

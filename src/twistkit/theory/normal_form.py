@@ -30,6 +30,8 @@ import functools
 import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from .spectrum import b1q as _b1q
 from .spectrum import check_kappa, check_q, chi1, chi2, sup_mode_eigen_real
 
@@ -249,23 +251,32 @@ def _coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCo
 
 
 def predicted_r(
-    b1: float, q: int, kappa: float, sigma: float, b3: float, b1c: float | None = None
-) -> float:
+    b1: float | np.ndarray,
+    q: int,
+    kappa: float,
+    sigma: float,
+    b3: float,
+    b1c: float | None = None,
+) -> float | np.ndarray:
     """Amplitude ``r = sqrt(-(b1 - b1c)/beta)`` of the bifurcating family, eq. (eqn:rth).
 
     ``b1c`` defaults to the CL ``b_{1q}``; pass the finite-n critical gain
     (:func:`~twistkit.theory.spectrum.finite_n_critical_b1`) to predict a KM run.  Returns
     ``0.0`` for ``b1 >= b1c`` (the twisted state itself) and ``nan`` when ``beta <= 0`` (no
-    small-amplitude family below ``b1c``: subcritical).
+    small-amplitude family below ``b1c``: subcritical).  ``b1`` may be an array (the result
+    then has its shape).
     """
     nf = coefficients(q, kappa, sigma, b3)
     ref = nf.b1q if b1c is None else float(b1c)
-    b1 = float(b1)
-    if b1 >= ref:
-        return 0.0
-    if nf.beta <= 0:
-        return float("nan")
-    return math.sqrt(-(b1 - ref) / nf.beta)
+    b1_arr = np.asarray(b1, dtype=float)
+    below = b1_arr < ref
+    with np.errstate(invalid="ignore"):
+        r = np.where(
+            below,
+            np.sqrt(np.abs(b1_arr - ref) / nf.beta) if nf.beta > 0 else np.nan,
+            0.0,
+        )
+    return float(r) if r.ndim == 0 else r
 
 
 def hopf_period(q: int, kappa: float, sigma: float) -> float:
