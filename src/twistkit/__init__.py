@@ -8,8 +8,20 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from .continuum import ContinuumProblem
+from .convergence import ConvergenceResult, convergence_study
 from .estimators import leading_term, max_deviation, order_parameter, rotation
-from .graphs import CompleteCoupling, Coupling, DenseCoupling, RingCoupling, make_graph
+from .graphons import Graphon, NearestNeighbourGraphon, read_adjacency
+from .graphs import (
+    CompleteCoupling,
+    Coupling,
+    DenseCoupling,
+    GraphSpec,
+    RingCoupling,
+    SparseCoupling,
+    SumCoupling,
+    WindowCoupling,
+    make_graph,
+)
 from .integrate import METHODS, Solution, Status, integrate
 from .io import open_dataset, write_netcdf
 from .model import KuramotoProblem
@@ -28,6 +40,15 @@ __all__ = [
     "CompleteCoupling",
     "DenseCoupling",
     "make_graph",
+    "SparseCoupling",
+    "SumCoupling",
+    "WindowCoupling",
+    "GraphSpec",
+    "Graphon",
+    "NearestNeighbourGraphon",
+    "read_adjacency",
+    "convergence_study",
+    "ConvergenceResult",
     "KuramotoProblem",
     "ContinuumProblem",
     "integrate",

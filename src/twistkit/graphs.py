@@ -8,6 +8,15 @@ weighted sums ``(1/n) sum_j w_kj z_j`` for a complex vector ``z``.  With
 
 so a single complex "matrix-vector product" serves the Kuramoto model for any graph.
 
+The operator is chosen by the structure of the graph: O(n) window sums for the circulant
+nearest-neighbour ring (:class:`RingCoupling`, :class:`WindowCoupling`) and the mean field
+(:class:`CompleteCoupling`); an O(nnz) sparse product for sparse graphs
+(:class:`SparseCoupling`, SciPy CSR); a BLAS product for dense ones (:class:`DenseCoupling`);
+and :class:`SumCoupling` for a deterministic window plus sparse random edges (the
+``w-random`` graph of the nearest-neighbour graphon).  Random graphs, graphons and
+adjacency files are built in :mod:`twistkit.graphons`; :func:`make_graph` and
+:class:`GraphSpec` build any of them by name.
+
 The nearest-neighbour graph of section 1.3 has ``w_kj = 1`` iff ``|k - j| <= n kappa`` or
 ``|k - j| >= n (1 - kappa)`` (self-loop included), i.e. iff the cyclic distance of ``k`` and
 ``j`` is at most ``p = floor(n kappa)``.  Its sums are window sums of width ``2p + 1``,
@@ -20,6 +29,8 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -30,6 +41,10 @@ __all__ = [
     "RingCoupling",
     "CompleteCoupling",
     "DenseCoupling",
+    "WindowCoupling",
+    "SparseCoupling",
+    "SumCoupling",
+    "GraphSpec",
     "ring_radius",
     "make_graph",
     "GRAPH_KINDS",
@@ -175,22 +190,293 @@ class DenseCoupling(Coupling):
         self.circulant = circulant
 
     def apply(self, z: np.ndarray) -> np.ndarray:
-        return (np.asarray(z) @ self.w.T) / self.n
+        # Real BLAS products of the real and imaginary parts: ``complex @ real`` would make
+        # NumPy copy the whole n x n matrix to complex on every call.
+        return _real_matmul(self.w, z) / self.n
 
     def dense(self) -> np.ndarray:
         return self.w.copy()
 
+    def describe(self) -> dict:
+        return {**super().describe(), **getattr(self, "info", {})}
 
-GRAPH_KINDS = ("ring", "complete")
+
+def _real_matmul(w: Any, z: np.ndarray) -> np.ndarray:
+    """``sum_j w_kj z_j`` along the last axis of ``z`` with a real (dense or sparse) ``w``.
+
+    Real and imaginary parts go through one real product with ``2 m`` right-hand sides, so
+    neither NumPy nor SciPy upcasts the matrix to complex.
+    """
+    z = np.asarray(z)
+    n = z.shape[-1]
+    flat = z.reshape(-1, n)
+    m = flat.shape[0]
+    if np.iscomplexobj(flat):
+        rhs = np.concatenate([flat.real, flat.imag], axis=0).T
+        out = np.asarray(w @ rhs)
+        res = out[:, :m] + 1j * out[:, m:]
+    else:
+        res = np.asarray(w @ flat.T.astype(float, copy=False))
+    return res.T.reshape(z.shape)
 
 
-def make_graph(kind: str, n: int, kappa: float) -> Coupling:
+class WindowCoupling(Coupling):
+    """Circulant window of radius ``p``: ``w_kj = 1`` iff the cyclic distance is ``<= p``.
+
+    The same O(n) prefix-sum operator as :class:`RingCoupling`, but parametrised by the
+    radius instead of ``kappa`` (the deterministic part of a ``w-random`` graph, whose
+    window is one or two nodes narrower than the ring's).  ``p = -1`` is the empty graph.
+    """
+
+    kind = "window"
+    circulant = True
+
+    def __init__(self, n: int, p: int):
+        if n < 1:
+            raise ParameterError("n", n, "an integer n >= 1")
+        if p < -1:
+            raise ParameterError("p", p, "an integer p >= -1")
+        self.n = int(n)
+        self.p = int(p)
+        self.full = 2 * self.p + 1 >= self.n
+
+    def apply(self, z: np.ndarray) -> np.ndarray:
+        n, p = self.n, self.p
+        z = np.asarray(z)
+        if p < 0:
+            return np.zeros(z.shape, dtype=np.result_type(z, float))
+        if self.full:
+            return np.broadcast_to(z.mean(axis=-1, keepdims=True), z.shape).copy()
+        ext = np.concatenate([z[..., n - p :], z, z[..., :p]], axis=-1)
+        cs = np.cumsum(ext, axis=-1)
+        out = cs[..., 2 * p :].copy()
+        out[..., 1:] -= cs[..., : n - 1]
+        return out / n
+
+    def offset_weights(self) -> np.ndarray:
+        if self.full:
+            return np.ones(self.n)
+        w = np.zeros(self.n)
+        if self.p >= 0:
+            w[: self.p + 1] = 1.0
+        if self.p > 0:
+            w[-self.p :] = 1.0
+        return w
+
+    def dense(self) -> np.ndarray:
+        d = (np.arange(self.n)[None, :] - np.arange(self.n)[:, None]) % self.n
+        return self.offset_weights()[d]
+
+    def describe(self) -> dict:
+        return {**super().describe(), "p": self.p}
+
+
+class SparseCoupling(Coupling):
+    """Any weight matrix stored as SciPy CSR, applied in O(nnz) per product.
+
+    Parameters
+    ----------
+    weights : scipy.sparse matrix or array
+        ``W[k, j] = w_kj``, the weight of the edge ``j -> k`` (row ``k`` receives).
+    circulant : bool, optional
+        Detected from the matrix when omitted (O(nnz)).
+    kind : str
+        Name reported by :meth:`describe` (``"sparse"``, ``"w-random"``, ...).
+    info : dict, optional
+        Extra entries for :meth:`describe` (seed, sparsity, source file, ...).
+    """
+
+    kind = "sparse"
+
+    def __init__(
+        self,
+        weights: Any,
+        circulant: bool | None = None,
+        *,
+        kind: str = "sparse",
+        info: dict | None = None,
+    ):
+        import scipy.sparse as sp
+
+        w = sp.csr_matrix(weights, dtype=float)
+        if w.shape[0] != w.shape[1]:
+            raise ParameterError("adjacency", w.shape, "a square n x n matrix", "not square")
+        w.sum_duplicates()
+        w.eliminate_zeros()
+        self.n = int(w.shape[0])
+        self.w = w
+        self.kind = kind
+        self.info = dict(info or {})
+        self.circulant = _sparse_is_circulant(w) if circulant is None else bool(circulant)
+
+    @property
+    def nnz(self) -> int:
+        return int(self.w.nnz)
+
+    def apply(self, z: np.ndarray) -> np.ndarray:
+        return _real_matmul(self.w, z) / self.n
+
+    def dense(self) -> np.ndarray:
+        return self.w.toarray()
+
+    def offset_weights(self) -> np.ndarray:
+        if not self.circulant:
+            raise TypeError(f"{self.kind} graph is not circulant")
+        return self.w.getrow(0).toarray().ravel()
+
+    def describe(self) -> dict:
+        return {**super().describe(), "nnz": self.nnz, **self.info}
+
+
+def _sparse_is_circulant(w: Any) -> bool:
+    """``True`` iff ``w[k, j]`` depends only on ``(j - k) mod n`` (O(nnz))."""
+    import scipy.sparse as sp
+
+    n = w.shape[0]
+    coo = w.tocoo()
+    shifted = sp.csr_matrix(
+        (coo.data, ((coo.row + 1) % n, (coo.col + 1) % n)), shape=w.shape
+    )
+    diff = shifted - w
+    diff.eliminate_zeros()
+    return diff.nnz == 0
+
+
+class SumCoupling(Coupling):
+    """The sum of several coupling operators on the same nodes (weights add)."""
+
+    kind = "sum"
+
+    def __init__(self, parts: list[Coupling], *, kind: str = "sum", info: dict | None = None):
+        if not parts:
+            raise ValueError("SumCoupling needs at least one part")
+        n = parts[0].n
+        if any(p.n != n for p in parts):
+            raise ValueError("all parts of a SumCoupling must have the same n")
+        self.n = n
+        self.parts = list(parts)
+        self.kind = kind
+        self.info = dict(info or {})
+        self.circulant = all(p.circulant for p in parts)
+
+    def apply(self, z: np.ndarray) -> np.ndarray:
+        out = self.parts[0].apply(z)
+        for p in self.parts[1:]:
+            out = out + p.apply(z)
+        return out
+
+    def dense(self) -> np.ndarray:
+        return sum(p.dense() for p in self.parts)
+
+    def offset_weights(self) -> np.ndarray:
+        if not self.circulant:
+            raise TypeError(f"{self.kind} graph is not circulant")
+        return sum(p.offset_weights() for p in self.parts)
+
+    @property
+    def nnz(self) -> int:
+        """Number of stored sparse edges plus the edges of the window parts."""
+        total = 0
+        for p in self.parts:
+            if hasattr(p, "nnz"):
+                total += p.nnz
+            elif isinstance(p, WindowCoupling):
+                total += self.n * (self.n if p.full else 2 * p.p + 1)
+        return total
+
+    def describe(self) -> dict:
+        return {
+            **super().describe(),
+            "nnz": self.nnz,
+            "parts": [p.describe() for p in self.parts],
+            **self.info,
+        }
+
+
+GRAPH_KINDS = ("ring", "complete", "w-random", "sparse-random", "adjacency")
+
+
+@dataclass(frozen=True)
+class GraphSpec:
+    """A graph by name and options, independent of ``n`` (built by :meth:`build`).
+
+    Sweeps over ``n`` (the convergence study, the CLI) carry a spec and build the graph for
+    each size.  ``kind`` is one of :data:`GRAPH_KINDS`; see :func:`make_graph` for the rest.
+    """
+
+    kind: str = "ring"
+    graph_seed: int = 0
+    sparsity: float | None = None
+    adjacency: str | None = None
+    graphon: Any = None
+
+    def build(self, n: int, kappa: float) -> Coupling:
+        return make_graph(
+            self.kind,
+            n,
+            kappa,
+            graph_seed=self.graph_seed,
+            sparsity=self.sparsity,
+            adjacency=self.adjacency,
+            graphon=self.graphon,
+        )
+
+    def describe(self) -> dict:
+        d: dict[str, Any] = {"kind": self.kind}
+        if self.kind in ("w-random", "sparse-random"):
+            d["graph_seed"] = self.graph_seed
+        if self.kind == "sparse-random":
+            d["sparsity"] = self.sparsity
+        if self.adjacency is not None:
+            d["adjacency"] = str(self.adjacency)
+        if self.graphon is not None:
+            d["graphon"] = getattr(self.graphon, "name", "callable")
+        return d
+
+
+def make_graph(
+    kind: str | GraphSpec,
+    n: int,
+    kappa: float,
+    *,
+    graph_seed: int = 0,
+    sparsity: float | None = None,
+    adjacency: Any = None,
+    graphon: Any = None,
+) -> Coupling:
     """Build a graph by name.
 
     ``ring`` is the ``floor(n kappa)``-nearest-neighbour graph; it becomes the complete graph
     automatically when its window covers every node (``kappa = 1/2``).  ``complete`` requires
     ``kappa = 1/2``.
+
+    ``w-random``: edge ``j -> k`` independently with probability ``<W>_kj`` (the cell
+    average of section 1.2), seeded by ``graph_seed``.  ``sparse-random``: probability
+    ``alpha_n <W>_kj`` with ``alpha_n = n^(-sparsity)``, ``0 < sparsity < 1/2``, weight
+    ``1/alpha_n``.  The graphon ``W`` is the paper's nearest-neighbour graphon of width
+    ``kappa`` unless ``graphon`` (a :class:`twistkit.graphons.Graphon` or a callable
+    ``W(x, y)``) is given.  ``adjacency``: a weight matrix (array / SciPy sparse) or a file
+    (``.npz``, ``.mtx`` or an edge list), see :func:`twistkit.graphons.read_adjacency`.
+    ``kind`` may also be a :class:`GraphSpec`.
     """
+    if isinstance(kind, GraphSpec):
+        return kind.build(n, kappa)
+    if kind in ("w-random", "sparse-random", "adjacency"):
+        from . import graphons
+
+        if kind == "adjacency":
+            if adjacency is None:
+                raise ParameterError("adjacency", None, "a file or matrix with --graph adjacency",
+                                     "missing")
+            return graphons.adjacency_coupling(adjacency, n)
+        return graphons.random_graph(
+            n,
+            kappa,
+            graph_seed=graph_seed,
+            sparsity=sparsity if kind == "sparse-random" else None,
+            graphon=graphon,
+            require_sparsity=kind == "sparse-random",
+        )
     if kind == "ring":
         p = ring_radius(n, kappa)
         if 2 * p + 1 >= n:

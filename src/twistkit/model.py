@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .graphs import Coupling, make_graph
+from .graphs import Coupling, GraphSpec, make_graph
 from .params import Params
 
 __all__ = ["KuramotoProblem", "paper_initial_deviation"]
@@ -44,16 +44,17 @@ class KuramotoProblem:
     ----------
     params : Params
         Model parameters (``n`` is taken from here).
-    graph : Coupling or str, optional
-        The coupling operator, or a graph kind for :func:`twistkit.graphs.make_graph`.
+    graph : Coupling, str or GraphSpec, optional
+        The coupling operator, or a graph kind / :class:`~twistkit.graphs.GraphSpec` for
+        :func:`twistkit.graphs.make_graph`.
         Default: the nearest-neighbour ring (complete at ``kappa = 1/2``).
     """
 
     model = "km"
 
-    def __init__(self, params: Params, graph: Coupling | str = "ring"):
+    def __init__(self, params: Params, graph: Coupling | str | GraphSpec = "ring"):
         self.params = params
-        if isinstance(graph, str):
+        if not isinstance(graph, Coupling):
             graph = make_graph(graph, params.n, params.kappa)
         if graph.n != params.n:
             raise ValueError(f"graph has {graph.n} nodes but params.n = {params.n}")

@@ -227,8 +227,10 @@ def simulate(
     settings : RunSettings, optional
         Defaults to the paper's run (t_end = 1000, DOP853, rtol 1e-10, atol 1e-12).
     model : {"km", "cl"}
-    graph : Coupling or str
-        KM graph (``"ring"``, ``"complete"`` or a :class:`~twistkit.graphs.Coupling`).
+    graph : Coupling, str or GraphSpec
+        KM graph: a name of :data:`~twistkit.graphs.GRAPH_KINDS` (``"ring"``,
+        ``"complete"``, ``"w-random"``, ...), a :class:`~twistkit.graphs.GraphSpec` or a
+        :class:`~twistkit.graphs.Coupling`.
     modes : int
         CL resolution.
     v0, u0 : ndarray, optional

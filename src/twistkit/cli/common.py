@@ -16,6 +16,7 @@ __all__ = [
     "params_from_args",
     "settings_from_args",
     "print_json",
+    "graph_from_args",
     "MODEL_FLAGS",
 ]
 
@@ -29,7 +30,18 @@ def add_model_args(p: argparse.ArgumentParser, *, defaults: dict[str, Any] | Non
     d.update(defaults or {})
     g = p.add_argument_group("model")
     g.add_argument("--model", default="km", help="km (network, eq. dsys) or cl (continuum limit)")
-    g.add_argument("--graph", default="ring", help="ring (floor(n kappa)-nearest) or complete")
+    g.add_argument(
+        "--graph", default=None, help="ring (floor(n kappa)-nearest; default), complete, "
+        "w-random (edge j->k with probability <W>_kj), sparse-random (probability "
+        "n^-GAMMA <W>_kj, weight n^GAMMA; needs --sparsity) or adjacency (needs --adjacency)"
+    )
+    g.add_argument("--graph-seed", default="0", help="seed of the random graph (default 0)")
+    g.add_argument("--sparsity", default=None, help="GAMMA of alpha_n = n^-GAMMA, 0 < GAMMA < 1/2")
+    g.add_argument(
+        "--adjacency", default=None, metavar="FILE", help="weight matrix w_kj: SciPy sparse "
+        ".npz, Matrix Market .mtx or edge list 'i j [w]' (0-based, undirected); implies "
+        "--graph adjacency; its size must be --n"
+    )
     g.add_argument("--n", default=d["n"], help="number of oscillators (default %(default)s)")
     g.add_argument("--modes", default="256", help="CL collocation points (default %(default)s)")
     g.add_argument("--q", default=d["q"], help="twist q of the target (default %(default)s)")
@@ -66,8 +78,41 @@ def check_model_kind(args: argparse.Namespace) -> None:
         raise ParameterError("model", args.model, "km or cl", "unknown")
     from ..graphs import GRAPH_KINDS
 
+    adjacency = getattr(args, "adjacency", None)
+    if getattr(args, "graph", None) is None:
+        args.graph = "adjacency" if adjacency is not None else "ring"
     if args.graph not in GRAPH_KINDS:
         raise ParameterError("graph", args.graph, "one of " + ", ".join(GRAPH_KINDS), "unknown")
+    if args.graph == "adjacency" and adjacency is None:
+        raise ParameterError("adjacency", None, "a FILE with --graph adjacency", "missing")
+    if adjacency is not None and args.graph != "adjacency":
+        raise ParameterError("graph", args.graph, "adjacency (or no --graph) with --adjacency",
+                             "inconsistent")
+    if getattr(args, "sparsity", None) is not None and args.graph != "sparse-random":
+        raise ParameterError("sparsity", args.sparsity, "only with --graph sparse-random",
+                             "not applicable")
+    if args.model == "cl" and args.graph == "adjacency":
+        raise ParameterError("graph", args.graph, "the paper's graphon (ring, complete, "
+                             "w-random, sparse-random) with --model cl", "not applicable")
+
+
+def graph_from_args(args: argparse.Namespace):
+    """The graph flags as a :class:`twistkit.graphs.GraphSpec` (built per ``n`` later).
+
+    ``ring`` and ``complete`` are returned as plain names.
+    """
+    from ..graphons import _check_seed, check_sparsity
+    from ..graphs import GraphSpec
+
+    check_model_kind(args)
+    if args.graph in ("ring", "complete"):
+        return args.graph
+    seed = _check_seed(getattr(args, "graph_seed", "0"))
+    sparsity = None
+    if args.graph == "sparse-random":
+        raw = args.sparsity
+        sparsity = check_sparsity(None if raw is None else parse_expr(raw, "sparsity"))
+    return GraphSpec(args.graph, graph_seed=seed, sparsity=sparsity, adjacency=args.adjacency)
 
 
 def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
@@ -99,7 +144,9 @@ def modes_from_args(args: argparse.Namespace) -> int:
     try:
         modes = int(str(args.modes))
     except ValueError:
-        raise ParameterError("modes", args.modes, "an integer modes >= 8", "not an integer") from None
+        raise ParameterError(
+            "modes", args.modes, "an integer modes >= 8", "not an integer"
+        ) from None
     if modes < 8:
         raise ParameterError("modes", args.modes, "an integer modes >= 8")
     return modes

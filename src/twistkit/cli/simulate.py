@@ -12,6 +12,7 @@ from . import CliError
 from .common import (
     add_model_args,
     add_run_args,
+    graph_from_args,
     modes_from_args,
     params_from_args,
     print_json,
@@ -48,9 +49,10 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     settings = settings_from_args(args)
     modes = modes_from_args(args)
+    graph = graph_from_args(args)
     out = check_out(args.out)
     with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
-        res = simulate(params, settings, model=args.model, graph=args.graph, modes=modes,
+        res = simulate(params, settings, model=args.model, graph=graph, modes=modes,
                        progress=bar)
     summary = res.summary()
     if out is not None:

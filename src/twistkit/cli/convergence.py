@@ -1,0 +1,111 @@
+"""``twistkit convergence``: measured distance of the network to its continuum limit."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .._progress import Progress
+from ..convergence import CONVERGENCE_GRAPHS, convergence_study
+from ..params import ParameterError, parse_expr
+from . import CliError
+from .common import add_model_args, graph_from_args, params_from_args, print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "convergence",
+        help="max_t ||u_n - u||_L2 of the network against its continuum limit, vs n",
+        description="Run the network for each n from one smooth initial profile and the CL "
+        "(eq. csys) from the same profile, report max over t in [0, T] of the L2(I) distance "
+        "of the step function u_n to the CL solution, its fitted rate, the nodal distance and "
+        "the finite-n critical b1 against n.",
+    )
+    add_model_args(p)
+    p.set_defaults(n="128,256,512,1024,2048,4096,8192,16384")
+    p.add_argument("--t-end", default="20", help="T of the maximum over [0, T] (default 20)")
+    p.add_argument("--save-every", default=None, help="output interval (default T/40)")
+    p.add_argument("--seeds", default="1", help="random graphs per n (default 1)")
+    p.add_argument("--rtol", default="1e-10", help="relative tolerance (default %(default)s)")
+    p.add_argument("--atol", default="1e-12", help="absolute tolerance (default %(default)s)")
+    p.add_argument("--method", default="DOP853", help="integrator (default %(default)s)")
+    p.add_argument("--quad-points", default="4", help="Gauss points per cell (default 4)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--plot", default=None, metavar="FILE", help="write the log-log figure "
+                   "(.png, .pdf or .svg)")
+    p.set_defaults(func=run)
+
+
+def _int(text: str, name: str, low: int) -> int:
+    try:
+        val = int(str(text).strip())
+    except ValueError:
+        raise ParameterError(name, text, f"an integer >= {low}", "not an integer") from None
+    if val < low:
+        raise ParameterError(name, text, f"an integer >= {low}")
+    return val
+
+
+def parse_ns(text: str) -> list[int]:
+    """``"128,256,512"`` -> ``[128, 256, 512]``."""
+    parts = [s for s in str(text).replace(" ", "").split(",") if s]
+    allowed = "a comma-separated list of at least two integers n >= 3, e.g. 128,256,512"
+    if len(parts) < 2:
+        raise ParameterError("n", text, allowed, "not a list of sizes")
+    try:
+        return [int(s) for s in parts]
+    except ValueError:
+        raise ParameterError("n", text, allowed, "not a list of integers") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.model != "km":
+        raise ParameterError("model", args.model, "km (the study compares it with the CL)")
+    ns = parse_ns(args.n)
+    spec = graph_from_args(args)
+    kind = spec if isinstance(spec, str) else spec.kind
+    if kind not in CONVERGENCE_GRAPHS:
+        raise ParameterError("graph", kind, "one of " + ", ".join(CONVERGENCE_GRAPHS),
+                             "unsupported by the convergence study")
+    params = params_from_args(args, n=max(ns))
+    if args.plot is not None:
+        path = Path(args.plot)
+        if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise CliError(f"--plot: {args.plot!r} must end with .png, .pdf or .svg")
+        if path.is_dir():
+            raise CliError(f"--plot: {args.plot!r} is a directory")
+    seeds = _int(args.seeds, "seeds", 1)
+    modes = _int(args.modes, "modes", 8)
+    t_end = parse_expr(args.t_end, "t_end")
+    save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
+    quad = _int(args.quad_points, "quad_points", 1)
+    random = kind in ("w-random", "sparse-random")
+    total = len(ns) * (seeds if random else 1)
+    with Progress(total, desc="convergence") as bar:
+        res = convergence_study(
+            params, spec, ns=ns, t_end=t_end, seeds=seeds, modes=modes,
+            save_every=save_every, rtol=parse_expr(args.rtol, "rtol"),
+            atol=parse_expr(args.atol, "atol"), method=args.method, quad_points=quad,
+            progress=bar,
+        )
+    if args.plot is not None:
+        res.plot(args.plot)
+    d = res.to_dict()
+    if args.plot is not None:
+        d["plot"] = str(args.plot)
+    if args.json:
+        print_json(d)
+    else:
+        print(f"graph {res.graph}, T = {res.t_end:g}, CL modes {res.modes} "
+              f"(self error {res.cl_self_error:.2e}), seeds {res.seeds}")
+        print(f"{'n':>7} {'L2 error':>11} {'nodal':>11} {'CL floor':>11} {'crit b1':>9}")
+        for i, n in enumerate(res.n):
+            cb = res.critical_b1[i]
+            cbs = "-" if cb is None else f"{cb:.5f}"
+            print(f"{n:>7} {res.error[i]:>11.4e} {res.error_nodal[i]:>11.4e} "
+                  f"{res.error_projection[i]:>11.4e} {cbs:>9}")
+        print(f"rate {res.rate:.3f} (nodal {res.rate_nodal:.3f}); CL critical b1 "
+              f"{res.critical_b1_cl:.5f} at l = {res.critical_mode_cl}")
+        if args.plot is not None:
+            print(f"written: {args.plot}")
+    return 0

@@ -1,0 +1,571 @@
+"""Measured convergence of the network eq. (eqn:dsys) to its continuum limit eq. (eqn:csys).
+
+Theorem thm:2b says ``max_{t in [0, T]} ||u_n(t) - u(t)||_{L2(I)} -> 0`` when the initial
+data converge, where ``u_n(t) = sum_k u_k(t) 1_{I_k}`` is the step function of the network
+(section 2) and ``u`` the CL solution.  :func:`convergence_study` measures that distance for a
+list of ``n`` from one smooth initial profile ``g``:
+
+* network: ``u_k(0) = 2 pi q k/n + g(x_k)`` at the nodes ``x_k = k/n`` (the positions of the
+  target eq. (eqn:ts)); CL: ``u(0, x) = 2 pi q x + g(x)``;
+* the CL is solved by :mod:`twistkit.continuum` on ``M`` points; ``M`` is doubled until the
+  distance between the ``M`` and ``2M`` solutions is below ``1e-3`` times the smallest
+  network error (``cl_self_error`` is reported; the ``2M`` solution is used);
+* ``u(t, x)`` between grid points is the CL's trigonometric interpolant, evaluated exactly
+  (Fourier sum, :func:`cl_values`), not by interpolating to the nodes;
+* the ``L2(I)`` distance of the *step function* needs a quadrature inside each cell, because
+  ``u(t, .)`` is not constant on ``I_k`` (it contains ``2 pi q x``): ``u_n - u`` on ``I_k`` is
+  ``u_k - u(t, x)``, whose square is integrated by ``quad_points``-point Gauss-Legendre in every
+  cell (error ``O(n^(-2 quad_points))``, negligible; the tests compare 4 and 8 points).
+  This step-function distance has an ``O(1/n)`` floor that no network can beat,
+  ``||u(t) - sum_k u(t, x_k) 1_{I_k}|| ~ |u_x| / (sqrt(3) n)``, reported separately as
+  ``error_projection``; ``error_nodal = (1/n sum_k |u_k(t) - u(t, x_k)|^2)^(1/2)`` is the
+  distance at the nodes, which isolates the dynamical error of the network;
+* the maxima over ``t`` are taken over the output times ``0, save_every, ..., T``;
+* random graphs are averaged over ``seeds`` graph seeds (``graph_seed, graph_seed+1, ...``);
+* ``rate`` is minus the least-squares slope of ``log error`` against ``log n``.
+
+It also reports the finite-``n`` critical ``b1`` of the twisted state against ``n``: the
+value of ``b1`` below which the linearisation of eq. (eqn:dsys) at the target has an
+eigenvalue with positive real part (the neutral mode ``1`` excluded), and its CL limit
+``max_l chi_1(l, q) cos(sigma)`` (eq. (eqn:ls)).  On a non-circulant graph the target is not
+an exact solution, and the number is the one of the linearisation at the target.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .graphs import Coupling, GraphSpec, make_graph
+from .params import ParameterError, Params, RunSettings
+
+__all__ = [
+    "ConvergenceResult",
+    "convergence_study",
+    "default_profile",
+    "cl_values",
+    "step_l2_distance",
+    "fit_rate",
+    "finite_n_critical_b1",
+    "circulant_critical_b1",
+    "graph_critical_b1",
+    "cl_critical_b1",
+    "CONVERGENCE_GRAPHS",
+    "DEFAULT_NS",
+]
+
+#: Graph kinds the study supports (their CL is the paper's eq. (eqn:csys)).
+CONVERGENCE_GRAPHS = ("ring", "complete", "w-random", "sparse-random")
+DEFAULT_NS = (128, 256, 512, 1024, 2048, 4096, 8192, 16384)
+
+
+def default_profile(x: np.ndarray) -> np.ndarray:
+    """The default smooth periodic initial deviation ``g(x)``."""
+    x = np.asarray(x, dtype=float)
+    return 0.8 * np.sin(2 * np.pi * x) + 0.5 * np.cos(4 * np.pi * x + 1.0)
+
+
+# --------------------------------------------------------------------------- CL evaluation
+def _spectrum(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fourier coefficients ``c_f`` and frequencies ``f`` of samples on ``x_m = m/M``.
+
+    The Nyquist coefficient of an even ``M`` is split between ``+M/2`` and ``-M/2`` so the
+    interpolant is real.
+    """
+    v = np.asarray(v, dtype=float)
+    m = v.shape[-1]
+    c = np.fft.fft(v, axis=-1) / m
+    f = np.rint(np.fft.fftfreq(m, 1.0 / m)).astype(np.int64)
+    if m % 2 == 0:
+        c = np.concatenate([c, c[..., m // 2 : m // 2 + 1]], axis=-1)
+        c[..., m // 2] *= 0.5
+        c[..., -1] *= 0.5
+        f = np.concatenate([f, [m // 2]])
+    return c, f
+
+
+def cl_values(v: np.ndarray, n: int, shift: float) -> np.ndarray:
+    """The CL's trigonometric interpolant at ``x = (k - 1 + shift)/n``, ``k = 1..n``.
+
+    ``v`` holds samples on ``x_m = m/M`` (last axis).  Exact Fourier evaluation by one FFT of
+    length ``n`` (frequencies folded modulo ``n`` when ``n < M``).  ``shift = 1`` gives the
+    node positions ``x_k = k/n``.
+    """
+    c, f = _spectrum(v)
+    c2 = c.reshape(-1, c.shape[-1])
+    arr = np.zeros((c2.shape[0], n), dtype=complex)
+    vals = c2 * np.exp(2j * np.pi * f * shift / n)
+    np.add.at(arr, (slice(None), f % n), vals)
+    out = np.real(np.fft.ifft(arr, axis=-1)) * n
+    return out.reshape(c.shape[:-1] + (n,))
+
+
+def step_l2_distance(
+    nodal: np.ndarray,
+    v_cl: np.ndarray,
+    *,
+    q: int,
+    phase_offset: np.ndarray | float,
+    quad_points: int = 4,
+) -> np.ndarray:
+    """``||sum_k U_k 1_{I_k} - u||_{L2(I)}`` for ``u(x) = 2 pi q x + phase_offset + v(x)``.
+
+    Parameters
+    ----------
+    nodal : ndarray (..., n)
+        Unwrapped network phases ``U_k``, ``k = 1..n``.
+    v_cl : ndarray (..., M)
+        CL periodic part on ``x_m = m/M`` (same leading shape).
+    q : int
+        Twist.
+    phase_offset : float or ndarray (...)
+        ``Omega t`` of the CL at each time.
+    quad_points : int
+        Gauss-Legendre points per cell.
+    """
+    nodal = np.asarray(nodal, dtype=float)
+    n = nodal.shape[-1]
+    s, w = np.polynomial.legendre.leggauss(quad_points)
+    s, w = (s + 1) / 2, w / 2
+    off = np.asarray(phase_offset, dtype=float)[..., None]
+    k0 = np.arange(n)
+    total = np.zeros(nodal.shape[:-1])
+    for sj, wj in zip(s, w, strict=True):
+        x = (k0 + sj) / n
+        u = 2 * np.pi * q * x + off + cl_values(v_cl, n, sj)
+        total += wj * np.mean((nodal - u) ** 2, axis=-1)
+    return np.sqrt(total)
+
+
+def fit_rate(n: Sequence[float], err: Sequence[float]) -> tuple[float, float]:
+    """Least-squares fit ``err ~ C n^(-rate)`` on log-log axes; returns ``(rate, C)``."""
+    n = np.asarray(n, dtype=float)
+    e = np.asarray(err, dtype=float)
+    ok = np.isfinite(e) & (e > 0)
+    if ok.sum() < 2:
+        return math.nan, math.nan
+    slope, icpt = np.polyfit(np.log(n[ok]), np.log(e[ok]), 1)
+    return float(-slope), float(np.exp(icpt))
+
+
+# --------------------------------------------------------------------------- critical b1
+# NOTE (theory module): twistkit.theory.spectrum.finite_n_critical_b1(n, q, kappa, sigma) is
+# being written in parallel.  finite_n_critical_b1 / circulant_critical_b1 / cl_critical_b1
+# below are this module's own implementation and can be replaced by it once it lands (same
+# signature for finite_n_critical_b1); the tests cross-check them against the dense Jacobian
+# and the CL formula.
+def circulant_critical_b1(
+    offset_weights: np.ndarray, q: int, sigma: float
+) -> tuple[float, int]:
+    """Critical ``b1`` of a circulant graph from its offset weights ``w(d)``, by FFT.
+
+    The Jacobian of eq. (eqn:dsys) at the twisted state is circulant with eigenvalues
+    ``lambda_l = (1/n) sum_d w(d) cos(2 pi q d/n + sigma) (exp(2 pi i l d/n) - 1) - b1``;
+    the state is linearly stable iff ``b1 > max_{l = 1..n-1} Re(lambda_l + b1)``.  Returns
+    that maximum and the wavenumber ``min(l, n - l)`` where it is attained.
+    """
+    w = np.asarray(offset_weights, dtype=float)
+    n = w.size
+    d = np.arange(n)
+    a = w * np.cos(2 * np.pi * q * d / n + sigma)
+    mu = np.real(np.fft.ifft(a) * n - a.sum()) / n
+    l_star = 1 + int(np.argmax(mu[1:]))
+    return float(mu[l_star]), int(min(l_star, n - l_star))
+
+
+def finite_n_critical_b1(n: int, q: int, kappa: float, sigma: float) -> tuple[float, int]:
+    """Critical ``b1`` and mode of the ``floor(n kappa)``-nearest-neighbour ring (FFT)."""
+    return circulant_critical_b1(make_graph("ring", n, kappa).offset_weights(), q, sigma)
+
+
+def graph_critical_b1(
+    graph: Coupling, q: int, sigma: float, *, max_dense_n: int = 1024
+) -> tuple[float | None, int | None]:
+    """Critical ``b1`` of any graph: FFT if circulant, else the dense Jacobian.
+
+    For a non-circulant graph the Jacobian ``J`` at the target (``b1 = b3 = 0``) still has
+    ``J 1 = 0`` (its rows sum to zero); that neutral direction is deflated exactly by a
+    Householder reflection and the largest real part of the remaining ``n - 1``
+    eigenvalues is returned (mode ``None``).  ``(None, None)`` above ``max_dense_n``.
+    """
+    if graph.circulant:
+        return circulant_critical_b1(graph.offset_weights(), q, sigma)
+    n = graph.n
+    if n > max_dense_n:
+        return None, None
+    w = graph.dense()
+    k = np.arange(1, n + 1)
+    th = 2 * np.pi * q * k / n
+    c = w * np.cos(th[None, :] - th[:, None] + sigma) / n
+    np.fill_diagonal(c, 0.0)
+    jac = c - np.diag(c.sum(axis=1))
+    # Householder H with H e_1 = 1/sqrt(n); H J H has a zero first column.
+    v = -np.full(n, 1 / math.sqrt(n))
+    v[0] += 1.0
+    beta = 2.0 / (v @ v)
+    hj = jac - beta * np.outer(v, v @ jac)
+    hjh = hj - beta * np.outer(hj @ v, v)
+    eig = np.linalg.eigvals(hjh[1:, 1:])
+    return float(np.max(eig.real)), None
+
+
+def _chi1(ell: np.ndarray, q: int, kappa: float) -> np.ndarray:
+    """``chi_1(l, q)`` of section 3 (the ``l = q`` case is the limit of the general one)."""
+    ell = np.asarray(ell, dtype=float)
+    out = np.empty_like(ell)
+    eq = ell == q
+    lm, lp = ell[~eq] - q, ell[~eq] + q
+    out[~eq] = (
+        np.sin(2 * np.pi * lm * kappa) / (2 * np.pi * lm)
+        + np.sin(2 * np.pi * lp * kappa) / (2 * np.pi * lp)
+        - np.sin(2 * np.pi * q * kappa) / (np.pi * q)
+    )
+    out[eq] = (
+        kappa + np.sin(4 * np.pi * q * kappa) / (4 * np.pi * q)
+        - np.sin(2 * np.pi * q * kappa) / (np.pi * q)
+    )
+    return out
+
+
+def cl_critical_b1(q: int, kappa: float, sigma: float, lmax: int = 20000) -> tuple[float, int]:
+    """CL critical ``b1 = max_{l >= 1} chi_1(l, q) cos(sigma)`` (eq. (eqn:ls)) and its ``l``.
+
+    ``chi_1(l, q) -> -sin(2 pi q kappa)/(pi q)`` as ``l -> infinity``, so the maximum over
+    ``l <= lmax`` is the supremum unless that limit is the largest value; it is reported.
+    """
+    ell = np.arange(1, lmax + 1)
+    val = _chi1(ell, q, kappa) * math.cos(sigma)
+    i = int(np.argmax(val))
+    return float(val[i]), int(ell[i])
+
+
+# --------------------------------------------------------------------------- the study
+@dataclass
+class ConvergenceResult:
+    """Result of :func:`convergence_study` (see the module docstring for the quantities)."""
+
+    graph: str
+    params: Params
+    n: list[int]
+    error: list[float]
+    error_std: list[float]
+    error_nodal: list[float]
+    error_projection: list[float]
+    errors: list[list[float]]
+    rate: float
+    prefactor: float
+    rate_nodal: float
+    t_end: float
+    save_every: float
+    seeds: int
+    modes: int
+    cl_self_error: float
+    quad_points: int
+    critical_b1: list[float | None]
+    critical_mode: list[int | None]
+    critical_b1_cl: float
+    critical_mode_cl: int
+    target_residual: list[float]
+    graph_info: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable summary (with provenance)."""
+        from .io import provenance
+
+        d = {
+            k: getattr(self, k)
+            for k in (
+                "graph", "n", "error", "rate", "prefactor", "error_std", "error_nodal",
+                "rate_nodal", "error_projection", "errors", "t_end", "save_every", "seeds",
+                "modes", "cl_self_error", "quad_points", "critical_b1", "critical_mode",
+                "critical_b1_cl", "critical_mode_cl", "target_residual", "graph_info",
+                "wall_s",
+            )
+        }
+        d["params"] = self.params.to_dict()
+        d["provenance"] = provenance()
+        return d
+
+    def plot(self, path: Any = None, ax: Any = None):
+        """Log-log error against ``n`` (and critical ``b1`` against ``n``).
+
+        Returns the figure; with ``path`` it is also written (atomically, provenance in the
+        PNG/PDF metadata).  With ``ax`` only the error panel is drawn on it.
+        """
+        import matplotlib
+
+        if ax is None:
+            matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        n = np.asarray(self.n, dtype=float)
+        if ax is None:
+            fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4.2))
+        else:
+            fig, ax2 = ax.figure, None
+        err = np.asarray(self.error)
+        ax.errorbar(n, err, yerr=np.asarray(self.error_std) if self.seeds > 1 else None,
+                    fmt="o-", color="C0", capsize=3,
+                    label=rf"$\max_t\|u_n-u\|_{{L^2}}$ (rate {self.rate:.2f})")
+        ax.plot(n, self.error_nodal, "s--", color="C1",
+                label=f"nodal distance (rate {self.rate_nodal:.2f})")
+        ax.plot(n, self.error_projection, ":", color="0.5",
+                label="step-function floor of the CL")
+        ref = self.prefactor * n ** (-self.rate)
+        ax.plot(n, ref, "-", color="C0", alpha=0.3, lw=4)
+        ax.plot(n, err[0] * (n / n[0]) ** -1.0, "k-", lw=0.8, alpha=0.6, label=r"$\propto n^{-1}$")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("n")
+        ax.set_ylabel(f"max over t in [0, {self.t_end:g}]")
+        p = self.params
+        extra = f", {self.seeds} seeds" if self.seeds > 1 else ""
+        ax.set_title(f"{self.graph}: q={p.q}, kappa={p.kappa:g}, sigma={p.sigma:.3g}, "
+                     f"b1={p.b1:g}, b3={p.b3:g}{extra}", fontsize=9)
+        ax.legend(fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        if ax2 is not None:
+            cb = [np.nan if c is None else c for c in self.critical_b1]
+            ax2.plot(n, cb, "o-", label="finite-n critical b1")
+            ax2.axhline(self.critical_b1_cl, color="k", lw=0.8,
+                        label=f"CL: {self.critical_b1_cl:.4g} (l={self.critical_mode_cl})")
+            ax2.set_xscale("log")
+            ax2.set_xlabel("n")
+            ax2.set_ylabel("critical b1")
+            ax2.legend(fontsize=8)
+            ax2.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        if path is not None:
+            _save_figure(fig, path, self)
+        return fig
+
+
+def _save_figure(fig: Any, path: Any, res: ConvergenceResult) -> None:
+    from pathlib import Path
+
+    from .io import atomic_path, provenance, to_json
+
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    meta_src = provenance(graph=res.graph, params=res.params.to_dict(), rate=res.rate)
+    if fmt == "png":
+        meta = {"Software": "twistkit", "Description": to_json(meta_src)}
+    elif fmt == "pdf":
+        meta = {"Creator": "twistkit", "Subject": to_json(meta_src)}
+    else:
+        meta = None
+    with atomic_path(path, suffix="." + fmt) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=120, metadata=meta)
+
+
+def _check_ns(ns: Sequence[int], q: int) -> list[int]:
+    out = []
+    for v in ns:
+        if isinstance(v, bool):
+            raise ParameterError("n", v, "integers n >= 3")
+        try:
+            iv = int(v)
+        except (TypeError, ValueError):
+            raise ParameterError("n", v, "a list of integers n > 2 q", "not an integer") from None
+        if iv != v or iv <= 2 * q or iv < 3:
+            raise ParameterError("n", v, f"integers n > 2 q (q = {q}), n >= 3")
+        out.append(iv)
+    if len(out) < 2 or len(set(out)) != len(out):
+        raise ParameterError("n", list(ns), "at least two distinct sizes")
+    return sorted(out)
+
+
+def convergence_study(
+    params: Params,
+    graph: str | GraphSpec = "ring",
+    ns: Sequence[int] = DEFAULT_NS,
+    t_end: float = 20.0,
+    seeds: int = 1,
+    profile: Callable[[np.ndarray], np.ndarray] | None = None,
+    modes: int | None = None,
+    *,
+    graph_seed: int = 0,
+    sparsity: float | None = None,
+    save_every: float | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    method: str = "DOP853",
+    quad_points: int = 4,
+    max_modes: int = 4096,
+    critical: bool = True,
+    max_dense_n: int = 1024,
+    progress: Any = None,
+) -> ConvergenceResult:
+    """Measure ``max_t ||u_n(t) - u(t)||_{L2(I)}`` against ``n`` (see the module docstring).
+
+    Parameters
+    ----------
+    params : Params
+        Model parameters; ``params.n`` is replaced by each ``n`` of ``ns``.
+    graph : {"ring", "complete", "w-random", "sparse-random"} or GraphSpec
+        Graph family (its CL is eq. (eqn:csys) with the paper's nearest-neighbour ``W``).
+    ns : sequence of int
+        Network sizes (at least two).
+    t_end : float
+        ``T`` of the maximum over ``[0, T]``.
+    seeds : int
+        Number of random graphs per ``n`` (seeds ``graph_seed .. graph_seed + seeds - 1``);
+        forced to 1 for deterministic graphs.
+    profile : callable, optional
+        Smooth periodic initial deviation ``g(x)`` (default :func:`default_profile`).
+    modes : int, optional
+        Initial CL resolution ``M`` (default 256); doubled until converged (``max_modes``).
+    sparsity : float, optional
+        ``gamma`` of ``alpha_n = n^-gamma`` for ``sparse-random``.
+    save_every : float, optional
+        Output interval over which the maximum in ``t`` is taken (default ``T/40``).
+    quad_points : int
+        Gauss-Legendre points per cell of the step-function ``L2`` distance.
+    critical : bool
+        Also compute the finite-``n`` critical ``b1`` (dense Jacobian for non-circulant
+        graphs up to ``max_dense_n``).
+    progress : callable, optional
+        Called with the number of network runs finished.
+
+    Returns
+    -------
+    ConvergenceResult
+    """
+    from .simulate import simulate
+
+    t0 = time.perf_counter()
+    if isinstance(graph, GraphSpec):
+        spec = graph
+    else:
+        if graph not in CONVERGENCE_GRAPHS:
+            raise ParameterError("graph", graph, "one of " + ", ".join(CONVERGENCE_GRAPHS),
+                                 "unsupported by the convergence study")
+        spec = GraphSpec(graph, graph_seed=graph_seed, sparsity=sparsity)
+    if spec.kind not in CONVERGENCE_GRAPHS or spec.graphon is not None:
+        raise ParameterError("graph", spec.kind, "ring, complete, w-random or sparse-random "
+                             "with the paper's graphon (the CL solver's kernel)", "unsupported")
+    ns = _check_ns(ns, params.q)
+    if isinstance(seeds, bool) or int(seeds) != seeds or seeds < 1:
+        raise ParameterError("seeds", seeds, "an integer seeds >= 1")
+    random = spec.kind in ("w-random", "sparse-random")
+    seeds = int(seeds) if random else 1
+    if isinstance(quad_points, bool) or int(quad_points) != quad_points or quad_points < 1:
+        raise ParameterError("quad_points", quad_points, "an integer >= 1")
+    g = profile or default_profile
+    settings = RunSettings(
+        t_end=t_end, save_every=save_every if save_every is not None else t_end / 40,
+        rtol=rtol, atol=atol, method=method,
+    )
+    m0 = 256 if modes is None else modes
+    if isinstance(m0, bool) or int(m0) != m0 or m0 < 8:
+        raise ParameterError("modes", modes, "an integer modes >= 8")
+    t = settings.t_eval()
+
+    def run_cl(m: int):
+        grid = np.arange(m) / m
+        res = simulate(params, settings, model="cl", modes=m, v0=np.asarray(g(grid), float))
+        return res.v, res.problem.Omega
+
+    # ---- network runs
+    errs = np.zeros((len(ns), seeds))
+    nodal_v: list[list[np.ndarray]] = []
+    nodal_err_inputs = []
+    residuals = []
+    crit_b1: list[float | None] = []
+    crit_mode: list[int | None] = []
+    done = 0
+    for n in ns:
+        p_n = params.replace(n=n)
+        xk = np.arange(1, n + 1) / n
+        v0 = np.asarray(g(xk), dtype=float)
+        runs = []
+        res_n = []
+        for s in range(seeds):
+            sp = GraphSpec(spec.kind, graph_seed=spec.graph_seed + s, sparsity=spec.sparsity)
+            cpl = sp.build(n, params.kappa)
+            res = simulate(p_n, settings, model="km", graph=cpl, v0=v0)
+            runs.append(res.u)
+            res_n.append(res.problem.target_residual)
+            if critical and s == 0:
+                b, mode = graph_critical_b1(cpl, params.q, params.sigma, max_dense_n=max_dense_n)
+                crit_b1.append(b)
+                crit_mode.append(mode)
+            done += 1
+            if progress is not None:
+                progress(done)
+        if not critical:
+            crit_b1.append(None)
+            crit_mode.append(None)
+        nodal_v.append(runs)
+        residuals.append(float(np.mean(res_n)))
+        nodal_err_inputs.append(xk)
+
+    # ---- CL, with the doubling check on its own error
+    m = int(m0)
+    v_m, omega = run_cl(m)
+    while True:
+        v_2m, _ = run_cl(2 * m)
+        fine = 4 * m
+        diff = cl_values(v_m, fine, 0.0) - cl_values(v_2m, fine, 0.0)
+        self_err = float(np.max(np.sqrt(np.mean(diff**2, axis=-1))))
+        errors_now = [
+            step_l2_distance(u, v_2m, q=params.q, phase_offset=omega * t,
+                             quad_points=quad_points).max()
+            for runs in nodal_v for u in runs
+        ]
+        if self_err <= 1e-3 * min(errors_now) or 2 * m >= max_modes:
+            break
+        m *= 2
+        v_m = v_2m
+    modes_used = 2 * m
+
+    err_mean, err_std, err_nodal, err_proj = [], [], [], []
+    for i, (n, runs) in enumerate(zip(ns, nodal_v, strict=True)):
+        off = omega * t
+        for s, u in enumerate(runs):
+            errs[i, s] = step_l2_distance(u, v_2m, q=params.q, phase_offset=off,
+                                          quad_points=quad_points).max()
+        xk = nodal_err_inputs[i]
+        u_cl_nodes = 2 * np.pi * params.q * xk + off[:, None] + cl_values(v_2m, n, 1.0)
+        err_nodal.append(float(np.mean([
+            np.max(np.sqrt(np.mean((u - u_cl_nodes) ** 2, axis=-1))) for u in runs
+        ])))
+        err_proj.append(float(step_l2_distance(u_cl_nodes, v_2m, q=params.q, phase_offset=off,
+                                               quad_points=quad_points).max()))
+        err_mean.append(float(errs[i].mean()))
+        err_std.append(float(errs[i].std(ddof=1)) if seeds > 1 else 0.0)
+    rate, pref = fit_rate(ns, err_mean)
+    rate_nodal, _ = fit_rate(ns, err_nodal)
+    b1_cl, l_cl = cl_critical_b1(params.q, params.kappa, params.sigma)
+    return ConvergenceResult(
+        graph=spec.kind,
+        params=params,
+        n=ns,
+        error=err_mean,
+        error_std=err_std,
+        error_nodal=err_nodal,
+        error_projection=err_proj,
+        errors=errs.tolist(),
+        rate=rate,
+        prefactor=pref,
+        rate_nodal=rate_nodal,
+        t_end=float(settings.t_end),
+        save_every=float(settings.save_every),
+        seeds=seeds,
+        modes=modes_used,
+        cl_self_error=self_err,
+        quad_points=int(quad_points),
+        critical_b1=crit_b1,
+        critical_mode=crit_mode,
+        critical_b1_cl=b1_cl,
+        critical_mode_cl=l_cl,
+        target_residual=residuals,
+        graph_info=spec.describe(),
+        wall_s=round(time.perf_counter() - t0, 3),
+    )

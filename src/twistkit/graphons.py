@@ -1,0 +1,578 @@
+"""Graphons, random dense and sparse graphs drawn from them, and adjacency files.
+
+Section 1.2 of the paper builds the weights of the network from a graphon ``W(x, y)`` on
+``I^2 = [0, 1]^2`` by the cell averages
+
+    <W>_kj = n^2 int_{I_k x I_j} W(x, y) dx dy,    I_k = [(k-1)/n, k/n),
+
+with ``x`` the position of the receiving node ``k`` and ``y`` that of the sender ``j``
+(``w_kj`` is the weight of the edge ``j -> k``).  Random graphs are drawn from the cell
+averages (refs IY23, Y24c of the paper):
+
+* ``w-random`` (random dense): edge ``j -> k`` independently with probability ``<W>_kj``,
+  weight 1;
+* ``sparse-random``: edge ``j -> k`` independently with probability ``alpha_n <W>_kj``,
+  ``alpha_n = n^(-gamma)``, ``0 < gamma < 1/2``, weight ``1/alpha_n`` (so the expected
+  weight is ``<W>_kj`` again).
+
+Edges are independent for every ordered pair, so the graphs are directed.
+
+Cell averages
+-------------
+:class:`NearestNeighbourGraphon` (the paper's ``W``: 1 iff the cyclic distance of ``x`` and
+``y`` is at most ``kappa``) has exact cell averages: ``y - x = (d + tau)/n`` on the cell of
+offset ``d = j - k``, where ``tau`` has the triangular density ``1 - |tau|`` on ``(-1, 1)``,
+so ``<W>_kj`` is a difference of the triangular CDF (:meth:`~NearestNeighbourGraphon.
+offset_averages`).  It is 1 except on the (at most two per side) boundary offsets.
+
+A general :class:`Graphon` wraps a vectorised callable ``W(x, y)`` and integrates it by
+tensor Gauss-Legendre quadrature with ``order`` points per direction on every cell.  Cells
+are first split at the declared ``breakpoints`` (in ``x`` and in ``y``), so:
+
+* a ``W`` that is smooth on each rectangle between breakpoints is integrated with error
+  ``O(h^(2 order))``, ``h = 1/n`` (exact for polynomials of degree ``2 order - 1`` in each
+  variable);
+* a piecewise-constant ``W`` on the rectangles between its breakpoints
+  (``piecewise_constant=True`` uses one point per sub-rectangle) is integrated exactly, to
+  rounding;
+* a jump that is *not* on a declared breakpoint (a diagonal edge such as the
+  nearest-neighbour graphon's) is integrated with an ``O(1/order)`` error on the cells it
+  crosses only; the tests measure this against the exact averages.
+
+Generation cost
+---------------
+For the nearest-neighbour graphon the probabilities depend on the offset only and are
+constant on the band; edges are drawn offset by offset and, for ``sparse-random``, by
+geometric skipping inside the band, so time and memory are O(nnz + n).  For ``w-random`` the
+probability-1 band is not drawn at all: it is a deterministic :class:`~twistkit.graphs.
+WindowCoupling` (O(n) products) plus O(n) random boundary edges in a
+:class:`~twistkit.graphs.SparseCoupling`; that is why ``w-random`` of the paper's ``W`` is
+nearly the ring.  A general graphon needs its ``n^2`` cell averages: they are computed and
+sampled in row blocks, O(n^2) time but O(nnz + n * block) memory.
+
+Adjacency files
+---------------
+:func:`read_adjacency` reads a SciPy sparse ``.npz`` (:func:`scipy.sparse.save_npz`), a
+Matrix Market ``.mtx`` file, or an edge list in the format of NetworkX's
+``write_edgelist``: one edge per line ``i j [w]`` (or ``i j {'weight': w}``), ``#``
+comments, 0-based integer node labels, undirected unless ``directed=True`` (then ``i j``
+is the edge ``i -> j``, i.e. ``w_ji``).  Matrices are read as ``W[k, j] = w_kj``.  Every
+reader validates: square, size ``n``, finite, non-negative.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import re
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .graphs import Coupling, DenseCoupling, SparseCoupling, SumCoupling, WindowCoupling
+from .params import ParameterError
+
+__all__ = [
+    "Graphon",
+    "NearestNeighbourGraphon",
+    "as_graphon",
+    "random_graph",
+    "w_random_graph",
+    "sparse_random_graph",
+    "bernoulli_positions",
+    "read_adjacency",
+    "validate_adjacency",
+    "adjacency_coupling",
+    "coupling_from_matrix",
+]
+
+_SNAP = 1e-14
+
+
+def _triangular_cdf(a: np.ndarray) -> np.ndarray:
+    """CDF of ``tau = t - s`` for independent uniform ``s, t`` on ``[0, 1)``."""
+    a = np.clip(np.asarray(a, dtype=float), -1.0, 1.0)
+    return np.where(a <= 0, 0.5 * (1 + a) ** 2, 1 - 0.5 * (1 - a) ** 2)
+
+
+class Graphon:
+    """A graphon ``W(x, y) >= 0`` on ``[0, 1]^2`` given by a vectorised callable.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(x, y)`` on broadcastable arrays; ``x`` is the receiving node's position.
+    name : str
+        Label stored in the graph's description.
+    breakpoints : sequence of float, optional
+        Coordinates in ``(0, 1)`` where ``W`` may jump (in ``x`` or in ``y``); cells are
+        split there before the quadrature.
+    piecewise_constant : bool
+        Declare ``W`` constant on every rectangle between breakpoints: one quadrature point
+        per sub-rectangle, exact.
+    order : int
+        Gauss-Legendre points per direction on every (sub-)cell (default 4).
+    """
+
+    def __init__(
+        self,
+        func: Callable[[np.ndarray, np.ndarray], Any],
+        *,
+        name: str = "graphon",
+        breakpoints: Any = None,
+        piecewise_constant: bool = False,
+        order: int = 4,
+    ):
+        if not callable(func):
+            raise ParameterError("graphon", func, "a callable W(x, y)", "not callable")
+        if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 1:
+            raise ParameterError("order", order, "an integer order >= 1")
+        bps = np.unique(np.asarray([] if breakpoints is None else breakpoints, dtype=float))
+        if bps.size and (not np.all(np.isfinite(bps)) or bps.min() < 0 or bps.max() > 1):
+            raise ParameterError("breakpoints", list(bps), "numbers in [0, 1]")
+        self.func = func
+        self.name = name
+        self.breakpoints = bps[(bps > 0) & (bps < 1)]
+        self.piecewise_constant = bool(piecewise_constant)
+        self.order = int(order)
+
+    def __call__(self, x: Any, y: Any) -> np.ndarray:
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        try:
+            val = np.asarray(self.func(x, y), dtype=float)
+        except (TypeError, ValueError):
+            val = np.vectorize(lambda a, b: float(self.func(a, b)))(x, y)
+        return np.broadcast_to(val, x.shape)
+
+    def describe(self) -> dict:
+        return {
+            "name": self.name,
+            "breakpoints": [float(b) for b in self.breakpoints],
+            "piecewise_constant": self.piecewise_constant,
+            "order": self.order,
+        }
+
+    # ------------------------------------------------------------------ quadrature
+    def cell_rule(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Nodes and weights ``(n, Q)`` of the 1D rule on each cell (weights sum to 1)."""
+        edges = np.arange(n + 1) / n
+        bps = self.breakpoints
+        on_edge = np.isclose(bps * n, np.round(bps * n), rtol=0, atol=1e-12)
+        inner = bps[~on_edge]
+        bounds = np.union1d(edges, inner)
+        lo, hi = bounds[:-1], bounds[1:]
+        cell = np.minimum(np.floor((lo + hi) / 2 * n).astype(int), n - 1)
+        g = 1 if self.piecewise_constant else self.order
+        gx, gw = np.polynomial.legendre.leggauss(g)
+        nodes = lo[:, None] + (hi - lo)[:, None] * (gx[None, :] + 1) / 2
+        weights = (hi - lo)[:, None] * gw[None, :] / 2 * n
+        counts = np.bincount(cell, minlength=n)
+        maxp = int(counts.max())
+        start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        slot = np.arange(len(cell)) - start[cell]
+        x = np.repeat(((np.arange(n) + 0.5) / n)[:, None], maxp * g, axis=1)
+        w = np.zeros((n, maxp * g))
+        cols = slot[:, None] * g + np.arange(g)[None, :]
+        x[cell[:, None], cols] = nodes
+        w[cell[:, None], cols] = weights
+        return x, w
+
+    def cell_averages(self, n: int, rows: Any = None) -> np.ndarray:
+        """``<W>_kj`` for the rows ``rows`` (0-based indices, default all) and every ``j``."""
+        x, w = self.cell_rule(n)
+        rows = np.arange(n) if rows is None else np.asarray(rows)
+        out = np.empty((len(rows), n))
+        q = x.shape[1]
+        block = max(1, int(4_000_000 // max(1, q * q * n)))
+        for r0 in range(0, len(rows), block):
+            r = rows[r0 : r0 + block]
+            vals = self(x[r][:, :, None, None], x[None, None, :, :])
+            tmp = np.einsum("ra,rajb->rjb", w[r], vals)
+            out[r0 : r0 + block] = np.einsum("rjb,jb->rj", tmp, w)
+        if not np.all(np.isfinite(out)):
+            raise ParameterError("graphon", self.name, "finite values", "not finite")
+        if out.min(initial=0.0) < 0:
+            raise ParameterError("graphon", self.name, "values W(x, y) >= 0", "negative")
+        return out
+
+
+class NearestNeighbourGraphon(Graphon):
+    """The paper's ``W``: 1 iff ``|x - y| <= kappa`` or ``|x - y| >= 1 - kappa`` (section 1.3).
+
+    Its cell averages are exact (:meth:`offset_averages`); the generic quadrature of
+    :class:`Graphon` is kept for cross-checks (``Graphon.cell_averages(self, ...)``).
+    """
+
+    def __init__(self, kappa: float, order: int = 4):
+        if not (0 < kappa <= 0.5):
+            raise ParameterError("kappa", kappa, "0 < kappa <= 1/2")
+        self.kappa = float(kappa)
+
+        def w(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+            d = np.abs(x - y)
+            return ((d <= self.kappa) | (d >= 1 - self.kappa)).astype(float)
+
+        super().__init__(w, name=f"nearest-neighbour(kappa={self.kappa:g})", order=order)
+
+    def offset_averages(self, n: int) -> np.ndarray:
+        """``<W>_{k, k+d}`` for offsets ``d = 0..n-1`` (it depends on ``d`` only).
+
+        With ``c = n kappa`` and ``tau`` triangular on ``(-1, 1)`` (CDF ``F``):
+        ``P(|d + tau| <= c) + P(|d + tau| >= n - c)
+        = F(c - d) - F(-c - d) + 1 - F(n - c - d) + F(c - n - d)``.
+        Values within ``1e-14`` of 0 or 1 are snapped (``n kappa`` is rounded in floating
+        point).
+        """
+        c = n * self.kappa
+        d = np.arange(n, dtype=float)
+        f = _triangular_cdf
+        p = f(c - d) - f(-c - d) + 1 - f(n - c - d) + f(c - n - d)
+        if self.kappa == 0.5:
+            p = np.ones(n)
+        p[p < _SNAP] = 0.0
+        p[p > 1 - _SNAP] = 1.0
+        return p
+
+    def cell_averages(self, n: int, rows: Any = None) -> np.ndarray:
+        rows = np.arange(n) if rows is None else np.asarray(rows)
+        p = self.offset_averages(n)
+        d = (np.arange(n)[None, :] - rows[:, None]) % n
+        return p[d]
+
+    def describe(self) -> dict:
+        return {"name": self.name, "kappa": self.kappa, "exact": True}
+
+
+def as_graphon(graphon: Any, kappa: float) -> Graphon:
+    """A :class:`Graphon` from ``None`` (the paper's ``W``), a Graphon or a callable."""
+    if graphon is None:
+        return NearestNeighbourGraphon(kappa)
+    if isinstance(graphon, Graphon):
+        return graphon
+    if callable(graphon):
+        return Graphon(graphon, name=getattr(graphon, "__name__", "callable"))
+    raise ParameterError("graphon", graphon, "a Graphon or a callable W(x, y)", "unknown")
+
+
+# --------------------------------------------------------------------------- random graphs
+def bernoulli_positions(rng: np.random.Generator, total: int, p: float) -> np.ndarray:
+    """Indices of the successes among ``total`` independent Bernoulli(``p``) trials.
+
+    Geometric skipping: the gaps between successes are Geometric(``p``), so the work is
+    O(number of successes), not O(total).
+    """
+    if total <= 0 or p <= 0:
+        return np.empty(0, dtype=np.int64)
+    if p >= 1:
+        return np.arange(total, dtype=np.int64)
+    out = []
+    pos = -1
+    while True:
+        remaining = total - 1 - pos
+        m = int(remaining * p + 6 * math.sqrt(remaining * p + 1) + 16)
+        cand = pos + np.cumsum(rng.geometric(p, size=m).astype(np.int64))
+        out.append(cand[cand < total])
+        if cand[-1] >= total:
+            break
+        pos = int(cand[-1])
+    return np.concatenate(out)
+
+
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        try:
+            val = int(str(seed))
+        except ValueError:
+            raise ParameterError("graph_seed", seed, "an integer seed >= 0", "not an integer") \
+                from None
+        if val < 0 or str(val) != str(seed).strip():
+            raise ParameterError("graph_seed", seed, "an integer seed >= 0")
+        return val
+    return int(seed)
+
+
+def check_sparsity(sparsity: Any) -> float:
+    """Validate ``gamma`` of ``alpha_n = n^(-gamma)``: ``0 < gamma < 1/2``."""
+    allowed = "0 < sparsity < 1/2 (alpha_n = n^-sparsity)"
+    if sparsity is None:
+        raise ParameterError("sparsity", None, allowed + " with --graph sparse-random", "missing")
+    try:
+        g = float(sparsity)
+    except (TypeError, ValueError):
+        raise ParameterError("sparsity", sparsity, allowed, "not a number") from None
+    if not (0 < g < 0.5):
+        raise ParameterError("sparsity", sparsity, allowed)
+    return g
+
+
+def random_graph(
+    n: int,
+    kappa: float,
+    *,
+    graph_seed: int = 0,
+    sparsity: float | None = None,
+    graphon: Any = None,
+    require_sparsity: bool = False,
+) -> Coupling:
+    """A ``w-random`` (``sparsity=None``) or ``sparse-random`` graph on ``n`` nodes.
+
+    See the module docstring.  Deterministic for a given ``graph_seed``
+    (``numpy.random.default_rng``).
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
+        raise ParameterError("n", n, "an integer n >= 3")
+    n = int(n)
+    seed = _check_seed(graph_seed)
+    gamma = check_sparsity(sparsity) if (require_sparsity or sparsity is not None) else None
+    alpha = 1.0 if gamma is None else float(n) ** (-gamma)
+    kind = "w-random" if gamma is None else "sparse-random"
+    g = as_graphon(graphon, kappa)
+    rng = np.random.default_rng(seed)
+    info: dict[str, Any] = {"graph_seed": seed, "graphon": g.describe()}
+    if gamma is not None:
+        info.update(sparsity=gamma, alpha_n=alpha, weight=1.0 / alpha)
+    if isinstance(g, NearestNeighbourGraphon):
+        return _nn_random(n, g, alpha, rng, kind, info)
+    return _generic_random(n, g, alpha, rng, kind, info)
+
+
+def _csr(n: int, rows: np.ndarray, cols: np.ndarray, weight: float):
+    import scipy.sparse as sp
+
+    data = np.full(rows.shape, weight)
+    return sp.csr_matrix((data, (rows, cols)), shape=(n, n))
+
+
+def _nn_random(
+    n: int, g: NearestNeighbourGraphon, alpha: float, rng: np.random.Generator,
+    kind: str, info: dict,
+) -> Coupling:
+    p = g.offset_averages(n)
+    d = np.arange(n)
+    full = p == 1.0
+    # Radius of the probability-1 window {0..r} U {n-r..n-1} (r = -1: empty).
+    r = -1
+    while r + 1 <= (n - 1) // 2 and full[r + 1] and full[(n - r - 1) % n]:
+        r += 1
+    in_window = np.zeros(n, dtype=bool)
+    if r >= 0:
+        in_window[: r + 1] = True
+    if r > 0:
+        in_window[n - r :] = True
+    rows_list, cols_list = [], []
+    if alpha < 1.0:
+        band = d[in_window]
+        pos = bernoulli_positions(rng, n * band.size, alpha)
+        k, i = np.divmod(pos, band.size)
+        rows_list.append(k)
+        cols_list.append((k + band[i]) % n)
+    rest = d[(~in_window) & (p > 0)]
+    for off in rest:
+        prob = alpha * p[off]
+        k = bernoulli_positions(rng, n, prob)
+        rows_list.append(k)
+        cols_list.append((k + off) % n)
+    rows = np.concatenate(rows_list) if rows_list else np.empty(0, dtype=np.int64)
+    cols = np.concatenate(cols_list) if cols_list else np.empty(0, dtype=np.int64)
+    info = {**info, "random_offsets": int(rest.size)}
+    sparse = SparseCoupling(_csr(n, rows, cols, 1.0 / alpha), kind=kind, info=info)
+    if alpha < 1.0 or r < 0:
+        return sparse
+    window = WindowCoupling(n, r)
+    return SumCoupling([window, sparse], kind=kind, info={**info, "window_radius": r})
+
+
+def _generic_random(
+    n: int, g: Graphon, alpha: float, rng: np.random.Generator, kind: str, info: dict
+) -> Coupling:
+    block = max(1, min(n, 2_000_000 // n))
+    rows_list, cols_list = [], []
+    for r0 in range(0, n, block):
+        rows = np.arange(r0, min(n, r0 + block))
+        prob = alpha * g.cell_averages(n, rows)
+        if prob.max(initial=0.0) > 1 + 1e-12:
+            raise ParameterError(
+                "graphon", g.name, "alpha_n <W>_kj <= 1 (edge probabilities)",
+                f"too large (max {prob.max():.3g})",
+            )
+        k, j = np.nonzero(rng.random(prob.shape) < prob)
+        rows_list.append(k + r0)
+        cols_list.append(j)
+    rows = np.concatenate(rows_list)
+    cols = np.concatenate(cols_list)
+    return SparseCoupling(_csr(n, rows, cols, 1.0 / alpha), kind=kind, info=info)
+
+
+def w_random_graph(n: int, kappa: float, graph_seed: int = 0, graphon: Any = None) -> Coupling:
+    """Random dense graph: edge ``j -> k`` with probability ``<W>_kj``."""
+    return random_graph(n, kappa, graph_seed=graph_seed, graphon=graphon)
+
+
+def sparse_random_graph(
+    n: int, kappa: float, sparsity: float, graph_seed: int = 0, graphon: Any = None
+) -> Coupling:
+    """Random sparse graph: probability ``n^-sparsity <W>_kj``, weight ``n^sparsity``."""
+    return random_graph(
+        n, kappa, graph_seed=graph_seed, sparsity=sparsity, graphon=graphon,
+        require_sparsity=True,
+    )
+
+
+# --------------------------------------------------------------------------- adjacency
+def _bad(path: Any, reason: str) -> ParameterError:
+    return ParameterError(
+        "adjacency", str(path), "a square, finite, non-negative n x n weight matrix in a .npz, "
+        ".mtx or edge-list file", reason.replace(";", ","),
+    )
+
+
+def validate_adjacency(w: Any, n: int | None = None, source: Any = "matrix"):
+    """Check a weight matrix (square, size ``n``, finite, ``>= 0``); return it as CSR."""
+    import scipy.sparse as sp
+
+    try:
+        m = sp.csr_matrix(w, dtype=float) if not sp.issparse(w) else w.tocsr().astype(float)
+    except (TypeError, ValueError) as err:
+        raise _bad(source, f"not a numeric matrix ({err})") from None
+    if m.ndim != 2 or m.shape[0] != m.shape[1]:
+        raise _bad(source, f"not square (shape {m.shape[0]} x {m.shape[1]})")
+    if n is not None and m.shape[0] != n:
+        raise _bad(source, f"of size {m.shape[0]} but n = {n}")
+    if not np.all(np.isfinite(m.data)):
+        raise _bad(source, "not finite (NaN or inf weights)")
+    if m.data.size and m.data.min() < 0:
+        raise _bad(source, f"negative (min weight {m.data.min():g})")
+    m.sum_duplicates()
+    m.eliminate_zeros()
+    return m
+
+
+_SPLIT = re.compile(r"[\s,]+")
+
+
+def _read_edge_list(path: Path, n: int | None, directed: bool):
+    import scipy.sparse as sp
+
+    rows, cols, vals = [], [], []
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise _bad(path, "not a text edge list (binary data)") from None
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        weight = 1.0
+        if "{" in line:
+            head, _, data = line.partition("{")
+            try:
+                attrs = ast.literal_eval("{" + data)
+            except (ValueError, SyntaxError):
+                raise _bad(path, f"malformed edge data on line {lineno}") from None
+            if not isinstance(attrs, dict):
+                raise _bad(path, f"malformed edge data on line {lineno}")
+            weight = attrs.get("weight", 1.0)
+            tokens = _SPLIT.split(head.strip())
+            if len(tokens) != 2:
+                raise _bad(path, f"line {lineno} is not 'i j [w]'")
+        else:
+            tokens = _SPLIT.split(line)
+            if len(tokens) not in (2, 3):
+                raise _bad(path, f"line {lineno} is not 'i j [w]'")
+            if len(tokens) == 3:
+                weight = tokens[2]
+        try:
+            i, j = int(tokens[0]), int(tokens[1])
+        except ValueError:
+            raise _bad(path, f"line {lineno} has non-integer node labels") from None
+        try:
+            weight = float(weight)
+        except (TypeError, ValueError):
+            raise _bad(path, f"line {lineno} has a non-numeric weight") from None
+        if i < 0 or j < 0:
+            raise _bad(path, f"line {lineno} has a negative node label (labels are 0-based)")
+        if n is not None and max(i, j) >= n:
+            raise _bad(path, f"line {lineno} has node {max(i, j)} >= n = {n} (labels 0..n-1)")
+        # "i j" is the edge i -> j, i.e. the weight w_ji (row j receives from column i).
+        rows.append(j)
+        cols.append(i)
+        vals.append(weight)
+        if not directed and i != j:
+            rows.append(i)
+            cols.append(j)
+            vals.append(weight)
+    if not rows:
+        raise _bad(path, "an empty edge list")
+    size = n if n is not None else max(max(rows), max(cols)) + 1
+    r, c, v = np.array(rows), np.array(cols), np.array(vals, dtype=float)
+    # A repeated edge (e.g. both directions of an undirected edge) must agree on its weight.
+    key = r * size + c
+    order = np.lexsort((v, key))
+    k_s, v_s = key[order], v[order]
+    same = k_s[1:] == k_s[:-1]
+    if np.any(same & (v_s[1:] != v_s[:-1]) & ~(np.isnan(v_s[1:]) & np.isnan(v_s[:-1]))):
+        raise _bad(path, "listing an edge twice with different weights")
+    keep = np.concatenate([[True], ~same])
+    r, c, v = r[order][keep], c[order][keep], v_s[keep]
+    return sp.csr_matrix((v, (r, c)), shape=(size, size))
+
+
+def read_adjacency(path: Any, n: int | None = None, *, directed: bool = False):
+    """Read and validate a weight matrix from ``path`` (see the module docstring).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        ``W[k, j] = w_kj``, validated by :func:`validate_adjacency`.
+    """
+    import scipy.io
+    import scipy.sparse as sp
+
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError("adjacency", str(path), "an existing .npz, .mtx or edge-list file",
+                             "not found")
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        try:
+            w = sp.load_npz(path)
+        except Exception:  # noqa: BLE001 - any reader failure means a bad file
+            raise _bad(path, "not a SciPy sparse .npz file (scipy.sparse.save_npz)") from None
+    elif suffix == ".mtx":
+        try:
+            w = scipy.io.mmread(path)
+        except Exception:  # noqa: BLE001
+            raise _bad(path, "not a valid Matrix Market file") from None
+    else:
+        w = _read_edge_list(path, n, directed)
+    return validate_adjacency(w, n, path)
+
+
+def coupling_from_matrix(w: Any, *, kind: str = "adjacency", info: dict | None = None) -> Coupling:
+    """The operator for a weight matrix, chosen by structure.
+
+    Dense (more than a quarter of the entries non-zero, ``n <= 8192``): BLAS products
+    (:class:`~twistkit.graphs.DenseCoupling`); otherwise O(nnz) CSR products
+    (:class:`~twistkit.graphs.SparseCoupling`).
+    """
+    m = validate_adjacency(w)
+    n = m.shape[0]
+    if m.nnz > n * n / 4 and n <= 8192:
+        dense = DenseCoupling(m.toarray())
+        dense.kind = kind
+        dense.info = dict(info or {})
+        return dense
+    return SparseCoupling(m, kind=kind, info=info)
+
+
+def adjacency_coupling(adjacency: Any, n: int) -> Coupling:
+    """Coupling for ``--adjacency``: a file path, an array or a SciPy sparse matrix."""
+    if isinstance(adjacency, str | Path):
+        m = read_adjacency(adjacency, n)
+        info = {"source": str(adjacency)}
+    else:
+        m = validate_adjacency(adjacency, n)
+        info = {"source": "matrix"}
+    return coupling_from_matrix(m, kind="adjacency", info=info)
