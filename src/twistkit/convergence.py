@@ -255,6 +255,7 @@ class ConvergenceResult:
     error: list[float]
     error_std: list[float]
     error_nodal: list[float]
+    error_nodal_std: list[float]
     error_projection: list[float]
     errors: list[list[float]]
     rate: float
@@ -282,10 +283,10 @@ class ConvergenceResult:
             k: getattr(self, k)
             for k in (
                 "graph", "n", "error", "rate", "prefactor", "error_std", "error_nodal",
-                "rate_nodal", "error_projection", "errors", "t_end", "save_every", "seeds",
-                "modes", "cl_self_error", "quad_points", "critical_b1", "critical_mode",
-                "critical_b1_cl", "critical_mode_cl", "target_residual", "graph_info",
-                "wall_s",
+                "error_nodal_std", "rate_nodal", "error_projection", "errors", "t_end",
+                "save_every", "seeds", "modes", "cl_self_error", "quad_points", "critical_b1",
+                "critical_mode", "critical_b1_cl", "critical_mode_cl", "target_residual",
+                "graph_info", "wall_s",
             )
         }
         d["params"] = self.params.to_dict()
@@ -313,16 +314,17 @@ class ConvergenceResult:
         ax.errorbar(n, err, yerr=np.asarray(self.error_std) if self.seeds > 1 else None,
                     fmt="o-", color="C0", capsize=3,
                     label=rf"$\max_t\|u_n-u\|_{{L^2}}$ (rate {self.rate:.2f})")
-        ax.plot(n, self.error_nodal, "s--", color="C1",
-                label=f"nodal distance (rate {self.rate_nodal:.2f})")
+        ax.errorbar(n, self.error_nodal,
+                    yerr=np.asarray(self.error_nodal_std) if self.seeds > 1 else None,
+                    fmt="s--", color="C1", capsize=3,
+                    label=f"nodal distance (rate {self.rate_nodal:.2f})")
         ax.plot(n, self.error_projection, ":", color="0.5",
                 label="step-function floor of the CL")
         ref = self.prefactor * n ** (-self.rate)
         ax.plot(n, ref, "-", color="C0", alpha=0.3, lw=4)
         ax.plot(n, err[0] * (n / n[0]) ** -1.0, "k-", lw=0.8, alpha=0.6, label=r"$\propto n^{-1}$")
-        ax.set_xscale("log")
+        _n_axis(ax, n)
         ax.set_yscale("log")
-        ax.set_xlabel("n")
         ax.set_ylabel(f"max over t in [0, {self.t_end:g}]")
         p = self.params
         extra = f", {self.seeds} seeds" if self.seeds > 1 else ""
@@ -335,8 +337,7 @@ class ConvergenceResult:
             ax2.plot(n, cb, "o-", label="finite-n critical b1")
             ax2.axhline(self.critical_b1_cl, color="k", lw=0.8,
                         label=f"CL: {self.critical_b1_cl:.4g} (l={self.critical_mode_cl})")
-            ax2.set_xscale("log")
-            ax2.set_xlabel("n")
+            _n_axis(ax2, n)
             ax2.set_ylabel("critical b1")
             ax2.legend(fontsize=8)
             ax2.grid(True, which="both", alpha=0.3)
@@ -344,6 +345,17 @@ class ConvergenceResult:
         if path is not None:
             _save_figure(fig, path, self)
         return fig
+
+
+def _n_axis(ax: Any, n: np.ndarray) -> None:
+    """Log axis in ``n`` labelled at the sizes themselves."""
+    from matplotlib.ticker import FixedLocator, NullLocator
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(FixedLocator(n))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.set_xticklabels([str(int(v)) for v in n], rotation=45 if len(n) > 5 else 0, fontsize=8)
+    ax.set_xlabel("n")
 
 
 def _save_figure(fig: Any, path: Any, res: ConvergenceResult) -> None:
@@ -525,7 +537,7 @@ def convergence_study(
         v_m = v_2m
     modes_used = 2 * m
 
-    err_mean, err_std, err_nodal, err_proj = [], [], [], []
+    err_mean, err_std, err_nodal, err_nodal_std, err_proj = [], [], [], [], []
     for i, (n, runs) in enumerate(zip(ns, nodal_v, strict=True)):
         off = omega * t
         for s, u in enumerate(runs):
@@ -533,9 +545,9 @@ def convergence_study(
                                           quad_points=quad_points).max()
         xk = nodal_err_inputs[i]
         u_cl_nodes = 2 * np.pi * params.q * xk + off[:, None] + cl_values(v_2m, n, 1.0)
-        err_nodal.append(float(np.mean([
-            np.max(np.sqrt(np.mean((u - u_cl_nodes) ** 2, axis=-1))) for u in runs
-        ])))
+        nod = [np.max(np.sqrt(np.mean((u - u_cl_nodes) ** 2, axis=-1))) for u in runs]
+        err_nodal.append(float(np.mean(nod)))
+        err_nodal_std.append(float(np.std(nod, ddof=1)) if seeds > 1 else 0.0)
         err_proj.append(float(step_l2_distance(u_cl_nodes, v_2m, q=params.q, phase_offset=off,
                                                quad_points=quad_points).max()))
         err_mean.append(float(errs[i].mean()))
@@ -550,6 +562,7 @@ def convergence_study(
         error=err_mean,
         error_std=err_std,
         error_nodal=err_nodal,
+        error_nodal_std=err_nodal_std,
         error_projection=err_proj,
         errors=errs.tolist(),
         rate=rate,
