@@ -25,6 +25,7 @@ SUBCOMMANDS = [
     "table1",
     "sweep",
     "bifurcation",
+    "convergence",
 ]
 
 
