@@ -228,6 +228,40 @@ class SweepPlan:
         return len(self.params)
 
 
+def _graph_config(graph: Any) -> str | dict[str, Any]:
+    """JSON form of a sweep's graph: a kind name, or the options of a ``GraphSpec``."""
+    from .graphs import GRAPH_KINDS, GraphSpec
+
+    if isinstance(graph, str):
+        if graph not in GRAPH_KINDS:
+            raise ParameterError("graph", graph, "one of " + ", ".join(GRAPH_KINDS), "unknown")
+        if graph in ("ring", "complete"):
+            return graph
+        graph = GraphSpec(graph)
+    if not isinstance(graph, GraphSpec):
+        raise ParameterError(
+            "graph", type(graph).__name__, "a graph kind or a twistkit.graphs.GraphSpec"
+        )
+    if graph.graphon is not None:
+        raise ParameterError("graph", "graphon", "a graph given by kind and options "
+                             "(a sweep store must be able to rebuild its graph)")
+    if graph.kind in ("ring", "complete"):
+        return graph.kind
+    return {
+        "kind": graph.kind,
+        "graph_seed": int(graph.graph_seed),
+        "sparsity": graph.sparsity,
+        "adjacency": None if graph.adjacency is None else str(graph.adjacency),
+    }
+
+
+def _graph_from_config(cfg: str | dict[str, Any]):
+    """Inverse of :func:`_graph_config`: a kind name or a ``GraphSpec``."""
+    from .graphs import GraphSpec
+
+    return cfg if isinstance(cfg, str) else GraphSpec(**cfg)
+
+
 def plan_sweep(
     base_params: Params,
     settings: RunSettings | None,
@@ -255,12 +289,9 @@ def plan_sweep(
         raise ParameterError("grid", f"{size} points", f"at most {MAX_POINTS} points")
     if model not in ("km", "cl"):
         raise ParameterError("model", model, "km or cl", "unknown")
-    if not isinstance(graph, str):
-        raise ParameterError("graph", type(graph).__name__, "a graph kind (ring, complete)")
-    from .graphs import GRAPH_KINDS, make_graph
+    from .graphs import make_graph
 
-    if graph not in GRAPH_KINDS:
-        raise ParameterError("graph", graph, "one of " + ", ".join(GRAPH_KINDS), "unknown")
+    graph = _graph_from_config(_graph_config(graph))
     if save_final and ("n" in names and model == "km"):
         raise ParameterError("save_final", True, "save_final only when n is not swept")
     plist: list[Params] = []
@@ -290,7 +321,7 @@ def plan_sweep(
         "settings": settings.to_dict(),
         "grid": {k: values[k].tolist() for k in names},
         "model": model,
-        "graph": graph,
+        "graph": _graph_config(graph),
         "modes": int(modes) if model == "cl" else None,
         "t_max": t_max,
         "chunk": chunk,
@@ -434,7 +465,8 @@ def _assemble(store: Path, plan: SweepPlan, records: dict[int, dict[str, Any]]):
     )
     attrs.update(
         model=plan.config["model"],
-        graph=plan.config["graph"],
+        graph=plan.config["graph"] if isinstance(plan.config["graph"], str)
+        else to_json(plan.config["graph"]),
         complete=int(counts["missing"] == 0),
         **{f"base_{k}": v for k, v in plan.config["base_params"].items() if v is not None
            and k not in dims},
@@ -503,7 +535,7 @@ def _plan_from_config(config: dict[str, Any]) -> SweepPlan:
         RunSettings(**settings),
         config["grid"],
         model=config["model"],
-        graph=config["graph"],
+        graph=_graph_from_config(config["graph"]),
         modes=config["modes"] or 256,
         t_max=config["t_max"],
         chunk=config["chunk"],

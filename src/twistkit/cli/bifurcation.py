@@ -12,6 +12,7 @@ from . import CliError
 from .common import (
     add_model_args,
     add_run_args,
+    graph_from_args,
     modes_from_args,
     params_from_args,
     print_json,
@@ -44,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
     b1 = parse_values("b1", args.b1)
     if (b1 < 0).any():
         raise ParameterError("b1", args.b1, "values b1 >= 0")
+    graph = graph_from_args(args)
     base = params_from_args(argparse.Namespace(**{**vars(args), "b1": "0"}))
     settings = settings_from_args(args)
     modes = modes_from_args(args)
@@ -58,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         ds = bifurcation_diagram(
             base.q, base.kappa, base.sigma, base.b3, b1, n=base.n, out=args.out,
             settings=settings, omega=base.omega, target=base.target, model=args.model,
-            graph=args.graph, modes=modes, stats=stats, **opts,
+            graph=graph, modes=modes, stats=stats, **opts,
         )
     except SweepStoreError as err:
         raise CliError(str(err)) from None

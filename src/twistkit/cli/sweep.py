@@ -10,6 +10,7 @@ from . import CliError
 from .common import (
     add_model_args,
     add_run_args,
+    graph_from_args,
     modes_from_args,
     params_from_args,
     print_json,
@@ -104,6 +105,7 @@ def print_stats(stats: dict, ds) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    graph = graph_from_args(args)
     params = params_from_args(args)
     settings = settings_from_args(args)
     modes = modes_from_args(args)
@@ -117,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     stats: dict = {}
     try:
         ds = run_sweep(params, settings, grid, out=args.out, model=args.model,
-                       graph=args.graph, modes=modes, stats=stats, **opts)
+                       graph=graph, modes=modes, stats=stats, **opts)
     except SweepStoreError as err:
         raise CliError(str(err)) from None
     if args.json:
