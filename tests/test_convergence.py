@@ -10,19 +10,16 @@ import pytest
 
 from twistkit.cli import main
 from twistkit.convergence import (
-    _chi1,
-    circulant_critical_b1,
-    cl_critical_b1,
     cl_values,
     convergence_study,
-    finite_n_critical_b1,
     fit_rate,
-    graph_critical_b1,
     step_l2_distance,
 )
 from twistkit.graphs import SparseCoupling, make_graph
 from twistkit.model import KuramotoProblem
 from twistkit.params import ParameterError, Params
+from twistkit.theory.spectrum import chi1, finite_n_critical_b1, graph_critical_b1
+from twistkit.theory.spectrum import critical_b1 as cl_critical_b1
 
 
 def _f(x):
@@ -69,7 +66,7 @@ def test_chi1_properties():
     # Proposition 3a(i): at kappa = 1/2, chi_1(q, q) = 1/2 and chi_1(l, q) = 0 for l != q.
     for q in (1, 2, 3):
         ell = np.arange(1, 30)
-        val = _chi1(ell, q, 0.5)
+        val = chi1(ell, q, 0.5)
         np.testing.assert_allclose(val[ell == q], 0.5, atol=1e-14)
         np.testing.assert_allclose(val[ell != q], 0.0, atol=1e-14)
     # the l = q formula is the limit of the general one
@@ -82,7 +79,7 @@ def test_chi1_properties():
 
     eps = 1e-4
     gen = 0.5 * (general(q + eps) + general(q - eps))  # symmetric: O(eps^2)
-    assert _chi1(np.array([q]), q, k)[0] == pytest.approx(gen, abs=1e-7)
+    assert chi1(q, q, k) == pytest.approx(gen, abs=1e-7)
 
 
 @pytest.mark.parametrize("q,kappa,sigma", [(1, 0.4, 0.5), (2, 0.3, 0.0), (1, 0.45, 1.0)])
@@ -103,7 +100,7 @@ def test_finite_n_critical_b1(q, kappa, sigma):
     b_n, mode_n = finite_n_critical_b1(n, q, kappa, sigma)
     b_cl, l_cl = cl_critical_b1(q, kappa, sigma)
     assert abs(b_n - b_cl) < 3.0 / n and mode_n == l_cl
-    assert circulant_critical_b1(ring.offset_weights(), q, sigma)[0] == pytest.approx(
+    assert graph_critical_b1(ring, q, sigma)[0] == pytest.approx(
         finite_n_critical_b1(48, q, kappa, sigma)[0])
 
 

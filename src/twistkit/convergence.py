@@ -41,8 +41,9 @@ from typing import Any
 
 import numpy as np
 
-from .graphs import Coupling, GraphSpec, make_graph
+from .graphs import GraphSpec
 from .params import ParameterError, Params, RunSettings
+from .theory import spectrum
 
 __all__ = [
     "ConvergenceResult",
@@ -51,10 +52,6 @@ __all__ = [
     "cl_values",
     "step_l2_distance",
     "fit_rate",
-    "finite_n_critical_b1",
-    "circulant_critical_b1",
-    "graph_critical_b1",
-    "cl_critical_b1",
     "CONVERGENCE_GRAPHS",
     "DEFAULT_NS",
 ]
@@ -154,94 +151,8 @@ def fit_rate(n: Sequence[float], err: Sequence[float]) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------- critical b1
-# NOTE (theory module): twistkit.theory.spectrum.finite_n_critical_b1(n, q, kappa, sigma) is
-# being written in parallel.  finite_n_critical_b1 / circulant_critical_b1 / cl_critical_b1
-# below are this module's own implementation and can be replaced by it once it lands (same
-# signature for finite_n_critical_b1); the tests cross-check them against the dense Jacobian
-# and the CL formula.
-def circulant_critical_b1(
-    offset_weights: np.ndarray, q: int, sigma: float
-) -> tuple[float, int]:
-    """Critical ``b1`` of a circulant graph from its offset weights ``w(d)``, by FFT.
-
-    The Jacobian of eq. (eqn:dsys) at the twisted state is circulant with eigenvalues
-    ``lambda_l = (1/n) sum_d w(d) cos(2 pi q d/n + sigma) (exp(2 pi i l d/n) - 1) - b1``;
-    the state is linearly stable iff ``b1 > max_{l = 1..n-1} Re(lambda_l + b1)``.  Returns
-    that maximum and the wavenumber ``min(l, n - l)`` where it is attained.
-    """
-    w = np.asarray(offset_weights, dtype=float)
-    n = w.size
-    d = np.arange(n)
-    a = w * np.cos(2 * np.pi * q * d / n + sigma)
-    mu = np.real(np.fft.ifft(a) * n - a.sum()) / n
-    l_star = 1 + int(np.argmax(mu[1:]))
-    return float(mu[l_star]), int(min(l_star, n - l_star))
-
-
-def finite_n_critical_b1(n: int, q: int, kappa: float, sigma: float) -> tuple[float, int]:
-    """Critical ``b1`` and mode of the ``floor(n kappa)``-nearest-neighbour ring (FFT)."""
-    return circulant_critical_b1(make_graph("ring", n, kappa).offset_weights(), q, sigma)
-
-
-def graph_critical_b1(
-    graph: Coupling, q: int, sigma: float, *, max_dense_n: int = 1024
-) -> tuple[float | None, int | None]:
-    """Critical ``b1`` of any graph: FFT if circulant, else the dense Jacobian.
-
-    For a non-circulant graph the Jacobian ``J`` at the target (``b1 = b3 = 0``) still has
-    ``J 1 = 0`` (its rows sum to zero); that neutral direction is deflated exactly by a
-    Householder reflection and the largest real part of the remaining ``n - 1``
-    eigenvalues is returned (mode ``None``).  ``(None, None)`` above ``max_dense_n``.
-    """
-    if graph.circulant:
-        return circulant_critical_b1(graph.offset_weights(), q, sigma)
-    n = graph.n
-    if n > max_dense_n:
-        return None, None
-    w = graph.dense()
-    k = np.arange(1, n + 1)
-    th = 2 * np.pi * q * k / n
-    c = w * np.cos(th[None, :] - th[:, None] + sigma) / n
-    np.fill_diagonal(c, 0.0)
-    jac = c - np.diag(c.sum(axis=1))
-    # Householder H with H e_1 = 1/sqrt(n); H J H has a zero first column.
-    v = -np.full(n, 1 / math.sqrt(n))
-    v[0] += 1.0
-    beta = 2.0 / (v @ v)
-    hj = jac - beta * np.outer(v, v @ jac)
-    hjh = hj - beta * np.outer(hj @ v, v)
-    eig = np.linalg.eigvals(hjh[1:, 1:])
-    return float(np.max(eig.real)), None
-
-
-def _chi1(ell: np.ndarray, q: int, kappa: float) -> np.ndarray:
-    """``chi_1(l, q)`` of section 3 (the ``l = q`` case is the limit of the general one)."""
-    ell = np.asarray(ell, dtype=float)
-    out = np.empty_like(ell)
-    eq = ell == q
-    lm, lp = ell[~eq] - q, ell[~eq] + q
-    out[~eq] = (
-        np.sin(2 * np.pi * lm * kappa) / (2 * np.pi * lm)
-        + np.sin(2 * np.pi * lp * kappa) / (2 * np.pi * lp)
-        - np.sin(2 * np.pi * q * kappa) / (np.pi * q)
-    )
-    out[eq] = (
-        kappa + np.sin(4 * np.pi * q * kappa) / (4 * np.pi * q)
-        - np.sin(2 * np.pi * q * kappa) / (np.pi * q)
-    )
-    return out
-
-
-def cl_critical_b1(q: int, kappa: float, sigma: float, lmax: int = 20000) -> tuple[float, int]:
-    """CL critical ``b1 = max_{l >= 1} chi_1(l, q) cos(sigma)`` (eq. (eqn:ls)) and its ``l``.
-
-    ``chi_1(l, q) -> -sin(2 pi q kappa)/(pi q)`` as ``l -> infinity``, so the maximum over
-    ``l <= lmax`` is the supremum unless that limit is the largest value; it is reported.
-    """
-    ell = np.arange(1, lmax + 1)
-    val = _chi1(ell, q, kappa) * math.cos(sigma)
-    i = int(np.argmax(val))
-    return float(val[i]), int(ell[i])
+# The finite-n and CL critical gains come from twistkit.theory.spectrum (graph_critical_b1:
+# FFT for circulant graphs, deflated dense Jacobian otherwise; critical_b1: eq. (eqn:ls)).
 
 
 # --------------------------------------------------------------------------- the study
@@ -505,7 +416,9 @@ def convergence_study(
             runs.append(res.u)
             res_n.append(res.problem.target_residual)
             if critical and s == 0:
-                b, mode = graph_critical_b1(cpl, params.q, params.sigma, max_dense_n=max_dense_n)
+                b, mode = spectrum.graph_critical_b1(
+                    cpl, params.q, params.sigma, max_dense_n=max_dense_n
+                )
                 crit_b1.append(b)
                 crit_mode.append(mode)
             done += 1
@@ -554,7 +467,7 @@ def convergence_study(
         err_std.append(float(errs[i].std(ddof=1)) if seeds > 1 else 0.0)
     rate, pref = fit_rate(ns, err_mean)
     rate_nodal, _ = fit_rate(ns, err_nodal)
-    b1_cl, l_cl = cl_critical_b1(params.q, params.kappa, params.sigma)
+    b1_cl, l_cl = spectrum.critical_b1(params.q, params.kappa, params.sigma)
     return ConvergenceResult(
         graph=spec.kind,
         params=params,

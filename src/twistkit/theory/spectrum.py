@@ -280,7 +280,20 @@ def finite_n_eigenvalues(
     if 2 * q >= n:
         raise ParameterError("q", q, f"an integer 1 <= q < n/2 (n = {n})")
     kappa = check_kappa(kappa)
-    w = _offset_weights(int(n), kappa, graph)
+    return circulant_eigenvalues(_offset_weights(int(n), kappa, graph), q, sigma, b1)
+
+
+def circulant_eigenvalues(
+    offset_weights: np.ndarray, q: int, sigma: float, b1: float = 0.0
+) -> np.ndarray:
+    """Spectrum of the KM Jacobian at the q-twisted state of any circulant graph, by FFT.
+
+    With offset weights ``w(d) = w_{k, k+d}`` the Jacobian is circulant and its eigenvalue on
+    ``exp(2 pi i m k/n)`` is
+    ``lam_m = (1/n) sum_{d != 0} w(d) cos(2 pi q d/n + sigma) (exp(2 pi i m d/n) - 1) - b1``.
+    """
+    w = np.asarray(offset_weights, dtype=float)
+    n = w.size
     d = np.arange(n)
     c = w * np.cos(2 * np.pi * q * d / n + sigma) / n
     c[0] = 0.0
@@ -304,6 +317,41 @@ def finite_n_critical_b1(
     re = lam.real[half]
     i = int(np.argmax(re))
     return float(re[i]), int(half[i])
+
+
+def graph_critical_b1(
+    graph, q: int, sigma: float, *, max_dense_n: int = 1024
+) -> tuple[float | None, int | None]:
+    """Critical ``b1`` of the twisted state on any graph: FFT if circulant, else dense.
+
+    Circulant graphs use :func:`circulant_eigenvalues` and return the mode in ``1..n//2``.
+    For a non-circulant graph the Jacobian ``J`` at the target (``b1 = b3 = 0``) still has
+    ``J 1 = 0`` (its rows sum to zero); that neutral direction is deflated exactly by a
+    Householder reflection and the largest real part of the remaining ``n - 1`` eigenvalues
+    is returned (mode ``None``).  ``(None, None)`` above ``max_dense_n`` nodes.
+    """
+    n = graph.n
+    if graph.circulant:
+        lam = circulant_eigenvalues(graph.offset_weights(), q, sigma, 0.0)
+        half = np.arange(1, n // 2 + 1)
+        i = int(np.argmax(lam.real[half]))
+        return float(lam.real[half][i]), int(half[i])
+    if n > max_dense_n:
+        return None, None
+    w = graph.dense()
+    k = np.arange(1, n + 1)
+    th = 2 * np.pi * q * k / n
+    c = w * np.cos(th[None, :] - th[:, None] + sigma) / n
+    np.fill_diagonal(c, 0.0)
+    jac = c - np.diag(c.sum(axis=1))
+    # Householder H with H e_1 = 1/sqrt(n); H J H has a zero first column.
+    v = -np.full(n, 1 / math.sqrt(n))
+    v[0] += 1.0
+    beta = 2.0 / (v @ v)
+    hj = jac - beta * np.outer(v, v @ jac)
+    hjh = hj - beta * np.outer(hj @ v, v)
+    eig = np.linalg.eigvals(hjh[1:, 1:])
+    return float(np.max(eig.real)), None
 
 
 def is_stable(
