@@ -223,7 +223,7 @@ def test_smoke_reproduction_writes_every_output(smoke_report):  # noqa: F811
         assert c["agrees"] in (True, False, None)
     with open(out / "table1.csv") as fh:
         header = next(csv.reader(fh))
-    assert header == ["quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged"]
+    assert header[:7] == ["quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged"]
     # every figure of the paper is there (or, without twistkit.theory, named as missing)
     for e in experiments("smoke", with_b1_grids=False):
         if e.kind == "table":

@@ -21,6 +21,11 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError"]
 SUBCOMMANDS = [
     "simulate",
     "plot",
+    "theory",
+    "table1",
+    "sweep",
+    "bifurcation",
+    "convergence",
     "reproduce",
 ]
 

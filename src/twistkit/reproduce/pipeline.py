@@ -40,7 +40,8 @@ __all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
 
 #: Bumped when the drawing of figures changes (invalidates cached figures).
 FIGURE_SCHEMA = 1
-TABLE1_FIELDS = ("quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged")
+TABLE1_FIELDS = ("quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged", "note",
+                 "published_text")
 
 
 def load_theory():

@@ -152,9 +152,11 @@ def _table1_html(rows: list[dict] | None) -> str:
         body.append(
             f'<tr class="{"bad" if bad else "ok"}"><td>{html.escape(str(r["quantity"]))}</td>'
             f'<td class="num">{_fmt(r["kappa"])}</td><td>{html.escape(str(r["q"]))}</td>'
-            f'<td class="num">{_fmt(r["published"])}</td><td class="num">{_fmt(r["ours"])}</td>'
+            f'<td class="num">{html.escape(str(r.get("published_text") or _fmt(r["published"])))}'
+            f'</td><td class="num">{_fmt(r["ours"])}</td>'
             f'<td class="num">{_fmt(r["abs_diff"])}</td>'
-            f'<td>{"<span class=flag>differs</span>" if bad else ""}</td></tr>')
+            f'<td>{"<span class=flag>differs</span> " if bad else ""}'
+            f'{html.escape(str(r.get("note") or ""))}</td></tr>')
     return (f"<p>{len(rows)} entries; {flagged} differ from the published value by more than "
             "the rounding of the printed digits (marked red; see the errata).</p>"
             f'<p><a href="table1.csv">table1.csv</a></p><table>{head}{"".join(body)}</table>')
