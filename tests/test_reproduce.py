@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from _reproduce_smoke import run_cli, smoke_report  # noqa: F401  (fixture)
 
+from _reproduce_smoke import run_cli, smoke_report  # noqa: F401  (fixture)
 from twistkit.reproduce import claims as cl
 from twistkit.reproduce.experiments import (
     FIG_5A1P_AS_PRINTED,

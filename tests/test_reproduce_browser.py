@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from _reproduce_smoke import smoke_report  # noqa: F401  (fixture)
 
+from _reproduce_smoke import smoke_report  # noqa: F401  (fixture)
 from twistkit.reproduce.browser import check_report, find_chromium
 
 CHROMIUM = find_chromium()

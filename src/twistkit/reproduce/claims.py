@@ -518,6 +518,58 @@ def _c_theory(ctx):
     return out
 
 
+def _c_pairs(ctx):
+    """fig:5a1 caption: node pairs k, k + n/2 coincide (mod 2 pi) for q = 2, 4."""
+    vals = {}
+    for p in ctx.panels("fig:5a1"):
+        if p.q % 2:
+            continue
+        ds = ctx.panel_run("fig:5a1", p.label)
+        t, u = ds["time"].values, ds["u_hist"].values
+        half = u.shape[1] // 2
+        d = np.angle(np.exp(1j * (u[:, :half] - u[:, half:])))  # circular difference
+        sel = t >= 0.1 * ctx.t_end
+        vals[f"fig:5a1({p.label})"] = float(np.max(np.abs(d[sel])))
+    worst = max(vals.values())
+    return Claim(
+        "pairs-5a1", "fig:5a1: the five pairs of lines (nodes k and k + 500) coincide almost "
+        "completely in (c), (d), (g), (h) (q = 2, 4)", "fig:5a1 caption", "coincide",
+        f"max circular difference for t >= 0.1 T: {_e(worst)} rad",
+        "<= 1% of 2 pi after the initial transient (t >= 0.1 T)", at_most(worst, VISUAL),
+        values=vals,
+    )
+
+
+def _c_spectrum(ctx):
+    """Propositions prop:3a(i), (ii), (iv) and prop:3b on chi1, chi2 (need theory)."""
+    ids = ("prop3a-i", "prop3a-ii", "prop3a-iv", "prop3b")
+    sts = ("chi1(q,q) = 1/2 and chi1(l,q) = 0 (l != q) at kappa = 1/2; chi1 -> 0 as kappa -> 0",
+           "chi1(q,q) < 0 on (0, kappa_q) and > 0 on (kappa_q, 1/2), kappa_q = zeta0/(2 pi q)",
+           "chi1(l,q) < chi1(q,q) for l >= 2q and kappa <= kappa_q",
+           "chi2(q,q) = 1/2 at kappa = 1/2 and chi2(q,q) > 0 on (0, 1/2]")
+    if ctx.theory is None:
+        return [_theory_missing(i, s, "section 3", "as stated") for i, s in zip(ids, sts,
+                                                                                 strict=True)]
+    sp = ctx.theory.spectrum
+    qs = (1, 2, 3, 4)
+    ls = range(1, 13)
+    k = np.linspace(1e-3, 0.5, 400)
+    c1 = {(l, q): np.array([float(sp.chi1(l, q, x)) for x in k]) for q in qs for l in ls}
+    ok1 = all(abs(c1[(q, q)][-1] - 0.5) < 1e-12 for q in qs) and all(
+        abs(c1[(l, q)][-1]) < 1e-12 for q in qs for l in ls if l != q) and all(
+        abs(c1[(l, q)][0]) < 1e-2 for q in qs for l in ls)
+    kq = {q: float(sp.kappa_q(q)) for q in qs}
+    ok2 = all(((c1[(q, q)] < 0) == (k < kq[q]))[np.abs(k - kq[q]) > 1e-3].all() for q in qs)
+    ok4 = all((c1[(l, q)][k <= kq[q]] < c1[(q, q)][k <= kq[q]]).all()
+              for q in qs for l in ls if l >= 2 * q)
+    c2 = {q: np.array([float(sp.chi2(q, q, x)) for x in k]) for q in qs}
+    ok3 = all(abs(c2[q][-1] - 0.5) < 1e-12 and (c2[q] > 0).all() for q in qs)
+    oks = (ok1, ok2, ok4, ok3)
+    rule = "on 400 kappa in (0, 1/2], q = 1-4, l = 1-12; equalities to 1e-12"
+    return [Claim(i, s, "section 3", "as stated", "holds" if o else "violated", rule, bool(o))
+            for i, s, o in zip(ids, sts, oks, strict=True)]
+
+
 def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
     """Evaluate every claim on ``ctx`` (see :data:`CLAIM_IDS` for the list)."""
     c: list[Claim] = [
@@ -541,6 +593,7 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
         _c_modulated(ctx, "modulated-5a", "fig:5a2", "section 5, Theorem thm:4a"),
         _c_modulated(ctx, "modulated-6a", "fig:6a2", "section 6, Theorem thm:4a"),
     ]
+    c.append(_c_pairs(ctx))
     for f in ("fig:5a1", "fig:5b1", "fig:6a1", "fig:6b1"):
         c.append(_c_converged(ctx, f"converged-{f[4:]}", f))
     for f in ("fig:5a2", "fig:5b2", "fig:6a2", "fig:6b2"):
@@ -572,6 +625,7 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
                     "bif-6b4"))
     for f in ("fig:5a4", "fig:5b4", "fig:6a4", "fig:6b4"):
         c.append(_c_bif_above(ctx, f))
+    c.extend(_c_spectrum(ctx))
     c.extend(_c_theory(ctx))
     for claim in c:
         if claim.agrees is False and claim.id in EXPLANATIONS:
@@ -581,6 +635,16 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
 
 #: Why a claim may not agree, from the evidence collected for it (docs/errata.md has more).
 EXPLANATIONS = {
+    "beta1sigma-kappa05": (
+        "The paper's closed form is three times too large: its own eq. (eqn:beta1s') with the "
+        "kappa = 1/2 coefficients gives cos s sin^2 s / (2 (4 - 3 cos^2 s)), confirmed by the "
+        "Galerkin normal form and CL simulations (errata E5, E6)."
+    ),
+    "beta1sigma-sign": (
+        "Fails only for q = 3, kappa = 0.4 at small sigma (< about 0.07): there beta1sigma-bar "
+        "tends to beta1bar = beta1 + delta1 rho1 / mu_2q, which the paper's own Table 1 "
+        "values make -0.0019 < 0 (errata R3)."
+    ),
     "dev-6a-left": (
         "Not reproduced: the slowest mode decays like exp(-(b1 - b1q) t) = exp(-0.02 * 1000) "
         "= 2e-9 from an initial amplitude of about 0.1 (the random initial condition), which "
@@ -594,11 +658,12 @@ EXPLANATIONS = {
 CLAIM_IDS = (
     "dev-5-left", "dev-6a-left", "dev-6b-left", "omega-t-5a", "omega-t-5b", "omega-t-target",
     "no-rotation-5b", "osc-5b-right", "osc-5b-left", "osc-6b-right", "osc-6b-left",
-    "modulated-5a", "modulated-6a", "converged-5a1", "converged-5b1", "converged-6a1",
+    "modulated-5a", "modulated-6a", "pairs-5a1", "converged-5a1", "converged-5b1", "converged-6a1",
     "converged-6b1", "fit-5a2", "fit-5b2", "fit-6a2", "fit-6b2", "caption-5a1p",
     "fit-5a3-bcd", "fit-5a3-q1-exception", "fit-5b3", "fit-6a3", "fit-6b3", "b1-straddle-5a1",
     "b1-straddle-5b1", "b1-straddle-6a1", "b1-straddle-6b1", "period-5b1", "period-6b1",
     "bif-5a4-bc", "bif-5a4-ad", "bif-5b4", "bif-6a4", "bif-6b4", "bif-zero-5a4", "bif-zero-5b4",
-    "bif-zero-6a4", "bif-zero-6b4", "zeta0", "b1q-kappa05", "beta1bar-kappa05",
+    "bif-zero-6a4", "bif-zero-6b4", "prop3a-i", "prop3a-ii", "prop3a-iv", "prop3b", "zeta0",
+    "b1q-kappa05", "beta1bar-kappa05",
     "beta1sigma-kappa05", "b1q-positive-04", "beta1sigma-sign",
 )

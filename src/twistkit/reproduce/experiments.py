@@ -146,9 +146,10 @@ MODES: dict[str, Mode] = {
     "full": Mode("full", b1_points=21),
     "default": Mode(
         "default",
-        b1_points=6,
+        b1_points=5,
         reductions=(
-            "bifurcation diagrams: 6 values of b1 per panel instead of 21 (--full)",
+            "bifurcation diagrams: 5 values of b1 per panel (0.7, 0.8, 0.9, 1.0, 1.1 b1q) "
+            "instead of 21 (--full)",
         ),
     ),
     "smoke": Mode(
