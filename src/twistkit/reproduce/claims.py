@@ -48,6 +48,8 @@ class Claim:
     agrees: bool | None
     note: str = ""
     values: dict = field(default_factory=dict)
+    #: "simulation" (statements about the runs of sections 5-6) or "theory" (sections 1-4).
+    group: str = "simulation"
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -569,6 +571,122 @@ def _c_spectrum(ctx):
     return [Claim(i, s, "section 3", "as stated", "holds" if o else "violated", rule, bool(o))
             for i, s, o in zip(ids, sts, oks, strict=True)]
 
+def _c_theory_text(ctx):
+    """Further statements of sections 1, 3 and 4 (each checked on a grid; need theory)."""
+    ids = ("prop3a-iii", "chi1-11-dominant", "stable-below-kappa-q", "mu2q-negative",
+           "muj-negative-range", "beta1sigma-q-independent", "beta1bar-negative-q1",
+           "omega-d-limit", "ts-exact", "tsol-exact-cl", "uncontrolled-kappa05-unstable")
+    sts = (
+        "Prop. prop:3a(iii): for any l, chi1(l, q) < 0 when kappa > 0 is sufficiently small",
+        "Section 3: chi1(1,1) > chi1(l,1) on kappa in (0, 1/2) for any l > 1",
+        "Section 3 (by Remark rmk:3a(ii)): for q in [4] the q-twisted solution is "
+        "asymptotically stable if b1 > 0 and kappa < kappa_q",
+        "Section 4.2: mu_2q = -b1q + chi1(2q, q) < 0 for kappa > 0 (sigma = 0)",
+        "Sections 4.1-4.2: the hypothesis mu_j < 0 for all j != q holds near kappa = 1/2 and "
+        "on a range of kappa containing (0, kappa_q] (q in [4])",
+        "fig:4c caption: bar beta_1sigma is independent of q when kappa = 0.5",
+        "Section 4.2: bar beta_1 is negative near kappa = 1/2 for q = 1, so b3 > 0 is needed",
+        "Section 1.2: Omega = lim_{n -> infinity} Omega_D^n",
+        "Section 1.2: eq. (eqn:ts) is a particular solution of (eqn:dsys) (also on the complete "
+        "graph, kappa = 1/2), whether b1, b3 = 0 or not",
+        "Section 1.2: eq. (eqn:tsol) is a particular solution of the CL (eqn:csys)",
+        "Remark rmk:3a(iii): for b1 = 0 and kappa = 1/2 the q-twisted solution is unstable for "
+        "every q",
+    )
+    if ctx.theory is None:
+        return [_theory_missing(i, st, "sections 1-4", "as stated") for i, st in
+                zip(ids, sts, strict=True)]
+    from ..continuum import ContinuumProblem
+    from ..model import KuramotoProblem
+    from ..params import Params
+
+    sp, nf = ctx.theory.spectrum, ctx.theory.normal_form
+    qs = (1, 2, 3, 4)
+    out = []
+
+    def add(i, ok, ours, rule, source, paper="as stated", values=None):
+        out.append(Claim(ids[i], sts[i], source, paper, ours, rule, bool(ok),
+                         values=values or {}, group="theory"))
+
+    small = [float(sp.chi1(ell, q, 1e-4)) for q in qs for ell in range(1, 13)]
+    add(0, max(small) < 0, f"max chi1 at kappa = 1e-4: {_e(max(small))}",
+        "chi1(l, q; 1e-4) < 0 for q = 1-4, l = 1-12", "prop:3a(iii)")
+    kk = np.linspace(1e-3, 0.499, 300)
+    gap = min(float(sp.chi1(1, 1, x)) - max(float(sp.chi1(ell, 1, x)) for ell in range(2, 60))
+              for x in kk)
+    add(1, gap > 0, f"min_kappa [chi1(1,1) - max_l chi1(l,1)] = {_e(gap)}",
+        "> 0 on 300 kappa in (0, 0.499], l = 2-59", "section 3")
+    worst = {}
+    for q in qs:
+        ks = np.linspace(1e-3, float(sp.kappa_q(q)) - 1e-5, 400)
+        b = [(float(sp.critical_b1(q, x, 0.0)[0]), x) for x in ks]
+        worst[q] = max(b)
+    bad = {q: w for q, w in worst.items() if w[0] > 0}
+    add(2, not bad, "critical b1 > 0 below kappa_q for q = " + (", ".join(
+        f"{q} (max {w[0]:.2g} at kappa = {w[1]:.4f}, kappa_q = {float(sp.kappa_q(q)):.4f})"
+        for q, w in bad.items()) or "none"),
+        "the CL critical b1 (sup_l chi1(l, q), eq. (eqn:ls)) <= 0 on 400 kappa in "
+        "(0, kappa_q), q = 1-4", "section 3, Remark rmk:3a(ii)",
+        values={str(q): list(w) for q, w in worst.items()})
+    m2 = max(float(nf.coefficients(q, x, 0.0, 0.5).mu2q) for q in qs
+             for x in np.linspace(1e-3, 0.5, 200))
+    add(3, m2 < 0, f"max mu_2q = {_e(m2)}", "< 0 on 200 kappa in (0, 1/2], q = 1-4",
+        "section 4.2")
+    low, high = {}, {}
+    for q in qs:
+        kq = float(sp.kappa_q(q))
+        low[q] = max(float(nf.coefficients(q, x, 0.0, 0.5).mu_max)
+                     for x in np.linspace(1e-3, kq, 200))
+        high[q] = max(float(nf.coefficients(q, x, 0.0, 0.5).mu_max)
+                      for x in np.linspace(0.45, 0.5, 20))
+    add(4, max(low.values()) < 0 and max(high.values()) < 0,
+        f"max_j!=q mu_j on (0, kappa_q]: {', '.join(f'q={q}: {v:.2g}' for q, v in low.items())};"
+        f" on [0.45, 0.5]: max {max(high.values()):.2g}",
+        "max_{j != q} mu_j < 0 on 200 kappa in (0, kappa_q] and 20 in [0.45, 0.5], sigma = 0",
+        "sections 4.1-4.2", values={"low": low, "high": high})
+    spread = max(float(np.ptp([nf.coefficients(q, 0.5, sg, 0.0).beta1sigma for q in qs]))
+                 for sg in np.linspace(0.05, 1.5, 20))
+    add(5, spread <= 1e-12, f"max spread over q = 1-4: {_e(spread)}",
+        "<= 1e-12 on 20 sigma in [0.05, 1.5]", "fig:4c caption")
+    b1b = [float(nf.coefficients(1, x, 0.0, 0.0).beta1bar) for x in np.linspace(0.4, 0.49, 10)]
+    add(6, max(b1b) < 0, f"bar beta_1(q=1) on [0.4, 0.49]: max {_e(max(b1b))}",
+        "< 0 on 10 kappa in [0.4, 0.49]", "section 4.2, fig:4b")
+    om = {}
+    for n in (1000, 10000, 100000):
+        p = Params(n=n, q=2, kappa=0.4, sigma=math.pi / 3)
+        om[n] = abs(KuramotoProblem(p).Omega_network - p.Omega)
+    rate = math.log(om[1000] / om[100000]) / math.log(100)
+    add(7, 0.9 < rate < 1.1 and om[100000] < 1e-5,
+        f"|Omega_D^n - Omega| = {_e(om[1000])}, {_e(om[10000])}, {_e(om[100000])} "
+        f"(n = 1e3, 1e4, 1e5; rate n^-{rate:.3f})",
+        "|Omega_D^n - Omega| -> 0 like 1/n (q = 2, kappa = 0.4, sigma = pi/3)", "section 1.2",
+        values={str(k): v for k, v in om.items()})
+    res = 0.0
+    for q in qs:
+        for kappa in (0.4, 0.5):
+            for sg in (0.0, math.pi / 3):
+                for b1, b3 in ((0.0, 0.0), (0.3, 0.5)):
+                    pr = KuramotoProblem(Params(n=1000, q=q, kappa=kappa, sigma=sg, b1=b1,
+                                                b3=b3))
+                    res = max(res, float(np.max(np.abs(pr.rhs(0.0, np.zeros(1000))))))
+    add(8, res <= 1e-12, f"max residual {_e(res)}",
+        "max_k |d hat u_k/dt - f_k(hat u)| <= 1e-12, n = 1000, q = 1-4, kappa = 0.4 and 0.5, "
+        "sigma = 0 and pi/3, (b1, b3) = (0, 0) and (0.3, 0.5); Omega_D^n from the graph's own "
+        "sum (errata E3)", "section 1.2")
+    res = 0.0
+    for q in qs:
+        for kappa in (0.4, 0.5):
+            for sg in (0.0, math.pi / 3):
+                pr = ContinuumProblem(Params(q=q, kappa=kappa, sigma=sg, b1=0.3, b3=0.5), 64)
+                res = max(res, float(np.max(np.abs(pr.rhs(0.0, np.zeros(64))))))
+    add(9, res <= 1e-12, f"max residual {_e(res)}", "<= 1e-12 on 64 modes, q = 1-4, "
+        "kappa = 0.4 and 0.5, sigma = 0 and pi/3", "section 1.2")
+    cb = [float(sp.critical_b1(q, 0.5, 0.0)[0]) for q in range(1, 9)]
+    add(10, min(cb) > 0, f"CL critical b1 at kappa = 1/2: {[round(x, 12) for x in cb]}",
+        "> 0 for q = 1-8 (an eigenvalue chi1(q,q) - b1 = 1/2 > 0 at b1 = 0)",
+        "Remark rmk:3a(iii)")
+    return out
+
 
 def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
     """Evaluate every claim on ``ctx`` (see :data:`CLAIM_IDS` for the list)."""
@@ -625,8 +743,10 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
                     "bif-6b4"))
     for f in ("fig:5a4", "fig:5b4", "fig:6a4", "fig:6b4"):
         c.append(_c_bif_above(ctx, f))
-    c.extend(_c_spectrum(ctx))
-    c.extend(_c_theory(ctx))
+    theory_claims = [*_c_spectrum(ctx), *_c_theory(ctx), *_c_theory_text(ctx)]
+    for claim in theory_claims:
+        claim.group = "theory"
+    c.extend(theory_claims)
     for claim in c:
         if claim.agrees is False and claim.id in EXPLANATIONS:
             claim.note = (claim.note + " " if claim.note else "") + EXPLANATIONS[claim.id]
@@ -644,6 +764,18 @@ EXPLANATIONS = {
         "Fails only for q = 3, kappa = 0.4 at small sigma (< about 0.07): there beta1sigma-bar "
         "tends to beta1bar = beta1 + delta1 rho1 / mu_2q, which the paper's own Table 1 "
         "values make -0.0019 < 0 (errata R3)."
+    ),
+    "stable-below-kappa-q": (
+        "Fails in a thin window just below kappa_q for q = 2-4: there a mode l < q turns "
+        "unstable before mode q (chi1(l, q) > 0 while chi1(q, q) < 0), so the extra condition "
+        "of Remark rmk:3a(ii), chi1(l, q) < 0 for l < 2q, does not hold; the exact finite-n "
+        "spectrum (n = 4000) confirms it (errata R4)."
+    ),
+    "muj-negative-range": (
+        "For q = 2-4 the hypothesis fails on all of (0, kappa_q]: there a mode l < q is less "
+        "stable than mode q (chi1(l, q) > chi1(q, q); Prop. prop:3a(iv) only covers l >= 2q), "
+        "so b1q is not the critical gain; confirmed by the exact finite-n spectrum and the dense "
+        "Jacobian. It holds near kappa = 1/2 and for q = 1 (errata R4)."
     ),
     "dev-6a-left": (
         "Not reproduced: the slowest mode decays like exp(-(b1 - b1q) t) = exp(-0.02 * 1000) "
@@ -666,4 +798,7 @@ CLAIM_IDS = (
     "bif-zero-6a4", "bif-zero-6b4", "prop3a-i", "prop3a-ii", "prop3a-iv", "prop3b", "zeta0",
     "b1q-kappa05", "beta1bar-kappa05",
     "beta1sigma-kappa05", "b1q-positive-04", "beta1sigma-sign",
+    "prop3a-iii", "chi1-11-dominant", "stable-below-kappa-q", "mu2q-negative",
+    "muj-negative-range", "beta1sigma-q-independent", "beta1bar-negative-q1", "omega-d-limit",
+    "ts-exact", "tsol-exact-cl", "uncontrolled-kappa05-unstable",
 )

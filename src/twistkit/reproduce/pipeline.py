@@ -270,7 +270,12 @@ def reproduce(
         "figures": {"drawn": figs.drawn, "reused": figs.reused},
         "timings": {k: round(v, 2) for k, v in timings.items()},
         "missing": missing,
-        "claims": {"agree": agree, "evaluated": evaluated, "total": len(claims)},
+        "claims": {"agree": agree, "evaluated": evaluated, "total": len(claims),
+                   "groups": {g: {"agree": sum(1 for c in claims if c["group"] == g
+                                               and c["agrees"] is True),
+                                  "evaluated": sum(1 for c in claims if c["group"] == g
+                                                   and c["agrees"] is not None)}
+                              for g in ("simulation", "theory")}},
         "provenance": provenance(),
         "cpu_count": os.cpu_count(),
     }

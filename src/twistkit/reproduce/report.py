@@ -162,6 +162,17 @@ def _table1_html(rows: list[dict] | None) -> str:
             f'<p><a href="table1.csv">table1.csv</a></p><table>{head}{"".join(body)}</table>')
 
 
+def _groups(c: dict) -> str:
+    g = c.get("groups") or {}
+    parts = []
+    for name, label in (("simulation", "about the simulations of sections 5-6"),
+                        ("theory", "about the theory of sections 1-4")):
+        if g.get(name, {}).get("evaluated"):
+            a, e = g[name]["agree"], g[name]["evaluated"]
+            parts.append(f"{a} of {e} {label} ({100.0 * a / e:.1f}%)")
+    return f" [{'; '.join(parts)}]" if parts else ""
+
+
 def _claims_html(claims: list[dict]) -> str:
     head = ("<tr><th>id</th><th>statement (source)</th><th>paper</th><th>ours</th>"
             "<th>rule</th><th>agrees</th></tr>")
@@ -172,7 +183,8 @@ def _claims_html(claims: list[dict]) -> str:
             "na", "not evaluated")
         note = f'<br><span class="small">{html.escape(c["note"])}</span>' if c.get("note") else ""
         body.append(
-            f'<tr class="{cls}" id="claim-{html.escape(c["id"])}"><td>{html.escape(c["id"])}</td>'
+            f'<tr class="{cls}" id="claim-{html.escape(c["id"])}"><td>{html.escape(c["id"])}'
+            f'<br><span class="small">{html.escape(c.get("group", ""))}</span></td>'
             f'<td>{html.escape(c["statement"])} <span class="small">({html.escape(c["source"])})'
             f'</span></td><td>{html.escape(c["paper"])}</td><td>{html.escape(c["ours"])}{note}'
             f'</td><td class="small">{html.escape(c["rule"])}</td>'
@@ -197,7 +209,7 @@ def write_report(out: Path, *, mode, entries: dict, exps: list, claims: list[dic
         f"<p class='summary'>Mode <b>{html.escape(mode.name)}</b> (n = {mode.n}, "
         f"t = {mode.t_end:g}, DOP853, rtol 1e-10, atol 1e-12). "
         f"Claims: <b>{c['agree']} of {c['evaluated']} agree ({pct:.1f}%)</b>"
-        f"{_not_evaluated(c)}"
+        f"{_groups(c)}{_not_evaluated(c)}"
         f". Wall time {info['timings']['total_s']:.1f} s on {info['workers']} Dask workers "
         f"({info['runs']['computed']} runs computed, {info['runs']['reused']} reused from the "
         "cache).</p>",
