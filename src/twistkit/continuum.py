@@ -66,11 +66,17 @@ class ContinuumProblem:
         Model parameters (``n`` is not used).
     modes : int
         Number of collocation points / Fourier modes ``M``, ``M > 2 q`` and ``M >= 8``.
+    backend : {"numba", "numpy"} or None
+        Kernel backend of :meth:`rhs` (:mod:`twistkit.kernels`); default numba when it
+        imports.  :meth:`rhs_numpy` is always the NumPy reference.
     """
 
     model = "cl"
 
-    def __init__(self, params: Params, modes: int = 256):
+    def __init__(self, params: Params, modes: int = 256, backend: str | None = None):
+        from .kernels import resolve_backend
+
+        self.backend = resolve_backend(backend)
         if isinstance(modes, bool) or not isinstance(modes, int | np.integer) or modes < 8:
             raise ParameterError("modes", modes, "an integer modes >= 8")
         if modes <= 2 * params.q:
@@ -86,13 +92,24 @@ class ContinuumProblem:
         self._drift = params.omega - self.Omega
         self._eis = np.exp(1j * params.sigma)
         self.target_residual = 0.0
+        self._fast = None
+        if self.backend != "numpy":
+            from .kernels import get_backend
+
+            self._fast = get_backend(self.backend).make_rhs(self)
 
     def convolve(self, z: np.ndarray) -> np.ndarray:
         """``int_{x-kappa}^{x+kappa} z(y) dy`` on the grid (last axis)."""
         return sfft.ifft(sfft.fft(z, axis=-1) * self.kernel, axis=-1)
 
     def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
-        """``dv/dt`` for the periodic part ``v`` on the grid."""
+        """``dv/dt`` for the periodic part ``v`` on the grid (selected backend for one state)."""
+        if self._fast is not None and np.ndim(v) == 1:
+            return self._fast(t, v)
+        return self.rhs_numpy(t, v)
+
+    def rhs_numpy(self, t: float, v: np.ndarray) -> np.ndarray:
+        """The NumPy reference of :meth:`rhs` (works on ``(..., M)`` arrays)."""
         p = self.params
         z = np.exp(1j * (self.theta + v))
         coupling = np.imag(np.conj(z) * self.convolve(z) * self._eis)
@@ -123,9 +140,16 @@ class ContinuumProblem:
         rng = np.random.default_rng(seed)
         return rng.uniform(-np.pi, np.pi, size=self.modes)
 
+    def kernel_spec(self):
+        """Flat description for the compiled kernels (:func:`twistkit.kernels.kernel_spec`)."""
+        from .kernels import kernel_spec
+
+        return kernel_spec(self)
+
     def describe(self) -> dict:
         return {
             "model": "cl",
+            "backend": self.backend,
             "modes": self.modes,
             "Omega": self.Omega,
             "target_residual": 0.0,

@@ -208,3 +208,20 @@ def integrate(
         raise ValueError(f"unknown method {method!r}; one of {sorted(METHODS)}") from None
     t_eval = np.asarray(t_eval, dtype=float)
     return fn(rhs, y0, t_eval, rtol, atol, max_step, progress)
+
+
+def _dop853_numba(*args, **kwargs) -> Solution:
+    """Compiled DOP853 (:mod:`twistkit.kernels.integrator`), imported on first use."""
+    from .kernels.integrator import dop853_numba
+
+    return dop853_numba(*args, **kwargs)
+
+
+def _register_compiled() -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("numba") is not None:
+        register_method("dop853-numba", _dop853_numba)
+
+
+_register_compiled()

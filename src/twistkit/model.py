@@ -47,11 +47,19 @@ class KuramotoProblem:
     graph : Coupling or str, optional
         The coupling operator, or a graph kind for :func:`twistkit.graphs.make_graph`.
         Default: the nearest-neighbour ring (complete at ``kappa = 1/2``).
+    backend : {"numba", "numpy"} or None
+        Kernel backend of :meth:`rhs` (:mod:`twistkit.kernels`); default numba when it
+        imports.  :meth:`rhs_numpy` is always the NumPy reference.
     """
 
     model = "km"
 
-    def __init__(self, params: Params, graph: Coupling | str = "ring"):
+    def __init__(
+        self, params: Params, graph: Coupling | str = "ring", backend: str | None = None
+    ):
+        from .kernels import resolve_backend
+
+        self.backend = resolve_backend(backend)
         self.params = params
         if isinstance(graph, str):
             graph = make_graph(graph, params.n, params.kappa)
@@ -72,10 +80,25 @@ class KuramotoProblem:
         self.target_residual = float(np.max(np.abs(params.omega + sums - self.Omega_D)))
         self._drift = params.omega - self.Omega_D
         self._eis = np.exp(1j * params.sigma)
+        self._fast = None
+        if self.backend != "numpy":
+            from .kernels import get_backend
+
+            self._fast = get_backend(self.backend).make_rhs(self)
 
     # ------------------------------------------------------------------ vector field
     def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
-        """``dv/dt`` of the deviation from the target (works on ``(..., n)`` arrays)."""
+        """``dv/dt`` of the deviation from the target (works on ``(..., n)`` arrays).
+
+        One state (shape ``(n,)``) goes through the selected backend; stacks of states use
+        the NumPy reference :meth:`rhs_numpy`.
+        """
+        if self._fast is not None and np.ndim(v) == 1:
+            return self._fast(t, v)
+        return self.rhs_numpy(t, v)
+
+    def rhs_numpy(self, t: float, v: np.ndarray) -> np.ndarray:
+        """The NumPy reference of :meth:`rhs` (works on ``(..., n)`` arrays)."""
         p = self.params
         u = self.theta + v
         z = np.exp(1j * u)
@@ -136,9 +159,16 @@ class KuramotoProblem:
         jac -= np.diag(p.b1 + 3 * p.b3 * v**2)
         return jac
 
+    def kernel_spec(self):
+        """Flat description for the compiled kernels (:func:`twistkit.kernels.kernel_spec`)."""
+        from .kernels import kernel_spec
+
+        return kernel_spec(self)
+
     def describe(self) -> dict:
         return {
             "model": "km",
+            "backend": self.backend,
             "graph": self.graph.describe(),
             "Omega_D": self.Omega_D,
             "Omega_network": self.Omega_network,
@@ -148,6 +178,8 @@ class KuramotoProblem:
         }
 
 
-def km_problem(params: Params, graph: Coupling | str = "ring") -> KuramotoProblem:
+def km_problem(
+    params: Params, graph: Coupling | str = "ring", backend: str | None = None
+) -> KuramotoProblem:
     """Shorthand for :class:`KuramotoProblem`."""
-    return KuramotoProblem(params, graph)
+    return KuramotoProblem(params, graph, backend)

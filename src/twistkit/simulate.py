@@ -46,12 +46,17 @@ def make_problem(
     model: Literal["km", "cl"] = "km",
     graph: Coupling | str = "ring",
     modes: int = 256,
+    backend: str | None = None,
 ) -> KuramotoProblem | ContinuumProblem:
-    """The KM problem on ``graph`` or the CL problem on ``modes`` points."""
+    """The KM problem on ``graph`` or the CL problem on ``modes`` points.
+
+    ``backend`` selects the kernels of ``rhs`` (:mod:`twistkit.kernels`; default numba when
+    it imports, else numpy).
+    """
     if model == "km":
-        return KuramotoProblem(params, graph)
+        return KuramotoProblem(params, graph, backend)
     if model == "cl":
-        return ContinuumProblem(params, modes)
+        return ContinuumProblem(params, modes, backend)
     raise ParameterError("model", model, "km or cl", "unknown")
 
 
@@ -218,6 +223,7 @@ def simulate(
     u0: np.ndarray | None = None,
     progress: Any = None,
     raise_on_failure: bool = True,
+    backend: str | None = None,
 ) -> SimulationResult:
     """Simulate the KM eq. (eqn:dsys) or the CL eq. (eqn:csys).
 
@@ -239,13 +245,16 @@ def simulate(
     raise_on_failure : bool
         Raise :class:`SimulationError` if the integration fails (default), else return the
         failed result with its status.
+    backend : {"numba", "numpy"} or None
+        Kernels of the right-hand side (default numba when it imports).  With
+        ``settings.method = "dop853-numba"`` the whole integration is compiled.
 
     Returns
     -------
     SimulationResult
     """
     settings = settings or RunSettings()
-    problem = make_problem(params, model=model, graph=graph, modes=modes)
+    problem = make_problem(params, model=model, graph=graph, modes=modes, backend=backend)
     if v0 is not None and u0 is not None:
         raise ParameterError("u0", "both", "give v0 or u0, not both", "ambiguous")
     if u0 is not None:

@@ -1,0 +1,250 @@
+"""Batched ensembles: many parameter points and seeds in one call, spread over the cores.
+
+Each member is an independent run of the compiled DOP853 (``dop853-numba``, SciPy's method
+and step-size control, :mod:`twistkit.kernels.integrator`) with its own step-size control.
+The compiled loop releases the GIL, so members run in parallel on a thread pool; each member
+has its own work rows, so results are bitwise identical to the same run done alone
+(:func:`twistkit.simulate.simulate` with ``method="dop853-numba"``) whatever the number of
+workers and the order of completion.
+
+For a sweep engine (Dask): call :func:`simulate_ensemble` once per task on that task's chunk
+of points with ``workers=1`` (one thread per Dask worker process/thread; use ``workers=k`` in a
+Dask worker that owns ``k`` cores), or :func:`run_member` per point.  Both return plain
+``dict`` summaries (JSON-serialisable) with the keys of
+:meth:`twistkit.simulate.SimulationResult.summary`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from .integrate import Solution
+from .params import ParameterError, Params, RunSettings
+from .simulate import SimulationResult, make_problem
+
+__all__ = ["EnsembleResult", "simulate_ensemble", "run_member", "COMPILED_METHODS"]
+
+#: Methods an ensemble member runs compiled; ``DOP853`` maps to its compiled twin.
+COMPILED_METHODS = ("DOP853", "dop853-numba")
+
+Keep = Literal["summary", "final", "trajectory"]
+
+
+@dataclass
+class EnsembleResult:
+    """Results of :func:`simulate_ensemble`, in the order of the members.
+
+    Attributes
+    ----------
+    params : list of Params
+    seeds : list of int
+    summaries : list of dict
+        :meth:`SimulationResult.summary` of each member (plus ``seed`` and ``member``).
+    results : list of SimulationResult
+        With ``keep="trajectory"`` the full runs; with ``keep="final"`` runs holding only the
+        final state; empty with ``keep="summary"``.
+    wall_s : float
+        Wall-clock time of the whole ensemble.
+    workers : int
+    """
+
+    params: list[Params]
+    seeds: list[int]
+    summaries: list[dict[str, Any]]
+    results: list[SimulationResult] = field(default_factory=list)
+    wall_s: float = 0.0
+    workers: int = 1
+
+    def __len__(self) -> int:
+        return len(self.summaries)
+
+    def column(self, key: str) -> np.ndarray:
+        """One summary field for every member, as an array (``nan`` where missing)."""
+        vals = [s.get(key) for s in self.summaries]
+        return np.array([np.nan if v is None else v for v in vals], dtype=float)
+
+    def final_states(self) -> np.ndarray:
+        """Final deviations ``v(t_end)`` stacked as ``(member, n)`` (members of equal size)."""
+        if not self.results:
+            raise ValueError("final states are kept only with keep='final' or 'trajectory'")
+        return np.stack([r.v[-1] for r in self.results])
+
+    def to_dataset(self):
+        """Summaries as an ``xarray.Dataset`` over ``member`` with parameters as coordinates."""
+        import xarray as xr
+
+        from .io import provenance
+
+        num = sorted(
+            {k for s in self.summaries for k, v in s.items()
+             if isinstance(v, bool | int | float)} - {"member", "seed"}
+        )
+        data = {k: ("member", self.column(k)) for k in num}
+        coords: dict[str, Any] = {"member": np.arange(len(self))}
+        for f in ("n", "q", "kappa", "sigma", "omega", "b1", "b3"):
+            coords[f] = ("member", np.array([getattr(p, f) for p in self.params]))
+        coords["seed"] = ("member", np.array(self.seeds))
+        return xr.Dataset(data, coords=coords, attrs=provenance(kind="ensemble",
+                                                                 workers=self.workers))
+
+
+def _member_settings(settings: RunSettings, seed: int) -> RunSettings:
+    method = settings.method
+    if method == "DOP853":
+        method = "dop853-numba"
+    return settings.replace(seed=seed, method=method)
+
+
+def run_member(
+    params: Params,
+    settings: RunSettings | None = None,
+    *,
+    seed: int | None = None,
+    model: Literal["km", "cl"] = "km",
+    graph: str = "ring",
+    modes: int = 256,
+    v0: np.ndarray | None = None,
+    keep: Keep = "summary",
+    window: float | None = None,
+) -> tuple[dict[str, Any], SimulationResult | None]:
+    """One ensemble member: run, summarise, and keep what was asked for.
+
+    ``DOP853`` and ``dop853-numba`` run compiled (GIL released); other methods go through
+    :func:`twistkit.simulate.simulate`.  Failures are recorded in the summary's ``status``
+    and ``message`` (never raised).
+    """
+    settings = settings or RunSettings()
+    seed = settings.seed if seed is None else int(seed)
+    st = _member_settings(settings, seed)
+    t0 = time.perf_counter()
+    problem = make_problem(params, model=model, graph=graph, modes=modes, backend="numpy")
+    y0 = problem.initial_deviation(seed) if v0 is None else np.asarray(v0, dtype=float)
+    if st.method == "dop853-numba":
+        from .kernels import kernel_spec
+        from .kernels.integrator import integrate_spec
+
+        sol = integrate_spec(kernel_spec(problem), y0, st.t_eval(), st.rtol, st.atol,
+                             st.max_step)
+    else:
+        from .integrate import integrate
+
+        sol = integrate(problem.rhs, y0, st.t_eval(), method=st.method, rtol=st.rtol,
+                        atol=st.atol, max_step=st.max_step)
+    res = SimulationResult(problem, params, st, sol, time.perf_counter() - t0)
+    summary = res.summary(window)
+    summary["seed"] = seed
+    summary["method"] = st.method
+    if keep == "summary":
+        return summary, None
+    if keep == "final" and len(sol.t):
+        sol = Solution(sol.t[-1:], sol.y[-1:].copy(), sol.status, sol.message, sol.nfev,
+                       sol.njev, sol.nlu, sol.nsteps, sol.wall_s, sol.method, sol.extra)
+        res = SimulationResult(problem, params, st, sol, res.wall_s)
+    return summary, res
+
+
+def simulate_ensemble(
+    params: Params | Sequence[Params],
+    settings: RunSettings | None = None,
+    *,
+    seeds: int | Sequence[int] | None = None,
+    model: Literal["km", "cl"] = "km",
+    graph: str = "ring",
+    modes: int = 256,
+    workers: int | None = None,
+    keep: Keep = "summary",
+    window: float | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> EnsembleResult:
+    """Run many parameter points and seeds at once, in parallel.
+
+    Parameters
+    ----------
+    params : Params or sequence of Params
+        The members' parameters.  A single ``Params`` is repeated for every seed.
+    settings : RunSettings, optional
+        Shared run settings (``seed`` is overridden per member).  ``method`` ``DOP853`` (the
+        default) and ``dop853-numba`` run the compiled DOP853.
+    seeds : int or sequence of int, optional
+        One seed per member (a sequence as long as ``params``), one for all (int), or
+        ``settings.seed`` (None).
+    model, graph, modes
+        As for :func:`twistkit.simulate.simulate`.
+    workers : int, optional
+        Threads (default: the number of CPUs available to this process).
+    keep : {"summary", "final", "trajectory"}
+        What to keep besides the summaries.
+    window : float, optional
+        Trailing window of the rotation estimate (see ``SimulationResult.summary``).
+    progress : callable, optional
+        Called with the number of finished members.
+
+    Returns
+    -------
+    EnsembleResult
+    """
+    settings = settings or RunSettings()
+    if isinstance(params, Params):
+        if seeds is None or isinstance(seeds, int | np.integer):
+            plist = [params]
+        else:
+            plist = [params] * len(seeds)
+    else:
+        plist = list(params)
+    if not plist:
+        raise ParameterError("params", "[]", "at least one parameter point", "empty")
+    if seeds is None:
+        slist = [settings.seed] * len(plist)
+    elif isinstance(seeds, int | np.integer):
+        slist = [int(seeds)] * len(plist)
+    else:
+        slist = [int(s) for s in seeds]
+        if len(slist) != len(plist):
+            raise ParameterError("seeds", f"{len(slist)} seeds",
+                                 f"one seed per parameter point ({len(plist)})",
+                                 "wrong length")
+    if any(s < 0 for s in slist):
+        raise ParameterError("seeds", min(slist), "integer seeds >= 0")
+    if keep not in ("summary", "final", "trajectory"):
+        raise ParameterError("keep", keep, "summary, final or trajectory", "unknown")
+    if workers is None:
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+            os.cpu_count() or 1)
+    if int(workers) < 1:
+        raise ParameterError("workers", workers, "an integer workers >= 1")
+    workers = min(int(workers), len(plist))
+    t0 = time.perf_counter()
+
+    def one(i: int):
+        return run_member(plist[i], settings, seed=slist[i], model=model, graph=graph,
+                          modes=modes, keep=keep, window=window)
+
+    if workers == 1:
+        outs = []
+        for i in range(len(plist)):
+            outs.append(one(i))
+            if progress is not None:
+                progress(i + 1)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futs = [pool.submit(one, i) for i in range(len(plist))]
+            outs = []
+            for i, f in enumerate(futs):
+                outs.append(f.result())
+                if progress is not None:
+                    progress(i + 1)
+    summaries = []
+    results = []
+    for i, (summ, res) in enumerate(outs):
+        summ["member"] = i
+        summaries.append(summ)
+        if res is not None:
+            results.append(res)
+    return EnsembleResult(plist, slist, summaries, results, time.perf_counter() - t0, workers)

@@ -1,0 +1,230 @@
+"""A compiled DOP853 (Dormand-Prince 8(5,3)) with SciPy's step-size control.
+
+The Butcher tableau, the error estimators ``E3, E5`` and the dense-output matrix ``D``
+are Hairer's, read at import time from :mod:`scipy.integrate._ivp.dop853_coefficients`.
+The control is a transcription of SciPy's ``RungeKutta._step_impl`` and
+``DOP853._estimate_error_norm`` (safety 0.9, factors in [0.2, 10], exponent -1/8, the
+same clamping to ``max_step`` and the minimum step ``10 ulp(t)``), the initial step of
+``select_initial_step`` and the 7th-order dense output of ``Dop853DenseOutput`` (three
+extra stages, evaluated only on steps that contain an output time strictly inside them).
+Step sequences therefore agree with SciPy's up to rounding; ``tests/test_dop853_numba.py``
+checks trajectories and step counts.
+
+Every stage is one call of the fused :func:`~twistkit.kernels._numba.stage_rhs`, so the
+only arrays of size ``n`` are the state, the candidate state, the stage rows ``K`` and the
+two cos/sin work rows.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _dc
+
+from ._numba import stage_rhs
+
+N_STAGES = _dc.N_STAGES  # 12
+N_EXT = _dc.N_STAGES_EXTENDED  # 16
+A = np.ascontiguousarray(_dc.A, dtype=float)
+B = np.ascontiguousarray(_dc.B, dtype=float)
+C = np.ascontiguousarray(_dc.C, dtype=float)
+E3 = np.ascontiguousarray(_dc.E3, dtype=float)
+E5 = np.ascontiguousarray(_dc.E5, dtype=float)
+D = np.ascontiguousarray(_dc.D, dtype=float)
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERROR_EXPONENT = -1.0 / 8.0
+
+#: Status codes returned by :func:`advance`.
+RUNNING, FINISHED, TOO_SMALL = 0, 1, 2
+
+
+@njit(cache=True, nogil=True)
+def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
+                 bc, bs):
+    """SciPy's ``select_initial_step`` for order 7; ``K[0]`` must hold ``f(y0)``.
+
+    Uses ``y1`` and ``K[1]`` as scratch; one right-hand-side evaluation.
+    """
+    n = y0.shape[0]
+    interval = abs(t_bound - t0)
+    if interval == 0.0:
+        return 0.0
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n):
+        sc = atol + abs(y0[i]) * rtol
+        d0 += (y0[i] / sc) ** 2
+        d1 += (K[0, i] / sc) ** 2
+    d0 = math.sqrt(d0) / math.sqrt(n)
+    d1 = math.sqrt(d1) / math.sqrt(n)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(n):
+        y1[i] = y0[i] + h0 * K[0, i]
+    f1 = K[1]
+    stage_rhs(ipar, fpar, theta, w, y1, K, A[0], 0, 0.0, f1, cw, sw, bc, bs)
+    d2 = 0.0
+    for i in range(n):
+        sc = atol + abs(y0[i]) * rtol
+        d2 += ((f1[i] - K[0, i]) / sc) ** 2
+    d2 = math.sqrt(d2) / math.sqrt(n) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100 * h0, h1, interval, max_step)
+
+
+@njit(cache=True, nogil=True)
+def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol,
+            atol, max_step, max_steps, cw, sw, bc, bs):
+    """Take up to ``max_steps`` accepted steps; record outputs at ``t_eval`` on the way.
+
+    ``K[0]`` holds ``f(t, y)`` on entry and on exit (FSAL).  ``fstate = [t, h_abs]``,
+    ``istate = [i_eval, nfev, nsteps, nrejected]`` are updated in place.  Returns
+    :data:`RUNNING`, :data:`FINISHED` or :data:`TOO_SMALL`.
+    """
+    n = y.shape[0]
+    m = t_eval.shape[0]
+    t = fstate[0]
+    h_abs = fstate[1]
+    extended = K.shape[0] >= N_EXT
+    for _ in range(max_steps):
+        if t >= t_bound:
+            fstate[0] = t
+            fstate[1] = h_abs
+            return FINISHED
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        # (a nan h_abs stays nan and stops below)
+        accepted = False
+        rejected = False
+        h = 0.0
+        t_new = t
+        while not accepted:
+            if not h_abs >= min_step:  # also stops on a nan step (overflowing error norms)
+                fstate[0] = t
+                fstate[1] = h_abs
+                return TOO_SMALL
+            h = h_abs
+            t_new = t + h
+            if t_new - t_bound > 0:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = abs(h)
+            for s in range(1, N_STAGES):
+                stage_rhs(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
+            for i in range(n):
+                acc = 0.0
+                for j in range(N_STAGES):
+                    acc += K[j, i] * B[j]
+                ynew[i] = y[i] + h * acc
+            stage_rhs(ipar, fpar, theta, w, ynew, K, A[0], 0, 0.0, K[N_STAGES], cw, sw, bc, bs)
+            istate[1] += N_STAGES
+            e5 = 0.0
+            e3 = 0.0
+            for i in range(n):
+                sc = atol + max(abs(y[i]), abs(ynew[i])) * rtol
+                a5 = 0.0
+                a3 = 0.0
+                for j in range(N_STAGES + 1):
+                    a5 += K[j, i] * E5[j]
+                    a3 += K[j, i] * E3[j]
+                a5 /= sc
+                a3 /= sc
+                e5 += a5 * a5
+                e3 += a3 * a3
+            if e5 == 0.0 and e3 == 0.0:
+                err = 0.0
+            else:
+                err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            if err < 1.0:
+                if err == 0.0:
+                    factor = MAX_FACTOR
+                else:
+                    factor = min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                accepted = True
+            else:
+                factor = SAFETY * err**ERROR_EXPONENT
+                if not factor > MIN_FACTOR:  # also catches nan, as Python's max(0.2, nan)
+                    factor = MIN_FACTOR
+                h_abs *= factor
+                rejected = True
+                istate[3] += 1
+        # ---- outputs in (t, t_new] (t_eval[0] = t0 is taken on the first step)
+        have_extra = False
+        while istate[0] < m and t_eval[istate[0]] <= t_new:
+            te = t_eval[istate[0]]
+            row = yout[istate[0]]
+            x = (te - t) / h
+            if x == 0.0:
+                row[:] = y
+            elif te == t_new:
+                row[:] = ynew
+            else:
+                if not extended:  # caller allocated no extra stages: cannot interpolate
+                    fstate[0] = t
+                    fstate[1] = h_abs
+                    return TOO_SMALL
+                if not have_extra:
+                    for s in range(N_STAGES + 1, N_EXT):
+                        stage_rhs(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc,
+                                  bs)
+                    istate[1] += N_EXT - N_STAGES - 1
+                    have_extra = True
+                for i in range(n):
+                    dy = ynew[i] - y[i]
+                    f0 = K[0, i]
+                    f1 = K[N_STAGES, i]
+                    r0 = 0.0
+                    r1 = 0.0
+                    r2 = 0.0
+                    r3 = 0.0
+                    for j in range(N_EXT):
+                        kj = K[j, i]
+                        r0 += D[0, j] * kj
+                        r1 += D[1, j] * kj
+                        r2 += D[2, j] * kj
+                        r3 += D[3, j] * kj
+                    # F = [dy, h f0 - dy, 2 dy - h (f1 + f0), h D K]; SciPy's Horner order
+                    acc = h * r3
+                    acc *= x
+                    acc += h * r2
+                    acc *= 1 - x
+                    acc += h * r1
+                    acc *= x
+                    acc += h * r0
+                    acc *= 1 - x
+                    acc += 2 * dy - h * (f1 + f0)
+                    acc *= x
+                    acc += h * f0 - dy
+                    acc *= 1 - x
+                    acc += dy
+                    acc *= x
+                    row[i] = acc + y[i]
+            istate[0] += 1
+        # ---- accept
+        for i in range(n):
+            y[i] = ynew[i]
+            K[0, i] = K[N_STAGES, i]
+        t = t_new
+        istate[2] += 1
+    fstate[0] = t
+    fstate[1] = h_abs
+    if t >= t_bound:
+        return FINISHED
+    return RUNNING

@@ -1,0 +1,168 @@
+"""``dop853-numba``: the compiled DOP853 behind the :func:`twistkit.integrate.integrate` contract.
+
+:func:`integrate_spec` drives :func:`twistkit.kernels._dop853.advance` in chunks of steps
+(so progress is reported and Ctrl-C is honoured between chunks); the compiled code releases
+the GIL, so several runs proceed in parallel on threads (:mod:`twistkit.ensemble`).
+
+Memory: the state, the candidate state, 13 stage rows (16 when an output time falls strictly
+inside a step and the dense output is needed), two cos/sin rows and the requested outputs;
+nothing of size ``n`` is allocated per step.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..integrate import Solution, Status
+from . import KernelSpec, kernel_spec
+from ._dop853 import FINISHED, N_EXT, N_STAGES, TOO_SMALL, advance, initial_step
+from ._numba import rhs_into
+from .numba_backend import Workspace
+
+__all__ = ["dop853_numba", "integrate_spec", "spec_of"]
+
+METHOD = "dop853-numba"
+
+
+def spec_of(rhs: Any) -> KernelSpec | None:
+    """The :class:`KernelSpec` behind ``rhs`` (a problem's bound ``rhs``, a compiled rhs or a
+    problem), or ``None`` when ``rhs`` is an arbitrary callable."""
+    if isinstance(rhs, KernelSpec):
+        return rhs
+    spec = getattr(rhs, "spec", None)
+    if isinstance(spec, KernelSpec):
+        return spec
+    owner = getattr(rhs, "__self__", None)
+    for obj in (rhs, owner):
+        if obj is not None and getattr(obj, "model", None) in ("km", "cl"):
+            return kernel_spec(obj)
+        if obj is not None and isinstance(getattr(obj, "spec", None), KernelSpec):
+            return obj.spec
+    return None
+
+
+def integrate_spec(
+    spec: KernelSpec,
+    y0: np.ndarray,
+    t_eval: np.ndarray,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_step: float = np.inf,
+    progress: Callable[[float], None] | None = None,
+    *,
+    chunk_work: float = 4e5,
+) -> Solution:
+    """Integrate the problem described by ``spec`` from ``y0`` with the compiled DOP853.
+
+    Parameters
+    ----------
+    spec : KernelSpec
+    y0 : ndarray, shape (n,)
+    t_eval : ndarray
+        Increasing output times, ``t_eval[0]`` is the initial time.
+    rtol, atol, max_step : float
+        As for SciPy's ``solve_ivp``.
+    progress : callable, optional
+        Called with the time reached after each chunk of steps.
+    chunk_work : float
+        Steps per chunk are ``max(1, chunk_work / n)``.
+
+    Returns
+    -------
+    Solution
+        ``method = "dop853-numba"``; ``extra`` holds ``nrejected``.  Never raises for a failed
+        integration.
+    """
+    start = time.perf_counter()
+    n = spec.n
+    t_eval = np.ascontiguousarray(t_eval, dtype=float)
+    y = np.array(y0, dtype=float, copy=True)
+    if y.shape != (n,):
+        raise ValueError(f"y0 has shape {y.shape}, the problem has {n} unknowns")
+    t0, t_bound = float(t_eval[0]), float(t_eval[-1])
+    interior = bool(np.any((t_eval > t0) & (t_eval < t_bound)))
+    K = np.empty((N_EXT if interior else N_STAGES + 1, n))
+    ynew = np.empty(n)
+    yout = np.empty((len(t_eval), n))
+    work = Workspace(n)
+    args = spec.args()
+    wargs = work.args()
+    rhs_into(*args, y, K[0], *wargs)
+    nfev = 1
+    h_abs = initial_step(*args, y, K, ynew, t0, t_bound, float(max_step), rtol, atol, *wargs)
+    nfev += 1
+    fstate = np.array([t0, h_abs])
+    istate = np.array([0, nfev, 0, 0], dtype=np.int64)
+    max_steps = max(1, int(chunk_work / n))
+    code = FINISHED if t_bound <= t0 else 0
+    if t_bound <= t0:
+        yout[0] = y
+        istate[0] = 1
+    while code not in (FINISHED, TOO_SMALL):
+        code = advance(*args, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
+                       float(max_step), max_steps, *wargs)
+        if progress is not None:
+            progress(float(fstate[0]))
+    got = int(istate[0])
+    t_out, y_out = t_eval[:got], yout[:got]
+    if code == FINISHED and np.all(np.isfinite(y_out)):
+        status, msg = Status.SUCCESS, Status.SUCCESS.message
+    else:
+        good = np.all(np.isfinite(y_out), axis=1)
+        if not good.all():
+            first_bad = int(np.argmin(good))
+            status = Status.NONFINITE
+            msg = f"{Status.NONFINITE.message} at t = {float(t_out[first_bad]):g}"
+            t_out, y_out = t_out[:first_bad], y_out[:first_bad]
+        else:
+            with np.errstate(all="ignore"):
+                f = np.empty(n)
+                rhs_into(*args, y, f, *wargs)
+            finite = bool(np.all(np.isfinite(f)) and np.all(np.isfinite(y)))
+            status = Status.SOLVER_FAILED if finite else Status.NONFINITE
+            why = "no step size met the tolerances" if finite else (
+                "nan or inf in the right-hand side"
+            )
+            msg = (f"{METHOD} stopped at t = {float(fstate[0]):g} of {t_bound:g}: "
+                   f"required step size is less than spacing between numbers ({why})")
+    return Solution(
+        t=t_out,
+        y=y_out,
+        status=status,
+        message=msg,
+        nfev=int(istate[1]),
+        nsteps=int(istate[2]),
+        wall_s=time.perf_counter() - start,
+        method=METHOD,
+        extra={"nrejected": int(istate[3]), "kernel": spec.kind},
+    )
+
+
+def dop853_numba(
+    rhs: Callable,
+    y0: np.ndarray,
+    t_eval: np.ndarray,
+    rtol: float,
+    atol: float,
+    max_step: float = np.inf,
+    progress: Callable[[float], None] | None = None,
+) -> Solution:
+    """The ``dop853-numba`` entry of :data:`twistkit.integrate.METHODS`.
+
+    ``rhs`` must come from a twistkit problem (its bound ``rhs``, or a compiled rhs from
+    :mod:`twistkit.kernels`), whose :class:`KernelSpec` is integrated by the compiled loop.
+    Any other callable is integrated by SciPy's DOP853 (the same method and step-size
+    control, with Python overhead); ``Solution.extra["fallback"]`` then says so.
+    """
+    spec = spec_of(rhs)
+    if spec is None:
+        from ..integrate import METHODS
+
+        sol = METHODS["DOP853"](rhs, y0, t_eval, rtol, atol, max_step, progress)
+        sol.extra["fallback"] = "scipy DOP853: rhs is not a twistkit problem"
+        return sol
+    return integrate_spec(spec, y0, t_eval, rtol, atol, max_step, progress)

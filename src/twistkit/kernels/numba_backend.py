@@ -1,0 +1,81 @@
+"""The ``numba`` backend: compiled right-hand sides with preallocated work rows."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import scipy.fft as sfft
+
+from . import KernelSpec, kernel_spec
+from ._numba import BLOCK, cl_exp, cl_finish, rhs_into
+
+__all__ = ["NumbaRHS", "NumbaCLRHS", "make_numba_rhs", "Workspace"]
+
+
+class Workspace:
+    """Work rows of one kernel call: ``cw, sw`` (length n) and the block sums."""
+
+    def __init__(self, n: int):
+        self.cw = np.empty(n)
+        self.sw = np.empty(n)
+        nb = n // BLOCK + 2
+        self.bc = np.empty(nb)
+        self.bs = np.empty(nb)
+
+    def args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.cw, self.sw, self.bc, self.bs
+
+
+class NumbaRHS:
+    """``rhs(t, v)`` of a KM problem (or of any :class:`KernelSpec`) by the fused kernel.
+
+    Calling it returns a new array; :meth:`into` writes into ``out``.  The work rows are
+    owned by the object, so one instance must not be called from two threads at once
+    (:func:`twistkit.ensemble.simulate_ensemble` gives each member its own).
+    """
+
+    def __init__(self, spec: KernelSpec):
+        self.spec = spec
+        self.n = spec.n
+        self.work = Workspace(self.n)
+
+    def into(self, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+        rhs_into(*self.spec.args(), v, out, *self.work.args())
+        return out
+
+    def __call__(self, t: float, v: np.ndarray) -> np.ndarray:
+        v = np.ascontiguousarray(v, dtype=float)
+        if v.shape != (self.n,):
+            raise ValueError(f"expected a state of shape ({self.n},), got {v.shape}")
+        return self.into(v, np.empty(self.n))
+
+
+class NumbaCLRHS:
+    """CL right-hand side: compiled pointwise passes around SciPy's FFT convolution."""
+
+    def __init__(self, problem: Any):
+        self.problem = problem
+        self.spec = kernel_spec(problem)
+        self.n = problem.modes
+        self.z = np.empty(self.n, dtype=complex)
+        self.kernel = problem.kernel
+
+    def into(self, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+        cl_exp(self.spec.theta, v, self.z)
+        conv = sfft.ifft(sfft.fft(self.z) * self.kernel, overwrite_x=True)
+        cl_finish(self.spec.fpar, v, self.z, conv, out)
+        return out
+
+    def __call__(self, t: float, v: np.ndarray) -> np.ndarray:
+        v = np.ascontiguousarray(v, dtype=float)
+        if v.shape != (self.n,):
+            raise ValueError(f"expected a state of shape ({self.n},), got {v.shape}")
+        return self.into(v, np.empty(self.n))
+
+
+def make_numba_rhs(problem: Any) -> NumbaRHS | NumbaCLRHS:
+    """The compiled ``rhs(t, v)`` of a KM or CL problem."""
+    if problem.model == "cl":
+        return NumbaCLRHS(problem)
+    return NumbaRHS(kernel_spec(problem))

@@ -1,0 +1,110 @@
+"""The compiled DOP853 against SciPy's DOP853 (same method, same step-size control)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import DOP853
+
+from twistkit import ContinuumProblem, KuramotoProblem, Params, RunSettings, simulate
+from twistkit.integrate import METHODS, Status, integrate
+
+pytest.importorskip("numba")
+
+from twistkit.kernels import kernel_spec  # noqa: E402
+from twistkit.kernels.integrator import integrate_spec  # noqa: E402
+
+
+def scipy_steps(rhs, y0, t_end, rtol, atol, max_step=np.inf):
+    """Accepted steps, rhs evaluations (no dense output) and final state of SciPy's DOP853."""
+    solver = DOP853(rhs, 0.0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step)
+    steps = 0
+    while solver.status == "running":
+        solver.step()
+        steps += 1
+    assert solver.status == "finished"
+    return steps, solver.nfev, solver.y
+
+
+PAPER = dict(q=2, kappa=0.4, b1=0.55, b3=0.5)
+
+
+def test_registered():
+    assert "dop853-numba" in METHODS
+    assert RunSettings(method="dop853-numba").method == "dop853-numba"
+
+
+@pytest.mark.parametrize(
+    "case, t_end",
+    [
+        (dict(n=200, **PAPER), 200.0),
+        (dict(n=150, q=1, kappa=0.3, sigma=math.pi / 3, b1=0.255), 100.0),
+        (dict(n=120, q=1, kappa=0.35), 60.0),  # uncontrolled
+    ],
+)
+def test_matches_scipy(case, t_end):
+    p = Params(**case)
+    prob = KuramotoProblem(p, backend="numpy")
+    y0 = prob.initial_deviation(1)
+    rtol, atol = 1e-10, 1e-12
+    t_eval = np.linspace(0.0, t_end, 41)  # outputs inside steps: dense output
+    ref = integrate(prob.rhs, y0, t_eval, method="DOP853", rtol=rtol, atol=atol)
+    sol = integrate(prob.rhs, y0, t_eval, method="dop853-numba", rtol=rtol, atol=atol)
+    assert sol.success and ref.success and sol.method == "dop853-numba"
+    np.testing.assert_array_equal(sol.t, ref.t)
+    # two runs of one method differing by rounding: their difference is bounded by the
+    # global error, a small multiple of the tolerance-scaled local error
+    scale = atol + rtol * np.max(np.abs(ref.y))
+    assert np.max(np.abs(sol.y - ref.y)) <= 200 * scale
+    assert np.max(np.abs(sol.y[0] - y0)) == 0.0  # t0 is the initial state exactly
+    steps, nfev, y_end = scipy_steps(prob.rhs, y0, t_end, rtol, atol)
+    assert abs(sol.nsteps - steps) <= max(2, 0.03 * steps)
+    assert np.max(np.abs(sol.y[-1] - y_end)) <= 200 * scale
+    # nfev without the dense-output stages equals 2 + 12 (steps + rejections)
+    no_dense = integrate_spec(kernel_spec(prob), y0, np.array([0.0, t_end]), rtol, atol)
+    assert abs(no_dense.nfev - nfev) <= max(24, 0.03 * nfev)
+    assert no_dense.nfev == 2 + 12 * (no_dense.nsteps + no_dense.extra["nrejected"])
+
+
+def test_simulate_paper_run_and_determinism():
+    p = Params(n=300, **PAPER)
+    st = RunSettings(t_end=150.0, method="dop853-numba")
+    a = simulate(p, st)
+    b = simulate(p, st)
+    ref = simulate(p, st.replace(method="DOP853"), backend="numpy")
+    np.testing.assert_array_equal(a.v, b.v)
+    assert a.summary()["max_deviation"] < 0.01 * np.max(np.abs(a.v[0]))  # converging
+    assert np.max(np.abs(a.v - ref.v)) <= 200 * (1e-12 + 1e-10 * np.pi)
+
+
+def test_max_step_and_continuum():
+    p = Params(n=129, q=1, kappa=0.3, b1=0.2)
+    prob = ContinuumProblem(p, 64, backend="numpy")
+    v0 = 0.5 * np.sin(2 * np.pi * prob.x)
+    t_eval = np.linspace(0, 20, 11)
+    ref = integrate(prob.rhs, v0, t_eval, method="DOP853", rtol=1e-9, atol=1e-11, max_step=0.5)
+    sol = integrate(prob.rhs, v0, t_eval, method="dop853-numba", rtol=1e-9, atol=1e-11,
+                    max_step=0.5)
+    assert sol.nsteps >= 40
+    assert np.max(np.abs(sol.y - ref.y)) <= 200 * (1e-11 + 1e-9)
+
+
+def test_failures_are_reported_not_raised():
+    p = Params(n=50, q=1, kappa=0.3)
+    spec = kernel_spec(KuramotoProblem(p, backend="numpy"))
+    y0 = np.random.default_rng(0).uniform(-3, 3, 50)
+    sol = integrate_spec(spec, y0, np.array([0.0, 10.0]), rtol=1e-300, atol=1e-300)
+    assert sol.status is Status.SOLVER_FAILED and "stopped at t" in sol.message
+    bad = y0.copy()
+    bad[3] = np.nan
+    sol = integrate_spec(spec, bad, np.array([0.0, 1.0, 10.0]), rtol=1e-8, atol=1e-10)
+    assert sol.status is Status.NONFINITE
+
+
+def test_plain_callables_fall_back_to_scipy():
+    sol = integrate(lambda t, y: -y, np.ones(3), np.linspace(0, 1, 5), method="dop853-numba",
+                    rtol=1e-10, atol=1e-12)
+    assert sol.success and "fallback" in sol.extra
+    assert np.allclose(sol.y[-1], np.exp(-1.0), atol=1e-9, rtol=0)
