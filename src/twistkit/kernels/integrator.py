@@ -55,6 +55,7 @@ def integrate_spec(
     progress: Callable[[float], None] | None = None,
     *,
     chunk_work: float = 4e5,
+    overwrite_y0: bool = False,
 ) -> Solution:
     """Integrate the problem described by ``spec`` from ``y0`` with the compiled DOP853.
 
@@ -70,6 +71,9 @@ def integrate_spec(
         Called with the time reached after each chunk of steps.
     chunk_work : float
         Steps per chunk are ``max(1, chunk_work / n)``.
+    overwrite_y0 : bool
+        Use ``y0`` (float64, contiguous) as the state array instead of a copy (saves ``8 n``
+        bytes in large runs; ``y0`` then holds the final state).
 
     Returns
     -------
@@ -80,7 +84,7 @@ def integrate_spec(
     start = time.perf_counter()
     n = spec.n
     t_eval = np.ascontiguousarray(t_eval, dtype=float)
-    y = np.array(y0, dtype=float, copy=True)
+    y = np.ascontiguousarray(y0, dtype=float) if overwrite_y0 else np.array(y0, dtype=float)
     if y.shape != (n,):
         raise ValueError(f"y0 has shape {y.shape}, the problem has {n} unknowns")
     t0, t_bound = float(t_eval[0]), float(t_eval[-1])

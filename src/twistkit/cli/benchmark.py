@@ -1,0 +1,75 @@
+"""``twistkit benchmark``: measure twistkit against its baselines in one run."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..params import parse_expr
+from . import CliError
+from .common import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "benchmark",
+        help="time the kernels, the paper's run and memory against the baselines",
+        description="Measure, side by side in one run: (a) ns per oscillator per rhs "
+        "evaluation (numpy and numba, ring and complete), (b) the paper's run against a plain "
+        "NumPy + SciPy implementation, (c) the uncontrolled problem against the kuramoto "
+        "package (if installed), (d) reproduce wall times (--with-reproduce), (e) sweep "
+        "throughput (if the sweep engine is present), (f) peak memory per oscillator.",
+    )
+    p.add_argument("--quick", action="store_true", help="smaller sizes; about a minute")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--rhs-max-n", default=None, help="largest n of item (a)")
+    p.add_argument("--scale-n", default=None, help="n of the memory run (f)")
+    p.add_argument("--scale-t", default=None, help="t_end of the memory run (f)")
+    p.add_argument("--with-reproduce", action="store_true",
+                   help="also time twistkit reproduce (default and --full; minutes)")
+    p.add_argument("--no-kuramoto", action="store_true", help="skip item (c)")
+    p.add_argument("--markdown", default=None, help="write the tables to FILE.md")
+    p.add_argument("--plot", default=None, help="write the log-log rhs plot to FILE.png")
+    p.set_defaults(func=run)
+
+
+def _int_arg(value, name: str, lo: int) -> int | None:
+    if value is None:
+        return None
+    x = parse_expr(value, name)
+    if not float(x).is_integer() or x < lo:
+        from ..params import ParameterError
+
+        raise ParameterError(name, value, f"an integer {name} >= {lo}")
+    return int(x)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..benchmark import run_benchmarks, write_report
+
+    if args.markdown is not None and not args.markdown.endswith(".md"):
+        raise CliError(f"--markdown: {args.markdown!r} must end with .md")
+    if args.plot is not None and not args.plot.endswith(".png"):
+        raise CliError(f"--plot: {args.plot!r} must end with .png")
+    rhs_max_n = _int_arg(args.rhs_max_n, "rhs_max_n", 1000)
+    scale_n = _int_arg(args.scale_n, "scale_n", 1000)
+    scale_t = None
+    if args.scale_t is not None:
+        scale_t = parse_expr(args.scale_t, "scale_t")
+        if not scale_t > 0:
+            from ..params import ParameterError
+
+            raise ParameterError("scale_t", args.scale_t, "scale_t > 0")
+
+    def log(msg: str) -> None:
+        print(f"twistkit benchmark: {msg}", file=sys.stderr, flush=True)
+
+    res = run_benchmarks(args.quick, rhs_max_n=rhs_max_n, scale_n=scale_n, scale_t=scale_t,
+                         with_reproduce=args.with_reproduce, kuramoto=not args.no_kuramoto,
+                         log=log)
+    text = write_report(res, args.markdown, args.plot)
+    if args.json:
+        print_json(res)
+    else:
+        print(text)
+    return 0
