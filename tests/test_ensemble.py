@@ -60,3 +60,27 @@ def test_bad_input():
         simulate_ensemble(POINTS, SETTINGS, keep="all")
     with pytest.raises(ParameterError, match="params"):
         simulate_ensemble([], SETTINGS)
+
+
+def test_cli_ensemble(tmp_path, capsys):
+    import json
+
+    import xarray as xr
+
+    from twistkit.cli import main
+
+    out = tmp_path / "ens.nc"
+    rc = main(["ensemble", "--n", "80", "--q", "1", "--kappa", "0.3", "--b1", "0.3",
+               "--t-end", "30", "--vary", "b1=0.2,0.4", "--seeds", "0:2", "--workers", "2",
+               "--json", "--out", str(out)])
+    assert rc == 0
+    rows = json.loads(capsys.readouterr().out)["members"]
+    assert [(r["b1"], r["seed"]) for r in rows] == [(0.2, 0), (0.2, 1), (0.4, 0), (0.4, 1)]
+    alone = simulate(Params(n=80, q=1, kappa=0.3, b1=0.4),
+                     RunSettings(t_end=30, seed=1, method="dop853-numba")).summary()
+    assert rows[3]["max_deviation"] == alone["max_deviation"]
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["member"] == 4
+    assert main(["ensemble", "--seeds=-1:2"]) == 2
+    assert main(["ensemble", "--vary", "zeta=1"]) == 2
+    assert main(["ensemble", "--vary", "b1"]) == 2

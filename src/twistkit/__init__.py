@@ -16,6 +16,20 @@ from .model import KuramotoProblem
 from .params import ParameterError, Params, RunSettings, default_omega, parse_expr
 from .simulate import SimulationError, SimulationResult, simulate, wrap
 
+
+def __getattr__(name: str):
+    # numba-backed modules load on first use, so ``import twistkit`` stays cheap
+    if name in ("simulate_ensemble", "EnsembleResult"):
+        from . import ensemble
+
+        return getattr(ensemble, name)
+    if name == "kernels":
+        import importlib
+
+        return importlib.import_module(".kernels", __name__)
+    raise AttributeError(f"module 'twistkit' has no attribute {name!r}")
+
+
 __all__ = [
     "__version__",
     "Params",
@@ -44,4 +58,6 @@ __all__ = [
     "rotation",
     "open_dataset",
     "write_netcdf",
+    "simulate_ensemble",
+    "EnsembleResult",
 ]

@@ -21,6 +21,7 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError"]
 SUBCOMMANDS = [
     "simulate",
     "plot",
+    "ensemble",
     "benchmark",
 ]
 

@@ -28,6 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_model_args(p)
     add_run_args(p)
+    p.add_argument("--backend", default=None,
+                   help="rhs kernels: numba (default when installed) or numpy (reference)")
     p.add_argument("--out", default=None, help="write the trajectory to FILE.nc (NetCDF)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
@@ -51,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     out = check_out(args.out)
     with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
         res = simulate(params, settings, model=args.model, graph=args.graph, modes=modes,
-                       progress=bar)
+                       progress=bar, backend=args.backend)
     summary = res.summary()
     if out is not None:
         write_netcdf(res.dataset, out)

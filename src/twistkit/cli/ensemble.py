@@ -1,0 +1,118 @@
+"""``twistkit ensemble``: many parameter points and seeds in one parallel call."""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+
+from .._progress import Progress
+from ..io import write_netcdf
+from ..params import ParameterError, parse_expr
+from . import CliError
+from .common import (
+    MODEL_FLAGS,
+    add_model_args,
+    add_run_args,
+    modes_from_args,
+    params_from_args,
+    print_json,
+    settings_from_args,
+)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "ensemble",
+        help="run many parameter points and seeds in parallel (compiled DOP853)",
+        description="Run the cartesian product of the --vary values and the --seeds with the "
+        "compiled DOP853, members spread over threads, and report one summary per member.",
+    )
+    add_model_args(p)
+    add_run_args(p)
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=V1,V2,...",
+                   help="a model parameter and its values (repeatable; cartesian product)")
+    p.add_argument("--seeds", default=None,
+                   help="seeds: a list 0,1,5 or a range 0:8 (default: --seed)")
+    p.add_argument("--workers", default=None, help="threads (default: CPU count)")
+    p.add_argument("--out", default=None, help="write the summaries to FILE.nc")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def parse_seeds(text: str | None) -> list[int] | None:
+    """``"0:4"`` -> ``[0, 1, 2, 3]``; ``"1,5"`` -> ``[1, 5]``."""
+    if text is None:
+        return None
+    try:
+        if ":" in text:
+            a, b = (int(x) for x in text.split(":", 1))
+            seeds = list(range(a, b))
+        else:
+            seeds = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ParameterError("seeds", text, "a list 0,1,5 or a range 0:8 of integers",
+                             "not understood") from None
+    if not seeds or min(seeds) < 0:
+        raise ParameterError("seeds", text, "at least one integer seed >= 0")
+    return seeds
+
+
+def parse_vary(items: list[str]) -> dict[str, list[float]]:
+    out: dict[str, list[float]] = {}
+    for item in items:
+        if "=" not in item:
+            raise CliError(f"--vary: {item!r} must look like NAME=V1,V2,...")
+        name, values = item.split("=", 1)
+        name = name.strip()
+        if name not in MODEL_FLAGS:
+            raise ParameterError("vary", name, "one of " + ", ".join(MODEL_FLAGS), "unknown")
+        vals = [parse_expr(v, name) for v in values.split(",") if v.strip()]
+        if not vals:
+            raise CliError(f"--vary: no values for {name}")
+        out[name] = [int(v) if name in ("n", "q") else v for v in vals]
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..ensemble import simulate_ensemble
+
+    base = params_from_args(args)
+    settings = settings_from_args(args)
+    modes = modes_from_args(args)
+    if args.out is not None and not args.out.endswith(".nc"):
+        raise CliError(f"--out: {args.out!r} must end with .nc")
+    workers = None
+    if args.workers is not None:
+        try:
+            workers = int(args.workers)
+        except ValueError:
+            raise ParameterError("workers", args.workers, "an integer workers >= 1") from None
+    vary = parse_vary(args.vary)
+    seeds = parse_seeds(args.seeds) or [settings.seed]
+    points = []
+    member_seeds = []
+    names = list(vary)
+    for combo in itertools.product(*(vary[k] for k in names)):
+        p = base.replace(**dict(zip(names, combo, strict=True))) if names else base
+        for s in seeds:
+            points.append(p)
+            member_seeds.append(s)
+    with Progress(len(points), desc="ensemble") as bar:
+        ens = simulate_ensemble(points, settings, seeds=member_seeds, model=args.model,
+                                graph=args.graph, modes=modes, workers=workers,
+                                progress=lambda k: bar(k))
+    if args.out is not None:
+        write_netcdf(ens.to_dataset(), args.out)
+    rows = [{**{k: getattr(p, k) for k in MODEL_FLAGS}, **s}
+            for p, s in zip(ens.params, ens.summaries, strict=True)]
+    if args.json:
+        print_json({"members": rows, "wall_s": round(ens.wall_s, 4), "workers": ens.workers,
+                    **({"path": args.out} if args.out else {})})
+    else:
+        cols = names + ["seed", "status", "max_deviation", "r", "oscillating", "nfev", "wall_s"]
+        print(" ".join(f"{c:>14}" for c in cols))
+        for r in rows:
+            print(" ".join(f"{r.get(c):>14.6g}" if isinstance(r.get(c), float)
+                           else f"{str(r.get(c)):>14}" for c in cols))
+        print(f"{len(rows)} members in {ens.wall_s:.3f} s on {ens.workers} threads")
+    return 0
