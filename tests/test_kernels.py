@@ -144,3 +144,20 @@ def test_continuum_numba_and_circulant_vs_fft(sigma):
     spec = kernel_spec(ref)
     assert spec.kind == "circulant"
     assert np.max(np.abs(NumbaRHS(spec)(0.0, v) - f_ref)) <= 1e-12
+
+
+def test_graphs_without_kernel_use_their_own_apply():
+    """Sparse/random graphs keep their O(nnz) apply; dop853-numba falls back to SciPy."""
+    from twistkit.graphs import make_graph
+    from twistkit.integrate import integrate
+    from twistkit.kernels import has_kernel
+
+    p = Params(n=60, q=1, kappa=0.3, b1=0.2)
+    g = make_graph("w-random", 60, 0.3, graph_seed=2)
+    prob = KuramotoProblem(p, g)
+    ref = KuramotoProblem(p, g, backend="numpy")
+    assert not has_kernel(prob)
+    v = np.random.default_rng(0).uniform(-1, 1, 60)
+    np.testing.assert_array_equal(prob.rhs(0.0, v), ref.rhs(0.0, v))
+    sol = integrate(prob.rhs, v, np.linspace(0, 2, 3), method="dop853-numba")
+    assert sol.success and "fallback" in sol.extra

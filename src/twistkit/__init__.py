@@ -8,13 +8,27 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from .continuum import ContinuumProblem
+from .convergence import ConvergenceResult, convergence_study
 from .estimators import leading_term, max_deviation, order_parameter, rotation
-from .graphs import CompleteCoupling, Coupling, DenseCoupling, RingCoupling, make_graph
+from .graphons import Graphon, NearestNeighbourGraphon, read_adjacency
+from .graphs import (
+    CompleteCoupling,
+    Coupling,
+    DenseCoupling,
+    GraphSpec,
+    RingCoupling,
+    SparseCoupling,
+    SumCoupling,
+    WindowCoupling,
+    make_graph,
+)
 from .integrate import METHODS, Solution, Status, integrate
 from .io import open_dataset, write_netcdf
 from .model import KuramotoProblem
 from .params import ParameterError, Params, RunSettings, default_omega, parse_expr
 from .simulate import SimulationError, SimulationResult, simulate, wrap
+from .steady import SteadyState, run_to_steady_state
+from .sweep import open_sweep, run_sweep
 
 
 def __getattr__(name: str):
@@ -42,6 +56,15 @@ __all__ = [
     "CompleteCoupling",
     "DenseCoupling",
     "make_graph",
+    "SparseCoupling",
+    "SumCoupling",
+    "WindowCoupling",
+    "GraphSpec",
+    "Graphon",
+    "NearestNeighbourGraphon",
+    "read_adjacency",
+    "convergence_study",
+    "ConvergenceResult",
     "KuramotoProblem",
     "ContinuumProblem",
     "integrate",
@@ -58,6 +81,10 @@ __all__ = [
     "rotation",
     "open_dataset",
     "write_netcdf",
+    "run_to_steady_state",
+    "SteadyState",
+    "run_sweep",
+    "open_sweep",
     "simulate_ensemble",
     "EnsembleResult",
 ]

@@ -126,8 +126,9 @@ def run_member(
     t0 = time.perf_counter()
     problem = make_problem(params, model=model, graph=graph, modes=modes, backend="numpy")
     y0 = problem.initial_deviation(seed) if v0 is None else np.asarray(v0, dtype=float)
-    if st.method == "dop853-numba":
-        from .kernels import kernel_spec
+    from .kernels import has_kernel, kernel_spec
+
+    if st.method == "dop853-numba" and has_kernel(problem):
         from .kernels.integrator import integrate_spec
 
         sol = integrate_spec(kernel_spec(problem), y0, st.t_eval(), st.rtol, st.atol,

@@ -21,6 +21,12 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError"]
 SUBCOMMANDS = [
     "simulate",
     "plot",
+    "theory",
+    "table1",
+    "sweep",
+    "bifurcation",
+    "convergence",
+    "reproduce",
     "ensemble",
     "benchmark",
 ]

@@ -41,6 +41,7 @@ __all__ = [
     "default_backend",
     "resolve_backend",
     "kernel_spec",
+    "has_kernel",
     "numba_available",
 ]
 
@@ -157,12 +158,14 @@ def _spec(kind: int, p: int, n: int, scale: float, drift: float, params, theta, 
 def kernel_spec(problem: Any) -> KernelSpec:
     """The :class:`KernelSpec` of a KM or CL problem.
 
-    KM: ring -> sliding window, complete -> total sum, other circulant graphs -> circulant
-    row ``w(d)``, others -> dense matrix; ``scale = 1/n``.  CL: the box-kernel convolution
+    KM: ring -> sliding window, complete -> total sum, a :class:`DenseCoupling` -> its
+    circulant row ``w(d)`` or its dense matrix; ``scale = 1/n``.  Other graphs (sparse,
+    window, sums of graphs) have no compiled kernel: :class:`TypeError` (the numba backend
+    then uses the graph's own O(nnz) ``apply`` through the NumPy path).  CL: the box-kernel convolution
     on the grid as the circulant row ``r_d = ifft(K)_{-d}`` (real, exact to rounding),
     ``scale = 1``.
     """
-    from ..graphs import CompleteCoupling, RingCoupling
+    from ..graphs import CompleteCoupling, DenseCoupling, RingCoupling
 
     if problem.model == "cl":
         row = np.real(np.fft.ifft(problem.kernel))
@@ -177,6 +180,8 @@ def kernel_spec(problem: Any) -> KernelSpec:
     if isinstance(g, CompleteCoupling):
         return _spec(COMPLETE, 0, n, 1.0 / n, problem._drift, problem.params, problem.theta,
                      empty)
+    if not isinstance(g, DenseCoupling):
+        raise TypeError(f"no compiled kernel for {type(g).__name__}")
     if g.circulant:
         return _spec(CIRCULANT, 0, n, 1.0 / n, problem._drift, problem.params, problem.theta,
                      g.offset_weights())
@@ -188,7 +193,18 @@ def _numpy_rhs(problem: Any) -> Callable[[float, np.ndarray], np.ndarray]:
     return problem.rhs_numpy
 
 
+def has_kernel(problem: Any) -> bool:
+    """Whether :func:`kernel_spec` describes ``problem`` (ring, complete, dense, CL)."""
+    try:
+        kernel_spec(problem)
+    except TypeError:
+        return False
+    return True
+
+
 def _numba_rhs(problem: Any) -> Callable[[float, np.ndarray], np.ndarray]:
+    if not has_kernel(problem):
+        return problem.rhs_numpy
     from .numba_backend import make_numba_rhs
 
     return make_numba_rhs(problem)

@@ -39,7 +39,10 @@ def spec_of(rhs: Any) -> KernelSpec | None:
     owner = getattr(rhs, "__self__", None)
     for obj in (rhs, owner):
         if obj is not None and getattr(obj, "model", None) in ("km", "cl"):
-            return kernel_spec(obj)
+            try:
+                return kernel_spec(obj)
+            except TypeError:  # a graph without a compiled kernel
+                return None
         if obj is not None and isinstance(getattr(obj, "spec", None), KernelSpec):
             return obj.spec
     return None
