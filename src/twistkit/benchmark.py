@@ -135,7 +135,10 @@ def bench_rhs(ns: tuple[int, ...] = (1000, 10_000, 100_000, 1_000_000, 10_000_00
 
 # ------------------------------------------------------------------------------- (b)
 def bench_paper_run(t_end: float = 1000.0, repeats: int = 2) -> dict[str, Any]:
-    """The paper's run: twistkit (compiled DOP853) against the NumPy + SciPy baseline."""
+    """The paper's run: twistkit (compiled DOP853) against the NumPy + SciPy baseline.
+
+    Both are timed ``repeats`` times and the best is kept.
+    """
     from .baselines import numpy_scipy_run
     from .simulate import simulate
 
@@ -149,7 +152,8 @@ def bench_paper_run(t_end: float = 1000.0, repeats: int = 2) -> dict[str, Any]:
         walls.append(res.wall_s)
     scipy_numba = simulate(p, st.replace(method="DOP853"))
     scipy_numpy = simulate(p, st.replace(method="DOP853"), backend="numpy")
-    base = numpy_scipy_run(p, t_end=t_end, rtol=st.rtol, atol=st.atol, seed=st.seed)
+    base = min((numpy_scipy_run(p, t_end=t_end, rtol=st.rtol, atol=st.atol, seed=st.seed)
+                for _ in range(repeats)), key=lambda b: b["wall_s"])
     ours = float(min(walls))
     u_final = res.u[-1]
     return {
@@ -236,6 +240,22 @@ def bench_sweep(quick: bool = True) -> dict[str, Any]:
 
 
 # ------------------------------------------------------------------------------- (f)
+def _peak_rss_kb() -> int:
+    """Peak RSS of this process image: ``VmHWM`` (reset by ``exec``), else ``getrusage``.
+
+    ``ru_maxrss`` survives ``fork + exec`` on Linux, so a child of a large process would
+    report its parent's peak; ``VmHWM`` belongs to the child's own address space.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:  # pragma: no cover
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
 def _rss_now_kb() -> int:
     with open("/proc/self/statm") as fh:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
@@ -247,7 +267,7 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     """One large ring run (paper's parameters) keeping only the initial and final states.
 
     Reports wall time, steps, the final-state observables and the peak RSS
-    (``resource.getrusage``) above the RSS before the run, per oscillator.
+    (:func:`_peak_rss_kb`) above the RSS before the run, per oscillator.
     """
     from . import estimators as est
     from .kernels import kernel_spec
@@ -270,7 +290,7 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     del y0
     v = sol.y[-1]
     fit = est.leading_term(prob.theta + v, p.q, offset=1)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    peak = _peak_rss_kb()
     return {
         "n": n, "t_end": t_end, "status": sol.status.name.lower(), "wall_s": round(wall, 2),
         "nfev": sol.nfev, "nsteps": sol.nsteps,
