@@ -161,9 +161,9 @@ def kernel_spec(problem: Any) -> KernelSpec:
     KM: ring -> sliding window, complete -> total sum, a :class:`DenseCoupling` -> its
     circulant row ``w(d)`` or its dense matrix; ``scale = 1/n``.  Other graphs (sparse,
     window, sums of graphs) have no compiled kernel: :class:`TypeError` (the numba backend
-    then uses the graph's own O(nnz) ``apply`` through the NumPy path).  CL: the box-kernel convolution
-    on the grid as the circulant row ``r_d = ifft(K)_{-d}`` (real, exact to rounding),
-    ``scale = 1``.
+    then uses the graph's own O(nnz) ``apply`` through the NumPy path).  CL: the box-kernel
+    convolution on the grid as the circulant row ``r_d = ifft(K)_{-d}`` (real, exact to
+    rounding), ``scale = 1``.
     """
     from ..graphs import CompleteCoupling, DenseCoupling, RingCoupling
 
