@@ -30,6 +30,20 @@ from .simulate import SimulationError, SimulationResult, simulate, wrap
 from .steady import SteadyState, run_to_steady_state
 from .sweep import open_sweep, run_sweep
 
+
+def __getattr__(name: str):
+    # numba-backed modules load on first use, so ``import twistkit`` stays cheap
+    if name in ("simulate_ensemble", "EnsembleResult"):
+        from . import ensemble
+
+        return getattr(ensemble, name)
+    if name == "kernels":
+        import importlib
+
+        return importlib.import_module(".kernels", __name__)
+    raise AttributeError(f"module 'twistkit' has no attribute {name!r}")
+
+
 __all__ = [
     "__version__",
     "Params",
@@ -71,4 +85,6 @@ __all__ = [
     "SteadyState",
     "run_sweep",
     "open_sweep",
+    "simulate_ensemble",
+    "EnsembleResult",
 ]

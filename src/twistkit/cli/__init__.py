@@ -27,6 +27,8 @@ SUBCOMMANDS = [
     "bifurcation",
     "convergence",
     "reproduce",
+    "ensemble",
+    "benchmark",
 ]
 
 
