@@ -196,7 +196,9 @@ def test_real_cluster_survives_worker_death(tmp_path):
         watcher.close()
         assert killed["tasks"]  # the worker was killed with work assigned to it
         assert workers[0].poll() is not None or workers[1].poll() is not None
-        assert st["computed"] == 6 and st["failed"] == 0
+        assert st["computed"] == 6 and st["failed"] == 0, [
+            str(m) for m, s in zip(ds["message"].values, ds["status"].values, strict=True)
+            if s != "success"]
         assert (ds.status == "success").all()
         for b1 in grid["b1"]:
             pt = ds.sel(b1=b1)

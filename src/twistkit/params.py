@@ -173,6 +173,14 @@ def _as_float(value: Any, name: str) -> float:
     return out
 
 
+def default_method() -> str:
+    """``"dop853-numba"`` (the compiled DOP853, same scheme and step control as SciPy's) when
+    numba is installed, else ``"DOP853"`` (SciPy's ``solve_ivp``, the reference)."""
+    from .integrate import METHODS
+
+    return "dop853-numba" if "dop853-numba" in METHODS else "DOP853"
+
+
 #: Choices of the target's rotation speed (see :class:`Params`).
 TARGETS = ("network", "continuum")
 
@@ -290,7 +298,10 @@ class RunSettings:
     seed : int
         Seed of the paper's random initial condition, ``>= 0``.
     method : str
-        Integrator name, a key of :data:`twistkit.integrate.METHODS`.
+        Integrator name, a key of :data:`twistkit.integrate.METHODS`.  Default: the compiled
+        DOP853 ``"dop853-numba"`` when numba is installed (validated against SciPy's in the
+        tests: same step counts within 3%, trajectories within the tolerances), else SciPy's
+        ``"DOP853"``, the reference.
     max_step : float
         Largest step the integrator may take (``inf`` for no limit).
     """
@@ -300,7 +311,7 @@ class RunSettings:
     rtol: float = 1e-10
     atol: float = 1e-12
     seed: int = 0
-    method: str = "DOP853"
+    method: str = field(default_factory=lambda: default_method())
     max_step: float = math.inf
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
 

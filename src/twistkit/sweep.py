@@ -705,10 +705,11 @@ def run_sweep(
             try:
                 for fut in as_completed(futures):
                     i = index_of[fut.key]
-                    if fut.status == "finished":
+                    try:
+                        # result() also waits for a result that was lost with a dead worker
+                        # and is being recomputed (the future is then briefly not finished)
                         rec, v = fut.result()
-                    else:
-                        err = fut.exception()
+                    except Exception as err:  # noqa: BLE001 - recorded, the sweep goes on
                         rec, v = _empty_record("error", f"task failed: {type(err).__name__}: "
                                                         f"{err}"), None
                         rec["index"] = i

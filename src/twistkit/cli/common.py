@@ -70,7 +70,9 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
     g.add_argument("--seed", default="0", help="seed of the random initial condition")
     g.add_argument("--rtol", default="1e-10", help="relative tolerance (default %(default)s)")
     g.add_argument("--atol", default="1e-12", help="absolute tolerance (default %(default)s)")
-    g.add_argument("--method", default="DOP853", help="integrator (default %(default)s)")
+    g.add_argument("--method", default=None, help="integrator: dop853-numba (compiled DOP853, "
+                   "the default when numba is installed) or DOP853 (SciPy's, the reference), "
+                   "RK45, Radau, ...")
 
 
 def check_model_kind(args: argparse.Namespace) -> None:
@@ -160,8 +162,9 @@ def settings_from_args(args: argparse.Namespace, **override: Any) -> RunSettings
         "seed": args.seed,
         "rtol": parse_expr(args.rtol, "rtol"),
         "atol": parse_expr(args.atol, "atol"),
-        "method": args.method,
     }
+    if args.method is not None:
+        values["method"] = args.method
     values.update(override)
     return RunSettings(**values)
 

@@ -43,7 +43,7 @@ ERROR_EXPONENT = -1.0 / 8.0
 RUNNING, FINISHED, TOO_SMALL = 0, 1, 2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
                  bc, bs):
     """SciPy's ``select_initial_step`` for order 7; ``K[0]`` must hold ``f(y0)``.
@@ -83,7 +83,7 @@ def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, a
     return min(100 * h0, h1, interval, max_step)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol,
             atol, max_step, max_steps, cw, sw, bc, bs):
     """Take up to ``max_steps`` accepted steps; record outputs at ``t_eval`` on the way.

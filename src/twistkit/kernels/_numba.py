@@ -42,7 +42,7 @@ BLOCK = 256
 RESUM = 8192
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _prefix(x, bpre, m):
     """``sum_{j < m} x_j`` from the block prefix sums ``bpre`` and one partial block."""
     b = m // BLOCK
@@ -52,7 +52,7 @@ def _prefix(x, bpre, m):
     return acc
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _window(x, bpre, i, p, n):
     """Cyclic window sum ``sum_{|d| <= p} x_{(i + d) mod n}`` from prefix sums."""
     lo = i - p
@@ -78,7 +78,7 @@ _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.1359
 SINCOS_FAST_MAX = 1.0e5
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _sincos_inplace(cw, sw):
     """``cw, sw = cos(cw), sin(cw)``: branch-free (SIMD-vectorisable), error ~1 ulp.
 
@@ -104,7 +104,7 @@ def _sincos_inplace(cw, sw):
         sw[i] = sgn_s * a
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def sincos(u):
     """``(cos u, sin u)`` by the kernel's vectorised routine (for tests)."""
     c = np.ascontiguousarray(u).copy()
@@ -117,7 +117,7 @@ def sincos(u):
     return c, s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
     """``out = f(y + h sum_{j < ns} a_j K_j)`` for the deviation equation (fused).
 
@@ -255,7 +255,7 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
             out[i] += scale * ((c * yy - s * x) * cs + (c * x + s * yy) * ss)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)``: the right-hand side at one state."""
     stage_rhs(ipar, fpar, theta, w, v, np.zeros((1, 1)), np.zeros(1), 0, 0.0, out, cw, sw,
@@ -263,7 +263,7 @@ def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
 
 
 # ---------------------------------------------------------------- continuum (FFT path)
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cl_exp(theta, v, z):
     """``z = exp(i (theta + v))``."""
     for i in range(v.shape[0]):
@@ -271,7 +271,7 @@ def cl_exp(theta, v, z):
         z[i] = complex(math.cos(u), math.sin(u))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cl_finish(fpar, v, z, conv, out):
     """``out = drift - b1 v - b3 v^3 + Im(conj(z) conv exp(i sigma))``."""
     drift = fpar[1]
