@@ -93,7 +93,8 @@ def test_paper_has_32_distinct_trajectory_runs_and_keys_are_parameter_hashes():
     assert RunSpec(**{**a.__dict__}).key() == a.key()
     assert RunSpec(**{**a.__dict__, "b1": a.b1 + 1e-6}).key() != a.key()
     assert RunSpec(**{**a.__dict__, "target": "network"}).key() != a.key()
-    assert all(r.n == 1000 and r.t_end == 1000 and r.method == "DOP853" for r in runs)
+    assert all(r.n == 1000 and r.t_end == 1000 and r.method in ("DOP853", "dop853-numba")
+               for r in runs)
 
 
 def test_full_mode_has_at_least_20_b1_per_panel():
@@ -222,22 +223,24 @@ def test_smoke_reproduction_writes_every_output(smoke_report):  # noqa: F811
         assert {"id", "statement", "paper", "ours", "agrees"} <= set(c)
         assert c["agrees"] in (True, False, None)
     with open(out / "table1.csv") as fh:
-        header = next(csv.reader(fh))
+        rows = list(csv.reader(fh))
+    header = rows[0]
     assert header[:7] == ["quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged"]
-    # every figure of the paper is there (or, without twistkit.theory, named as missing)
+    assert len(rows) - 1 >= 45  # every published entry of Table 1 beside ours
+    assert summary["missing"] == [] and "not installed" not in html
+    # every claim is evaluated, except the bifurcation-diagram ones: at t = 50 (smoke) no
+    # point near b1q has converged, and unconverged points are not judged
+    assert all(c["agrees"] is not None or c["id"].startswith("bif-") for c in claims)
+    # every figure of the paper is there, drawn from its data
     for e in experiments("smoke", with_b1_grids=False):
         if e.kind == "table":
             continue
         png = out / "figures" / f"{e.slug}.png"
-        if png.is_file():
-            assert png.stat().st_size > 1000
-            assert f"figures/{e.slug}.png" in html
-            ds = xr.open_dataset(out / "data" / f"{e.slug}.nc", engine="h5netcdf")
-            assert ds.attrs["figure"] == e.id
-            ds.close()
-        else:
-            assert e.kind in ("theory", "bifurcation") and e.id != "fig:4a"
-            assert "twistkit.theory" in html
+        assert png.is_file() and png.stat().st_size > 1000, e.id
+        assert f"figures/{e.slug}.png" in html
+        ds = xr.open_dataset(out / "data" / f"{e.slug}.nc", engine="h5netcdf")
+        assert ds.attrs["figure"] == e.id
+        ds.close()
     # trajectory figures: 8 or 4 panels of the right size
     ds = xr.open_dataset(out / "data" / "fig_5a1.nc", engine="h5netcdf")
     assert ds.sizes["panel"] == 8 and ds.sizes["node"] == 10  # 10 sampled nodes

@@ -24,7 +24,7 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
-from ..params import ParameterError
+from ..params import ParameterError, default_method
 
 __all__ = [
     "Panel",
@@ -146,10 +146,11 @@ MODES: dict[str, Mode] = {
     "full": Mode("full", b1_points=21),
     "default": Mode(
         "default",
-        b1_points=5,
+        b1_points=6,
         reductions=(
-            "bifurcation diagrams: 5 values of b1 per panel (0.7, 0.8, 0.9, 1.0, 1.1 b1q) "
-            "instead of 21 (--full)",
+            "bifurcation diagrams: 6 values of b1 per panel (0.7 to 1.1 b1q in steps of "
+            "0.08 b1q) instead of 21 (--full, steps of 0.02 b1q; the default points are a "
+            "subset, so a later --full into the same folder reuses them)",
         ),
     ),
     "smoke": Mode(
@@ -331,7 +332,7 @@ class RunSpec:
     store: str
     frames: int = 250
     target: str = "continuum"
-    method: str = "DOP853"
+    method: str = field(default_factory=default_method)
     rtol: float = 1e-10
     atol: float = 1e-12
     extra: dict = field(default_factory=dict, compare=False, hash=False)

@@ -212,7 +212,8 @@ def reproduce(
             try:
                 entry.update(_figure_job(e, figs, client, runs, mode, theory))
                 if e.kind == "table" and theory is not None:
-                    table_rows = [_row_dict(r) for r in theory.table1.table1()]
+                    t1 = importlib.import_module("twistkit.theory.table1")
+                    table_rows = [_row_dict(r) for r in t1.table1()]
                     _write_table_csv(out / "table1.csv", table_rows)
                     entry["csv"] = out / "table1.csv"
             except ImportError as err:  # a theory sub-module without the expected function

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..io import write_text_atomic
+from ..params import default_method
 
 __all__ = ["write_report", "markdown_to_html", "find_errata"]
 
@@ -207,7 +208,8 @@ def write_report(out: Path, *, mode, entries: dict, exps: list, claims: list[dic
         "<h1>Reproduction: Feedback control of twisted states in the Kuramoto model "
         "(sections 3-6)</h1>",
         f"<p class='summary'>Mode <b>{html.escape(mode.name)}</b> (n = {mode.n}, "
-        f"t = {mode.t_end:g}, DOP853, rtol 1e-10, atol 1e-12). "
+        f"t = {mode.t_end:g}, DOP853 ({html.escape(default_method())}), rtol 1e-10, "
+        "atol 1e-12). "
         f"Claims: <b>{c['agree']} of {c['evaluated']} agree ({pct:.1f}%)</b>"
         f"{_groups(c)}{_not_evaluated(c)}"
         f". Wall time {info['timings']['total_s']:.1f} s on {info['workers']} Dask workers "
