@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft as sfft
 
+from .model import TargetFrame, feedback_field
 from .params import ParameterError, Params
 
 __all__ = ["ContinuumProblem", "box_kernel_multipliers", "interpolate_periodic"]
@@ -55,7 +56,7 @@ def interpolate_periodic(values: np.ndarray, points: int) -> np.ndarray:
     return sfft.irfft(out_spec, n=points, axis=-1) * (points / m)
 
 
-class ContinuumProblem:
+class ContinuumProblem(TargetFrame):
     """The CL eq. (eqn:csys) on ``modes`` collocation points.
 
     Parameters
@@ -110,24 +111,9 @@ class ContinuumProblem:
         """The NumPy reference of :meth:`rhs` (works on ``(..., M)`` arrays)."""
         p = self.params
         z = np.exp(1j * (self.theta + v))
-        coupling = np.imag(np.conj(z) * self.convolve(z) * self._eis)
-        out = coupling + self._drift
-        if p.b1:
-            out -= p.b1 * v
-        if p.b3:
-            out -= p.b3 * v * v * v
-        return out
+        return feedback_field(v, z, self.convolve(z), self._eis, self._drift, p.b1, p.b3)
 
-    def target(self, t: float | np.ndarray) -> np.ndarray:
-        """``hat u(t, x) = 2 pi q x + Omega t`` (eq. (eqn:tsol)) on the grid."""
-        t = np.asarray(t, dtype=float)
-        return self.theta + self.Omega * t[..., None]
-
-    def to_phase(self, t: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return np.asarray(v) + self.target(t)
-
-    def from_phase(self, t: np.ndarray, u: np.ndarray) -> np.ndarray:
-        return np.asarray(u) - self.target(t)
+    # target(t) = 2 pi q x + Omega t (eq. (eqn:tsol)), to_phase, from_phase: TargetFrame.
 
     def initial_deviation(self, seed: int) -> np.ndarray:
         """Random initial state, uniform on ``[-pi, pi]`` per grid point (as the KM).

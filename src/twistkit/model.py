@@ -23,7 +23,49 @@ import numpy as np
 from .graphs import Coupling, GraphSpec, make_graph
 from .params import Params
 
-__all__ = ["KuramotoProblem", "paper_initial_deviation"]
+__all__ = ["KuramotoProblem", "TargetFrame", "feedback_field", "paper_initial_deviation"]
+
+
+def feedback_field(
+    v: np.ndarray, z: np.ndarray, sums: np.ndarray, eis: complex, drift: float, b1: float,
+    b3: float,
+) -> np.ndarray:
+    """Eqs. (eqn:dsys) and (eqn:csys) in the frame of the target, given the coupling sums.
+
+    ``dv/dt = drift + Im(conj(z) e^{i sigma} sums) - b1 v - b3 v^3`` with ``z = exp(i u)``
+    and ``sums`` the graph's (KM) or the box kernel's (CL) weighted sums of ``z``:
+    ``Im(exp(-i (u_k - sigma)) S_k) = (1/n) sum_j w_kj sin(u_j - u_k + sigma)``.  The KM and
+    the CL share this one implementation; only ``sums`` differs.
+    """
+    out = np.imag(np.conj(z) * sums * eis) + drift
+    if b1:
+        out -= b1 * v
+    if b3:
+        out -= b3 * v * v * v
+    return out
+
+
+class TargetFrame:
+    """The co-moving frame of the twisted target ``hat u = theta + Omega_D t``.
+
+    Subclasses set ``theta`` (``2 pi q x`` on their nodes) and ``Omega_D``.
+    """
+
+    theta: np.ndarray
+    Omega_D: float
+
+    def target(self, t: float | np.ndarray) -> np.ndarray:
+        """``hat u(t) = theta + Omega_D t``, shape ``(..., n)`` (eqs. (eqn:ts), (eqn:tsol))."""
+        t = np.asarray(t, dtype=float)
+        return self.theta + self.Omega_D * t[..., None]
+
+    def to_phase(self, t: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Unwrapped phases ``u = v + hat u(t)``."""
+        return np.asarray(v) + self.target(t)
+
+    def from_phase(self, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Deviation ``v = u - hat u(t)``."""
+        return np.asarray(u) - self.target(t)
 
 
 def paper_initial_deviation(n: int, seed: int) -> np.ndarray:
@@ -37,7 +79,7 @@ def paper_initial_deviation(n: int, seed: int) -> np.ndarray:
     return rng.uniform(-np.pi, np.pi, size=n)
 
 
-class KuramotoProblem:
+class KuramotoProblem(TargetFrame):
     """Eq. (eqn:dsys) on a graph, with its target orbit and Jacobian.
 
     Parameters
@@ -104,16 +146,8 @@ class KuramotoProblem:
     def rhs_numpy(self, t: float, v: np.ndarray) -> np.ndarray:
         """The NumPy reference of :meth:`rhs` (works on ``(..., n)`` arrays)."""
         p = self.params
-        u = self.theta + v
-        z = np.exp(1j * u)
-        s = self.graph.apply(z)
-        coupling = np.imag(np.conj(z) * s * self._eis)
-        out = coupling + self._drift
-        if p.b1:
-            out -= p.b1 * v
-        if p.b3:
-            out -= p.b3 * v * v * v
-        return out
+        z = np.exp(1j * (self.theta + v))
+        return feedback_field(v, z, self.graph.apply(z), self._eis, self._drift, p.b1, p.b3)
 
     def coupling_sums(self, u: np.ndarray) -> np.ndarray:
         """``(1/n) sum_j w_kj sin(u_j - u_k + sigma)`` for phases ``u``."""
@@ -127,18 +161,7 @@ class KuramotoProblem:
         return p.omega + self.coupling_sums(u) + p.b1 * e + p.b3 * e**3
 
     # ------------------------------------------------------------------ target orbit
-    def target(self, t: float | np.ndarray) -> np.ndarray:
-        """``hat u_k(t) = 2 pi q k / n + Omega_D^n t``, shape ``(..., n)``."""
-        t = np.asarray(t, dtype=float)
-        return self.theta + self.Omega_D * t[..., None]
-
-    def to_phase(self, t: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Unwrapped phases ``u = v + hat u(t)``."""
-        return np.asarray(v) + self.target(t)
-
-    def from_phase(self, t: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Deviation ``v = u - hat u(t)``."""
-        return np.asarray(u) - self.target(t)
+    # target(t) = 2 pi q k/n + Omega_D^n t, to_phase, from_phase: see TargetFrame.
 
     def initial_deviation(self, seed: int) -> np.ndarray:
         """The paper's random initial condition, see :func:`paper_initial_deviation`."""

@@ -29,7 +29,7 @@ def panel_grid(npanels: int, *, wide: bool = False):
     rows = math.ceil(npanels / 2)
     w, h = (12, 3.1 * rows) if not wide else (12, 3.4 * rows)
     fig, axes = plt.subplots(rows, 2, figsize=(w, h), dpi=90)
-    fig.subplots_adjust(left=0.06, right=0.97, top=1 - 0.5 / h, bottom=0.45 / h, hspace=0.5,
+    fig.subplots_adjust(left=0.06, right=0.97, top=1 - 0.8 / h, bottom=0.45 / h, hspace=0.5,
                         wspace=0.22)
     return fig, np.atleast_1d(axes).ravel()
 

@@ -39,7 +39,7 @@ from .runner import RunCache, local_client, run_all
 __all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
 
 #: Bumped when the drawing of figures changes (invalidates cached figures).
-FIGURE_SCHEMA = 1
+FIGURE_SCHEMA = 2
 TABLE1_FIELDS = ("quantity", "kappa", "q", "published", "ours", "abs_diff", "flagged", "note",
                  "published_text")
 
