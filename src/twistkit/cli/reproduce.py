@@ -67,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
         "claims_agree": res["agree"],
         "claims_evaluated": res["evaluated"],
         "claims_total": res["total"],
+        "claims_groups": res["info"]["claims"].get("groups", {}),
         "timings": res["timings"],
         "missing": res["info"]["missing"],
     }
@@ -74,7 +75,13 @@ def run(args: argparse.Namespace) -> int:
         print_json(summary)
     else:
         print(f"report: {os.fspath(res['index'])}")
-        print(f"claims: {res['agree']} of {res['evaluated']} evaluated agree "
+        groups = res["info"]["claims"].get("groups", {})
+        for name, label in (("simulation", "about the simulations (sections 5-6)"),
+                            ("theory", "of the theory (sections 1-4)")):
+            g = groups.get(name)
+            if g and g["evaluated"]:
+                print(f"claims {label}: {g['agree']} of {g['evaluated']} agree")
+        print(f"claims in all: {res['agree']} of {res['evaluated']} evaluated agree "
               f"({res['total']} in all)")
         print(f"wall time: {res['timings']['total_s']:.1f} s")
         for m in res["info"]["missing"]:

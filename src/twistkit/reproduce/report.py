@@ -163,15 +163,22 @@ def _table1_html(rows: list[dict] | None) -> str:
             f'<p><a href="table1.csv">table1.csv</a></p><table>{head}{"".join(body)}</table>')
 
 
-def _groups(c: dict) -> str:
+def _headline(c: dict) -> str:
+    """Agreement counts: the claims about the simulations (sections 5-6, the statements the
+    reproduction is judged on) and the statements of the theory (sections 1-4) checked too."""
     g = c.get("groups") or {}
-    parts = []
-    for name, label in (("simulation", "about the simulations of sections 5-6"),
-                        ("theory", "about the theory of sections 1-4")):
-        if g.get(name, {}).get("evaluated"):
-            a, e = g[name]["agree"], g[name]["evaluated"]
-            parts.append(f"{a} of {e} {label} ({100.0 * a / e:.1f}%)")
-    return f" [{'; '.join(parts)}]" if parts else ""
+    sim, th = g.get("simulation", {}), g.get("theory", {})
+    if not sim.get("evaluated"):
+        pct = 100.0 * c["agree"] / c["evaluated"] if c["evaluated"] else 0.0
+        return f"Claims: <b>{c['agree']} of {c['evaluated']} agree ({pct:.1f}%)</b>"
+    a, e = sim["agree"], sim["evaluated"]
+    out = (f"Claims about the simulations (sections 5-6): <b>{a} of {e} agree "
+           f"({100.0 * a / e:.1f}%)</b>")
+    if th.get("evaluated"):
+        out += (f"; statements of the theory (sections 1-4) checked as well: <b>{th['agree']} "
+                f"of {th['evaluated']} hold</b>; all together {c['agree']} of {c['evaluated']} "
+                f"({100.0 * c['agree'] / c['evaluated']:.1f}%)")
+    return out
 
 
 def _claims_html(claims: list[dict]) -> str:
@@ -198,7 +205,6 @@ def write_report(out: Path, *, mode, entries: dict, exps: list, claims: list[dic
     """Write ``out/index.html`` and return its path."""
     out = Path(out)
     c = info["claims"]
-    pct = 100.0 * c["agree"] / c["evaluated"] if c["evaluated"] else 0.0
     disagree = [x for x in claims if x["agrees"] is False]
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
@@ -210,8 +216,7 @@ def write_report(out: Path, *, mode, entries: dict, exps: list, claims: list[dic
         f"<p class='summary'>Mode <b>{html.escape(mode.name)}</b> (n = {mode.n}, "
         f"t = {mode.t_end:g}, DOP853 ({html.escape(default_method())}), rtol 1e-10, "
         "atol 1e-12). "
-        f"Claims: <b>{c['agree']} of {c['evaluated']} agree ({pct:.1f}%)</b>"
-        f"{_groups(c)}{_not_evaluated(c)}"
+        f"{_headline(c)}{_not_evaluated(c)}"
         f". Wall time {info['timings']['total_s']:.1f} s on {info['workers']} Dask workers "
         f"({info['runs']['computed']} runs computed, {info['runs']['reused']} reused from the "
         "cache).</p>",
@@ -235,7 +240,12 @@ def write_report(out: Path, *, mode, entries: dict, exps: list, claims: list[dic
         parts.append("<p>Claims that do not agree, and why:</p><ul>" + "".join(
             f"<li><a href='#claim-{html.escape(x['id'])}'>{html.escape(x['id'])}</a>: "
             f"{html.escape(x.get('note') or x['ours'])}</li>" for x in disagree) + "</ul>")
-    parts.append(_claims_html(claims))
+    parts.append("<h3>Statements about the simulations (sections 5-6)</h3>")
+    parts.append(_claims_html([x for x in claims if x.get("group", "simulation") == "simulation"]))
+    theory_claims = [x for x in claims if x.get("group") == "theory"]
+    if theory_claims:
+        parts.append("<h3>Statements of the theory (sections 1-4)</h3>")
+        parts.append(_claims_html(theory_claims))
     parts.append("<h2 id='figures'>Figures</h2>")
     for e in exps:
         if e.kind == "table":
