@@ -182,9 +182,12 @@ def test_real_cluster_survives_worker_death(tmp_path):
         def kill_busy_worker(p):
             if killed:
                 return
-            busy = [a for a, tasks in watcher.processing().items() if tasks]
+            processing = watcher.processing()  # one snapshot: tasks finish quickly
+            busy = [a for a, tasks in processing.items() if tasks]
+            if not busy:
+                return  # nothing assigned at this instant; try after the next point
             target = next(w for w in workers if w.pid == pid_of[busy[0]])
-            killed["tasks"] = watcher.processing()[busy[0]]
+            killed["tasks"] = processing[busy[0]]
             target.send_signal(signal.SIGKILL)
             target.wait(10)
 
@@ -210,3 +213,20 @@ def test_real_cluster_survives_worker_death(tmp_path):
                 p.kill()
                 p.wait(10)
         log.close()
+
+
+def test_batched_tasks_through_the_ensemble_equal_single_point_tasks(tmp_path):
+    """batch > 1: each Dask task runs several points via twistkit.ensemble.steady_ensemble
+    (threads); the dataset is the same as with one task per point."""
+    grid = {"b1": [0.1, 0.15, 0.2, 0.3, 0.4]}
+    settings = RunSettings(t_end=40, save_every=1)
+    one = run_sweep(BASE, settings, grid, out=tmp_path / "one", processes=False, workers=1,
+                    t_max=200, progress=False)
+    st: dict = {}
+    many = run_sweep(BASE, settings, grid, out=tmp_path / "many", processes=False, workers=1,
+                     t_max=200, batch=3, threads=2, progress=False, stats=st)
+    assert st["computed"] == 5 and st["failed"] == 0
+    for name in ("r", "psi", "max_deviation", "t_reached", "nfev", "converged"):
+        np.testing.assert_array_equal(one[name].values, many[name].values)
+    with pytest.raises(ParameterError):
+        run_sweep(BASE, settings, grid, out=tmp_path / "bad", batch=0)

@@ -94,6 +94,8 @@ def bifurcation_diagram(
     save_final: bool = False,
     retry_failed: bool = False,
     processes: bool = True,
+    batch: int = 1,
+    threads: int = 1,
     progress: Any = None,
     stats: dict | None = None,
 ):
@@ -108,7 +110,7 @@ def bifurcation_diagram(
         Oscillators (the paper: 1000).
     out : path, optional
         Sweep store (resumable); default a temporary one, removed afterwards.
-    scheduler, workers, processes, progress, stats
+    scheduler, workers, processes, batch, threads, progress, stats
         Execution, see :func:`twistkit.sweep.run_sweep`.
     settings : RunSettings, optional
         ``t_end`` is the shortest run (default 1000 as in the paper), ``seed`` the initial
@@ -131,7 +133,8 @@ def bifurcation_diagram(
                   target=target)
     kw = dict(scheduler=scheduler, workers=workers, model=model, graph=graph, modes=modes,
               t_max=t_max, chunk=chunk, rtol_r=rtol_r, atol_r=atol_r, save_final=save_final,
-              retry_failed=retry_failed, processes=processes, progress=progress, stats=stats)
+              retry_failed=retry_failed, processes=processes, batch=batch, threads=threads,
+              progress=progress, stats=stats)
     with contextlib.ExitStack() as stack:
         if out is None:
             out = stack.enter_context(tempfile.TemporaryDirectory(prefix="twistkit-bif-"))

@@ -29,7 +29,9 @@ from .integrate import Solution
 from .params import ParameterError, Params, RunSettings
 from .simulate import SimulationResult, make_problem
 
-__all__ = ["EnsembleResult", "simulate_ensemble", "run_member", "COMPILED_METHODS"]
+__all__ = [
+    "EnsembleResult", "simulate_ensemble", "run_member", "steady_ensemble", "COMPILED_METHODS",
+]
 
 #: Methods an ensemble member runs compiled; ``DOP853`` maps to its compiled twin.
 COMPILED_METHODS = ("DOP853", "dop853-numba")
@@ -249,3 +251,31 @@ def simulate_ensemble(
         if res is not None:
             results.append(res)
     return EnsembleResult(plist, slist, summaries, results, time.perf_counter() - t0, workers)
+
+
+def steady_ensemble(
+    members: Sequence[tuple[Params, RunSettings, dict[str, Any]]],
+    *,
+    workers: int = 1,
+) -> list[Any]:
+    """Run several points to their steady state at once (the sweep engine's batched tasks).
+
+    Each member ``(params, settings, options)`` is integrated by
+    :func:`twistkit.steady.run_to_steady_state` with its own step-size control; ``workers``
+    threads share the members (the compiled DOP853 releases the GIL, so they run in
+    parallel).  Returns, in order, a :class:`~twistkit.steady.SteadyState` or the exception a
+    member raised (never raises itself).
+    """
+    from .steady import run_to_steady_state
+
+    def one(member):
+        params, settings, options = member
+        try:
+            return run_to_steady_state(params, settings, **options)
+        except Exception as err:  # noqa: BLE001 - returned to the caller, recorded there
+            return err
+
+    if workers <= 1 or len(members) <= 1:
+        return [one(m) for m in members]
+    with ThreadPoolExecutor(max_workers=min(workers, len(members))) as pool:
+        return list(pool.map(one, members))

@@ -49,7 +49,7 @@ import numpy as np
 
 from .io import atomic_path, provenance, to_json, write_text_atomic
 from .params import ParameterError, Params, RunSettings, parse_expr
-from .steady import SUMMARY_FIELDS, check_steady_options, run_to_steady_state
+from .steady import SUMMARY_FIELDS, check_steady_options
 
 __all__ = [
     "PARAM_NAMES",
@@ -335,21 +335,35 @@ def plan_sweep(
 
 
 # --------------------------------------------------------------------------- the task
-def _run_point(
-    index: int, params: Params, settings: RunSettings, options: dict[str, Any], save_final: bool
-) -> tuple[dict[str, Any], np.ndarray | None]:
-    """One sweep point (a Dask task); never raises for a failed run."""
+def _run_batch(
+    indices: Sequence[int],
+    params: Sequence[Params],
+    settings: Sequence[RunSettings],
+    options: Sequence[dict[str, Any]],
+    save_final: bool,
+    threads: int = 1,
+) -> list[tuple[dict[str, Any], np.ndarray | None]]:
+    """Sweep points of one Dask task, through :func:`twistkit.ensemble.steady_ensemble`.
+
+    Never raises for a failed run: each point gets a record with its status and message.
+    """
+    from .ensemble import steady_ensemble
+
     t0 = time.perf_counter()
-    try:
-        ss = run_to_steady_state(params, settings, **options)
-    except Exception as err:  # noqa: BLE001 - recorded, the sweep goes on
-        rec = _empty_record("error", f"{type(err).__name__}: {err}")
-        rec["wall_s"] = time.perf_counter() - t0
+    results = steady_ensemble(list(zip(params, settings, options, strict=True)),
+                              workers=threads)
+    out = []
+    for index, ss in zip(indices, results, strict=True):
+        if isinstance(ss, Exception):
+            rec = _empty_record("error", f"{type(ss).__name__}: {ss}")
+            rec["wall_s"] = time.perf_counter() - t0
+            rec["index"] = index
+            out.append((rec, None))
+            continue
+        rec = ss.summary()
         rec["index"] = index
-        return rec, None
-    rec = ss.summary()
-    rec["index"] = index
-    return rec, (ss.v if save_final else None)
+        out.append((rec, ss.v if save_final else None))
+    return out
 
 
 def _empty_record(status: str, message: str) -> dict[str, Any]:
@@ -624,6 +638,8 @@ def run_sweep(
     retry_failed: bool = False,
     retries: int = 2,
     processes: bool = True,
+    batch: int = 1,
+    threads: int = 1,
     progress: bool | Callable[[dict[str, int]], None] | None = None,
     stats: dict[str, Any] | None = None,
 ):
@@ -653,6 +669,13 @@ def run_sweep(
         Dask retries of a task that raised (worker deaths are rescheduled regardless).
     processes : bool
         Embedded cluster with worker processes (default) or threads.
+    batch : int
+        Points per Dask task (default 1: every point is its own task and durable as soon
+        as it finishes; larger batches cut scheduling overhead for many short points and
+        are durable per task).
+    threads : int
+        Threads per task running its batch (:func:`twistkit.ensemble.steady_ensemble`;
+        the compiled integrator releases the GIL), for workers that own several cores.
     progress : bool or callable, optional
         ``None``: a progress bar on a terminal; ``False``: none; a callable receives
         ``{"done", "failed", "total"}`` after every finished point.
@@ -671,6 +694,9 @@ def run_sweep(
                       save_final=save_final)
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
         raise ParameterError("workers", workers, "an integer workers >= 1")
+    for name, val in (("batch", batch), ("threads", threads)):
+        if isinstance(val, bool) or not isinstance(val, int | np.integer) or val < 1:
+            raise ParameterError(name, val, f"an integer {name} >= 1")
     store = Path(out)
     _open_store(store, plan)
     records: dict[int, dict[str, Any]] = {}
@@ -689,37 +715,44 @@ def run_sweep(
         if callable(progress) or progress is False:
             bar.enabled = False
         done = 0
-        nworkers = min(int(workers or default_workers()), len(todo))
+        nworkers = min(int(workers or default_workers()), math.ceil(len(todo) / int(batch)))
         with dask_client(scheduler, nworkers, processes) as client:
             from distributed import as_completed
 
+            batches = [todo[j:j + int(batch)] for j in range(0, len(todo), int(batch))]
             futures = [
                 client.submit(
-                    _run_point, i, plan.params[i], plan.settings[i], plan.options[i],
-                    save_final, key=f"twistkit-sweep-{plan.config_hash[:16]}-{i}",
+                    _run_batch, b, [plan.params[i] for i in b], [plan.settings[i] for i in b],
+                    [plan.options[i] for i in b], save_final, int(threads),
+                    key=f"twistkit-sweep-{plan.config_hash[:16]}-{b[0]}-{len(b)}",
                     retries=retries, pure=False,
                 )
-                for i in todo
+                for b in batches
             ]
-            index_of = {f.key: i for f, i in zip(futures, todo, strict=True)}
+            batch_of = {f.key: b for f, b in zip(futures, batches, strict=True)}
             try:
                 for fut in as_completed(futures):
-                    i = index_of[fut.key]
+                    b = batch_of[fut.key]
                     try:
                         # result() also waits for a result that was lost with a dead worker
                         # and is being recomputed (the future is then briefly not finished)
-                        rec, v = fut.result()
+                        results = fut.result()
                     except Exception as err:  # noqa: BLE001 - recorded, the sweep goes on
-                        rec, v = _empty_record("error", f"task failed: {type(err).__name__}: "
-                                                        f"{err}"), None
-                        rec["index"] = i
-                    _write_point(store, rec, v)
-                    records[i] = rec
-                    done += 1
-                    failed += rec["status"] != "success"
-                    bar.update(done, extra=f"{done}/{len(todo)} done, {failed} failed")
-                    if callable(progress):
-                        progress({"done": done, "failed": failed, "total": len(todo)})
+                        results = []
+                        for i in b:
+                            rec = _empty_record("error", f"task failed: {type(err).__name__}: "
+                                                         f"{err}")
+                            rec["index"] = i
+                            results.append((rec, None))
+                    for rec, v in results:
+                        i = int(rec["index"])
+                        _write_point(store, rec, v)
+                        records[i] = rec
+                        done += 1
+                        failed += rec["status"] != "success"
+                        bar.update(done, extra=f"{done}/{len(todo)} done, {failed} failed")
+                        if callable(progress):
+                            progress({"done": done, "failed": failed, "total": len(todo)})
                     fut.release()
             finally:
                 bar.close()

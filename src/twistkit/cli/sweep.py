@@ -30,6 +30,11 @@ def add_sweep_args(p: argparse.ArgumentParser, *, out_required: bool = True) -> 
                    help="workers of the embedded cluster (default: one per core)")
     g.add_argument("--threads", action="store_true",
                    help="run the embedded cluster's workers as threads of this process")
+    g.add_argument("--batch", default="1", metavar="N",
+                   help="points per Dask task (default 1: each point durable on its own)")
+    g.add_argument("--task-threads", default="1", metavar="N",
+                   help="threads running a task's batch, for workers with several cores "
+                   "(default 1)")
     g.add_argument("--t-max", default=None,
                    help="longest run of a point (default 10 t_end); --t-end is the shortest")
     g.add_argument("--chunk", default=None,
@@ -73,7 +78,18 @@ def sweep_options(args: argparse.Namespace) -> dict:
                                  "not an integer") from None
         if workers < 1:
             raise ParameterError("workers", args.workers, "an integer workers >= 1")
+    ints = {}
+    for name, flag in (("batch", args.batch), ("threads", args.task_threads)):
+        label = "batch" if name == "batch" else "task_threads"
+        try:
+            ints[name] = int(str(flag))
+        except ValueError:
+            raise ParameterError(label, flag, f"an integer {label} >= 1",
+                                 "not an integer") from None
+        if ints[name] < 1:
+            raise ParameterError(label, flag, f"an integer {label} >= 1")
     opts = {
+        **ints,
         "scheduler": args.scheduler,
         "workers": workers,
         "processes": not args.threads,
