@@ -19,15 +19,15 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = [
+    "reproduce",
     "simulate",
     "plot",
     "theory",
     "table1",
     "sweep",
     "bifurcation",
-    "convergence",
-    "reproduce",
     "ensemble",
+    "convergence",
     "benchmark",
 ]
 
