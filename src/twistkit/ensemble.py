@@ -128,18 +128,12 @@ def run_member(
     t0 = time.perf_counter()
     problem = make_problem(params, model=model, graph=graph, modes=modes, backend="numpy")
     y0 = problem.initial_deviation(seed) if v0 is None else np.asarray(v0, dtype=float)
-    from .kernels import has_kernel, kernel_spec
+    from .integrate import integrate
 
-    if st.method == "dop853-numba" and has_kernel(problem):
-        from .kernels.integrator import integrate_spec
-
-        sol = integrate_spec(kernel_spec(problem), y0, st.t_eval(), st.rtol, st.atol,
-                             st.max_step)
-    else:
-        from .integrate import integrate
-
-        sol = integrate(problem.rhs, y0, st.t_eval(), method=st.method, rtol=st.rtol,
-                        atol=st.atol, max_step=st.max_step)
+    # dop853-numba runs the compiled loop for ring/complete/small O(n^2) kernels and SciPy
+    # with the problem's FFT/BLAS rhs otherwise (twistkit.kernels.integrator.dop853_numba)
+    sol = integrate(problem.rhs, y0, st.t_eval(), method=st.method, rtol=st.rtol,
+                    atol=st.atol, max_step=st.max_step)
     res = SimulationResult(problem, params, st, sol, time.perf_counter() - t0)
     summary = res.summary(window)
     summary["seed"] = seed

@@ -18,12 +18,17 @@ from typing import Any
 import numpy as np
 
 from ..integrate import Solution, Status
-from . import KernelSpec, kernel_spec
+from . import CIRCULANT, DENSE, KernelSpec, kernel_spec
 from ._dop853 import FINISHED, N_EXT, N_STAGES, TOO_SMALL, advance, initial_step
 from ._numba import rhs_into
 from .numba_backend import Workspace
 
 __all__ = ["dop853_numba", "integrate_spec", "spec_of"]
+
+#: Above this many unknowns, O(n^2) couplings (the CL's box kernel, a DenseCoupling) go
+#: through SciPy's DOP853 and the problem's FFT/BLAS rhs instead of the compiled loop
+#: (measured crossover between 128 and 256 CL modes).
+O_N2_LIMIT = 128
 
 METHOD = "dop853-numba"
 
@@ -166,10 +171,19 @@ def dop853_numba(
     control, with Python overhead); ``Solution.extra["fallback"]`` then says so.
     """
     spec = spec_of(rhs)
+    reason = None
     if spec is None:
+        reason = "scipy DOP853: rhs is not a twistkit problem"
+    elif int(spec.ipar[0]) in (CIRCULANT, DENSE) and int(spec.ipar[2]) > O_N2_LIMIT:
+        # The compiled loop applies circulant/dense couplings (the CL's box kernel, a
+        # DenseCoupling) in O(n^2) per evaluation; the problem's own rhs does it in
+        # O(n log n) by FFT (CL) or with BLAS, which wins beyond a few hundred unknowns
+        # (measured: CL, 4096 modes, t = 50: 17.8 s compiled against 0.18 s).
+        reason = "scipy DOP853: O(n^2) coupling in the compiled loop; the rhs's FFT/BLAS path"
+    if reason is not None:
         from ..integrate import METHODS
 
         sol = METHODS["DOP853"](rhs, y0, t_eval, rtol, atol, max_step, progress)
-        sol.extra["fallback"] = "scipy DOP853: rhs is not a twistkit problem"
+        sol.extra["fallback"] = reason
         return sol
     return integrate_spec(spec, y0, t_eval, rtol, atol, max_step, progress)
