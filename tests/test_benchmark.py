@@ -46,3 +46,79 @@ def test_cli_bad_input():
     assert main(["benchmark", "--markdown", "x.txt"]) == 2
     assert main(["benchmark", "--scale-n", "10.5"]) == 2
     assert main(["benchmark", "--scale-t", "-1"]) == 2
+
+
+def test_bench_rhs_single_core_records_threads():
+    import numba
+
+    before = numba.get_num_threads()
+    rows = bench_rhs((1000,), graphs=("ring",), backends=("numba",), min_time=0.0, threads=1)
+    assert [r["threads"] for r in rows] == [1]
+    assert numba.get_num_threads() == before  # restored
+
+
+def _fake_result(**over):
+    res = {
+        "hard_case": {"ratio_warm": 12.0, "ratio_cli": 4.0, "first_call_overhead_s": 0.05,
+                      "ns_per_osc_eval": 7.0, "nfev_ratio_vs_baseline": 1.01},
+        "rhs_ns_per_osc": {"1000": 9.0, "100000": 2.5, "1000000": 3.5},
+        "rhs_ns_per_osc_single_core": {"100000": 4.0, "1000000": 4.5},
+        "sweep": {"long": {"ratio": 1.9}, "short": {"ratio": 0.9}},
+        "cold_start": {"cold_minus_warm_s": 1.5, "help_s": 0.1},
+        "reproduce": {"default_warm_s": 14.0},
+        "memory": {"n": 200_000, "t_end": 10.0, "wall_s": 3.0, "bytes_per_osc": 150.0},
+    }
+    res.update(over)
+    return res
+
+
+def test_goals_read_the_figures_and_their_sense():
+    from twistkit.bench.benchmark import GOALS, goals
+
+    g = {row["goal"]: row for row in goals(_fake_result())}
+    assert set(g) == {key for key, *_ in GOALS}
+    assert g["hard_warm"]["met"] is True and g["hard_cli"]["met"] is False
+    assert g["first_call"]["met"] is True and g["hard_nfev"]["met"] is True
+    # the worst n >= 1e5 counts; n = 1000 does not
+    assert g["rhs_threads"]["measured"] == 3.5 and g["rhs_threads"]["met"] is False
+    assert g["rhs_single"]["measured"] == 4.5 and g["rhs_single"]["met"] is True
+    assert g["sweep_long"]["met"] is True and g["sweep_short"]["met"] is False
+    assert g["reproduce_warm"]["met"] is True and g["reproduce_fresh"]["met"] is None
+    # a memory run at another size is not the scale goal
+    assert g["scale_memory"]["measured"] is None and g["scale_memory"]["met"] is None
+    big = goals(_fake_result(memory={"n": 10_000_000, "t_end": 100.0, "wall_s": 55.0,
+                                     "bytes_per_osc": 101.0}))
+    gb = {row["goal"]: row for row in big}
+    assert gb["scale_time"]["met"] is True and gb["scale_memory"]["met"] is False
+
+
+def test_report_and_figure_with_goals(tmp_path):
+    from twistkit.bench.benchmark import goals, write_report
+
+    rows = bench_rhs((1000,), min_time=0.0)
+    res = _fake_result(rhs=rows, rhs_single_core=[dict(r, threads=1) for r in rows
+                                                 if r["backend"] == "numba"],
+                       machine={"cpu": "x", "cores": 2, "loadavg": [0.1, 0.1, 0.1],
+                                "python": "3", "numpy": "1", "scipy": "1", "numba": "1"},
+                       paper_run={"paper_run_s": 0.04, "paper_run_nfev": 2639,
+                                  "scipy_dop853_numba_rhs_s": 0.1,
+                                  "scipy_dop853_numpy_rhs_s": 0.2, "baseline_run_s": 0.3,
+                                  "baseline_nfev": 2600, "ratio_vs_baseline": 7.5,
+                                  "max_abs_diff_vs_baseline": 1e-9, "max_deviation": 1e-6},
+                       kuramoto={"available": False, "message": "no"})
+    res["goals"] = goals(res)
+    text = write_report(res, tmp_path / "r.md", tmp_path / "r.png")
+    assert "### Goals of round two" in text and "| yes |" in text and "**no**" in text
+    assert (tmp_path / "r.md").read_text() == text
+    assert (tmp_path / "r.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_hard_case_short_run_agrees_with_the_baseline():
+    from twistkit.bench.benchmark import bench_hard_case
+
+    h = bench_hard_case(t_end=5.0, repeats=1)
+    # the same problem at rtol 1e-9: the two integrations agree far below the state's size
+    assert h["max_abs_diff_vs_baseline"] < 1e-6
+    assert h["cli_wall_s"] > 0 and h["baseline_nfev"] > 0
+    # the ratio is of the two (rounded) times measured in this run
+    assert h["ratio_warm"] == pytest.approx(h["baseline_s"] / h["warm_s"], rel=0.05)

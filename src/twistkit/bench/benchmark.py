@@ -44,6 +44,11 @@ __all__ = [
     "bench_reproduce",
     "bench_sweep",
     "bench_memory",
+    "bench_hard_case",
+    "bench_cold_start",
+    "kernel_info",
+    "goals",
+    "GOALS",
     "scale_run",
     "run_benchmarks",
     "write_report",
@@ -98,14 +103,34 @@ def machine_info() -> dict[str, Any]:
 def bench_rhs(ns: tuple[int, ...] = (1000, 10_000, 100_000, 1_000_000, 10_000_000),
               graphs: tuple[str, ...] = ("ring", "complete"),
               backends: tuple[str, ...] = ("numpy", "numba"),
-              min_time: float = 0.3) -> list[dict[str, Any]]:
+              min_time: float = 0.3, threads: int | None = None) -> list[dict[str, Any]]:
     """ns per oscillator per rhs evaluation (random state, paper's feedback gains).
+
+    ``threads``: numba's thread count during the measurement (``None``: the default, i.e. the
+    configuration a run uses; ``1``: one core).
 
     numba: the in-place kernel the integrators use (``NumbaRHS.into``); numpy: the reference
     :meth:`KuramotoProblem.rhs` (allocates its temporaries, as it always does).
     """
+    import numba
+
     from twistkit.models.network import KuramotoProblem
 
+    rows = []
+    saved = numba.get_num_threads()
+    if threads is not None:
+        numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    try:
+        rows = _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem)
+    finally:
+        numba.set_num_threads(saved)
+    used = threads if threads is not None else saved
+    for r in rows:
+        r["threads"] = used
+    return rows
+
+
+def _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem) -> list[dict[str, Any]]:
     rows = []
     for n in ns:
         for graph in graphs:
@@ -203,8 +228,14 @@ def bench_kuramoto(ns: tuple[int, ...] = (1000, 2000), t_end: float = 20.0,
 
 
 # ------------------------------------------------------------------------------- (d)
-def bench_reproduce(modes: tuple[str, ...] = ("default", "full")) -> dict[str, Any]:
-    """Wall times of ``twistkit reproduce`` (each mode in a fresh folder)."""
+def bench_reproduce(modes: tuple[str, ...] = ("default", "full"),
+                    fresh: bool = True) -> dict[str, Any]:
+    """Wall times of ``twistkit reproduce``, each mode in a fresh folder.
+
+    ``warm``: in this process (compiled code loaded).  ``fresh`` (default mode only): one
+    ``twistkit reproduce`` process with an empty numba cache, which is what the first run on
+    a fresh clone sees (``NUMBA_CACHE_DIR`` pointing at a new folder).
+    """
     try:
         from twistkit.reproduce import reproduce
     except ImportError:
@@ -215,7 +246,23 @@ def bench_reproduce(modes: tuple[str, ...] = ("default", "full")) -> dict[str, A
         with tempfile.TemporaryDirectory(prefix="twistkit-bench-repro-") as tmp:
             t0 = time.perf_counter()
             reproduce(Path(tmp) / "out", mode=mode, progress=False)
-            runs.append({"mode": mode, "wall_s": round(time.perf_counter() - t0, 1)})
+            runs.append({"mode": mode, "cache": "warm",
+                         "wall_s": round(time.perf_counter() - t0, 1)})
+    if fresh:
+        with tempfile.TemporaryDirectory(prefix="twistkit-bench-repro-") as tmp:
+            env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cache")}
+            t0 = time.perf_counter()
+            proc = subprocess.run([sys.executable, "-m", "twistkit", "reproduce", "--out",
+                                   str(Path(tmp) / "out")], capture_output=True, text=True,
+                                  env=env, timeout=1800)
+            wall = time.perf_counter() - t0
+            row: dict[str, Any] = {"mode": "default", "cache": "fresh",
+                                   "wall_s": round(wall, 1)}
+            if proc.returncode != 0:
+                row["error"] = (proc.stderr.strip().splitlines() or ["?"])[-1]
+            runs.append(row)
+    for r in runs:
+        out[f"{r['mode']}_{r['cache']}_s"] = r["wall_s"]
     return out
 
 
@@ -308,15 +355,132 @@ def bench_memory(n: int = 1_000_000, t_end: float = 10.0, timeout: float = 900) 
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+# ------------------------------------------------------------------------------- (g)
+#: The hard case of the paper (sigma = pi/3, an oscillating state), at the tolerances of
+#: issue 14: rtol 1e-9, atol 1e-11.
+HARD_PARAMS: dict[str, Any] = dict(n=1000, q=2, kappa=0.4, sigma=math.pi / 3, b1=0.255, b3=0.5)
+HARD_TOL: dict[str, Any] = dict(rtol=1e-9, atol=1e-11)
+
+
+def _cli_json(args: list[str], env: dict[str, str] | None = None,
+              timeout: float = 600) -> tuple[dict[str, Any], float]:
+    """Run ``python -m twistkit ARGS --json`` in a fresh interpreter: (its JSON, process wall s)."""
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "twistkit", *args, "--json"],
+                          capture_output=True, text=True, env=env, timeout=timeout)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"twistkit {' '.join(args)} failed: "
+                           + (proc.stderr.strip().splitlines() or ["?"])[-1])
+    return json.loads(proc.stdout), wall
+
+
+def _hard_cli_args(t_end: float) -> list[str]:
+    p = HARD_PARAMS
+    return ["simulate", "--n", str(p["n"]), "--q", str(p["q"]), "--kappa", str(p["kappa"]),
+            "--sigma", "pi/3", "--b1", str(p["b1"]), "--b3", str(p["b3"]),
+            "--t-end", f"{t_end:g}", "--rtol", f"{HARD_TOL['rtol']:g}",
+            "--atol", f"{HARD_TOL['atol']:g}"]
+
+
+def bench_hard_case(t_end: float = 1000.0, repeats: int = 2) -> dict[str, Any]:
+    """The hard case (sigma = pi/3, q = 2, kappa = 0.4, b1 = 0.255, b3 = 0.5, n = 1000).
+
+    Three timings of the same run, with the same tolerances, in this run: twistkit in a warm
+    process (best of ``repeats``), one ``twistkit simulate`` CLI call (its reported
+    ``wall_s``, first-call overhead included, and the whole process), and the plain NumPy +
+    SciPy DOP853 baseline (best of ``repeats``).  The first-call overhead is the CLI's
+    ``wall_s`` minus the warm wall time.
+    """
+    from twistkit.bench.baselines import numpy_scipy_run
+    from twistkit.experiments.simulate import simulate
+
+    p = Params(**HARD_PARAMS)
+    st = RunSettings(t_end=t_end, **HARD_TOL)
+    simulate(p, st.replace(t_end=1.0))  # load the compiled code
+    runs = [simulate(p, st) for _ in range(repeats)]
+    best = min(runs, key=lambda r: r.wall_s)
+    cli, cli_process = _cli_json(_hard_cli_args(t_end))
+    base = min((numpy_scipy_run(p, t_end=t_end, seed=st.seed, **HARD_TOL)
+                for _ in range(repeats)), key=lambda b: b["wall_s"])
+    nfev = best.solution.nfev
+    cli_wall = float(cli["wall_s"])
+    return {
+        "params": {**HARD_PARAMS, "sigma": "pi/3"}, "t_end": t_end, **HARD_TOL,
+        "method": st.method,
+        "warm_s": round(best.wall_s, 4), "nfev": nfev, "nsteps": best.solution.nsteps,
+        "ns_per_osc_eval": round(best.wall_s / nfev / p.n * 1e9, 2),
+        "cli_wall_s": round(cli_wall, 4), "cli_process_s": round(cli_process, 3),
+        "first_call_overhead_s": round(max(cli_wall - best.wall_s, 0.0), 4),
+        "baseline_s": round(base["wall_s"], 4), "baseline_nfev": base["nfev"],
+        "nfev_ratio_vs_baseline": round(nfev / base["nfev"], 4),
+        "ratio_warm": round(base["wall_s"] / best.wall_s, 2),
+        "ratio_cli": round(base["wall_s"] / cli_wall, 2),
+        "max_abs_diff_vs_baseline": float(np.max(np.abs(best.u[-1] - base["u"][-1]))),
+    }
+
+
+# ------------------------------------------------------------------------------- (h)
+def bench_cold_start(t_end: float = 50.0) -> dict[str, Any]:
+    """First ``twistkit simulate`` with an empty numba cache against a warm one, and ``--help``.
+
+    Each call is a fresh interpreter; ``NUMBA_CACHE_DIR`` points at a new empty folder for
+    the cold call (what a fresh clone sees) and at the same folder for the warm call after it.
+    Times are whole-process wall times.
+    """
+    args = ["simulate", "--n", "1000", "--q", "2", "--kappa", "0.4", "--b1", "0.55",
+            "--b3", "0.5", "--t-end", f"{t_end:g}"]
+    with tempfile.TemporaryDirectory(prefix="twistkit-bench-cache-") as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        _, cold = _cli_json(args, env)
+        _, warm = _cli_json(args, env)
+        warm = min(warm, _cli_json(args, env)[1])
+    helps = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "twistkit", "--help"], capture_output=True,
+                       check=True)
+        helps.append(time.perf_counter() - t0)
+    return {"t_end": t_end, "cold_s": round(cold, 2), "warm_s": round(warm, 2),
+            "cold_minus_warm_s": round(cold - warm, 2), "help_s": round(min(helps), 3)}
+
+
+def kernel_info() -> dict[str, Any]:
+    """Whether SVML and numba threads are active, and the kernels' own description."""
+    import numba
+
+    info: dict[str, Any] = {"svml": bool(numba.config.USING_SVML),
+                            "threads": int(numba.get_num_threads())}
+    try:
+        from twistkit.solve import kernels
+
+        extra = getattr(kernels, "kernel_info", None)
+        if extra is not None:
+            info.update(extra())
+    except Exception as err:  # pragma: no cover - reported, not fatal
+        info["error"] = str(err)
+    try:
+        info["threading_layer"] = numba.threading_layer()
+    except ValueError:  # no parallel region has run yet
+        info.setdefault("threading_layer", None)
+    return info
+
+
 # ------------------------------------------------------------------------------- all
 def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
                    scale_n: int | None = None, scale_t: float | None = None,
                    with_reproduce: bool = False, kuramoto: bool = True,
+                   cold_start: bool = True,
                    log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Run items (a)-(f); ``quick`` keeps the whole run under about a minute."""
+    """Run items (a)-(h) and summarise issue 14's goals (:func:`goals`).
+
+    ``quick`` keeps the whole run to a few minutes (smaller n, fewer repeats, a smaller
+    memory run).  The full run measures the scale goal itself (``n = 1e7, t = 100``).
+    """
     log = log or (lambda s: None)
     t_start = time.perf_counter()
     out: dict[str, Any] = {"quick": quick, "machine": machine_info()}
+    out["kernels"] = kernel_info()
     max_n = rhs_max_n or (1_000_000 if quick else 10_000_000)
     ns = tuple(n for n in (1000, 10_000, 100_000, 1_000_000, 10_000_000) if n <= max_n)
     log(f"(a) rhs cost for n = {', '.join(f'{n:.0e}' for n in ns)}")
@@ -326,11 +490,25 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
                              if r["graph"] == "ring" and r["backend"] == "numba"}
     out["rhs_ns_per_osc_numpy"] = {str(r["n"]): r["ns_per_osc"] for r in rows
                                    if r["graph"] == "ring" and r["backend"] == "numpy"}
+    out["rhs_ns_per_osc_complete"] = {str(r["n"]): r["ns_per_osc"] for r in rows
+                                      if r["graph"] == "complete" and r["backend"] == "numba"}
+    log("(a') rhs cost on one core")
+    single = bench_rhs(ns, backends=("numba",), min_time=0.15 if quick else 0.5, threads=1)
+    out["rhs_single_core"] = single
+    out["rhs_ns_per_osc_single_core"] = {str(r["n"]): r["ns_per_osc"] for r in single
+                                         if r["graph"] == "ring"}
+    out["rhs_ns_per_osc_complete_single_core"] = {
+        str(r["n"]): r["ns_per_osc"] for r in single if r["graph"] == "complete"}
     log("(b) the paper's run against NumPy + SciPy")
     paper = bench_paper_run(repeats=2 if quick else 3)
     out["paper_run"] = paper
     for k in ("paper_run_s", "baseline_run_s", "ratio_vs_baseline"):
         out[k] = paper[k]
+    log("(g) the hard case (sigma = pi/3) against NumPy + SciPy, warm and one CLI call")
+    hard = bench_hard_case(repeats=2 if quick else 3)
+    out["hard_case"] = hard
+    for k in ("ratio_warm", "ratio_cli", "ns_per_osc_eval", "first_call_overhead_s"):
+        out[f"hard_case_{k}"] = hard[k]
     if kuramoto:
         log("(c) the uncontrolled problem against the kuramoto package")
         out["kuramoto"] = bench_kuramoto((1000,) if quick else (1000, 2000),
@@ -338,7 +516,7 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
     else:
         out["kuramoto"] = {"available": False, "message": "skipped (--no-kuramoto)"}
     if with_reproduce:
-        log("(d) twistkit reproduce")
+        log("(d) twistkit reproduce (warm, then a fresh numba cache)")
         out["reproduce"] = bench_reproduce(("default",) if quick else ("default", "full"))
     else:
         import importlib.util
@@ -352,12 +530,82 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
         out["sweep"] = bench_sweep(quick=quick)
     except Exception as err:  # the sweep engine is someone else's; report, don't die
         out["sweep"] = {"available": False, "message": f"bench_sweep failed: {err}"}
-    sn = scale_n or (200_000 if quick else 1_000_000)
+    if cold_start:
+        log("(h) cold start: first twistkit simulate with an empty numba cache")
+        out["cold_start"] = bench_cold_start()
+    else:
+        out["cold_start"] = {"available": False, "message": "skipped (--no-cold-start)"}
+    sn = scale_n or (200_000 if quick else 10_000_000)
     st = scale_t or (10.0 if quick else 100.0)
-    log(f"(f) memory: ring n = {sn:.0e}, t = {st:g}")
+    log(f"(f) memory and scale: ring n = {sn:.0e}, t = {st:g}")
     out["memory"] = bench_memory(sn, st)
     out["memory_bytes_per_osc"] = out["memory"].get("bytes_per_osc")
+    out["goals"] = goals(out)
+    try:
+        out["machine"]["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]
+    except OSError:  # pragma: no cover
+        pass
     out["total_s"] = round(time.perf_counter() - t_start, 1)
+    return out
+
+
+#: Issue 14's goals: (key, description, target, 'min' (figure >= target) or 'max').
+GOALS: tuple[tuple[str, str, float, str], ...] = (
+    ("hard_warm", "hard case, warm process: speed-up vs NumPy + SciPy", 10.0, "min"),
+    ("hard_cli", "hard case, one CLI call: speed-up vs NumPy + SciPy", 5.0, "min"),
+    ("first_call", "first-call overhead of one CLI call (s)", 0.1, "max"),
+    ("hard_ns", "hard case: ns per oscillator per evaluation (n = 1000)", 8.0, "max"),
+    ("hard_nfev", "hard case: rhs evaluations / baseline's (within 3 %)", 1.03, "max"),
+    ("rhs_threads", "rhs at n >= 1e5, default threads (ns/osc, worst n)", 3.0, "max"),
+    ("rhs_single", "rhs at n >= 1e5, one core (ns/osc, worst n)", 5.0, "max"),
+    ("sweep_long", "sweep, 2 workers / 1 worker, points >= 1 s", 1.8, "min"),
+    ("sweep_short", "sweep, 2 workers / 1 worker, short points", 1.0, "min"),
+    ("cold", "first simulate with an empty cache minus a warm one (s)", 2.0, "max"),
+    ("help", "twistkit --help (s)", 0.2, "max"),
+    ("reproduce_warm", "twistkit reproduce, warm (s)", 15.0, "max"),
+    ("reproduce_fresh", "twistkit reproduce, fresh numba cache (s)", 25.0, "max"),
+    ("reproduce_full", "twistkit reproduce --full, warm (s)", 60.0, "max"),
+    ("scale_time", "ring n = 1e7, t = 100: wall (s)", 60.0, "max"),
+    ("scale_memory", "ring n = 1e7, t = 100: bytes per oscillator", 100.0, "max"),
+)
+
+
+def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
+    """Each goal of issue 14 with the figure this run measured and whether it holds.
+
+    A figure this run did not measure (item skipped, or the scale run at another n) is
+    reported as ``None`` with ``met: None``.
+    """
+    hard = res.get("hard_case", {})
+    big = {k: v for k, v in res.get("rhs_ns_per_osc", {}).items() if int(k) >= 100_000}
+    big1 = {k: v for k, v in res.get("rhs_ns_per_osc_single_core", {}).items()
+            if int(k) >= 100_000}
+    sw = res.get("sweep", {})
+    cold = res.get("cold_start", {})
+    rep = res.get("reproduce", {})
+    mem = res.get("memory", {})
+    at_scale = mem.get("n") == 10_000_000 and mem.get("t_end") == 100.0 and "error" not in mem
+    figure: dict[str, Any] = {
+        "hard_warm": hard.get("ratio_warm"), "hard_cli": hard.get("ratio_cli"),
+        "first_call": hard.get("first_call_overhead_s"), "hard_ns": hard.get("ns_per_osc_eval"),
+        "hard_nfev": hard.get("nfev_ratio_vs_baseline"),
+        "rhs_threads": max(big.values()) if big else None,
+        "rhs_single": max(big1.values()) if big1 else None,
+        "sweep_long": (sw.get("long") or {}).get("ratio"),
+        "sweep_short": (sw.get("short") or {}).get("ratio"),
+        "cold": cold.get("cold_minus_warm_s"), "help": cold.get("help_s"),
+        "reproduce_warm": rep.get("default_warm_s"),
+        "reproduce_fresh": rep.get("default_fresh_s"),
+        "reproduce_full": rep.get("full_warm_s"),
+        "scale_time": mem.get("wall_s") if at_scale else None,
+        "scale_memory": mem.get("bytes_per_osc") if at_scale else None,
+    }
+    out = []
+    for key, text, target, sense in GOALS:
+        x = figure.get(key)
+        met = None if x is None else (x >= target if sense == "min" else x <= target)
+        out.append({"goal": key, "what": text, "target": target,
+                    "sense": ">=" if sense == "min" else "<=", "measured": x, "met": met})
     return out
 
 
@@ -368,20 +616,40 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
 
     lines = []
     m = res["machine"]
+    kin = res.get("kernels", {})
+    load_end = m.get("loadavg_end")
     lines += ["## Measured results", "",
               f"Machine: {m['cpu']}, {m['cores']} cores, load average {m['loadavg']} at the "
-              f"start; Python {m['python']}, NumPy {m['numpy']}, SciPy {m['scipy']}, numba "
-              f"{m['numba']}.  Times are the best of several repeats; the machine was shared.",
-              "", "### (a) Right-hand side, ns per oscillator per evaluation", "",
-              "| n | ring numpy | ring numba | complete numpy | complete numba |",
-              "|---:|---:|---:|---:|---:|"]
+              f"start" + (f" and {load_end} at the end" if load_end else "") + f"; Python "
+              f"{m['python']}, NumPy {m['numpy']}, SciPy {m['scipy']}, numba {m['numba']}.  "
+              f"numba threads: {kin.get('threads')} (threading layer "
+              f"{kin.get('threading_layer')}), SVML: {'on' if kin.get('svml') else 'off'}"
+              + (f", sin/cos: {kin['sincos']}" if kin.get("sincos") else "")
+              + (f", parallel above n = {kin['parallel_threshold']}"
+                 if kin.get("parallel_threshold") else "")
+              + ".  Times are the best of several repeats; the machine may be shared.", ""]
+    if res.get("goals"):
+        lines += ["### Goals of round two", "", "| goal | target | measured | met |",
+                  "|---|---:|---:|:---:|"]
+        for g in res["goals"]:
+            x = g["measured"]
+            mark = "-" if g["met"] is None else ("yes" if g["met"] else "**no**")
+            lines.append(f"| {g['what']} | {g['sense']} {g['target']:g} | "
+                         f"{'not measured' if x is None else f'{x:g}'} | {mark} |")
+        lines.append("")
+    lines += ["### (a) Right-hand side, ns per oscillator per evaluation", "",
+              "| n | ring numpy | ring numba | ring numba, 1 core | complete numpy | "
+              "complete numba | complete numba, 1 core |",
+              "|---:|---:|---:|---:|---:|---:|---:|"]
     table: dict[int, dict[str, float]] = {}
     for r in res["rhs"]:
         table.setdefault(r["n"], {})[f"{r['graph']} {r['backend']}"] = r["ns_per_osc"]
+    for r in res.get("rhs_single_core", []):
+        table.setdefault(r["n"], {})[f"{r['graph']} {r['backend']} 1"] = r["ns_per_osc"]
     for n, d in sorted(table.items()):
-        cells = [d.get(k) for k in ("ring numpy", "ring numba", "complete numpy",
-                                    "complete numba")]
-        lines.append(f"| {n:.0e} | " + " | ".join("-" if c is None else f"{c:.1f}"
+        cells = [d.get(k) for k in ("ring numpy", "ring numba", "ring numba 1",
+                                    "complete numpy", "complete numba", "complete numba 1")]
+        lines.append(f"| {n:.0e} | " + " | ".join("-" if c is None else f"{c:.2f}"
                                                   for c in cells) + " |")
     p = res["paper_run"]
     lines += ["", "### (b) The paper's run (n = 1000, t = 1000, q = 2, kappa = 0.4, sigma = 0, "
@@ -396,6 +664,30 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
               f"Speed-up against the baseline: **{p['ratio_vs_baseline']:.1f}x**; final phases "
               f"agree to {p['max_abs_diff_vs_baseline']:.1e}; final max deviation "
               f"{p['max_deviation']:.1e}."]
+    h = res.get("hard_case")
+    if h and "warm_s" in h:
+        lines += ["", "### (g) The hard case (n = 1000, t = 1000, q = 2, kappa = 0.4, "
+                  "sigma = pi/3, b1 = 0.255, b3 = 0.5; rtol 1e-9, atol 1e-11)", "",
+                  "| run | wall s | rhs evaluations | speed-up |", "|---|---:|---:|---:|",
+                  f"| twistkit {h['method']}, warm process | {h['warm_s']:.3f} | {h['nfev']} | "
+                  f"{h['ratio_warm']:.1f}x |",
+                  f"| one `twistkit simulate` call (its `wall_s`) | {h['cli_wall_s']:.3f} | | "
+                  f"{h['ratio_cli']:.1f}x |",
+                  f"| the same call, whole process | {h['cli_process_s']:.2f} | | |",
+                  f"| baseline: plain NumPy + SciPy DOP853 | {h['baseline_s']:.3f} | "
+                  f"{h['baseline_nfev']} | 1x |", "",
+                  f"{h['ns_per_osc_eval']:.1f} ns per oscillator per evaluation; first-call "
+                  f"overhead {h['first_call_overhead_s']:.3f} s; evaluations "
+                  f"{h['nfev_ratio_vs_baseline']:.3f} of the baseline's; final phases agree to "
+                  f"{h['max_abs_diff_vs_baseline']:.1e}."]
+    c = res.get("cold_start")
+    if c and "cold_s" in c:
+        lines += ["", "### (h) Cold start (fresh interpreter each; `NUMBA_CACHE_DIR` empty for "
+                  "the first call)", "", "| call | process wall s |", "|---|---:|",
+                  f"| first `twistkit simulate` (n = 1000, t = {c['t_end']:g}), empty cache | "
+                  f"{c['cold_s']:.2f} |",
+                  f"| the same call, cache filled | {c['warm_s']:.2f} |",
+                  f"| `twistkit --help` | {c['help_s']:.3f} |"]
     k = res["kuramoto"]
     lines += ["", "### (c) Uncontrolled problem against the `kuramoto` package", ""]
     if k.get("available"):
@@ -411,8 +703,9 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
     lines += ["", "### (d) Reproduction wall times", ""]
     rep = res["reproduce"]
     if rep.get("runs"):
-        lines += ["| mode | wall s |", "|---|---:|"] + [
-            f"| {r['mode']} | {r['wall_s']:.0f} |" for r in rep["runs"]]
+        lines += ["| mode | numba cache | wall s |", "|---|---|---:|"] + [
+            f"| {r['mode']} | {r.get('cache', 'warm')} | {r['wall_s']:.1f} |"
+            for r in rep["runs"]]
     else:
         lines.append(rep.get("message", "not available"))
     lines += ["", "### (e) Sweep throughput", ""]
@@ -422,11 +715,19 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
             f"| {r['workers']} | {r['wall_s']} | {r['points_per_s']} |" for r in sw["runs"]]
         if "ratio" in sw:
             lines.append(f"\nThroughput ratio: {sw['ratio']}.")
+        for key, name in (("long", "long points"), ("short", "short points")):
+            part = sw.get(key)
+            if part:
+                lines.append(f"\n{name.capitalize()}: {part['points']} points of about "
+                             f"{part['point_s']:.3g} s; 1 worker {part['t1_s']:.2f} s, 2 workers "
+                             f"{part['t2_s']:.2f} s; ratio {part['ratio']:.2f}.")
     else:
         lines.append(sw.get("message", "not available"))
     mem = res["memory"]
-    lines += ["", "### (f) Memory of a large ring run", ""]
-    if "error" in mem:
+    lines += ["", "### (f) Memory and wall time of a large ring run", ""]
+    if "nsteps" not in mem:
+        lines.append(f"failed: {mem.get('error', 'not measured')}")
+    elif "error" in mem:
         lines.append(f"failed: {mem['error']}")
     else:
         lines += ["| n | t | wall s | steps | rhs evals | ns/osc/eval | peak RSS MB | "
@@ -437,14 +738,22 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
     lines.append("")
     text = "\n".join(lines)
     if png_path is not None:
-        plot_rhs(res["rhs"], png_path)
+        plot_rhs(res["rhs"], png_path, res.get("rhs_single_core"), res.get("goals"))
     if md_path is not None:
         write_text_atomic(md_path, text)
     return text
 
 
-def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike) -> None:
-    """Log-log plot of the time per rhs evaluation against n."""
+def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike,
+             single: list[dict[str, Any]] | None = None,
+             goal_rows: list[dict[str, Any]] | None = None) -> None:
+    """The benchmark's figure: rhs cost against n, and (with ``goal_rows``) the goals.
+
+    Left: ns per oscillator per rhs evaluation against n (log n), NumPy and numba, ring and
+    complete graph, the default thread count and (``single``) one core, with the 3 and 5 ns
+    goals.  Right: each goal's figure as a multiple of its target, oriented so that 1 or
+    more means met.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -452,23 +761,45 @@ def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike) -> None:
 
     from twistkit.io import atomic_path
 
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    styles = {"numpy": "o--", "numba": "s-"}
-    for graph in ("ring", "complete"):
-        for backend in ("numpy", "numba"):
-            sel = [r for r in rows if r["graph"] == graph and r["backend"] == backend]
+    ncols = 2 if goal_rows else 1
+    fig, axes = plt.subplots(1, ncols, figsize=(6.2 * ncols, 4.4), squeeze=False)
+    ax = axes[0, 0]
+    series = [(rows, "numpy", "o--", ""), (rows, "numba", "s-", ""),
+              (single or [], "numba", "^:", ", 1 core")]
+    for graph, color in (("ring", "C0"), ("complete", "C1")):
+        for src, backend, style, tag in series:
+            sel = [r for r in src if r["graph"] == graph and r["backend"] == backend]
             if not sel:
                 continue
+            threads = sel[0].get("threads")
+            label = f"{graph}, {backend}{tag}"
+            if backend == "numba" and not tag and threads:
+                label += f" ({threads} thread{'s' if threads != 1 else ''})"
             n = np.array([r["n"] for r in sel], dtype=float)
-            t = np.array([r["ns_per_osc"] for r in sel]) * n * 1e-9
-            ax.loglog(n, t, styles[backend], label=f"{graph}, {backend}")
-    nn = np.array([1e3, 1e7])
-    ax.loglog(nn, 15e-9 * nn, ":", color="gray", label="15 ns per oscillator")
+            ax.semilogx(n, [r["ns_per_osc"] for r in sel], style, color=color,
+                        alpha=0.55 if backend == "numpy" else 1.0, label=label)
+    ax.axhline(3.0, color="green", lw=0.8, ls="--", label="goal, both cores (3 ns)")
+    ax.axhline(5.0, color="gray", lw=0.8, ls="--", label="goal, one core (5 ns)")
+    ax.set_yscale("log")
     ax.set_xlabel("n (oscillators)")
-    ax.set_ylabel("seconds per rhs evaluation")
-    ax.set_title("twistkit right-hand side, one core")
+    ax.set_ylabel("ns per oscillator per rhs evaluation")
+    ax.set_title("right-hand side cost")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
+    if goal_rows:
+        ax2 = axes[0, 1]
+        sel = [g for g in goal_rows if g["measured"] not in (None, 0)]
+        score = [(g["measured"] / g["target"]) if g["sense"] == ">=" else
+                 (g["target"] / g["measured"]) for g in sel]
+        y = np.arange(len(sel))[::-1]
+        ax2.barh(y, score, color=["C2" if g["met"] else "C3" for g in sel])
+        ax2.axvline(1.0, color="k", lw=1)
+        ax2.set_yticks(y)
+        ax2.set_yticklabels([g["what"] for g in sel], fontsize=6.5)
+        ax2.set_xscale("log")
+        ax2.set_xlabel("figure relative to the goal (>= 1: met)")
+        ax2.set_title("goals of round two (green: met)")
+        ax2.grid(True, axis="x", which="both", alpha=0.3)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:

@@ -18,7 +18,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "evaluation (numpy and numba, ring and complete), (b) the paper's run against a plain "
         "NumPy + SciPy implementation, (c) the uncontrolled problem against the kuramoto "
         "package (if installed), (d) reproduce wall times (--with-reproduce), (e) sweep "
-        "throughput (if the sweep engine is present), (f) peak memory per oscillator.",
+        "throughput (1 against 2 workers, long and short points), (f) peak memory per "
+        "oscillator and wall time of a large ring run (n = 1e7, t = 100 unless --quick), (g) "
+        "the hard case (sigma = pi/3) warm and as one CLI call against NumPy + SciPy, (h) the "
+        "cold start; then each goal of the performance round with its target and whether it "
+        "holds.",
     )
     p.add_argument("--quick", action="store_true", help="smaller sizes; about a minute")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -28,6 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--with-reproduce", action="store_true",
                    help="also time twistkit reproduce (default and --full; minutes)")
     p.add_argument("--no-kuramoto", action="store_true", help="skip item (c)")
+    p.add_argument("--no-cold-start", action="store_true",
+                   help="skip item (h), the first simulate with an empty numba cache")
     p.add_argument("--markdown", default=None, help="write the tables to FILE.md")
     p.add_argument("--plot", default=None, help="write the log-log rhs plot to FILE.png")
     p.set_defaults(func=run)
@@ -67,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
 
     res = run_benchmarks(args.quick, rhs_max_n=rhs_max_n, scale_n=scale_n, scale_t=scale_t,
                          with_reproduce=args.with_reproduce, kuramoto=not args.no_kuramoto,
-                         log=log)
+                         cold_start=not args.no_cold_start, log=log)
     text = write_report(res, args.markdown, args.plot)
     if args.json:
         print_json(res)
