@@ -797,6 +797,10 @@ def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike,
         ax2.set_yticks(y)
         ax2.set_yticklabels([g["what"] for g in sel], fontsize=6.5)
         ax2.set_xscale("log")
+        from matplotlib.ticker import FormatStrFormatter, NullFormatter
+
+        ax2.xaxis.set_major_formatter(FormatStrFormatter("%g"))
+        ax2.xaxis.set_minor_formatter(NullFormatter())
         ax2.set_xlabel("figure relative to the goal (>= 1: met)")
         ax2.set_title("goals of round two (green: met)")
         ax2.grid(True, axis="x", which="both", alpha=0.3)
