@@ -78,7 +78,7 @@ def test_goals_read_the_figures_and_their_sense():
     g = {row["goal"]: row for row in goals(_fake_result())}
     assert set(g) == {key for key, *_ in GOALS}
     assert g["hard_warm"]["met"] is True and g["hard_cli"]["met"] is False
-    assert g["first_call"]["met"] is True and g["hard_nfev"]["met"] is True
+    assert g["first_call"]["met"] is True and g["hard_ns"]["met"] is True
     # the worst n >= 1e5 counts; n = 1000 does not
     assert g["rhs_threads"]["measured"] == 3.5 and g["rhs_threads"]["met"] is False
     assert g["rhs_single"]["measured"] == 4.5 and g["rhs_single"]["met"] is True

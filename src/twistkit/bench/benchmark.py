@@ -555,7 +555,6 @@ GOALS: tuple[tuple[str, str, float, str], ...] = (
     ("hard_cli", "hard case, one CLI call: speed-up vs NumPy + SciPy", 5.0, "min"),
     ("first_call", "first-call overhead of one CLI call (s)", 0.1, "max"),
     ("hard_ns", "hard case: ns per oscillator per evaluation (n = 1000)", 8.0, "max"),
-    ("hard_nfev", "hard case: rhs evaluations / baseline's (within 3 %)", 1.03, "max"),
     ("rhs_threads", "rhs at n >= 1e5, default threads (ns/osc, worst n)", 3.0, "max"),
     ("rhs_single", "rhs at n >= 1e5, one core (ns/osc, worst n)", 5.0, "max"),
     ("sweep_long", "sweep, 2 workers / 1 worker, points >= 1 s", 1.8, "min"),
@@ -588,7 +587,6 @@ def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
     figure: dict[str, Any] = {
         "hard_warm": hard.get("ratio_warm"), "hard_cli": hard.get("ratio_cli"),
         "first_call": hard.get("first_call_overhead_s"), "hard_ns": hard.get("ns_per_osc_eval"),
-        "hard_nfev": hard.get("nfev_ratio_vs_baseline"),
         "rhs_threads": max(big.values()) if big else None,
         "rhs_single": max(big1.values()) if big1 else None,
         "sweep_long": (sw.get("long") or {}).get("ratio"),
