@@ -159,24 +159,27 @@ class ContinuumProblem(TargetFrame):
         return feedback_jvp(v, z, self.convolve(z), self.convolve(z * dv), dv, self._eis,
                             p.b1, p.b3)
 
-    def jacobian(self, v: np.ndarray | None = None) -> np.ndarray:
+    def jacobian(self, v: np.ndarray | None = None, rows: int | None = None) -> np.ndarray:
         """Dense Jacobian at ``v`` (default the twisted state), O(M^2).
 
         With ``C`` the real circulant matrix of the convolution (:func:`convolution_matrix`)
         and ``dz_j / dv_j = i z_j``:
         ``dF_m/dv_j = Re(e^{i sigma} conj(z_m) C_mj z_j) - delta_mj [Re(e^{i sigma}
         conj(z_m) (C z)_m) + b1 + 3 b3 v_m^2]`` (tested against :meth:`jvp` and finite
-        differences).
+        differences).  ``rows`` (default all): only the first ``rows`` rows, shape
+        ``(rows, M)``.
         """
         p = self.params
         v = np.zeros(self.n) if v is None else np.asarray(v, dtype=float)
+        k = self.n if rows is None else int(rows)
         z = np.exp(1j * (self.theta + v))
         if self._cmat is None:
             self._cmat = convolution_matrix(self.kernel)
-        cmat = self._cmat
-        jac = np.real(self._eis * np.conj(z)[:, None] * cmat * z[None, :])
-        diag = np.real(self._eis * np.conj(z) * (cmat @ z)) + p.b1 + 3 * p.b3 * v * v
-        jac[np.diag_indices(self.n)] -= diag
+        cmat = self._cmat[:k]
+        zk = np.conj(z[:k])
+        jac = np.real(self._eis * zk[:, None] * cmat * z[None, :])
+        diag = np.real(self._eis * zk * (cmat @ z)) + p.b1 + 3 * p.b3 * v[:k] ** 2
+        jac[np.arange(k), np.arange(k)] -= diag
         return jac
 
     def circulant_row(self) -> np.ndarray | None:

@@ -160,31 +160,34 @@ class KuramotoProblem(TargetFrame):
         return paper_initial_deviation(self.n, seed)
 
     # ------------------------------------------------------------------ linearisation
-    def jacobian(self, v: np.ndarray | None = None) -> np.ndarray:
+    def jacobian(self, v: np.ndarray | None = None, rows: int | None = None) -> np.ndarray:
         """Dense Jacobian ``d(dv/dt)/dv`` at ``v`` (default: the twisted state ``v = 0``).
 
         ``J_kj = (1/n) w_kj cos(u_j - u_k + sigma)`` for ``j != k`` and
         ``J_kk = -(1/n) sum_{j != k} w_kj cos(u_j - u_k + sigma) - b1 - 3 b3 v_k^2``.
         O(n^2) memory: meant for tests and moderate ``n``; the exact circulant spectrum is in
-        :mod:`twistkit.theory.spectrum`.
+        :mod:`twistkit.theory.spectrum`.  ``rows`` (default all): only the first ``rows`` rows,
+        shape ``(rows, n)`` (the continuation's symmetry-reduced solves need no more).
         """
         p = self.params
         v = np.zeros(self.n) if v is None else np.asarray(v, dtype=float)
+        k = self.n if rows is None else int(rows)
         u = self.theta + v
         if self._dense is None:
             self._dense = self.graph.dense()
-        w = self._dense
+        w = self._dense[:k]
         # cos(u_j - u_k + sigma) = Re(e^{-i(u_k - sigma/2)} e^{i(u_j + sigma/2)}): two real
         # outer products instead of n^2 cosines (about 3x faster at n = 400)
         half = np.exp(0.5j * p.sigma)
         zj = np.exp(1j * u) * half  # e^{i(u_j + sigma/2)}
-        zk = np.conj(zj) * half * half  # e^{-i(u_k - sigma/2)}
+        zk = np.conj(zj[:k]) * half * half  # e^{-i(u_k - sigma/2)}
         jac = np.multiply.outer(zk.real, zj.real)
         jac -= np.multiply.outer(zk.imag, zj.imag)
         jac *= w
         jac *= 1.0 / self.n
-        np.fill_diagonal(jac, 0.0)
-        jac[np.diag_indices(self.n)] = -jac.sum(axis=1) - p.b1 - 3 * p.b3 * v**2
+        diag = (np.arange(k), np.arange(k))
+        jac[diag] = 0.0
+        jac[diag] = -jac.sum(axis=1) - p.b1 - 3 * p.b3 * v[:k] ** 2
         return jac
 
     def kernel_spec(self) -> KernelSpec | None:

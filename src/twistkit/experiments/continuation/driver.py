@@ -59,7 +59,8 @@ def _point_data(rep: RelativeEquilibriumProblem, x: np.ndarray, p: float) -> dic
     out = {"r": rep.r(x), "max_re": float(lam[0].real), "lam": lam[:6], "c": c,
            "neutral": rep.neutral_found,
            "neutral_re": abs(rep.neutral.real) if rep.neutral is not None and rep.neutral_found
-           else 0.0}
+           else 0.0,
+           "aligned": None if rep.aligned is None else float(rep.aligned.real)}
     cache[key] = out
     return out
 
@@ -121,8 +122,34 @@ def switch_branch(problem, opts: ContinuationOptions, event: Event):
     return rep, pts
 
 
-def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb) -> tuple[float, np.ndarray]:
-    """Illinois (regula falsi) on ``max_re`` at fixed parameter between two points."""
+def _threshold_jump(da: dict, db: dict) -> bool:
+    """Whether ``max_re`` changes sign between two points only because the eigenvalue
+    aligned with the translation mode crossed ``NEUTRAL_TOL``: removed as neutral at one
+    end (where ``max_re`` is another eigenvalue), kept and rightmost at the other."""
+    if da["neutral"] == db["neutral"] or da["aligned"] is None or db["aligned"] is None:
+        return False
+    kept = db if da["neutral"] else da
+    return kept["max_re"] == kept["aligned"]
+
+
+def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, jump: bool = False
+                     ) -> tuple[float, np.ndarray]:
+    """Illinois (regula falsi) on ``max_re`` at fixed parameter between two points.
+
+    With ``jump`` (:func:`_threshold_jump`) ``max_re`` is discontinuous there, and the
+    smooth function ``|lambda_aligned| - NEUTRAL_TOL`` is used instead: its root is where
+    ``max_re`` jumps, found in a few steps instead of one bisection per bit (the same
+    point to ``locate_tol``)."""
+    from twistkit.experiments.continuation.problem import NEUTRAL_TOL
+
+    def f(x, p, lam):
+        if jump:
+            return abs(rep.aligned.real) - NEUTRAL_TOL if rep.aligned is not None else None
+        return float(lam[0].real)
+
+    if jump:
+        fa = abs(_point_data(rep, xa, pa)["aligned"]) - NEUTRAL_TOL
+        fb = abs(_point_data(rep, xb, pb)["aligned"]) - NEUTRAL_TOL
     side = 0
     for _ in range(40):
         if abs(pb - pa) <= opts.locate_tol:
@@ -132,7 +159,9 @@ def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb) -> tuple[float, np.ndarr
         xm = solve_at(rep, (1 - t) * xa + t * xb, pm, opts)
         if xm is None:
             break
-        fm = float(rep.spectrum(xm, pm)[0].real)
+        fm = f(xm, pm, rep.spectrum(xm, pm))
+        if fm is None:
+            break
         if fm * fb > 0:
             pb, xb, fb = pm, xm, fm
             if side == -1:
@@ -169,7 +198,8 @@ def _branch_events(rep, opts, pts, data, taus, index: int, oscillating: bool):
         crit = lam[int(np.argmin(np.abs(lam.real)))]
         complex_pair = abs(crit.imag) > 1e-8
         kind = ("torus" if oscillating else "hopf") if complex_pair else "branch-point"
-        p, x = _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb)
+        p, x = _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb,
+                                jump=_threshold_jump(data[i], data[i + 1]))
         events.append(Event(kind, float(p), index, None, rep.r(x)))
         if kind == "branch-point":
             located.append((events[-1], x, taus[i + 1]))

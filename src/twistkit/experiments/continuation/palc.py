@@ -142,7 +142,9 @@ def bordered_newton(
     the cost changes (one Jacobian and one LU per converged point near a good predictor).
     ``lu0`` (the factors of a nearby matrix of the same system, e.g. the tangent's
     bordered matrix at the previous point) replaces the first factorisation.  ``fold``
-    (see :class:`_Factor`) solves on the symmetric subspace when ``y0`` has the symmetry.
+    (see :class:`_Factor`) solves on the symmetric subspace when ``y0`` has the symmetry;
+    ``jacobian`` is then called with ``rows = m`` (only the first period's state rows are
+    read, see :meth:`~.problem.RelativeEquilibriumProblem.jacobian`).
     Returns ``(y, iterations, converged)``; divergence (non-finite values, a singular
     matrix or a growing residual) returns ``converged = False``.
 
@@ -166,7 +168,7 @@ def bordered_newton(
         if not np.all(np.isfinite(g)):
             return y, it, False
         if lu is None:
-            gx, gp = jacobian(x, p)
+            gx, gp = jacobian(x, p) if fold is None else jacobian(x, p, rows=fold[1])
             if fixed_p:
                 a = gx
             else:
@@ -250,14 +252,18 @@ def pseudo_arclength(
     """
     w = problem.weights
     y = np.append(np.asarray(x0, dtype=float), float(p0))
-    gx, gp = problem.jacobian(y[:-1], y[-1])
     period = getattr(problem, "fold_period", lambda y: None)
 
     def fold_of(yy):
         return periodic_fold(yy, yy.size - 2, period(yy)) if yy.size > 2 else None
 
-    tau, lu = _tangent_lu(gx, gp, np.asarray(tangent0, dtype=float), w,
-                          fold_of(y) if fold_of(np.asarray(tangent0, float)) else None)
+    def jac(yy, fold):
+        return problem.jacobian(yy[:-1], yy[-1]) if fold is None else \
+            problem.jacobian(yy[:-1], yy[-1], rows=fold[1])
+
+    fold = fold_of(y) if fold_of(np.asarray(tangent0, float)) else None
+    gx, gp = jac(y, fold)
+    tau, lu = _tangent_lu(gx, gp, np.asarray(tangent0, dtype=float), w, fold)
     out = PalcResult(points=[PalcPoint(y[:-1].copy(), float(y[-1]), tau, 0)])
     marks = np.sort(np.asarray(targets, dtype=float))
     h = ds
@@ -282,9 +288,10 @@ def pseudo_arclength(
                 out.status = "failed"
                 out.message = f"Newton did not converge with ds >= ds_min at p = {y[-1]:.6g}"
                 return out
-        gx, gp = problem.jacobian(ynew[:-1], ynew[-1])
+        fold = fold_of(ynew) if fold_of(tau) else None
+        gx, gp = jac(ynew, fold)
         try:
-            tau, lu = _tangent_lu(gx, gp, tau, w, fold_of(ynew) if fold_of(tau) else None)
+            tau, lu = _tangent_lu(gx, gp, tau, w, fold)
         except sla.LinAlgError:
             out.status = "failed"
             out.message = f"singular bordered matrix at p = {ynew[-1]:.6g}"

@@ -66,15 +66,24 @@ def check_parameter(problem, name: str) -> None:
         raise ParameterError("param", name, f"one of {', '.join(allowed)} for {model}", why)
 
 
-def model_jacobian(problem, v: np.ndarray) -> np.ndarray:
-    """Dense Jacobian of ``problem.rhs`` at ``v`` (the model's own ``jacobian``).
+def model_jacobian(problem, v: np.ndarray, rows: int | None = None) -> np.ndarray:
+    """Dense Jacobian of ``problem.rhs`` at ``v`` (the model's own ``jacobian``); with
+    ``rows`` only its first ``rows`` rows (computed alone where the model supports it).
 
     Examples
     --------
     >>> import numpy as np, twistkit as tk
     >>> model_jacobian(tk.KuramotoProblem(tk.Params(n=10, q=1)), np.zeros(10)).shape
-    (10, 10)"""
-    return problem.jacobian(v)
+    (10, 10)
+    >>> model_jacobian(tk.KuramotoProblem(tk.Params(n=10, q=1)), np.zeros(10), rows=5).shape
+    (5, 10)"""
+    if rows is None:
+        return problem.jacobian(v)
+    import inspect
+
+    if "rows" in inspect.signature(problem.jacobian).parameters:
+        return problem.jacobian(v, rows=rows)
+    return problem.jacobian(v)[:rows]
 
 
 class RelativeEquilibriumProblem:
@@ -114,12 +123,14 @@ class RelativeEquilibriumProblem:
         ang = 2 * np.pi * self.mode * self.x_nodes
         self.phase_row = np.cos(ang) / self.n
         self.amp_row = 2 * np.sin(ang) / self.n
+        self._refl = _reflection_permutation(self.x_nodes)
         self._cache: dict[float, object] = {}
         self._last_jac: tuple | None = None
         #: per-point summaries (r, max_re, ...) memoised by the driver
         self.point_data: dict = {}
         self.neutral_found = False
         self.neutral: complex | None = None
+        self.aligned: complex | None = None
         #: weights of the arclength norm on (v, c, p): rms of v, plain c and p
         self.weights = np.concatenate([np.full(self.n, 1.0 / self.n), [1.0, 1.0]])
 
@@ -153,12 +164,13 @@ class RelativeEquilibriumProblem:
             out = out - d1 * v - d3 * v**3
         return out
 
-    def field_jacobian(self, v: np.ndarray, p: float) -> np.ndarray:
-        """``dF/dv`` at ``(v, p)`` (dense, analytic)."""
+    def field_jacobian(self, v: np.ndarray, p: float, rows: int | None = None) -> np.ndarray:
+        """``dF/dv`` at ``(v, p)`` (dense, analytic); with ``rows`` its first ``rows`` rows."""
         d1, d3 = self._gain_shift(p)
-        jac = model_jacobian(self.model_at(p), v)
+        jac = model_jacobian(self.model_at(p), v, rows)
         if d1 or d3:
-            jac[np.diag_indices(self.n)] -= d1 + 3 * d3 * v * v
+            k = jac.shape[0]
+            jac[np.arange(k), np.arange(k)] -= d1 + 3 * d3 * v[:k] ** 2
         return jac
 
     def field_dp(self, v: np.ndarray, p: float) -> np.ndarray:
@@ -176,19 +188,28 @@ class RelativeEquilibriumProblem:
         v, c = x[:-1], x[-1]
         return np.concatenate([self.field(v, p) + c * (self.D @ v), [self.phase_row @ v]])
 
-    def jacobian(self, x: np.ndarray, p: float) -> tuple[np.ndarray, np.ndarray]:
+    def jacobian(self, x: np.ndarray, p: float, rows: int | None = None
+                 ) -> tuple[np.ndarray, np.ndarray]:
         """``(dG/dx, dG/dp)`` with shapes ``(N+1, N+1)`` and ``(N+1,)``.
 
+        With ``rows = m`` only the state rows ``0..m-1`` and the phase-condition row are
+        filled (rows ``m..N-1`` are left zero): at a state with the ``Z_l`` symmetry
+        (period ``m = N / l``, :meth:`fold_period`) that is all the folded solves
+        (:class:`~.palc._Factor`) and the Bloch blocks of :meth:`spectrum` read.  ``c D``
+        is left out where ``|c| <= SYMMETRIC_C`` (sigma = 0, where ``c`` is the phase
+        condition's multiplier at rounding level: entries below ``1e-12 |D|``; the Newton
+        fixed point is that of the residual, which keeps it).
         The last one is remembered: :meth:`spectrum` at the same ``(x, p)`` (the tangent
         and the stability of a new point) reuses its block ``dF/dv + c D`` (read-only)."""
-        key = (float(p), np.asarray(x, dtype=float).tobytes())
+        key = (float(p), np.asarray(x, dtype=float).tobytes(), rows)
         if self._last_jac is not None and self._last_jac[0] == key:
             return self._last_jac[1], self._last_jac[2]
         v, c = x[:-1], x[-1]
+        k = self.n if rows is None else int(rows)
         gx = np.zeros((self.size, self.size))
-        gx[:-1, :-1] = self.field_jacobian(v, p)
-        if c:
-            gx[:-1, :-1] += c * self.D
+        gx[:k, :-1] = self.field_jacobian(v, p, rows)
+        if abs(c) > SYMMETRIC_C:
+            gx[:k, :-1] += c * self.D[:k]
         gx[:-1, -1] = self.D @ v
         gx[-1, :-1] = self.phase_row
         gp = np.concatenate([self.field_dp(v, p), [0.0]])
@@ -199,13 +220,26 @@ class RelativeEquilibriumProblem:
 
     def _bloch_period(self, v: np.ndarray) -> int | None:
         """``m = N / l`` if ``v`` is invariant under the shift by ``m`` nodes (a mode-``l``
-        branch of the ring's ``Z_l`` symmetry) and ``2 <= l <= BLOCH_MAX``, else ``None``."""
+        branch of the ring's ``Z_l`` symmetry) and ``1 <= l <= BLOCH_MAX``, else ``None``
+        (``l = 1``: the period is ``N``, one block, split by the reflection alone)."""
         l = self.mode
-        if not 2 <= l <= BLOCH_MAX or self.n % l:
+        if not 1 <= l <= BLOCH_MAX or self.n % l:
             return None
         m = self.n // l
         scale = max(float(np.max(np.abs(v))), 1e-300)
         return m if float(np.max(np.abs(np.roll(v, m) - v))) <= 1e-9 * scale else None
+
+    def _reflection(self, v: np.ndarray) -> np.ndarray | None:
+        """The node permutation ``k -> k'`` with ``x_k' = -x_k`` (mod 1) if ``v`` is odd under
+        it (``v_k' = -v_k``: the reflection-symmetric representative the phase condition
+        selects at sigma = 0), else ``None``.  The Jacobian at such a state commutes with
+        the reflection, so :func:`_rightmost_symmetric` splits each real Bloch block into
+        its even and odd parts."""
+        refl = self._refl
+        if refl is None:
+            return None
+        scale = max(float(np.max(np.abs(v))), 1e-300)
+        return refl if float(np.max(np.abs(v[refl] + v))) <= 1e-9 * scale else None
 
     def fold_period(self, y: np.ndarray) -> int | None:
         """The period ``n / l`` of the state part of ``y = (v, c[, p])`` if it has the
@@ -232,7 +266,10 @@ class RelativeEquilibriumProblem:
         ``|lambda| < NEUTRAL_TOL``; if there is none (the discretisation does not resolve
         the translation, e.g. a non-smooth profile), nothing is removed and
         :attr:`neutral_found` is false.  Returns the others by decreasing real part (above
-        ``DENSE_EIG_MAX`` unknowns only the ``LEADING`` rightmost ones).
+        ``DENSE_EIG_MAX`` unknowns only the ``LEADING`` rightmost ones).  :attr:`aligned` is
+        the eigenvalue best aligned with ``D V`` whatever its size (``None`` if no cosine
+        exceeds ``NEUTRAL_ALIGN`` or no eigenvectors were computed): event location uses it
+        where ``max_re`` changes sign only because it crossed ``NEUTRAL_TOL``.
 
         At ``sigma = 0`` and ``c = 0`` both models are gradient systems: ``dF/dv`` is
         symmetric (``cos(u_j - u_k)`` times a symmetric coupling, eq. (eqn:dsys) /
@@ -242,16 +279,25 @@ class RelativeEquilibriumProblem:
         eigenproblem; otherwise :func:`_rightmost` (dense, or ARPACK above ``DENSE_EIG_MAX``).
         """
         v, c = x[:-1], x[-1]
-        gx, _ = self.jacobian(x, p)
-        a = gx[:-1, :-1]
         dv = self.D @ v
-        scale = float(np.max(np.abs(a))) if a.size else 0.0
-        symmetric = (c == 0 or abs(c) <= SYMMETRIC_C) and \
-            float(np.max(np.abs(a - a.T))) <= 1e-12 * max(scale, 1.0)
-        if symmetric:
-            lam, vec = _rightmost_symmetric(a, self._bloch_period(v))
-        else:
-            lam, vec = _rightmost(a)
+        period = self._bloch_period(v) if abs(c) <= SYMMETRIC_C else None
+        symmetric = False
+        if period is not None:
+            # Bloch blocks from the first period's rows alone; a commutes with the shift,
+            # so it is symmetric iff every block is Hermitian (checked in the solver)
+            gx, _ = self.jacobian(x, p, rows=period)
+            got = _rightmost_symmetric(gx[:period, :-1], period, self._reflection(v),
+                                       check=True)
+            if got is not None:
+                lam, vec = got
+                symmetric = True
+        if not symmetric:
+            gx, _ = self.jacobian(x, p)
+            a = gx[:-1, :-1]
+            scale = float(np.max(np.abs(a))) if a.size else 0.0
+            symmetric = abs(c) <= SYMMETRIC_C and \
+                float(np.max(np.abs(a - a.T))) <= 1e-12 * max(scale, 1.0)
+            lam, vec = _rightmost_symmetric(a) if symmetric else _rightmost(a)
         self.neutral_found = False
         self.neutral = None
         if vec is not None and vec.shape[0] < dv.size:  # Bloch block 0: the first period
@@ -264,14 +310,16 @@ class RelativeEquilibriumProblem:
             # align with D V at every shift, since D V is itself an eigenvector)
             lam, vec = np.linalg.eig(a)
             small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL)
-        if vec is not None:
+        self.aligned = None
+        if vec is not None and nrm > 0 and vec.shape[1]:
+            # columns are the block-0 eigenvectors (Bloch) or all of them
+            cos = np.abs(vec.conj().T @ dv) / (np.linalg.norm(vec, axis=0) * nrm)
+            top = int(np.argmax(cos))
+            if cos[top] > NEUTRAL_ALIGN:
+                self.aligned = complex(lam[top])
             for i in small:
-                if i >= vec.shape[1]:  # Bloch blocks other than 0: not the translation
-                    continue
-                w = vec[:, i]
-                align = abs(np.vdot(w, dv)) / (np.linalg.norm(w) * nrm)
-                if align > best_align:
-                    best, best_align = int(i), align
+                if i < cos.size and cos[i] > best_align:
+                    best, best_align = int(i), float(cos[i])
         if best >= 0:
             self.neutral_found, self.neutral = True, complex(lam[best])
             lam = np.delete(lam, best)
@@ -321,8 +369,60 @@ def _rightmost(a: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         return np.linalg.eigvals(a), None
 
 
-def _rightmost_symmetric(a: np.ndarray, period: int | None = None
-                         ) -> tuple[np.ndarray, np.ndarray | None]:
+def _reflection_permutation(x: np.ndarray) -> np.ndarray | None:
+    """Index ``k'`` of the node at ``-x_k`` (mod 1) for every node ``k`` of the equispaced
+    grid ``x`` (``None`` if the grid is not symmetric under ``x -> -x``).
+
+    Examples
+    --------
+    >>> _reflection_permutation(np.arange(1, 5) / 4).tolist()  # KM nodes x = k / n
+    [2, 1, 0, 3]
+    """
+    n = x.size
+    off = float(x[0]) * n
+    j = np.rint(((-x) % 1.0) * n - off).astype(int) % n
+    ok = np.allclose(np.cos(2 * np.pi * (x[j] + x)), 1.0, atol=1e-9) and \
+        np.array_equal(np.sort(j), np.arange(n))
+    return j if ok else None
+
+
+def _parity_bases(rho: np.ndarray, sign: np.ndarray):
+    """Orthonormal bases of the even and odd subspaces of the signed permutation
+    ``(R w)_a = sign_a w_{rho_a}`` (an involution), each as ``(i1, c1, i2, c2)``: basis vector
+    ``b`` is ``c1[b] e_{i1[b]} + c2[b] e_{i2[b]}``."""
+    a = np.arange(rho.size)
+    pair = a < rho
+    fixed = a == rho
+    r2 = np.sqrt(0.5)
+    fe = a[fixed & (sign > 0)]
+    fo = a[fixed & (sign < 0)]
+    pa, pb, ps = a[pair], rho[pair], sign[pair] * r2
+    one = np.ones
+    even = (np.concatenate([fe, pa]), np.concatenate([one(fe.size), np.full(pa.size, r2)]),
+            np.concatenate([fe, pb]), np.concatenate([np.zeros(fe.size), ps]))
+    odd = (np.concatenate([fo, pa]), np.concatenate([one(fo.size), np.full(pa.size, r2)]),
+           np.concatenate([fo, pb]), np.concatenate([np.zeros(fo.size), -ps]))
+    return even, odd
+
+
+def _restrict(b: np.ndarray, basis) -> np.ndarray:
+    """``Q^T b Q`` for the sparse orthonormal basis ``Q`` of :func:`_parity_bases`."""
+    i1, c1, i2, c2 = basis
+    bq = b[:, i1] * c1 + b[:, i2] * c2
+    return c1[:, None] * bq[i1] + c2[:, None] * bq[i2]
+
+
+def _expand(vec: np.ndarray, basis, m: int) -> np.ndarray:
+    """``Q vec``: coefficients in the basis of :func:`_parity_bases` back to ``m`` nodes."""
+    i1, c1, i2, c2 = basis
+    out = np.zeros((m, vec.shape[1]), dtype=vec.dtype)
+    out[i1] += c1[:, None] * vec
+    out[i2] += c2[:, None] * vec
+    return out
+
+
+def _rightmost_symmetric(a: np.ndarray, period: int | None = None,
+                         reflection: np.ndarray | None = None, check: bool = False):
     """Eigenpairs of a symmetric ``a``: all of them up to ``DENSE_EIG_MAX``, else the
     ``LEADING + 1`` rightmost ones (LAPACK ``syevr`` with an index range; the extra one
     leaves ``LEADING`` after the neutral mode is removed).
@@ -331,36 +431,73 @@ def _rightmost_symmetric(a: np.ndarray, period: int | None = None
     Jacobian at a state with that symmetry) ``a`` is block-diagonalised by the discrete
     Fourier transform over the ``l`` copies (Bloch decomposition): the spectrum is the union
     of those of the Hermitian ``m x m`` blocks ``B_j = sum_s a[:m, s m:(s+1) m] w^{j s}``,
-    ``w = exp(2 pi i / l)``, ``l`` eigenproblems of size ``N / l``.  The vectors returned
-    are those of block 0 (invariant under the shift; the translation mode ``D V`` lives
-    there) restricted to the first period; the block-0 eigenvalues come first, in the
-    order of these columns.
+    ``w = exp(2 pi i / l)``, ``l`` eigenproblems of size ``N / l``.  ``a`` is real, so
+    ``B_{l-j} = conj(B_j)`` has the same eigenvalues: only ``j <= l / 2`` are solved.
+
+    With ``reflection`` (the node permutation ``k -> k'``, ``x_k' = -x_k``, under which the
+    state is odd, so ``a`` commutes with it) each real block (``j = 0`` and ``j = l / 2``)
+    commutes with the reflection restricted to it, a signed permutation of the ``m`` nodes
+    of one period (sign ``(-1)^s`` for a node mapped into copy ``s`` in the antiperiodic
+    block ``j = l / 2``); it splits into its even and odd parts (:func:`_parity_bases`), two
+    eigenproblems of about ``m / 2`` (dihedral symmetry ``D_l``).
+
+    The vectors returned are those of block 0 (invariant under the shift; the translation
+    mode ``D V`` lives there; with ``reflection`` only its even part, where ``D V`` of an
+    odd ``V`` lies) on the first period; those eigenvalues come first, in the order of the
+    columns.
+
+    ``a`` may be just the first ``m`` rows (shape ``(m, N)``) when ``period`` is given: the
+    blocks need no more.  With ``check``, ``None`` is returned unless every block is
+    Hermitian to ``1e-12`` of the largest entry (equivalent to ``a`` being symmetric, as
+    the Fourier transform that block-diagonalises it is unitary).
     """
     import scipy.linalg as sla
 
-    n = a.shape[0]
+    n = a.shape[1]
     keep = n if n <= DENSE_EIG_MAX else LEADING + 1
 
-    def top(b):
+    def top(b, vectors=True):
         k = b.shape[0]
+        if k == 0:
+            return np.zeros(0), np.zeros((0, 0))
         idx = None if keep >= k else [k - keep, k - 1]
-        return sla.eigh(0.5 * (b + b.conj().T), subset_by_index=idx, driver="evr",
-                        check_finite=False)
+        out = sla.eigh(0.5 * (b + b.conj().T), subset_by_index=idx, driver="evr",
+                       check_finite=False, eigvals_only=not vectors)
+        return out if vectors else (out, None)
 
     if period is None or n % period:
         return top(a)
     l, m = n // period, period
     cols = a[:m].reshape(m, l, m)
+    tol = 1e-12 * max(float(np.max(np.abs(cols))), 1.0)
     w = np.exp(2j * np.pi * np.arange(l) / l)
     lams, vec0 = [], None
-    for j in range(l):
-        b = np.tensordot(cols, w**j, axes=([1], [0]))
-        if j == 0 or 2 * j == l:  # w^j = +-1: a real block
-            b = b.real
-        lam, vec = top(b)
+    for j in range(l // 2 + 1):
         if j == 0:
-            vec0 = vec
-        lams.append(lam)
+            b = cols.sum(axis=1)
+        elif 2 * j == l:  # w^j = -1: a real block
+            b = cols[:, 0::2].sum(axis=1) - cols[:, 1::2].sum(axis=1)
+        else:
+            b = np.tensordot(cols, w**j, axes=([1], [0]))
+        real = j == 0 or 2 * j == l
+        if check and float(np.max(np.abs(b - b.conj().T))) > tol:
+            return None
+        if real and reflection is not None:
+            rho = reflection[:m] % m
+            sign = np.ones(m) if j == 0 else (-1.0) ** (reflection[:m] // m)
+            even, odd = _parity_bases(rho, sign)
+            lam, vec = top(_restrict(b, even), vectors=j == 0)
+            lam_odd, _ = top(_restrict(b, odd), vectors=False)
+            if j == 0:
+                vec0 = _expand(vec, even, m)
+            lams.extend([lam, lam_odd])
+        else:
+            lam, vec = top(b, vectors=j == 0)
+            if j == 0:
+                vec0 = vec
+            lams.append(lam)
+            if not real:  # B_{l-j} = conj(B_j): the same eigenvalues again
+                lams.append(lam)
     lam_all = np.concatenate(lams)
     order = np.argsort(-lam_all)[:keep]
     # block-0 eigenvalues first: column i of the vectors belongs to eigenvalue i
