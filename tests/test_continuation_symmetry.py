@@ -1,0 +1,127 @@
+"""The symmetry-reduced linear algebra of the continuation (issue 11, speed), each against
+the plain dense route on the same matrix:
+
+* the dihedral (Bloch blocks split by the reflection) eigensolver against ``eigvalsh`` of
+  the full Jacobian, for l = 1 (one block), 2 (two real blocks, one antiperiodic), 3
+  (a complex block pair) and 4, and its block-0 vectors against the full eigenproblem;
+* the Jacobian rows of one period against the full Jacobian (KM and CL);
+* the location of a jump of ``max_re`` (the translation eigenvalue crossing
+  ``NEUTRAL_TOL``) on the smooth aligned eigenvalue against plain bisection on ``max_re``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import twistkit as tk
+from twistkit.experiments.continuation import ContinuationOptions, continuation
+from twistkit.experiments.continuation import driver
+from twistkit.experiments.continuation.problem import (
+    RelativeEquilibriumProblem,
+    _reflection_permutation,
+    _rightmost_symmetric,
+)
+
+
+def _state(prob, start, stop, at):
+    res = continuation(prob, ContinuationOptions(start=start, stop=stop, at=(at,)))
+    br = res.branches[1]
+    i = int(np.flatnonzero(br.values == at)[0])
+    rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
+    return rep, np.append(br.states[i], 0.0), at
+
+
+@pytest.mark.parametrize("q, n, start, stop, at", [
+    (1, 60, 0.0, 0.3, 0.2),       # l = 1: one block, split by the reflection only
+    (2, 120, 0.6, 0.44, 0.47),    # l = 2: blocks 0 and the antiperiodic one
+    (3, 120, 0.4, 0.25, 0.28),    # l = 3: block 0 and a complex pair
+    (4, 120, 0.55, 0.40, 0.44),   # l = 4: two real blocks and a complex pair
+])
+def test_dihedral_blocks_give_the_full_spectrum(q, n, start, stop, at):
+    kw = dict(kappa=0.4, b3=0.0 if q == 1 else 0.5)
+    prob = tk.KuramotoProblem(tk.Params(n=n, q=q, **kw))
+    rep, x, p = _state(prob, start, stop, at)
+    v = x[:-1]
+    m = rep._bloch_period(v)
+    assert m == n // rep.mode
+    refl = rep._reflection(v)
+    assert refl is not None  # the phase condition picks the odd representative
+    full = np.array(rep.jacobian(x, p)[0][:-1, :-1])
+    rows = np.array(rep.jacobian(x, p, rows=m)[0][:m, :-1])
+    assert np.array_equal(rows, full[:m])
+    dense = np.sort(np.linalg.eigvalsh(0.5 * (full + full.T)))[::-1]
+    lam, vec = _rightmost_symmetric(rows, m, refl, check=True)
+    got = np.sort(lam)[::-1]
+    k = min(got.size, 7)
+    scale = np.max(np.abs(dense))
+    assert np.max(np.abs(got[:k] - dense[:k])) < 1e-11 * scale
+    # without the reflection: the plain Bloch blocks agree too
+    lam2, _ = _rightmost_symmetric(rows, m, None, check=True)
+    assert np.max(np.abs(np.sort(lam2)[::-1][:k] - dense[:k])) < 1e-11 * scale
+    # block-0 vectors, tiled over the l periods, are eigenvectors of the full matrix
+    for i in range(vec.shape[1]):
+        w = np.tile(vec[:, i], rep.mode)
+        assert np.linalg.norm(full @ w - lam[i] * w) < 1e-10 * scale * np.linalg.norm(w)
+
+
+def test_reflection_permutation_of_the_grids():
+    km = _reflection_permutation(np.arange(1, 9) / 8)      # KM nodes k / n, k = 1..n
+    cl = _reflection_permutation(np.arange(8) / 8)         # CL collocation points
+    for x, r in ((np.arange(1, 9) / 8, km), (np.arange(8) / 8, cl)):
+        assert np.allclose(np.cos(2 * np.pi * (x + x[r])), 1.0)
+        assert np.array_equal(r[r], np.arange(8))
+    assert _reflection_permutation(np.array([0.0, 0.1, 0.5])) is None
+
+
+def test_check_refuses_a_nonsymmetric_matrix():
+    rng = np.random.default_rng(1)
+    a = rng.standard_normal((8, 8))
+    assert _rightmost_symmetric(a[:4], 4, None, check=True) is None
+
+
+@pytest.mark.parametrize("model", ["km", "cl"])
+def test_model_jacobian_rows_equal_the_full_rows(model):
+    params = tk.Params(n=48, q=2, kappa=0.4, b3=0.5, b1=0.3, sigma=0.4)
+    prob = tk.KuramotoProblem(params) if model == "km" else \
+        tk.ContinuumProblem(params, modes=48)
+    v = 0.3 * np.sin(2 * np.pi * np.arange(48) / 48 * 3 + 0.2)
+    full = prob.jacobian(v)
+    assert np.array_equal(prob.jacobian(v, rows=17), full[:17])
+
+
+def test_threshold_jump_located_like_bisection_on_max_re():
+    """Where the translation eigenvalue passes NEUTRAL_TOL max_re jumps; the locator on the
+    smooth eigenvalue finds the same point as bisection on the jump, in fewer solves."""
+    prob = tk.KuramotoProblem(tk.Params(n=120, q=2, kappa=0.4, b3=0.5))
+    opts = ContinuationOptions(start=0.6, stop=0.38)
+    res = continuation(prob, opts)
+    ev = [e for e in res.events if e.kind == "branch-point"][0]
+    br = res.branches[1]
+    rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
+    i = int(np.flatnonzero((br.values[:-1] - ev.value) * (br.values[1:] - ev.value) <= 0)[0])
+    xa, xb = (np.append(br.states[j], 0.0) for j in (i, i + 1))
+    pa, pb = br.values[i], br.values[i + 1]
+    da, db = driver._point_data(rep, xa, pa), driver._point_data(rep, xb, pb)
+    assert driver._threshold_jump(da, db)
+    calls = []
+    orig = driver.solve_at
+
+    def counting(*a, **k):
+        calls.append(1)
+        return orig(*a, **k)
+
+    driver.solve_at = counting
+    try:
+        p1, _ = driver._locate_crossing(rep, opts, pa, xa, da["max_re"], pb, xb,
+                                        db["max_re"], jump=True)
+        n_jump = len(calls)
+        calls.clear()
+        p2, _ = driver._locate_crossing(rep, opts, pa, xa, da["max_re"], pb, xb,
+                                        db["max_re"], jump=False)
+        n_plain = len(calls)
+    finally:
+        driver.solve_at = orig
+    assert abs(p1 - p2) < 3 * opts.locate_tol
+    assert abs(p1 - ev.value) < 1e-12
+    assert n_jump < n_plain
