@@ -15,8 +15,7 @@ import numpy as np
 import pytest
 
 import twistkit as tk
-from twistkit.experiments.continuation import ContinuationOptions, continuation
-from twistkit.experiments.continuation import driver
+from twistkit.experiments.continuation import ContinuationOptions, continuation, driver
 from twistkit.experiments.continuation.problem import (
     RelativeEquilibriumProblem,
     _reflection_permutation,

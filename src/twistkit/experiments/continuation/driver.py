@@ -24,6 +24,7 @@ import numpy as np
 import scipy.integrate as sint
 
 from twistkit.experiments.continuation.branches import Branch, Branches, Event, UserPoint
+from twistkit.experiments.continuation.floquet import crossing_kind, period_doubling_test
 from twistkit.experiments.continuation.options import ContinuationOptions
 from twistkit.experiments.continuation.palc import (
     bordered_newton,
@@ -57,12 +58,34 @@ def _point_data(rep: RelativeEquilibriumProblem, x: np.ndarray, p: float) -> dic
     lam = rep.spectrum(x, p)
     c = float(x[-1])
     out = {"r": rep.r(x), "max_re": float(lam[0].real), "lam": lam[:6], "c": c,
+           "pd": _pd_value(rep, x, p) if abs(c) > SPEED_TOL else None,
            "neutral": rep.neutral_found,
            "neutral_re": abs(rep.neutral.real) if rep.neutral is not None and rep.neutral_found
            else 0.0,
            "aligned": None if rep.aligned is None else float(rep.aligned.real)}
     cache[key] = out
     return out
+
+
+def _pd_value(rep, x: np.ndarray, p: float) -> float | None:
+    """Period-doubling test function at a rotating wave (:func:`.floquet.period_doubling_test`
+    on the multipliers of the antiperiodic Bloch block ``l/2``, the only one with real
+    negative multipliers); ``None`` for odd ``l`` or without Floquet data."""
+    floquet = getattr(rep, "floquet", None)
+    if floquet is None or rep.mode % 2:
+        return None
+    mult = floquet(x, p, blocks=[rep.mode // 2])
+    return None if mult is None else period_doubling_test(mult.mu)
+
+
+def _crossing_multiplier(rep, x: np.ndarray, p: float, crit: complex) -> complex | None:
+    """The Floquet multiplier of the co-moving eigenvalue ``crit`` at ``(x, p)``: that of the
+    nearest eigenvalue of the Bloch blocks (``None`` without Floquet data)."""
+    floquet = getattr(rep, "floquet", None)
+    mult = None if floquet is None else floquet(x, p)
+    if mult is None or mult.lam.size == 0:
+        return None
+    return complex(mult.mu[int(np.argmin(np.abs(mult.lam - crit)))])
 
 
 def solve_at(rep: RelativeEquilibriumProblem, x0: np.ndarray, p: float, opts) -> np.ndarray | None:
@@ -132,17 +155,21 @@ def _threshold_jump(da: dict, db: dict) -> bool:
     return kept["max_re"] == kept["aligned"]
 
 
-def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, jump: bool = False
-                     ) -> tuple[float, np.ndarray]:
+def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, jump: bool = False,
+                     fun=None) -> tuple[float, np.ndarray]:
     """Illinois (regula falsi) on ``max_re`` at fixed parameter between two points.
 
     With ``jump`` (:func:`_threshold_jump`) ``max_re`` is discontinuous there, and the
     smooth function ``|lambda_aligned| - NEUTRAL_TOL`` is used instead: its root is where
     ``max_re`` jumps, found in a few steps instead of one bisection per bit (the same
-    point to ``locate_tol``)."""
+    point to ``locate_tol``).  ``fun(x, p)`` (a float or ``None``) replaces ``max_re``
+    as the test function (``fa``, ``fb`` its values at the ends)."""
     from twistkit.experiments.continuation.problem import NEUTRAL_TOL
 
-    def f(x, p, lam):
+    def f(x, p):
+        if fun is not None:
+            return fun(x, p)
+        lam = rep.spectrum(x, p)
         if jump:
             return abs(rep.aligned.real) - NEUTRAL_TOL if rep.aligned is not None else None
         return float(lam[0].real)
@@ -159,7 +186,7 @@ def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, jump: bool = False
         xm = solve_at(rep, (1 - t) * xa + t * xb, pm, opts)
         if xm is None:
             break
-        fm = f(xm, pm, rep.spectrum(xm, pm))
+        fm = f(xm, pm)
         if fm is None:
             break
         if fm * fb > 0:
@@ -191,15 +218,29 @@ def _branch_events(rep, opts, pts, data, taus, index: int, oscillating: bool):
             events.append(Event("fold", float(np.polyval(cf, s)), index, None,
                                 float(data[i]["r"])))
             continue
+        ga, gb = data[i].get("pd"), data[i + 1].get("pd")
+        doubled = False
+        if i >= 1 and ga is not None and gb is not None and ga * gb < 0:
+            # a real negative multiplier passes -1 (it need not be the rightmost one)
+            p, x = _locate_crossing(rep, opts, pa, xa, ga, pb, xb, gb,
+                                    fun=lambda x, p: _pd_value(rep, x, p))
+            events.append(Event("period-doubling", float(p), index, None, rep.r(x)))
+            doubled = True
         fa, fb = data[i]["max_re"], data[i + 1]["max_re"]
         if i == 0 or fa * fb >= 0:
             continue
         lam = data[i]["lam"] if abs(fa) < abs(fb) else data[i + 1]["lam"]
         crit = lam[int(np.argmin(np.abs(lam.real)))]
-        complex_pair = abs(crit.imag) > 1e-8
-        kind = ("torus" if oscillating else "hopf") if complex_pair else "branch-point"
         p, x = _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb,
                                 jump=_threshold_jump(data[i], data[i + 1]))
+        mu = None
+        if oscillating:
+            at = rep.spectrum(x, p)
+            crit = at[int(np.argmin(np.abs(at[:6].real)))]
+            mu = _crossing_multiplier(rep, x, p, crit)
+        kind = crossing_kind(mu, crit, oscillating)
+        if kind == "period-doubling" and doubled:
+            continue  # the same crossing, already located on its own test function
         events.append(Event(kind, float(p), index, None, rep.r(x)))
         if kind == "branch-point":
             located.append((events[-1], x, taus[i + 1]))

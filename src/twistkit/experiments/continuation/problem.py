@@ -247,6 +247,25 @@ class RelativeEquilibriumProblem:
         then work on the fixed subspace (:class:`~.palc._Factor`)."""
         return self._bloch_period(np.asarray(y)[: self.n])
 
+    def floquet(self, x: np.ndarray, p: float, blocks=None):
+        """Floquet multipliers of the rotating wave ``x = (V, c)`` over its period
+        ``1 / (l |c|)``, from the Bloch blocks of ``A = dF/dv + c D``
+        (:func:`~.floquet.floquet_multipliers`; ``blocks`` as for
+        :func:`~.floquet.bloch_eigenvalues`).  ``None`` for an equilibrium (``|c|`` at
+        rounding level) or a state without the ``Z_l`` symmetry."""
+        from twistkit.experiments.continuation.floquet import (
+            bloch_eigenvalues,
+            floquet_multipliers,
+        )
+
+        v, c = x[:-1], float(x[-1])
+        period = self._bloch_period(v)
+        if abs(c) <= SYMMETRIC_C or period is None:
+            return None
+        gx, _ = self.jacobian(x, p, rows=period)
+        lam, block = bloch_eigenvalues(gx[:period, :-1], period, blocks)
+        return floquet_multipliers(lam, block, self.mode, c)
+
     # ---------------------------------------------------------------- observables
     def r(self, x: np.ndarray) -> float:
         """Mode-q amplitude of the deviation (:func:`twistkit.estimators.leading_term`)."""
