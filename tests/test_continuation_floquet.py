@@ -44,10 +44,10 @@ def test_bloch_eigenvalues_of_a_shift_invariant_matrix(l):
     assert sorted(set(j.tolist())) == list(range(l))
 
 
-def _monodromy(prob, v, c):
+def _monodromy(prob, v, c, l=2):
     """Floquet multipliers of the discrete periodic orbit through ``v``: the variational
     equation over the reduced time tau = 1/(N |c|) (a shift by one node), composed with
-    the shift: ``M_T = S^m R^m``, ``R = S^{-1} dPhi_tau``, ``m = N / l`` (here l = 2)."""
+    the shift: ``M_T = S^m R^m``, ``R = S^{-1} dPhi_tau``, ``m = N / l``."""
     n = v.size
     tau = 1.0 / (n * abs(c))
 
@@ -59,7 +59,7 @@ def _monodromy(prob, v, c):
                          method="DOP853", rtol=1e-10, atol=1e-12)
     shift = np.roll(np.eye(n), 1 if c > 0 else -1, axis=0)
     r = shift.T @ sol.y[n:, -1].reshape(n, n)
-    m = n // 2
+    m = n // l
     return np.linalg.eigvals(np.linalg.matrix_power(shift, m) @ np.linalg.matrix_power(r, m))
 
 
@@ -126,6 +126,27 @@ def test_no_period_doubling_on_the_paper_hopf_branch():
     assert g is None or g < 0
     assert np.sum(np.abs(mono) > 1 + 1e-6) == 0  # stable, as reported
     assert br.stable[i]
+
+
+def test_complex_block_multipliers_match_the_monodromy():
+    """l = 3 (q = 3): the phase factor exp(-2 pi i sign(c) j / l) of the complex Bloch
+    blocks j = 1, 2 against the monodromy of the KM orbit (defect 1e-4 at n = 36)."""
+    n = 36
+    prob = tk.KuramotoProblem(tk.Params(n=n, q=3, kappa=0.4, sigma=math.pi / 3, b3=0.5))
+    res = continuation(prob, ContinuationOptions(start=0.3, stop=0.12, at=(0.13,)))
+    br = res.branches[1]
+    assert br.mode == 3 and br.kind == "oscillating"
+    i = int(np.flatnonzero(br.values == 0.13)[0])
+    x = np.append(br.states[i], br.speed[i])
+    at = tk.KuramotoProblem(tk.Params(**{**prob.params.to_dict(), "b1": 0.13}))
+    mono = _monodromy(at, x[:-1], x[-1], l=3)
+    fl = RelativeEquilibriumProblem(prob, "b1", 3).floquet(x, 0.13)
+    matched = []
+    for z in mono[np.abs(mono) > 0.02]:  # the smaller ones are at integration error
+        k = int(np.argmin(np.abs(fl.mu - z)))
+        assert abs(fl.mu[k] - z) < 1e-5
+        matched.append(k)
+    assert any(fl.block[k] in (1, 2) and abs(fl.mu[k].imag) > 1e-3 for k in matched)
 
 
 # ---------------------------------------------------------------- prescribed spectra
