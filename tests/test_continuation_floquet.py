@@ -239,3 +239,12 @@ def test_crossing_kind_and_period_doubling_test():
     # odd l: no negative real multiplier from a real eigenvalue
     m = floquet_multipliers(np.array([0.01, -0.02]), np.array([0, 1]), 3, -0.1)
     assert period_doubling_test(m.mu) is None
+
+
+def test_floquet_docstring_examples():
+    import doctest
+
+    from twistkit.experiments.continuation import floquet
+
+    failed, tried = doctest.testmod(floquet, optionflags=doctest.ELLIPSIS)
+    assert failed == 0 and tried >= 5
