@@ -12,12 +12,15 @@ Sections (``--only`` picks some):
   Jacobian, the bordered (phase-condition) system and the reflection-odd restriction, the
   multiplier ``c`` at sigma = 0, the oddness of the solution, a half-node shift's residual;
 * ``speed``: one fig:5a4 panel (q = 2, b3 = 0.5, 21 gains) by continuation and by
-  ``twistkit.bifurcation.bifurcation_diagram`` in the same process.
+  ``twistkit.bifurcation.bifurcation_diagram`` in the same process;
+* ``floquet``: period doubling and torus events of oscillating branches (q = 2, kappa = 0.4,
+  b3 = 0; sigma = pi/3 and 0.5) against the resolution (CL M, KM n), with the orbit defect
+  (``km_orbit_defect``) of the co-moving state at each event.
 
 Usage::
 
     python benchmarks/bench_continuation.py [--only onset,sim,stab,phase,speed] [--n 200]
-        [--modes 64] [--json FILE]
+        [--modes 64] [--json FILE]   (sections: onset,sim,stab,phase,speed,floquet)
 
 Timings are wall-clock on whatever machine runs it (noisy under load).
 """
@@ -237,6 +240,35 @@ def speed(n):
     return out
 
 
+def floquet():
+    from twistkit.experiments.continuation import km_orbit_defect
+
+    rows = []
+    cases = [("pd", math.pi / 3, [("cl", 64), ("cl", 96), ("cl", 128), ("km", 60), ("km", 100)]),
+             ("torus", 0.5, [("cl", 64), ("cl", 128), ("cl", 256)])]
+    for name, sigma, grids in cases:
+        for model, size in grids:
+            def mk(b1, model=model, size=size, sigma=sigma):
+                p = tk.Params(n=size, q=2, kappa=0.4, sigma=sigma, b3=0.0, b1=b1)
+                return tk.KuramotoProblem(p) if model == "km" else \
+                    tk.ContinuumProblem(p, modes=size)
+            t0 = time.perf_counter()
+            res = continuation(mk(0.6), ContinuationOptions(start=0.6, stop=0.0, r_max=1.5))
+            t = time.perf_counter() - t0
+            br = res.branches[1]
+            for e in res.events:
+                if e.kind not in ("period-doubling", "torus"):
+                    continue
+                i = int(np.argmin(np.abs(br.values - e.value) + 10 * np.abs(br.r - e.r)))
+                row = dict(case=name, model=model, size=size, sigma=sigma, kind=e.kind,
+                           b1=e.value, r=e.r, period=float(br.period[i]),
+                           defect=km_orbit_defect(mk(br.values[i]), br.states[i],
+                                                  br.speed[i]), t_s=t)
+                rows.append(row)
+                print("floquet", json.dumps(row), flush=True)
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--only", default="onset,sim,stab,phase,speed")
@@ -257,6 +289,8 @@ def main() -> None:
             out[name] = phase(a.n)
         elif name == "speed":
             out[name] = speed(a.speed_n)
+        elif name == "floquet":
+            out[name] = floquet()
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=1, default=float))
 
