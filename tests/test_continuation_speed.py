@@ -56,8 +56,8 @@ def test_symmetric_bloch_spectrum_matches_the_dense_eigenvalues(n):
 
 
 def test_nonsymmetric_case_keeps_the_general_eigensolver(monkeypatch):
-    """sigma != 0 (rotating waves): not symmetric, so ARPACK / dense eig is used; it agrees
-    with the dense spectrum."""
+    """sigma != 0 (rotating waves): not symmetric, so the general eigensolver is used (on
+    Bloch blocks for a Z_l-symmetric state); it agrees with the dense spectrum."""
     prob = _km(120, sigma=math.pi / 3)
     res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
     br = res.branches[1]

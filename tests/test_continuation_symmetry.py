@@ -124,3 +124,27 @@ def test_threshold_jump_located_like_bisection_on_max_re():
     assert abs(p1 - p2) < 3 * opts.locate_tol
     assert abs(p1 - ev.value) < 1e-12
     assert n_jump < n_plain
+
+
+@pytest.mark.parametrize("n", [120, 240])  # below / above DENSE_EIG_MAX
+def test_rotating_wave_spectrum_by_blocks_matches_the_dense_eigenvalues(n):
+    """sigma != 0: A = dF/dv + c D is not symmetric; its eigenvalues by Bloch block (dense
+    per block) against the dense eigenvalues of the whole matrix, neutral mode removed."""
+    prob = tk.KuramotoProblem(tk.Params(n=n, q=2, kappa=0.4, b3=0.5, sigma=np.pi / 3))
+    res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
+    br = res.branches[1]
+    i = int(np.flatnonzero(br.values == 0.24)[0])
+    x = np.append(br.states[i], br.speed[i])
+    rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
+    assert rep._bloch_period(x[:-1]) == n // 2 and abs(x[-1]) > 1e-3
+    lam = rep.spectrum(x, 0.24)
+    assert rep.neutral_found and abs(rep.neutral) < 1e-6
+    a = np.array(rep.jacobian(x, 0.24)[0][:-1, :-1])
+    dense = np.linalg.eigvals(a)
+    dense = np.delete(dense, int(np.argmin(np.abs(dense))))
+    dense = dense[np.argsort(-dense.real)]
+    assert lam.size == n - 1
+    assert np.max(np.abs(lam[:6].real - dense[:6].real)) < 1e-9
+    assert np.any(np.abs(dense[:6].imag) > 1e-6)
+    for z in dense[:6]:  # the complex ones too
+        assert np.min(np.abs(lam - z)) < 1e-9

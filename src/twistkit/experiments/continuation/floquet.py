@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Multipliers", "bloch_eigenvalues", "floquet_multipliers", "period_doubling_test",
-           "crossing_kind"]
+__all__ = ["Multipliers", "bloch_block", "bloch_eigenvalues", "floquet_multipliers",
+           "period_doubling_test", "crossing_kind"]
 
 #: A multiplier is real when ``|Im mu| <= REAL_TOL |mu|`` (blocks 0 and ``l/2`` are real
 #: matrices, so their real eigenvalues give exactly real multipliers).
@@ -54,14 +54,37 @@ class Multipliers:
     period: float
 
 
-def bloch_eigenvalues(rows: np.ndarray, period: int, blocks=None
-                      ) -> tuple[np.ndarray, np.ndarray]:
+def bloch_block(rows: np.ndarray, period: int, j: int) -> np.ndarray:
+    """Bloch block ``B_j = sum_s A[:m, s m:(s+1) m] w^{j s}``, ``w = exp(2 pi i / l)``, of a
+    matrix ``A`` commuting with the shift by ``m = period`` of ``N = l m`` nodes, from its
+    first ``m`` rows ``rows``; real for ``j = 0`` and ``j = l / 2``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.arange(16.0).reshape(4, 4)
+    >>> bloch_block(a[:2], 2, 1).tolist()  # a[:2, :2] - a[:2, 2:]
+    [[-2.0, -2.0], [-2.0, -2.0]]
+    """
+    m = int(period)
+    l = rows.shape[1] // m
+    cols = rows[:m].reshape(m, l, m)
+    if j % l == 0:
+        return cols.sum(axis=1)
+    if 2 * (j % l) == l:
+        return cols[:, 0::2].sum(axis=1) - cols[:, 1::2].sum(axis=1)
+    return np.tensordot(cols, np.exp(2j * np.pi * j * np.arange(l) / l), axes=([1], [0]))
+
+
+def bloch_eigenvalues(rows: np.ndarray, period: int, blocks=None, vectors0: bool = False):
     """Eigenvalues of a real matrix that commutes with the shift by ``period`` nodes, block
     by block (module docstring), from its first ``period`` rows ``rows`` (shape ``(m, N)``).
 
     ``blocks`` (default all ``0..l-1``) picks the blocks.  Blocks ``j`` and ``l - j`` are
     complex conjugates (``A`` is real), so only ``j <= l / 2`` are solved and the others
-    are their conjugates.  Returns ``(lam, block)``.
+    are their conjugates.  Returns ``(lam, block)``, ordered by block; with ``vectors0``
+    also the eigenvectors of block 0 on one period (its columns belong to the first
+    eigenvalues; block 0 must be among ``blocks``).
 
     Examples
     --------
@@ -72,27 +95,24 @@ def bloch_eigenvalues(rows: np.ndarray, period: int, blocks=None
     True
     """
     m = int(period)
-    n = rows.shape[1]
-    l = n // m
-    cols = rows[:m].reshape(m, l, m)
+    l = rows.shape[1] // m
     want = range(l) if blocks is None else sorted({int(b) % l for b in blocks})
     lams, labels = [], []
     solved: dict[int, np.ndarray] = {}
+    vec0 = None
     for j in want:
         k = min(j, l - j)
         if k not in solved:
-            if k == 0:
-                b = cols.sum(axis=1)
-            elif 2 * k == l:
-                b = cols[:, 0::2].sum(axis=1) - cols[:, 1::2].sum(axis=1)
+            b = bloch_block(rows, m, k)
+            if k == 0 and vectors0:
+                solved[k], vec0 = np.linalg.eig(b)
             else:
-                b = np.tensordot(cols, np.exp(2j * np.pi * k * np.arange(l) / l),
-                                 axes=([1], [0]))
-            solved[k] = np.linalg.eigvals(b)
+                solved[k] = np.linalg.eigvals(b)
         lam = solved[k] if k == j else np.conj(solved[k])
         lams.append(lam)
         labels.append(np.full(lam.size, j))
-    return np.concatenate(lams).astype(complex), np.concatenate(labels)
+    out = np.concatenate(lams).astype(complex), np.concatenate(labels)
+    return (*out, vec0) if vectors0 else out
 
 
 def floquet_multipliers(lam: np.ndarray, block: np.ndarray, mode: int, c: float

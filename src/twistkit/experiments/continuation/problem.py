@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from twistkit.estimators import leading_term
+from twistkit.experiments.continuation.floquet import bloch_block
 from twistkit.experiments.continuation.jacobian import spectral_derivative_matrix
 from twistkit.params import ParameterError
 
@@ -126,6 +127,7 @@ class RelativeEquilibriumProblem:
         self._refl = _reflection_permutation(self.x_nodes)
         self._cache: dict[float, object] = {}
         self._last_jac: tuple | None = None
+        self._bloch_last: tuple | None = None
         #: per-point summaries (r, max_re, ...) memoised by the driver
         self.point_data: dict = {}
         self.neutral_found = False
@@ -247,6 +249,20 @@ class RelativeEquilibriumProblem:
         then work on the fixed subspace (:class:`~.palc._Factor`)."""
         return self._bloch_period(np.asarray(y)[: self.n])
 
+    def _bloch_eigs(self, x: np.ndarray, p: float, period: int):
+        """All co-moving eigenvalues by Bloch block (:func:`~.floquet.bloch_eigenvalues`)
+        with their blocks and block 0's vectors, remembered for the last point (the
+        spectrum and the Floquet multipliers of a point share them)."""
+        from twistkit.experiments.continuation.floquet import bloch_eigenvalues
+
+        key = (float(p), np.asarray(x, dtype=float).tobytes(), period)
+        if self._bloch_last is not None and self._bloch_last[0] == key:
+            return self._bloch_last[1]
+        gx, _ = self.jacobian(x, p, rows=period)
+        out = bloch_eigenvalues(gx[:period, :-1], period, vectors0=True)
+        self._bloch_last = (key, out)
+        return out
+
     def floquet(self, x: np.ndarray, p: float, blocks=None):
         """Floquet multipliers of the rotating wave ``x = (V, c)`` over its period
         ``1 / (l |c|)``, from the Bloch blocks of ``A = dF/dv + c D``
@@ -262,8 +278,15 @@ class RelativeEquilibriumProblem:
         period = self._bloch_period(v)
         if abs(c) <= SYMMETRIC_C or period is None:
             return None
-        gx, _ = self.jacobian(x, p, rows=period)
-        lam, block = bloch_eigenvalues(gx[:period, :-1], period, blocks)
+        key = (float(p), np.asarray(x, dtype=float).tobytes(), period)
+        if self._bloch_last is not None and self._bloch_last[0] == key:
+            lam, block, _ = self._bloch_last[1]
+            if blocks is not None:
+                keep = np.isin(block, np.asarray(blocks) % (self.n // period))
+                lam, block = lam[keep], block[keep]
+        else:
+            gx, _ = self.jacobian(x, p, rows=period)
+            lam, block = bloch_eigenvalues(gx[:period, :-1], period, blocks)
         return floquet_multipliers(lam, block, self.mode, c)
 
     # ---------------------------------------------------------------- observables
@@ -299,9 +322,9 @@ class RelativeEquilibriumProblem:
         """
         v, c = x[:-1], x[-1]
         dv = self.D @ v
-        period = self._bloch_period(v) if abs(c) <= SYMMETRIC_C else None
-        symmetric = False
-        if period is not None:
+        period = self._bloch_period(v)
+        symmetric = done = False
+        if period is not None and abs(c) <= SYMMETRIC_C:
             # Bloch blocks from the first period's rows alone; a commutes with the shift,
             # so it is symmetric iff every block is Hermitian (checked in the solver)
             gx, _ = self.jacobian(x, p, rows=period)
@@ -309,8 +332,13 @@ class RelativeEquilibriumProblem:
                                        check=True)
             if got is not None:
                 lam, vec = got
-                symmetric = True
-        if not symmetric:
+                symmetric = done = True
+        if not done and period is not None:
+            # a rotating wave (or a non-symmetric Jacobian): all eigenvalues, block by
+            # block (dense, l eigenproblems of N / l; block-0 vectors for the neutral mode)
+            lam, _, vec = self._bloch_eigs(x, p, period)
+            done = True
+        if not done:
             gx, _ = self.jacobian(x, p)
             a = gx[:-1, :-1]
             scale = float(np.max(np.abs(a))) if a.size else 0.0
@@ -487,18 +515,11 @@ def _rightmost_symmetric(a: np.ndarray, period: int | None = None,
     if period is None or n % period:
         return top(a)
     l, m = n // period, period
-    cols = a[:m].reshape(m, l, m)
-    tol = 1e-12 * max(float(np.max(np.abs(cols))), 1.0)
-    w = np.exp(2j * np.pi * np.arange(l) / l)
+    tol = 1e-12 * max(float(np.max(np.abs(a[:m]))), 1.0)
     lams, vec0 = [], None
     for j in range(l // 2 + 1):
-        if j == 0:
-            b = cols.sum(axis=1)
-        elif 2 * j == l:  # w^j = -1: a real block
-            b = cols[:, 0::2].sum(axis=1) - cols[:, 1::2].sum(axis=1)
-        else:
-            b = np.tensordot(cols, w**j, axes=([1], [0]))
-        real = j == 0 or 2 * j == l
+        b = bloch_block(a, m, j)
+        real = j == 0 or 2 * j == l  # w^j = +-1: a real block
         if check and float(np.max(np.abs(b - b.conj().T))) > tol:
             return None
         if real and reflection is not None:
