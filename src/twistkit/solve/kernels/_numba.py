@@ -3,20 +3,28 @@
 Everything a stage of an explicit Runge-Kutta method needs is done in two passes over the
 nodes, without temporaries of size ``n`` beyond two work rows ``cw, sw``:
 
-pass 1
+pass 1 (block by block, :data:`BLOCK` nodes, L1-resident)
     ``v_i = y_i + h sum_j a_j K_j,i`` (the stage state, never stored), ``u_i = theta_i + v_i``,
-    ``cw_i = cos u_i``, ``sw_i = sin u_i``, ``out_i = drift - b1 v_i - b3 v_i^3``, and the
-    block sums of ``cw, sw`` over blocks of :data:`BLOCK` nodes;
+    ``cw_i = cos u_i``, ``sw_i = sin u_i`` (:func:`_sincos_range`, SIMD-vectorised),
+    ``out_i = drift - b1 v_i - b3 v_i^3``, and the block sums of ``cw, sw``;
 pass 2
     the coupling ``scale * Im(exp(-i (u_i - sigma)) S_i)`` with ``S_i = sum_j w_ij z_j``
     (real arithmetic on ``cos`` and ``sin`` separately) is added to ``out``.
 
-For the ring (``kind = RING``) ``S_i`` is the window sum over the cyclic distance ``<= p``,
-updated by a sliding window ``S_{i+1} = S_i + z_{i+p+1} - z_{i-p}`` and re-summed from the
-block prefix sums every :data:`RESUM` nodes, so the rounding drift of the sliding sum is
-bounded by ``RESUM`` updates whatever ``n`` is.  ``COMPLETE`` uses the total sum,
-``CIRCULANT`` a general circulant row (O(n^2), used for the CL on small grids and for
-circulant :class:`~twistkit.graphs.DenseCoupling`), ``DENSE`` a full matrix (O(n^2)).
+For the ring (``kind = RING``) ``S_i`` is the window sum over the cyclic distance ``<= p``:
+the window is summed from the block prefix sums at every multiple of :data:`RESUM` and
+slid forward in between, ``S_{i+1} = S_i + z_{i+p+1} - z_{i-p}`` (:func:`_ring_couple`: the
+differences in a vectorised loop, their running sum in four interleaved chains, the
+coupling in a vectorised loop), so the rounding drift of the sliding sum is bounded by
+``RESUM`` updates whatever ``n`` is.  ``COMPLETE`` uses the total sum, ``CIRCULANT`` a general
+circulant row (O(n^2), used for the CL on small grids and for circulant
+:class:`~twistkit.graphs.DenseCoupling`), ``DENSE`` a full matrix (O(n^2)).
+
+Two entry points per operation: :func:`stage_rhs` / :func:`rhs_into` run on one core;
+:func:`stage_rhs_par` / :func:`rhs_into_par` (``parallel=True``) spread the blocks of pass 1
+and the :data:`RESUM`-aligned chunks of pass 2 over numba's threads.  Both do the same
+arithmetic in the same order, so their results are bitwise equal; :func:`use_parallel`
+says which one a run of ``n`` unknowns takes.
 
 Parameters travel in three arrays so every kernel has one signature (one compilation,
 cached on disk by ``cache=True``): ``ipar = [kind, p, n]``, ``fpar = [scale, drift, b1,
@@ -29,7 +37,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 RING = 0
 COMPLETE = 1
@@ -38,8 +46,23 @@ DENSE = 3
 
 #: Block length of the block sums used to re-sum the sliding window.
 BLOCK = 256
-#: The sliding window sum is recomputed from the block prefix sums every RESUM nodes.
-RESUM = 8192
+#: The sliding window sum is recomputed from the block prefix sums at every multiple of
+#: RESUM (also where the parallel chunks of pass 2 start, so serial and parallel agree).
+RESUM = 4096
+#: Nodes per piece of the ring's pass 2 (the work rows ``bc, bs`` carry 2 x SEG scratch).
+SEG = 1024
+#: Fewest unknowns for which :func:`use_parallel` takes the threaded kernels (measured:
+#: below it the thread start-up of each call costs more than the second core gains).
+PARALLEL_MIN_N = 40_000
+
+#: numba options of the kernels: floating-point contraction (FMA) only; no reassociation,
+#: no finite-math assumptions.
+_FM = {"contract"}
+
+
+def work_len(n: int) -> int:
+    """Length of the work rows ``bc, bs`` for ``n`` nodes (block sums and ring scratch)."""
+    return n // BLOCK + 2 + SEG
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -64,171 +87,345 @@ def _window(x, bpre, i, p, n):
     return _prefix(x, bpre, hi) - _prefix(x, bpre, lo)
 
 
-# fdlibm's Cody-Waite split of pi/2 and its minimax polynomials (__kernel_sin/__kernel_cos)
+# fdlibm's Cody-Waite split of pi/2 (pio2_1, pio2_2, pio2_3 and the tail pio2_3t of
+# e_rem_pio2.c) and its minimax polynomials (k_sin.c, k_cos.c)
 _TWO_OVER_PI = 6.36619772367581382433e-01
 _PIO2_1 = 1.57079632673412561417e00
 _PIO2_2 = 6.07710050630396597660e-11
 _PIO2_3 = 2.02226624871116645580e-21
+_PIO2_3T = 8.47842766036889956997e-32
 _S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
 _S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
 _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-#: Above this |u| the kernel falls back to libm's sin/cos (the 3-part split is exact for
-#: |k| < 2**20 multiples of pi/2).
+#: Above this |u| the kernel falls back to libm's sin/cos (``k pi/2`` with ``|k| < 2**20``
+#: keeps the products ``k * pio2_1``, ``k * pio2_2`` exact).
 SINCOS_FAST_MAX = 1.0e5
+#: Largest difference from NumPy's (correctly rounded in practice) ``np.cos``/``np.sin``, in
+#: units of the last place of NumPy's value, that ``tests/test_kernels_fast.py`` allows.
+SINCOS_ULP = 2
 
 
-@njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _sincos_inplace(cw, sw):
-    """``cw, sw = cos(cw), sin(cw)``: branch-free (SIMD-vectorisable), error ~1 ulp.
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+def _sincos_range(cw, sw, i0, i1):
+    """``cw[i], sw[i] = cos(cw[i]), sin(cw[i])`` for ``i0 <= i < i1``; False if out of range.
 
-    fdlibm's argument reduction ``r = u - k pi/2`` (three-part pi/2) and its degree-13/14
-    polynomials on ``|r| <= pi/4``; the quadrant ``k mod 4`` is applied arithmetically so
-    that LLVM vectorises the loop.  Valid for ``|u| <= SINCOS_FAST_MAX`` (the caller checks).
+    fdlibm's ``__ieee754_rem_pio2`` medium-size reduction ``r = u - k pi/2`` with ``pi/2`` in
+    four parts (``r`` is then accurate to about ``2**-100 |k|`` absolutely, which keeps the
+    relative error small even next to the zeros of sin/cos) and the ``__kernel_sin`` /
+    ``__kernel_cos`` polynomials on ``|r| <= pi/4`` (absolute error below ``2**-58``), the
+    quadrant ``k mod 4`` applied by selects, no branches: LLVM vectorises the loop (AVX-512
+    or AVX2 with FMA on x86-64).  The result differs from NumPy by at most
+    :data:`SINCOS_ULP` units in the last place (tested).  Valid for
+    ``|u| <= SINCOS_FAST_MAX``: returns False (and leaves garbage) if an entry is larger or
+    not finite, and the caller recomputes the range with libm.
     """
-    for i in range(cw.shape[0]):
-        x = cw[i]
+    ok = True
+    cb = cw[i0:i1]  # slices: indices from 0 need no wrap-around test, the loop vectorises
+    sb = sw[i0:i1]
+    for i in range(cb.shape[0]):
+        x = cb[i]
+        inr = abs(x) <= SINCOS_FAST_MAX
+        ok &= inr
         k = np.floor(x * _TWO_OVER_PI + 0.5)
-        r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+        r = (((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3) - k * _PIO2_3T
         z = r * r
         sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-        cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-        q = k - 4.0 * np.floor(k * 0.25)
-        odd = q - 2.0 * np.floor(q * 0.5)
-        a = odd * cr + (1.0 - odd) * sr
-        b = odd * sr + (1.0 - odd) * cr
-        sgn_s = 1.0 - 2.0 * np.floor(q * 0.5)
-        q1 = q + 1.0
-        sgn_c = 1.0 - 2.0 * (np.floor(q1 * 0.5) - 2.0 * np.floor(q1 * 0.25))
-        cw[i] = sgn_c * b
-        sw[i] = sgn_s * a
+        hz = 0.5 * z
+        w = 1.0 - hz
+        cr = w + (((1.0 - w) - hz)
+                  + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
+        ki = np.int64(k) if inr else np.int64(0)
+        odd = (ki & 1) != 0
+        a = cr if odd else sr
+        b = sr if odd else cr
+        sb[i] = -a if (ki & 2) != 0 else a
+        cb[i] = -b if ((ki + 1) & 2) != 0 else b
+    return ok
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _sincos_libm(cw, sw, i0, i1):
+    """``cw[i], sw[i] = cos(cw[i]), sin(cw[i])`` by libm (huge or non-finite phases)."""
+    for i in range(i0, i1):
+        u = cw[i]
+        cw[i] = math.cos(u)
+        sw[i] = math.sin(u)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def sincos(u):
-    """``(cos u, sin u)`` by the kernel's vectorised routine (for tests)."""
+    """``(cos u, sin u)`` by the kernel's routine, with its libm fallback (for tests).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c, s = sincos(np.array([0.0, 1.0]))
+    >>> bool(abs(c[1] - np.cos(1.0)) < 1e-15 and s[0] == 0.0)
+    True
+    """
     c = np.ascontiguousarray(u).copy()
     s = np.empty_like(c)
-    _sincos_inplace(c, s)
-    for i in range(c.shape[0]):
-        if not abs(u[i]) <= SINCOS_FAST_MAX:
-            c[i] = math.cos(u[i])
-            s[i] = math.sin(u[i])
+    n = c.shape[0]
+    for i0 in range(0, n, BLOCK):
+        i1 = min(n, i0 + BLOCK)
+        if not _sincos_range(c, s, i0, i1):
+            for i in range(i0, i1):
+                c[i] = u[i]
+            _sincos_libm(c, s, i0, i1)
     return c, s
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
-    """``out = f(y + h sum_{j < ns} a_j K_j)`` for the deviation equation (fused).
-
-    ``ns = 0`` evaluates ``f(y)``.  ``bc, bs`` are work rows of length ``n // BLOCK + 2``.
-    Works block by block (``BLOCK`` nodes, L1-resident): stage state, phases, local terms,
-    vectorised cos/sin, block sums; then the coupling pass.
-    """
-    kind = ipar[0]
-    p = ipar[1]
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
+    """Pass 1 on block ``b``: stage state, phases, local terms, cos/sin; block sums into
+    ``bc[b + 1], bs[b + 1]`` (not yet accumulated)."""
     n = y.shape[0]
-    scale = fpar[0]
     drift = fpar[1]
     b1 = fpar[2]
     b3 = fpar[3]
-    cs = fpar[4]
-    ss = fpar[5]
-    nb = (n + BLOCK - 1) // BLOCK
-    # ---- pass 1: stage state, cos/sin, local terms, block sums
+    i0 = b * BLOCK
+    i1 = min(n, i0 + BLOCK)
+    m = i1 - i0
+    # slices: indices from 0 need no wrap-around test, so the loops vectorise
+    ob = out[i0:i1]
+    yb = y[i0:i1]
+    cb = cw[i0:i1]
+    sb = sw[i0:i1]
+    tb = theta[i0:i1]
+    if ns > 0:
+        first = True
+        for j in range(ns):
+            aj = a[j]
+            if aj == 0.0:  # DOP853's tableau has many zeros: skip the row entirely
+                continue
+            kb = K[j, i0:i1]
+            if first:
+                for i in range(m):
+                    ob[i] = kb[i] * aj
+                first = False
+            else:
+                for i in range(m):
+                    ob[i] += kb[i] * aj
+        if first:
+            for i in range(m):
+                ob[i] = 0.0
+        for i in range(m):
+            v = yb[i] + ob[i] * h
+            cb[i] = tb[i] + v
+            ob[i] = drift - b1 * v - b3 * v * v * v
+    else:
+        for i in range(m):
+            v = yb[i]
+            cb[i] = tb[i] + v
+            ob[i] = drift - b1 * v - b3 * v * v * v
+    if not _sincos_range(cw, sw, i0, i1):  # huge or non-finite phases: libm
+        for i in range(m):
+            v = yb[i]
+            if ns > 0:
+                acc = 0.0
+                for j in range(ns):
+                    if a[j] != 0.0:
+                        acc += K[j, i0 + i] * a[j]
+                v += acc * h
+            cb[i] = tb[i] + v
+        _sincos_libm(cw, sw, i0, i1)
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    t3 = 0.0
+    m4 = m - m % 4
+    for i in range(0, m4, 4):
+        s0 += cb[i]
+        s1 += cb[i + 1]
+        s2 += cb[i + 2]
+        s3 += cb[i + 3]
+        t0 += sb[i]
+        t1 += sb[i + 1]
+        t2 += sb[i + 2]
+        t3 += sb[i + 3]
+    for i in range(m4, m):
+        s0 += cb[i]
+        t0 += sb[i]
+    bc[b + 1] = (s0 + s1) + (s2 + s3)
+    bs[b + 1] = (t0 + t1) + (t2 + t3)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _accumulate_blocks(bc, bs, nb):
+    """Turn the block sums ``bc[1:nb+1]`` into prefix sums (``bc[0] = 0``)."""
     bc[0] = 0.0
     bs[0] = 0.0
     accc = 0.0
     accs = 0.0
     for b in range(nb):
-        i0 = b * BLOCK
-        i1 = min(n, i0 + BLOCK)
-        ob = out[i0:i1]
-        yb = y[i0:i1]
-        cb = cw[i0:i1]
-        sb = sw[i0:i1]
-        tb = theta[i0:i1]
-        m = i1 - i0
-        if ns > 0:
-            for i in range(m):
-                ob[i] = 0.0
-            for j in range(ns):
-                kb = K[j, i0:i1]
-                aj = a[j]
-                for i in range(m):
-                    ob[i] += kb[i] * aj
-            for i in range(m):
-                v = yb[i] + ob[i] * h
-                cb[i] = tb[i] + v
-                ob[i] = drift - b1 * v - b3 * v * v * v
-        else:
-            for i in range(m):
-                v = yb[i]
-                cb[i] = tb[i] + v
-                ob[i] = drift - b1 * v - b3 * v * v * v
-        big = 0.0
-        for i in range(m):
-            big = max(big, abs(cb[i]))
-        if big <= SINCOS_FAST_MAX:
-            _sincos_inplace(cb, sb)
-        else:  # huge or non-finite phases: libm
-            for i in range(m):
-                u = cb[i]
-                cb[i] = math.cos(u)
-                sb[i] = math.sin(u)
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        s3 = 0.0
-        t0 = 0.0
-        t1 = 0.0
-        t2 = 0.0
-        t3 = 0.0
-        m4 = m - m % 4
-        for i in range(0, m4, 4):
-            s0 += cb[i]
-            s1 += cb[i + 1]
-            s2 += cb[i + 2]
-            s3 += cb[i + 3]
-            t0 += sb[i]
-            t1 += sb[i + 1]
-            t2 += sb[i + 2]
-            t3 += sb[i + 3]
-        for i in range(m4, m):
-            s0 += cb[i]
-            t0 += sb[i]
-        accc += (s0 + s1) + (s2 + s3)
-        accs += (t0 + t1) + (t2 + t3)
+        accc += bc[b + 1]
+        accs += bs[b + 1]
         bc[b + 1] = accc
         bs[b + 1] = accs
-    # ---- pass 2: coupling
-    if kind == RING:
-        x = 0.0
-        yy = 0.0
-        for i in range(n):
-            if i % RESUM == 0:
-                x = _window(cw, bc, i, p, n)
-                yy = _window(sw, bs, i, p, n)
-            else:
-                jn = i + p
-                if jn >= n:
-                    jn -= n
-                jo = i - p - 1
-                if jo < 0:
-                    jo += n
-                x += cw[jn] - cw[jo]
-                yy += sw[jn] - sw[jo]
-            c = cw[i]
-            s = sw[i]
-            out[i] += scale * ((c * yy - s * x) * cs + (c * x + s * yy) * ss)
-    elif kind == COMPLETE:
-        x = bc[nb]
-        yy = bs[nb]
-        for i in range(n):
-            c = cw[i]
-            s = sw[i]
-            out[i] += scale * ((c * yy - s * x) * cs + (c * x + s * yy) * ss)
-    elif kind == CIRCULANT:
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _diff(x, buf, a, b, s0, on, oo):
+    """``buf[i - s0] = x[i + on] - x[i + oo]`` for ``a <= i < b`` (contiguous, vectorised)."""
+    d = buf[a - s0:b - s0]
+    xn = x[a + on:b + on]
+    xo = x[a + oo:b + oo]
+    for i in range(b - a):
+        d[i] = xn[i] - xo[i]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _window_diffs(x, buf, a, b, s0, p, n):
+    """``buf[i - s0] = x_{(i+p) mod n} - x_{(i-p-1) mod n}`` for ``a <= i < b`` (``2p < n``)."""
+    lo = min(b, p + 1)
+    if a < lo:
+        _diff(x, buf, a, lo, s0, p, n - p - 1)
+    mid0 = max(a, p + 1)
+    mid1 = min(b, n - p)
+    if mid0 < mid1:
+        _diff(x, buf, mid0, mid1, s0, p, -p - 1)
+    hi = max(a, n - p)
+    if hi < b:
+        _diff(x, buf, hi, b, s0, p - n, -p - 1)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _scan(bx, by, L):
+    """In-place running sums ``bx[j] = bx[0] + ... + bx[j]`` (and of ``by``) for ``j < L``.
+
+    Eight interleaved chains (the quarters of both rows; each quarter starts from the total
+    of those before it), so the loop is limited by throughput, not by the latency of one
+    chain of additions.
+    """
+    q = L // 4
+    if q < 16:
+        ax = 0.0
+        ay = 0.0
+        for j in range(L):
+            ax += bx[j]
+            bx[j] = ax
+            ay += by[j]
+            by[j] = ay
+        return
+    x0 = bx[0:q]
+    x1 = bx[q:2 * q]
+    x2 = bx[2 * q:3 * q]
+    x3 = bx[3 * q:L]
+    y0 = by[0:q]
+    y1 = by[q:2 * q]
+    y2 = by[2 * q:3 * q]
+    y3 = by[3 * q:L]
+    tx0 = 0.0
+    tx1 = 0.0
+    tx2 = 0.0
+    ty0 = 0.0
+    ty1 = 0.0
+    ty2 = 0.0
+    for j in range(q):
+        tx0 += x0[j]
+        tx1 += x1[j]
+        tx2 += x2[j]
+        ty0 += y0[j]
+        ty1 += y1[j]
+        ty2 += y2[j]
+    ax0 = 0.0
+    ax1 = tx0
+    ax2 = ax1 + tx1
+    ax3 = ax2 + tx2
+    ay0 = 0.0
+    ay1 = ty0
+    ay2 = ay1 + ty1
+    ay3 = ay2 + ty2
+    for j in range(q):
+        ax0 += x0[j]
+        x0[j] = ax0
+        ax1 += x1[j]
+        x1[j] = ax1
+        ax2 += x2[j]
+        x2[j] = ax2
+        ax3 += x3[j]
+        x3[j] = ax3
+        ay0 += y0[j]
+        y0[j] = ay0
+        ay1 += y1[j]
+        y1[j] = ay1
+        ay2 += y2[j]
+        y2[j] = ay2
+        ay3 += y3[j]
+        y3[j] = ay3
+    for j in range(q, L - 3 * q):
+        ax3 += x3[j]
+        x3[j] = ax3
+        ay3 += y3[j]
+        y3[j] = ay3
+
+
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
+    """Pass 2 of the ring for nodes ``i0 <= i < i1``; ``i0`` is a multiple of :data:`RESUM`.
+
+    ``bufc, bufs`` are scratch rows of length >= :data:`SEG`.
+    """
+    scale = fpar[0]
+    cs = fpar[4]
+    ss = fpar[5]
+    x = 0.0
+    yy = 0.0
+    for s0 in range(i0, i1, SEG):
+        s1 = min(i1, s0 + SEG)
+        L = s1 - s0
+        _window_diffs(cw, bufc, s0 + 1, s1, s0, p, n)
+        _window_diffs(sw, bufs, s0 + 1, s1, s0, p, n)
+        if s0 % RESUM == 0:
+            bufc[0] = _window(cw, bc, s0, p, n)
+            bufs[0] = _window(sw, bs, s0, p, n)
+        else:
+            _window_diffs(cw, bufc, s0, s0 + 1, s0, p, n)
+            _window_diffs(sw, bufs, s0, s0 + 1, s0, p, n)
+            bufc[0] += x
+            bufs[0] += yy
+        _scan(bufc, bufs, L)
+        cb = cw[s0:s1]
+        sb = sw[s0:s1]
+        ob = out[s0:s1]
+        for j in range(L):
+            c = cb[j]
+            s = sb[j]
+            X = bufc[j]
+            Y = bufs[j]
+            ob[j] += scale * ((c * Y - s * X) * cs + (c * X + s * Y) * ss)
+        x = bufc[L - 1]
+        yy = bufs[L - 1]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+def _total_couple(fpar, x, yy, cw, sw, out, i0, i1):
+    """Pass 2 of the complete graph: ``S_i = sum_j z_j = x + i yy``."""
+    scale = fpar[0]
+    cs = fpar[4]
+    ss = fpar[5]
+    cb = cw[i0:i1]
+    sb = sw[i0:i1]
+    ob = out[i0:i1]
+    for i in range(i1 - i0):
+        c = cb[i]
+        s = sb[i]
+        ob[i] += scale * ((c * yy - s * x) * cs + (c * x + s * yy) * ss)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _quadratic_couple(kind, fpar, w, cw, sw, out):
+    """Pass 2 of a circulant row (``kind = CIRCULANT``) or a dense matrix (O(n^2))."""
+    n = cw.shape[0]
+    scale = fpar[0]
+    cs = fpar[4]
+    ss = fpar[5]
+    if kind == CIRCULANT:
         # S_i = sum_d w_d z_{(i + d) mod n}
         for i in range(n):
             x = 0.0
@@ -256,10 +453,68 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
+    """``out = f(y + h sum_{j < ns} a_j K_j)`` for the deviation equation (fused, one core).
+
+    ``ns = 0`` evaluates ``f(y)``.  ``bc, bs`` are work rows of length
+    :func:`work_len` ``(n)``.
+    """
+    kind = ipar[0]
+    p = ipar[1]
+    n = y.shape[0]
+    nb = (n + BLOCK - 1) // BLOCK
+    for b in range(nb):
+        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs)
+    _accumulate_blocks(bc, bs, nb)
+    if kind == RING:
+        off = nb + 1
+        _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, bc[off:off + SEG],
+                     bs[off:off + SEG])
+    elif kind == COMPLETE:
+        _total_couple(fpar, bc[nb], bs[nb], cw, sw, out, 0, n)
+    else:
+        _quadratic_couple(kind, fpar, w, cw, sw, out)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
+    """:func:`stage_rhs` on numba's threads (same arithmetic, bitwise the same result)."""
+    kind = ipar[0]
+    p = ipar[1]
+    n = y.shape[0]
+    nb = (n + BLOCK - 1) // BLOCK
+    for b in prange(nb):
+        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs)
+    _accumulate_blocks(bc, bs, nb)
+    nch = (n + RESUM - 1) // RESUM
+    if kind == RING:
+        for c in prange(nch):
+            buf = np.empty((2, SEG))
+            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, c * RESUM, min(n, (c + 1) * RESUM),
+                         buf[0], buf[1])
+    elif kind == COMPLETE:
+        x = bc[nb]
+        yy = bs[nb]
+        for c in prange(nch):
+            _total_couple(fpar, x, yy, cw, sw, out, c * RESUM, min(n, (c + 1) * RESUM))
+    else:
+        _quadratic_couple(kind, fpar, w, cw, sw, out)
+
+
+_NO_K = np.zeros((1, 1))
+_NO_A = np.zeros(1)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
-    """``out = f(v)``: the right-hand side at one state."""
-    stage_rhs(ipar, fpar, theta, w, v, np.zeros((1, 1)), np.zeros(1), 0, 0.0, out, cw, sw,
-              bc, bs)
+    """``out = f(v)``: the right-hand side at one state (one core)."""
+    stage_rhs(ipar, fpar, theta, w, v, _NO_K, _NO_A, 0, 0.0, out, cw, sw, bc, bs)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs_into_par(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
+    """``out = f(v)`` on numba's threads (:func:`stage_rhs_par`)."""
+    stage_rhs_par(ipar, fpar, theta, w, v, _NO_K, _NO_A, 0, 0.0, out, cw, sw, bc, bs)
 
 
 # ---------------------------------------------------------------- continuum (FFT path)

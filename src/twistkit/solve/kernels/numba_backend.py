@@ -6,7 +6,7 @@ import numpy as np
 import scipy.fft as sfft
 
 from twistkit.models.base import KernelSpec
-from twistkit.solve.kernels._numba import BLOCK, cl_exp, cl_finish, rhs_into
+from twistkit.solve.kernels._numba import cl_exp, cl_finish, rhs_into, work_len
 
 __all__ = ["NumbaRHS", "NumbaFourierRHS", "make_numba_rhs", "Workspace"]
 
@@ -17,7 +17,7 @@ class Workspace:
     def __init__(self, n: int):
         self.cw = np.empty(n)
         self.sw = np.empty(n)
-        nb = n // BLOCK + 2
+        nb = work_len(n)
         self.bc = np.empty(nb)
         self.bs = np.empty(nb)
 
