@@ -42,6 +42,9 @@ __all__ = [
     "has_kernel",
     "numba_available",
     "O_N2_LIMIT",
+    "PARALLEL_MIN_N",
+    "use_parallel",
+    "kernel_info",
 ]
 
 RHS = Callable[[float, np.ndarray], np.ndarray]
@@ -50,6 +53,17 @@ RHS = Callable[[float, np.ndarray], np.ndarray]
 #: applied by the problem's FFT/BLAS rhs instead of the compiled O(n^2) loop (measured
 #: crossover between 128 and 256 CL modes); the compiled integrators share this limit.
 O_N2_LIMIT = 128
+
+#: Fewest unknowns for which :func:`use_parallel` takes the threaded kernels (the
+#: ``parallel=True`` twins in :mod:`twistkit.solve.kernels._numba` and ``_dop853``); below
+#: it the start of the threads at every evaluation costs more than the other cores gain.
+#: Read at every call, so it can be changed at run time.
+PARALLEL_MIN_N = 50_000
+
+#: One-line description of the compiled sin/cos (reported by :func:`kernel_info`).
+SINCOS_DESCRIPTION = ("fdlibm reduction (pi/2 in 4 parts) + k_sin/k_cos polynomials, branch-free, "
+                      "SIMD-vectorised by LLVM with FMA; <= 2 ulp from NumPy for |u| <= 1e5, "
+                      "libm beyond")
 
 
 @dataclass(frozen=True)
@@ -110,6 +124,70 @@ def make_rhs(problem: Any, backend: str | None = None) -> RHS:
     """
     name = getattr(problem, "backend", None) if backend is None else backend
     return get_backend(name).make_rhs(problem)
+
+
+def use_parallel(n: int) -> bool:
+    """Whether a compiled run of ``n`` unknowns takes the threaded kernels.
+
+    True when ``n >= PARALLEL_MIN_N`` and numba has more than one thread
+    (``numba.get_num_threads()``; set it to 1, e.g. inside Dask workers, and every run is
+    serial).  Off the main thread it also needs a thread-safe threading layer (OpenMP or
+    TBB; numba's ``workqueue`` layer must not be entered from two threads at once).
+
+    Examples
+    --------
+    >>> use_parallel(10)
+    False
+    """
+    if n < PARALLEL_MIN_N:
+        return False
+    import threading
+
+    import numba
+
+    if numba.get_num_threads() < 2:
+        return False
+    if threading.current_thread() is not threading.main_thread():
+        try:
+            layer = numba.threading_layer()
+        except ValueError:  # not started yet: its kind is unknown
+            return False
+        return layer in ("omp", "tbb")
+    return True
+
+
+def kernel_info() -> dict[str, Any]:
+    """How the compiled kernels run here (for benchmark reports).
+
+    Returns
+    -------
+    dict
+        ``svml`` (numba uses Intel SVML), ``threads`` (``numba.get_num_threads()``),
+        ``threading_layer`` (the layer in use, or ``None`` before the first threaded call),
+        ``parallel_threshold`` (:data:`PARALLEL_MIN_N`), ``sincos`` (the sin/cos used),
+        ``cpu`` (LLVM's name of the host CPU).
+
+    Examples
+    --------
+    >>> info = kernel_info()
+    >>> sorted(info)[:3]
+    ['cpu', 'parallel_threshold', 'sincos']
+    """
+    import numba
+
+    try:
+        layer: str | None = numba.threading_layer()
+    except ValueError:
+        layer = None
+    try:
+        import llvmlite.binding as llvm
+
+        cpu = str(llvm.get_host_cpu_name())
+    except Exception:  # pragma: no cover
+        cpu = "unknown"
+    return {"svml": bool(numba.config.USING_SVML), "threads": int(numba.get_num_threads()),
+            "threading_layer": layer, "parallel_threshold": int(PARALLEL_MIN_N),
+            "sincos": SINCOS_DESCRIPTION, "cpu": cpu}
 
 
 def has_kernel(problem: Any) -> bool:

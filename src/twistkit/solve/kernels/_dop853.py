@@ -18,12 +18,14 @@ two cos/sin work rows.
 from __future__ import annotations
 
 import math
+import types
+from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
-from twistkit.solve.kernels._numba import stage_rhs
+from twistkit.solve.kernels._numba import stage_rhs, stage_rhs_par
 
 N_STAGES = _dc.N_STAGES  # 12
 N_EXT = _dc.N_STAGES_EXTENDED  # 16
@@ -51,10 +53,16 @@ STIFF_HLAMB = 6.1
 #: that reset the count (Hairer's 6).
 STIFF_COUNT, NONSTIFF_COUNT = 15, 6
 
+# The right-hand side and the per-step vector operations of _initial_step_py / _advance_py,
+# bound per entry point by _specialise (see the end of the module).
+_stage: Any = None
+_combine: Any = None
+_accept: Any = None
+_finite: Any = None
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
-                 bc, bs):
+
+def _initial_step_py(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
+                     bc, bs):
     """SciPy's ``select_initial_step`` for order 7; ``K[0]`` must hold ``f(y0)``.
 
     Uses ``y1`` and ``K[1]`` as scratch; one right-hand-side evaluation.
@@ -79,7 +87,7 @@ def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, a
     for i in range(n):
         y1[i] = y0[i] + h0 * K[0, i]
     f1 = K[1]
-    stage_rhs(ipar, fpar, theta, w, y1, K, A[0], 0, 0.0, f1, cw, sw, bc, bs)
+    _stage(ipar, fpar, theta, w, y1, K, A[0], np.int64(0), 0.0, f1, cw, sw, bc, bs)
     d2 = 0.0
     for i in range(n):
         sc = atol + abs(y0[i]) * rtol
@@ -92,10 +100,15 @@ def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, a
     return min(100 * h0, h1, interval, max_step)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol,
-            atol, max_step, max_steps, budget, cw, sw, bc, bs):
+def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol,
+                atol, max_step, max_steps, budget, cw, sw, bc, bs):
     """Take up to ``max_steps`` accepted steps; record outputs at ``t_eval`` on the way.
+
+    The right-hand side ``_stage`` (:func:`~twistkit.solve.kernels._numba.stage_rhs` or its
+    threaded twin) and the per-step vector operations ``_combine``, ``_accept``, ``_finite``
+    (:func:`combine`, :func:`accept`, :func:`finite` or their threaded twins) are globals
+    that :func:`_specialise` binds: :func:`advance` runs on one core, :func:`advance_par`
+    on numba's threads, and each is compiled (and cached) only when a run needs it.
 
     ``K[0]`` holds ``f(t, y)`` on entry and on exit (FSAL).  ``fstate = [t, h_abs]``,
     ``istate = [i_eval, nfev, nsteps, nrejected, iasti, nonsti]`` are updated in place.
@@ -142,27 +155,13 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, N_STAGES):
-                stage_rhs(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
-            for i in range(n):
-                acc = 0.0
-                for j in range(N_STAGES):
-                    acc += K[j, i] * B[j]
-                ynew[i] = y[i] + h * acc
-            stage_rhs(ipar, fpar, theta, w, ynew, K, A[0], 0, 0.0, K[N_STAGES], cw, sw, bc, bs)
+                _stage(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
+            e5, e3 = _combine(y, K, h, ynew, rtol, atol)
+            _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[N_STAGES], cw, sw, bc,
+                   bs)
             istate[1] += N_STAGES
-            e5 = 0.0
-            e3 = 0.0
-            for i in range(n):
-                sc = atol + max(abs(y[i]), abs(ynew[i])) * rtol
-                a5 = 0.0
-                a3 = 0.0
-                for j in range(N_STAGES + 1):
-                    a5 += K[j, i] * E5[j]
-                    a3 += K[j, i] * E3[j]
-                a5 /= sc
-                a3 /= sc
-                e5 += a5 * a5
-                e3 += a3 * a3
+            if not _finite(K[N_STAGES]):  # E5[12] = E3[12] = 0: SciPy's 0 * inf = nan error
+                e5 = np.nan
             if e5 == 0.0 and e3 == 0.0:
                 err = 0.0
             else:
@@ -200,8 +199,7 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
                     return TOO_SMALL
                 if not have_extra:
                     for s in range(N_STAGES + 1, N_EXT):
-                        stage_rhs(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc,
-                                  bs)
+                        _stage(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
                     istate[1] += N_EXT - N_STAGES - 1
                     have_extra = True
                 for i in range(n):
@@ -263,9 +261,7 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
                     if istate[5] >= NONSTIFF_COUNT:
                         istate[4] = 0
         # ---- accept
-        for i in range(n):
-            y[i] = ynew[i]
-            K[0, i] = K[N_STAGES, i]
+        _accept(y, ynew, K)
         t = t_new
         istate[2] += 1
     fstate[0] = t
@@ -273,3 +269,121 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
     if t >= t_bound:
         return FINISHED
     return RUNNING
+
+
+# ------------------------------------------------------------ per-step vector operations
+#: Which stages enter ``y_new`` and the error estimates (compile-time constants: the loops
+#: below skip the zero coefficients without a test at run time).
+_USED = (B != 0.0) | (E5[:N_STAGES] != 0.0) | (E3[:N_STAGES] != 0.0)
+assert E5[N_STAGES] == 0.0 and E3[N_STAGES] == 0.0  # f(y_new) does not enter the error
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _combine_one(y, K, h, ynew, rtol, atol, i):
+    """``y_new[i] = y[i] + h sum_j b_j K_j,i``; returns the scaled error terms at ``i``.
+
+    The sums run over the stages in order, so they equal SciPy's ``K.T @ B`` and
+    ``K.T @ E5 / scale`` (``DOP853._estimate_error_norm``) up to the order of BLAS's sum.
+    """
+    acc = 0.0
+    a5 = 0.0
+    a3 = 0.0
+    for j in range(N_STAGES):
+        if _USED[j]:
+            kj = K[j, i]
+            acc += kj * B[j]
+            a5 += kj * E5[j]
+            a3 += kj * E3[j]
+    yn = y[i] + h * acc
+    ynew[i] = yn
+    sc = atol + max(abs(y[i]), abs(yn)) * rtol
+    a5 /= sc
+    a3 /= sc
+    return a5 * a5, a3 * a3
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def combine(y, K, h, ynew, rtol, atol):
+    """``y_new`` and the squared error sums ``(sum err5^2, sum err3^2)`` in one pass."""
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(y.shape[0]):
+        a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
+        e5 += a5
+        e3 += a3
+    return e5, e3
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def combine_par(y, K, h, ynew, rtol, atol):
+    """:func:`combine` on numba's threads (the sums in another order)."""
+    e5 = 0.0
+    e3 = 0.0
+    for i in prange(y.shape[0]):
+        a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
+        e5 += a5
+        e3 += a3
+    return e5, e3
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def accept(y, ynew, K):
+    """``y = y_new``, ``K_0 = f(y_new)`` (FSAL)."""
+    for i in range(y.shape[0]):
+        y[i] = ynew[i]
+        K[0, i] = K[N_STAGES, i]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def accept_par(y, ynew, K):
+    """:func:`accept` on numba's threads."""
+    for i in prange(y.shape[0]):
+        y[i] = ynew[i]
+        K[0, i] = K[N_STAGES, i]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def finite(x):
+    """Whether every entry of ``x`` is finite."""
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += x[i] * 0.0
+    return acc == 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def finite_par(x):
+    """:func:`finite` on numba's threads."""
+    acc = 0.0
+    for i in prange(x.shape[0]):
+        acc += x[i] * 0.0
+    return acc == 0.0
+
+
+# ------------------------------------------------ entry points: one core or numba's threads
+def _specialise(fn, name, **bound):
+    """A copy of the plain function ``fn`` named ``name`` whose globals ``bound`` are fixed.
+
+    Each copy is its own numba dispatcher with its own cache file (named after
+    ``__qualname__``), so a serial run never compiles or loads the threaded code.
+    """
+    glob = dict(fn.__globals__)
+    glob.update(bound)
+    f = types.FunctionType(fn.__code__, glob, name, fn.__defaults__, fn.__closure__)
+    f.__qualname__ = name
+    f.__module__ = fn.__module__
+    f.__doc__ = fn.__doc__
+    return f
+
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+_SERIAL = dict(_stage=stage_rhs, _combine=combine, _accept=accept, _finite=finite)
+_THREADED = dict(_stage=stage_rhs_par, _combine=combine_par, _accept=accept_par,
+                 _finite=finite_par)
+
+#: SciPy's initial step (:func:`_initial_step_py`) on one core / on numba's threads.
+initial_step = njit(**_JIT)(_specialise(_initial_step_py, "initial_step", **_SERIAL))
+initial_step_par = njit(**_JIT)(_specialise(_initial_step_py, "initial_step_par", **_THREADED))
+#: Up to ``max_steps`` accepted steps (:func:`_advance_py`) on one core / on numba's threads.
+advance = njit(**_JIT)(_specialise(_advance_py, "advance", **_SERIAL))
+advance_par = njit(**_JIT)(_specialise(_advance_py, "advance_par", **_THREADED))

@@ -501,20 +501,24 @@ def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
         _quadratic_couple(kind, fpar, w, cw, sw, out)
 
 
-_NO_K = np.zeros((1, 1))
+#: Stage coefficients of an evaluation at the state itself (a global, so read-only as the
+#: rows of DOP853's tableau are: one compiled signature of :func:`stage_rhs` serves both).
 _NO_A = np.zeros(1)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)``: the right-hand side at one state (one core)."""
-    stage_rhs(ipar, fpar, theta, w, v, _NO_K, _NO_A, 0, 0.0, out, cw, sw, bc, bs)
+    # K: any writable 2-d row; ns: an int64 that is not a compile-time literal
+    stage_rhs(ipar, fpar, theta, w, v, out.reshape((1, out.shape[0])), _NO_A, np.int64(0),
+              0.0, out, cw, sw, bc, bs)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into_par(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)`` on numba's threads (:func:`stage_rhs_par`)."""
-    stage_rhs_par(ipar, fpar, theta, w, v, _NO_K, _NO_A, 0, 0.0, out, cw, sw, bc, bs)
+    stage_rhs_par(ipar, fpar, theta, w, v, out.reshape((1, out.shape[0])), _NO_A,
+                  np.int64(0), 0.0, out, cw, sw, bc, bs)
 
 
 # ---------------------------------------------------------------- continuum (FFT path)

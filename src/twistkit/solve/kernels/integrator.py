@@ -20,7 +20,7 @@ import numpy as np
 
 from twistkit.models.base import KernelSpec
 from twistkit.params import DEFAULT_MAX_STEPS
-from twistkit.solve.kernels import O_N2_LIMIT, make_rhs
+from twistkit.solve.kernels import O_N2_LIMIT, make_rhs, use_parallel
 from twistkit.solve.kernels._dop853 import (
     FINISHED,
     N_EXT,
@@ -29,9 +29,11 @@ from twistkit.solve.kernels._dop853 import (
     STIFF,
     TOO_SMALL,
     advance,
+    advance_par,
     initial_step,
+    initial_step_par,
 )
-from twistkit.solve.kernels._numba import rhs_into
+from twistkit.solve.kernels._numba import rhs_into, rhs_into_par
 from twistkit.solve.kernels.numba_backend import Workspace
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status
@@ -56,6 +58,7 @@ def integrate_spec(
     chunk_work: float = 4e5,
     overwrite_y0: bool = False,
     max_steps: int | None = None,
+    parallel: bool | None = None,
 ) -> Solution:
     """Integrate the problem described by ``spec`` from ``y0`` with the compiled DOP853.
 
@@ -78,6 +81,10 @@ def integrate_spec(
         Step limit (default :data:`twistkit.params.DEFAULT_MAX_STEPS`): the run stops with
         ``Status.MAX_STEPS`` when it is reached.  A problem that Hairer's stiffness test
         finds stiff stops with ``Status.STIFF``.
+    parallel : bool, optional
+        Use the threaded kernels (default: :func:`twistkit.solve.kernels.use_parallel`
+        ``(n)``).  Serial and threaded right-hand sides agree bitwise; the error norm is
+        summed in another order, so step sequences agree up to rounding.
 
     Returns
     -------
@@ -99,9 +106,12 @@ def integrate_spec(
     work = Workspace(n)
     args = spec.args()
     wargs = work.args()
-    rhs_into(*args, y, K[0], *wargs)
+    par = use_parallel(n) if parallel is None else bool(parallel)
+    f_into, first_step, adv = ((rhs_into_par, initial_step_par, advance_par) if par
+                               else (rhs_into, initial_step, advance))
+    f_into(*args, y, K[0], *wargs)
     nfev = 1
-    h_abs = initial_step(*args, y, K, ynew, t0, t_bound, float(max_step), rtol, atol, *wargs)
+    h_abs = first_step(*args, y, K, ynew, t0, t_bound, float(max_step), rtol, atol, *wargs)
     nfev += 1
     fstate = np.array([t0, h_abs])
     istate = np.array([0, nfev, 0, 0, 0, 0], dtype=np.int64)
@@ -115,8 +125,8 @@ def integrate_spec(
         left = limit - int(istate[2])
         if left <= 0:
             break
-        code = advance(*args, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
-                       float(max_step), min(chunk, left), limit, *wargs)
+        code = adv(*args, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
+                   float(max_step), min(chunk, left), limit, *wargs)
         if progress is not None:
             progress(float(fstate[0]))
     got = int(istate[0])
@@ -156,7 +166,7 @@ def integrate_spec(
         nsteps=int(istate[2]),
         wall_s=time.perf_counter() - start,
         method=METHOD,
-        extra={"nrejected": int(istate[3]), "kernel": spec.kind},
+        extra={"nrejected": int(istate[3]), "kernel": spec.kind, "parallel": par},
     )
 
 

@@ -6,7 +6,8 @@ import numpy as np
 import scipy.fft as sfft
 
 from twistkit.models.base import KernelSpec
-from twistkit.solve.kernels._numba import cl_exp, cl_finish, rhs_into, work_len
+from twistkit.solve.kernels import use_parallel
+from twistkit.solve.kernels._numba import cl_exp, cl_finish, rhs_into, rhs_into_par, work_len
 
 __all__ = ["NumbaRHS", "NumbaFourierRHS", "make_numba_rhs", "Workspace"]
 
@@ -33,13 +34,17 @@ class NumbaRHS:
     (:func:`twistkit.experiments.ensemble.simulate_ensemble` gives each member its own).
     """
 
-    def __init__(self, spec: KernelSpec):
+    def __init__(self, spec: KernelSpec, parallel: bool | None = None):
         self.spec = spec
         self.n = spec.n
         self.work = Workspace(self.n)
+        self.parallel = parallel
 
     def into(self, v: np.ndarray, out: np.ndarray) -> np.ndarray:
-        rhs_into(*self.spec.args(), v, out, *self.work.args())
+        """``out = f(v)``; threaded when ``parallel`` (default: :func:`use_parallel` ``(n)``,
+        decided at every call)."""
+        par = use_parallel(self.n) if self.parallel is None else self.parallel
+        (rhs_into_par if par else rhs_into)(*self.spec.args(), v, out, *self.work.args())
         return out
 
     def __call__(self, t: float, v: np.ndarray) -> np.ndarray:
