@@ -1,0 +1,168 @@
+"""The vectorised sin/cos, the serial/threaded kernels and their integrator (issue #14).
+
+Independent routes: NumPy's ``np.sin``/``np.cos`` for the sin/cos, the problem's NumPy
+``rhs`` for the fused kernels, SciPy's DOP853 over that NumPy ``rhs`` for the compiled
+integrator (step counts and trajectories), and the serial kernel for the threaded one.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+
+import numpy as np
+import pytest
+from scipy.integrate import DOP853
+
+from twistkit import KuramotoProblem, Params
+
+numba = pytest.importorskip("numba")
+
+import twistkit.solve.kernels as kernels  # noqa: E402
+from twistkit.solve.kernels import _numba as K  # noqa: E402
+from twistkit.solve.kernels.integrator import integrate_spec  # noqa: E402
+from twistkit.solve.kernels.numba_backend import NumbaRHS  # noqa: E402
+
+HARD = dict(q=2, kappa=0.4, sigma=math.pi / 3, b1=0.255, b3=0.5)  # issue #14's hard case
+
+
+def ulp_diff(x: np.ndarray, ref: np.ndarray) -> float:
+    """Largest ``|x - ref|`` in units of the last place of ``ref``."""
+    return float(np.max(np.abs(x - ref) / np.spacing(np.abs(ref))))
+
+
+def test_sincos_within_two_ulp_of_numpy():
+    rng = np.random.default_rng(11)
+    k = np.arange(-60_000, 60_001) * 1.0  # |k pi/2| up to 9.4e4 < SINCOS_FAST_MAX
+    quad = k * (np.pi / 2)
+    u = np.concatenate([
+        rng.uniform(-50.0, 50.0, 100_000),
+        rng.uniform(-K.SINCOS_FAST_MAX, K.SINCOS_FAST_MAX, 100_000),
+        quad, np.nextafter(quad, np.inf), np.nextafter(quad, -np.inf),  # zeros of sin/cos
+        k * (np.pi / 4), np.nextafter(k * (np.pi / 4), np.inf),  # quadrant boundaries
+        [0.0, -0.0, 1e-300, -1e-300, 5e-324],
+    ])
+    c, s = K.sincos(u)
+    assert ulp_diff(c, np.cos(u)) <= K.SINCOS_ULP
+    assert ulp_diff(s, np.sin(u)) <= K.SINCOS_ULP
+    # the ulp bound is not vacuous: one ulp of error at 1 is 2.2e-16 absolute
+    assert np.max(np.abs(c - np.cos(u))) <= 2 * K.SINCOS_ULP * 1.2e-16
+
+
+def test_sincos_fallback_outside_the_fast_range():
+    u = np.array([1.5e5, -3e7, 1e300, np.inf, -np.inf, np.nan, 2.0])
+    c, s = K.sincos(u)
+    with np.errstate(invalid="ignore"):
+        np.testing.assert_array_equal(c, np.cos(u))
+        np.testing.assert_array_equal(s, np.sin(u))
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 assembly")
+def test_sincos_loop_is_vectorised():
+    # a fresh (uncached) compilation of the same source, so that its assembly can be read
+    fresh = numba.njit(fastmath={"contract"}, error_model="numpy")(K._sincos_range.py_func)
+    x = np.linspace(-3.0, 3.0, 64)
+    assert fresh(x.copy(), np.empty(64), 0, 64)
+    asm = "\n".join(fresh.inspect_asm().values())
+    packed = [op for op in ("mulpd", "addpd", "fmadd", "vfnmadd") if op in asm]
+    assert packed, "no packed double-precision arithmetic in the sin/cos loop"
+
+
+def _problems(n, sigma=0.4):
+    out = []
+    for kappa in (0.37, 0.5):  # ring and complete graph
+        p = Params(n=n, q=3, kappa=kappa, sigma=sigma, b1=0.2, b3=0.3)
+        out.append(KuramotoProblem(p, backend="numpy"))
+    return out
+
+
+@pytest.mark.parametrize("n", [50, 3 * K.RESUM + 17])
+def test_serial_and_threaded_rhs_match_numpy_and_each_other(n, monkeypatch):
+    monkeypatch.setattr(kernels, "PARALLEL_MIN_N", 1)  # the threaded path at small n too
+    rng = np.random.default_rng(5)
+    for prob in _problems(n):
+        spec = prob.kernel_spec()
+        for v in (rng.uniform(-np.pi, np.pi, n), 1e-3 * rng.standard_normal(n)):
+            ref = prob.rhs(0.0, v)
+            serial = NumbaRHS(spec, parallel=False)(0.0, v)
+            threaded = NumbaRHS(spec, parallel=True)(0.0, v)
+            auto = NumbaRHS(spec)(0.0, v)  # threshold 1: threaded whenever threads > 1
+            assert np.max(np.abs(serial - ref)) <= 1e-12
+            np.testing.assert_array_equal(threaded, serial)  # same arithmetic, same order
+            np.testing.assert_array_equal(auto, serial)
+
+
+def test_threshold_and_thread_count_choose_the_path(monkeypatch):
+    n = 1000
+    monkeypatch.setattr(kernels, "PARALLEL_MIN_N", n + 1)
+    assert not kernels.use_parallel(n)
+    monkeypatch.setattr(kernels, "PARALLEL_MIN_N", n)
+    threads = numba.get_num_threads()
+    assert kernels.use_parallel(n) == (threads > 1)
+    prob = _problems(n)[0]
+    spec = prob.kernel_spec()
+    v0 = prob.initial_deviation(0)
+    t_eval = np.array([0.0, 2.0])
+    try:
+        numba.set_num_threads(1)
+        assert not kernels.use_parallel(n)
+        assert kernels.kernel_info()["threads"] == 1
+        sol = integrate_spec(spec, v0, t_eval)
+        assert sol.extra["parallel"] is False
+    finally:
+        numba.set_num_threads(threads)
+    if threads > 1:
+        par = integrate_spec(spec, v0, t_eval)
+        assert par.extra["parallel"] is True
+        # the threaded error norm sums in another order: same steps, states within rounding
+        assert abs(par.nsteps - sol.nsteps) <= 1
+        assert np.max(np.abs(par.y[-1] - sol.y[-1])) <= 1e-9
+
+
+def test_kernel_info_keys():
+    info = kernels.kernel_info()
+    assert {"svml", "threads", "threading_layer", "parallel_threshold", "sincos"} <= set(info)
+    assert info["svml"] == bool(numba.config.USING_SVML)
+    assert info["threads"] == numba.get_num_threads()
+    assert info["parallel_threshold"] == kernels.PARALLEL_MIN_N
+    assert isinstance(info["sincos"], str) and info["sincos"]
+
+
+def _scipy(prob, v0, t_end, rtol, atol):
+    solver = DOP853(prob.rhs, 0.0, v0, t_end, rtol=rtol, atol=atol)
+    steps = 0
+    while solver.status == "running":
+        solver.step()
+        steps += 1
+    assert solver.status == "finished"
+    return steps, solver.y
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_hard_case_trajectory_and_steps_match_scipy_dop853(parallel):
+    """Issue #14's hard case (sigma = pi/3, oscillating) on a small ring."""
+    p = Params(n=120, **HARD)
+    prob = KuramotoProblem(p, backend="numpy")
+    v0 = prob.initial_deviation(0)
+    rtol, atol, t_end = 1e-9, 1e-11, 150.0
+    steps, y_ref = _scipy(prob, v0, t_end, rtol, atol)
+    sol = integrate_spec(prob.kernel_spec(), v0, np.array([0.0, t_end]), rtol, atol,
+                         parallel=parallel)
+    assert sol.success and sol.extra["parallel"] is parallel
+    assert abs(sol.nsteps - steps) <= 0.03 * steps
+    # the same method and controller: the step sequences agree up to rounding, so the final
+    # states agree far inside the local tolerance (measured: 1e-14 against 1.5e-10)
+    scale = atol + rtol * np.max(np.abs(y_ref))
+    assert np.max(np.abs(sol.y[-1] - y_ref)) <= 10 * scale
+    assert np.max(np.abs(y_ref)) > 1e-3  # the deviation has not decayed: a real test
+
+
+def test_lean_outputs_need_no_dense_stages():
+    """Outputs only at the ends: no dense-output stages are evaluated (12 per step + 2)."""
+    prob = _problems(200)[0]
+    v0 = prob.initial_deviation(1)
+    sol = integrate_spec(prob.kernel_spec(), v0, np.array([0.0, 20.0]))
+    assert sol.nfev == 12 * (sol.nsteps + sol.extra["nrejected"]) + 2
+    inner = integrate_spec(prob.kernel_spec(), v0, np.linspace(0.0, 20.0, 41))
+    assert inner.nfev > sol.nfev  # outputs inside steps cost the three extra stages
+    np.testing.assert_allclose(inner.y[-1], sol.y[-1], rtol=0, atol=1e-12)
