@@ -57,8 +57,12 @@ STIFF_COUNT, NONSTIFF_COUNT = 15, 6
 # bound per entry point by _specialise (see the end of the module).
 _stage: Any = None
 _combine: Any = None
+_combine_one: Any = None
 _accept: Any = None
 _finite: Any = None
+_AK: Any = None  # stage coefficients by row of K (shape (stages, rows))
+_SLOT: Any = None  # row of K that holds stage j
+_EXTENDED = True  # the layout has the dense-output stages
 
 
 def _initial_step_py(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
@@ -127,7 +131,9 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
     m = t_eval.shape[0]
     t = fstate[0]
     h_abs = fstate[1]
-    extended = K.shape[0] >= N_EXT
+    nrows = K.shape[0]  # a run-time int64: the stage kernel keeps its one signature
+    extended = _EXTENDED and nrows >= N_EXT
+    s12 = _SLOT[N_STAGES]
     for _ in range(max_steps):
         if t >= t_bound:
             fstate[0] = t
@@ -141,6 +147,8 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
         # (a nan h_abs stays nan and stops below)
         accepted = False
         rejected = False
+        stiff_due = (istate[2] + 1) % NSTIFF == 0 or istate[4] > 0
+        stden = 0.0
         h = 0.0
         t_new = t
         while not accepted:
@@ -155,12 +163,20 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, N_STAGES):
-                _stage(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
+                _stage(ipar, fpar, theta, w, y, K, _AK[s], nrows, h, K[_SLOT[s]], cw, sw, bc, bs)
             e5, e3 = _combine(y, K, h, ynew, rtol, atol)
-            _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[N_STAGES], cw, sw, bc,
-                   bs)
+            if stiff_due:  # |y_new - Y_12|^2 now: the lean layout reuses rows for f(y_new)
+                stden = 0.0
+                a12 = A[N_STAGES - 1]
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(N_STAGES - 1):
+                        acc += a12[j] * K[_SLOT[j], i]
+                    y12 = y[i] + h * acc
+                    stden += (ynew[i] - y12) ** 2
+            _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[s12], cw, sw, bc, bs)
             istate[1] += N_STAGES
-            if not _finite(K[N_STAGES]):  # E5[12] = E3[12] = 0: SciPy's 0 * inf = nan error
+            if not _finite(K[s12]):  # E5[12] = E3[12] = 0: SciPy's 0 * inf = nan error
                 e5 = np.nan
             if e5 == 0.0 and e3 == 0.0:
                 err = 0.0
@@ -199,7 +215,8 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
                     return TOO_SMALL
                 if not have_extra:
                     for s in range(N_STAGES + 1, N_EXT):
-                        _stage(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
+                        _stage(ipar, fpar, theta, w, y, K, A[s], nrows, h, K[s], cw, sw, bc,
+                               bs)
                     istate[1] += N_EXT - N_STAGES - 1
                     have_extra = True
                 for i in range(n):
@@ -234,17 +251,11 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
                     row[i] = acc + y[i]
             istate[0] += 1
         # ---- stiffness test (Hairer), before y and K[0] are overwritten
-        if (istate[2] + 1) % NSTIFF == 0 or istate[4] > 0:
+        if stiff_due:
             stnum = 0.0
-            stden = 0.0
-            a12 = A[N_STAGES - 1]
+            s11 = _SLOT[N_STAGES - 1]
             for i in range(n):
-                acc = 0.0
-                for j in range(N_STAGES - 1):
-                    acc += a12[j] * K[j, i]
-                y12 = y[i] + h * acc
-                stnum += (K[N_STAGES, i] - K[N_STAGES - 1, i]) ** 2
-                stden += (ynew[i] - y12) ** 2
+                stnum += (K[s12, i] - K[s11, i]) ** 2
             if stden > 0.0:
                 hlamb = abs(h) * math.sqrt(stnum / stden)
                 if hlamb > STIFF_HLAMB:
@@ -261,7 +272,7 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
                     if istate[5] >= NONSTIFF_COUNT:
                         istate[4] = 0
         # ---- accept
-        _accept(y, ynew, K)
+        _accept(y, ynew, K, s12)
         t = t_new
         istate[2] += 1
     fstate[0] = t
@@ -278,19 +289,19 @@ _USED = (B != 0.0) | (E5[:N_STAGES] != 0.0) | (E3[:N_STAGES] != 0.0)
 assert E5[N_STAGES] == 0.0 and E3[N_STAGES] == 0.0  # f(y_new) does not enter the error
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def _combine_one(y, K, h, ynew, rtol, atol, i):
+def _combine_one_py(y, K, h, ynew, rtol, atol, i):
     """``y_new[i] = y[i] + h sum_j b_j K_j,i``; returns the scaled error terms at ``i``.
 
-    The sums run over the stages in order, so they equal SciPy's ``K.T @ B`` and
-    ``K.T @ E5 / scale`` (``DOP853._estimate_error_norm``) up to the order of BLAS's sum.
+    The sums run over the stages in order (stage ``j`` in row ``_SLOT[j]`` of ``K``), so they
+    equal SciPy's ``K.T @ B`` and ``K.T @ E5 / scale`` (``DOP853._estimate_error_norm``) up
+    to the order of BLAS's sum.
     """
     acc = 0.0
     a5 = 0.0
     a3 = 0.0
     for j in range(N_STAGES):
         if _USED[j]:
-            kj = K[j, i]
+            kj = K[_SLOT[j], i]
             acc += kj * B[j]
             a5 += kj * E5[j]
             a3 += kj * E3[j]
@@ -302,8 +313,7 @@ def _combine_one(y, K, h, ynew, rtol, atol, i):
     return a5 * a5, a3 * a3
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def combine(y, K, h, ynew, rtol, atol):
+def _combine_py(y, K, h, ynew, rtol, atol):
     """``y_new`` and the squared error sums ``(sum err5^2, sum err3^2)`` in one pass."""
     e5 = 0.0
     e3 = 0.0
@@ -314,9 +324,8 @@ def combine(y, K, h, ynew, rtol, atol):
     return e5, e3
 
 
-@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def combine_par(y, K, h, ynew, rtol, atol):
-    """:func:`combine` on numba's threads (the sums in another order)."""
+def _combine_par_py(y, K, h, ynew, rtol, atol):
+    """:func:`_combine_py` on numba's threads (the sums in another order)."""
     e5 = 0.0
     e3 = 0.0
     for i in prange(y.shape[0]):
@@ -327,19 +336,19 @@ def combine_par(y, K, h, ynew, rtol, atol):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def accept(y, ynew, K):
-    """``y = y_new``, ``K_0 = f(y_new)`` (FSAL)."""
+def accept(y, ynew, K, s12):
+    """``y = y_new``, ``K_0 = f(y_new)`` (FSAL; ``f(y_new)`` is in row ``s12``)."""
     for i in range(y.shape[0]):
         y[i] = ynew[i]
-        K[0, i] = K[N_STAGES, i]
+        K[0, i] = K[s12, i]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def accept_par(y, ynew, K):
+def accept_par(y, ynew, K, s12):
     """:func:`accept` on numba's threads."""
     for i in prange(y.shape[0]):
         y[i] = ynew[i]
-        K[0, i] = K[N_STAGES, i]
+        K[0, i] = K[s12, i]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -377,13 +386,56 @@ def _specialise(fn, name, **bound):
 
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
-_SERIAL = dict(_stage=stage_rhs, _combine=combine, _accept=accept, _finite=finite)
-_THREADED = dict(_stage=stage_rhs_par, _combine=combine_par, _accept=accept_par,
-                 _finite=finite_par)
+
+#: Row layouts of the stages ``K``.  ``full``: stage j in row j, 16 rows with the three
+#: dense-output stages.  ``lean`` (no output inside a step): 10 rows, a stage's row reused
+#: once the stage is no longer needed (stage 1 only feeds stage 2, stage 2 stages 3-4, and
+#: stages 1-4 enter neither y_new nor the error estimates; f(y_new) takes stage 3's row).
+FULL_SLOT = np.arange(N_EXT)
+LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 9, 3])
+LEAN_ROWS = 10
+
+
+def _row_table(slot, rows):
+    """``A`` re-indexed by rows: ``T[s, slot[j]] = A[s, j]`` for the stages ``j < s``."""
+    table = np.zeros((N_STAGES, rows))
+    for st in range(N_STAGES):
+        for j in range(st):
+            if A[st, j] != 0.0:
+                assert table[st, slot[j]] == 0.0 and slot[j] != slot[st]  # rows do not clash
+                table[st, slot[j]] = A[st, j]
+    return table
+
+
+_LAYOUTS = {"full": dict(_AK=np.ascontiguousarray(A), _SLOT=FULL_SLOT, _EXTENDED=True),
+            "lean": dict(_AK=_row_table(LEAN_SLOT, LEAN_ROWS), _SLOT=LEAN_SLOT, _EXTENDED=False)}
+# a stage's row is free when it is overwritten: checked for the lean layout at import time
+for _j, _last in ((1, 2), (2, 4)):
+    assert not _USED[_j] and all(A[st, _j] == 0.0 for st in range(_last + 1, N_STAGES))
+assert not _USED[3] and not _USED[4]
+
+_ENTRY: dict[str, Any] = {}
+for _name, _lay in _LAYOUTS.items():
+    _one = njit(**_JIT)(_specialise(_combine_one_py, f"combine_one_{_name}", _SLOT=_lay["_SLOT"]))
+    _ser = dict(_stage=stage_rhs, _accept=accept, _finite=finite,
+                _combine=njit(**_JIT)(_specialise(_combine_py, f"combine_{_name}",
+                                                  _combine_one=_one)))
+    _thr = dict(_stage=stage_rhs_par, _accept=accept_par, _finite=finite_par,
+                _combine=njit(parallel=True, **_JIT)(_specialise(
+                    _combine_par_py, f"combine_{_name}_par", _combine_one=_one)))
+    _sfx = "" if _name == "full" else "_lean"
+    _ENTRY["advance" + _sfx] = njit(**_JIT)(_specialise(_advance_py, "advance" + _sfx,
+                                                         **_ser, **_lay))
+    _ENTRY["advance" + _sfx + "_par"] = njit(**_JIT)(_specialise(
+        _advance_py, "advance" + _sfx + "_par", **_thr, **_lay))
 
 #: SciPy's initial step (:func:`_initial_step_py`) on one core / on numba's threads.
-initial_step = njit(**_JIT)(_specialise(_initial_step_py, "initial_step", **_SERIAL))
-initial_step_par = njit(**_JIT)(_specialise(_initial_step_py, "initial_step_par", **_THREADED))
-#: Up to ``max_steps`` accepted steps (:func:`_advance_py`) on one core / on numba's threads.
-advance = njit(**_JIT)(_specialise(_advance_py, "advance", **_SERIAL))
-advance_par = njit(**_JIT)(_specialise(_advance_py, "advance_par", **_THREADED))
+initial_step = njit(**_JIT)(_specialise(_initial_step_py, "initial_step", _stage=stage_rhs))
+initial_step_par = njit(**_JIT)(_specialise(_initial_step_py, "initial_step_par",
+                                            _stage=stage_rhs_par))
+#: Up to ``max_steps`` accepted steps (:func:`_advance_py`): full layout (dense output
+#: possible) or lean layout (outputs only at step ends), on one core or numba's threads.
+advance = _ENTRY["advance"]
+advance_par = _ENTRY["advance_par"]
+advance_lean = _ENTRY["advance_lean"]
+advance_lean_par = _ENTRY["advance_lean_par"]

@@ -5,8 +5,9 @@ contract.
 (so progress is reported and Ctrl-C is honoured between chunks); the compiled code releases
 the GIL, so several runs proceed in parallel on threads (:mod:`twistkit.experiments.ensemble`).
 
-Memory: the state, the candidate state, 13 stage rows (16 when an output time falls strictly
-inside a step and the dense output is needed), two cos/sin rows and the requested outputs;
+Memory: the state, the candidate state, 10 stage rows (16 when an output time falls strictly
+inside a step and the dense output is needed: :data:`~twistkit.solve.kernels._dop853.LEAN_SLOT`
+says which rows the lean layout reuses), two cos/sin rows and the requested outputs;
 nothing of size ``n`` is allocated per step.
 """
 
@@ -23,12 +24,14 @@ from twistkit.params import DEFAULT_MAX_STEPS
 from twistkit.solve.kernels import O_N2_LIMIT, make_rhs, use_parallel
 from twistkit.solve.kernels._dop853 import (
     FINISHED,
+    LEAN_ROWS,
     N_EXT,
-    N_STAGES,
     RUNNING,
     STIFF,
     TOO_SMALL,
     advance,
+    advance_lean,
+    advance_lean_par,
     advance_par,
     initial_step,
     initial_step_par,
@@ -100,15 +103,20 @@ def integrate_spec(
         raise ValueError(f"y0 has shape {y.shape}, the problem has {n} unknowns")
     t0, t_bound = float(t_eval[0]), float(t_eval[-1])
     interior = bool(np.any((t_eval > t0) & (t_eval < t_bound)))
-    K = np.empty((N_EXT if interior else N_STAGES + 1, n))
+    # stage rows: all 16 when an output falls inside a step (dense output), else the lean
+    # layout's 10 (rows of stages no longer needed are reused)
+    K = np.empty((N_EXT if interior else LEAN_ROWS, n))
     ynew = np.empty(n)
     yout = np.empty((len(t_eval), n))
     work = Workspace(n)
     args = spec.args()
     wargs = work.args()
     par = use_parallel(n) if parallel is None else bool(parallel)
-    f_into, first_step, adv = ((rhs_into_par, initial_step_par, advance_par) if par
-                               else (rhs_into, initial_step, advance))
+    f_into, first_step = (rhs_into_par, initial_step_par) if par else (rhs_into, initial_step)
+    if interior:
+        adv = advance_par if par else advance
+    else:
+        adv = advance_lean_par if par else advance_lean
     f_into(*args, y, K[0], *wargs)
     nfev = 1
     h_abs = first_step(*args, y, K, ynew, t0, t_bound, float(max_step), rtol, atol, *wargs)
