@@ -60,6 +60,7 @@ _combine: Any = None
 _combine_one: Any = None
 _accept: Any = None
 _finite: Any = None
+_first_step: Any = None
 _AK: Any = None  # stage coefficients by row of K (shape (stages, rows))
 _SLOT: Any = None  # row of K that holds stage j
 _EXTENDED = True  # the layout has the dense-output stages
@@ -114,7 +115,10 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
     that :func:`_specialise` binds: :func:`advance` runs on one core, :func:`advance_par`
     on numba's threads, and each is compiled (and cached) only when a run needs it.
 
-    ``K[0]`` holds ``f(t, y)`` on entry and on exit (FSAL).  ``fstate = [t, h_abs]``,
+    ``K[0]`` holds ``f(t, y)`` on exit (FSAL) and on entry, except on the first call
+    (``istate[1] = 0`` evaluations so far), which computes it and the initial step (SciPy's
+    ``select_initial_step``, :func:`_initial_step_py`) itself: one compiled function per run,
+    so its right-hand side is compiled into one caller only.  ``fstate = [t, h_abs]``,
     ``istate = [i_eval, nfev, nsteps, nrejected, iasti, nonsti]`` are updated in place.
     Returns :data:`RUNNING`, :data:`FINISHED`, :data:`TOO_SMALL` or :data:`STIFF`.
 
@@ -134,6 +138,11 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
     nrows = K.shape[0]  # a run-time int64: the stage kernel keeps its one signature
     extended = _EXTENDED and nrows >= N_EXT
     s12 = _SLOT[N_STAGES]
+    if istate[1] == 0:  # first call: K[0] = f(y0) and SciPy's initial step (two evaluations)
+        _stage(ipar, fpar, theta, w, y, K, A[0], np.int64(0), 0.0, K[0], cw, sw, bc, bs)
+        h_abs = _first_step(ipar, fpar, theta, w, y, K, ynew, t, t_bound, max_step, rtol, atol,
+                            cw, sw, bc, bs)
+        istate[1] = 2
     for _ in range(max_steps):
         if t >= t_bound:
             fstate[0] = t
@@ -414,13 +423,20 @@ for _j, _last in ((1, 2), (2, 4)):
     assert not _USED[_j] and all(A[st, _j] == 0.0 for st in range(_last + 1, N_STAGES))
 assert not _USED[3] and not _USED[4]
 
+#: SciPy's initial step (:func:`_initial_step_py`), inlined into the advance functions.
+_INLINE = dict(inline="always", nogil=True, error_model="numpy")
+_first_serial = njit(**_INLINE)(_specialise(_initial_step_py, "initial_step", _stage=stage_rhs))
+_first_threaded = njit(**_INLINE)(_specialise(_initial_step_py, "initial_step_par",
+                                              _stage=stage_rhs_par))
+
 _ENTRY: dict[str, Any] = {}
 for _name, _lay in _LAYOUTS.items():
     _one = njit(**_JIT)(_specialise(_combine_one_py, f"combine_one_{_name}", _SLOT=_lay["_SLOT"]))
-    _ser = dict(_stage=stage_rhs, _accept=accept, _finite=finite,
+    _ser = dict(_stage=stage_rhs, _accept=accept, _finite=finite, _first_step=_first_serial,
                 _combine=njit(**_JIT)(_specialise(_combine_py, f"combine_{_name}",
                                                   _combine_one=_one)))
     _thr = dict(_stage=stage_rhs_par, _accept=accept_par, _finite=finite_par,
+                _first_step=_first_threaded,
                 _combine=njit(parallel=True, **_JIT)(_specialise(
                     _combine_par_py, f"combine_{_name}_par", _combine_one=_one)))
     _sfx = "" if _name == "full" else "_lean"
@@ -429,10 +445,6 @@ for _name, _lay in _LAYOUTS.items():
     _ENTRY["advance" + _sfx + "_par"] = njit(**_JIT)(_specialise(
         _advance_py, "advance" + _sfx + "_par", **_thr, **_lay))
 
-#: SciPy's initial step (:func:`_initial_step_py`) on one core / on numba's threads.
-initial_step = njit(**_JIT)(_specialise(_initial_step_py, "initial_step", _stage=stage_rhs))
-initial_step_par = njit(**_JIT)(_specialise(_initial_step_py, "initial_step_par",
-                                            _stage=stage_rhs_par))
 #: Up to ``max_steps`` accepted steps (:func:`_advance_py`): full layout (dense output
 #: possible) or lean layout (outputs only at step ends), on one core or numba's threads.
 advance = _ENTRY["advance"]

@@ -501,9 +501,12 @@ def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
         _quadratic_couple(kind, fpar, w, cw, sw, out)
 
 
-#: Stage coefficients of an evaluation at the state itself (a global, so read-only as the
-#: rows of DOP853's tableau are: one compiled signature of :func:`stage_rhs` serves both).
-_NO_A = np.zeros(1)
+#: Stage coefficients of an evaluation at the state itself, read-only as the rows of
+#: DOP853's tableau are (one compiled signature of :func:`stage_rhs` serves both; pass it
+#: with ``ns = 0`` and any 2-d row as ``K`` when calling :func:`stage_rhs` from Python).
+NO_STAGES = np.zeros(1)
+NO_STAGES.setflags(write=False)
+_NO_A = NO_STAGES
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -33,10 +33,8 @@ from twistkit.solve.kernels._dop853 import (
     advance_lean,
     advance_lean_par,
     advance_par,
-    initial_step,
-    initial_step_par,
 )
-from twistkit.solve.kernels._numba import rhs_into, rhs_into_par
+from twistkit.solve.kernels._numba import NO_STAGES, stage_rhs
 from twistkit.solve.kernels.numba_backend import Workspace
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status
@@ -112,17 +110,13 @@ def integrate_spec(
     args = spec.args()
     wargs = work.args()
     par = use_parallel(n) if parallel is None else bool(parallel)
-    f_into, first_step = (rhs_into_par, initial_step_par) if par else (rhs_into, initial_step)
     if interior:
         adv = advance_par if par else advance
     else:
         adv = advance_lean_par if par else advance_lean
-    f_into(*args, y, K[0], *wargs)
-    nfev = 1
-    h_abs = first_step(*args, y, K, ynew, t0, t_bound, float(max_step), rtol, atol, *wargs)
-    nfev += 1
-    fstate = np.array([t0, h_abs])
-    istate = np.array([0, nfev, 0, 0, 0, 0], dtype=np.int64)
+    # the first call of adv evaluates f(y0) and chooses the initial step (istate[1] = 0)
+    fstate = np.array([t0, 0.0])
+    istate = np.array([0, 0, 0, 0, 0, 0], dtype=np.int64)
     chunk = max(1, int(chunk_work / n))
     limit = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
     code = FINISHED if t_bound <= t0 else 0
@@ -157,7 +151,7 @@ def integrate_spec(
         else:
             with np.errstate(all="ignore"):
                 f = np.empty(n)
-                rhs_into(*args, y, f, *wargs)
+                stage_rhs(*args, y, f.reshape(1, n), NO_STAGES, 0, 0.0, f, *wargs)
             finite = bool(np.all(np.isfinite(f)) and np.all(np.isfinite(y)))
             status = Status.SOLVER_FAILED if finite else Status.NONFINITE
             why = "no step size met the tolerances" if finite else (

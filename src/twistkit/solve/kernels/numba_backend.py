@@ -7,7 +7,14 @@ import scipy.fft as sfft
 
 from twistkit.models.base import KernelSpec
 from twistkit.solve.kernels import use_parallel
-from twistkit.solve.kernels._numba import cl_exp, cl_finish, rhs_into, rhs_into_par, work_len
+from twistkit.solve.kernels._numba import (
+    NO_STAGES,
+    cl_exp,
+    cl_finish,
+    stage_rhs,
+    stage_rhs_par,
+    work_len,
+)
 
 __all__ = ["NumbaRHS", "NumbaFourierRHS", "make_numba_rhs", "Workspace"]
 
@@ -43,8 +50,13 @@ class NumbaRHS:
     def into(self, v: np.ndarray, out: np.ndarray) -> np.ndarray:
         """``out = f(v)``; threaded when ``parallel`` (default: :func:`use_parallel` ``(n)``,
         decided at every call)."""
+        if not (out.flags.c_contiguous and out.dtype == np.float64):
+            out[...] = self.into(v, np.empty(self.n))
+            return out
         par = use_parallel(self.n) if self.parallel is None else self.parallel
-        (rhs_into_par if par else rhs_into)(*self.spec.args(), v, out, *self.work.args())
+        # the stage kernel itself (the integrators' signature: nothing more to compile)
+        (stage_rhs_par if par else stage_rhs)(*self.spec.args(), v, out.reshape(1, self.n),
+                                              NO_STAGES, 0, 0.0, out, *self.work.args())
         return out
 
     def __call__(self, t: float, v: np.ndarray) -> np.ndarray:
