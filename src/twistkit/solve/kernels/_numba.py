@@ -35,9 +35,17 @@ row, flattened dense matrix, or empty).
 from __future__ import annotations
 
 import math
+import os
 
-import numpy as np
-from numba import njit, prange
+# The threaded kernels start a parallel region several times per evaluation.  GNU OpenMP's
+# default active wait (threads spin between regions) is ruinous when the cores are shared
+# (measured on a loaded 2-core machine: n = 2e5, 134 ns per oscillator and evaluation
+# against 17 with passive waiting).  Passive unless the user chose otherwise; it has to be
+# set before numba starts its threading layer (at the first threaded call).
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import numpy as np  # noqa: E402
+from numba import njit, prange  # noqa: E402
 
 RING = 0
 COMPLETE = 1
