@@ -45,6 +45,7 @@ __all__ = [
     "PARALLEL_MIN_N",
     "use_parallel",
     "kernel_info",
+    "warm_up",
 ]
 
 RHS = Callable[[float, np.ndarray], np.ndarray]
@@ -188,6 +189,48 @@ def kernel_info() -> dict[str, Any]:
     return {"svml": bool(numba.config.USING_SVML), "threads": int(numba.get_num_threads()),
             "threading_layer": layer, "parallel_threshold": int(PARALLEL_MIN_N),
             "sincos": SINCOS_DESCRIPTION, "cpu": cpu}
+
+
+def warm_up(parallel: bool | None = None) -> dict[str, float]:
+    """Compile (or load) the compiled integrator's entry points into numba's disk cache.
+
+    A fresh checkout compiles them on its first run (seconds); calling this once after
+    installing (``python -c "import twistkit.solve.kernels as k; k.warm_up()"``) moves that
+    cost out of the first simulation.  ``parallel``: also the threaded variants (default:
+    when numba has more than one thread).
+
+    Returns
+    -------
+    dict
+        Seconds spent per entry point (near zero when the cache was already warm).
+
+    Examples
+    --------
+    >>> times = warm_up(parallel=False)
+    >>> sorted(times)
+    ['advance', 'advance_lean']
+    """
+    import time
+
+    import numba
+
+    from twistkit.models.network import KuramotoProblem
+    from twistkit.params import Params
+    from twistkit.solve.kernels.integrator import integrate_spec
+
+    threaded = numba.get_num_threads() > 1 if parallel is None else bool(parallel)
+    prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
+    spec = prob.kernel_spec()
+    assert spec is not None
+    y0 = prob.initial_deviation(0)
+    out: dict[str, float] = {}
+    for par in (False, True) if threaded else (False,):
+        for name, t_eval in (("advance", np.array([0.0, 0.5, 1.0])),
+                             ("advance_lean", np.array([0.0, 1.0]))):
+            t0 = time.perf_counter()
+            integrate_spec(spec, y0, t_eval, parallel=par)
+            out[name + ("_par" if par else "")] = time.perf_counter() - t0
+    return out
 
 
 def has_kernel(problem: Any) -> bool:
