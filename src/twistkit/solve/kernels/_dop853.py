@@ -214,9 +214,11 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
             row = yout[istate[0]]
             x = (te - t) / h
             if x == 0.0:
-                row[:] = y
+                for i in range(n):  # explicit loops: no overlap test, no temporary
+                    row[i] = y[i]
             elif te == t_new:
-                row[:] = ynew
+                for i in range(n):
+                    row[i] = ynew[i]
             else:
                 if not extended:  # caller allocated no extra stages: cannot interpolate
                     fstate[0] = t
