@@ -166,3 +166,57 @@ def test_lean_outputs_need_no_dense_stages():
     inner = integrate_spec(prob.kernel_spec(), v0, np.linspace(0.0, 20.0, 41))
     assert inner.nfev > sol.nfev  # outputs inside steps cost the three extra stages
     np.testing.assert_allclose(inner.y[-1], sol.y[-1], rtol=0, atol=1e-12)
+
+
+# ----------------------------------------------------------------- ahead-of-time library
+def _native_or_skip():
+    from twistkit.solve.kernels import _native
+
+    if not _native.sys.platform.startswith("linux") or _native.shutil.which("cc") is None:
+        pytest.skip("the native library needs Linux and a C compiler")
+    path = _native.build()
+    assert path is not None and path.is_file()
+    fn = _native.load()
+    assert fn is not None
+    return _native
+
+
+@pytest.mark.parametrize("outputs", ["ends", "inside"])
+def test_native_library_is_bitwise_the_numba_integrator(outputs):
+    _native_or_skip()
+    p = Params(n=300, **HARD)
+    prob = KuramotoProblem(p, backend="numpy")
+    v0 = prob.initial_deviation(2)
+    t_eval = np.array([0.0, 30.0]) if outputs == "ends" else np.linspace(0.0, 30.0, 31)
+    nat = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=False)
+    ref = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=False,
+                         native=False)
+    assert nat.extra["native"] is True and ref.extra["native"] is False
+    assert (nat.nfev, nat.nsteps, nat.status) == (ref.nfev, ref.nsteps, ref.status)
+    np.testing.assert_array_equal(nat.y, ref.y)  # the same compiled code
+
+
+def test_native_simulation_does_not_start_numba(tmp_path):
+    import subprocess
+    import sys
+
+    _native_or_skip()
+    code = ("import sys, twistkit as tk; "
+            "r = tk.simulate(tk.Params(n=200, q=2, kappa=0.4, b1=0.55, b3=0.5), "
+            "tk.RunSettings(t_end=5.0)); "
+            "print(r.solution.extra['native'], 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=tmp_path)
+    assert out.stdout.split() == ["True", "False"]
+
+
+def test_native_switch_and_key(monkeypatch):
+    native = _native_or_skip()
+    monkeypatch.setenv("TWISTKIT_NATIVE", "0")
+    assert native.load() is None
+    prob = _problems(100)[0]
+    sol = integrate_spec(prob.kernel_spec(), prob.initial_deviation(0), np.array([0.0, 1.0]))
+    assert sol.extra["native"] is False
+    monkeypatch.delenv("TWISTKIT_NATIVE")
+    # the library's name follows the kernel sources: an edited kernel is a different library
+    assert native._key() in str(native.library_path())

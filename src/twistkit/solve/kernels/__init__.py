@@ -191,22 +191,26 @@ def kernel_info() -> dict[str, Any]:
             "sincos": SINCOS_DESCRIPTION, "cpu": cpu}
 
 
-def warm_up(parallel: bool | None = None) -> dict[str, float]:
-    """Compile (or load) the compiled integrator's entry points into numba's disk cache.
+def warm_up(parallel: bool | None = None, native: bool = True) -> dict[str, float]:
+    """Compile the integrator's entry points into numba's disk cache, and the native library.
 
-    A fresh checkout compiles them on its first run (seconds); calling this once after
-    installing (``python -c "import twistkit.solve.kernels as k; k.warm_up()"``) moves that
-    cost out of the first simulation.  ``parallel``: also the threaded variants (default:
-    when numba has more than one thread).
+    A fresh checkout compiles them on its first run (about ten seconds); running this once
+    after installing (``python -m twistkit.solve.kernels.warmup``) moves that cost out of
+    the first simulation.  ``parallel``: also the threaded variants (default: when numba
+    has more than one thread).  ``native``: also build the ahead-of-time library of the
+    serial integrator (:mod:`twistkit.solve.kernels._native`), which later processes load
+    with ctypes instead of starting numba (first-call overhead about 10 ms instead of
+    0.2-0.3 s).
 
     Returns
     -------
     dict
-        Seconds spent per entry point (near zero when the cache was already warm).
+        Seconds spent per entry point (near zero when already warm), and ``native`` when
+        the library was built or found.
 
     Examples
     --------
-    >>> times = warm_up(parallel=False)
+    >>> times = warm_up(parallel=False, native=False)
     >>> sorted(times)
     ['advance', 'advance_lean']
     """
@@ -228,8 +232,14 @@ def warm_up(parallel: bool | None = None) -> dict[str, float]:
         for name, t_eval in (("advance", np.array([0.0, 0.5, 1.0])),
                              ("advance_lean", np.array([0.0, 1.0]))):
             t0 = time.perf_counter()
-            integrate_spec(spec, y0, t_eval, parallel=par)
+            integrate_spec(spec, y0, t_eval, parallel=par, native=False)
             out[name + ("_par" if par else "")] = time.perf_counter() - t0
+    if native:
+        from twistkit.solve.kernels._native import build
+
+        t0 = time.perf_counter()
+        if build() is not None:
+            out["native"] = time.perf_counter() - t0
     return out
 
 

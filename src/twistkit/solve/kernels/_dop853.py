@@ -41,8 +41,16 @@ MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
-#: Status codes returned by :func:`advance`.
-RUNNING, FINISHED, TOO_SMALL, STIFF = 0, 1, 2, 3
+# status codes of advance, and the row counts (shared with numba-free callers)
+from twistkit.solve.kernels._layout import (  # noqa: E402, F401
+    FINISHED,
+    LEAN_ROWS,
+    RUNNING,
+    STIFF,
+    TOO_SMALL,
+)
+
+assert N_EXT == 16  # _layout.N_EXT
 
 #: Hairer's stiffness test (DOP853, ``NSTIFF``): every this many accepted steps, and on every
 #: step after a positive test.
@@ -404,7 +412,6 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 #: stages 1-4 enter neither y_new nor the error estimates; f(y_new) takes stage 3's row).
 FULL_SLOT = np.arange(N_EXT)
 LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 9, 3])
-LEAN_ROWS = 10
 
 
 def _row_table(slot, rows):

@@ -23,8 +23,8 @@ circulant row (O(n^2), used for the CL on small grids and for circulant
 Two entry points per operation: :func:`stage_rhs` / :func:`rhs_into` run on one core;
 :func:`stage_rhs_par` / :func:`rhs_into_par` (``parallel=True``) spread the blocks of pass 1
 and the :data:`RESUM`-aligned chunks of pass 2 over numba's threads.  Both do the same
-arithmetic in the same order, so their results are bitwise equal; :func:`use_parallel`
-says which one a run of ``n`` unknowns takes.
+arithmetic in the same order, so their results are bitwise equal;
+:func:`twistkit.solve.kernels.use_parallel` says which one a run of ``n`` unknowns takes.
 
 Parameters travel in three arrays so every kernel has one signature (one compilation,
 cached on disk by ``cache=True``): ``ipar = [kind, p, n]``, ``fpar = [scale, drift, b1,
@@ -47,30 +47,16 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 import numpy as np  # noqa: E402
 from numba import njit, prange  # noqa: E402
 
+from twistkit.solve.kernels._layout import BLOCK, RESUM, SEG, work_len  # noqa: E402, F401
+
 RING = 0
 COMPLETE = 1
 CIRCULANT = 2
 DENSE = 3
 
-#: Block length of the block sums used to re-sum the sliding window.
-BLOCK = 256
-#: The sliding window sum is recomputed from the block prefix sums at every multiple of
-#: RESUM (also where the parallel chunks of pass 2 start, so serial and parallel agree).
-RESUM = 4096
-#: Nodes per piece of the ring's pass 2 (the work rows ``bc, bs`` carry 2 x SEG scratch).
-SEG = 1024
-#: Fewest unknowns for which :func:`use_parallel` takes the threaded kernels (measured:
-#: below it the thread start-up of each call costs more than the second core gains).
-PARALLEL_MIN_N = 40_000
-
 #: numba options of the kernels: floating-point contraction (FMA) only; no reassociation,
 #: no finite-math assumptions.
 _FM = {"contract"}
-
-
-def work_len(n: int) -> int:
-    """Length of the work rows ``bc, bs`` for ``n`` nodes (block sums and ring scratch)."""
-    return n // BLOCK + 2 + SEG
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -22,20 +22,16 @@ import numpy as np
 from twistkit.models.base import KernelSpec
 from twistkit.params import DEFAULT_MAX_STEPS
 from twistkit.solve.kernels import O_N2_LIMIT, make_rhs, use_parallel
-from twistkit.solve.kernels._dop853 import (
+from twistkit.solve.kernels._layout import (
     FINISHED,
     LEAN_ROWS,
     N_EXT,
     RUNNING,
     STIFF,
     TOO_SMALL,
-    advance,
-    advance_lean,
-    advance_lean_par,
-    advance_par,
+    work_len,
 )
-from twistkit.solve.kernels._numba import NO_STAGES, stage_rhs
-from twistkit.solve.kernels.numba_backend import Workspace
+from twistkit.solve.kernels._native import load as load_native
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status
 
@@ -60,6 +56,7 @@ def integrate_spec(
     overwrite_y0: bool = False,
     max_steps: int | None = None,
     parallel: bool | None = None,
+    native: bool = True,
 ) -> Solution:
     """Integrate the problem described by ``spec`` from ``y0`` with the compiled DOP853.
 
@@ -86,6 +83,10 @@ def integrate_spec(
         Use the threaded kernels (default: :func:`twistkit.solve.kernels.use_parallel`
         ``(n)``).  Serial and threaded right-hand sides agree bitwise; the error norm is
         summed in another order, so step sequences agree up to rounding.
+    native : bool
+        A serial run uses the ahead-of-time library of :mod:`twistkit.solve.kernels._native`
+        when it has been built (same compiled code, bitwise the same results, no numba
+        start-up); False keeps numba.
 
     Returns
     -------
@@ -106,14 +107,26 @@ def integrate_spec(
     K = np.empty((N_EXT if interior else LEAN_ROWS, n))
     ynew = np.empty(n)
     yout = np.empty((len(t_eval), n))
-    work = Workspace(n)
+    nw = work_len(n)
+    wargs = (np.empty(n), np.empty(n), np.empty(nw), np.empty(nw))  # cw, sw, bc, bs
     args = spec.args()
-    wargs = work.args()
     par = use_parallel(n) if parallel is None else bool(parallel)
-    if interior:
-        adv = advance_par if par else advance
+    native_fn = load_native() if native and not par else None
+    adv: Callable[..., int]
+    if native_fn is not None:  # the ahead-of-time library: numba is not even imported
+        adv = _native_advance(native_fn, not interior)
     else:
-        adv = advance_lean_par if par else advance_lean
+        from twistkit.solve.kernels._dop853 import (
+            advance,
+            advance_lean,
+            advance_lean_par,
+            advance_par,
+        )
+
+        if interior:
+            adv = advance_par if par else advance
+        else:
+            adv = advance_lean_par if par else advance_lean
     # the first call of adv evaluates f(y0) and chooses the initial step (istate[1] = 0)
     fstate = np.array([t0, 0.0])
     istate = np.array([0, 0, 0, 0, 0, 0], dtype=np.int64)
@@ -150,6 +163,8 @@ def integrate_spec(
             t_out, y_out = t_out[:first_bad], y_out[:first_bad]
         else:
             with np.errstate(all="ignore"):
+                from twistkit.solve.kernels._numba import NO_STAGES, stage_rhs
+
                 f = np.empty(n)
                 stage_rhs(*args, y, f.reshape(1, n), NO_STAGES, 0, 0.0, f, *wargs)
             finite = bool(np.all(np.isfinite(f)) and np.all(np.isfinite(y)))
@@ -168,8 +183,32 @@ def integrate_spec(
         nsteps=int(istate[2]),
         wall_s=time.perf_counter() - start,
         method=METHOD,
-        extra={"nrejected": int(istate[3]), "kernel": spec.kind, "parallel": par},
+        extra={"nrejected": int(istate[3]), "kernel": spec.kind, "parallel": par,
+               "native": native_fn is not None},
     )
+
+
+def _native_advance(fn: Callable[..., int], lean: bool) -> Callable[..., int]:
+    """:func:`~twistkit.solve.kernels._dop853.advance` (or ``advance_lean``) by the
+    ahead-of-time library :mod:`twistkit.solve.kernels._native` (same arguments)."""
+
+    def ptr(a: np.ndarray) -> int:
+        return int(a.ctypes.data)
+
+    def adv(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
+            max_step, max_steps, budget, cw, sw, bc, bs):
+        arrays = (ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, cw, sw, bc, bs)
+        for a in arrays:  # the C entry point trusts these: check once per call
+            if not a.flags.c_contiguous or a.dtype != (np.int64 if a is ipar or a is istate
+                                                        else np.float64):
+                raise ValueError("native kernels need C-contiguous int64/float64 arrays")
+        n = y.shape[0]
+        return int(fn(int(lean), ptr(ipar), ptr(fpar), ptr(theta), ptr(w), w.shape[0], ptr(y),
+                      ptr(ynew), ptr(K), K.shape[0], ptr(t_eval), t_eval.shape[0], ptr(yout),
+                      ptr(fstate), ptr(istate), t_bound, rtol, atol, max_step, max_steps, budget,
+                      ptr(cw), ptr(sw), ptr(bc), ptr(bs), bc.shape[0], n))
+
+    return adv
 
 
 def dop853_numba(

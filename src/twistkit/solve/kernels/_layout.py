@@ -1,0 +1,34 @@
+"""Constants shared by the compiled kernels and their callers (this module imports no numba).
+
+The integrator (:mod:`twistkit.solve.kernels.integrator`) and the ahead-of-time copies of
+the kernels (:mod:`twistkit.solve.kernels._native`) need the sizes of the work rows and the
+status codes without importing numba, whose start-up costs a few tenths of a second.
+"""
+
+from __future__ import annotations
+
+#: Block length of the block sums used to re-sum the sliding window.
+BLOCK = 256
+#: The sliding window sum is recomputed from the block prefix sums at every multiple of
+#: RESUM (also where the parallel chunks of pass 2 start, so serial and parallel agree).
+RESUM = 4096
+#: Nodes per piece of the ring's pass 2 (the work rows ``bc, bs`` carry 2 x SEG scratch).
+SEG = 1024
+
+#: Status codes returned by the compiled ``advance`` functions.
+RUNNING, FINISHED, TOO_SMALL, STIFF = 0, 1, 2, 3
+#: Stage rows of DOP853 with its dense-output stages (Hairer's 16).
+N_EXT = 16
+#: Stage rows of the lean layout (no output inside a step; ``_dop853.LEAN_SLOT``).
+LEAN_ROWS = 10
+
+
+def work_len(n: int) -> int:
+    """Length of the work rows ``bc, bs`` for ``n`` nodes (block sums and ring scratch).
+
+    Examples
+    --------
+    >>> work_len(1000) == 1000 // BLOCK + 2 + SEG
+    True
+    """
+    return n // BLOCK + 2 + SEG
