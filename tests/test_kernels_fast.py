@@ -220,3 +220,21 @@ def test_native_switch_and_key(monkeypatch):
     monkeypatch.delenv("TWISTKIT_NATIVE")
     # the library's name follows the kernel sources: an edited kernel is a different library
     assert native._key() in str(native.library_path())
+
+
+@pytest.mark.skipif(not platform.system() == "Linux", reason="the native path is Linux only")
+def test_ensure_built_tries_once_and_remembers_a_failure(tmp_path, monkeypatch):
+    from twistkit.solve.kernels import _native
+
+    calls = []
+    monkeypatch.setattr(_native, "_cache_dirs", lambda: [tmp_path])
+    monkeypatch.setattr(_native, "build", lambda quiet=True: calls.append(1))  # fails: None
+    monkeypatch.setattr(_native, "_LOADED", {})
+    monkeypatch.delenv("TWISTKIT_NATIVE", raising=False)
+    _native.ensure_built()
+    _native.ensure_built()  # the same process: no second attempt
+    assert calls == [1]
+    assert list(tmp_path.glob("*.failed"))
+    monkeypatch.setattr(_native, "_LOADED", {})
+    _native.ensure_built()  # another process: the marker stops it
+    assert calls == [1]

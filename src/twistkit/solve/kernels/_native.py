@@ -31,12 +31,13 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-__all__ = ["build", "load", "library_path", "available"]
+__all__ = ["build", "load", "library_path", "available", "ensure_built"]
 
 _HERE = Path(__file__).resolve().parent
 _SOURCES = ("_layout.py", "_numba.py", "_dop853.py", "_native.py")
@@ -70,6 +71,7 @@ _KNOWN = {"numba_nextafter", "NRT_Free", "NRT_MemInfo_call_dtor", "numba_do_rais
 
 _ENTRY = "twistkit_advance"
 _LOADED: dict[str, Any] = {}
+_BUILD_LOCK = threading.Lock()
 
 
 def _cpu_id() -> str:
@@ -258,3 +260,46 @@ def load() -> Callable[..., int] | None:
             fn = None
     _LOADED["fn"] = fn
     return fn
+
+
+def ensure_built() -> None:
+    """Build the library once if it is missing (called after a serial run used numba).
+
+    At most one attempt per process; across processes a lock file lets one build while the
+    others go on with numba, and a marker file remembers a failed build (no compiler, an
+    unknown run-time symbol) so that it is not retried for the same sources.
+    ``TWISTKIT_NATIVE=0`` switches this off.
+    """
+    if os.environ.get("TWISTKIT_NATIVE", "1") == "0" or not sys.platform.startswith("linux"):
+        return
+    if _LOADED.get("fn") is not None or _LOADED.get("tried"):
+        return
+    with _BUILD_LOCK:
+        if _LOADED.get("tried"):
+            return
+        _LOADED["tried"] = True
+        import fcntl
+
+        for d in _cache_dirs():
+            try:
+                d.mkdir(parents=True, exist_ok=True)
+                lock = open(d / "twistkit_kernels.lock", "w")  # noqa: SIM115
+            except OSError:
+                continue
+            break
+        else:
+            return
+        with lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                return  # another process is building it
+            marker = d / f"twistkit_kernels_{_key()}.failed"
+            if marker.exists():
+                return
+            if build() is None:
+                try:
+                    marker.touch()
+                except OSError:
+                    pass
+            _LOADED.pop("fn", None)  # the next load() opens the new library

@@ -31,6 +31,7 @@ from twistkit.solve.kernels._layout import (
     TOO_SMALL,
     work_len,
 )
+from twistkit.solve.kernels._native import ensure_built
 from twistkit.solve.kernels._native import load as load_native
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status
@@ -174,7 +175,7 @@ def integrate_spec(
             )
             msg = (f"{METHOD} stopped at t = {float(fstate[0]):g} of {t_bound:g}: "
                    f"required step size is less than spacing between numbers ({why})")
-    return Solution(
+    sol = Solution(
         t=t_out,
         y=y_out,
         status=status,
@@ -186,6 +187,9 @@ def integrate_spec(
         extra={"nrejected": int(istate[3]), "kernel": spec.kind, "parallel": par,
                "native": native_fn is not None},
     )
+    if native and not par and native_fn is None:
+        ensure_built()  # once (seconds): later processes skip numba's start-up
+    return sol
 
 
 def _native_advance(fn: Callable[..., int], lean: bool) -> Callable[..., int]:
