@@ -12,8 +12,8 @@ costs about a millisecond and imports no numba.
 
 The library's name carries a hash of the kernel sources, of numba's and llvmlite's
 versions and of the CPU, so an edited kernel or another machine never loads a stale copy.
-It lives next to numba's own cache (``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` of this
-package, else a user cache folder).  Building needs a C compiler (``cc``); without one, or
+It lives next to numba's own cache (``NUMBA_CACHE_DIR`` alone if set, else ``__pycache__`` of
+this package, else a user cache folder).  Building needs a C compiler (``cc``); without one, or
 on any error, :func:`build` returns ``None`` and the integrator keeps using numba.
 
 The compiled code calls a few numba run-time helpers: ``numba_nextafter`` (the step-size
@@ -104,13 +104,13 @@ def _key() -> str:
 
 
 def _cache_dirs() -> list[Path]:
-    dirs = []
+    """``NUMBA_CACHE_DIR`` alone when set (as numba does), else ``__pycache__`` here, else a
+    user cache folder."""
     env = os.environ.get("NUMBA_CACHE_DIR")
     if env:
-        dirs.append(Path(env))
-    dirs.append(_HERE / "__pycache__")
-    dirs.append(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "twistkit")
-    return dirs
+        return [Path(env)]
+    return [_HERE / "__pycache__",
+            Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "twistkit"]
 
 
 def library_path() -> Path | None:
