@@ -38,11 +38,14 @@ import math
 import os
 
 # The threaded kernels start a parallel region several times per evaluation.  GNU OpenMP's
-# default active wait (threads spin between regions) is ruinous when the cores are shared
-# (measured on a loaded 2-core machine: n = 2e5, 134 ns per oscillator and evaluation
-# against 17 with passive waiting).  Passive unless the user chose otherwise; it has to be
-# set before numba starts its threading layer (at the first threaded call).
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# default wait (threads spin some 300000 times between regions) is ruinous when the cores
+# are shared: measured on a loaded 2-core machine, n = 2e5, 134 ns per oscillator and
+# evaluation against 17 with passive waiting.  A short spin (GOMP_SPINCOUNT = 10000) keeps
+# the quick hand-over between the back-to-back regions of one evaluation (measured, n = 1e5:
+# 2.7 ns/oscillator against 3.2 passive) without the collapse.  Only when the user set
+# neither; it must be set before numba starts its threading layer (first threaded call).
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["GOMP_SPINCOUNT"] = "10000"
 
 import numpy as np  # noqa: E402
 from numba import njit, prange  # noqa: E402
