@@ -238,3 +238,14 @@ def test_ensure_built_tries_once_and_remembers_a_failure(tmp_path, monkeypatch):
     monkeypatch.setattr(_native, "_LOADED", {})
     _native.ensure_built()  # another process: the marker stops it
     assert calls == [1]
+
+
+def test_short_work_rows_still_give_the_right_rhs():
+    """Work rows sized as before the ring scratch existed (n // BLOCK + 2) still work."""
+    prob = _problems(5000)[0]
+    spec = prob.kernel_spec()
+    v = np.random.default_rng(9).uniform(-np.pi, np.pi, 5000)
+    out = np.empty(5000)
+    nb = 5000 // K.BLOCK + 2
+    K.rhs_into(*spec.args(), v, out, np.empty(5000), np.empty(5000), np.empty(nb), np.empty(nb))
+    assert np.max(np.abs(out - prob.rhs(0.0, v))) <= 1e-12

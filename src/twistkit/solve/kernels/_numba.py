@@ -465,8 +465,12 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
     _accumulate_blocks(bc, bs, nb)
     if kind == RING:
         off = nb + 1
-        _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, bc[off:off + SEG],
-                     bs[off:off + SEG])
+        if bc.shape[0] >= off + SEG and bs.shape[0] >= off + SEG:
+            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, bc[off:off + SEG],
+                         bs[off:off + SEG])
+        else:  # work rows without the scratch (not from work_len): a scratch of our own
+            buf = np.empty((2, SEG))
+            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, buf[0], buf[1])
     elif kind == COMPLETE:
         _total_couple(fpar, bc[nb], bs[nb], cw, sw, out, 0, n)
     else:
