@@ -12,7 +12,15 @@ checks trajectories and step counts.
 
 Every stage is one call of the fused :func:`~twistkit.solve.kernels._numba.stage_rhs`, so the
 only arrays of size ``n`` are the state, the candidate state, the stage rows ``K`` and the
-two cos/sin work rows.
+two cos/sin work rows.  ``y_new`` and both error estimates are formed in one pass over the
+stages (:func:`_combine_py`).
+
+One source, four compiled entry points (:func:`_specialise` binds the right-hand side, the
+vector operations and the row layout): :data:`advance` (16 stage rows: dense output),
+:data:`advance_lean` (10 rows, :data:`LEAN_SLOT`: outputs only at step ends) and their
+threaded twins :data:`advance_par`, :data:`advance_lean_par`.  Each is compiled and cached
+only when a run needs it; the serial two also go into the ahead-of-time library of
+:mod:`twistkit.solve.kernels._native`.
 """
 
 from __future__ import annotations
