@@ -17,8 +17,10 @@ this package, else a user cache folder).  Building needs a C compiler (``cc``); 
 on any error, :func:`build` returns ``None`` and the integrator keeps using numba.
 
 The compiled code calls a few numba run-time helpers: ``numba_nextafter`` (the step-size
-floor) is given its C definition; the others serve only exception paths that these kernels
-never take (no allocation, no raising) and abort the process if reached.
+floor) is given its C definition; the others serve only paths that the integrator never
+takes (raising; allocating the ring's scratch, which the integrator's work rows always
+carry) and abort the process if reached.  A library whose object code needs any other
+numba symbol is refused (:func:`_undefined_ok`), and numba stays in charge.
 """
 
 from __future__ import annotations
@@ -62,12 +64,13 @@ UNREACHABLE(numba_runtime_build_excinfo_struct)
 UNREACHABLE(numba_unpickle)
 UNREACHABLE(NRT_Allocate)
 UNREACHABLE(NRT_MemInfo_alloc)
+UNREACHABLE(NRT_MemInfo_alloc_aligned)
 """
 #: Symbols the stubs define; the library is refused if its object code needs another one
 #: that is neither in the C library nor in Python's C API.
 _KNOWN = {"numba_nextafter", "NRT_Free", "NRT_MemInfo_call_dtor", "numba_do_raise",
           "numba_gil_ensure", "numba_gil_release", "numba_runtime_build_excinfo_struct",
-          "numba_unpickle", "NRT_Allocate", "NRT_MemInfo_alloc"}
+          "numba_unpickle", "NRT_Allocate", "NRT_MemInfo_alloc", "NRT_MemInfo_alloc_aligned"}
 
 _ENTRY = "twistkit_advance"
 _LOADED: dict[str, Any] = {}
