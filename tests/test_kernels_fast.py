@@ -114,9 +114,9 @@ def test_threshold_and_thread_count_choose_the_path(monkeypatch):
     if threads > 1:
         par = integrate_spec(spec, v0, t_eval)
         assert par.extra["parallel"] is True
-        # the threaded error norm sums in another order: same steps, states within rounding
-        assert abs(par.nsteps - sol.nsteps) <= 1
-        assert np.max(np.abs(par.y[-1] - sol.y[-1])) <= 1e-9
+        # the same arithmetic in the same order: bitwise the same run, whatever the threads
+        assert (par.nsteps, par.nfev) == (sol.nsteps, sol.nfev)
+        np.testing.assert_array_equal(par.y, sol.y)
 
 
 def test_kernel_info_keys():
@@ -249,3 +249,18 @@ def test_short_work_rows_still_give_the_right_rhs():
     nb = 5000 // K.BLOCK + 2
     K.rhs_into(*spec.args(), v, out, np.empty(5000), np.empty(5000), np.empty(nb), np.empty(nb))
     assert np.max(np.abs(out - prob.rhs(0.0, v))) <= 1e-12
+
+
+@pytest.mark.parametrize("outputs", ["ends", "inside"])
+def test_threaded_integration_is_bitwise_the_serial_one(outputs):
+    """Several RESUM chunks: the threaded rhs and error norm reproduce the serial run."""
+    n = 3 * K.RESUM + 17
+    prob = KuramotoProblem(Params(n=n, **HARD), backend="numpy")
+    v0 = prob.initial_deviation(4)
+    t_eval = np.array([0.0, 3.0]) if outputs == "ends" else np.linspace(0.0, 3.0, 7)
+    ser = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=False,
+                         native=False)
+    par = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=True)
+    assert ser.success and par.extra["parallel"] is True
+    assert (par.nsteps, par.nfev) == (ser.nsteps, ser.nfev)
+    np.testing.assert_array_equal(par.y, ser.y)

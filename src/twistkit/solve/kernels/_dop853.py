@@ -53,6 +53,7 @@ ERROR_EXPONENT = -1.0 / 8.0
 from twistkit.solve.kernels._layout import (  # noqa: E402, F401
     FINISHED,
     LEAN_ROWS,
+    RESUM,
     RUNNING,
     STIFF,
     TOO_SMALL,
@@ -341,24 +342,46 @@ def _combine_one_py(y, K, h, ynew, rtol, atol, i):
 
 
 def _combine_py(y, K, h, ynew, rtol, atol):
-    """``y_new`` and the squared error sums ``(sum err5^2, sum err3^2)`` in one pass."""
+    """``y_new`` and the squared error sums ``(sum err5^2, sum err3^2)`` in one pass.
+
+    Summed per chunk of :data:`RESUM` nodes, then over the chunks in order: the threaded
+    twin sums the same chunks on its threads, so both give bitwise the same error norm and
+    hence the same steps, whatever the number of threads.
+    """
+    n = y.shape[0]
     e5 = 0.0
     e3 = 0.0
-    for i in range(y.shape[0]):
-        a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
-        e5 += a5
-        e3 += a3
+    for c in range((n + RESUM - 1) // RESUM):
+        p5 = 0.0
+        p3 = 0.0
+        for i in range(c * RESUM, min(n, (c + 1) * RESUM)):
+            a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
+            p5 += a5
+            p3 += a3
+        e5 += p5
+        e3 += p3
     return e5, e3
 
 
 def _combine_par_py(y, K, h, ynew, rtol, atol):
-    """:func:`_combine_py` on numba's threads (the sums in another order)."""
+    """:func:`_combine_py` on numba's threads (the same chunks, the same sums)."""
+    n = y.shape[0]
+    nch = (n + RESUM - 1) // RESUM
+    part = np.empty((nch, 2))
+    for c in prange(nch):
+        p5 = 0.0
+        p3 = 0.0
+        for i in range(c * RESUM, min(n, (c + 1) * RESUM)):
+            a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
+            p5 += a5
+            p3 += a3
+        part[c, 0] = p5
+        part[c, 1] = p3
     e5 = 0.0
     e3 = 0.0
-    for i in prange(y.shape[0]):
-        a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
-        e5 += a5
-        e3 += a3
+    for c in range(nch):
+        e5 += part[c, 0]
+        e3 += part[c, 1]
     return e5, e3
 
 

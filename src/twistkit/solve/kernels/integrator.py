@@ -82,8 +82,8 @@ def integrate_spec(
         finds stiff stops with ``Status.STIFF``.
     parallel : bool, optional
         Use the threaded kernels (default: :func:`twistkit.solve.kernels.use_parallel`
-        ``(n)``).  Serial and threaded right-hand sides agree bitwise; the error norm is
-        summed in another order, so step sequences agree up to rounding.
+        ``(n)``).  Serial and threaded runs do the same arithmetic in the same order:
+        bitwise the same results, whatever the number of threads.
     native : bool
         A serial run uses the ahead-of-time library of :mod:`twistkit.solve.kernels._native`
         when it has been built (same compiled code, bitwise the same results, no numba
