@@ -12,18 +12,28 @@ checks trajectories and step counts.
 
 Every stage is one call of the fused :func:`~twistkit.solve.kernels._numba.stage_rhs`, so the
 only arrays of size ``n`` are the state, the candidate state, the stage rows ``K`` and the
-two cos/sin work rows.
+two cos/sin work rows.  ``y_new`` and both error estimates are formed in one pass over the
+stages (:func:`_combine_py`).
+
+One source, four compiled entry points (:func:`_specialise` binds the right-hand side, the
+vector operations and the row layout): :data:`advance` (16 stage rows: dense output),
+:data:`advance_lean` (10 rows, :data:`LEAN_SLOT`: outputs only at step ends) and their
+threaded twins :data:`advance_par`, :data:`advance_lean_par`.  Each is compiled and cached
+only when a run needs it; the serial two also go into the ahead-of-time library of
+:mod:`twistkit.solve.kernels._native`.
 """
 
 from __future__ import annotations
 
 import math
+import types
+from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
-from twistkit.solve.kernels._numba import stage_rhs
+from twistkit.solve.kernels._numba import stage_rhs, stage_rhs_par
 
 N_STAGES = _dc.N_STAGES  # 12
 N_EXT = _dc.N_STAGES_EXTENDED  # 16
@@ -39,8 +49,17 @@ MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
-#: Status codes returned by :func:`advance`.
-RUNNING, FINISHED, TOO_SMALL, STIFF = 0, 1, 2, 3
+# status codes of advance, and the row counts (shared with numba-free callers)
+from twistkit.solve.kernels._layout import (  # noqa: E402, F401
+    FINISHED,
+    LEAN_ROWS,
+    RESUM,
+    RUNNING,
+    STIFF,
+    TOO_SMALL,
+)
+
+assert N_EXT == 16  # _layout.N_EXT
 
 #: Hairer's stiffness test (DOP853, ``NSTIFF``): every this many accepted steps, and on every
 #: step after a positive test.
@@ -51,10 +70,21 @@ STIFF_HLAMB = 6.1
 #: that reset the count (Hairer's 6).
 STIFF_COUNT, NONSTIFF_COUNT = 15, 6
 
+# The right-hand side and the per-step vector operations of _initial_step_py / _advance_py,
+# bound per entry point by _specialise (see the end of the module).
+_stage: Any = None
+_combine: Any = None
+_combine_one: Any = None
+_accept: Any = None
+_finite: Any = None
+_first_step: Any = None
+_AK: Any = None  # stage coefficients by row of K (shape (stages, rows))
+_SLOT: Any = None  # row of K that holds stage j
+_EXTENDED = True  # the layout has the dense-output stages
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
-                 bc, bs):
+
+def _initial_step_py(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
+                     bc, bs):
     """SciPy's ``select_initial_step`` for order 7; ``K[0]`` must hold ``f(y0)``.
 
     Uses ``y1`` and ``K[1]`` as scratch; one right-hand-side evaluation.
@@ -79,7 +109,7 @@ def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, a
     for i in range(n):
         y1[i] = y0[i] + h0 * K[0, i]
     f1 = K[1]
-    stage_rhs(ipar, fpar, theta, w, y1, K, A[0], 0, 0.0, f1, cw, sw, bc, bs)
+    _stage(ipar, fpar, theta, w, y1, K, A[0], np.int64(0), 0.0, f1, cw, sw, bc, bs)
     d2 = 0.0
     for i in range(n):
         sc = atol + abs(y0[i]) * rtol
@@ -92,12 +122,20 @@ def initial_step(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, a
     return min(100 * h0, h1, interval, max_step)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol,
-            atol, max_step, max_steps, budget, cw, sw, bc, bs):
+def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol,
+                atol, max_step, max_steps, budget, cw, sw, bc, bs):
     """Take up to ``max_steps`` accepted steps; record outputs at ``t_eval`` on the way.
 
-    ``K[0]`` holds ``f(t, y)`` on entry and on exit (FSAL).  ``fstate = [t, h_abs]``,
+    The right-hand side ``_stage`` (:func:`~twistkit.solve.kernels._numba.stage_rhs` or its
+    threaded twin) and the per-step vector operations ``_combine``, ``_accept``, ``_finite``
+    (:func:`combine`, :func:`accept`, :func:`finite` or their threaded twins) are globals
+    that :func:`_specialise` binds: :func:`advance` runs on one core, :func:`advance_par`
+    on numba's threads, and each is compiled (and cached) only when a run needs it.
+
+    ``K[0]`` holds ``f(t, y)`` on exit (FSAL) and on entry, except on the first call
+    (``istate[1] = 0`` evaluations so far), which computes it and the initial step (SciPy's
+    ``select_initial_step``, :func:`_initial_step_py`) itself: one compiled function per run,
+    so its right-hand side is compiled into one caller only.  ``fstate = [t, h_abs]``,
     ``istate = [i_eval, nfev, nsteps, nrejected, iasti, nonsti]`` are updated in place.
     Returns :data:`RUNNING`, :data:`FINISHED`, :data:`TOO_SMALL` or :data:`STIFF`.
 
@@ -114,7 +152,14 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
     m = t_eval.shape[0]
     t = fstate[0]
     h_abs = fstate[1]
-    extended = K.shape[0] >= N_EXT
+    nrows = K.shape[0]  # a run-time int64: the stage kernel keeps its one signature
+    extended = _EXTENDED and nrows >= N_EXT
+    s12 = _SLOT[N_STAGES]
+    if istate[1] == 0:  # first call: K[0] = f(y0) and SciPy's initial step (two evaluations)
+        _stage(ipar, fpar, theta, w, y, K, A[0], np.int64(0), 0.0, K[0], cw, sw, bc, bs)
+        h_abs = _first_step(ipar, fpar, theta, w, y, K, ynew, t, t_bound, max_step, rtol, atol,
+                            cw, sw, bc, bs)
+        istate[1] = 2
     for _ in range(max_steps):
         if t >= t_bound:
             fstate[0] = t
@@ -128,6 +173,8 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
         # (a nan h_abs stays nan and stops below)
         accepted = False
         rejected = False
+        stiff_due = (istate[2] + 1) % NSTIFF == 0 or istate[4] > 0
+        stden = 0.0
         h = 0.0
         t_new = t
         while not accepted:
@@ -142,27 +189,21 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, N_STAGES):
-                stage_rhs(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc, bs)
-            for i in range(n):
-                acc = 0.0
-                for j in range(N_STAGES):
-                    acc += K[j, i] * B[j]
-                ynew[i] = y[i] + h * acc
-            stage_rhs(ipar, fpar, theta, w, ynew, K, A[0], 0, 0.0, K[N_STAGES], cw, sw, bc, bs)
+                _stage(ipar, fpar, theta, w, y, K, _AK[s], nrows, h, K[_SLOT[s]], cw, sw, bc, bs)
+            e5, e3 = _combine(y, K, h, ynew, rtol, atol)
+            if stiff_due:  # |y_new - Y_12|^2 now: the lean layout reuses rows for f(y_new)
+                stden = 0.0
+                a12 = A[N_STAGES - 1]
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(N_STAGES - 1):
+                        acc += a12[j] * K[_SLOT[j], i]
+                    y12 = y[i] + h * acc
+                    stden += (ynew[i] - y12) ** 2
+            _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[s12], cw, sw, bc, bs)
             istate[1] += N_STAGES
-            e5 = 0.0
-            e3 = 0.0
-            for i in range(n):
-                sc = atol + max(abs(y[i]), abs(ynew[i])) * rtol
-                a5 = 0.0
-                a3 = 0.0
-                for j in range(N_STAGES + 1):
-                    a5 += K[j, i] * E5[j]
-                    a3 += K[j, i] * E3[j]
-                a5 /= sc
-                a3 /= sc
-                e5 += a5 * a5
-                e3 += a3 * a3
+            if not _finite(K[s12]):  # E5[12] = E3[12] = 0: SciPy's 0 * inf = nan error
+                e5 = np.nan
             if e5 == 0.0 and e3 == 0.0:
                 err = 0.0
             else:
@@ -190,9 +231,11 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
             row = yout[istate[0]]
             x = (te - t) / h
             if x == 0.0:
-                row[:] = y
+                for i in range(n):  # explicit loops: no overlap test, no temporary
+                    row[i] = y[i]
             elif te == t_new:
-                row[:] = ynew
+                for i in range(n):
+                    row[i] = ynew[i]
             else:
                 if not extended:  # caller allocated no extra stages: cannot interpolate
                     fstate[0] = t
@@ -200,8 +243,8 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
                     return TOO_SMALL
                 if not have_extra:
                     for s in range(N_STAGES + 1, N_EXT):
-                        stage_rhs(ipar, fpar, theta, w, y, K, A[s], s, h, K[s], cw, sw, bc,
-                                  bs)
+                        _stage(ipar, fpar, theta, w, y, K, A[s], nrows, h, K[s], cw, sw, bc,
+                               bs)
                     istate[1] += N_EXT - N_STAGES - 1
                     have_extra = True
                 for i in range(n):
@@ -236,17 +279,11 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
                     row[i] = acc + y[i]
             istate[0] += 1
         # ---- stiffness test (Hairer), before y and K[0] are overwritten
-        if (istate[2] + 1) % NSTIFF == 0 or istate[4] > 0:
+        if stiff_due:
             stnum = 0.0
-            stden = 0.0
-            a12 = A[N_STAGES - 1]
+            s11 = _SLOT[N_STAGES - 1]
             for i in range(n):
-                acc = 0.0
-                for j in range(N_STAGES - 1):
-                    acc += a12[j] * K[j, i]
-                y12 = y[i] + h * acc
-                stnum += (K[N_STAGES, i] - K[N_STAGES - 1, i]) ** 2
-                stden += (ynew[i] - y12) ** 2
+                stnum += (K[s12, i] - K[s11, i]) ** 2
             if stden > 0.0:
                 hlamb = abs(h) * math.sqrt(stnum / stden)
                 if hlamb > STIFF_HLAMB:
@@ -263,9 +300,7 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
                     if istate[5] >= NONSTIFF_COUNT:
                         istate[4] = 0
         # ---- accept
-        for i in range(n):
-            y[i] = ynew[i]
-            K[0, i] = K[N_STAGES, i]
+        _accept(y, ynew, K, s12)
         t = t_new
         istate[2] += 1
     fstate[0] = t
@@ -273,3 +308,186 @@ def advance(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bo
     if t >= t_bound:
         return FINISHED
     return RUNNING
+
+
+# ------------------------------------------------------------ per-step vector operations
+#: Which stages enter ``y_new`` and the error estimates (compile-time constants: the loops
+#: below skip the zero coefficients without a test at run time).
+_USED = (B != 0.0) | (E5[:N_STAGES] != 0.0) | (E3[:N_STAGES] != 0.0)
+assert E5[N_STAGES] == 0.0 and E3[N_STAGES] == 0.0  # f(y_new) does not enter the error
+
+
+def _combine_one_py(y, K, h, ynew, rtol, atol, i):
+    """``y_new[i] = y[i] + h sum_j b_j K_j,i``; returns the scaled error terms at ``i``.
+
+    The sums run over the stages in order (stage ``j`` in row ``_SLOT[j]`` of ``K``), so they
+    equal SciPy's ``K.T @ B`` and ``K.T @ E5 / scale`` (``DOP853._estimate_error_norm``) up
+    to the order of BLAS's sum.
+    """
+    acc = 0.0
+    a5 = 0.0
+    a3 = 0.0
+    for j in range(N_STAGES):
+        if _USED[j]:
+            kj = K[_SLOT[j], i]
+            acc += kj * B[j]
+            a5 += kj * E5[j]
+            a3 += kj * E3[j]
+    yn = y[i] + h * acc
+    ynew[i] = yn
+    sc = atol + max(abs(y[i]), abs(yn)) * rtol
+    a5 /= sc
+    a3 /= sc
+    return a5 * a5, a3 * a3
+
+
+def _combine_py(y, K, h, ynew, rtol, atol):
+    """``y_new`` and the squared error sums ``(sum err5^2, sum err3^2)`` in one pass.
+
+    Summed per chunk of :data:`RESUM` nodes, then over the chunks in order: the threaded
+    twin sums the same chunks on its threads, so both give bitwise the same error norm and
+    hence the same steps, whatever the number of threads.
+    """
+    n = y.shape[0]
+    e5 = 0.0
+    e3 = 0.0
+    for c in range((n + RESUM - 1) // RESUM):
+        p5 = 0.0
+        p3 = 0.0
+        for i in range(c * RESUM, min(n, (c + 1) * RESUM)):
+            a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
+            p5 += a5
+            p3 += a3
+        e5 += p5
+        e3 += p3
+    return e5, e3
+
+
+def _combine_par_py(y, K, h, ynew, rtol, atol):
+    """:func:`_combine_py` on numba's threads (the same chunks, the same sums)."""
+    n = y.shape[0]
+    nch = (n + RESUM - 1) // RESUM
+    part = np.empty((nch, 2))
+    for c in prange(nch):
+        p5 = 0.0
+        p3 = 0.0
+        for i in range(c * RESUM, min(n, (c + 1) * RESUM)):
+            a5, a3 = _combine_one(y, K, h, ynew, rtol, atol, i)
+            p5 += a5
+            p3 += a3
+        part[c, 0] = p5
+        part[c, 1] = p3
+    e5 = 0.0
+    e3 = 0.0
+    for c in range(nch):
+        e5 += part[c, 0]
+        e3 += part[c, 1]
+    return e5, e3
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def accept(y, ynew, K, s12):
+    """``y = y_new``, ``K_0 = f(y_new)`` (FSAL; ``f(y_new)`` is in row ``s12``)."""
+    for i in range(y.shape[0]):
+        y[i] = ynew[i]
+        K[0, i] = K[s12, i]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def accept_par(y, ynew, K, s12):
+    """:func:`accept` on numba's threads."""
+    for i in prange(y.shape[0]):
+        y[i] = ynew[i]
+        K[0, i] = K[s12, i]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def finite(x):
+    """Whether every entry of ``x`` is finite."""
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += x[i] * 0.0
+    return acc == 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def finite_par(x):
+    """:func:`finite` on numba's threads."""
+    acc = 0.0
+    for i in prange(x.shape[0]):
+        acc += x[i] * 0.0
+    return acc == 0.0
+
+
+# ------------------------------------------------ entry points: one core or numba's threads
+def _specialise(fn, name, **bound):
+    """A copy of the plain function ``fn`` named ``name`` whose globals ``bound`` are fixed.
+
+    Each copy is its own numba dispatcher with its own cache file (named after
+    ``__qualname__``), so a serial run never compiles or loads the threaded code.
+    """
+    glob = dict(fn.__globals__)
+    glob.update(bound)
+    f = types.FunctionType(fn.__code__, glob, name, fn.__defaults__, fn.__closure__)
+    f.__qualname__ = name
+    f.__module__ = fn.__module__
+    f.__doc__ = fn.__doc__
+    return f
+
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+#: Row layouts of the stages ``K``.  ``full``: stage j in row j, 16 rows with the three
+#: dense-output stages.  ``lean`` (no output inside a step): 10 rows, a stage's row reused
+#: once the stage is no longer needed (stage 1 only feeds stage 2, stage 2 stages 3-4, and
+#: stages 1-4 enter neither y_new nor the error estimates; f(y_new) takes stage 3's row).
+FULL_SLOT = np.arange(N_EXT)
+LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 9, 3])
+
+
+def _row_table(slot, rows):
+    """``A`` re-indexed by rows: ``T[s, slot[j]] = A[s, j]`` for the stages ``j < s``."""
+    table = np.zeros((N_STAGES, rows))
+    for st in range(N_STAGES):
+        for j in range(st):
+            if A[st, j] != 0.0:
+                assert table[st, slot[j]] == 0.0 and slot[j] != slot[st]  # rows do not clash
+                table[st, slot[j]] = A[st, j]
+    return table
+
+
+_LAYOUTS = {"full": dict(_AK=np.ascontiguousarray(A), _SLOT=FULL_SLOT, _EXTENDED=True),
+            "lean": dict(_AK=_row_table(LEAN_SLOT, LEAN_ROWS), _SLOT=LEAN_SLOT, _EXTENDED=False)}
+# a stage's row is free when it is overwritten: checked for the lean layout at import time
+for _j, _last in ((1, 2), (2, 4)):
+    assert not _USED[_j] and all(A[st, _j] == 0.0 for st in range(_last + 1, N_STAGES))
+assert not _USED[3] and not _USED[4]
+
+#: SciPy's initial step (:func:`_initial_step_py`), inlined into the advance functions.
+_INLINE = dict(inline="always", nogil=True, error_model="numpy")
+_first_serial = njit(**_INLINE)(_specialise(_initial_step_py, "initial_step", _stage=stage_rhs))
+_first_threaded = njit(**_INLINE)(_specialise(_initial_step_py, "initial_step_par",
+                                              _stage=stage_rhs_par))
+
+_ENTRY: dict[str, Any] = {}
+for _name, _lay in _LAYOUTS.items():
+    _one = njit(**_JIT)(_specialise(_combine_one_py, f"combine_one_{_name}", _SLOT=_lay["_SLOT"]))
+    _ser = dict(_stage=stage_rhs, _accept=accept, _finite=finite, _first_step=_first_serial,
+                _combine=njit(**_JIT)(_specialise(_combine_py, f"combine_{_name}",
+                                                  _combine_one=_one)))
+    _thr = dict(_stage=stage_rhs_par, _accept=accept_par, _finite=finite_par,
+                _first_step=_first_threaded,
+                _combine=njit(parallel=True, **_JIT)(_specialise(
+                    _combine_par_py, f"combine_{_name}_par", _combine_one=_one)))
+    _sfx = "" if _name == "full" else "_lean"
+    _ENTRY["advance" + _sfx] = njit(**_JIT)(_specialise(_advance_py, "advance" + _sfx,
+                                                         **_ser, **_lay))
+    _ENTRY["advance" + _sfx + "_par"] = njit(**_JIT)(_specialise(
+        _advance_py, "advance" + _sfx + "_par", **_thr, **_lay))
+
+#: Up to ``max_steps`` accepted steps (:func:`_advance_py`): full layout (dense output
+#: possible) or lean layout (outputs only at step ends), on one core or numba's threads.
+advance = _ENTRY["advance"]
+advance_par = _ENTRY["advance_par"]
+advance_lean = _ENTRY["advance_lean"]
+advance_lean_par = _ENTRY["advance_lean_par"]

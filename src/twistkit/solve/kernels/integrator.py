@@ -5,8 +5,9 @@ contract.
 (so progress is reported and Ctrl-C is honoured between chunks); the compiled code releases
 the GIL, so several runs proceed in parallel on threads (:mod:`twistkit.experiments.ensemble`).
 
-Memory: the state, the candidate state, 13 stage rows (16 when an output time falls strictly
-inside a step and the dense output is needed), two cos/sin rows and the requested outputs;
+Memory: the state, the candidate state, 10 stage rows (16 when an output time falls strictly
+inside a step and the dense output is needed: :data:`~twistkit.solve.kernels._dop853.LEAN_SLOT`
+says which rows the lean layout reuses), two cos/sin rows and the requested outputs;
 nothing of size ``n`` is allocated per step.
 """
 
@@ -20,19 +21,18 @@ import numpy as np
 
 from twistkit.models.base import KernelSpec
 from twistkit.params import DEFAULT_MAX_STEPS
-from twistkit.solve.kernels import O_N2_LIMIT, make_rhs
-from twistkit.solve.kernels._dop853 import (
+from twistkit.solve.kernels import O_N2_LIMIT, make_rhs, use_parallel
+from twistkit.solve.kernels._layout import (
     FINISHED,
+    LEAN_ROWS,
     N_EXT,
-    N_STAGES,
     RUNNING,
     STIFF,
     TOO_SMALL,
-    advance,
-    initial_step,
+    work_len,
 )
-from twistkit.solve.kernels._numba import rhs_into
-from twistkit.solve.kernels.numba_backend import Workspace
+from twistkit.solve.kernels._native import ensure_built
+from twistkit.solve.kernels._native import load as load_native
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status
 
@@ -56,6 +56,8 @@ def integrate_spec(
     chunk_work: float = 4e5,
     overwrite_y0: bool = False,
     max_steps: int | None = None,
+    parallel: bool | None = None,
+    native: bool = True,
 ) -> Solution:
     """Integrate the problem described by ``spec`` from ``y0`` with the compiled DOP853.
 
@@ -78,6 +80,14 @@ def integrate_spec(
         Step limit (default :data:`twistkit.params.DEFAULT_MAX_STEPS`): the run stops with
         ``Status.MAX_STEPS`` when it is reached.  A problem that Hairer's stiffness test
         finds stiff stops with ``Status.STIFF``.
+    parallel : bool, optional
+        Use the threaded kernels (default: :func:`twistkit.solve.kernels.use_parallel`
+        ``(n)``).  Serial and threaded runs do the same arithmetic in the same order:
+        bitwise the same results, whatever the number of threads.
+    native : bool
+        A serial run uses the ahead-of-time library of :mod:`twistkit.solve.kernels._native`
+        when it has been built (same compiled code, bitwise the same results, no numba
+        start-up); False keeps numba.
 
     Returns
     -------
@@ -93,18 +103,34 @@ def integrate_spec(
         raise ValueError(f"y0 has shape {y.shape}, the problem has {n} unknowns")
     t0, t_bound = float(t_eval[0]), float(t_eval[-1])
     interior = bool(np.any((t_eval > t0) & (t_eval < t_bound)))
-    K = np.empty((N_EXT if interior else N_STAGES + 1, n))
+    # stage rows: all 16 when an output falls inside a step (dense output), else the lean
+    # layout's 10 (rows of stages no longer needed are reused)
+    K = np.empty((N_EXT if interior else LEAN_ROWS, n))
     ynew = np.empty(n)
     yout = np.empty((len(t_eval), n))
-    work = Workspace(n)
+    nw = work_len(n)
+    wargs = (np.empty(n), np.empty(n), np.empty(nw), np.empty(nw))  # cw, sw, bc, bs
     args = spec.args()
-    wargs = work.args()
-    rhs_into(*args, y, K[0], *wargs)
-    nfev = 1
-    h_abs = initial_step(*args, y, K, ynew, t0, t_bound, float(max_step), rtol, atol, *wargs)
-    nfev += 1
-    fstate = np.array([t0, h_abs])
-    istate = np.array([0, nfev, 0, 0, 0, 0], dtype=np.int64)
+    par = use_parallel(n) if parallel is None else bool(parallel)
+    native_fn = load_native() if native and not par else None
+    adv: Callable[..., int]
+    if native_fn is not None:  # the ahead-of-time library: numba is not even imported
+        adv = _native_advance(native_fn, not interior)
+    else:
+        from twistkit.solve.kernels._dop853 import (
+            advance,
+            advance_lean,
+            advance_lean_par,
+            advance_par,
+        )
+
+        if interior:
+            adv = advance_par if par else advance
+        else:
+            adv = advance_lean_par if par else advance_lean
+    # the first call of adv evaluates f(y0) and chooses the initial step (istate[1] = 0)
+    fstate = np.array([t0, 0.0])
+    istate = np.array([0, 0, 0, 0, 0, 0], dtype=np.int64)
     chunk = max(1, int(chunk_work / n))
     limit = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
     code = FINISHED if t_bound <= t0 else 0
@@ -115,8 +141,8 @@ def integrate_spec(
         left = limit - int(istate[2])
         if left <= 0:
             break
-        code = advance(*args, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
-                       float(max_step), min(chunk, left), limit, *wargs)
+        code = adv(*args, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
+                   float(max_step), min(chunk, left), limit, *wargs)
         if progress is not None:
             progress(float(fstate[0]))
     got = int(istate[0])
@@ -138,8 +164,10 @@ def integrate_spec(
             t_out, y_out = t_out[:first_bad], y_out[:first_bad]
         else:
             with np.errstate(all="ignore"):
+                from twistkit.solve.kernels._numba import NO_STAGES, stage_rhs
+
                 f = np.empty(n)
-                rhs_into(*args, y, f, *wargs)
+                stage_rhs(*args, y, f.reshape(1, n), NO_STAGES, 0, 0.0, f, *wargs)
             finite = bool(np.all(np.isfinite(f)) and np.all(np.isfinite(y)))
             status = Status.SOLVER_FAILED if finite else Status.NONFINITE
             why = "no step size met the tolerances" if finite else (
@@ -147,7 +175,7 @@ def integrate_spec(
             )
             msg = (f"{METHOD} stopped at t = {float(fstate[0]):g} of {t_bound:g}: "
                    f"required step size is less than spacing between numbers ({why})")
-    return Solution(
+    sol = Solution(
         t=t_out,
         y=y_out,
         status=status,
@@ -156,8 +184,35 @@ def integrate_spec(
         nsteps=int(istate[2]),
         wall_s=time.perf_counter() - start,
         method=METHOD,
-        extra={"nrejected": int(istate[3]), "kernel": spec.kind},
+        extra={"nrejected": int(istate[3]), "kernel": spec.kind, "parallel": par,
+               "native": native_fn is not None},
     )
+    if native and not par and native_fn is None:
+        ensure_built()  # once (seconds): later processes skip numba's start-up
+    return sol
+
+
+def _native_advance(fn: Callable[..., int], lean: bool) -> Callable[..., int]:
+    """:func:`~twistkit.solve.kernels._dop853.advance` (or ``advance_lean``) by the
+    ahead-of-time library :mod:`twistkit.solve.kernels._native` (same arguments)."""
+
+    def ptr(a: np.ndarray) -> int:
+        return int(a.ctypes.data)
+
+    def adv(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
+            max_step, max_steps, budget, cw, sw, bc, bs):
+        arrays = (ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, cw, sw, bc, bs)
+        for a in arrays:  # the C entry point trusts these: check once per call
+            if not a.flags.c_contiguous or a.dtype != (np.int64 if a is ipar or a is istate
+                                                        else np.float64):
+                raise ValueError("native kernels need C-contiguous int64/float64 arrays")
+        n = y.shape[0]
+        return int(fn(int(lean), ptr(ipar), ptr(fpar), ptr(theta), ptr(w), w.shape[0], ptr(y),
+                      ptr(ynew), ptr(K), K.shape[0], ptr(t_eval), t_eval.shape[0], ptr(yout),
+                      ptr(fstate), ptr(istate), t_bound, rtol, atol, max_step, max_steps, budget,
+                      ptr(cw), ptr(sw), ptr(bc), ptr(bs), bc.shape[0], n))
+
+    return adv
 
 
 def dop853_numba(

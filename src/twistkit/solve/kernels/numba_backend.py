@@ -6,7 +6,15 @@ import numpy as np
 import scipy.fft as sfft
 
 from twistkit.models.base import KernelSpec
-from twistkit.solve.kernels._numba import BLOCK, cl_exp, cl_finish, rhs_into
+from twistkit.solve.kernels import use_parallel
+from twistkit.solve.kernels._numba import (
+    NO_STAGES,
+    cl_exp,
+    cl_finish,
+    stage_rhs,
+    stage_rhs_par,
+    work_len,
+)
 
 __all__ = ["NumbaRHS", "NumbaFourierRHS", "make_numba_rhs", "Workspace"]
 
@@ -17,7 +25,7 @@ class Workspace:
     def __init__(self, n: int):
         self.cw = np.empty(n)
         self.sw = np.empty(n)
-        nb = n // BLOCK + 2
+        nb = work_len(n)
         self.bc = np.empty(nb)
         self.bs = np.empty(nb)
 
@@ -33,13 +41,22 @@ class NumbaRHS:
     (:func:`twistkit.experiments.ensemble.simulate_ensemble` gives each member its own).
     """
 
-    def __init__(self, spec: KernelSpec):
+    def __init__(self, spec: KernelSpec, parallel: bool | None = None):
         self.spec = spec
         self.n = spec.n
         self.work = Workspace(self.n)
+        self.parallel = parallel
 
     def into(self, v: np.ndarray, out: np.ndarray) -> np.ndarray:
-        rhs_into(*self.spec.args(), v, out, *self.work.args())
+        """``out = f(v)``; threaded when ``parallel`` (default: :func:`use_parallel` ``(n)``,
+        decided at every call)."""
+        if not (out.flags.c_contiguous and out.dtype == np.float64):
+            out[...] = self.into(v, np.empty(self.n))
+            return out
+        par = use_parallel(self.n) if self.parallel is None else self.parallel
+        # the stage kernel itself (the integrators' signature: nothing more to compile)
+        (stage_rhs_par if par else stage_rhs)(*self.spec.args(), v, out.reshape(1, self.n),
+                                              NO_STAGES, 0, 0.0, out, *self.work.args())
         return out
 
     def __call__(self, t: float, v: np.ndarray) -> np.ndarray:
