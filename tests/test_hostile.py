@@ -66,6 +66,7 @@ CASES = [
     C("theory huge n", ("theory", "--n", "1000000000000"), contains="available"),
     C("theory bad q", ("theory", "--q", "abc"), contains="--q"),
     C("table1 bad precision", ("table1", "--precision", "abc")),
+    C("warmup unknown option", ("warmup", "--threads", "3")),
     # ---- sweep and bifurcation: stores, schedulers, grids
     C("sweep scheduler file", ("sweep", "--grid", "b1=0.1,0.2", "--t-end", "20",
                                "--scheduler", "/nonexistent.json", "--out", "{tmp}/s")),

@@ -313,7 +313,12 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     small = KuramotoProblem(Params(n=64, q=2, kappa=0.4, b1=0.55, b3=0.5), backend="numpy")
     small_spec = small.kernel_spec()
     assert small_spec is not None
-    integrate_spec(small_spec, small.initial_deviation(0), np.array([0.0, 1.0]))
+    # the large run takes the numba path (threaded when that pays at this n), so warm up
+    # that path, not the native library of small serial runs
+    from twistkit.solve.kernels import use_parallel
+
+    integrate_spec(small_spec, small.initial_deviation(0), np.array([0.0, 1.0]),
+                   parallel=use_parallel(n), native=False)
     rss0 = _rss_now_kb()
     p = Params(n=n, q=2, kappa=0.4, b1=0.55, b3=0.5)
     t0 = time.perf_counter()

@@ -32,6 +32,7 @@ SUBCOMMANDS = [
     "basin",
     "convergence",
     "benchmark",
+    "warmup",
 ]
 
 
