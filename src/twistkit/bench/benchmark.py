@@ -429,9 +429,12 @@ def bench_hard_case(t_end: float = 1000.0, repeats: int = 2) -> dict[str, Any]:
 def bench_cold_start(t_end: float = 50.0) -> dict[str, Any]:
     """First ``twistkit simulate`` with an empty numba cache against a warm one, and ``--help``.
 
-    Each call is a fresh interpreter; ``NUMBA_CACHE_DIR`` points at a new empty folder for
-    the cold call (what a fresh clone sees) and at the same folder for the warm call after it.
-    Times are whole-process wall times.
+    Each call is a fresh interpreter with ``NUMBA_CACHE_DIR`` pointing at a new empty folder
+    (what a fresh clone sees; the native library lives there too).  ``cold_s``: the first
+    simulate in it, which compiles; ``warm_s``: the same call once the cache is filled.
+    Then, in another empty folder, ``twistkit warmup`` (the install step of the README,
+    ``warmup_s``) followed by the first simulate (``first_after_warmup_s``).  All are
+    whole-process wall times.
     """
     args = ["simulate", "--n", "1000", "--q", "2", "--kappa", "0.4", "--b1", "0.55",
             "--b3", "0.5", "--t-end", f"{t_end:g}"]
@@ -440,6 +443,10 @@ def bench_cold_start(t_end: float = 50.0) -> dict[str, Any]:
         _, cold = _cli_json(args, env)
         _, warm = _cli_json(args, env)
         warm = min(warm, _cli_json(args, env)[1])
+    with tempfile.TemporaryDirectory(prefix="twistkit-bench-cache-") as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        _, warmup = _cli_json(["warmup"], env)
+        _, after = _cli_json(args, env)
     helps = []
     for _ in range(3):
         t0 = time.perf_counter()
@@ -447,7 +454,9 @@ def bench_cold_start(t_end: float = 50.0) -> dict[str, Any]:
                        check=True)
         helps.append(time.perf_counter() - t0)
     return {"t_end": t_end, "cold_s": round(cold, 2), "warm_s": round(warm, 2),
-            "cold_minus_warm_s": round(cold - warm, 2), "help_s": round(min(helps), 3)}
+            "cold_minus_warm_s": round(cold - warm, 2), "warmup_s": round(warmup, 2),
+            "first_after_warmup_s": round(after, 2),
+            "after_warmup_minus_warm_s": round(after - warm, 2), "help_s": round(min(helps), 3)}
 
 
 def kernel_info() -> dict[str, Any]:
@@ -564,7 +573,8 @@ GOALS: tuple[tuple[str, str, float, str], ...] = (
     ("rhs_single", "rhs at n >= 1e5, one core (ns/osc, worst n)", 5.0, "max"),
     ("sweep_long", "sweep, 2 workers / 1 worker, points >= 1 s", 1.8, "min"),
     ("sweep_short", "sweep, 2 workers / 1 worker, short points", 1.0, "min"),
-    ("cold", "first simulate with an empty cache minus a warm one (s)", 2.0, "max"),
+    ("cold", "first simulate, empty cache, minus a warm one (s)", 2.0, "max"),
+    ("cold_warmup", "the same after the install's twistkit warmup (s)", 2.0, "max"),
     ("help", "twistkit --help (s)", 0.2, "max"),
     ("reproduce_warm", "twistkit reproduce, warm (s)", 15.0, "max"),
     ("reproduce_fresh", "twistkit reproduce, fresh numba cache (s)", 25.0, "max"),
@@ -597,6 +607,7 @@ def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
         "sweep_long": (sw.get("long") or {}).get("ratio"),
         "sweep_short": (sw.get("short") or {}).get("ratio"),
         "cold": cold.get("cold_minus_warm_s"), "help": cold.get("help_s"),
+        "cold_warmup": cold.get("after_warmup_minus_warm_s"),
         "reproduce_warm": rep.get("default_warm_s"),
         "reproduce_fresh": rep.get("default_fresh_s"),
         "reproduce_full": rep.get("full_warm_s"),
@@ -690,6 +701,8 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                   f"| first `twistkit simulate` (n = 1000, t = {c['t_end']:g}), empty cache | "
                   f"{c['cold_s']:.2f} |",
                   f"| the same call, cache filled | {c['warm_s']:.2f} |",
+                  f"| `twistkit warmup` (install step), empty cache | {c['warmup_s']:.2f} |",
+                  f"| first `twistkit simulate` after it | {c['first_after_warmup_s']:.2f} |",
                   f"| `twistkit --help` | {c['help_s']:.3f} |"]
     k = res["kuramoto"]
     lines += ["", "### (c) Uncontrolled problem against the `kuramoto` package", ""]
