@@ -31,6 +31,7 @@ __all__ = [
     "all_true",
     "ClaimContext",
     "evaluate_claims",
+    "theory_claims",
     "CLAIM_IDS",
 ]
 
@@ -802,8 +803,27 @@ def _c_theory_text(ctx):
     return out
 
 
-def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
-    """Evaluate every claim on ``ctx`` (see :data:`CLAIM_IDS` for the list)."""
+def theory_claims(theory) -> list[Claim]:
+    """The claims of sections 1-4 that need only :mod:`twistkit.theory` (no run, no figure).
+
+    The part of :func:`evaluate_claims` that the reproduction evaluates on a worker while the
+    simulations run; ``theory`` is the package (or ``None``: the claims are then missing).
+    """
+    ctx = ClaimContext(experiments={}, panel_run=_no_run, bif=_no_run, t_end=0.0,
+                       theory=theory)
+    return [*_c_spectrum(ctx), *_c_theory(ctx), *_c_theory_text(ctx)]
+
+
+def _no_run(*args):
+    raise LookupError("the theory claims use no run")
+
+
+def evaluate_claims(ctx: ClaimContext, theory_claims: list[Claim] | None = None) -> list[Claim]:
+    """Evaluate every claim on ``ctx`` (see :data:`CLAIM_IDS` for the list).
+
+    ``theory_claims``: the result of :func:`theory_claims` for ``ctx.theory`` if already
+    computed (the reproduction computes it on a worker, in parallel); else computed here.
+    """
     c: list[Claim] = [
         _c_deviation(ctx, "dev-5-left", ["fig:5a2", "fig:5b2"], 1e-7,
                      "fig:5a2, fig:5b2", "kappa = 0.4: the deviation from the twisted state is "
@@ -862,7 +882,9 @@ def evaluate_claims(ctx: ClaimContext) -> list[Claim]:
     for f in ("fig:5a4", "fig:5b4", "fig:6a4", "fig:6b4"):
         c.append(_c_cont_onset(ctx, f))
     cont_4a = [_c_cont_4a(ctx, "a"), _c_cont_4a(ctx, "b")]
-    theory_claims = [*_c_spectrum(ctx), *_c_theory(ctx), *_c_theory_text(ctx)]
+    if theory_claims is None:
+        theory_claims = [*_c_spectrum(ctx), *_c_theory(ctx), *_c_theory_text(ctx)]
+    theory_claims = list(theory_claims)
     for claim in theory_claims + cont_4a:
         claim.group = "theory"
     c.extend(cont_4a)

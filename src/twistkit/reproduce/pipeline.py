@@ -43,7 +43,7 @@ from twistkit.reproduce.experiments import (
 )
 from twistkit.reproduce.experiments import trajectory_runs as _trajectory_runs
 from twistkit.reproduce.figures import bifurcation_figure, fig_4a, trajectory_figure
-from twistkit.reproduce.runner import RunCache, run_all
+from twistkit.reproduce.runner import RunCache, local_writes, submit_runs
 
 __all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
 
@@ -118,7 +118,8 @@ class _Figures:
             png_bytes, ds = fut.result()
             png, nc, keyfile = self.paths(exp)
             ds.attrs.update(provenance(figure=exp.id, caption=exp.caption))
-            write_netcdf(ds, nc)
+            with local_writes():
+                write_netcdf(ds, nc)
             with atomic_path(png, suffix=".png") as tmp:
                 tmp.write_bytes(png_bytes)
             write_text_atomic(keyfile, key)
@@ -127,6 +128,44 @@ class _Figures:
             if progress:
                 progress(done)
         self.pending.clear()
+
+
+def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunCache,
+                  stored: bool, progress=None) -> dict[str, Any]:
+    """The runs by key: ``loaded`` and the results of ``futures`` as they arrive.
+
+    ``stored``: the workers wrote the cache files (:func:`~.runner.execute_into`); else
+    they are written here.  ``"__stats__"`` holds the computed / reused counts and the CPU
+    seconds of the new runs.
+    """
+    from distributed import as_completed
+
+    by_key = {s.key(): s for s in specs}
+    out = dict(loaded)
+    total, done = len(by_key), len(loaded)
+    if progress:
+        progress(done, total)
+    cpu = 0.0
+    for fut in as_completed(list(futures.values())):
+        ds = fut.result()
+        key = ds.attrs["key"]
+        if not stored:
+            with local_writes():
+                cache.store(by_key[key], ds)
+        out[key] = ds
+        cpu += float(ds.attrs.get("wall_s", 0.0))
+        done += 1
+        if progress:
+            progress(done, total)
+    out["__stats__"] = {"computed": len(futures), "reused": total - len(futures),
+                        "run_cpu_s": cpu}
+    return out
+
+
+def _theory_claims():
+    """The claims of the theory group that need no run (a task for a worker)."""
+    theory = load_theory()
+    return claims_mod.theory_claims(theory) if theory is not None else None
 
 
 def render(fn, *args):
@@ -209,21 +248,21 @@ def reproduce(
         timings["cluster_start_s"] = time.perf_counter() - t0
         nworkers = len(client.scheduler_info().get("workers", {}))
         t1 = time.perf_counter()
-        runs = run_all(specs, cache, client,
-                       progress=lambda d, t: bar.update(d, extra=f"{d}/{t} runs"))
-        bar.close()
-        timings["simulations_s"] = time.perf_counter() - t1
-        stats = runs.pop("__stats__")
-
-        # ------------------------------------------------------------- figures and table
-        t2 = time.perf_counter()
+        # Everything is submitted at once, as one graph: the runs (longest first), the theory
+        # claims (independent of the runs) and every figure, each figure a task that starts
+        # as soon as its own runs are finished, so both cores stay busy to the end.  The
+        # workers of an embedded cluster share this file system and write the runs' cache
+        # files themselves.
+        loaded, futures = submit_runs(specs, cache, client, workers_write=scheduler is None)
+        theory_future = (client.submit(_theory_claims, key="twistkit-theory-claims", pure=False)
+                         if theory is not None else None)
         figs = _Figures(out)
         entries: dict[str, dict] = {}
         table_rows: list[dict] | None = None
         for e in exps:
             entry: dict[str, Any] = {"exp": e, "missing": None}
             try:
-                entry.update(_figure_job(e, figs, client, runs, mode, theory))
+                entry.update(_figure_job(e, figs, client, {**loaded, **futures}, mode, theory))
                 if e.kind == "table" and theory is not None:
                     table_mod = importlib.import_module("twistkit.theory.table1")
                     table_rows = [_row_dict(r) for r in table_mod.table1()]
@@ -234,9 +273,18 @@ def reproduce(
             except AttributeError as err:
                 entry["missing"] = f"twistkit.theory lacks {err}"
             entries[e.id] = entry
+        runs = _collect_runs(loaded, futures, specs, cache, scheduler is None,
+                             progress=lambda d, t: bar.update(d, extra=f"{d}/{t} runs"))
+        bar.close()
+        timings["simulations_s"] = time.perf_counter() - t1
+        stats = runs.pop("__stats__")
+
+        # ------------------------------------------------------------- figures and table
+        t2 = time.perf_counter()
         fbar = Progress(max(1, len(figs.pending)), desc="reproduce: figures", enabled=progress)
         figs.finish(progress=fbar.update)
         fbar.close()
+        precomputed = theory_future.result() if theory_future is not None else None
     if table_rows is None:
         _write_table_csv(out / "table1.csv", [])
     timings["figures_s"] = time.perf_counter() - t2
@@ -248,13 +296,17 @@ def reproduce(
         p = next(p for p in by_id[fig_id].panels if p.label == label)
         return runs[run_spec(p, mode, "trajectory").key()]
 
+    opened: dict[str, Any] = {}
+
     def bif_ds(fig_id: str):
         entry = entries.get(fig_id, {})
         if entry.get("nc") is None:
             return None
-        from twistkit.io import open_dataset
+        if fig_id not in opened:  # several claims read each figure's data: open it once
+            from twistkit.io import open_dataset
 
-        return open_dataset(entry["nc"])
+            opened[fig_id] = open_dataset(entry["nc"])
+        return opened[fig_id]
 
     net = {}
     for s in evidence:
@@ -269,7 +321,7 @@ def reproduce(
                                   evidence={"network_target": net,
                                             "fig5a1p_printed": as_printed},
                                   theory=theory)
-    claims = [c.to_dict() for c in claims_mod.evaluate_claims(ctx)]
+    claims = [c.to_dict() for c in claims_mod.evaluate_claims(ctx, theory_claims=precomputed)]
     write_text_atomic(out / "claims.json", to_json(claims, indent=1))
     timings["claims_s"] = time.perf_counter() - t3
 

@@ -9,10 +9,12 @@ missing ones, so an interrupted reproduction resumes where it stopped.
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +23,8 @@ import numpy as np
 from twistkit.io import open_dataset, to_json, write_netcdf
 from twistkit.reproduce.experiments import RunSpec
 
-__all__ = ["execute", "RunCache", "run_all", "sample_nodes"]
+__all__ = ["execute", "execute_into", "local_writes", "RunCache", "run_all", "submit_runs",
+           "sample_nodes"]
 
 
 def sample_nodes(n: int) -> np.ndarray:
@@ -69,7 +72,9 @@ def execute(spec: RunSpec):
         ds = ds.assign_coords(hist_node=hist, frame_time=("frame", t[idx]))
         ds["u_hist"] = (("time", "hist_node"), u[:, hist - 1])
         ds["u_frames"] = (("frame", "node"), u[idx].astype(np.float32))
-    summary = res.summary()
+    # the summary that the dataset's attributes already hold (computing it again would fit
+    # the whole history once more); the JSON round trip is exact (io.to_json)
+    summary = json.loads(full.attrs["summary"])
     summary["shape_deviation"] = float(shape_dev[-1]) if len(shape_dev) else None
     summary["wall_s"] = round(wall, 4)
     ds.attrs.update(provenance(spec={k: v for k, v in spec.__dict__.items() if k != "extra"},
@@ -78,6 +83,37 @@ def execute(spec: RunSpec):
     ds.attrs.update(key=spec.key(), q=spec.q, n=spec.n, kappa=spec.kappa, sigma=spec.sigma,
                     b1=spec.b1, b3=spec.b3, Omega_D=res.problem.Omega_D, target=spec.target,
                     status=res.solution.status.name.lower(), wall_s=wall)
+    return ds
+
+
+@contextlib.contextmanager
+def local_writes() -> Iterator[None]:
+    """Write NetCDF files without a Dask-cluster-wide lock.
+
+    Under a ``distributed`` client (the reproduction's main process, or inside a task on a
+    worker) xarray guards every HDF5 variable it writes with a ``distributed.Lock``, a round
+    trip to the scheduler per variable (about 5 ms each, 40 % of a run's write).  The data
+    written here are NumPy arrays in memory, each file is written by one process under its
+    own temporary name (:func:`twistkit.io.write_netcdf`), so the process-local HDF5 lock
+    that xarray uses without a cluster suffices.  The files are the same.
+    """
+    import dask
+
+    with dask.config.set(scheduler="synchronous"):
+        yield
+
+
+def execute_into(spec: RunSpec, root: str | None = None):
+    """:func:`execute` ``spec`` and, if ``root`` is given, store it in ``RunCache(root)``.
+
+    The task of the reproduction's embedded cluster: the worker that ran a simulation also
+    writes its cache file (in parallel with the other workers, instead of one after the other
+    in the client process).  Returns the run's ``Dataset``.
+    """
+    ds = execute(spec)
+    if root is not None:
+        with local_writes():
+            RunCache(root).store(spec, ds)
     return ds
 
 
@@ -98,6 +134,43 @@ class RunCache:
 
     def store(self, spec: RunSpec, ds) -> Path:
         return write_netcdf(ds, self.path(spec))
+
+
+def submit_runs(
+    specs: list[RunSpec],
+    cache: RunCache,
+    client: Any,
+    *,
+    workers_write: bool = False,
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Load the runs of ``specs`` found in ``cache`` and submit the others to ``client``.
+
+    Returns ``(loaded, futures)``, both by run key.  With ``workers_write`` (workers that
+    share this file system, e.g. an embedded cluster) each worker writes the cache file of
+    the run it computed (:func:`execute_into`); otherwise the caller stores the results
+    (:meth:`RunCache.store`) as they arrive.  The longest runs are submitted first
+    (``sigma != 0`` runs oscillate and take several times longer).
+    """
+    loaded: dict[str, Any] = {}
+    todo = []
+    for s in specs:
+        if s.key() in loaded:
+            continue
+        if cache.has(s):
+            try:
+                loaded[s.key()] = cache.load(s)
+                continue
+            except Exception:  # unreadable (e.g. foreign) file: recompute it
+                cache.path(s).unlink(missing_ok=True)
+        todo.append(s)
+    todo = list({s.key(): s for s in todo}.values())
+    todo.sort(key=lambda s: (s.sigma == 0, -s.n))
+    root = str(cache.root) if workers_write else None
+    futures = {}
+    for s in todo:
+        futures[s.key()] = client.submit(execute_into, s, root, key=f"twistkit-run-{s.key()}",
+                                         pure=False)
+    return loaded, futures
 
 
 def run_all(
