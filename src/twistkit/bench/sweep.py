@@ -3,7 +3,13 @@
 The same sweep (a ``b1`` axis of the KM, each point run to its steady state) is run on an
 embedded LocalCluster with 1 and with 2 single-threaded worker processes, each in a fresh
 store; the wall time includes starting the cluster.  The ideal ratio on a machine with two
-free cores is 2.
+free cores is 2.  Besides the configurable sweep, two fixed cases show both ends:
+
+* ``long``: points of about a second or more (``sigma = 1``, ``n = 2000``; oscillating
+  states), where two workers should approach twice the throughput of one;
+* ``short``: points of 0.05 s or less (``n = 200``, ``t_end = 100``), where the default
+  ``batch="auto"`` batches the points, or runs them all in this process when the workers
+  would cost more to start than they save, so two workers are never slower than one.
 """
 
 from __future__ import annotations
@@ -11,8 +17,80 @@ from __future__ import annotations
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
-__all__ = ["bench_sweep"]
+__all__ = ["bench_sweep", "sweep_case", "CASES"]
+
+#: The fixed cases: sweep parameters and the number of points (normal, quick).
+CASES: dict[str, dict[str, Any]] = {
+    "long": {"n": 2000, "t_end": 3000.0, "sigma": 1.0, "b1": (0.01, 0.05),
+             "points": (12, 4)},
+    "short": {"n": 200, "t_end": 100.0, "sigma": 0.0, "b1": (0.02, 0.3),
+              "points": (300, 60)},
+}
+
+
+def _warm_up() -> None:
+    """Load the compiled kernels in this process before anything is timed (the first run of
+    a process pays it, and the 1-worker run, first, would pay it alone)."""
+    from twistkit.experiments.steady import run_to_steady_state
+    from twistkit.params import Params, RunSettings
+
+    run_to_steady_state(Params(n=50, q=1, kappa=0.4, b1=0.2, b3=1.0), RunSettings(t_end=10))
+
+
+def _time_sweep(base, settings, grid, out: Path, workers: int):
+    from twistkit.experiments.cluster import Execution
+    from twistkit.experiments.sweep import run_sweep
+
+    t0 = time.perf_counter()
+    res = run_sweep(base, settings, grid, out, execution=Execution(workers=workers,
+                                                                   progress=False))
+    return time.perf_counter() - t0, res
+
+
+def sweep_case(name: str, quick: bool = False, workers: tuple[int, int] = (1, 2)) -> dict:
+    """Time the fixed case ``name`` (:data:`CASES`) with ``workers[0]`` and ``workers[1]``.
+
+    Returns
+    -------
+    dict
+        ``{"points", "point_s", "t1_s", "t2_s", "ratio", "identical", "batch",
+        "in_process"}``: ``point_s`` the mean seconds of one point (the points' own
+        ``wall_s``, from the 1-worker run), ``t1_s`` / ``t2_s`` the wall times of the whole
+        sweep (cluster start included), ``ratio = t1_s / t2_s`` (the throughput of
+        ``workers[1]`` over that of ``workers[0]``), ``identical`` whether the results
+        (every array but ``wall_s``) agree, ``batch`` / ``in_process`` what
+        ``batch="auto"`` chose in each run (:func:`twistkit.experiments.sweep.run_sweep`).
+    """
+    import numpy as np
+
+    from twistkit.params import Params, RunSettings
+
+    case = CASES[name]
+    points = case["points"][1 if quick else 0]
+    base = Params(n=case["n"], q=1, kappa=0.4, sigma=case["sigma"], b3=1.0)
+    settings = RunSettings(t_end=case["t_end"])
+    lo_b1, hi_b1 = case["b1"]
+    grid = {"b1": np.linspace(lo_b1, hi_b1, points)}
+    walls, results = [], []
+    _warm_up()
+    with tempfile.TemporaryDirectory(prefix=f"twistkit-bench-{name}-") as tmp:
+        for w in workers:
+            wall, res = _time_sweep(base, settings, grid, Path(tmp) / f"w{w}", w)
+            walls.append(wall)
+            results.append(res)
+    ds = [r.dataset.drop_vars("wall_s") for r in results]
+    return {
+        "points": points,
+        "point_s": round(float(results[0].dataset["wall_s"].mean()), 4),
+        "t1_s": round(walls[0], 3),
+        "t2_s": round(walls[1], 3),
+        "ratio": round(walls[0] / walls[1], 3),
+        "identical": bool(ds[0].equals(ds[1])),
+        "batch": [r.stats["batch"] for r in results],
+        "in_process": [r.stats["in_process"] for r in results],
+    }
 
 
 def bench_sweep(
@@ -21,42 +99,52 @@ def bench_sweep(
     t_end: float = 200.0,
     workers: tuple[int, ...] = (1, 2),
     repeats: int = 1,
+    quick: bool = False,
+    cases: tuple[str, ...] = ("long", "short"),
 ) -> dict:
     """Time one sweep per worker count; return the throughputs and their ratio.
+
+    ``quick`` uses fewer points everywhere (about 30 s in all on two cores) and, unless
+    ``points`` / ``n`` / ``t_end`` are given otherwise, the configurable sweep of
+    ``(4, 200, 100)``.  ``cases`` are the fixed cases to add (:func:`sweep_case`).
 
     Returns
     -------
     dict
         ``{"points", "n", "t_end", "runs": [{"workers", "wall_s", "points_per_s"}],
         "ratio": throughput(max workers) / throughput(min workers), "identical": bool}``
-        (``identical``: every result array but ``wall_s`` agrees between the runs).
+        (``identical``: every result array but ``wall_s`` agrees between the runs), plus,
+        for each of ``cases``, ``{name: sweep_case(name, quick)}`` (``long``, ``short``).
+
+    Examples
+    --------
+    >>> out = bench_sweep(points=2, n=50, t_end=10.0, cases=())  # doctest: +SKIP
+    >>> sorted(out)  # doctest: +SKIP
+    ['identical', 'n', 'points', 'ratio', 'runs', 't_end']
     """
     import numpy as np
 
-    from twistkit.experiments.cluster import Execution
-    from twistkit.experiments.sweep import run_sweep
     from twistkit.params import Params, RunSettings
 
+    if quick and (points, n, t_end) == (8, 400, 200.0):
+        points, n, t_end = 4, 200, 100.0
     base = Params(n=n, q=1, kappa=0.4, b3=1.0)
     settings = RunSettings(t_end=t_end)
     grid = {"b1": np.linspace(0.02, 0.3, points)}
     runs = []
     results = []
+    _warm_up()
     with tempfile.TemporaryDirectory(prefix="twistkit-bench-") as tmp:
         for rep in range(repeats):
             for w in workers:
-                out = Path(tmp) / f"w{w}-r{rep}"
-                t0 = time.perf_counter()
-                ds = run_sweep(base, settings, grid, out,
-                               execution=Execution(workers=w, progress=False)).dataset
-                wall = time.perf_counter() - t0
+                wall, res = _time_sweep(base, settings, grid, Path(tmp) / f"w{w}-r{rep}", w)
                 runs.append({"workers": w, "wall_s": round(wall, 3),
                              "points_per_s": round(points / wall, 4)})
-                results.append(ds.drop_vars("wall_s"))
+                results.append(res.dataset.drop_vars("wall_s"))
     best = {w: min(r["wall_s"] for r in runs if r["workers"] == w) for w in workers}
     lo, hi = min(workers), max(workers)
     identical = all(results[0].equals(r) for r in results[1:])
-    return {
+    out: dict[str, Any] = {
         "points": points,
         "n": n,
         "t_end": t_end,
@@ -64,3 +152,6 @@ def bench_sweep(
         "ratio": round(best[lo] / best[hi], 3),
         "identical": bool(identical),
     }
+    for name in cases:
+        out[name] = sweep_case(name, quick=quick, workers=(lo, hi))
+    return out

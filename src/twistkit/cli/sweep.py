@@ -35,8 +35,10 @@ def add_sweep_args(p: argparse.ArgumentParser, *, out_required: bool = True) -> 
                    help="workers of the embedded cluster (default: one per core)")
     g.add_argument("--threads", action="store_true",
                    help="run the embedded cluster's workers as threads of this process")
-    g.add_argument("--batch", default="1", metavar="N",
-                   help="points per Dask task (default 1: each point durable on its own)")
+    g.add_argument("--batch", default="auto", metavar="N",
+                   help="points per Dask task (default auto: sized from the timed first "
+                   "point, and a sweep shorter than starting the workers runs in this "
+                   "process; 1: each point on its own)")
     g.add_argument("--task-threads", default="1", metavar="N",
                    help="threads running a task's batch, for workers with several cores "
                    "(default 1)")
@@ -92,7 +94,7 @@ def execution_from_args(args: argparse.Namespace) -> Execution:
 
     if args.scheduler is not None and (args.workers is not None or args.threads):
         raise CliError("--workers/--threads apply to the embedded cluster, not to --scheduler")
-    batch = _int_flag("batch", args.batch)
+    batch = "auto" if str(args.batch) == "auto" else _int_flag("batch", args.batch)
     threads = _int_flag("task_threads", args.task_threads)
     if threads is not None and threads < 1:
         raise ParameterError("task_threads", args.task_threads, "an integer task_threads >= 1")
@@ -100,7 +102,7 @@ def execution_from_args(args: argparse.Namespace) -> Execution:
         scheduler=args.scheduler,
         workers=_int_flag("workers", args.workers),
         processes=not args.threads,
-        batch=1 if batch is None else batch,
+        batch="auto" if batch is None else batch,
         threads=1 if threads is None else threads,
         retry_failed=args.retry_failed,
     )

@@ -19,7 +19,14 @@ import numpy as np
 
 from twistkit.params import ParameterError
 
-__all__ = ["Execution", "ClusterError", "dask_client", "default_workers"]
+__all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
+           "limit_threads", "thread_report"]
+
+#: Environment variables that size the thread pools of numba, OpenMP and the BLAS
+#: libraries; a worker process of the embedded cluster gets each set to ``Execution.threads``
+#: (one by default), so that two workers on two cores never run four threads.
+THREAD_ENV = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+              "MKL_NUM_THREADS")
 
 _ADDRESS_SCHEMES = ("tcp://", "tls://", "inproc://", "ws://", "wss://", "ucx://")
 
@@ -55,10 +62,16 @@ class Execution:
         Workers of the embedded cluster (default: one per core, at most one per task).
     processes : bool
         Embedded workers as processes (default) or as threads of this process.
-    batch : int
-        Points per Dask task (default 1: each point durable on its own).
+    batch : int or "auto"
+        Points per Dask task.  ``"auto"`` (the default) times the first point and derives the
+        batch from it (about 0.25 s of work per task), and runs a sweep that is shorter than
+        starting worker processes would cost in this process instead
+        (:func:`twistkit.experiments.sweep.run.auto_execution`); an integer is used as given
+        (``1``: each point durable on its own).
     threads : int
-        Threads running a task's batch (for workers that own several cores).
+        Threads running a task's batch (for workers that own several cores); also the size
+        of the numba, OpenMP and BLAS thread pools of each embedded worker process
+        (:data:`THREAD_ENV`, default one).
     retries : int
         Dask retries of a task that raised (worker deaths are rescheduled regardless).
     retry_failed : bool
@@ -69,18 +82,18 @@ class Execution:
 
     Examples
     --------
-    >>> Execution(workers=2, batch=4).batch
-    4
-    >>> Execution(batch=0)
+    >>> Execution(workers=2, batch=4).batch, Execution().batch
+    (4, 'auto')
+    >>> Execution(batch=0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    twistkit.params.ParameterError: batch = 0 is out of range; allowed: an integer batch >= 1
+    twistkit.params.ParameterError: batch = 0 is out of range; allowed: an integer batch >= 1 ...
     """
 
     scheduler: str | None = None
     workers: int | None = None
     processes: bool = True
-    batch: int = 1
+    batch: int | str = "auto"
     threads: int = 1
     retries: int = 2
     retry_failed: bool = False
@@ -89,7 +102,14 @@ class Execution:
     def __post_init__(self) -> None:
         if self.workers is not None:
             object.__setattr__(self, "workers", _positive_int("workers", self.workers))
-        object.__setattr__(self, "batch", _positive_int("batch", self.batch))
+        if self.batch != "auto":
+            if isinstance(self.batch, str):
+                raise ParameterError("batch", self.batch, "an integer batch >= 1 or 'auto'")
+            try:
+                object.__setattr__(self, "batch", _positive_int("batch", self.batch))
+            except ParameterError:
+                raise ParameterError("batch", self.batch,
+                                     "an integer batch >= 1 or 'auto'") from None
         object.__setattr__(self, "threads", _positive_int("threads", self.threads))
         object.__setattr__(self, "retries", _positive_int("retries", self.retries, 0))
         if self.scheduler is not None:
@@ -111,13 +131,73 @@ class Execution:
         return max(1, min(self.workers or default_workers(), tasks))
 
 
+def thread_env(threads: int = 1) -> dict[str, str]:
+    """The :data:`THREAD_ENV` variables for a worker process that owns ``threads`` cores."""
+    return {name: str(int(threads)) for name in THREAD_ENV}
+
+
+@contextlib.contextmanager
+def limit_threads(threads: int = 1) -> Iterator[None]:
+    """Run the block with at most ``threads`` numba and BLAS/OpenMP threads in this thread.
+
+    numba's count is per thread and restored afterwards (``numba.set_num_threads``, capped
+    at the process's ``NUMBA_NUM_THREADS``); the BLAS and OpenMP pools through
+    ``threadpoolctl``.  The sweep tasks run under it, so a point gives the same result in a
+    worker process, in a threaded worker or in this process.
+
+    Examples
+    --------
+    >>> import numba
+    >>> with limit_threads(1):
+    ...     numba.get_num_threads()
+    1
+    """
+    import numba
+
+    k = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    before = numba.get_num_threads()
+    numba.set_num_threads(k)
+    try:
+        with _pools().limit(limits=k):
+            yield
+    finally:
+        numba.set_num_threads(before)
+
+
+_POOLS: list[Any] = []
+
+
+def _pools() -> Any:
+    """This process's ``threadpoolctl.ThreadpoolController`` (finding the libraries once
+    costs about 3 ms)."""
+    if not _POOLS:
+        from threadpoolctl import ThreadpoolController
+
+        _POOLS.append(ThreadpoolController())
+    return _POOLS[0]
+
+
+def thread_report() -> dict[str, Any]:
+    """Thread counts as seen by the calling thread: numba's, the :data:`THREAD_ENV`
+    variables and the BLAS/OpenMP pools (``threadpoolctl``); for checking workers
+    (``client.run(thread_report)``) and tasks (``client.submit(thread_report)``)."""
+    import numba
+    from threadpoolctl import threadpool_info
+
+    return {"numba": numba.get_num_threads(),
+            "env": {name: os.environ.get(name) for name in THREAD_ENV},
+            "pools": [p["num_threads"] for p in threadpool_info()]}
+
+
 @contextlib.contextmanager
 def dask_client(execution: Execution | None = None, tasks: int | None = None) -> Iterator[Any]:
     """A ``distributed.Client``: on ``execution.scheduler`` if given, else on an embedded cluster.
 
     The embedded ``LocalCluster`` has :meth:`Execution.worker_count` single-threaded workers
     (processes or threads), listens on 127.0.0.1 only and has no dashboard on a public
-    interface.  Raises :class:`ClusterError` when the scheduler cannot be reached.
+    interface.  Worker processes start with the :data:`THREAD_ENV` variables set to
+    ``execution.threads`` (no oversubscription of the cores by numba, OpenMP or BLAS thread
+    pools).  Raises :class:`ClusterError` when the scheduler cannot be reached.
     """
     from distributed import Client, LocalCluster
 
@@ -142,28 +222,45 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
     # uninstalled checkout works too (PYTHONPATH is restored afterwards).
     import twistkit
 
-    old_path = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = os.pathsep.join(
-        [str(Path(twistkit.__file__).resolve().parents[1])] + ([old_path] if old_path else []))
+    env = {"PYTHONPATH": os.pathsep.join(
+        [str(Path(twistkit.__file__).resolve().parents[1])]
+        + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else []))}
+    threads = thread_env(execution.threads) if execution.processes else {}
+    old_env = {name: os.environ.get(name) for name in (*env, *threads)}
+    os.environ.update(env)
     try:
-        cluster = LocalCluster(
-            n_workers=execution.worker_count(tasks or default_workers()),
-            threads_per_worker=1,
-            processes=execution.processes,
-            # The scheduler's HTTP server (health/metrics; a dashboard only if bokeh is
-            # installed) listens on a free port of 127.0.0.1, never on every interface.
-            dashboard_address="127.0.0.1:0",
-            worker_dashboard_address="127.0.0.1:0",
-            silence_logs=logging.ERROR,
-            **net,
-        )
+        # the thread variables are set while the processes are spawned (OpenBLAS and OpenMP
+        # read them when they are loaded, before the Nanny could set them) and handed to the
+        # Nanny for restarted workers; this process has its own back at once
+        os.environ.update(threads)
+        try:
+            cluster = LocalCluster(
+                n_workers=execution.worker_count(tasks or default_workers()),
+                threads_per_worker=1,
+                processes=execution.processes,
+                # The scheduler's HTTP server (health/metrics; a dashboard only if bokeh is
+                # installed) listens on a free port of 127.0.0.1, never on every interface.
+                dashboard_address="127.0.0.1:0",
+                worker_dashboard_address="127.0.0.1:0",
+                silence_logs=logging.ERROR,
+                **net,
+                **({"env": {**env, **threads}} if execution.processes else {}),
+            )
+        finally:
+            _restore(old_env, threads)
         try:
             with Client(cluster) as client:
                 yield client
         finally:
             cluster.close()
     finally:
-        if old_path is None:
-            os.environ.pop("PYTHONPATH", None)
+        _restore(old_env, env)
+
+
+def _restore(old: dict[str, str | None], names) -> None:
+    for name in names:
+        value = old[name]
+        if value is None:
+            os.environ.pop(name, None)
         else:
-            os.environ["PYTHONPATH"] = old_path
+            os.environ[name] = value

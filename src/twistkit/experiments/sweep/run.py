@@ -1,6 +1,8 @@
 """Running a sweep on Dask: tasks of points, durable as they finish, resumable.
 
-Points are Dask tasks (``Execution.batch`` points each).  By default an embedded
+Points are Dask tasks (``Execution.batch`` points each; ``"auto"``, the default, sizes the
+batches from the timed first point and runs a sweep shorter than a cluster's start-up in
+this process, :func:`auto_execution`).  By default an embedded
 ``LocalCluster`` (one single-threaded worker process per core, bound to 127.0.0.1) is
 started and closed; ``Execution(scheduler=...)`` uses an existing cluster instead.  Tasks
 are submitted with ``retries``; a worker that dies mid-task has its tasks rescheduled on
@@ -14,16 +16,17 @@ point records hold exact float values) except ``wall_s``.
 
 from __future__ import annotations
 
+import math
 import os
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from twistkit.experiments.cluster import Execution, dask_client
+from twistkit.experiments.cluster import Execution, dask_client, default_workers, limit_threads
 from twistkit.experiments.ensemble import steady_ensemble
 from twistkit.experiments.steady import SteadyOptions
 from twistkit.experiments.sweep.plan import plan_sweep
@@ -42,7 +45,20 @@ from twistkit.params import Params, RunSettings
 from twistkit.progress import Progress
 from twistkit.solve.solution import Status
 
-__all__ = ["SweepResult", "run_sweep", "run_batch"]
+__all__ = ["SweepResult", "run_sweep", "run_batch", "auto_execution", "point_cost",
+           "AutoChoice", "AUTO_TASK_S", "STARTUP_S"]
+
+#: Work per task of an automatic batch (seconds): enough to make the per-task costs of
+#: Dask and of the client's writes small, little enough to keep the workers balanced.
+AUTO_TASK_S = 0.25
+#: Cost of starting, warming and closing the embedded cluster's worker processes (seconds):
+#: spawning them, importing twistkit and numba, loading the compiled kernels (measured about
+#: 1 + 1.4 + 0.7 s on a 2-core machine).  With ``batch="auto"`` a sweep whose remaining work
+#: is less than twice this runs in this process (two workers would not win it back).
+STARTUP_S = 3.0
+#: Points estimated (:func:`point_cost`) above this many seconds are not timed in this
+#: process first: they go to the workers one per task.
+PROBE_MAX_S = 1.0
 
 
 @dataclass
@@ -54,8 +70,10 @@ class SweepResult:
     dataset : xarray.Dataset
         The assembled dataset (dimensions: the swept names).
     stats : dict
-        ``points, computed, reused, failed, failed_now, converged, path, dataset,
-        config_hash, wall_s``.
+        ``points, computed, batch, in_process, point_s, reused, failed, failed_now,
+        converged, path, dataset, config_hash, wall_s`` (``batch``: points per task;
+        ``in_process``: points computed in this process, see :func:`auto_execution`;
+        ``point_s``: its timing of a point, ``None`` for an integer batch).
 
     Examples
     --------
@@ -86,10 +104,13 @@ def run_batch(
     :func:`twistkit.experiments.ensemble.steady_ensemble`.
 
     Never raises for a failed run: each point gets a record with its status and message.
+    The numba and BLAS thread pools are limited to ``threads`` while the points run
+    (:func:`~twistkit.experiments.cluster.limit_threads`), wherever the task runs.
     """
     t0 = time.perf_counter()
     members = list(zip(params, settings, options, models, strict=True))
-    results = steady_ensemble(members, workers=threads)
+    with limit_threads(threads):
+        results = steady_ensemble(members, workers=threads)
     out: list[tuple[dict[str, Any], np.ndarray | None]] = []
     for index, ss in zip(indices, results, strict=True):
         if isinstance(ss, Exception):
@@ -102,6 +123,91 @@ def run_batch(
         rec["index"] = index
         out.append((rec, ss.v if save_final else None))
     return out
+
+
+def point_cost(params: Params, settings: RunSettings, model: ModelSpec) -> float:
+    """A priori seconds of one sweep point: 5 ms plus 1 us per unknown and unit of time.
+
+    The compiled DOP853 on the ring costs 0.06 to 0.9 us per unknown and unit of time
+    (converging to oscillating states, measured at n = 400 to 2000), so this is the upper
+    end; :func:`auto_execution` uses it only to skip timing points that are long anyway.
+    """
+    return 5e-3 + 1e-6 * model.size(params) * float(settings.t_end)
+
+
+@dataclass(frozen=True)
+class AutoChoice:
+    """What :func:`auto_execution` chose.
+
+    Attributes
+    ----------
+    batch : int
+        Points per Dask task for the points left.
+    point_s : float
+        Seconds per point: timed in this process (``timed > 0``) or :func:`point_cost`.
+    timed : int
+        Points computed in this process to time them.
+    in_process : bool
+        The remaining points run in this process too (no cluster is started).
+    """
+
+    batch: int
+    point_s: float
+    timed: int
+    in_process: bool
+
+
+def auto_execution(
+    todo: Sequence[int],
+    run_here: Callable[[int], None],
+    cost: Callable[[int], float],
+    execution: Execution,
+) -> tuple[AutoChoice, list[int]]:
+    """Choose, for ``batch="auto"``, where the points ``todo`` run and how many per task.
+
+    For an embedded cluster, the first point is computed here (``run_here(index)``, which
+    records it) and timed, and a second one if the first took three times its estimate
+    (``cost(index)``: the first call of a process loads the compiled kernels).  If the
+    remaining work ``point_s * len(rest)`` is below ``2 * STARTUP_S`` -- what the worker
+    processes would cost to start -- the rest also runs here.  Otherwise the batch is
+    ``AUTO_TASK_S / point_s`` points (at least 1), at most a quarter of each worker's share
+    (so the workers stay balanced).  Points estimated above ``PROBE_MAX_S`` and sweeps on an
+    existing cluster (``execution.scheduler``) are not timed here.
+
+    Returns the choice and the points left for the cluster.
+
+    Examples
+    --------
+    >>> done = []
+    >>> choice, rest = auto_execution(range(10), done.append, lambda i: 0.01,
+    ...                               Execution(workers=2))
+    >>> choice.in_process, len(done) + len(rest)
+    (True, 10)
+    >>> choice, rest = auto_execution(range(40), done.append, lambda i: 5.0, Execution())
+    >>> choice.batch, choice.timed, len(rest)
+    (1, 0, 40)
+    """
+    rest = list(todo)
+    if not rest:
+        return AutoChoice(1, 0.0, 0, True), rest
+    estimate = cost(rest[0])
+    point_s, timed = estimate, 0
+    if execution.scheduler is None and estimate <= PROBE_MAX_S:
+        t0 = time.perf_counter()
+        run_here(rest.pop(0))
+        point_s, timed = time.perf_counter() - t0, 1
+        if rest and 3 * estimate < point_s < PROBE_MAX_S:
+            t0 = time.perf_counter()
+            run_here(rest.pop(0))
+            point_s, timed = min(point_s, time.perf_counter() - t0), 2
+        if point_s * len(rest) < 2 * STARTUP_S:
+            for i in rest:
+                run_here(i)
+            return AutoChoice(1, point_s, timed, True), []
+    workers = execution.workers or default_workers()
+    share = math.ceil(len(rest) / (4 * workers))
+    batch = max(1, min(int(AUTO_TASK_S / max(point_s, 1e-6)), share))
+    return AutoChoice(batch, point_s, timed, False), rest
 
 
 def run_sweep(
@@ -169,60 +275,51 @@ def run_sweep(
     reused = len(records)
     todo = [i for i in range(plan.size) if i not in records]
     failed = 0
+    done = 0
+    choice = None
     if todo:
         progress = execution.progress
         bar = Progress(len(todo), desc="sweep",
                        enabled=False if (progress is False or callable(progress)) else None)
-        done = 0
-        batch = execution.batch
-        batches = [todo[j:j + batch] for j in range(0, len(todo), batch)]
-        with dask_client(execution, len(batches)) as client:
-            from distributed import as_completed
 
-            futures = [
-                client.submit(
-                    run_batch, b, [plan.params[i] for i in b], [plan.settings[i] for i in b],
-                    [plan.options[i] for i in b], [plan.models[i] for i in b], save_final,
-                    execution.threads,
-                    key=f"twistkit-sweep-{plan.config_hash[:16]}-{b[0]}-{len(b)}",
-                    retries=execution.retries, pure=False,
-                )
-                for b in batches
-            ]
-            batch_of = {f.key: b for f, b in zip(futures, batches, strict=True)}
-            try:
-                for fut in as_completed(futures):
-                    b = batch_of[fut.key]
-                    try:
-                        # result() also waits for a result that was lost with a dead worker
-                        # and is being recomputed (the future is then briefly not finished)
-                        results = fut.result()
-                    except Exception as err:  # noqa: BLE001 - recorded, the sweep goes on
-                        results = []
-                        for i in b:
-                            rec = empty_record(Status.ERROR, f"task failed: "
-                                               f"{type(err).__name__}: {err}")
-                            rec["index"] = i
-                            results.append((rec, None))
-                    for rec, v in results:
-                        i = int(rec["index"])
-                        write_point(store, rec, v)
-                        records[i] = rec
-                        done += 1
-                        failed += rec["status"] != Status.SUCCESS
-                        bar.update(done, extra=f"{done}/{len(todo)} done, {failed} failed")
-                        if callable(progress):
-                            progress({"done": done, "failed": failed, "total": len(todo)})
-                    fut.release()
-            finally:
-                bar.close()
-                for f in futures:
-                    f.cancel()
+        def record(results) -> None:
+            nonlocal done, failed
+            for rec, v in results:
+                i = int(rec["index"])
+                write_point(store, rec, v)
+                records[i] = rec
+                done += 1
+                failed += rec["status"] != Status.SUCCESS
+                bar.update(done, extra=f"{done}/{len(todo)} done, {failed} failed")
+                if callable(progress):
+                    progress({"done": done, "failed": failed, "total": len(todo)})
+
+        def run_here(i: int) -> None:
+            record(run_batch([i], [plan.params[i]], [plan.settings[i]], [plan.options[i]],
+                             [plan.models[i]], save_final, execution.threads))
+
+        try:
+            if execution.batch == "auto":
+                choice, rest = auto_execution(
+                    todo, run_here,
+                    lambda i: point_cost(plan.params[i], plan.settings[i], plan.models[i]),
+                    execution)
+                batch = choice.batch
+            else:
+                rest, batch = list(todo), int(execution.batch)
+            if rest:
+                _run_on_dask(plan, rest, batch, execution, save_final, record)
+        finally:
+            bar.close()
     ds = assemble(store, plan, records)
     write_dataset(ds, store)
     stats = dict(
         points=plan.size,
         computed=len(todo),
+        batch=(choice.batch if choice is not None else execution.batch) if todo else None,
+        in_process=(0 if choice is None else
+                    len(todo) if choice.in_process else choice.timed),
+        point_s=None if choice is None else round(choice.point_s, 4),
         reused=reused,
         failed=sum(1 for r in records.values() if r["status"] != Status.SUCCESS),
         failed_now=failed,
@@ -233,3 +330,43 @@ def run_sweep(
         wall_s=round(time.perf_counter() - t_start, 3),
     )
     return SweepResult(ds, stats)
+
+
+def _run_on_dask(plan, todo: list[int], batch: int, execution: Execution, save_final: bool,
+                 record: Callable[[list], None]) -> None:
+    """Run the points ``todo`` as Dask tasks of ``batch`` points; ``record`` each task's
+    results as they arrive (a failed task gives error records for its points)."""
+    from distributed import as_completed
+
+    batches = [todo[j:j + batch] for j in range(0, len(todo), batch)]
+    with dask_client(execution, len(batches)) as client:
+        futures = [
+            client.submit(
+                run_batch, b, [plan.params[i] for i in b], [plan.settings[i] for i in b],
+                [plan.options[i] for i in b], [plan.models[i] for i in b], save_final,
+                execution.threads,
+                key=f"twistkit-sweep-{plan.config_hash[:16]}-{b[0]}-{len(b)}",
+                retries=execution.retries, pure=False,
+            )
+            for b in batches
+        ]
+        batch_of = {f.key: b for f, b in zip(futures, batches, strict=True)}
+        try:
+            for fut in as_completed(futures):
+                b = batch_of[fut.key]
+                try:
+                    # result() also waits for a result that was lost with a dead worker
+                    # and is being recomputed (the future is then briefly not finished)
+                    results = fut.result()
+                except Exception as err:  # noqa: BLE001 - recorded, the sweep goes on
+                    results = []
+                    for i in b:
+                        rec = empty_record(Status.ERROR, f"task failed: "
+                                           f"{type(err).__name__}: {err}")
+                        rec["index"] = i
+                        results.append((rec, None))
+                record(results)
+                fut.release()
+        finally:
+            for f in futures:
+                f.cancel()

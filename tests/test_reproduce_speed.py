@@ -1,0 +1,79 @@
+"""The faster routes of the reproduction give the numbers of the direct ones (issue 14, goal 5)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from _reproduce_smoke import smoke_report  # noqa: F401 (a fixture)
+from twistkit import estimators as est
+from twistkit.experiments.simulate import simulate
+from twistkit.params import Params, RunSettings
+from twistkit.reproduce import claims as claims_mod
+from twistkit.reproduce.experiments import RunSpec
+from twistkit.reproduce.pipeline import load_theory
+from twistkit.reproduce.runner import RunCache, execute_into, local_writes
+
+
+@pytest.mark.parametrize("q, offset", [(0, 1), (3, 1), (2, 0)])
+def test_order_parameter_equals_the_complex_exponential_mean(q, offset):
+    rng = np.random.default_rng(1)
+    n = 257
+    u = rng.uniform(-20, 20, size=(40, n))
+    u[0] = 2 * np.pi * q * np.arange(offset, n + offset) / n  # the exact q-twisted state
+    th = 2 * np.pi * q * np.arange(offset, n + offset) / n
+    direct = np.abs(np.mean(np.exp(1j * (u - th)), axis=-1))
+    fast = est.order_parameter(u, q, offset=offset)
+    # both are sums of n unit vectors in double precision: they agree to a few ulp of 1
+    np.testing.assert_allclose(fast, direct, rtol=0, atol=1e-14)
+    assert fast[0] == pytest.approx(1.0, abs=1e-14)
+
+
+def test_execute_into_stores_what_it_returns_and_the_direct_summary(tmp_path):
+    spec = RunSpec(q=2, kappa=0.4, sigma=0.0, b1=0.55, b3=0.5, n=60, t_end=20.0,
+                   save_every=1.0, seed=0, store="trajectory", frames=10)
+    ds = execute_into(spec, str(tmp_path))
+    back = RunCache(tmp_path).load(spec)
+    xr.testing.assert_identical(back, ds)
+    # the summary taken from the dataset is the one SimulationResult.summary() computes
+    res = simulate(Params(n=60, q=2, kappa=0.4, b1=0.55, b3=0.5, target="continuum"),
+                   RunSettings(t_end=20.0, save_every=1.0, seed=0), raise_on_failure=False)
+    ours = json.loads(ds.attrs["summary"])
+    direct = json.loads(json.dumps(res.summary()))
+    for key in set(direct) - {"wall_s"}:
+        assert ours[key] == direct[key], key
+    assert set(ours) - set(direct) == {"shape_deviation"}
+
+
+def test_local_writes_write_the_same_file_under_a_client(tmp_path):
+    from twistkit.experiments.cluster import Execution, dask_client
+    from twistkit.io import open_dataset, write_netcdf
+
+    ds = xr.Dataset({"r": ("time", np.linspace(0, 1, 7)),
+                     "f": ("frame", np.arange(3, dtype=np.float32))},
+                    coords={"time": np.arange(7.0)}, attrs={"q": 2, "spec": "{}"})
+    with dask_client(Execution(processes=False, workers=1)):
+        write_netcdf(ds, tmp_path / "lock.nc")
+        with local_writes():
+            write_netcdf(ds, tmp_path / "local.nc")
+    a, b = open_dataset(tmp_path / "lock.nc"), open_dataset(tmp_path / "local.nc")
+    xr.testing.assert_identical(a, b)
+    assert a["f"].dtype == np.float32
+
+
+def test_theory_claims_on_a_worker_equal_the_direct_evaluation(smoke_report):  # noqa: F811
+    """The pipeline evaluates the theory claims in a worker task: the report holds exactly
+    what ``theory_claims`` gives here."""
+    out, _ = smoke_report
+    reported = {c["id"]: c for c in json.loads((out / "claims.json").read_text())}
+    direct = [c.to_dict() for c in claims_mod.theory_claims(load_theory())]
+    assert len(direct) >= 20
+    for c in direct:
+        c["group"] = "theory"
+        c = json.loads(json.dumps(c))
+        rep = dict(reported[c["id"]])
+        assert rep.pop("note").startswith(c.pop("note")), c["id"]  # the report adds why
+        assert rep == c, c["id"]
