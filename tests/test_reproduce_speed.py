@@ -77,3 +77,22 @@ def test_theory_claims_on_a_worker_equal_the_direct_evaluation(smoke_report):  #
         rep = dict(reported[c["id"]])
         assert rep.pop("note").startswith(c.pop("note")), c["id"]  # the report adds why
         assert rep == c, c["id"]
+
+
+def test_scalar_box_multiplier_has_the_bits_of_the_array_route():
+    from twistkit.graphs.coupling_kernels import box_multiplier
+
+    rng = np.random.default_rng(3)
+    kappas = np.r_[rng.uniform(1e-3, 0.5, 40), 0.4, 0.5]
+    ms = np.r_[np.arange(-40, 41), rng.integers(-10**6, 10**6, 20)]
+    for kappa in kappas:
+        arr = box_multiplier(ms, float(kappa))  # the vectorised route
+        one = np.array([box_multiplier(int(m), float(kappa)) for m in ms])
+        assert np.array_equal(arr, one)  # bitwise
+        assert box_multiplier(0, np.float64(kappa)) == 2 * kappa
+        assert type(box_multiplier(np.int64(2), kappa)) is float
+    # and the closed form S(m) = int_{-kappa}^{kappa} exp(2 pi i m s) ds, by quadrature
+    s, w = np.polynomial.legendre.leggauss(64)
+    for m in (0, 1, 3, 7):
+        quad = 0.4 * np.sum(w * np.cos(2 * np.pi * m * 0.4 * s))
+        assert box_multiplier(m, 0.4) == pytest.approx(quad, abs=1e-13)
