@@ -96,3 +96,31 @@ def test_scalar_box_multiplier_has_the_bits_of_the_array_route():
     for m in (0, 1, 3, 7):
         quad = 0.4 * np.sum(w * np.cos(2 * np.pi * m * 0.4 * s))
         assert box_multiplier(m, 0.4) == pytest.approx(quad, abs=1e-13)
+
+
+def test_run_cache_npz_round_trip_is_exact(tmp_path):
+    from twistkit.reproduce.runner import dataset_from_npz, dataset_to_npz
+
+    rng = np.random.default_rng(5)
+    ds = xr.Dataset(
+        {"r": ("time", rng.normal(size=9), {"long_name": "amplitude"}),
+         "u_frames": (("frame", "node"), rng.normal(size=(3, 4)).astype(np.float32)),
+         "flag": ("node", np.array([1, 0, -1, 1], dtype=np.int8)),
+         "kind": ("panel", np.array(["modulated", "none"]))},
+        coords={"time": np.linspace(0, 8, 9), "node": np.arange(1, 5),
+                "x": ("node", np.linspace(0.25, 1, 4)),
+                "frame_time": ("frame", [0.0, 4.0, 8.0])},
+        attrs={"q": 3, "b1": 0.1 + 0.2, "nan": float("nan"), "summary": '{"r": 1e-300}',
+               "Omega_D": np.float64(-0.25), "status": "success"})
+    back = dataset_from_npz(dataset_to_npz(ds, tmp_path / "a.npz"))
+    assert list(back.data_vars) == list(ds.data_vars) and list(back.coords) == list(ds.coords)
+    for name in ds.variables:
+        assert back[name].dtype == ds[name].dtype and back[name].dims == ds[name].dims
+        assert back[name].attrs == ds[name].attrs
+        assert np.array_equal(back[name].values, ds[name].values)  # bitwise for floats
+    attrs = dict(back.attrs)
+    assert np.isnan(attrs.pop("nan")) and attrs == {k: v for k, v in ds.attrs.items()
+                                                     if k != "nan"}
+    (tmp_path / "bad.npz").write_bytes(b"not a cache file")
+    with pytest.raises(Exception):  # noqa: B017 - the cache then recomputes the run
+        dataset_from_npz(tmp_path / "bad.npz")

@@ -8,7 +8,7 @@ Layout of the output folder ``DIR``::
     timings.json          wall time of every stage, counts of computed and reused runs
     figures/<fig>.png     one multi-panel figure per paper figure
     data/<fig>.nc         the data drawn in each figure (NetCDF)
-    cache/runs/<key>.nc   finished simulations (reused by a rerun)
+    cache/runs/<key>.npz  finished simulations (reused by a rerun)
 
 Everything is written atomically; a rerun with the same mode reuses the cached runs and the
 figures whose inputs did not change.
@@ -150,8 +150,7 @@ def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunC
         ds = fut.result()
         key = ds.attrs["key"]
         if not stored:
-            with local_writes():
-                cache.store(by_key[key], ds)
+            cache.store(by_key[key], ds)
         out[key] = ds
         cpu += float(ds.attrs.get("wall_s", 0.0))
         done += 1

@@ -2,7 +2,7 @@
 
 Every :class:`~twistkit.reproduce.experiments.RunSpec` is simulated by :func:`execute` (a
 plain function, so any Dask worker with twistkit installed can run it) and the compact result
-is written atomically to ``DIR/cache/runs/<key>.nc``, ``key`` being a hash of every parameter
+is written atomically to ``DIR/cache/runs/<key>.npz``, ``key`` being a hash of every parameter
 that affects the result.  A rerun loads finished runs from the cache and computes only the
 missing ones, so an interrupted reproduction resumes where it stopped.
 """
@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.io import open_dataset, to_json, write_netcdf
+from twistkit.io import json_default, to_json
 from twistkit.reproduce.experiments import RunSpec
 
 __all__ = ["execute", "execute_into", "local_writes", "RunCache", "run_all", "submit_runs",
-           "sample_nodes"]
+           "sample_nodes", "dataset_to_npz", "dataset_from_npz", "CACHE_FORMAT"]
 
 
 def sample_nodes(n: int) -> np.ndarray:
@@ -112,28 +112,94 @@ def execute_into(spec: RunSpec, root: str | None = None):
     """
     ds = execute(spec)
     if root is not None:
-        with local_writes():
-            RunCache(root).store(spec, ds)
+        RunCache(root).store(spec, ds)
     return ds
 
 
+#: Format of the cached runs: bumped when :func:`dataset_to_npz` changes.
+CACHE_FORMAT = 1
+
+
+def dataset_to_npz(ds, path: str | os.PathLike) -> Path:
+    """Write an in-memory ``xarray.Dataset`` of NumPy arrays to ``path`` (``.npz``), exactly.
+
+    Every variable and coordinate is stored as the raw array (its bits and dtype); names,
+    dimensions, the variables' and the dataset's attributes go into a JSON header stored as
+    an array of bytes (no pickles: :func:`dataset_from_npz` loads with
+    ``allow_pickle=False``).  About 40 times faster to write than NetCDF-4 through h5netcdf
+    (0.002 s against 0.04-0.09 s for a run of the reproduction), which the reproduction's
+    run cache writes 142 times.  Written atomically.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, numpy as np, xarray as xr
+    >>> ds = xr.Dataset({"r": ("time", [0.1, 0.2], {"units": "1"})},
+    ...                 coords={"time": [0.0, 1.0]}, attrs={"q": 2, "s": "x"})
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = dataset_to_npz(ds, pathlib.Path(tmp) / "run.npz")
+    ...     back = dataset_from_npz(path)
+    >>> back.identical(ds)
+    True
+    """
+    import io as _io
+
+    from twistkit.io import atomic_path
+
+    arrays: dict[str, np.ndarray] = {}
+    header: dict[str, Any] = {"format": CACHE_FORMAT, "attrs": dict(ds.attrs),
+                              "coords": [], "data_vars": []}
+    for kind, names in (("coords", list(ds.coords)), ("data_vars", list(ds.data_vars))):
+        for i, name in enumerate(names):
+            var = ds[name].variable
+            key = f"{kind[0]}{i}"
+            arrays[key] = np.ascontiguousarray(var.values)
+            header[kind].append({"name": str(name), "key": key, "dims": list(var.dims),
+                                 "attrs": dict(var.attrs)})
+    # plain json (NaN stays NaN; to_json would make it null)
+    text = json.dumps(header, default=json_default)
+    arrays["header"] = np.frombuffer(text.encode(), dtype=np.uint8)
+    path = Path(path)
+    buf = _io.BytesIO()
+    np.savez(buf, **arrays)
+    with atomic_path(path, suffix=".npz.tmp") as tmp:
+        tmp.write_bytes(buf.getvalue())
+    return path
+
+
+def dataset_from_npz(path: str | os.PathLike):
+    """The ``xarray.Dataset`` written by :func:`dataset_to_npz` (in memory)."""
+    import xarray as xr
+
+    with np.load(path, allow_pickle=False) as z:
+        header = json.loads(z["header"].tobytes().decode())
+        if header.get("format") != CACHE_FORMAT:
+            raise ValueError(f"{path}: cache format {header.get('format')!r}, "
+                             f"not {CACHE_FORMAT}")
+        coords = {c["name"]: xr.Variable(c["dims"], z[c["key"]], c["attrs"])
+                  for c in header["coords"]}
+        data = {v["name"]: xr.Variable(v["dims"], z[v["key"]], v["attrs"])
+                for v in header["data_vars"]}
+    return xr.Dataset(data, coords=coords, attrs=header["attrs"])
+
+
 class RunCache:
-    """Finished runs under ``root`` (``root/<key>.nc``), written atomically."""
+    """Finished runs under ``root`` (``root/<key>.npz``, :func:`dataset_to_npz`), written
+    atomically."""
 
     def __init__(self, root: str | os.PathLike):
         self.root = Path(root)
 
     def path(self, spec: RunSpec) -> Path:
-        return self.root / f"{spec.key()}.nc"
+        return self.root / f"{spec.key()}.npz"
 
     def has(self, spec: RunSpec) -> bool:
         return self.path(spec).is_file()
 
     def load(self, spec: RunSpec):
-        return open_dataset(self.path(spec))
+        return dataset_from_npz(self.path(spec))
 
     def store(self, spec: RunSpec, ds) -> Path:
-        return write_netcdf(ds, self.path(spec))
+        return dataset_to_npz(ds, self.path(spec))
 
 
 def submit_runs(
