@@ -43,7 +43,7 @@ from twistkit.reproduce.experiments import (
 )
 from twistkit.reproduce.experiments import trajectory_runs as _trajectory_runs
 from twistkit.reproduce.figures import bifurcation_figure, fig_4a, trajectory_figure
-from twistkit.reproduce.runner import RunCache, local_writes, submit_runs
+from twistkit.reproduce.runner import RunCache, local_writes, submit_runs, warm_kernels
 
 __all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
 
@@ -161,6 +161,11 @@ def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunC
     return out
 
 
+def _needs_runs(e: Experiment) -> bool:
+    """Whether the figure (or table) of ``e`` is drawn from simulations."""
+    return e.kind in ("time_history", "space_time", "steady_state", "deviation", "bifurcation")
+
+
 def _theory_claims():
     """The claims of the theory group that need no run (a task for a worker)."""
     theory = load_theory()
@@ -247,31 +252,47 @@ def reproduce(
         timings["cluster_start_s"] = time.perf_counter() - t0
         nworkers = len(client.scheduler_info().get("workers", {}))
         t1 = time.perf_counter()
-        # Everything is submitted at once, as one graph: the runs (longest first), the theory
-        # claims (independent of the runs) and every figure, each figure a task that starts
-        # as soon as its own runs are finished, so both cores stay busy to the end.  The
-        # workers of an embedded cluster share this file system and write the runs' cache
-        # files themselves.
-        loaded, futures = submit_runs(specs, cache, client, workers_write=scheduler is None)
+        # Everything is submitted as one graph: the theory claims and figures (they need no
+        # run), the runs (longest first) and the figures of the runs, each a task that
+        # starts as soon as its own runs are finished, so both cores stay busy to the end.
+        # The workers of an embedded cluster share this file system and write the runs'
+        # cache files themselves.  With runs to compute, one worker first compiles (or loads)
+        # the numba kernels while the others start on the theory: with a fresh cache every
+        # worker would otherwise compile the same kernels at once.
+        todo = [s for s in specs if not cache.has(s)]
+        warm = (client.submit(warm_kernels, todo[0], key="twistkit-warm-kernels", pure=False)
+                if todo else None)
         theory_future = (client.submit(_theory_claims, key="twistkit-theory-claims", pure=False)
                          if theory is not None else None)
         figs = _Figures(out)
         entries: dict[str, dict] = {}
         table_rows: list[dict] | None = None
-        for e in exps:
-            entry: dict[str, Any] = {"exp": e, "missing": None}
-            try:
-                entry.update(_figure_job(e, figs, client, {**loaded, **futures}, mode, theory))
-                if e.kind == "table" and theory is not None:
-                    table_mod = importlib.import_module("twistkit.theory.table1")
-                    table_rows = [_row_dict(r) for r in table_mod.table1()]
-                    _write_table_csv(out / "table1.csv", table_rows)
-                    entry["csv"] = out / "table1.csv"
-            except ImportError as err:  # a theory sub-module without the expected function
-                entry["missing"] = f"needs {err}"
-            except AttributeError as err:
-                entry["missing"] = f"twistkit.theory lacks {err}"
-            entries[e.id] = entry
+        loaded: dict[str, Any] = {}
+        futures: dict[str, Any] = {}
+        for needs_runs in (False, True):
+            if needs_runs:
+                if warm is not None:
+                    warm.result()
+                loaded, futures = submit_runs(specs, cache, client,
+                                              workers_write=scheduler is None)
+            for e in exps:
+                if _needs_runs(e) != needs_runs:
+                    continue
+                entry: dict[str, Any] = {"exp": e, "missing": None}
+                try:
+                    entry.update(_figure_job(e, figs, client, {**loaded, **futures}, mode,
+                                             theory))
+                    if e.kind == "table" and theory is not None:
+                        table_mod = importlib.import_module("twistkit.theory.table1")
+                        table_rows = [_row_dict(r) for r in table_mod.table1()]
+                        _write_table_csv(out / "table1.csv", table_rows)
+                        entry["csv"] = out / "table1.csv"
+                except ImportError as err:  # a theory sub-module without the expected function
+                    entry["missing"] = f"needs {err}"
+                except AttributeError as err:
+                    entry["missing"] = f"twistkit.theory lacks {err}"
+                entries[e.id] = entry
+        entries = {e.id: entries[e.id] for e in exps}  # in the paper's order
         runs = _collect_runs(loaded, futures, specs, cache, scheduler is None,
                              progress=lambda d, t: bar.update(d, extra=f"{d}/{t} runs"))
         bar.close()

@@ -23,8 +23,8 @@ import numpy as np
 from twistkit.io import json_default, to_json
 from twistkit.reproduce.experiments import RunSpec
 
-__all__ = ["execute", "execute_into", "local_writes", "RunCache", "run_all", "submit_runs",
-           "sample_nodes", "dataset_to_npz", "dataset_from_npz", "CACHE_FORMAT"]
+__all__ = ["execute", "execute_into", "warm_kernels", "local_writes", "RunCache", "run_all",
+           "submit_runs", "sample_nodes", "dataset_to_npz", "dataset_from_npz", "CACHE_FORMAT"]
 
 
 def sample_nodes(n: int) -> np.ndarray:
@@ -103,6 +103,21 @@ def local_writes() -> Iterator[None]:
         yield
 
 
+def warm_kernels(spec: RunSpec) -> float:
+    """Compile (or load from numba's cache) the kernels that ``spec`` runs with, by a run of
+    the same model to ``t = 2 save_every``; returns the seconds it took.
+
+    The reproduction runs it on one worker before the simulations, so that with a fresh
+    cache one process compiles and the others load the result instead of all compiling the
+    same kernels at the same time.
+    """
+    from dataclasses import replace
+
+    t0 = time.perf_counter()
+    execute(replace(spec, t_end=2 * spec.save_every, store="point"))
+    return time.perf_counter() - t0
+
+
 def execute_into(spec: RunSpec, root: str | None = None):
     """:func:`execute` ``spec`` and, if ``root`` is given, store it in ``RunCache(root)``.
 
@@ -160,7 +175,7 @@ def dataset_to_npz(ds, path: str | os.PathLike) -> Path:
     arrays["header"] = np.frombuffer(text.encode(), dtype=np.uint8)
     path = Path(path)
     buf = _io.BytesIO()
-    np.savez(buf, **arrays)
+    np.savez(buf, **arrays)  # type: ignore[arg-type]  # (numpy stubs: allow_pickle)
     with atomic_path(path, suffix=".npz.tmp") as tmp:
         tmp.write_bytes(buf.getvalue())
     return path
