@@ -124,3 +124,24 @@ def test_run_cache_npz_round_trip_is_exact(tmp_path):
     (tmp_path / "bad.npz").write_bytes(b"not a cache file")
     with pytest.raises(Exception):  # noqa: B017 - the cache then recomputes the run
         dataset_from_npz(tmp_path / "bad.npz")
+
+
+def test_simulation_result_computes_u_and_the_fit_once_and_read_only():
+    import pickle
+
+    res = simulate(Params(n=80, q=2, kappa=0.4, b1=0.5, b3=0.5),
+                   RunSettings(t_end=10, save_every=1))
+    u, fit = res.u, res.fit()
+    assert res.u is u and res.fit() is fit
+    assert not u.flags.writeable and not fit.r.flags.writeable
+    # the same numbers as the direct formulas
+    np.testing.assert_array_equal(u, res.problem.to_phase(res.t, res.v))
+    direct = est.leading_term(res.problem.to_phase(res.t, res.v), 2, offset=res.offset)
+    for name in ("Omega_t", "r", "psi", "c", "s"):
+        np.testing.assert_array_equal(getattr(fit, name), getattr(direct, name))
+    ds = res.dataset  # owns writable copies
+    assert ds["u"].values.flags.writeable and ds["r"].values.flags.writeable
+    ds["u"].values[0, 0] += 1.0
+    assert res.u[0, 0] == u[0, 0] != ds["u"].values[0, 0]
+    back = pickle.loads(pickle.dumps(res))  # the cache is not shipped
+    assert back._memo == {} and np.array_equal(back.u, u)

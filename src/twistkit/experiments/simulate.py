@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -149,6 +149,7 @@ class SimulationResult:
     solution: Solution
     wall_s: float
     perturbations: Perturbations | None = None
+    _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def t(self) -> np.ndarray:
@@ -159,18 +160,38 @@ class SimulationResult:
         """Deviation from the target orbit ``u - hat u``, shape (time, node)."""
         return self.solution.y
 
+    def _cached(self, name: str, compute):
+        """``compute()`` once per (problem, solution): ``u`` and the fit are used by the
+        summary and the dataset both (read-only arrays, so a caller cannot alter them)."""
+        hit = self._memo.get(name)
+        if hit is not None and hit[0] is self.problem and hit[1] is self.solution:
+            return hit[2]
+        value = compute()
+        parts = vars(value).values() if hasattr(value, "__dataclass_fields__") else (value,)
+        for arr in parts:
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
+        self._memo[name] = (self.problem, self.solution, value)
+        return value
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["_memo"] = {}  # recomputed where needed, never shipped
+        return state
+
     @property
     def u(self) -> np.ndarray:
-        """Unwrapped phases, shape (time, node)."""
-        return self.problem.to_phase(self.t, self.v)
+        """Unwrapped phases, shape (time, node) (computed once; read-only)."""
+        return self._cached("u", lambda: self.problem.to_phase(self.t, self.v))
 
     @property
     def offset(self) -> int:
         return self.problem.node_offset
 
     def fit(self) -> est.LeadingTerm:
-        """Leading-term fit eq. (eqn:ss) at every output time."""
-        return est.leading_term(self.u, self.params.q, offset=self.offset)
+        """Leading-term fit eq. (eqn:ss) at every output time (computed once; read-only)."""
+        return self._cached("fit", lambda: est.leading_term(self.u, self.params.q,
+                                                            offset=self.offset))
 
     def summary(self, window: float | None = None) -> dict[str, Any]:
         """Final-time observables and counters (the ``--json`` object of the CLI).
@@ -232,14 +253,18 @@ class SimulationResult:
         fit = self.fit() if len(t) else None
         space = prob.space
         coords = {"time": t, **prob.coords()}
+        # the dataset owns writable copies of the cached arrays
         data: dict[str, Any] = {
-            "u": (("time", space), u, {"long_name": "unwrapped phase", "units": "rad"}),
+            "u": (("time", space), u.copy(), {"long_name": "unwrapped phase", "units": "rad"}),
         }
         if fit is not None:
             data.update(
-                r=("time", fit.r, {"long_name": "leading-term amplitude r, eq. (eqn:ss1)"}),
-                psi=("time", fit.psi, {"long_name": "leading-term phase psi = atan2(c, s)"}),
-                Omega_t=("time", fit.Omega_t, {"long_name": "mean deviation (Omega t)"}),
+                r=("time", fit.r.copy(),
+                   {"long_name": "leading-term amplitude r, eq. (eqn:ss1)"}),
+                psi=("time", fit.psi.copy(),
+                     {"long_name": "leading-term phase psi = atan2(c, s)"}),
+                Omega_t=("time", fit.Omega_t.copy(),
+                         {"long_name": "mean deviation (Omega t)"}),
                 max_deviation=(
                     "time",
                     np.max(np.abs(self.v), axis=1),
