@@ -24,19 +24,24 @@ __all__ = ["bench_sweep", "sweep_case", "CASES"]
 #: The fixed cases: sweep parameters and the number of points (normal, quick).
 CASES: dict[str, dict[str, Any]] = {
     "long": {"n": 2000, "t_end": 3000.0, "sigma": 1.0, "b1": (0.01, 0.05),
-             "points": (12, 4)},
+             "points": (16, 4)},
     "short": {"n": 200, "t_end": 100.0, "sigma": 0.0, "b1": (0.02, 0.3),
-              "points": (300, 60)},
+              "points": (600, 150)},
 }
 
 
 def _warm_up() -> None:
-    """Load the compiled kernels in this process before anything is timed (the first run of
-    a process pays it, and the 1-worker run, first, would pay it alone)."""
-    from twistkit.experiments.steady import run_to_steady_state
+    """A tiny sweep in this process before anything is timed: the first sweep of a process
+    loads the compiled kernels and imports the store's libraries (about 1 s), which the
+    1-worker run, timed first, would otherwise pay alone."""
+    from twistkit.experiments.cluster import Execution
+    from twistkit.experiments.sweep import run_sweep
     from twistkit.params import Params, RunSettings
 
-    run_to_steady_state(Params(n=50, q=1, kappa=0.4, b1=0.2, b3=1.0), RunSettings(t_end=10))
+    with tempfile.TemporaryDirectory(prefix="twistkit-bench-warm-") as tmp:
+        run_sweep(Params(n=50, q=1, kappa=0.4, b3=1.0), RunSettings(t_end=10),
+                  {"b1": [0.2, 0.3]}, Path(tmp) / "warm",
+                  execution=Execution(workers=1, progress=False))
 
 
 def _time_sweep(base, settings, grid, out: Path, workers: int):

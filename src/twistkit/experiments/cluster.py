@@ -20,7 +20,7 @@ import numpy as np
 from twistkit.params import ParameterError
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
-           "limit_threads", "thread_report"]
+           "thread_env", "limit_threads", "thread_report"]
 
 #: Environment variables that size the thread pools of numba, OpenMP and the BLAS
 #: libraries; a worker process of the embedded cluster gets each set to ``Execution.threads``
