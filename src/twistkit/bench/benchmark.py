@@ -268,11 +268,11 @@ def bench_reproduce(modes: tuple[str, ...] = ("default", "full"),
 
 # ------------------------------------------------------------------------------- (e)
 def bench_sweep(quick: bool = True) -> dict[str, Any]:
-    """Sweep throughput against workers (:func:`twistkit.bench.sweep.bench_sweep`)."""
+    """Sweep throughput against workers (:func:`twistkit.bench.sweep.bench_sweep`): the
+    configurable sweep, and the fixed ``long`` (points of >= 1 s) and ``short`` cases."""
     from twistkit.bench.sweep import bench_sweep as _bench_sweep
 
-    kw: dict[str, Any] = {"points": 4, "n": 200, "t_end": 100.0} if quick else {}
-    return {"available": True, **_bench_sweep(**kw)}
+    return {"available": True, **_bench_sweep(quick=quick)}
 
 
 # ------------------------------------------------------------------------------- (f)
