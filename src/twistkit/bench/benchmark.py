@@ -623,6 +623,13 @@ def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
     return out
 
 
+def _num(x: Any, fmt: str) -> str:
+    """``x`` formatted, or ``-`` for a figure that was not measured (None or NaN)."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    return format(x, fmt)
+
+
 def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                  png_path: str | os.PathLike | None = None) -> str:
     """Markdown tables of a :func:`run_benchmarks` result (and the log-log rhs plot)."""
@@ -701,8 +708,10 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                   f"| first `twistkit simulate` (n = 1000, t = {c['t_end']:g}), empty cache | "
                   f"{c['cold_s']:.2f} |",
                   f"| the same call, cache filled | {c['warm_s']:.2f} |",
-                  f"| `twistkit warmup` (install step), empty cache | {c['warmup_s']:.2f} |",
-                  f"| first `twistkit simulate` after it | {c['first_after_warmup_s']:.2f} |",
+                  f"| `twistkit warmup` (install step), empty cache | "
+                  f"{_num(c.get('warmup_s'), '.2f')} |",
+                  f"| first `twistkit simulate` after it | "
+                  f"{_num(c.get('first_after_warmup_s'), '.2f')} |",
                   f"| `twistkit --help` | {c['help_s']:.3f} |"]
     k = res["kuramoto"]
     lines += ["", "### (c) Uncontrolled problem against the `kuramoto` package", ""]
@@ -797,16 +806,20 @@ def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike,
     ax.axhline(3.0, color="green", lw=0.8, ls="--", label="goal, both cores (3 ns)")
     ax.axhline(5.0, color="gray", lw=0.8, ls="--", label="goal, one core (5 ns)")
     ax.set_yscale("log")
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi * 8)  # room for the legend above the curves
     ax.set_xlabel("n (oscillators)")
     ax.set_ylabel("ns per oscillator per rhs evaluation")
     ax.set_title("right-hand side cost")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6.5, ncol=2, loc="upper center")
     if goal_rows:
         ax2 = axes[0, 1]
         sel = [g for g in goal_rows if g["measured"] not in (None, 0)]
-        score = [(g["measured"] / g["target"]) if g["sense"] == ">=" else
-                 (g["target"] / g["measured"]) for g in sel]
+        # a "<=" figure at or below zero (a difference) is met by any margin: drawn at 10
+        score = [min((g["measured"] / g["target"]) if g["sense"] == ">=" else
+                     (g["target"] / g["measured"] if g["measured"] > 0 else 10.0), 10.0)
+                 for g in sel]
         y = np.arange(len(sel))[::-1]
         ax2.barh(y, score, color=["C2" if g["met"] else "C3" for g in sel])
         ax2.axvline(1.0, color="k", lw=1)
