@@ -46,22 +46,10 @@ sys.path.insert(0, str(SRC))
 
 import numpy as np  # noqa: E402
 
+from twistkit.bench.benchmark import best_time as _best  # noqa: E402
+
 HARD = dict(n=1000, q=2, kappa=0.4, sigma=math.pi / 3, b1=0.255, b3=0.5)
 HARD_TOL = dict(rtol=1e-9, atol=1e-11)
-
-
-def _best(fn, min_time: float = 0.3, min_reps: int = 3) -> float:
-    best = math.inf
-    total = 0.0
-    reps = 0
-    while reps < min_reps or total < min_time:
-        t0 = time.perf_counter()
-        fn()
-        dt = time.perf_counter() - t0
-        best = min(best, dt)
-        total += dt
-        reps += 1
-    return best
 
 
 def bench_sincos(n: int = 1_000_000) -> dict:

@@ -45,6 +45,7 @@ __all__ = [
     "bench_sweep",
     "bench_memory",
     "bench_hard_case",
+    "best_time",
     "bench_cold_start",
     "kernel_info",
     "goals",
@@ -59,7 +60,7 @@ __all__ = [
 PAPER_PARAMS: dict[str, Any] = dict(n=1000, q=2, kappa=0.4, sigma=0.0, b1=0.55, b3=0.5)
 
 
-def _best(fn: Callable[[], Any], min_time: float = 0.3, min_reps: int = 3,
+def best_time(fn: Callable[[], Any], min_time: float = 0.3, min_reps: int = 3,
           max_reps: int = 10_000) -> float:
     """Best wall time of one call of ``fn`` over repeats lasting at least ``min_time``."""
     best = math.inf
@@ -151,7 +152,7 @@ def _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem) -> list[dic
                 else:
                     call = partial(prob.rhs, 0.0, v)
 
-                dt = _best(call, min_time=min_time, min_reps=2 if n >= 1e7 else 3)
+                dt = best_time(call, min_time=min_time, min_reps=2 if n >= 1e7 else 3)
                 rows.append({"n": n, "graph": graph, "backend": backend,
                              "ns_per_osc": round(dt / n * 1e9, 3)})
     return rows

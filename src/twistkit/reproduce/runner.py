@@ -14,7 +14,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +23,7 @@ import numpy as np
 from twistkit.io import json_default, to_json
 from twistkit.reproduce.experiments import RunSpec
 
-__all__ = ["execute", "execute_into", "warm_kernels", "local_writes", "RunCache", "run_all",
+__all__ = ["execute", "execute_into", "warm_kernels", "local_writes", "RunCache",
            "submit_runs", "sample_nodes", "dataset_to_npz", "dataset_from_npz", "CACHE_FORMAT"]
 
 
@@ -252,54 +252,6 @@ def submit_runs(
         futures[s.key()] = client.submit(execute_into, s, root, key=f"twistkit-run-{s.key()}",
                                          pure=False)
     return loaded, futures
-
-
-def run_all(
-    specs: list[RunSpec],
-    cache: RunCache,
-    client: Any,
-    *,
-    progress: Callable[[int, int], None] | None = None,
-) -> dict[str, Any]:
-    """Compute the runs missing from ``cache`` on ``client`` and return all, by key.
-
-    Results are stored as they arrive, so an interruption loses only the runs in flight.
-    Returns ``{key: Dataset}``; ``stats`` (computed / reused counts, CPU seconds of the new
-    runs) is in the returned dict under ``"__stats__"``.
-    """
-    from distributed import as_completed
-
-    out: dict[str, Any] = {}
-    todo = []
-    for s in specs:
-        if cache.has(s):
-            try:
-                out[s.key()] = cache.load(s)
-                continue
-            except Exception:  # unreadable (e.g. foreign) file: recompute it
-                cache.path(s).unlink(missing_ok=True)
-        todo.append(s)
-    total, done = len(specs), len(out)
-    if progress:
-        progress(done, total)
-    cpu = 0.0
-    if todo:
-        by_key = {s.key(): s for s in todo}
-        # Longest first: sigma != 0 runs oscillate and take several times longer.
-        todo.sort(key=lambda s: (s.sigma == 0, -s.n))
-        futures = client.map(execute, todo, key=[f"twistkit-run-{s.key()}" for s in todo],
-                             pure=False)
-        for fut in as_completed(futures):
-            ds = fut.result()
-            key = ds.attrs["key"]
-            cache.store(by_key[key], ds)
-            out[key] = ds
-            cpu += float(ds.attrs.get("wall_s", 0.0))
-            done += 1
-            if progress:
-                progress(done, total)
-    out["__stats__"] = {"computed": len(todo), "reused": total - len(todo), "run_cpu_s": cpu}
-    return out
 
 
 def summary_of(ds) -> dict:
