@@ -5,7 +5,7 @@ embedded LocalCluster with 1 and with 2 single-threaded worker processes, each i
 store; the wall time includes starting the cluster.  The ideal ratio on a machine with two
 free cores is 2.  Besides the configurable sweep, two fixed cases show both ends:
 
-* ``long``: points of about a second or more (``sigma = 1``, ``n = 2000``; oscillating
+* ``long``: points of more than a second (``sigma = 1``, ``n = 2000``, ``t_end = 6000``; oscillating
   states), where two workers should approach twice the throughput of one;
 * ``short``: points of 0.05 s or less (``n = 200``, ``t_end = 100``), where the default
   ``batch="auto"`` batches the points, or runs them all in this process when the workers
@@ -23,7 +23,7 @@ __all__ = ["bench_sweep", "sweep_case", "CASES"]
 
 #: The fixed cases: sweep parameters and the number of points (normal, quick).
 CASES: dict[str, dict[str, Any]] = {
-    "long": {"n": 2000, "t_end": 3000.0, "sigma": 1.0, "b1": (0.01, 0.05),
+    "long": {"n": 2000, "t_end": 6000.0, "sigma": 1.0, "b1": (0.01, 0.05),
              "points": (16, 4)},
     "short": {"n": 200, "t_end": 100.0, "sigma": 0.0, "b1": (0.02, 0.3),
               "points": (600, 150)},
