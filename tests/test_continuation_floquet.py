@@ -180,6 +180,7 @@ class _Prescribed:
 
     def spectrum(self, x, p):
         lam, _ = self._lam(p)
+        self.unaligned_max = float(np.max(lam.real))
         return lam[np.argsort(-lam.real)]
 
     def floquet(self, x, p, blocks=None):

@@ -5,8 +5,9 @@ the plain dense route on the same matrix:
   the full Jacobian, for l = 1 (one block), 2 (two real blocks, one antiperiodic), 3
   (a complex block pair) and 4, and its block-0 vectors against the full eigenproblem;
 * the Jacobian rows of one period against the full Jacobian (KM and CL);
-* the location of a jump of ``max_re`` (the translation eigenvalue crossing
-  ``NEUTRAL_TOL``) on the smooth aligned eigenvalue against plain bisection on ``max_re``.
+* the secondary branch point of the modulated branch against the dense spectrum at the
+  located point: an eigenvalue of the modes other than the (pinned) translation at zero,
+  not the translation eigenvalue passing ``NEUTRAL_TOL``.
 """
 
 from __future__ import annotations
@@ -89,41 +90,44 @@ def test_model_jacobian_rows_equal_the_full_rows(model):
     assert np.array_equal(prob.jacobian(v, rows=17), full[:17])
 
 
-def test_threshold_jump_located_like_bisection_on_max_re():
-    """Where the translation eigenvalue passes NEUTRAL_TOL max_re jumps; the locator on the
-    smooth eigenvalue finds the same point as bisection on the jump, in fewer solves."""
-    prob = tk.KuramotoProblem(tk.Params(n=120, q=2, kappa=0.4, b3=0.5))
-    opts = ContinuationOptions(start=0.6, stop=0.38)
+@pytest.mark.parametrize("model, size", [("km", 120), ("cl", 48)])
+def test_secondary_branch_point_is_a_zero_eigenvalue_not_the_pinned_translation(model, size):
+    """The modulated branch (q = 2, kappa = 0.4, b3 = 0.5) of a discrete ring or grid: its
+    translation eigenvalue grows past NEUTRAL_TOL (lattice pinning), which makes the points
+    unstable (noted on the branch) but is no event; the branch point is where an eigenvalue
+    of the other modes crosses zero.  Checked on the full dense Jacobian at the located
+    point: an eigenvalue within rounding of zero whose eigenvector is orthogonal to D V
+    and antiperiodic under the half-ring shift (Bloch block 1: it breaks the Z_2 symmetry
+    of the mode-2 state)."""
+    params = tk.Params(n=size, q=2, kappa=0.4, b3=0.5)
+    prob = tk.KuramotoProblem(params) if model == "km" else \
+        tk.ContinuumProblem(params, modes=size)
+    opts = ContinuationOptions(start=0.6, stop=0.34)
     res = continuation(prob, opts)
-    ev = [e for e in res.events if e.kind == "branch-point"][0]
+    bps = [e for e in res.events if e.kind == "branch-point"]
+    assert len(bps) == 1
+    ev = bps[0]
     br = res.branches[1]
+    assert "pinned" in br.message and "not a bifurcation" in br.message
     rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
-    i = int(np.flatnonzero((br.values[:-1] - ev.value) * (br.values[1:] - ev.value) <= 0)[0])
-    xa, xb = (np.append(br.states[j], 0.0) for j in (i, i + 1))
-    pa, pb = br.values[i], br.values[i + 1]
-    da, db = driver._point_data(rep, xa, pa), driver._point_data(rep, xb, pb)
-    assert driver._threshold_jump(da, db)
-    calls = []
-    orig = driver.solve_at
-
-    def counting(*a, **k):
-        calls.append(1)
-        return orig(*a, **k)
-
-    driver.solve_at = counting
-    try:
-        p1, _ = driver._locate_crossing(rep, opts, pa, xa, da["max_re"], pb, xb,
-                                        db["max_re"], jump=True)
-        n_jump = len(calls)
-        calls.clear()
-        p2, _ = driver._locate_crossing(rep, opts, pa, xa, da["max_re"], pb, xb,
-                                        db["max_re"], jump=False)
-        n_plain = len(calls)
-    finally:
-        driver.solve_at = orig
-    assert abs(p1 - p2) < 3 * opts.locate_tol
-    assert abs(p1 - ev.value) < 1e-12
-    assert n_jump < n_plain
+    i = int(np.argmin(np.abs(br.values - ev.value)))
+    x = driver.solve_at(rep, np.append(br.states[i], 0.0), ev.value, opts)
+    assert x is not None
+    gx, _ = rep.jacobian(x, ev.value)
+    a = gx[:-1, :-1]
+    lam, vec = np.linalg.eigh(0.5 * (a + a.T))
+    j = int(np.argmin(np.abs(lam)))
+    # eigenvalue slope ~ 0.3 per unit b1 near the crossing: locate_tol 1e-8 -> ~3e-9
+    assert abs(lam[j]) < 1e-7
+    e = vec[:, j]
+    dv = rep.D @ x[:-1]
+    assert abs(e @ dv) / np.linalg.norm(dv) < 1e-8
+    assert np.max(np.abs(np.roll(e, size // 2) + e)) < 1e-8
+    # the translation (aligned) eigenvalue there is positive and past NEUTRAL_TOL or
+    # about to be: the two effects are distinct
+    d = driver._point_data(rep, x, ev.value)
+    assert d["aligned"] is not None and d["aligned"] > 0
+    assert abs(d["g"]) < 1e-7
 
 
 @pytest.mark.parametrize("n", [120, 240])  # below / above DENSE_EIG_MAX

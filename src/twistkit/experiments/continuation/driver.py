@@ -62,7 +62,8 @@ def _point_data(rep: RelativeEquilibriumProblem, x: np.ndarray, p: float) -> dic
            "neutral": rep.neutral_found,
            "neutral_re": abs(rep.neutral.real) if rep.neutral is not None and rep.neutral_found
            else 0.0,
-           "aligned": None if rep.aligned is None else float(rep.aligned.real)}
+           "aligned": None if rep.aligned is None else float(rep.aligned.real),
+           "g": rep.unaligned_max}
     cache[key] = out
     return out
 
@@ -155,28 +156,17 @@ def _threshold_jump(da: dict, db: dict) -> bool:
     return kept["max_re"] == kept["aligned"]
 
 
-def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, jump: bool = False,
-                     fun=None) -> tuple[float, np.ndarray]:
-    """Illinois (regula falsi) on ``max_re`` at fixed parameter between two points.
+def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, fun=None) -> tuple[float, np.ndarray]:
+    """Illinois (regula falsi) on a test function at fixed parameter between two points.
 
-    With ``jump`` (:func:`_threshold_jump`) ``max_re`` is discontinuous there, and the
-    smooth function ``|lambda_aligned| - NEUTRAL_TOL`` is used instead: its root is where
-    ``max_re`` jumps, found in a few steps instead of one bisection per bit (the same
-    point to ``locate_tol``).  ``fun(x, p)`` (a float or ``None``) replaces ``max_re``
-    as the test function (``fa``, ``fb`` its values at the ends)."""
-    from twistkit.experiments.continuation.problem import NEUTRAL_TOL
+    ``fun(x, p)`` (a float or ``None``) is the test function, ``fa``, ``fb`` its values at
+    the ends; by default ``max_re``, the rightmost real part of :meth:`spectrum`."""
 
     def f(x, p):
         if fun is not None:
             return fun(x, p)
-        lam = rep.spectrum(x, p)
-        if jump:
-            return abs(rep.aligned.real) - NEUTRAL_TOL if rep.aligned is not None else None
-        return float(lam[0].real)
+        return float(rep.spectrum(x, p)[0].real)
 
-    if jump:
-        fa = abs(_point_data(rep, xa, pa)["aligned"]) - NEUTRAL_TOL
-        fb = abs(_point_data(rep, xb, pb)["aligned"]) - NEUTRAL_TOL
     side = 0
     for _ in range(40):
         if abs(pb - pa) <= opts.locate_tol:
@@ -204,8 +194,33 @@ def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, jump: bool = False,
     return (pa, xa) if abs(fa) < abs(fb) else (pb, xb)
 
 
-def _branch_events(rep, opts, pts, data, taus, index: int, oscillating: bool):
-    """Events along a branch and, for each branch point, ``(event, x, tangent)``."""
+def _unaligned(rep):
+    """Test function ``(x, p) -> unaligned_max`` (:meth:`~.problem.RelativeEquilibriumProblem.
+    spectrum`): the rightmost eigenvalue of the modes other than the translation."""
+    def fun(x, p):
+        rep.spectrum(x, p)
+        return rep.unaligned_max
+    return fun
+
+
+def _pin_value(da: dict, db: dict, pa: float, pb: float) -> float:
+    """Parameter where ``|lambda_aligned|`` passes ``NEUTRAL_TOL`` between two points
+    (linear interpolation: it only labels the branch's message)."""
+    from twistkit.experiments.continuation.problem import NEUTRAL_TOL
+
+    fa = abs(da["aligned"]) - NEUTRAL_TOL
+    fb = abs(db["aligned"]) - NEUTRAL_TOL
+    return float(pa + (pb - pa) * fa / (fa - fb)) if fa != fb else float(pb)
+
+
+def _branch_events(rep, opts, pts, data, taus, index: int, oscillating: bool,
+                   pins: list | None = None):
+    """Events along a branch and, for each branch point, ``(event, x, tangent)``.
+
+    ``pins`` (a list) receives the parameter values where the pinned translation
+    eigenvalue passes ``NEUTRAL_TOL`` (:func:`_threshold_jump`): the stability changes
+    there, but no eigenvalue of the other modes crosses, so no event is reported."""
+    pins = [] if pins is None else pins
     events: list[Event] = []
     located: list[tuple[Event, np.ndarray, np.ndarray]] = []
     for i in range(len(pts) - 1):
@@ -227,12 +242,20 @@ def _branch_events(rep, opts, pts, data, taus, index: int, oscillating: bool):
             events.append(Event("period-doubling", float(p), index, None, rep.r(x)))
             doubled = True
         fa, fb = data[i]["max_re"], data[i + 1]["max_re"]
-        if i == 0 or fa * fb >= 0:
+        if i == 0:
             continue
-        lam = data[i]["lam"] if abs(fa) < abs(fb) else data[i + 1]["lam"]
-        crit = lam[int(np.argmin(np.abs(lam.real)))]
-        p, x = _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb,
-                                jump=_threshold_jump(data[i], data[i + 1]))
+        # the test function is the rightmost eigenvalue of the modes other than the
+        # (pinned) translation; where only the translation's eigenvalue passes NEUTRAL_TOL
+        # the stability changes without a bifurcation (noted on the branch, no event)
+        ga, gb = data[i]["g"], data[i + 1]["g"]
+        if fa * fb < 0 and _threshold_jump(data[i], data[i + 1]):
+            pins.append(_pin_value(data[i], data[i + 1], pa, pb))
+        if ga * gb >= 0:
+            continue
+        dc = data[i] if abs(ga) < abs(gb) else data[i + 1]
+        lam = dc["lam"]
+        crit = lam[int(np.argmin(np.abs(lam.real - dc["g"])))]
+        p, x = _locate_crossing(rep, opts, pa, xa, ga, pb, xb, gb, fun=_unaligned(rep))
         mu = None
         if oscillating:
             at = rep.spectrum(x, p)
@@ -363,7 +386,7 @@ def _trace(rep, opts, head, x0, p0, tau0, index: int, *, secondary: bool = False
         period=period, status="failed" if res.status != "done" else "done",
         message=res.message,
     )
-    missing = sum(not d["neutral"] for d in data)
+    missing = sum(not d["neutral"] and d["aligned"] is None for d in data)
     if missing:
         br.message += (f"; at {missing} of {len(data)} points no eigenvalue is the neutral "
                        "translation mode (under-resolved or non-smooth profile): the full "
@@ -372,7 +395,15 @@ def _trace(rep, opts, head, x0, p0, tau0, index: int, *, secondary: bool = False
     if pin > 1e-8:
         br.message += (f"; translation eigenvalue removed, up to |Re| = {pin:.2g} (broken by "
                        "the discreteness of the ring or the grid)")
-    events, located = _branch_events(rep, opts, pts, data, taus, index, oscillating)
+    pins: list[float] = []
+    events, located = _branch_events(rep, opts, pts, data, taus, index, oscillating, pins)
+    pinned = sum(not d["neutral"] and d["aligned"] is not None for d in data)
+    if pinned:
+        where = (" from " + ", ".join(f"{rep.param} = {pv:.4g}" for pv in pins)) if pins else ""
+        br.message += (f"; at {pinned} of {len(data)} points the translation eigenvalue (pinned "
+                       "by the discreteness of the ring or grid) exceeds NEUTRAL_TOL" + where +
+                       ": those points are unstable by it (the state slides along the lattice), "
+                       "which is not a bifurcation of the branch")
     return (rep, pts), [br, events, located], ""
 
 

@@ -133,6 +133,8 @@ class RelativeEquilibriumProblem:
         self.neutral_found = False
         self.neutral: complex | None = None
         self.aligned: complex | None = None
+        #: largest real part of the spectrum without the aligned eigenvalue (:meth:`spectrum`)
+        self.unaligned_max = -np.inf
         #: weights of the arclength norm on (v, c, p): rms of v, plain c and p
         self.weights = np.concatenate([np.full(self.n, 1.0 / self.n), [1.0, 1.0]])
 
@@ -310,8 +312,13 @@ class RelativeEquilibriumProblem:
         :attr:`neutral_found` is false.  Returns the others by decreasing real part (above
         ``DENSE_EIG_MAX`` unknowns only the ``LEADING`` rightmost ones).  :attr:`aligned` is
         the eigenvalue best aligned with ``D V`` whatever its size (``None`` if no cosine
-        exceeds ``NEUTRAL_ALIGN`` or no eigenvectors were computed): event location uses it
-        where ``max_re`` changes sign only because it crossed ``NEUTRAL_TOL``.
+        exceeds ``NEUTRAL_ALIGN`` or no eigenvectors were computed), and
+        :attr:`unaligned_max` the largest real part of the others: the test function of
+        the driver's bifurcation events.  Where the aligned eigenvalue (the translation,
+        pinned by the discreteness of the ring or grid) grows past ``NEUTRAL_TOL`` it is
+        kept in the spectrum returned (the point is reported unstable, as it is: the state
+        slides along the lattice), but a bifurcation is an eigenvalue of the other modes
+        crossing, see ``docs/continuation.md``.
 
         At ``sigma = 0`` and ``c = 0`` both models are gradient systems: ``dF/dv`` is
         symmetric (``cos(u_j - u_k)`` times a symmetric coupling, eq. (eqn:dsys) /
@@ -371,7 +378,12 @@ class RelativeEquilibriumProblem:
             self.neutral_found, self.neutral = True, complex(lam[best])
             lam = np.delete(lam, best)
         lam = np.asarray(lam, dtype=complex)
-        return lam[np.argsort(-lam.real)]
+        lam = lam[np.argsort(-lam.real)]
+        rest = lam
+        if self.aligned is not None and not (self.neutral_found and self.neutral == self.aligned):
+            rest = np.delete(lam, int(np.argmin(np.abs(lam - self.aligned))))
+        self.unaligned_max = float(rest[0].real) if rest.size else -np.inf
+        return lam
 
 
 #: ``|c|`` up to which ``c D`` is dropped from a symmetric ``dF/dv`` in ``spectrum`` (at
