@@ -198,6 +198,24 @@ def test_bad_options(kw, name):
     assert err.value.name == name and "\n" not in str(err.value)
 
 
+def test_sizes_beyond_the_dense_route_are_refused():
+    """A bifurcating branch needs dense N x N Jacobians: N > MAX_DENSE_N is refused before
+    any work (the KM by its n, the CL by its modes); the twisted branch alone is allowed."""
+    from twistkit.experiments.continuation.driver import MAX_DENSE_N
+
+    big = MAX_DENSE_N + 1
+    with pytest.raises(tk.ParameterError) as err:
+        continuation(_km(n=big), ContinuationOptions(start=0.6, stop=0.5))
+    assert err.value.name == "n" and "GiB" in str(err.value) and "\n" not in str(err.value)
+    with pytest.raises(tk.ParameterError) as err:
+        continuation(_cl(modes=big), ContinuationOptions(start=0.6, stop=0.5))
+    assert err.value.name == "modes"
+    res = continuation(_km(n=big), ContinuationOptions(start=0.6, stop=0.5, switch=False))
+    assert [b.kind for b in res.branches] == ["twisted"] and res.events[0].kind == "pitchfork"
+    # the KM's finite-n critical gain, from the exact circulant spectrum
+    assert abs(res.events[0].value - sp.finite_n_critical_b1(big, 2, 0.4, 0.0)[0]) < 1e-9
+
+
 def test_kappa_refused_for_the_km():
     with pytest.raises(tk.ParameterError) as err:
         continuation(_km(n=20), ContinuationOptions(param="kappa", start=0.3, stop=0.4))
@@ -230,6 +248,8 @@ def test_cli_json_plot_and_out(tmp_path, capsys):
     (["--b1", "0.6", "--to", "0.3", "--ds", "0"], "--ds"),
     (["--b1", "0.6", "--to", "0.3", "--param", "kappa"], "--param"),
     (["--b1", "0.6", "--to", "0.3", "--at", "0.9"], "--at"),
+    (["--b1", "0.6", "--to", "0.3", "--n", "20000"], "--n"),
+    (["--model", "cl", "--modes", "9000", "--b1", "0.6", "--to", "0.3"], "--modes"),
 ])
 def test_cli_bad_input_exits_2(argv, flag, tmp_path, capsys):
     from twistkit.cli import main

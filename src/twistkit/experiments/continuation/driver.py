@@ -37,6 +37,7 @@ from twistkit.experiments.continuation.twisted import (
     twisted_branch,
     twisted_spectrum,
 )
+from twistkit.params import ParameterError
 
 __all__ = ["continuation", "switch_branch", "km_orbit_defect", "solve_at"]
 
@@ -44,7 +45,23 @@ __all__ = ["continuation", "switch_branch", "km_orbit_defect", "solve_at"]
 SPEED_TOL = 1e-9
 
 
+#: Largest number of unknowns (KM nodes or CL collocation points) a bifurcating branch is
+#: followed with: its Newton and spectra use dense ``N x N`` matrices (about five of them at
+#: once, 8 B per entry: 0.7 GB at the limit) and LU / eigenvalue problems of order ``N``.
+MAX_DENSE_N = 4096
+
+
 def _check_problem(problem, opts: ContinuationOptions):
+    """The problem at ``start``; refuses sizes whose dense linear algebra would run away."""
+    n = int(problem.n)
+    if opts.switch and n > MAX_DENSE_N:
+        model = problem.describe().get("model", "")
+        name = "modes" if model == "cl" else "n"
+        gib = 5 * 8 * float(n) ** 2 / 2**30
+        raise ParameterError(
+            name, n, f"{name} <= {MAX_DENSE_N} for the continuation of a bifurcating branch",
+            f"too large: its dense Jacobians would need about {gib:.1f} GiB and each LU / "
+            f"eigenvalue problem O({name}^3) work")
     return with_parameter(problem, opts.param, opts.start)
 
 
