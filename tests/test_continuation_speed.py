@@ -71,6 +71,39 @@ def test_nonsymmetric_case_keeps_the_general_eigensolver(monkeypatch):
     assert abs(lam[0].real - dense[0].real) < 1e-8
 
 
+def test_state_without_symmetry_sigma_nonzero_arpack_matches_dense(monkeypatch):
+    """sigma != 0 and no Z_l symmetry (a secondary branch's state): the spectrum comes from
+    shift-invert ARPACK above DENSE_EIG_MAX.  For several such states its eigenvalues are
+    the rightmost ones of the dense matrix, and a repeated call gives the same numbers
+    (fixed starting vectors; with ARPACK's random start and the Gershgorin shift 7 of 200
+    calls on the first state missed the rightmost pair)."""
+    prob = _km(120, sigma=math.pi / 3)
+    res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
+    br = res.branches[1]
+    rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
+    i = int(np.flatnonzero(br.values == 0.24)[0])
+    x0 = np.append(br.states[i], br.speed[i])
+    monkeypatch.setattr(prob_mod, "DENSE_EIG_MAX", 50)
+    k = np.arange(120) / 120
+    for mode, phase in [(1, 0.3), (1, 2.0), (3, 1.1)]:
+        x = x0.copy()
+        x[:-1] += 0.05 * np.cos(2 * np.pi * mode * k + phase)  # breaks the Z_2 symmetry
+        assert rep._bloch_period(x[:-1]) is None
+        lam = rep.spectrum(x, 0.24)
+        assert 1 <= lam.size <= prob_mod.LEADING
+        again = [rep.spectrum(x, 0.24) for _ in range(5)]
+        assert all(np.array_equal(lam, b) for b in again)
+        a = np.array(rep.jacobian(x, 0.24)[0][:-1, :-1])
+        dense = np.linalg.eigvals(a)
+        if rep.neutral_found:
+            dense = np.delete(dense, int(np.argmin(np.abs(dense - rep.neutral))))
+        dense = dense[np.argsort(-dense.real)]
+        # the leading ones, complex pairs included (both members), in the same order
+        assert np.max(np.abs(lam.real - dense[:lam.size].real)) < 1e-8
+        for z in lam:
+            assert np.min(np.abs(dense - z)) < 1e-8
+
+
 def test_chord_newton_finds_the_full_newton_solution():
     rep, x, p = _branch_state(_km(80))
     guess = np.append(x * (1 + 0.02 * np.cos(np.arange(x.size))), p)

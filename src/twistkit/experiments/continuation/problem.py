@@ -410,22 +410,38 @@ LEADING = 6
 def _rightmost(a: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """All eigenvalues (small ``a``; no vectors) or ``LEADING`` rightmost pairs (ARPACK).
 
-    Above ``DENSE_EIG_MAX`` the eigenpairs nearest the shift ``s0``, the Gershgorin bound
-    on the real parts plus one, are computed with ARPACK in shift-invert mode (one LU); the
-    spectrum lies left of ``s0``, so the nearest ones are the rightmost ones up to the
-    imaginary parts (checked against the dense spectrum in ``benchmarks``).  Dense fallback
-    if ARPACK does not converge.
+    Above ``DENSE_EIG_MAX`` the ``ARPACK_K`` eigenpairs nearest the shift ``s0`` are
+    computed with ARPACK in shift-invert mode (one LU) and the ``LEADING`` rightmost of them
+    returned.  ``s0`` is Bendixson's bound on the real parts (every eigenvalue of ``a`` has
+    ``Re lambda <= lambda_max((a + a^T) / 2)``; the top eigenvalue of the symmetric part by
+    Lanczos) plus ``ARPACK_MARGIN``: just right of the spectrum.  (The Gershgorin bound used
+    before lies far to the right when ``c D`` is large, 30 against a spectrum in
+    ``Re <= 0`` at n = 120, where the nearest eigenvalues are sorted by their imaginary
+    parts: 7 of 200 calls missed the rightmost pair.)  The starting vectors are fixed, so
+    the result does not depend on ARPACK's random start.  Dense fallback if ARPACK does not
+    converge.  Tested against the dense eigenvalues of the same matrices.
     """
-    if a.shape[0] <= DENSE_EIG_MAX:
+    k_all = a.shape[0]
+    if k_all <= DENSE_EIG_MAX:
         return np.linalg.eigvals(a), None
     import scipy.sparse.linalg as spla
 
-    off = np.abs(a).sum(axis=1) - np.abs(np.diag(a))
-    s0 = float(np.max(np.diag(a) + off)) + 1.0
+    v0 = np.full(k_all, k_all**-0.5)
     try:
-        return spla.eigs(a, k=LEADING, sigma=s0, which="LM", tol=1e-10)
+        top = spla.eigsh(0.5 * (a + a.T), k=1, which="LA", v0=v0, tol=1e-10)[0]
+        s0 = float(top[0]) + ARPACK_MARGIN
+        lam, vec = spla.eigs(a, k=min(ARPACK_K, k_all - 2), sigma=s0, which="LM", tol=1e-10,
+                             v0=v0)
     except (spla.ArpackNoConvergence, RuntimeError):
         return np.linalg.eigvals(a), None
+    order = np.argsort(-lam.real)[:LEADING]
+    return lam[order], vec[:, order]
+
+
+#: Eigenpairs ARPACK computes near the shift in :func:`_rightmost` (of which the ``LEADING``
+#: rightmost are kept) and the shift's distance right of Bendixson's bound.
+ARPACK_K = 3 * LEADING
+ARPACK_MARGIN = 0.5
 
 
 def _reflection_permutation(x: np.ndarray) -> np.ndarray | None:
