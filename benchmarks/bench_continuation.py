@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -210,32 +211,46 @@ def phase(n):
     return out
 
 
-def speed(n):
+def speed(n, repeats: int = 3):
+    """One fig:5a4 panel (q = 2, kappa = 0.4, sigma = 0, b3 = 0.5, 21 gains 0.7-1.1 b1q) by
+    continuation and by the steady-state sweep, in this process: one warm-up call of each,
+    then ``repeats`` alternating timed calls (best and all reported)."""
     from twistkit.experiments.bifurcation import bifurcation_diagram
     from twistkit.experiments.cluster import Execution
 
     q, kappa, sigma, b3 = 2, 0.4, 0.0, 0.5
     b1q = sp.b1q(q, kappa, sigma)
     grid = np.round(np.linspace(0.7 * b1q, 1.1 * b1q, 21), 6)
-    t0 = time.perf_counter()
-    res = continuation(tk.KuramotoProblem(tk.Params(n=n, q=q, kappa=kappa, b3=b3)),
-                       ContinuationOptions(start=float(grid[-1]), stop=float(grid[0]),
-                                           at=tuple(grid)))
-    t_cont = time.perf_counter() - t0
-    r_cont = {}
-    for p in res.points:
-        if p.stable:
-            r_cont[round(p.value, 6)] = p.r
-    t0 = time.perf_counter()
-    ds = bifurcation_diagram(tk.Params(n=n, q=q, kappa=kappa, sigma=sigma, b3=b3), grid,
-                             execution=Execution(processes=False, workers=1,
-                                                 progress=False)).dataset
-    t_bif = time.perf_counter() - t0
+    params = tk.Params(n=n, q=q, kappa=kappa, sigma=sigma, b3=b3)
+
+    def cont():
+        return continuation(tk.KuramotoProblem(params),
+                            ContinuationOptions(start=float(grid[-1]), stop=float(grid[0]),
+                                                at=tuple(grid)))
+
+    def bif():
+        return bifurcation_diagram(params, grid, execution=Execution(
+            processes=False, workers=1, progress=False)).dataset
+
+    res, ds = cont(), bif()  # warm-up: numba's cache, imports
+    t_cont, t_bif = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = cont()
+        t_cont.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ds = bif()
+        t_bif.append(time.perf_counter() - t0)
+    r_cont = {round(p.value, 6): p.r for p in res.points if p.stable}
     r_bif = ds["r"].values
     diffs = [abs(r_cont[round(g, 6)] - rb) for g, rb in zip(grid, r_bif, strict=True)
              if round(g, 6) in r_cont]
-    out = dict(n=n, points=len(grid), t_continuation_s=t_cont, t_bifurcation_s=t_bif,
-               ratio=t_bif / t_cont, max_dr=float(max(diffs)), compared=len(diffs))
+    out = dict(n=n, points=len(grid), t_continuation_s=min(t_cont),
+               t_bifurcation_s=min(t_bif), ratio=min(t_bif) / min(t_cont),
+               t_continuation_all=[round(t, 4) for t in t_cont],
+               t_bifurcation_all=[round(t, 4) for t in t_bif],
+               max_dr=float(max(diffs)), compared=len(diffs),
+               loadavg=[round(x, 2) for x in os.getloadavg()])
     print("speed", json.dumps(out), flush=True)
     return out
 
@@ -274,7 +289,9 @@ def main() -> None:
     ap.add_argument("--only", default="onset,sim,stab,phase,speed")
     ap.add_argument("--n", type=int, default=200)
     ap.add_argument("--modes", type=int, default=64)
-    ap.add_argument("--speed-n", type=int, default=400)
+    ap.add_argument("--speed-n", default="400,1000",
+                    help="network sizes of the speed section (comma-separated; the paper's "
+                    "fig:5a4 is n = 1000)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args()
     out = {}
@@ -288,7 +305,7 @@ def main() -> None:
         elif name == "phase":
             out[name] = phase(a.n)
         elif name == "speed":
-            out[name] = speed(a.speed_n)
+            out[name] = [speed(int(k)) for k in str(a.speed_n).split(",")]
         elif name == "floquet":
             out[name] = floquet()
     if a.json:
