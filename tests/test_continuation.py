@@ -191,6 +191,7 @@ def test_open_branches_round_trip(tmp_path):
     (dict(param="omega"), "param"),
     (dict(max_steps=0), "max_steps"),
     (dict(start=-0.1, stop=0.3), "start"),
+    (dict(lattice="edge"), "lattice"),
 ])
 def test_bad_options(kw, name):
     with pytest.raises(tk.ParameterError) as err:
@@ -249,6 +250,7 @@ def test_cli_json_plot_and_out(tmp_path, capsys):
     (["--b1", "0.6", "--to", "0.3", "--param", "kappa"], "--param"),
     (["--b1", "0.6", "--to", "0.3", "--at", "0.9"], "--at"),
     (["--b1", "0.6", "--to", "0.3", "--n", "20000"], "--n"),
+    (["--b1", "0.6", "--to", "0.3", "--lattice", "edge"], "--lattice"),
     (["--model", "cl", "--modes", "9000", "--b1", "0.6", "--to", "0.3"], "--modes"),
 ])
 def test_cli_bad_input_exits_2(argv, flag, tmp_path, capsys):

@@ -5,6 +5,8 @@ the plain dense route on the same matrix:
   the full Jacobian, for l = 1 (one block), 2 (two real blocks, one antiperiodic), 3
   (a complex block pair) and 4, and its block-0 vectors against the full eigenproblem;
 * the Jacobian rows of one period against the full Jacobian (KM and CL);
+* the two lattice families of the KM's modulated branch (odd about a node / a midpoint)
+  against simulations started on them;
 * the secondary branch point of the modulated branch against the dense spectrum at the
   located point: an eigenvalue of the modes other than the (pinned) translation at zero,
   not the translation eigenvalue passing ``NEUTRAL_TOL``.
@@ -152,3 +154,41 @@ def test_rotating_wave_spectrum_by_blocks_matches_the_dense_eigenvalues(n):
     assert np.any(np.abs(dense[:6].imag) > 1e-6)
     for z in dense[:6]:  # the complex ones too
         assert np.min(np.abs(lam - z)) < 1e-9
+
+
+def test_two_lattice_families_of_the_km_and_their_stability_against_simulation():
+    """On the ring the modulated equilibria odd about a node and odd about a midpoint are
+    distinct solutions with nearly the same r.  At b1 = 0.38 (n = 120) the lattice makes
+    the first unstable and the second stable; a simulation from the second (plus 1e-7
+    noise) stays on it, one from the first leaves it for the second (half a node over)."""
+    import scipy.integrate as sint
+
+    n, b1 = 120, 0.38
+    prob = tk.KuramotoProblem(tk.Params(n=n, q=2, kappa=0.4, b3=0.5))
+    got = {}
+    for lattice in ("node", "midpoint"):
+        res = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(b1,),
+                                                     lattice=lattice))
+        br = res.branches[1]
+        i = int(np.flatnonzero(br.values == b1)[0])
+        pt = [p for p in res.points if p.branch == 1 and p.value == b1][0]
+        rep = RelativeEquilibriumProblem(prob, "b1", 2, lattice=lattice)
+        x = np.append(br.states[i], 0.0)
+        assert np.max(np.abs(rep.residual(x, b1))) < 1e-9
+        refl = _reflection_permutation(rep.x_nodes, rep.center)
+        assert np.max(np.abs(br.states[i][refl] + br.states[i])) < 1e-10
+        got[lattice] = (br.states[i], pt)
+    (v_node, p_node), (v_mid, p_mid) = got["node"], got["midpoint"]
+    assert not p_node.stable and p_mid.stable
+    assert abs(p_node.r - p_mid.r) < 5e-3
+    # distinct solutions: no whole-node shift maps one onto the other
+    assert min(np.max(np.abs(np.roll(v_node, s) - v_mid)) for s in range(n)) > 1e-3
+    at = tk.KuramotoProblem(tk.Params(n=n, q=2, kappa=0.4, b3=0.5, b1=b1))
+    noise = 1e-7 * np.random.default_rng(0).standard_normal(n)
+    for v, stays in ((v_mid, True), (v_node, False)):
+        sol = sint.solve_ivp(at.rhs, (0.0, 1500.0), v + noise, method="DOP853", rtol=1e-10,
+                             atol=1e-12)
+        drift = float(np.max(np.abs(sol.y[:, -1] - v)))
+        # stable: the noise decays (rate <= -0.03 over t = 1500); unstable: the state
+        # moves by a sizeable part of its profile (growth rate ~ +0.05 from 1e-7)
+        assert (drift < 1e-9) if stays else (drift > 1e-2)

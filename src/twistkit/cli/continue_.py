@@ -47,6 +47,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--secondary", action="store_true",
                    help="also switch at the first branch point of the bifurcating branch "
                    "(experimental, see docs/continuation.md)")
+    p.add_argument("--lattice", default="node", metavar="node|midpoint",
+                   help="representative of a modulated state on the discrete ring or grid: "
+                   "odd about a node (default) or about the midpoint between nodes; the two "
+                   "are distinct families, pinned oppositely (see docs/continuation.md)")
     p.add_argument("--overlay-sweep", default=None, metavar="DIR",
                    help="with --plot: overlay the r of a sweep store (twistkit sweep / "
                    "bifurcation --out DIR)")
@@ -76,6 +80,7 @@ def options_from_args(args: argparse.Namespace, start: float):
             else 1e-5,
             max_steps=_int("max_steps", args.max_steps), r_max=parse_expr(args.r_max, "r_max"),
             at=at, secondary=bool(getattr(args, "secondary", False)),
+            lattice=getattr(args, "lattice", "node"),
         )
     except ParameterError as err:
         if err.name in _RENAME:

@@ -142,12 +142,12 @@ def switch_branch(problem, opts: ContinuationOptions, event: Event):
     """
     if event.mode is None:
         raise ValueError("branch switching needs the critical mode of the event")
-    rep = RelativeEquilibriumProblem(problem, opts.param, event.mode)
+    rep = RelativeEquilibriumProblem(problem, opts.param, event.mode, lattice=opts.lattice)
     amp0 = float(opts.amplitude0)
     lam, modes = twisted_spectrum(problem, opts.param, event.value)
     i = int(np.flatnonzero(modes == event.mode)[0])
     c0 = -float(lam[i].imag) / (2 * np.pi * event.mode)
-    ang = 2 * np.pi * event.mode * rep.x_nodes
+    ang = 2 * np.pi * event.mode * (rep.x_nodes - rep.center)
     pts = []
     guess = np.append(np.append(amp0 * np.sin(ang), c0), event.value)
     row = np.append(np.append(rep.amp_row, 0.0), 0.0)
@@ -405,22 +405,27 @@ def _trace(rep, opts, head, x0, p0, tau0, index: int, *, secondary: bool = False
     )
     missing = sum(not d["neutral"] and d["aligned"] is None for d in data)
     if missing:
-        br.message += (f"; at {missing} of {len(data)} points no eigenvalue is the neutral "
-                       "translation mode (under-resolved or non-smooth profile): the full "
-                       "spectrum of the discretisation is used there")
+        br.message += (f"; at {missing} of {len(data)} points no eigenvalue is the translation "
+                       "mode (no eigenvector's cosine with D V exceeds NEUTRAL_ALIGN: an "
+                       "under-resolved profile, or the translation mixed with other modes by "
+                       "strong pinning): the full spectrum of the discretisation is used there")
     pin = max(d["neutral_re"] for d in data)
     if pin > 1e-8:
         br.message += (f"; translation eigenvalue removed, up to |Re| = {pin:.2g} (broken by "
                        "the discreteness of the ring or the grid)")
     pins: list[float] = []
     events, located = _branch_events(rep, opts, pts, data, taus, index, oscillating, pins)
-    pinned = sum(not d["neutral"] and d["aligned"] is not None for d in data)
-    if pinned:
+    kept = [d["aligned"] for d in data if not d["neutral"] and d["aligned"] is not None]
+    up = sum(a > 0 for a in kept)
+    if up:
         where = (" from " + ", ".join(f"{rep.param} = {pv:.4g}" for pv in pins)) if pins else ""
-        br.message += (f"; at {pinned} of {len(data)} points the translation eigenvalue (pinned "
-                       "by the discreteness of the ring or grid) exceeds NEUTRAL_TOL" + where +
-                       ": those points are unstable by it (the state slides along the lattice), "
-                       "which is not a bifurcation of the branch")
+        br.message += (f"; at {up} of {len(data)} points the translation eigenvalue (pinned by "
+                       "the discreteness of the ring or grid) is above NEUTRAL_TOL" + where +
+                       ": those points are unstable by it (the state slides along the lattice "
+                       "to the other lattice family), which is not a bifurcation of the branch")
+    if len(kept) > up:
+        br.message += (f"; at {len(kept) - up} of {len(data)} points the translation eigenvalue "
+                       "is below -NEUTRAL_TOL: the lattice pins the state")
     return (rep, pts), [br, events, located], ""
 
 
@@ -527,7 +532,8 @@ def _secondary(result: Branches, followed: dict, opts, rep, located) -> None:
 
 def _continuation(problem, opts: ContinuationOptions) -> Branches:
     result = Branches(parameter=opts.param, model=problem.describe().get("model", ""),
-                      params={**problem.params.to_dict(), "modes_or_n": problem.n})
+                      params={**problem.params.to_dict(), "modes_or_n": problem.n,
+                              "lattice": opts.lattice})
     result.branches.append(twisted_branch(problem, opts))
     ev = first_instability(problem, opts)
     followed = {}

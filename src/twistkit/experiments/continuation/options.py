@@ -60,6 +60,12 @@ class ContinuationOptions:
         secondary branch (Keller's perpendicular switch).  Experimental, off by default:
         see ``docs/continuation.md`` (the secondary instability of the modulated branch
         interacts with the broken translation symmetry of the grid / ring).
+    lattice : {"node", "midpoint"}
+        The representative of a modulated state (sigma = 0) on a discrete ring or grid:
+        odd about a node (default) or about the midpoint between two nodes.  The two are
+        distinct families there, pinned oppositely by the lattice (one can be unstable
+        where the other is stable; see ``docs/continuation.md``, *Two lattice families*);
+        for rotating waves (sigma != 0) the choice only fixes the phase of the profile.
     blas_threads : int or None
         BLAS threads during the run (``threadpoolctl``), default 1: the dense LU and
         eigenvalue problems here are small (N <= a few thousand), and multi-threaded BLAS
@@ -87,6 +93,7 @@ class ContinuationOptions:
     locate_tol: float = 1e-8
     switch: bool = True
     secondary: bool = False
+    lattice: str = "node"
     blas_threads: int | None = 1
 
     def __post_init__(self) -> None:
@@ -134,6 +141,8 @@ class ContinuationOptions:
         lt = _finite("locate_tol", self.locate_tol, "locate_tol > 0")
         if lt <= 0:
             raise ParameterError("locate_tol", self.locate_tol, "locate_tol > 0")
+        if self.lattice not in ("node", "midpoint"):
+            raise ParameterError("lattice", self.lattice, "node or midpoint")
         bt = self.blas_threads
         if bt is not None and (isinstance(bt, bool) or not isinstance(bt, int) or bt < 1):
             raise ParameterError("blas_threads", bt, "an integer >= 1 or None")

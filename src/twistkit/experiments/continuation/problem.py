@@ -98,6 +98,12 @@ class RelativeEquilibriumProblem:
         Continuation parameter (``b1``, ``b3``, ``sigma``; ``kappa`` for the CL).
     mode : int
         Wave number ``l`` of the branch (the critical mode where it bifurcates).
+    lattice : {"node", "midpoint"}
+        Where the representative's centre of oddness lies (the phase condition
+        ``<cos(2 pi l (x - x_c)), v> = 0`` and the reflection ``x -> 2 x_c - x``): on a
+        node (``x_c = 0``) or half a node spacing off (``x_c = 1 / (2 N)``).  On the
+        discrete ring (or grid) these are two distinct families of solutions, pinned
+        oppositely by the lattice (``docs/continuation.md``, *Two lattice families*).
 
     Examples
     --------
@@ -108,7 +114,7 @@ class RelativeEquilibriumProblem:
     17
     """
 
-    def __init__(self, problem, param: str, mode: int):
+    def __init__(self, problem, param: str, mode: int, lattice: str = "node"):
         check_parameter(problem, param)
         self.base = problem
         self.model = problem.describe().get("model", "")
@@ -121,10 +127,15 @@ class RelativeEquilibriumProblem:
         self.offset = problem.node_offset
         self.theta = np.asarray(problem.theta, dtype=float)
         self.D = spectral_derivative_matrix(self.n)
-        ang = 2 * np.pi * self.mode * self.x_nodes
+        if lattice not in LATTICES:
+            raise ParameterError("lattice", lattice, "one of " + ", ".join(LATTICES))
+        self.lattice = lattice
+        #: centre ``x_c`` of the representative's oddness (``lattice``)
+        self.center = 0.0 if lattice == "node" else 0.5 / self.n
+        ang = 2 * np.pi * self.mode * (self.x_nodes - self.center)
         self.phase_row = np.cos(ang) / self.n
         self.amp_row = 2 * np.sin(ang) / self.n
-        self._refl = _reflection_permutation(self.x_nodes)
+        self._refl = _reflection_permutation(self.x_nodes, self.center)
         self._cache: dict[float, object] = {}
         self._last_jac: tuple | None = None
         self._bloch_last: tuple | None = None
@@ -386,6 +397,9 @@ class RelativeEquilibriumProblem:
         return lam
 
 
+#: Centres of the representative of a modulated state (:class:`RelativeEquilibriumProblem`).
+LATTICES = ("node", "midpoint")
+
 #: ``|c|`` up to which ``c D`` is dropped from a symmetric ``dF/dv`` in ``spectrum`` (at
 #: sigma = 0 the multiplier ``c`` comes out at rounding level, 2e-18 measured).
 SYMMETRIC_C = 1e-12
@@ -444,19 +458,21 @@ ARPACK_K = 3 * LEADING
 ARPACK_MARGIN = 0.5
 
 
-def _reflection_permutation(x: np.ndarray) -> np.ndarray | None:
-    """Index ``k'`` of the node at ``-x_k`` (mod 1) for every node ``k`` of the equispaced
-    grid ``x`` (``None`` if the grid is not symmetric under ``x -> -x``).
+def _reflection_permutation(x: np.ndarray, center: float = 0.0) -> np.ndarray | None:
+    """Index ``k'`` of the node at ``2 x_c - x_k`` (mod 1) for every node ``k`` of the
+    equispaced grid ``x`` (``None`` if the grid is not symmetric under that reflection).
 
     Examples
     --------
     >>> _reflection_permutation(np.arange(1, 5) / 4).tolist()  # KM nodes x = k / n
     [2, 1, 0, 3]
+    >>> _reflection_permutation(np.arange(1, 5) / 4, center=1 / 8).tolist()  # midpoints
+    [3, 2, 1, 0]
     """
     n = x.size
     off = float(x[0]) * n
-    j = np.rint(((-x) % 1.0) * n - off).astype(int) % n
-    ok = np.allclose(np.cos(2 * np.pi * (x[j] + x)), 1.0, atol=1e-9) and \
+    j = np.rint(((2 * center - x) % 1.0) * n - off).astype(int) % n
+    ok = np.allclose(np.cos(2 * np.pi * (x[j] + x - 2 * center)), 1.0, atol=1e-9) and \
         np.array_equal(np.sort(j), np.arange(n))
     return j if ok else None
 
