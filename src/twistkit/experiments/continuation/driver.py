@@ -173,17 +173,12 @@ def _threshold_jump(da: dict, db: dict) -> bool:
     return kept["max_re"] == kept["aligned"]
 
 
-def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, fun=None) -> tuple[float, np.ndarray]:
+def _locate_crossing(rep, opts, pa, xa, fa, pb, xb, fb, fun) -> tuple[float, np.ndarray]:
     """Illinois (regula falsi) on a test function at fixed parameter between two points.
 
     ``fun(x, p)`` (a float or ``None``) is the test function, ``fa``, ``fb`` its values at
-    the ends; by default ``max_re``, the rightmost real part of :meth:`spectrum`."""
-
-    def f(x, p):
-        if fun is not None:
-            return fun(x, p)
-        return float(rep.spectrum(x, p)[0].real)
-
+    the ends (e.g. :func:`_unaligned`)."""
+    f = fun
     side = 0
     for _ in range(40):
         if abs(pb - pa) <= opts.locate_tol:
