@@ -55,8 +55,8 @@ def _check_problem(problem, opts: ContinuationOptions):
     """The problem at ``start``; refuses sizes whose dense linear algebra would run away."""
     n = int(problem.n)
     if opts.switch and n > MAX_DENSE_N:
-        model = problem.describe().get("model", "")
-        name = "modes" if model == "cl" else "n"
+        # the size parameter the problem was built with: collocation points or nodes
+        name = "modes" if "modes" in problem.describe() else "n"
         gib = 5 * 8 * float(n) ** 2 / 2**30
         raise ParameterError(
             name, n, f"{name} <= {MAX_DENSE_N} for the continuation of a bifurcating branch",
