@@ -62,7 +62,7 @@ def test_no_import_cycles_between_modules():
 
 
 @pytest.mark.parametrize("name", ["run_sweep", "bifurcation_diagram", "simulate_ensemble",
-                                  "run_to_steady_state"])
+                                  "run_to_steady_state", "convergence_study"])
 def test_entry_points_take_option_objects(name):
     import twistkit as tk
 

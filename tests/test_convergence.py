@@ -10,6 +10,7 @@ import pytest
 
 from twistkit.cli import main
 from twistkit.experiments.convergence import (
+    ConvergenceOptions,
     cl_values,
     convergence_study,
     fit_rate,
@@ -106,7 +107,8 @@ def test_finite_n_critical_b1(q, kappa, sigma):
 
 def test_convergence_study_ring_rate_and_outputs(tmp_path):
     p = Params(n=64, q=1, kappa=0.4, sigma=0.5, b1=0.3, b3=0.5)
-    res = convergence_study(p, "ring", ns=[32, 64, 128, 256], t_end=3.0, modes=64)
+    res = convergence_study(p, "ring", ConvergenceOptions(ns=[32, 64, 128, 256], t_end=3.0,
+                                                          modes=64))
     assert res.n == [32, 64, 128, 256]
     # the step-function distance is O(1/n) (floor (2 pi q)/(sqrt 3 n) plus dynamics)
     assert 0.85 < res.rate < 1.15
@@ -134,8 +136,8 @@ def test_convergence_study_ring_rate_and_outputs(tmp_path):
 
 def test_convergence_study_w_random_seeds():
     p = Params(n=64, q=1, kappa=0.4, sigma=0.0, b1=0.3, b3=0.5)
-    res = convergence_study(p, "w-random", ns=[32, 64, 128], t_end=2.0, seeds=2, modes=64,
-                            max_dense_n=64)
+    res = convergence_study(p, "w-random", ConvergenceOptions(
+        ns=[32, 64, 128], t_end=2.0, seeds=2, modes=64, max_dense_n=64))
     assert res.seeds == 2 and len(res.errors[0]) == 2
     assert all(r > 0 for r in res.target_residual)
     assert res.critical_b1[2] is None and res.critical_b1[0] is not None
@@ -145,11 +147,11 @@ def test_convergence_study_w_random_seeds():
 def test_convergence_errors():
     p = Params()
     with pytest.raises(ParameterError, match="graph"):
-        convergence_study(p, "adjacency", ns=[32, 64])
+        convergence_study(p, "adjacency", ConvergenceOptions(ns=[32, 64]))
     with pytest.raises(ParameterError, match="n"):
-        convergence_study(p, "ring", ns=[32])
+        convergence_study(p, "ring", ConvergenceOptions(ns=[32]))
     with pytest.raises(ParameterError, match="seeds"):
-        convergence_study(p, "w-random", ns=[32, 64], seeds=0)
+        convergence_study(p, "w-random", ConvergenceOptions(ns=[32, 64], seeds=0))
 
 
 def test_cli_convergence(tmp_path, capsys):

@@ -62,6 +62,8 @@ _EXPORTS = {
     "bifurcation_diagram": "twistkit.experiments.bifurcation",
     "convergence_study": "twistkit.experiments.convergence",
     "ConvergenceResult": "twistkit.experiments.convergence",
+    "ConvergenceOptions": "twistkit.experiments.convergence_options",
+    "InitialProfile": "twistkit.experiments.convergence_options",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -72,7 +72,11 @@ def parse_ns(text: str) -> list[int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.experiments.convergence import CONVERGENCE_GRAPHS, convergence_study
+    from twistkit.experiments.convergence import (
+        CONVERGENCE_GRAPHS,
+        ConvergenceOptions,
+        convergence_study,
+    )
 
     if args.model != "km":
         raise ParameterError("model", args.model, "km (the study compares it with the CL)")
@@ -95,15 +99,15 @@ def run(args: argparse.Namespace) -> int:
     t_end = parse_expr(args.t_end, "t_end")
     save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
     quad = _int(args.quad_points, "quad_points", 1)
+    options = ConvergenceOptions(
+        ns=ns, t_end=t_end, seeds=seeds, modes=modes, save_every=save_every,
+        rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
+        method=args.method, quad_points=quad,
+    )
     random = kind in ("w-random", "sparse-random")
     total = len(ns) * (seeds if random else 1)
     with Progress(total, desc="convergence") as bar:
-        res = convergence_study(
-            params, spec, ns=ns, t_end=t_end, seeds=seeds, modes=modes,
-            save_every=save_every, rtol=parse_expr(args.rtol, "rtol"),
-            atol=parse_expr(args.atol, "atol"), method=args.method, quad_points=quad,
-            progress=bar, kernel=kernel,
-        )
+        res = convergence_study(params, spec, options, kernel=kernel, progress=bar)
     return _report(args, res)
 
 
@@ -118,6 +122,7 @@ def _check_plot(args: argparse.Namespace) -> None:
 
 def _run_graphon(args: argparse.Namespace, ns: list[int]) -> int:
     """``--graphon``: :func:`twistkit.experiments.graphon_convergence.graphon_convergence_study`."""
+    from twistkit.experiments.convergence_options import ConvergenceOptions
     from twistkit.experiments.graphon_convergence import graphon_convergence_study
     from twistkit.graphs.graphons import GRAPHON_NETWORKS, parse_graphon
 
@@ -146,16 +151,16 @@ def _run_graphon(args: argparse.Namespace, ns: list[int]) -> int:
     modes = _int(args.modes, "modes", 8)
     t_end = parse_expr(args.t_end, "t_end")
     save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
+    options = ConvergenceOptions(
+        ns=ns, t_end=t_end, seeds=seeds, graph_seed=_int(args.graph_seed, "graph_seed", 0),
+        sparsity=sparsity, modes=None if modes == 256 else modes, save_every=save_every,
+        rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
+        method=args.method,
+    )
     total = len(ns) * (seeds if network != "weighted" else 1)
     with Progress(total, desc="convergence") as bar:
-        res = graphon_convergence_study(
-            params, graphon, ns=ns, t_end=t_end, network=network, seeds=seeds,
-            sparsity=sparsity,
-            graph_seed=_int(args.graph_seed, "graph_seed", 0),
-            modes=None if modes == 256 else modes, save_every=save_every,
-            rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
-            method=args.method, progress=bar,
-        )
+        res = graphon_convergence_study(params, graphon, options, network=network,
+                                        progress=bar)
     return _report(args, res)
 
 

@@ -41,17 +41,29 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.experiments.convergence_options import (
+    ConvergenceOptions,
+    InitialProfile,
+    check_initial,
+    check_ns,
+    check_options,
+    default_profile,
+    finite_n_critical_gain,
+)
 from twistkit.experiments.simulate import simulate
 from twistkit.graphs import GraphSpec
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.params import ParameterError, Params
 from twistkit.theory import spectrum
 from twistkit.theory.kernel_theory import kernel_critical_b1
 
 __all__ = [
     "ConvergenceResult",
+    "ConvergenceOptions",
+    "InitialProfile",
     "convergence_study",
+    "finite_n_critical_gain",
     "default_profile",
     "cl_values",
     "step_l2_distance",
@@ -64,12 +76,6 @@ __all__ = [
 #: Graph kinds the study supports (their CL is the paper's eq. (eqn:csys)).
 CONVERGENCE_GRAPHS = ("ring", "complete", "w-random", "sparse-random")
 DEFAULT_NS = (128, 256, 512, 1024, 2048, 4096, 8192, 16384)
-
-
-def default_profile(x: np.ndarray) -> np.ndarray:
-    """The default smooth periodic initial deviation ``g(x)``."""
-    x = np.asarray(x, dtype=float)
-    return 0.8 * np.sin(2 * np.pi * x) + 0.5 * np.cos(4 * np.pi * x + 1.0)
 
 
 # --------------------------------------------------------------------------- CL evaluation
@@ -156,7 +162,8 @@ def fit_rate(n: Sequence[float], err: Sequence[float]) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------- critical b1
-# The finite-n and CL critical gains come from twistkit.theory.spectrum (graph_critical_b1:
+# The finite-n gain of each network is finite_n_critical_gain (convergence_options, shared
+# with the graphon study); both come from twistkit.theory.spectrum (graph_critical_b1:
 # FFT for circulant graphs, deflated dense Jacobian otherwise; critical_b1: eq. (eqn:ls)).
 
 
@@ -190,12 +197,14 @@ class ConvergenceResult:
         The residual of the target orbit per size (0 on circulant graphs).
     t_end, save_every, seeds, modes, cl_self_error, quad_points, graph_info, wall_s
         The settings used, the CL's own resolution error, and the wall time.
+    initial : dict
+        The initial profile's :meth:`InitialProfile.describe` (provenance).
 
     Examples
     --------
     >>> import twistkit as tk
-    >>> res = tk.convergence_study(tk.Params(q=1, kappa=0.4, b1=0.3, b3=0.5), "ring",
-    ...                            ns=[64, 128], t_end=2, critical=False)
+    >>> opts = tk.ConvergenceOptions(ns=[64, 128], t_end=2, critical=False)
+    >>> res = tk.convergence_study(tk.Params(q=1, kappa=0.4, b1=0.3, b3=0.5), "ring", opts)
     >>> res.graph, len(res.error), sorted(res.to_dict())[:3]
     ('ring', 2, ['cl_self_error', 'critical_b1', 'critical_b1_cl'])
     """
@@ -225,6 +234,7 @@ class ConvergenceResult:
     target_residual: list[float]
     graph_info: dict = field(default_factory=dict)
     wall_s: float = 0.0
+    initial: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable summary (with provenance)."""
@@ -237,7 +247,7 @@ class ConvergenceResult:
                 "error_nodal_std", "rate_nodal", "error_projection", "errors", "t_end",
                 "save_every", "seeds", "modes", "cl_self_error", "quad_points", "critical_b1",
                 "critical_mode", "critical_b1_cl", "critical_mode_cl", "target_residual",
-                "graph_info", "wall_s",
+                "graph_info", "initial", "wall_s",
             )
         }
         d["params"] = self.params.to_dict()
@@ -245,80 +255,39 @@ class ConvergenceResult:
         return d
 
 
-def check_ns(ns: Sequence[int], q: int) -> list[int]:
-    out = []
-    for v in ns:
-        if isinstance(v, bool):
-            raise ParameterError("n", v, "integers n >= 3")
-        try:
-            iv = int(v)
-        except (TypeError, ValueError):
-            raise ParameterError("n", v, "a list of integers n > 2 q", "not an integer") from None
-        if iv != v or iv <= 2 * q or iv < 3:
-            raise ParameterError("n", v, f"integers n > 2 q (q = {q}), n >= 3")
-        out.append(iv)
-    if len(out) < 2 or len(set(out)) != len(out):
-        raise ParameterError("n", list(ns), "at least two distinct sizes")
-    return sorted(out)
-
-
 def convergence_study(
     params: Params,
     graph: str | GraphSpec = "ring",
-    ns: Sequence[int] = DEFAULT_NS,
-    t_end: float = 20.0,
-    seeds: int = 1,
-    profile: Callable[[np.ndarray], np.ndarray] | None = None,
-    modes: int | None = None,
+    options: ConvergenceOptions | None = None,
     *,
-    graph_seed: int = 0,
-    sparsity: float | None = None,
-    save_every: float | None = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    method: str = "DOP853",
-    quad_points: int = 4,
-    max_modes: int = 4096,
-    critical: bool = True,
-    max_dense_n: int = 1024,
-    progress: Any = None,
     kernel: Any = None,
+    initial: InitialProfile | None = None,
+    progress: Callable[[int], Any] | None = None,
 ) -> ConvergenceResult:
     """Measure ``max_t ||u_n(t) - u(t)||_{L2(I)}`` against ``n`` (see the module docstring).
 
     Parameters
     ----------
     params : Params
-        Model parameters; ``params.n`` is replaced by each ``n`` of ``ns``.
+        Model parameters; ``params.n`` is replaced by each size of ``options.ns``.
     graph : {"ring", "complete", "w-random", "sparse-random"} or GraphSpec
-        Graph family (its CL is eq. (eqn:csys) with the paper's nearest-neighbour ``W``).
-    ns : sequence of int
-        Network sizes (at least two).
-    t_end : float
-        ``T`` of the maximum over ``[0, T]``.
-    seeds : int
-        Number of random graphs per ``n`` (seeds ``graph_seed .. graph_seed + seeds - 1``);
-        forced to 1 for deterministic graphs.
-    profile : callable, optional
-        Smooth periodic initial deviation ``g(x)`` (default :func:`default_profile`).
-    modes : int, optional
-        Initial CL resolution ``M`` (default 256); doubled until converged (``max_modes``).
-    sparsity : float, optional
-        ``gamma`` of ``alpha_n = n^-gamma`` for ``sparse-random``.
-    save_every : float, optional
-        Output interval over which the maximum in ``t`` is taken (default ``T/40``).
-    quad_points : int
-        Gauss-Legendre points per cell of the step-function ``L2`` distance.
-    critical : bool
-        Also compute the finite-``n`` critical ``b1`` (dense Jacobian for non-circulant
-        graphs up to ``max_dense_n``).
-    progress : callable, optional
-        Called with the number of network runs finished.
+        Graph family (its CL is eq. (eqn:csys) with the paper's nearest-neighbour ``W``).  A
+        name takes ``options.graph_seed`` and ``options.sparsity``; a ``GraphSpec`` carries
+        its own.
+    options : ConvergenceOptions, optional
+        The numerics: sizes (default :data:`DEFAULT_NS`), ``T``, graph seeds, the CL's
+        resolution (initial ``modes``, default 256, doubled up to ``max_modes``),
+        integrator, ``quad_points``, and whether to compute the critical gains.
     kernel : CouplingKernel or str, optional
-        A translation-invariant coupling kernel (:mod:`twistkit.graphs.coupling_kernels`) instead of
-        the box: the networks are its weighted rings (``graph`` must be ``"ring"``), the CL
+        A translation-invariant coupling kernel (:mod:`twistkit.graphs.coupling_kernels`) instead
+        of the box: the networks are its weighted rings (``graph`` must be ``"ring"``), the CL
         uses its multipliers, the CL critical gain is
         :func:`twistkit.theory.kernel_theory.kernel_critical_b1`.
+    initial : InitialProfile, optional
+        The smooth periodic initial deviation ``g(x)`` (default :func:`default_profile`).
+    progress : callable, optional
+        Called with the number of network runs finished (e.g. a
+        :class:`twistkit.progress.Progress`).
 
     Returns
     -------
@@ -328,20 +297,22 @@ def convergence_study(
     --------
     >>> import math, twistkit as tk
     >>> p = tk.Params(q=1, kappa=0.4, sigma=math.pi / 6, b1=0.3, b3=0.5)
-    >>> res = tk.convergence_study(p, "ring", ns=[64, 128, 256], t_end=5)
+    >>> res = tk.convergence_study(p, "ring", tk.ConvergenceOptions(ns=[64, 128, 256], t_end=5))
     >>> res.n, res.error[0] > res.error[1] > res.error[2]
     ([64, 128, 256], True)
     >>> 0.5 < res.rate < 1.5            # the distance falls like 1/n on the ring
     True
     """
     t0 = time.perf_counter()
+    options = check_options(options)
+    g = check_initial(initial)
     if isinstance(graph, GraphSpec):
         spec = graph
     else:
         if graph not in CONVERGENCE_GRAPHS:
             raise ParameterError("graph", graph, "one of " + ", ".join(CONVERGENCE_GRAPHS),
                                  "unsupported by the convergence study")
-        spec = GraphSpec(graph, graph_seed=graph_seed, sparsity=sparsity)
+        spec = GraphSpec(graph, graph_seed=options.graph_seed, sparsity=options.sparsity)
     if spec.kind not in CONVERGENCE_GRAPHS or spec.graphon is not None:
         raise ParameterError("graph", spec.kind, "ring, complete, w-random or sparse-random "
                              "with the paper's graphon (the CL solver's kernel)", "unsupported")
@@ -350,21 +321,13 @@ def convergence_study(
         if spec.kind != "ring":
             raise ParameterError("graph", spec.kind, "ring (the kernel's weighted ring) with a "
                                  "kernel", "inconsistent")
-    ns = check_ns(ns, params.q)
-    if isinstance(seeds, bool) or int(seeds) != seeds or seeds < 1:
-        raise ParameterError("seeds", seeds, "an integer seeds >= 1")
+    ns = options.sizes(DEFAULT_NS, params)
     random = spec.kind in ("w-random", "sparse-random")
-    seeds = int(seeds) if random else 1
-    if isinstance(quad_points, bool) or int(quad_points) != quad_points or quad_points < 1:
-        raise ParameterError("quad_points", quad_points, "an integer >= 1")
-    g = profile or default_profile
-    settings = RunSettings(
-        t_end=t_end, save_every=save_every if save_every is not None else t_end / 40,
-        rtol=rtol, atol=atol, method=method,
-    )
-    m0 = 256 if modes is None else modes
-    if isinstance(m0, bool) or int(m0) != m0 or m0 < 8:
-        raise ParameterError("modes", modes, "an integer modes >= 8")
+    seeds = options.seeds if random else 1
+    quad_points = options.quad_points
+    max_modes = options.max_modes
+    settings = options.settings()
+    m0 = 256 if options.modes is None else options.modes
     t = settings.t_eval()
 
     def run_cl(m: int):
@@ -393,18 +356,13 @@ def convergence_study(
             res = simulate(p_n, settings, ModelSpec("km", graph=cpl), v0=v0)
             runs.append(res.u)
             res_n.append(res.problem.target_residual)
-            if critical and s == 0:
-                b, mode = spectrum.graph_critical_b1(
-                    cpl, params.q, params.sigma, max_dense_n=max_dense_n
-                )
+            if s == 0:
+                b, mode = finite_n_critical_gain(cpl, params, options)
                 crit_b1.append(b)
                 crit_mode.append(mode)
             done += 1
             if progress is not None:
                 progress(done)
-        if not critical:
-            crit_b1.append(None)
-            crit_mode.append(None)
         nodal_v.append(runs)
         residuals.append(float(np.mean(res_n)))
         nodal_err_inputs.append(xk)
@@ -475,5 +433,6 @@ def convergence_study(
         target_residual=residuals,
         graph_info=spec.describe() if kernel is None else {**spec.describe(),
                                                             "kernel": kernel.describe()},
+        initial=g.describe(),
         wall_s=round(time.perf_counter() - t0, 3),
     )

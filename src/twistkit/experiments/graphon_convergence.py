@@ -10,16 +10,18 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from twistkit.experiments.convergence import (
-    ConvergenceResult,
-    check_ns,
-    default_profile,
-    fit_rate,
+from twistkit.experiments.convergence import ConvergenceResult, fit_rate
+from twistkit.experiments.convergence_options import (
+    ConvergenceOptions,
+    InitialProfile,
+    check_initial,
+    check_options,
+    finite_n_critical_gain,
 )
 from twistkit.experiments.simulate import SimulationError, simulate
 from twistkit.graphs.graphons import GRAPHON_NETWORKS, graphon_network, parse_graphon
@@ -29,33 +31,26 @@ from twistkit.params import ParameterError, Params, RunSettings
 from twistkit.solve.integrate import integrate
 from twistkit.theory.spectrum import graph_critical_b1
 
-__all__ = ["graphon_convergence_study"]
+__all__ = ["graphon_convergence_study", "GRAPHON_NS"]
 
 
 def _cell_index(m: int, n: int) -> np.ndarray:
     return np.floor((np.arange(m) + 0.5) / m * n).astype(np.int64)
 
 
+#: Default sizes of :func:`graphon_convergence_study` (``options.ns`` unset).
+GRAPHON_NS = (64, 128, 256, 512)
+
+
 def graphon_convergence_study(
     params: Params,
     graphon: Any,
-    ns: Sequence[int] = (64, 128, 256, 512),
-    t_end: float = 20.0,
+    options: ConvergenceOptions | None = None,
     *,
     network: str = "weighted",
-    seeds: int = 1,
-    graph_seed: int = 0,
-    sparsity: float | None = None,
-    profile: Callable[[np.ndarray], np.ndarray] | None = None,
-    modes: int | None = None,
-    save_every: float | None = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    method: str = "DOP853",
-    critical: bool = True,
-    max_dense_n: int = 1024,
-    progress: Any = None,
-):
+    initial: InitialProfile | None = None,
+    progress: Callable[[int], Any] | None = None,
+) -> ConvergenceResult:
     """``max_t ||u_n(t) - u(t)||_{L2(I)}`` of graphon networks against the Nystrom CL.
 
     Parameters
@@ -64,32 +59,52 @@ def graphon_convergence_study(
         Model parameters (``n`` is replaced by each size, ``kappa`` unused).
     graphon : Graphon or str
         The graphon (expression in ``x, y``).
-    ns : sequence of int
-        Network sizes (at least two, distinct); each must divide the CL's ``M``.
-    network : {"weighted", "w-random", "sparse-random"}
-        Network family (:func:`graphon_network`; ``sparsity`` for ``sparse-random``).
-    modes : int, optional
-        Nystrom nodes ``M``; default the smallest multiple of ``lcm(ns)`` that is
-        ``>= max(512, 4 max(ns))``.  ``cl_self_error`` compares the ``M/2`` and ``M``
+    options : ConvergenceOptions, optional
+        The numerics.  ``ns`` (default :data:`GRAPHON_NS`): at least two distinct sizes,
+        each must divide the CL's ``M``; ``modes``: the Nystrom nodes ``M``, default the
+        smallest multiple of ``lcm(ns)`` that is ``>= max(512, 4 max(ns))``; ``seeds``,
+        ``graph_seed`` and ``sparsity`` (``sparse-random``) of the random networks;
+        ``quad_points`` and ``max_modes`` are not used (the cells are integrated on the CL's
+        nodes, and ``M`` is not doubled).  ``cl_self_error`` compares the ``M/2`` and ``M``
         solutions (``M/2`` nodes against the mean of the two ``M`` nodes beside each).
+    network : {"weighted", "w-random", "sparse-random"}
+        Network family (:func:`graphon_network`).
+    initial : InitialProfile, optional
+        The smooth periodic initial deviation ``g(x)`` (default
+        :func:`~twistkit.experiments.convergence_options.default_profile`).
+    progress : callable, optional
+        Called with the number of network runs finished.
 
-    The step-function distance integrates ``(u_k - u(x))^2`` over each cell with the CL's
-    own nodes (midpoint rule, ``M/n`` per cell); ``error_nodal`` is the distance of ``u_k``
-    to the CL's cell means (the dynamical error) and ``error_projection`` the distance of
-    those cell means to the CL (the ``O(1/n)`` floor of any step function).  Returns a
-    :class:`~twistkit.convergence.ConvergenceResult`; ``critical_b1_cl`` is the critical
-    gain of the Nystrom operator on ``min(M, 512)`` nodes (deflated dense Jacobian).
+    Returns
+    -------
+    ConvergenceResult
+        The step-function distance integrates ``(u_k - u(x))^2`` over each cell with the CL's
+        own nodes (midpoint rule, ``M/n`` per cell); ``error_nodal`` is the distance of
+        ``u_k`` to the CL's cell means (the dynamical error) and ``error_projection`` the
+        distance of those cell means to the CL (the ``O(1/n)`` floor of any step function).
+        ``critical_b1_cl`` is the critical gain of the Nystrom operator on ``min(M, 512)``
+        nodes (deflated dense Jacobian; ``nan`` without ``options.critical``).
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> opts = tk.ConvergenceOptions(ns=(8, 16), t_end=1.0, modes=64)
+    >>> res = graphon_convergence_study(tk.Params(q=1, sigma=0.3, b1=0.2, b3=0.1),
+    ...                                 "1 - max(x, y)", opts)
+    >>> res.graph, res.n, res.modes, res.error[1] < res.error[0]
+    ('graphon-weighted', [8, 16], 64, True)
     """
 
     t0 = time.perf_counter()
+    options = check_options(options)
+    prof = check_initial(initial)
     g = parse_graphon(graphon)
     if network not in GRAPHON_NETWORKS:
         raise ParameterError("graph", network, "weighted, w-random or sparse-random with a "
                              "graphon", "unknown")
-    ns = check_ns(ns, params.q)
-    if isinstance(seeds, bool) or int(seeds) != seeds or seeds < 1:
-        raise ParameterError("seeds", seeds, "an integer seeds >= 1")
-    seeds = int(seeds) if network != "weighted" else 1
+    ns = options.sizes(GRAPHON_NS, params)
+    seeds = options.seeds if network != "weighted" else 1
+    graph_seed, sparsity, modes = options.graph_seed, options.sparsity, options.modes
     lcm = math.lcm(*ns)
     if modes is None:
         need = max(512, 4 * max(ns))
@@ -98,9 +113,7 @@ def graphon_convergence_study(
         m = int(modes)
     if m % lcm or m % 2 or m > 16384:
         raise ParameterError("modes", m, f"an even multiple of lcm(n) = {lcm}, at most 16384")
-    prof = profile or default_profile
-    settings = RunSettings(t_end=t_end, save_every=save_every if save_every is not None
-                           else t_end / 40, rtol=rtol, atol=atol, method=method)
+    settings = options.settings()
     t = settings.t_eval()
 
     def run_cl(mm: int):
@@ -133,26 +146,23 @@ def graphon_convergence_study(
             errs[i, s] = float(np.max(np.sqrt(np.mean((u[:, cell] - u_cl) ** 2, axis=-1))))
             nod[i, s] = float(np.max(np.sqrt(np.mean((u - means) ** 2, axis=-1))))
             res_n.append(res.problem.target_residual)
-            if critical and s == 0:
-                b, mode = graph_critical_b1(cpl, params.q, params.sigma, max_dense_n=max_dense_n)
+            if s == 0:
+                b, mode = finite_n_critical_gain(cpl, params, options)
                 crit_b1.append(b)
                 crit_mode.append(mode)
             done += 1
             if progress is not None:
                 progress(done)
-        if not critical:
-            crit_b1.append(None)
-            crit_mode.append(None)
         residuals.append(float(np.mean(res_n)))
     err = errs.mean(axis=1)
     err_nodal = nod.mean(axis=1)
     rate, pref = fit_rate(ns, err)
     rate_nodal, _ = fit_rate(ns, err_nodal)
-    if critical:
+    if options.critical:
         mc = min(m, 512)
         small = GraphonContinuumProblem(params.replace(n=mc), g, mc)
         b1_cl, _ = graph_critical_b1(small.coupling, params.q, params.sigma,
-                                     max_dense_n=max(max_dense_n, mc))
+                                     max_dense_n=max(options.max_dense_n, mc))
     else:
         b1_cl = math.nan
     std = (lambda a: a.std(axis=1, ddof=1).tolist()) if seeds > 1 else (
@@ -169,6 +179,7 @@ def graphon_convergence_study(
         graph_info={"graphon": g.describe(), "network": network, "sparsity": sparsity,
                     "cl_operator": prob.coupling.describe(),
                     "cl_target_residual": prob.target_residual, "nystrom_nodes": m},
+        initial=prof.describe(),
         wall_s=round(time.perf_counter() - t0, 3),
     )
 
