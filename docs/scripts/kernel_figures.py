@@ -116,11 +116,12 @@ def bifurcation() -> None:
 
 def graphon() -> None:
     from twistkit.experiments.graphon_convergence import graphon_convergence_study
+    from twistkit.viz.convergence import plot_convergence
 
     p = tk.Params(n=512, q=1, sigma=0.3, b1=0.2, b3=0.1)
-    res = graphon_convergence_study(p, "1 - max(x, y)", ns=(64, 128, 256, 512), t_end=20.0,
-                                    modes=2048)
-    fig = res.plot()
+    opts = tk.ConvergenceOptions(ns=(64, 128, 256, 512), t_end=20.0, modes=2048)
+    res = graphon_convergence_study(p, "1 - max(x, y)", opts)
+    fig = plot_convergence(res)
     save(fig, "kernel_convergence_graphon.png", res.to_dict())
 
 

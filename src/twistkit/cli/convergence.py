@@ -75,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.convergence import (
         CONVERGENCE_GRAPHS,
         ConvergenceOptions,
+        check_ns,
         convergence_study,
     )
 
@@ -100,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
     save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
     quad = _int(args.quad_points, "quad_points", 1)
     options = ConvergenceOptions(
-        ns=ns, t_end=t_end, seeds=seeds, modes=modes, save_every=save_every,
+        ns=check_ns(ns, params.q), t_end=t_end, seeds=seeds, modes=modes,
+        save_every=save_every,
         rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
         method=args.method, quad_points=quad,
     )
@@ -122,7 +124,7 @@ def _check_plot(args: argparse.Namespace) -> None:
 
 def _run_graphon(args: argparse.Namespace, ns: list[int]) -> int:
     """``--graphon``: :func:`twistkit.experiments.graphon_convergence.graphon_convergence_study`."""
-    from twistkit.experiments.convergence_options import ConvergenceOptions
+    from twistkit.experiments.convergence_options import ConvergenceOptions, check_ns
     from twistkit.experiments.graphon_convergence import graphon_convergence_study
     from twistkit.graphs.graphons import GRAPHON_NETWORKS, parse_graphon
 
@@ -152,7 +154,8 @@ def _run_graphon(args: argparse.Namespace, ns: list[int]) -> int:
     t_end = parse_expr(args.t_end, "t_end")
     save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
     options = ConvergenceOptions(
-        ns=ns, t_end=t_end, seeds=seeds, graph_seed=_int(args.graph_seed, "graph_seed", 0),
+        ns=check_ns(ns, params.q), t_end=t_end, seeds=seeds,
+        graph_seed=_int(args.graph_seed, "graph_seed", 0),
         sparsity=sparsity, modes=None if modes == 256 else modes, save_every=save_every,
         rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
         method=args.method,

@@ -51,7 +51,7 @@ def _int(name: str, value: Any, low: int, allowed: str | None = None) -> int:
         raise ParameterError(name, value, allowed, "not an integer")
     try:
         iv = int(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(name, value, allowed, "not an integer") from None
     if iv != value:
         raise ParameterError(name, value, allowed, "not an integer")
@@ -60,10 +60,11 @@ def _int(name: str, value: Any, low: int, allowed: str | None = None) -> int:
     return iv
 
 
-def check_sizes(ns: Any) -> tuple[int, ...]:
+def check_sizes(ns: Any, q: int | None = None) -> tuple[int, ...]:
     """Validate a list of network sizes: integers ``n >= 3``, at least two distinct; sorted.
 
-    The twist-dependent bound ``n > 2 q`` is :func:`check_ns`'s (the studies know ``q``).
+    With the twist ``q`` also ``n > 2 q`` (a twisted state needs it); the options do not know
+    ``q``, the studies check it (:func:`check_ns`).
 
     Examples
     --------
@@ -73,16 +74,18 @@ def check_sizes(ns: Any) -> tuple[int, ...]:
     if isinstance(ns, str | bytes) or not isinstance(ns, Sequence | np.ndarray):
         raise ParameterError("n", ns, "a list of at least two distinct integers n >= 3",
                              "not a list of sizes")
+    allowed = "integers n >= 3" if q is None else f"integers n > 2 q (q = {q}), n >= 3"
+    low = 3 if q is None else max(3, 2 * q + 1)
     out = []
     for v in ns:
         if isinstance(v, bool):
-            raise ParameterError("n", v, "integers n >= 3")
+            raise ParameterError("n", v, allowed)
         try:
             iv = int(v)
-        except (TypeError, ValueError):
-            raise ParameterError("n", v, "a list of integers n >= 3", "not an integer") from None
-        if iv != v or iv < 3:
-            raise ParameterError("n", v, "integers n >= 3")
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError("n", v, "a list of " + allowed, "not an integer") from None
+        if iv != v or iv < low:
+            raise ParameterError("n", v, allowed)
         out.append(iv)
     if len(out) < 2 or len(set(out)) != len(out):
         raise ParameterError("n", list(ns), "at least two distinct sizes")
@@ -90,18 +93,14 @@ def check_sizes(ns: Any) -> tuple[int, ...]:
 
 
 def check_ns(ns: Any, q: int) -> list[int]:
-    """:func:`check_sizes` and ``n > 2 q`` (a twisted state needs it); a sorted list.
+    """:func:`check_sizes` with ``n > 2 q``, as a sorted list.
 
     Examples
     --------
     >>> check_ns((16, 8), 2)
     [8, 16]
     """
-    out = check_sizes(ns)
-    for n in out:
-        if n <= 2 * q:
-            raise ParameterError("n", n, f"integers n > 2 q (q = {q}), n >= 3")
-    return list(out)
+    return list(check_sizes(ns, q))
 
 
 @dataclass(frozen=True)
