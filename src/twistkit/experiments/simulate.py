@@ -245,7 +245,34 @@ class SimulationResult:
 
     @property
     def dataset(self) -> Any:
-        """The run as an ``xarray.Dataset`` (built on each access)."""
+        """The run as an ``xarray.Dataset`` (built on each access): :meth:`to_dataset`."""
+        return self.to_dataset()
+
+    def to_dataset(self, *, phases: bool = True, order_parameter: bool = True) -> Any:
+        """The run as an ``xarray.Dataset``, optionally without its largest parts.
+
+        Parameters
+        ----------
+        phases : bool
+            Include the phase history ``u(time, node)`` (a copy of :attr:`u`).
+        order_parameter : bool
+            Include ``order_parameter(time)`` (``cos`` and ``sin`` of every stored phase,
+            the most expensive estimator; its final value is in the summary either way).
+
+        Returns
+        -------
+        xarray.Dataset
+            Everything else is the same (same arrays, the same attributes) either way.
+
+        Examples
+        --------
+        >>> import twistkit as tk
+        >>> res = tk.simulate(tk.Params(n=100, q=1, kappa=0.3, b1=0.5, b3=0.5),
+        ...                   tk.RunSettings(t_end=20, save_every=10))
+        >>> lean = res.to_dataset(phases=False, order_parameter=False)
+        >>> sorted(set(res.dataset.data_vars) - set(lean.data_vars))
+        ['order_parameter', 'u']
+        """
         import xarray as xr
 
         p, prob = self.params, self.problem
@@ -254,9 +281,10 @@ class SimulationResult:
         space = prob.space
         coords = {"time": t, **prob.coords()}
         # the dataset owns writable copies of the cached arrays
-        data: dict[str, Any] = {
-            "u": (("time", space), u.copy(), {"long_name": "unwrapped phase", "units": "rad"}),
-        }
+        data: dict[str, Any] = {}
+        if phases:
+            data["u"] = (("time", space), u.copy(),
+                         {"long_name": "unwrapped phase", "units": "rad"})
         if fit is not None:
             data.update(
                 r=("time", fit.r.copy(),
@@ -270,8 +298,9 @@ class SimulationResult:
                     np.max(np.abs(self.v), axis=1),
                     {"long_name": "max_k |u_k - hat u_k|"},
                 ),
-                order_parameter=("time", est.order_parameter(u, 0, offset=self.offset)),
             )
+            if order_parameter:
+                data["order_parameter"] = ("time", est.order_parameter(u, 0, offset=self.offset))
         extra = {} if self.perturbations is None else {
             "perturbations": self.perturbations.describe()}
         attrs = provenance(

@@ -343,8 +343,9 @@ class RunSpec:
     atol: float = 1e-12
     extra: dict = field(default_factory=dict, compare=False, hash=False)
 
-    #: Bumped whenever the stored content of a run changes (invalidates caches).
-    SCHEMA = 1
+    #: Bumped whenever the stored content of a run changes (invalidates caches); 2: without
+    #: ``order_parameter(time)`` (:func:`twistkit.reproduce.runner.execute`).
+    SCHEMA = 2
 
     def key(self) -> str:
         """Stable hash of every parameter that affects the stored result."""

@@ -38,14 +38,16 @@ def sample_nodes(n: int) -> np.ndarray:
 def execute(spec: RunSpec):
     """Simulate one run and return its compact ``xarray.Dataset``.
 
-    Built from the shared converter :attr:`twistkit.simulate.SimulationResult.dataset`
-    without its full phase history ``u(time, node)``: the leading-term fit eq. (eqn:ss1)
-    over time (``r``, ``psi``, ``Omega_t``), ``max_deviation`` (from the target orbit) and
-    ``order_parameter``; added here are ``u_final(node)`` (float64) and ``shape_deviation``
-    (``max_k |v_k - mean v|``, the distance from the nearest member of the twisted family
-    eq. (eqn:tsol0)) over time; for ``store="trajectory"`` also ``u_hist(time, hist_node)``
-    at the sampled nodes and ``u_frames(frame, node)`` (float32, about ``spec.frames``
-    times) for the space-time plots.  The run's summary, spec and parameters are attributes.
+    Built by the shared converter :meth:`twistkit.simulate.SimulationResult.to_dataset`
+    without the full phase history ``u(time, node)`` and without ``order_parameter(time)``
+    (no figure or claim reads them; their final values are in the summary): the
+    leading-term fit eq. (eqn:ss1) over time (``r``, ``psi``, ``Omega_t``) and
+    ``max_deviation`` (from the target orbit); added here are ``u_final(node)`` (float64)
+    and ``shape_deviation`` (``max_k |v_k - mean v|``, the distance from the nearest member
+    of the twisted family eq. (eqn:tsol0)) over time; for ``store="trajectory"`` also
+    ``u_hist(time, hist_node)`` at the sampled nodes and ``u_frames(frame, node)``
+    (float32, about ``spec.frames`` times) for the space-time plots.  The run's summary,
+    spec and parameters are attributes.
     """
     from twistkit.experiments.simulate import simulate
     from twistkit.io import provenance
@@ -58,12 +60,12 @@ def execute(spec: RunSpec):
     t0 = time.perf_counter()
     res = simulate(params, settings, raise_on_failure=False)
     wall = time.perf_counter() - t0
-    full = res.dataset
-    t, k, u = full["time"].values, full["node"].values, full["u"].values
+    ds = res.to_dataset(phases=False, order_parameter=False)
+    # the phases computed once by the result (read-only; the dataset gets copies)
+    t, k, u = ds["time"].values, ds["node"].values, res.u
     v = u - 2 * np.pi * spec.q * k / spec.n
     shape_dev = np.max(np.abs(v - v.mean(axis=1, keepdims=True)), axis=1)
-    ds = full.drop_vars("u")
-    ds["u_final"] = ("node", u[-1])
+    ds["u_final"] = ("node", u[-1].copy())
     ds["shape_deviation"] = ("time", shape_dev)
     if spec.store == "trajectory":
         hist = sample_nodes(spec.n)
@@ -74,7 +76,7 @@ def execute(spec: RunSpec):
         ds["u_frames"] = (("frame", "node"), u[idx].astype(np.float32))
     # the summary that the dataset's attributes already hold (computing it again would fit
     # the whole history once more); the JSON round trip is exact (io.to_json)
-    summary = json.loads(full.attrs["summary"])
+    summary = json.loads(ds.attrs["summary"])
     summary["shape_deviation"] = float(shape_dev[-1]) if len(shape_dev) else None
     summary["wall_s"] = round(wall, 4)
     ds.attrs.update(provenance(spec={k: v for k, v in spec.__dict__.items() if k != "extra"},
