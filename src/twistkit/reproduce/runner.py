@@ -52,13 +52,18 @@ def execute(spec: RunSpec):
     from twistkit.experiments.simulate import simulate
     from twistkit.io import provenance
     from twistkit.params import Params, RunSettings
+    from twistkit.solve.kernels.integrator import native_build_deferred
 
     params = Params(n=spec.n, q=spec.q, kappa=spec.kappa, sigma=spec.sigma, b1=spec.b1,
                     b3=spec.b3, target=spec.target)
     settings = RunSettings(t_end=spec.t_end, save_every=spec.save_every, seed=spec.seed,
                            method=spec.method, rtol=spec.rtol, atol=spec.atol)
     t0 = time.perf_counter()
-    res = simulate(params, settings, raise_on_failure=False)
+    # with an empty cache the first run of every worker compiles with numba; building the
+    # native library on top (seconds, :mod:`twistkit.solve.kernels._native`) would only help
+    # later processes, so it is left to `twistkit warmup` or a later simulation
+    with native_build_deferred():
+        res = simulate(params, settings, raise_on_failure=False)
     wall = time.perf_counter() - t0
     ds = res.to_dataset(phases=False, order_parameter=False)
     # the phases computed once by the result (read-only; the dataset gets copies)
@@ -111,7 +116,9 @@ def warm_kernels(spec: RunSpec) -> float:
 
     The reproduction runs it on one worker before the simulations, so that with a fresh
     cache one process compiles and the others load the result instead of all compiling the
-    same kernels at the same time.
+    same kernels at the same time.  It compiles only what the runs use (numba's serial
+    DOP853 ``advance`` with dense output and the ring kernels); the native library is not
+    built on this critical path (:func:`execute`).
     """
     from dataclasses import replace
 

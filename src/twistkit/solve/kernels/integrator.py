@@ -13,8 +13,9 @@ nothing of size ``n`` is allocated per step.
 
 from __future__ import annotations
 
+import contextlib
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -36,12 +37,42 @@ from twistkit.solve.kernels._native import load as load_native
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status
 
-__all__ = ["dop853_numba", "integrate_spec"]
+__all__ = ["dop853_numba", "integrate_spec", "native_build_deferred"]
 
 
 METHOD = "dop853-numba"
 
 _SCIPY_DOP853 = scipy_method("DOP853")
+
+#: Depth of :func:`native_build_deferred` blocks in this process.
+_DEFER_BUILD = [0]
+
+
+@contextlib.contextmanager
+def native_build_deferred() -> Iterator[None]:
+    """Within the block, a serial run that used numba does not build the native library.
+
+    :func:`integrate_spec` otherwise builds it (:func:`~twistkit.solve.kernels._native.
+    ensure_built`, several seconds, once) after its first serial numba run, so that later
+    processes skip numba's start-up.  A caller on a critical path (the first run of a
+    reproduction with an empty cache, which the other workers wait for) defers that to a
+    later run or to ``twistkit warmup``.  A library that exists is used either way, and the
+    results are the same (the library is the same compiled code).
+
+    Examples
+    --------
+    >>> from twistkit.solve.kernels import integrator
+    >>> with integrator.native_build_deferred():
+    ...     integrator._DEFER_BUILD[0]
+    1
+    >>> integrator._DEFER_BUILD[0]
+    0
+    """
+    _DEFER_BUILD[0] += 1
+    try:
+        yield
+    finally:
+        _DEFER_BUILD[0] -= 1
 
 
 def integrate_spec(
@@ -187,7 +218,7 @@ def integrate_spec(
         extra={"nrejected": int(istate[3]), "kernel": spec.kind, "parallel": par,
                "native": native_fn is not None},
     )
-    if native and not par and native_fn is None:
+    if native and not par and native_fn is None and not _DEFER_BUILD[0]:
         ensure_built()  # once (seconds): later processes skip numba's start-up
     return sol
 
