@@ -22,7 +22,8 @@ import xarray as xr  # noqa: E402
 from twistkit.reproduce.experiments import Experiment, Mode, RunSpec, replace_b1, run_spec  # noqa: E402
 from twistkit.viz import simulation as plots  # noqa: E402
 
-__all__ = ["trajectory_figure", "bifurcation_figure", "fig_4a", "panel_grid"]
+__all__ = ["trajectory_figure", "bifurcation_figure", "bifurcation_branches", "fig_4a",
+           "panel_grid"]
 
 
 def panel_grid(npanels: int, *, wide: bool = False):
@@ -111,25 +112,50 @@ def theory_line(p, b1: np.ndarray) -> tuple[np.ndarray, float, float | None]:
     return r, b1q, None
 
 
-def bifurcation_figure(exp: Experiment, runs: dict, mode: Mode):
+def bifurcation_branches(exp: Experiment, mode: Mode) -> list[dict]:
+    """The continued branches of every panel of the bifurcation figure ``exp``
+    (:func:`twistkit.reproduce.continued.panel_branches` at the panel's ``b1`` values).
+
+    They need no simulation, so the reproduction computes them in a task of their own
+    while the runs wait (for the kernels to compile, with an empty cache) and hands them to
+    :func:`bifurcation_figure`, which otherwise computes them itself.
+
+    Examples
+    --------
+    >>> from twistkit.reproduce.experiments import MODES, experiments
+    >>> exp = next(e for e in experiments("smoke") if e.id == "fig:5a4")
+    >>> [br["kind"] for br in bifurcation_branches(exp, MODES["smoke"])]
+    ['modulated', 'modulated', 'modulated', 'modulated']
+    """
+    from twistkit.reproduce.continued import continuation_modes, panel_branches
+
+    modes = continuation_modes(mode)
+    return [panel_branches(p.q, p.kappa, p.sigma, p.b3, np.array(p.b1_values, dtype=float),
+                           modes=modes) for p in exp.panels]
+
+
+def bifurcation_figure(exp: Experiment, runs: dict, mode: Mode,
+                       branches: list[dict] | None = None):
     """4-panel bifurcation diagram: red disks (simulation), black line (eq. (eqn:rth)) and
     the continued branches in blue (CL, stable solid, unstable dashed:
     :func:`twistkit.reproduce.continued.panel_branches`), where the normal form's
-    accuracy can be read off."""
-    from twistkit.reproduce.continued import continuation_modes, panel_branches
+    accuracy can be read off.  ``branches``: those of :func:`bifurcation_branches`
+    (computed here if not given)."""
+    from twistkit.reproduce.continued import continuation_modes
 
     fig, axes = panel_grid(len(exp.panels))
     pts = bifurcation_points(exp, runs, mode)
     nfine = 200
     modes = continuation_modes(mode)
+    if branches is None:
+        branches = bifurcation_branches(exp, mode)
     arrays: dict = {}
     rows_b1, rows_r, rows_fine, rows_th, b1qs = [], [], [], [], []
     conts = []
-    for ax, p, (b1, r) in zip(axes, exp.panels, pts, strict=True):
+    for ax, p, (b1, r), cont in zip(axes, exp.panels, pts, branches, strict=True):
         fine = np.linspace(b1.min(), b1.max(), nfine)
         rth, b1q, _ = theory_line(p, fine)
         ax.plot(fine, rth, "-", color="black", lw=1.2, label="theory eq. (eqn:rth)")
-        cont = panel_branches(p.q, p.kappa, p.sigma, p.b3, b1, modes=modes)
         conts.append(cont)
         if cont["b1"].size:
             _draw_branch(ax, cont["b1"], cont["r"], cont["stable"], "tab:blue",

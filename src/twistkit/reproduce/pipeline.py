@@ -42,7 +42,12 @@ from twistkit.reproduce.experiments import (
     experiments,
 )
 from twistkit.reproduce.experiments import trajectory_runs as _trajectory_runs
-from twistkit.reproduce.figures import bifurcation_figure, fig_4a, trajectory_figure
+from twistkit.reproduce.figures import (
+    bifurcation_branches,
+    bifurcation_figure,
+    fig_4a,
+    trajectory_figure,
+)
 from twistkit.reproduce.runner import RunCache, local_writes, submit_runs, warm_kernels
 
 __all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
@@ -96,10 +101,16 @@ class _Figures:
         return (self.fig_dir / f"{exp.slug}.png", self.data_dir / f"{exp.slug}.nc",
                 self.fig_dir / f".{exp.slug}.key")
 
+    def current(self, exp: Experiment, key: str) -> bool:
+        """Whether the figure of ``exp`` on disk was drawn for ``key``."""
+        png, nc, keyfile = self.paths(exp)
+        return (png.is_file() and nc.is_file() and keyfile.is_file()
+                and keyfile.read_text() == key)
+
     def make(self, exp: Experiment, key: str, client, fn, *args) -> dict:
         """Entry of ``exp``: reused from disk if its key matches, else drawn on ``client``."""
         png, nc, keyfile = self.paths(exp)
-        if png.is_file() and nc.is_file() and keyfile.is_file() and keyfile.read_text() == key:
+        if self.current(exp, key):
             self.reused += 1
             return {"png": png, "nc": nc, "reused": True}
         fut = client.submit(render, fn, *args, key=f"twistkit-figure-{exp.slug}-{key}",
@@ -265,6 +276,14 @@ def reproduce(
         theory_future = (client.submit(_theory_claims, key="twistkit-theory-claims", pure=False)
                          if theory is not None else None)
         figs = _Figures(out)
+        # the continued branches of the bifurcation figures need no run either: computed
+        # now (with an empty numba cache, while the kernels compile), drawn with the runs
+        branches: dict[str, Any] = {}
+        for e in exps:
+            if (e.kind == "bifurcation" and theory is not None
+                    and not figs.current(e, _bifurcation_key(e, mode, theory)[0])):
+                branches[e.id] = client.submit(bifurcation_branches, e, mode,
+                                               key=f"twistkit-branches-{e.slug}", pure=False)
         entries: dict[str, dict] = {}
         table_rows: list[dict] | None = None
         loaded: dict[str, Any] = {}
@@ -281,7 +300,7 @@ def reproduce(
                 entry: dict[str, Any] = {"exp": e, "missing": None}
                 try:
                     entry.update(_figure_job(e, figs, client, {**loaded, **futures}, mode,
-                                             theory))
+                                             theory, branches.get(e.id)))
                     if e.kind == "table" and theory is not None:
                         table_mod = importlib.import_module("twistkit.theory.table1")
                         table_rows = [_row_dict(r) for r in table_mod.table1()]
@@ -374,10 +393,25 @@ def reproduce(
             "total": len(claims), "timings": info["timings"], "info": info}
 
 
-def _figure_job(e: Experiment, figs: _Figures, client, runs: dict, mode: Mode,
-                theory) -> dict:
-    """Submit (or reuse) the figure of experiment ``e``; ``{"missing": why}`` if impossible."""
+def _bifurcation_key(e: Experiment, mode: Mode, theory) -> tuple[str, list[str]]:
+    """The cache key of the bifurcation figure ``e`` and the keys of its runs."""
     from twistkit.reproduce.experiments import replace_b1, run_spec
+
+    keys = [run_spec(replace_b1(p, b), mode, "point").key() for p in e.panels
+            for b in p.b1_values]
+    key = _hash([FIGURE_SCHEMA, e.id, repr(e.panels), mode.to_dict(), keys,
+                 _theory_version(theory), continuation_version()])
+    return key, keys
+
+
+def _figure_job(e: Experiment, figs: _Figures, client, runs: dict, mode: Mode,
+                theory, branches: Any = None) -> dict:
+    """Submit (or reuse) the figure of experiment ``e``; ``{"missing": why}`` if impossible.
+
+    ``branches``: for a bifurcation figure, its continued branches (or their future,
+    :func:`~twistkit.reproduce.figures.bifurcation_branches`), else computed in its task.
+    """
+    from twistkit.reproduce.experiments import run_spec
 
     if e.kind in ("time_history", "space_time", "steady_state", "deviation"):
         keys = [run_spec(p, mode, "trajectory").key() for p in e.panels]
@@ -387,12 +421,9 @@ def _figure_job(e: Experiment, figs: _Figures, client, runs: dict, mode: Mode,
     if e.kind == "bifurcation":
         if theory is None:
             return {"missing": "needs twistkit.theory (b1q and eq. (eqn:rth))"}
-        keys = [run_spec(replace_b1(p, b), mode, "point").key() for p in e.panels
-                for b in p.b1_values]
-        key = _hash([FIGURE_SCHEMA, e.id, repr(e.panels), mode.to_dict(), keys,
-                     _theory_version(theory), continuation_version()])
+        key, keys = _bifurcation_key(e, mode, theory)
         sub = {k: runs[k] for k in keys}
-        return figs.make(e, key, client, bifurcation_figure, e, sub, mode)
+        return figs.make(e, key, client, bifurcation_figure, e, sub, mode, branches)
     if e.id == "fig:4a":
         if theory is None:
             return {"missing": "needs twistkit.theory (b1q and the cubic coefficient)"}
