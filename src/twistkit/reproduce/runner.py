@@ -117,7 +117,8 @@ def warm_kernels(spec: RunSpec) -> float:
     The reproduction runs it on one worker before the simulations, so that with a fresh
     cache one process compiles and the others load the result instead of all compiling the
     same kernels at the same time.  It compiles only what the runs use (numba's serial
-    DOP853 ``advance`` with dense output and the ring kernels); the native library is not
+    DOP853 ``advance`` with dense output and the coupling kernels of its ``stage_rhs``,
+    not the lean or threaded variants); the native library is not
     built on this critical path (:func:`execute`).
     """
     from dataclasses import replace
