@@ -138,3 +138,34 @@ def test_smoke_reproduction_draws_the_task_branches(smoke_report):  # noqa: F811
         np.testing.assert_array_equal(ds["r_cont_at"].values[i], direct["r_at"])
         n = direct["b1"].size
         np.testing.assert_array_equal(ds["b1_cont"].values[i, :n], direct["b1"])
+
+
+def _many_artists():
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(5, 4), dpi=60)
+    x = np.linspace(0, 1, 200)
+    for i, ax in enumerate(axes.ravel()):
+        for j in range(10):
+            ax.plot(x, np.sin(2 * np.pi * (j + 1) * x + i), ".", ms=1, label=f"k={j}")
+        ax.legend(fontsize=5, ncol=5)
+        ax.set_title(f"panel {i}")
+    return fig, xr.Dataset({"x": ("p", x)})
+
+
+def test_render_under_relaxed_gc_writes_the_same_png():
+    import gc
+
+    import matplotlib.pyplot as plt
+
+    from twistkit.reproduce.pipeline import render
+
+    before = gc.get_threshold()
+    png, ds = render(_many_artists)
+    assert gc.get_threshold() == before  # restored
+    fig, _ = _many_artists()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    assert png == buf.getvalue() and png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert ds["x"].size == 200

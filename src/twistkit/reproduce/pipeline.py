@@ -16,6 +16,7 @@ figures whose inputs did not change.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import importlib
@@ -24,6 +25,7 @@ import json
 import math
 import os
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, is_dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -183,6 +185,41 @@ def _theory_claims():
     return claims_mod.theory_claims(theory) if theory is not None else None
 
 
+#: Allocations between two young-generation collections while a figure is drawn (Python's
+#: default is 700).
+RENDER_GC_THRESHOLD = 50_000
+
+
+@contextlib.contextmanager
+def relaxed_gc(threshold: int = RENDER_GC_THRESHOLD) -> Iterator[None]:
+    """Collect cyclic garbage less often inside the block (the previous thresholds after).
+
+    Drawing a figure allocates hundreds of thousands of small objects (artists, paths,
+    transforms), so the default thresholds run a collection every 700 of them, and now and
+    then a full one over everything the worker holds (its modules, the runs it keeps): about
+    a tenth of a figure's CPU time.  Nothing else changes: the garbage is freed at the next
+    collection.
+
+    Examples
+    --------
+    >>> import gc
+    >>> before = gc.get_threshold()
+    >>> with relaxed_gc(10_000):
+    ...     gc.get_threshold()[0]
+    10000
+    >>> gc.get_threshold() == before
+    True
+    """
+    import gc
+
+    old = gc.get_threshold()
+    gc.set_threshold(max(int(threshold), old[0]), *old[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*old)
+
+
 def render(fn, *args):
     """Run a figure builder ``fn(*args) -> (Figure, Dataset)``; return ``(png bytes, ds)``."""
     import matplotlib
@@ -190,10 +227,11 @@ def render(fn, *args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ds = fn(*args)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
+    with relaxed_gc():
+        fig, ds = fn(*args)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png")
+        plt.close(fig)
     return buf.getvalue(), ds
 
 
