@@ -192,3 +192,25 @@ def test_two_lattice_families_of_the_km_and_their_stability_against_simulation()
         # stable: the noise decays (rate <= -0.03 over t = 1500); unstable: the state
         # moves by a sizeable part of its profile (growth rate ~ +0.05 from 1e-7)
         assert (drift < 1e-9) if stays else (drift > 1e-2)
+
+
+def test_lattice_both_follows_the_two_families_and_saves_them(tmp_path):
+    """``lattice="both"``: branch 1 is the node family, branch 2 the midpoint family, with
+    the same points as the single-family runs; the result round-trips through NetCDF."""
+    from twistkit.experiments.continuation import open_branches
+
+    prob = tk.KuramotoProblem(tk.Params(n=120, q=2, kappa=0.4, b3=0.5))
+    both = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(0.38,),
+                                                  lattice="both"))
+    assert [b.kind for b in both.branches] == ["twisted", "modulated", "modulated-midpoint"]
+    for index, lattice in ((1, "node"), (2, "midpoint")):
+        one = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(0.38,),
+                                                     lattice=lattice))
+        assert np.array_equal(both.branches[index].states, one.branches[1].states)
+        pb = [p for p in both.points if p.branch == index][0]
+        p1 = [p for p in one.points if p.branch == 1][0]
+        assert (pb.r, pb.stable, pb.max_re) == (p1.r, p1.stable, p1.max_re)
+        assert both.branches[index].message.startswith(f"lattice family: {lattice}")
+    assert [e.branch for e in both.events if e.kind == "branch-point"] == [1]
+    both.save(tmp_path)
+    assert open_branches(tmp_path).to_dict() == both.to_dict()

@@ -47,10 +47,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--secondary", action="store_true",
                    help="also switch at the first branch point of the bifurcating branch "
                    "(experimental, see docs/continuation.md)")
-    p.add_argument("--lattice", default="node", metavar="node|midpoint",
+    p.add_argument("--lattice", default="node", metavar="node|midpoint|both",
                    help="representative of a modulated state on the discrete ring or grid: "
                    "odd about a node (default) or about the midpoint between nodes; the two "
-                   "are distinct families, pinned oppositely (see docs/continuation.md)")
+                   "are distinct families, pinned oppositely (see docs/continuation.md); "
+                   "both: the node family as branch 1, the midpoint family as branch 2")
     p.add_argument("--overlay-sweep", default=None, metavar="DIR",
                    help="with --plot: overlay the r of a sweep store (twistkit sweep / "
                    "bifurcation --out DIR)")

@@ -52,8 +52,11 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
     colours = ["k", "tab:red", "tab:blue", "tab:green"]
     for i, br in enumerate(result.branches):
         col = colours[i % len(colours)]
+        # later branches thinner, so that nearly coincident ones (the two lattice families)
+        # both stay visible
+        lw = 1.5 if i == 0 else max(1.0, 3.0 - 0.8 * i)
         for a, b, st in _runs(np.asarray(br.stable)):
-            ax.plot(br.values[a:b], br.r[a:b], "-" if st else "--", color=col, lw=1.5,
+            ax.plot(br.values[a:b], br.r[a:b], "-" if st else "--", color=col, lw=lw,
                     label=f"{br.kind} ({'stable' if st else 'unstable'})")
     for ev in result.events:
         ax.plot(ev.value, ev.r or 0.0, _MARKERS.get(ev.kind, "*"), color="tab:purple",

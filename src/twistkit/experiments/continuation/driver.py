@@ -20,6 +20,8 @@ first tangent.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import scipy.integrate as sint
 
@@ -535,17 +537,31 @@ def _continuation(problem, opts: ContinuationOptions) -> Branches:
     if ev is not None:
         result.events.append(ev)
         if opts.switch:
-            state, got, msg = _follow(problem, opts, ev, 1)
-            if state is None:
-                result.messages.append(msg)
-            else:
+            families = ("node", "midpoint") if opts.lattice == "both" else (opts.lattice,)
+            first_located = None
+            for lattice in families:
+                index = len(result.branches)
+                fopts = dataclasses.replace(opts, lattice=lattice)
+                state, got, msg = _follow(problem, fopts, ev, index)
+                if state is None:
+                    result.messages.append(msg)
+                    continue
                 br, events, located = got
+                if len(families) > 1:
+                    br.message = f"lattice family: {lattice}; " + br.message
+                    if lattice == "midpoint" and br.kind == "modulated":
+                        br.kind = "modulated-midpoint"
+
                 result.branches.append(br)
                 result.events.extend(events)
-                followed[1] = state
+                followed[index] = state
                 if br.message:
-                    result.messages.append(f"branch 1: {br.message}")
-                if opts.secondary and located:
-                    _secondary(result, followed, opts, state[0], located[0])
+                    result.messages.append(f"branch {index}: {br.message}")
+                if first_located is None:
+                    first_located = (state[0], located)
+                if br.kind == "oscillating":
+                    break  # a rotating wave: the other centre is the same orbit, phase-shifted
+            if opts.secondary and first_located is not None and first_located[1]:
+                _secondary(result, followed, opts, first_located[0], first_located[1][0])
     result.points = _user_points(problem, opts, result.branches, followed)
     return result

@@ -60,12 +60,15 @@ class ContinuationOptions:
         secondary branch (Keller's perpendicular switch).  Experimental, off by default:
         see ``docs/continuation.md`` (the secondary instability of the modulated branch
         interacts with the broken translation symmetry of the grid / ring).
-    lattice : {"node", "midpoint"}
+    lattice : {"node", "midpoint", "both"}
         The representative of a modulated state (sigma = 0) on a discrete ring or grid:
         odd about a node (default) or about the midpoint between two nodes.  The two are
         distinct families there, pinned oppositely by the lattice (one can be unstable
         where the other is stable; see ``docs/continuation.md``, *Two lattice families*);
-        for rotating waves (sigma != 0) the choice only fixes the phase of the profile.
+        ``"both"`` follows the node family as branch 1 (kind ``"modulated"``) and the
+        midpoint family as branch 2 (kind ``"modulated-midpoint"``).  For rotating waves
+        (sigma != 0) the choice only fixes the phase of the profile, and ``"both"``
+        follows one.
     blas_threads : int or None
         BLAS threads during the run (``threadpoolctl``), default 1: the dense LU and
         eigenvalue problems here are small (N <= a few thousand), and multi-threaded BLAS
@@ -141,8 +144,8 @@ class ContinuationOptions:
         lt = _finite("locate_tol", self.locate_tol, "locate_tol > 0")
         if lt <= 0:
             raise ParameterError("locate_tol", self.locate_tol, "locate_tol > 0")
-        if self.lattice not in ("node", "midpoint"):
-            raise ParameterError("lattice", self.lattice, "node or midpoint")
+        if self.lattice not in ("node", "midpoint", "both"):
+            raise ParameterError("lattice", self.lattice, "node, midpoint or both")
         bt = self.blas_threads
         if bt is not None and (isinstance(bt, bool) or not isinstance(bt, int) or bt < 1):
             raise ParameterError("blas_threads", bt, "an integer >= 1 or None")
