@@ -55,15 +55,19 @@ def test_symmetric_bloch_spectrum_matches_the_dense_eigenvalues(n):
     assert np.all(lam.imag == 0)  # gradient system at sigma = 0: real spectrum
 
 
-def test_nonsymmetric_case_keeps_the_general_eigensolver(monkeypatch):
-    """sigma != 0 (rotating waves): not symmetric, so the general eigensolver is used (on
-    Bloch blocks for a Z_l-symmetric state); it agrees with the dense spectrum."""
+def _rotating_wave_state():
+    """The KM rotating wave (n = 120, sigma = pi/3) at b1 = 0.24: ``(rep, (V, c))``."""
     prob = _km(120, sigma=math.pi / 3)
     res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
     br = res.branches[1]
-    rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
     i = int(np.flatnonzero(br.values == 0.24)[0])
-    x = np.append(br.states[i], br.speed[i])
+    return RelativeEquilibriumProblem(prob, "b1", br.mode), np.append(br.states[i], br.speed[i])
+
+
+def test_nonsymmetric_case_keeps_the_general_eigensolver(monkeypatch):
+    """sigma != 0 (rotating waves): not symmetric, so the general eigensolver is used (on
+    Bloch blocks for a Z_l-symmetric state); it agrees with the dense spectrum."""
+    rep, x = _rotating_wave_state()
     monkeypatch.setattr(prob_mod, "DENSE_EIG_MAX", 50)
     lam = rep.spectrum(x, 0.24)
     dense = _dense_without_neutral(rep, x, 0.24)
@@ -77,12 +81,7 @@ def test_state_without_symmetry_sigma_nonzero_arpack_matches_dense(monkeypatch):
     the rightmost ones of the dense matrix, and a repeated call gives the same numbers
     (fixed starting vectors; with ARPACK's random start and the Gershgorin shift 7 of 200
     calls on the first state missed the rightmost pair)."""
-    prob = _km(120, sigma=math.pi / 3)
-    res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
-    br = res.branches[1]
-    rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
-    i = int(np.flatnonzero(br.values == 0.24)[0])
-    x0 = np.append(br.states[i], br.speed[i])
+    rep, x0 = _rotating_wave_state()
     monkeypatch.setattr(prob_mod, "DENSE_EIG_MAX", 50)
     k = np.arange(120) / 120
     for mode, phase in [(1, 0.3), (1, 2.0), (3, 1.1)]:
