@@ -289,8 +289,8 @@ def test_cli_grid_sigkill_then_rerun_computes_only_missing(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(src)}
     store = tmp_path / "killed"
     cmd = [sys.executable, "-m", "twistkit", "basin", "--n", "24", "--kappa", "0.25", "--q",
-           "1", "--b1", "0.4", "--b3", "0.5", "--init", "paper", "--samples", "150",
-           "--grid", "spread=0.5:3:6", "--workers", "1", "--json", "--out", str(store)]
+           "1", "--b1", "0.4", "--b3", "0.5", "--init", "paper", "--samples", "300",
+           "--grid", "spread=0.5:3:8", "--workers", "1", "--json", "--out", str(store)]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             start_new_session=True)
     points = store / "points"
@@ -302,13 +302,14 @@ def test_cli_grid_sigkill_then_rerun_computes_only_missing(tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(10)
     before = {p.name: p.stat().st_mtime_ns for p in points.glob("*.json")}
-    assert 2 <= len(before) < 6 and not (store / "basin.nc").exists()
+    # about 0.25 s a point: the kill lands with several of the 8 points still to do
+    assert 2 <= len(before) < 8 and not (store / "basin.nc").exists()
     rerun = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     s = json.loads(rerun.stdout)
-    assert s["reused"] == len(before) and s["computed"] == 6 - len(before)
+    assert s["reused"] == len(before) and s["computed"] == 8 - len(before)
     after = {p.name: p.stat().st_mtime_ns for p in points.glob("*.json")}
     assert all(after[k] == v for k, v in before.items())
     ref = open_basin_store(store)
-    assert [r.samples for r in ref.results] == [150] * 6
+    assert [r.samples for r in ref.results] == [300] * 8
     assert all(r.ok for r in ref.results)

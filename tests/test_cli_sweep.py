@@ -55,10 +55,20 @@ def test_json_and_resume(tmp_path, capsys):
     assert rc == 2 and "different configuration" in err and len(err.strip().splitlines()) == 1
 
 
+# Points that cost a fixed time: a noisy run (fixed-step SDE) never stops early, so
+# each point takes t_end / dt steps (about 0.2 s here) and the kill lands midway however
+# fast the deterministic solver gets (converging points took 3 ms and all 8 of them were
+# written before the first poll saw 3 of them).
+SLOW = ["sweep", "--n", "256", "--q", "1", "--kappa", "0.4", "--b3", "1", "--t-end", "200",
+        "--t-max", "200", "--noise", "1e-6", "--dt", "0.01", "--seed", "3", "--threads",
+        "--workers", "1"]
+N_SLOW = 12
+
+
 def test_sigkill_midway_then_rerun_computes_only_missing(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(SRC)}
-    grid = ["--grid", "b1=0.04:0.3:8"]
-    cmd = [sys.executable, "-m", "twistkit", *COMMON, *grid, "--json"]
+    grid = ["--grid", f"b1=0.04:0.3:{N_SLOW}"]
+    cmd = [sys.executable, "-m", "twistkit", *SLOW, *grid, "--json"]
     store = tmp_path / "killed"
     proc = subprocess.Popen([*cmd, "--out", str(store)], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, start_new_session=True)
@@ -74,16 +84,16 @@ def test_sigkill_midway_then_rerun_computes_only_missing(tmp_path):
     proc.wait(10)
     assert proc.returncode == -signal.SIGKILL
     before = {p.name: p.stat().st_mtime_ns for p in points.glob("*.json")}
-    assert 3 <= len(before) < 8
+    assert 3 <= len(before) < N_SLOW
     assert not (store / "dataset.zarr").exists()
     rerun = subprocess.run([*cmd, "--out", str(store)], env=env, capture_output=True,
                            text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     stats = json.loads(rerun.stdout)
-    assert stats["reused"] == len(before) and stats["computed"] == 8 - len(before)
+    assert stats["reused"] == len(before) and stats["computed"] == N_SLOW - len(before)
     after = {p.name: p.stat().st_mtime_ns for p in points.glob("*.json")}
     assert all(after[k] == v for k, v in before.items())  # finished points untouched
-    assert main([*COMMON, *grid, "--out", str(tmp_path / "ref")]) == 0  # uninterrupted
+    assert main([*SLOW, *grid, "--out", str(tmp_path / "ref")]) == 0  # uninterrupted
     a, b = open_sweep(store), open_sweep(tmp_path / "ref")
     xr.testing.assert_equal(a.drop_vars("wall_s"), b.drop_vars("wall_s"))
     assert (a.status == "success").all()
