@@ -145,3 +145,37 @@ def test_simulation_result_computes_u_and_the_fit_once_and_read_only():
     assert res.u[0, 0] == u[0, 0] != ds["u"].values[0, 0]
     back = pickle.loads(pickle.dumps(res))  # the cache is not shipped
     assert back._memo == {} and np.array_equal(back.u, u)
+
+
+def test_figures_written_by_this_process_equal_those_the_workers_write(smoke_report, tmp_path):  # noqa: F811
+    """With a scheduler of its own (workers that may not share this file system) the
+    reproduction writes the figures itself as the tasks return them; the embedded cluster's
+    workers write their own (``pipeline.render_into``).  Same PNG bytes, same data, same
+    keys and claims either way."""
+    from distributed import LocalCluster
+
+    from twistkit.reproduce.pipeline import reproduce
+
+    embedded, _ = smoke_report
+    out = tmp_path / "external"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        info = reproduce(out, mode="smoke", scheduler=cluster.scheduler_address,
+                         progress=False)
+    assert info["agree"] >= 1 and info["evaluated"] >= info["agree"]
+    pngs = sorted(p.name for p in (embedded / "figures").glob("*.png"))
+    assert len(pngs) >= 10 and pngs == sorted(p.name for p in (out / "figures").glob("*.png"))
+    for name in pngs:
+        assert (out / "figures" / name).read_bytes() == (embedded / "figures" / name).read_bytes()
+        key = "." + name.replace(".png", ".key")
+        assert (out / "figures" / key).read_text() == (embedded / "figures" / key).read_text()
+    skip = {"created", "command", "git_commit"}
+    for nc in sorted((embedded / "data").glob("*.nc")):
+        a, b = xr.open_dataset(nc).load(), xr.open_dataset(out / "data" / nc.name).load()
+        assert a.attrs["figure"] == b.attrs["figure"]
+        assert {k: v for k, v in a.attrs.items() if k not in skip} == {
+            k: v for k, v in b.attrs.items() if k not in skip}
+        a.attrs, b.attrs = {}, {}
+        xr.testing.assert_identical(a, b)
+    assert (json.loads((out / "claims.json").read_text())
+            == json.loads((embedded / "claims.json").read_text()))

@@ -11,6 +11,7 @@ continuum-limit twisted solution, eq. (eqn:Omega), vanish.
 from __future__ import annotations
 
 import ast
+import functools
 import math
 import operator
 import warnings
@@ -364,8 +365,9 @@ def _as_float(value: Any, name: str) -> float:
 SCIPY_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 
 
+@functools.cache
 def numba_available() -> bool:
-    """Whether numba can be imported (checked without importing it)."""
+    """Whether numba can be imported (checked without importing it; once per process)."""
     import importlib.util
 
     return importlib.util.find_spec("numba") is not None

@@ -89,15 +89,25 @@ def _hash(obj: Any) -> str:
 
 
 class _Figures:
-    """Writes figure PNGs and data, skipping those whose key did not change."""
+    """Writes figure PNGs and data, skipping those whose key did not change.
 
-    def __init__(self, out: Path):
+    With ``workers_write`` (workers that share this file system: the embedded cluster) each
+    figure task writes its own PNG, data file and key (:func:`render_into`) as soon as it
+    is drawn, in parallel with the runs still computing; otherwise this process writes
+    them as the tasks' results arrive (:meth:`finish`).  The files are the same.
+    """
+
+    def __init__(self, out: Path, workers_write: bool = False):
         self.out = out
         self.fig_dir = out / "figures"
         self.data_dir = out / "data"
+        self.workers_write = workers_write
         self.reused = 0
         self.drawn = 0
         self.pending: list = []
+        #: the data of the figures drawn by this reproduction, by experiment id (the
+        #: claims read them from here instead of opening the files just written)
+        self.data: dict[str, Any] = {}
 
     def paths(self, exp: Experiment) -> tuple[Path, Path, Path]:
         return (self.fig_dir / f"{exp.slug}.png", self.data_dir / f"{exp.slug}.nc",
@@ -115,32 +125,55 @@ class _Figures:
         if self.current(exp, key):
             self.reused += 1
             return {"png": png, "nc": nc, "reused": True}
-        fut = client.submit(render, fn, *args, key=f"twistkit-figure-{exp.slug}-{key}",
-                            pure=False)
+        task = f"twistkit-figure-{exp.slug}-{key}"
+        if self.workers_write:
+            # the provenance of this process (its command line), not of the worker's
+            dest = (str(png), str(nc), str(keyfile), key)
+            fut = client.submit(render_into, dest, _figure_attrs(exp), fn, *args, key=task,
+                                pure=False)
+        else:
+            fut = client.submit(render, fn, *args, key=task, pure=False)
         self.pending.append((exp, key, fut))
         return {"png": png, "nc": nc, "reused": False}
 
     def finish(self, progress=None) -> None:
-        """Write the figures drawn on the workers as they arrive."""
+        """Wait for the figures drawn on the workers; write them unless the workers did."""
         from distributed import as_completed
 
         by_fut = {f.key: (e, k) for e, k, f in self.pending}
         done = 0
         for fut in as_completed([f for _, _, f in self.pending]):
             exp, key = by_fut[fut.key]
-            png_bytes, ds = fut.result()
-            png, nc, keyfile = self.paths(exp)
-            ds.attrs.update(provenance(figure=exp.id, caption=exp.caption))
-            with local_writes():
-                write_netcdf(ds, nc)
-            with atomic_path(png, suffix=".png") as tmp:
-                tmp.write_bytes(png_bytes)
-            write_text_atomic(keyfile, key)
+            result = fut.result()
+            if self.workers_write:
+                ds = result
+            else:
+                png, nc, keyfile = self.paths(exp)
+                png_bytes, ds = result
+                _write_figure((str(png), str(nc), str(keyfile), key), _figure_attrs(exp),
+                              png_bytes, ds)
+            self.data[exp.id] = ds
             self.drawn += 1
             done += 1
             if progress:
                 progress(done)
         self.pending.clear()
+
+
+def _figure_attrs(exp: Experiment) -> dict[str, str]:
+    return provenance(figure=exp.id, caption=exp.caption)
+
+
+def _write_figure(dest: tuple[str, str, str, str], attrs: dict, png_bytes: bytes, ds) -> None:
+    """Write a drawn figure: its data (NetCDF, with ``attrs``), its PNG, then its key file
+    (last, so that a figure whose key is on disk is complete); each file atomically."""
+    png, nc, keyfile, key = dest
+    ds.attrs.update(attrs)
+    with local_writes():
+        write_netcdf(ds, nc)
+    with atomic_path(Path(png), suffix=".png") as tmp:
+        tmp.write_bytes(png_bytes)
+    write_text_atomic(Path(keyfile), key)
 
 
 def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunCache,
@@ -235,6 +268,16 @@ def render(fn, *args):
     return buf.getvalue(), ds
 
 
+def render_into(dest: tuple[str, str, str, str], attrs: dict, fn, *args):
+    """:func:`render` and write the result where ``dest = (png, nc, keyfile, key)`` says
+    (:func:`_write_figure`): the figure task of a cluster whose workers share the output
+    folder's file system, so that figures are written while the runs go on.  Returns the
+    figure's data (what the file holds)."""
+    png_bytes, ds = render(fn, *args)
+    _write_figure(dest, attrs, png_bytes, ds)
+    return ds
+
+
 def reproduce(
     out: str | os.PathLike = "reproduce-out",
     *,
@@ -313,7 +356,7 @@ def reproduce(
                 if todo else None)
         theory_future = (client.submit(_theory_claims, key="twistkit-theory-claims", pure=False)
                          if theory is not None else None)
-        figs = _Figures(out)
+        figs = _Figures(out, workers_write=scheduler is None)
         # the continued branches of the bifurcation figures need no run either: computed
         # now (with an empty numba cache, while the kernels compile), drawn with the runs
         branches: dict[str, Any] = {}
@@ -379,6 +422,8 @@ def reproduce(
         entry = entries.get(fig_id, {})
         if entry.get("nc") is None:
             return None
+        if fig_id in figs.data:  # drawn now: the data just written
+            return figs.data[fig_id]
         if fig_id not in opened:  # several claims read each figure's data: open it once
             from twistkit.io import open_dataset
 
