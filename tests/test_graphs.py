@@ -76,6 +76,28 @@ def test_twisted_sums_match_dense_sum(n, kappa, q, sigma):
     np.testing.assert_allclose(DenseCoupling(w).twisted_sums(q, sigma), dense, atol=1e-13)
 
 
+@pytest.mark.parametrize("n, kappa, q", [(1000, 0.4, 2), (101, 0.3, 1), (12345, 0.37, 3),
+                                         (64, 0.25, 5), (2000, 0.45, 1)])
+def test_ring_twisted_sums_at_zero_lag_are_the_exact_sum_without_the_terms(n, kappa, q):
+    """At sigma = 0 the ring's sum is 0 without forming its 2p + 1 terms: the correctly
+    rounded sum of the terms themselves (math.fsum) is that same 0.0, bit for bit; the
+    dense sum agrees.  The result is one read-only value broadcast to every node."""
+    g = make_graph("ring", n, kappa)
+    d = np.arange(-g.p, g.p + 1)
+    exact = math.fsum(np.sin(2 * np.pi * q * d / n)) / n
+    got = g.twisted_sums(q, 0.0)
+    assert got.shape == (n,) and not got.flags.writeable and got.strides == (0,)
+    assert np.all(got == exact) and exact == 0.0
+    w = paper_weights(n, kappa) if n <= 2000 else None
+    if w is not None:
+        k = np.arange(1, n + 1)
+        dense = (w * np.sin(2 * np.pi * q * (k[None, :] - k[:, None]) / n)).sum(1) / n
+        assert np.max(np.abs(dense)) < 1e-13
+    # with a lag the terms are summed as before
+    s = g.twisted_sums(q, 0.3)
+    assert s[0] == math.fsum(np.sin(2 * np.pi * q * d / n + 0.3)) / n
+
+
 @pytest.mark.parametrize("q", [1, 2, 3, 4])
 def test_printed_omega_sum_double_counts_at_kappa_half_even_n(q):
     """Errata: the printed sum over |j| <= n kappa counts the node at distance n/2 twice."""

@@ -82,3 +82,24 @@ def test_initial_condition_is_seeded_uniform():
     # uniform on [-pi, pi]: mean 0, variance pi^2/3 (5 sigma bounds for n = 1000)
     assert abs(a.mean()) < 5 * math.pi / math.sqrt(3 * 1000)
     assert a.var() == pytest.approx(math.pi**2 / 3, rel=0.15)
+
+
+@pytest.mark.parametrize("n, q, kappa, sigma, omega", [(1000, 2, 0.4, math.pi / 3, 0.0),
+                                                       (12345, 3, 0.3, 1.0, 0.7),
+                                                       (999, 1, 0.5, -0.4, 0.1),
+                                                       (64, 1, 0.25, 0.0, 0.3)])
+def test_problem_keeps_one_row_of_size_n_and_the_same_bits(n, q, kappa, sigma, omega):
+    """Only the target offsets theta are kept (16 bytes per node less in large runs); the
+    node indices and positions are built when asked for.  theta, Omega_D^n and the target
+    residual have the bits of the literal formulas (arrays of size n, eq. (eqn:ts))."""
+    prob = KuramotoProblem(Params(n=n, q=q, kappa=kappa, sigma=sigma, b1=0.5, b3=0.5,
+                                  omega=omega, target="network"))
+    big = [k for k, v in vars(prob).items() if isinstance(v, np.ndarray) and v.size >= n]
+    assert big == ["theta"]
+    k = np.arange(1, n + 1)
+    assert np.array_equal(prob.theta, 2 * np.pi * q * k / n)
+    assert np.array_equal(prob.k, k) and np.array_equal(prob.x, k / n)
+    sums = np.full(n, prob.graph.twisted_sums(q, sigma)[0])
+    assert prob.Omega_network == float(omega + np.mean(sums))
+    assert prob.target_residual == float(np.max(np.abs(omega + sums - prob.Omega_D)))
+    assert prob.coords()["node"] is prob.k

@@ -188,9 +188,16 @@ class RingCoupling(Coupling):
         return w
 
     def twisted_sums(self, q: int, sigma: float) -> np.ndarray:
-        d = np.arange(-self.p, self.p + 1)
-        val = math.fsum(np.sin(2 * np.pi * q * d / self.n + sigma)) / self.n
-        return np.full(self.n, val)
+        """The same value at every node (a read-only view, no array of size ``n``): the
+        correctly rounded sum (``math.fsum``) of the ``2 p + 1`` terms over the window, over
+        ``n``.  At ``sigma = 0`` the terms of ``d`` and ``-d`` cancel exactly, so the sum
+        is 0 without forming them (8e6 terms at n = 1e7)."""
+        if sigma == 0.0:
+            val = 0.0
+        else:
+            d = np.arange(-self.p, self.p + 1)
+            val = math.fsum(np.sin(2 * np.pi * q * d / self.n + sigma)) / self.n
+        return np.broadcast_to(np.float64(val), (self.n,))
 
     def compiled_form(self) -> tuple[int, int, np.ndarray | None] | None:
         return RING, self.p, None
@@ -235,7 +242,7 @@ class CompleteCoupling(Coupling):
     def twisted_sums(self, q: int, sigma: float) -> np.ndarray:
         d = np.arange(self.n)
         val = math.fsum(np.sin(2 * np.pi * q * d / self.n + sigma)) / self.n
-        return np.full(self.n, val)
+        return np.broadcast_to(np.float64(val), (self.n,))  # read-only, no n-array
 
 
 class DenseCoupling(Coupling):

@@ -18,6 +18,8 @@ resolving deviations of ``1e-10`` on phases of size ``2 pi q`` needs.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
@@ -100,9 +102,13 @@ class KuramotoProblem(TargetFrame):
             raise ValueError(f"graph has {graph.n} nodes but params.n = {params.n}")
         self.graph = graph
         self.n = params.n
-        self.k = np.arange(1, self.n + 1)
-        self.x = self.k / self.n
-        self.theta = 2 * np.pi * params.q * self.k / self.n
+        # the node indices and positions are built when asked for (coordinates, plots),
+        # not kept beside a large run's state: 16 bytes per node
+        # 2 pi q k / n, in place (the same bits as the expression, no temporaries of size n)
+        theta = np.arange(1, self.n + 1, dtype=float)
+        theta *= 2 * np.pi * params.q
+        theta /= self.n
+        self.theta = theta
         sums = graph.twisted_sums(params.q, params.sigma)
         #: Omega_D^n of eq. (eqn:ts), from the actual graph (node average if not circulant).
         self.Omega_network = float(params.omega + np.mean(sums))
@@ -110,6 +116,8 @@ class KuramotoProblem(TargetFrame):
         self.Omega_D = self.Omega_network if params.target == "network" else params.Omega
         #: Residual of the target orbit in eq. (eqn:dsys): max_k |d hat u_k/dt - f_k(hat u)|;
         #: zero (to rounding) on circulant graphs with the network target.
+        if sums.ndim == 1 and sums.strides == (0,):  # one value at every node (circulant)
+            sums = sums[:1]
         self.target_residual = float(np.max(np.abs(params.omega + sums - self.Omega_D)))
         #: ``omega - Omega_D``: the constant term of the vector field in the target frame.
         self.drift = params.omega - self.Omega_D
@@ -121,6 +129,16 @@ class KuramotoProblem(TargetFrame):
             period=self.n,
             offset=self.node_offset,
         )
+
+    @cached_property
+    def k(self) -> np.ndarray:
+        """Node indices ``1, ..., n`` (built on first use)."""
+        return np.arange(1, self.n + 1)
+
+    @cached_property
+    def x(self) -> np.ndarray:
+        """Node positions ``x_k = k / n`` on the circle [0, 1) (built on first use)."""
+        return self.k / self.n
 
     # ------------------------------------------------------------------ vector field
     def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
