@@ -123,6 +123,29 @@ def test_worker_processes_run_one_numba_and_blas_thread(tmp_path):
     assert {name: os.environ.get(name) for name in cluster.THREAD_ENV} == before
 
 
+def _malloc_env() -> dict:
+    return {name: os.environ.get(name) for name in cluster.MALLOC_ENV}
+
+
+def test_worker_processes_keep_freed_memory_unless_the_user_says_otherwise(monkeypatch):
+    before = _malloc_env()
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    with dask_client(Execution(workers=1)) as client:
+        seen = next(iter(client.run(_malloc_env).values()))
+        assert _malloc_env() == {name: None for name in cluster.MALLOC_ENV}  # not here
+    assert seen == cluster.MALLOC_ENV
+    assert int(seen["MALLOC_MMAP_THRESHOLD_"]) <= 32 * 2**20  # glibc's maximum
+    # a value of the user's own is what the workers get
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "12345678")
+    with dask_client(Execution(workers=1)) as client:
+        seen = next(iter(client.run(_malloc_env).values()))
+    assert seen["MALLOC_TRIM_THRESHOLD_"] == "12345678"
+    assert seen["MALLOC_MMAP_THRESHOLD_"] == cluster.MALLOC_ENV["MALLOC_MMAP_THRESHOLD_"]
+    monkeypatch.undo()
+    assert _malloc_env() == before
+
+
 def test_limit_threads_restores_the_callers_numba_threads():
     import numba
 

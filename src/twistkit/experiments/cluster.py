@@ -20,13 +20,24 @@ import numpy as np
 from twistkit.params import ParameterError
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
-           "thread_env", "limit_threads", "thread_report"]
+           "MALLOC_ENV", "thread_env", "limit_threads", "thread_report"]
 
 #: Environment variables that size the thread pools of numba, OpenMP and the BLAS
 #: libraries; a worker process of the embedded cluster gets each set to ``Execution.threads``
 #: (one by default), so that two workers on two cores never run four threads.
 THREAD_ENV = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
               "MKL_NUM_THREADS")
+
+#: glibc's allocator settings for a worker process of the embedded cluster (read when the
+#: process starts; other C libraries ignore them), unless this process has them set already.
+#: By default glibc returns every freed block above a few MiB to the system and maps it
+#: again at the next allocation, so each run record of a reproduction (arrays of
+#: 1001 x 1000 doubles, 8 MB each) paid its page faults again: 56 ms against 40 ms of CPU
+#: per run for 40 sigma = 0 runs of ``twistkit reproduce``, half the system time of the
+#: whole reproduction.  With these, blocks under 32 MiB come from the heap and up to
+#: 256 MiB of freed memory is kept for reuse (32 MiB is glibc's largest dynamic threshold).
+MALLOC_ENV = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20),
+              "MALLOC_TRIM_THRESHOLD_": str(256 * 2**20)}
 
 _ADDRESS_SCHEMES = ("tcp://", "tls://", "inproc://", "ws://", "wss://", "ucx://")
 
@@ -197,7 +208,9 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
     (processes or threads), listens on 127.0.0.1 only and has no dashboard on a public
     interface.  Worker processes start with the :data:`THREAD_ENV` variables set to
     ``execution.threads`` (no oversubscription of the cores by numba, OpenMP or BLAS thread
-    pools).  Raises :class:`ClusterError` when the scheduler cannot be reached.
+    pools), and with glibc's allocator told to keep freed memory for reuse
+    (:data:`MALLOC_ENV`, unless this process sets those variables itself).  Raises
+    :class:`ClusterError` when the scheduler cannot be reached.
     """
     from distributed import Client, LocalCluster
 
@@ -226,6 +239,8 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
         [str(Path(twistkit.__file__).resolve().parents[1])]
         + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else []))}
     threads = thread_env(execution.threads) if execution.processes else {}
+    if execution.processes:  # the user's own allocator settings win
+        threads.update({k: v for k, v in MALLOC_ENV.items() if k not in os.environ})
     old_env = {name: os.environ.get(name) for name in (*env, *threads)}
     os.environ.update(env)
     try:
