@@ -238,16 +238,17 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
     env = {"PYTHONPATH": os.pathsep.join(
         [str(Path(twistkit.__file__).resolve().parents[1])]
         + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else []))}
-    threads = thread_env(execution.threads) if execution.processes else {}
+    spawn_env = thread_env(execution.threads) if execution.processes else {}
     if execution.processes:  # the user's own allocator settings win
-        threads.update({k: v for k, v in MALLOC_ENV.items() if k not in os.environ})
-    old_env = {name: os.environ.get(name) for name in (*env, *threads)}
+        spawn_env.update({k: v for k, v in MALLOC_ENV.items() if k not in os.environ})
+    old_env = {name: os.environ.get(name) for name in (*env, *spawn_env)}
     os.environ.update(env)
     try:
-        # the thread variables are set while the processes are spawned (OpenBLAS and OpenMP
-        # read them when they are loaded, before the Nanny could set them) and handed to the
-        # Nanny for restarted workers; this process has its own back at once
-        os.environ.update(threads)
+        # the thread and allocator variables are set while the processes are spawned
+        # (OpenBLAS and OpenMP read them when they are loaded, glibc at the start, before the
+        # Nanny could set them) and handed to the Nanny for restarted workers; this process
+        # has its own back at once
+        os.environ.update(spawn_env)
         try:
             cluster = LocalCluster(
                 n_workers=execution.worker_count(tasks or default_workers()),
@@ -259,10 +260,10 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
                 worker_dashboard_address="127.0.0.1:0",
                 silence_logs=logging.ERROR,
                 **net,
-                **({"env": {**env, **threads}} if execution.processes else {}),
+                **({"env": {**env, **spawn_env}} if execution.processes else {}),
             )
         finally:
-            _restore(old_env, threads)
+            _restore(old_env, spawn_env)
         try:
             with Client(cluster) as client:
                 yield client

@@ -102,9 +102,9 @@ class KuramotoProblem(TargetFrame):
             raise ValueError(f"graph has {graph.n} nodes but params.n = {params.n}")
         self.graph = graph
         self.n = params.n
-        # the node indices and positions are built when asked for (coordinates, plots),
-        # not kept beside a large run's state: 16 bytes per node
-        # 2 pi q k / n, in place (the same bits as the expression, no temporaries of size n)
+        # theta = 2 pi q k / n in place (the same bits as the expression, no temporaries of
+        # size n); the node indices k and positions x are properties built when asked for
+        # (coordinates, plots), not kept beside a large run's state (16 bytes per node)
         theta = np.arange(1, self.n + 1, dtype=float)
         theta *= 2 * np.pi * params.q
         theta /= self.n
