@@ -11,6 +11,11 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
 
+# A cold numba cache must not change what a CLI call runs (twistkit.solve.kernels.coldstart):
+# every test, and every CLI subprocess it starts, compiles what it needs.
+# tests/test_coldstart.py tests the default behaviour itself.
+os.environ.setdefault("TWISTKIT_COLD_START", "compile")
+
 
 @pytest.fixture
 def subprocess_env() -> dict[str, str]:

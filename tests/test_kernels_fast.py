@@ -227,7 +227,7 @@ def test_ensure_built_tries_once_and_remembers_a_failure(tmp_path, monkeypatch):
     from twistkit.solve.kernels import _native
 
     calls = []
-    monkeypatch.setattr(_native, "_cache_dirs", lambda: [tmp_path])
+    monkeypatch.setattr(_native, "cache_dirs", lambda: [tmp_path])
     monkeypatch.setattr(_native, "build", lambda quiet=True: calls.append(1))  # fails: None
     monkeypatch.setattr(_native, "_LOADED", {})
     monkeypatch.delenv("TWISTKIT_NATIVE", raising=False)

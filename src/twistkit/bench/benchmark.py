@@ -431,21 +431,40 @@ def bench_cold_start(t_end: float = 50.0) -> dict[str, Any]:
     """First ``twistkit simulate`` with an empty numba cache against a warm one, and ``--help``.
 
     Each call is a fresh interpreter with ``NUMBA_CACHE_DIR`` pointing at a new empty folder
-    (what a fresh clone sees; the native library lives there too).  ``cold_s``: the first
-    simulate in it, which compiles; ``warm_s``: the same call once the cache is filled.
-    Then, in another empty folder, ``twistkit warmup`` (the install step of the README,
-    ``warmup_s``) followed by the first simulate (``first_after_warmup_s``).  All are
-    whole-process wall times.
+    (what a fresh clone sees; the native library lives there too).
+
+    * ``cold_s``: the first simulate there, as a user gets it (``TWISTKIT_COLD_START``
+      unset: the reference path while a background warm-up compiles,
+      :mod:`twistkit.solve.kernels.coldstart`); ``cold_fallback`` says whether it took it,
+      ``background_warmup_s`` how long after that call the warm-up was done.
+    * ``warm_s``: the same call once the cache is filled (best of two).
+    * ``cold_compile_s``: the first simulate in another empty folder with
+      ``TWISTKIT_COLD_START=compile`` (it compiles before it runs).
+    * ``warmup_s``, ``first_after_warmup_s``: ``twistkit warmup`` in a third empty folder,
+      then the first simulate.
+
+    All are whole-process wall times.
     """
+    from twistkit.solve.kernels import coldstart
+
     args = ["simulate", "--n", "1000", "--q", "2", "--kappa", "0.4", "--b1", "0.55",
             "--b3", "0.5", "--t-end", f"{t_end:g}"]
+    base = {k: v for k, v in os.environ.items() if k != coldstart.ENV}
     with tempfile.TemporaryDirectory(prefix="twistkit-bench-cache-") as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        _, cold = _cli_json(args, env)
+        env = {**base, "NUMBA_CACHE_DIR": cache}
+        first, cold = _cli_json(args, env)
+        t0 = time.perf_counter()
+        time.sleep(0.5)  # the warm-up takes its lock within milliseconds of its start
+        while coldstart.warmup_running(cache) and time.perf_counter() - t0 < 600:
+            time.sleep(0.1)
+        background = time.perf_counter() - t0
         _, warm = _cli_json(args, env)
         warm = min(warm, _cli_json(args, env)[1])
     with tempfile.TemporaryDirectory(prefix="twistkit-bench-cache-") as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        _, cold_compile = _cli_json(args, {**base, "NUMBA_CACHE_DIR": cache,
+                                           coldstart.ENV: "compile"})
+    with tempfile.TemporaryDirectory(prefix="twistkit-bench-cache-") as cache:
+        env = {**base, "NUMBA_CACHE_DIR": cache}
         _, warmup = _cli_json(["warmup"], env)
         _, after = _cli_json(args, env)
     helps = []
@@ -455,7 +474,12 @@ def bench_cold_start(t_end: float = 50.0) -> dict[str, Any]:
                        check=True)
         helps.append(time.perf_counter() - t0)
     return {"t_end": t_end, "cold_s": round(cold, 2), "warm_s": round(warm, 2),
-            "cold_minus_warm_s": round(cold - warm, 2), "warmup_s": round(warmup, 2),
+            "cold_minus_warm_s": round(cold - warm, 2),
+            "cold_fallback": "cold_start" in first,
+            "background_warmup_s": round(background, 2),
+            "cold_compile_s": round(cold_compile, 2),
+            "cold_compile_minus_warm_s": round(cold_compile - warm, 2),
+            "warmup_s": round(warmup, 2),
             "first_after_warmup_s": round(after, 2),
             "after_warmup_minus_warm_s": round(after - warm, 2), "help_s": round(min(helps), 3)}
 
@@ -706,9 +730,14 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
     if c and "cold_s" in c:
         lines += ["", "### (h) Cold start (fresh interpreter each; `NUMBA_CACHE_DIR` empty for "
                   "the first call)", "", "| call | process wall s |", "|---|---:|",
-                  f"| first `twistkit simulate` (n = 1000, t = {c['t_end']:g}), empty cache | "
-                  f"{c['cold_s']:.2f} |",
+                  f"| first `twistkit simulate` (n = 1000, t = {c['t_end']:g}), empty cache"
+                  + (" (reference path, background warm-up)"
+                     if c.get("cold_fallback") else "") + f" | {c['cold_s']:.2f} |",
+                  f"| the background warm-up, done after | "
+                  f"{_num(c.get('background_warmup_s'), '.2f')} |",
                   f"| the same call, cache filled | {c['warm_s']:.2f} |",
+                  f"| first call with `TWISTKIT_COLD_START=compile`, empty cache | "
+                  f"{_num(c.get('cold_compile_s'), '.2f')} |",
                   f"| `twistkit warmup` (install step), empty cache | "
                   f"{_num(c.get('warmup_s'), '.2f')} |",
                   f"| first `twistkit simulate` after it | "

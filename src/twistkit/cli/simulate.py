@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+from typing import Any
 
 from twistkit.cli import CliError, output_args
 from twistkit.cli.common import (
@@ -24,7 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "simulate",
         help="simulate the KM (eq. dsys) or its continuum limit (eq. csys)",
         description="Simulate the feedback-controlled Kuramoto model or its continuum limit "
-        "from the paper's random initial condition and report the steady-state observables.",
+        "from the paper's random initial condition and report the steady-state observables. "
+        "On a fresh install, a small run without --method or --backend does not wait for the "
+        "numba kernels to compile: it uses SciPy's DOP853 on the NumPy rhs, says so, and "
+        "compiles them in the background for the next run (TWISTKIT_COLD_START=compile: "
+        "compile first).",
     )
     add_model_args(p)
     add_kernel_args(p)
@@ -49,6 +55,46 @@ def check_out(out: str | None, suffixes: tuple[str, ...] = (".nc",)) -> Path | N
     return path
 
 
+def _cold_start(args: argparse.Namespace, n: int, t_end: float,
+                model: Any) -> dict[str, Any] | None:
+    """Whether this run takes the reference path because the numba cache is cold
+    (:mod:`twistkit.solve.kernels.coldstart`); if so, what the JSON reports about it.
+
+    Only when the user chose neither ``--method`` nor ``--backend``, the run is an ODE run
+    (no noise, no delay), small (``coldstart.small_enough``) and ``TWISTKIT_COLD_START`` is
+    not ``compile``.
+    """
+    from twistkit.params import default_method
+
+    if args.method is not None or args.backend is not None:
+        return None
+    if default_method() != "dop853-numba":
+        return None
+    pert = model.perturbations
+    if pert is not None and (pert.noise > 0 or pert.delay > 0):
+        return None
+    from twistkit.solve.kernels import coldstart
+
+    if coldstart.mode() != "background" or not coldstart.small_enough(n, t_end):
+        return None
+    if coldstart.serial_ready():
+        return None
+    pid = coldstart.start_background_warmup()
+    return {"reason": "the numba cache has no compiled integrator yet",
+            "used": {"method": "DOP853", "backend": "numpy"},
+            "background_warmup_pid": pid,
+            "switch_off": f"{coldstart.ENV}=compile"}
+
+
+def _cold_note(cold: dict[str, Any]) -> str:
+    pid = cold["background_warmup_pid"]
+    where = (f"compiling them in the background (pid {pid}, once, about 15 s)"
+             if pid is not None else "a warm-up already running compiles them")
+    return ("twistkit: the compiled kernels are not in the cache yet; this run uses SciPy's "
+            f"DOP853 on the NumPy rhs (same scheme, results within the tolerance), {where}. "
+            f"{cold['switch_off']} compiles now instead.")
+
+
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.simulate import simulate
     from twistkit.io import write_netcdf
@@ -57,9 +103,19 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     model = model_spec_from_args(args)
     out = check_out(args.out)
+    cold = _cold_start(args, params.n, settings.t_end, model)
+    if cold is not None:
+        args.method, args.backend = "DOP853", "numpy"
+        settings = settings_from_args(args)
+        model = model_spec_from_args(args)
+        sys.stderr.write(_cold_note(cold) + "\n")
     with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
         res = simulate(params, settings, model, progress=bar)
     summary = res.summary()
+    summary["method"] = res.settings.method
+    summary["backend"] = getattr(res.problem, "backend", None)
+    if cold is not None:
+        summary["cold_start"] = cold
     if out is not None:
         write_netcdf(res.dataset, out)
         summary["path"] = str(out)

@@ -39,7 +39,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-__all__ = ["build", "load", "library_path", "available", "ensure_built"]
+__all__ = ["build", "load", "library_path", "library_name", "available", "ensure_built",
+           "cache_dirs", "sources_mtime"]
 
 _HERE = Path(__file__).resolve().parent
 _SOURCES = ("_layout.py", "_numba.py", "_dop853.py", "_native.py")
@@ -106,7 +107,7 @@ def _key() -> str:
     return h.hexdigest()[:20]
 
 
-def _cache_dirs() -> list[Path]:
+def cache_dirs() -> list[Path]:
     """``NUMBA_CACHE_DIR`` alone when set (as numba does), else ``__pycache__`` here, else a
     user cache folder."""
     env = os.environ.get("NUMBA_CACHE_DIR")
@@ -116,10 +117,20 @@ def _cache_dirs() -> list[Path]:
             Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "twistkit"]
 
 
+def library_name() -> str:
+    """The file name of the library for the current sources (and versions, and CPU)."""
+    return f"twistkit_kernels_{_key()}.so"
+
+
+def sources_mtime() -> float:
+    """The newest modification time of the kernel sources the library is built from."""
+    return max((_HERE / name).stat().st_mtime for name in _SOURCES)
+
+
 def library_path() -> Path | None:
     """Where the library for the current sources lives, if it has been built."""
-    name = f"twistkit_kernels_{_key()}.so"
-    for d in _cache_dirs():
+    name = library_name()
+    for d in cache_dirs():
         if (d / name).is_file():
             return d / name
     return None
@@ -209,7 +220,7 @@ def build(quiet: bool = True) -> Path | None:
                             str(tmpd / "stubs.c"), "-lm"], check=True, capture_output=True)
             if not _undefined_ok(so):
                 return None
-            for d in _cache_dirs():
+            for d in cache_dirs():
                 try:
                     d.mkdir(parents=True, exist_ok=True)
                     dest = d / name
@@ -283,7 +294,7 @@ def ensure_built() -> None:
         _LOADED["tried"] = True
         import fcntl
 
-        for d in _cache_dirs():
+        for d in cache_dirs():
             try:
                 d.mkdir(parents=True, exist_ok=True)
                 lock = open(d / "twistkit_kernels.lock", "w")  # noqa: SIM115

@@ -1,0 +1,189 @@
+"""The first run on an empty cache: run on the reference path, compile in the background.
+
+numba compiles the integrator the first time a process needs it and keeps the result in its
+disk cache.  On a fresh checkout that first compile takes about 10-12 s (the serial
+integrator with its inlined right-hand side, and the ahead-of-time library of
+:mod:`twistkit.solve.kernels._native`), while a small run itself takes a fraction of a
+second.  ``twistkit simulate`` therefore does not wait for it when
+
+* the user chose neither ``--method`` nor ``--backend``,
+* the run is small (:func:`small_enough`: fewer than
+  :data:`~twistkit.solve.kernels.PARALLEL_MIN_N` unknowns and ``n t_end`` at most
+  :data:`MAX_WORK`, where SciPy's DOP853 on the NumPy right-hand side finishes in about
+  1-3 s, less than the compile),
+* and the compiled code for such a run is not in the cache (:func:`serial_ready`).
+
+Such a run uses SciPy's ``DOP853`` with the ``numpy`` backend (the reference
+implementation, the same scheme and step control: its results agree with the compiled
+integrator's within the integration tolerance, not bit for bit).  It reports that it did,
+and it starts one detached low-priority process (:func:`start_background_warmup`,
+``python -m twistkit.solve.kernels.warmup --background``) that compiles the serial
+integrator and builds the native library, as ``twistkit warmup --serial-only`` does.  The
+next run finds the cache warm and is compiled end to end.
+
+``TWISTKIT_COLD_START=compile`` switches this off: every run compiles what it needs (the
+behaviour of the API, :func:`twistkit.simulate`, which never falls back).  Nothing here
+imports numba.
+
+Examples
+--------
+>>> small_enough(1000, 1000.0)
+True
+>>> small_enough(100_000, 10.0)
+False
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import IO, Any
+
+from twistkit.solve.kernels._native import cache_dirs, library_path, sources_mtime
+
+__all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_running",
+           "start_background_warmup", "LOCK_NAME"]
+
+#: Environment variable choosing the behaviour: ``background`` (default) or ``compile``.
+ENV = "TWISTKIT_COLD_START"
+#: Largest ``n * t_end`` run on the reference path while the cache is cold.  The default
+#: ``twistkit simulate`` (n = 1000, t = 1000) is 1e6 and takes 0.2-0.8 s on that path on a
+#: 2-core machine (sigma = 0 and pi/3); 4e6 keeps the reference path below the compile time
+#: for the paper's cases.
+MAX_WORK = 4.0e6
+#: Lock file held by the background warm-up (in the first writable cache folder).
+LOCK_NAME = "twistkit_warmup.lock"
+
+#: The serial entry points a small run uses, by numba's cache-file prefix.
+_ENTRIES = ("_dop853.advance-", "_dop853.advance_lean-")
+
+
+def mode() -> str:
+    """``"background"`` or ``"compile"``, from :data:`ENV` (anything else counts as the
+    default, ``background``)."""
+    return "compile" if os.environ.get(ENV, "").strip().lower() == "compile" else "background"
+
+
+def small_enough(n: int, t_end: float) -> bool:
+    """Whether a run of ``n`` unknowns to ``t_end`` is cheaper on the reference path than
+    compiling (serial size and ``n t_end <= MAX_WORK``)."""
+    from twistkit.solve.kernels import PARALLEL_MIN_N
+
+    return n < PARALLEL_MIN_N and n * float(t_end) <= MAX_WORK
+
+
+def _numba_cache_dirs() -> list[Path]:
+    """Where numba keeps the cache of this package's kernels: ``NUMBA_CACHE_DIR`` (in
+    numba's per-folder subdirectory ``<name>_<sha1 of the folder>``) or ``__pycache__``."""
+    here = Path(__file__).resolve().parent
+    env = os.environ.get("NUMBA_CACHE_DIR")
+    if env:
+        sub = here.name + "_" + hashlib.sha1(str(here).encode()).hexdigest()
+        return [Path(env) / sub]
+    return [here / "__pycache__"]
+
+
+def serial_ready() -> bool:
+    """Whether a small serial run finds its compiled code: the native library of the
+    current sources, or numba's index of both serial entry points, newer than the sources.
+
+    A stale or foreign cache can still make numba compile; that only costs the time this
+    module tries to save, never a wrong result.
+    """
+    if os.environ.get("TWISTKIT_NATIVE", "1") != "0" and library_path() is not None:
+        return True
+    newest = sources_mtime()
+    for d in _numba_cache_dirs():
+        try:
+            names = os.listdir(d)
+        except OSError:
+            continue
+        ok = True
+        for prefix in _ENTRIES:
+            hits = [f for f in names if f.startswith(prefix) and f.endswith(".nbi")]
+            if not any((d / f).stat().st_mtime >= newest for f in hits):
+                ok = False
+        if ok:
+            return True
+    return False
+
+
+def _lock_path() -> Path | None:
+    for d in cache_dirs():
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(d, os.W_OK):
+            return d / LOCK_NAME
+    return None
+
+
+def _try_lock(path: Path) -> IO[Any] | None:
+    """The lock file opened and locked (exclusive, non-blocking), or ``None`` if held."""
+    import fcntl
+
+    fh = open(path, "a")  # noqa: SIM115 - kept open while the lock is held
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        return None
+    return fh
+
+
+def warmup_running(cache_dir: str | Path | None = None) -> bool:
+    """Whether a background warm-up holds the lock now (the lock of this process's cache
+    folders, or the one in ``cache_dir``, a ``NUMBA_CACHE_DIR`` of another process)."""
+    path = _lock_path() if cache_dir is None else Path(cache_dir) / LOCK_NAME
+    if path is None or not sys.platform.startswith("linux"):
+        return False
+    fh = _try_lock(path)
+    if fh is None:
+        return True
+    fh.close()
+    return False
+
+
+def start_background_warmup() -> int | None:
+    """Start the detached warm-up process unless one is running; its pid, or ``None``.
+
+    The child runs in its own session (a Ctrl-C of the terminal does not stop it), with
+    stdin/stdout/stderr closed, at a lower priority, and exits at once if another warm-up
+    holds the lock.
+    """
+    if not sys.platform.startswith("linux") or warmup_running():
+        return None
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "twistkit.solve.kernels.warmup", "--background"],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True, close_fds=True)
+    except OSError:
+        return None
+    return proc.pid
+
+
+def run_background() -> int:
+    """The background warm-up itself: take the lock, compile the serial kernels and the
+    native library, release.  Exit status 0 also when another warm-up held the lock."""
+    path = _lock_path()
+    if path is None:
+        return 0
+    fh = _try_lock(path)
+    if fh is None:
+        return 0
+    try:
+        try:
+            os.nice(10)
+        except OSError:  # pragma: no cover
+            pass
+        from twistkit.solve.kernels import warm_up
+
+        warm_up(parallel=False, native=True)
+    finally:
+        fh.close()
+    return 0
