@@ -88,3 +88,48 @@ def test_rotation_detects_steady_rotation_only_when_resolved():
     assert not rotation(t, tiny).oscillating
     still = LeadingTerm(np.zeros_like(t), np.full_like(t, 0.2), np.full_like(t, 1.0), t, t)
     assert not rotation(t, still).oscillating
+
+
+def _whole_array_fit(u, q, offset=1):
+    """The fit's formulas on the whole array at once (the form before row blocks)."""
+    n = u.shape[-1]
+    th = 2 * np.pi * q * np.arange(offset, n + offset) / n
+    v = u - th
+    om = v.mean(axis=-1)
+    c = (v * np.cos(th)).mean(axis=-1)
+    s = (v * np.sin(th)).mean(axis=-1)
+    spread = np.max(np.abs(v - v.mean(axis=-1, keepdims=True)), axis=-1)
+    return om, c, s, spread
+
+
+@pytest.mark.parametrize("block", [1, 7, 1 << 16])
+@pytest.mark.parametrize("shape", [(37, 300), (3, 5, 64), (1000,)])
+def test_leading_term_row_blocks_give_the_whole_array_bits(monkeypatch, block, shape):
+    """The fit runs over row blocks: every field has the bits of the formulas applied to the
+    whole array, whatever the block size, and ``spread`` is ``max_k |v_k - mean v|``."""
+    import twistkit.estimators as est
+
+    monkeypatch.setattr(est, "_FIT_BLOCK", block)
+    rng = np.random.default_rng(3)
+    n = shape[-1]
+    th = 2 * np.pi * 2 * np.arange(1, n + 1) / n
+    u = th + 0.05 * rng.standard_normal(shape) + 40.0 * rng.random(shape[:-1] + (1,))
+    fit = leading_term(u, 2)
+    om, c, s, spread = _whole_array_fit(u, 2)
+    for got, want in ((fit.Omega_t, om), (fit.c, c), (fit.s, s), (fit.spread, spread)):
+        assert np.shape(got) == shape[:-1]
+        assert np.array_equal(got, want)
+    assert np.array_equal(fit.r, 2 * np.hypot(c, s))
+    if len(shape) == 1:  # one snapshot: numbers, as before
+        assert isinstance(fit.Omega_t, np.floating) and isinstance(fit.spread, np.floating)
+
+
+def test_leading_term_spread_of_a_shifted_twisted_state_is_zero_and_sup_norm():
+    n, q = 400, 3
+    th = 2 * np.pi * q * np.arange(1, n + 1) / n
+    assert leading_term(th + 1.25, q).spread == pytest.approx(0.0, abs=1e-12)
+    bump = np.zeros(n)
+    bump[17] = 0.3
+    # one node off by 0.3: the mean moves by 0.3/n, the spread is 0.3 (1 - 1/n)
+    assert leading_term(th + 1.25 + bump, q).spread == pytest.approx(0.3 * (1 - 1 / n),
+                                                                     rel=1e-12)

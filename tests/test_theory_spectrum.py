@@ -206,3 +206,26 @@ def test_bad_input():
         chi1(1, 1, 0.7)
     with pytest.raises(ParameterError):
         finite_n_eigenvalues(4, 2, 0.3, 0.0, 0.1)
+
+
+@pytest.mark.parametrize("q,kappa", [(1, 0.4), (2, 0.3), (3, 0.5), (4, 0.05)])
+def test_chi_of_one_mode_is_memoised_with_the_same_bits(q, kappa):
+    """chi1/chi2 of a single mode go through a memoised scalar path: the bits of the
+    formula evaluated on a 0-d array (the path before the memo), for Python and NumPy
+    integers and 0-d arrays, and the vectorised values to rounding."""
+    from twistkit.graphs.coupling_kernels import box_multiplier
+    from twistkit.theory.spectrum import chi1, chi2
+
+    ls = np.arange(0, 40)
+    v1, v2 = chi1(ls, q, kappa), chi2(ls, q, kappa)
+    for i, l in enumerate(ls):
+        l0 = np.asarray(l)
+        want1 = float(0.5 * (box_multiplier(l0 - q, kappa) + box_multiplier(l0 + q, kappa))
+                      - box_multiplier(q, kappa))
+        want2 = float(0.5 * (box_multiplier(l0 - q, kappa) - box_multiplier(l0 + q, kappa)))
+        for one in (int(l), np.int64(l), np.asarray(l)):
+            a, b = chi1(one, q, kappa), chi2(one, q, kappa)
+            assert type(a) is float and type(b) is float
+            assert a == want1 and b == want2
+        assert a == pytest.approx(v1[i], rel=1e-14, abs=1e-16)
+        assert b == pytest.approx(v2[i], rel=1e-14, abs=1e-16)

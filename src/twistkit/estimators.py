@@ -35,13 +35,19 @@ __all__ = [
 
 @dataclass
 class LeadingTerm:
-    """Fitted leading term, arrays over time (or scalars for one snapshot)."""
+    """Fitted leading term, arrays over time (or scalars for one snapshot).
+
+    ``spread`` (filled by :func:`leading_term`) is ``max_k |v_k - Omega_t|`` with
+    ``v = u - 2 pi q x``: the sup-norm distance from the nearest member of the twisted family
+    eq. (eqn:tsol0) (a twisted state shifted by a constant phase).
+    """
 
     Omega_t: np.ndarray
     r: np.ndarray
     psi: np.ndarray
     c: np.ndarray
     s: np.ndarray
+    spread: np.ndarray | None = None
 
 
 def _twist_angle(q: int, npts: int, offset: int) -> np.ndarray:
@@ -65,9 +71,9 @@ def leading_term(u: np.ndarray, q: int, *, offset: int = 1) -> LeadingTerm:
     Returns
     -------
     LeadingTerm
-        ``Omega_t`` (mean phase), amplitude ``r``, phase ``psi`` and the projections ``c``,
-        ``s``, each of shape ``u.shape[:-1]``.  The fit projects on mode ``q``
-        (``docs/errata.md``, E1).
+        ``Omega_t`` (mean phase), amplitude ``r``, phase ``psi``, the projections ``c``,
+        ``s`` and the ``spread`` ``max_k |v_k - Omega_t|``, each of shape ``u.shape[:-1]``.
+        The fit projects on mode ``q`` (``docs/errata.md``, E1).
 
     Examples
     --------
@@ -82,17 +88,42 @@ def leading_term(u: np.ndarray, q: int, *, offset: int = 1) -> LeadingTerm:
     u = np.asarray(u, dtype=float)
     npts = u.shape[-1]
     th = _twist_angle(q, npts, offset)
-    v = u - th
-    omega_t = v.mean(axis=-1)
-    c = (v * np.cos(th)).mean(axis=-1)
-    s = (v * np.sin(th)).mean(axis=-1)
+    cos_th, sin_th = np.cos(th), np.sin(th)
+    lead = u.shape[:-1]
+    rows = u.reshape(-1, npts)
+    m = rows.shape[0]
+    omega_t, c, s, spread = (np.empty(m) for _ in range(4))
+    # Row blocks of about 512 KiB, so that the temporaries stay in cache; every value is
+    # computed by the same NumPy operations on the same row as on the whole array (means
+    # along the last axis are per row), so the results do not depend on the block size.
+    block = max(1, min(m, _FIT_BLOCK // max(npts, 1)))
+    v_buf = np.empty((block, npts))
+    w_buf = np.empty((block, npts))
+    for i in range(0, m, block):
+        j = min(m, i + block)
+        v, w = v_buf[: j - i], w_buf[: j - i]
+        np.subtract(rows[i:j], th, out=v)
+        omega_t[i:j] = v.mean(axis=-1)
+        np.multiply(v, cos_th, out=w)
+        c[i:j] = w.mean(axis=-1)
+        np.multiply(v, sin_th, out=w)
+        s[i:j] = w.mean(axis=-1)
+        np.subtract(v, omega_t[i:j, None], out=w)
+        np.abs(w, out=w)
+        spread[i:j] = w.max(axis=-1) if npts else 0.0
+    omega_t, c, s, spread = (a.reshape(lead)[()] for a in (omega_t, c, s, spread))
     return LeadingTerm(
         Omega_t=omega_t,
         r=2 * np.hypot(c, s),
         psi=np.arctan2(c, s),
         c=c,
         s=s,
+        spread=spread,
     )
+
+
+#: Elements per row block of :func:`leading_term` (64 Ki doubles: 512 KiB).
+_FIT_BLOCK = 1 << 16
 
 
 def leading_term_profile(fit: LeadingTerm, q: int, x: np.ndarray) -> np.ndarray:

@@ -67,9 +67,9 @@ def execute(spec: RunSpec):
     wall = time.perf_counter() - t0
     ds = res.to_dataset(phases=False, order_parameter=False)
     # the phases computed once by the result (read-only; the dataset gets copies)
-    t, k, u = ds["time"].values, ds["node"].values, res.u
-    v = u - 2 * np.pi * spec.q * k / spec.n
-    shape_dev = np.max(np.abs(v - v.mean(axis=1, keepdims=True)), axis=1)
+    t, u = ds["time"].values, res.u
+    # max_k |v_k - mean v| with v = u - 2 pi q k / n: computed by the fit, in the same pass
+    shape_dev = np.array(res.fit().spread, dtype=float).reshape(len(t))
     ds["u_final"] = ("node", u[-1].copy())
     ds["shape_deviation"] = ("time", shape_dev)
     if spec.store == "trajectory":

@@ -30,6 +30,7 @@ diagonal ``-sum_{d != 0} c(d) - b1``.  Its eigenvector ``exp(2 pi i m k/n)`` has
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -118,6 +119,8 @@ def chi1(l, q: int, kappa: float):
     """
     q = check_q(q)
     kappa = check_kappa(kappa)
+    if np.ndim(l) == 0:  # one mode: memoised (the theory figures ask for ~20,000)
+        return _chi1_one(l.item() if isinstance(l, np.generic | np.ndarray) else l, q, kappa)
     l = np.asarray(l)
     out = 0.5 * (box_multiplier(l - q, kappa) + box_multiplier(l + q, kappa)) - box_multiplier(
         q, kappa
@@ -125,13 +128,28 @@ def chi1(l, q: int, kappa: float):
     return out if np.ndim(out) else float(out)
 
 
+@functools.lru_cache(maxsize=1 << 16)
+def _chi1_one(l, q: int, kappa: float) -> float:
+    """:func:`chi1` of one mode: the same operations on numbers (the same bits)."""
+    return float(0.5 * (box_multiplier(l - q, kappa) + box_multiplier(l + q, kappa))
+                 - box_multiplier(q, kappa))
+
+
 def chi2(l, q: int, kappa: float):
     """``chi_2(l, q)`` of section 3 (minus the imaginary part over sin sigma). Vectorised."""
     q = check_q(q)
     kappa = check_kappa(kappa)
+    if np.ndim(l) == 0:
+        return _chi2_one(l.item() if isinstance(l, np.generic | np.ndarray) else l, q, kappa)
     l = np.asarray(l)
     out = 0.5 * (box_multiplier(l - q, kappa) - box_multiplier(l + q, kappa))
     return out if np.ndim(out) else float(out)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _chi2_one(l, q: int, kappa: float) -> float:
+    """:func:`chi2` of one mode: the same operations on numbers (the same bits)."""
+    return float(0.5 * (box_multiplier(l - q, kappa) - box_multiplier(l + q, kappa)))
 
 
 def chi1_limit(q: int, kappa: float) -> float:
