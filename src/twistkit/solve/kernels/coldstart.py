@@ -76,14 +76,17 @@ def small_enough(n: int, t_end: float) -> bool:
 
 
 def _numba_cache_dirs() -> list[Path]:
-    """Where numba keeps the cache of this package's kernels: ``NUMBA_CACHE_DIR`` (in
-    numba's per-folder subdirectory ``<name>_<sha1 of the folder>``) or ``__pycache__``."""
+    """Where numba keeps the cache of this package's kernels: ``NUMBA_CACHE_DIR`` alone when
+    set, else ``__pycache__`` next to the sources or, where that is not writable, the
+    user-wide cache; the last two in numba's per-folder subdirectory
+    ``<name>_<sha1 of the folder>`` (``numba.core.caching``'s locators)."""
     here = Path(__file__).resolve().parent
+    sub = here.name + "_" + hashlib.sha1(str(here).encode()).hexdigest()
     env = os.environ.get("NUMBA_CACHE_DIR")
     if env:
-        sub = here.name + "_" + hashlib.sha1(str(here).encode()).hexdigest()
         return [Path(env) / sub]
-    return [here / "__pycache__"]
+    user = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "numba" / sub
+    return [here / "__pycache__", user]
 
 
 def serial_ready() -> bool:
