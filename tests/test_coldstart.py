@@ -110,6 +110,42 @@ def test_a_held_lock_means_no_second_warmup(empty_cache):
     assert not coldstart.warmup_running()
 
 
+@pytest.mark.skipif(os.name != "posix", reason="flock")
+def test_a_failed_background_warmup_is_recorded_and_not_retried(empty_cache, monkeypatch):
+    import argparse
+
+    import twistkit.solve.kernels as kernels
+    from twistkit.cli.simulate import _cold_start
+    from twistkit.models.spec import ModelSpec
+
+    def broken(**kwargs):
+        raise RuntimeError("no compiler today")
+
+    monkeypatch.setattr(kernels, "warm_up", broken)
+    assert coldstart.background_state() == "start"
+    assert coldstart.run_background() == 1
+    marker = coldstart._marker(coldstart._lock_path())
+    assert marker.read_text().strip() == "RuntimeError: no compiler today"
+    assert coldstart.background_state() == "failed"
+    assert coldstart.start_background_warmup() is None
+    # nothing would warm the cache: the run compiles in the foreground (where errors show)
+    ns = argparse.Namespace(method=None, backend=None)
+    assert _cold_start(ns, 1000, 100.0, ModelSpec("km")) is None
+
+
+def test_no_writable_cache_folder_means_no_fallback(empty_cache, monkeypatch):
+    import argparse
+
+    from twistkit.cli.simulate import _cold_start
+    from twistkit.models.spec import ModelSpec
+
+    monkeypatch.setattr(coldstart, "_lock_path", lambda: None)
+    assert coldstart.background_state() == "unavailable"
+    assert coldstart.start_background_warmup() is None
+    assert _cold_start(argparse.Namespace(method=None, backend=None), 1000, 100.0,
+                       ModelSpec("km")) is None
+
+
 def test_explicit_choices_never_fall_back(empty_cache):
     """With --method or --backend, or TWISTKIT_COLD_START=compile, the run is what was asked
     (here: the numba-free reference, so nothing is compiled)."""
@@ -131,6 +167,7 @@ def test_cold_start_decision_in_process(empty_cache, monkeypatch):
 
     started = []
     monkeypatch.setattr(coldstart, "start_background_warmup", lambda: started.append(1) or 7)
+    monkeypatch.setattr(coldstart, "background_state", lambda: "start")
     ns = argparse.Namespace(method=None, backend=None)
     plain = ModelSpec("km")
     assert _cold_start(ns, 1000, 1000.0, plain)["background_warmup_pid"] == 7

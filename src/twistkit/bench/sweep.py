@@ -27,11 +27,12 @@ CASES: dict[str, dict[str, Any]] = {
     "long": {"n": 2000, "t_end": 6000.0, "sigma": 1.0, "b1": (0.01, 0.05),
              "points": (16, 4)},
     "short": {"n": 200, "t_end": 100.0, "sigma": 0.0, "b1": (0.02, 0.3),
-              "points": (600, 150), "repeats": 3},
+              "points": (600, 150), "repeats": 5},
 }
-#: ``repeats`` (default 1): timed runs per worker count, alternating (1, 2, 1, 2, ...),
-#: the best of each kept.  The short case takes a few seconds, and both worker counts may
-#: run the same code (all points in this process), so one timing each would compare noise.
+#: ``repeats`` (default 1): timed runs per worker count, alternating, the order reversed
+#: every other round (1, 2, 2, 1, 1, ...), the best of each kept.  The short case takes a
+#: few seconds, and both worker counts may run the same code (all points in this process),
+#: so one timing each would compare noise.
 
 
 def _warm_up() -> None:
@@ -89,7 +90,7 @@ def sweep_case(name: str, quick: bool = False, workers: tuple[int, int] = (1, 2)
     _warm_up()
     with tempfile.TemporaryDirectory(prefix=f"twistkit-bench-{name}-") as tmp:
         for rep in range(repeats):
-            for w in workers:
+            for w in (workers if rep % 2 == 0 else workers[::-1]):
                 wall, res = _time_sweep(base, settings, grid, Path(tmp) / f"w{w}-{rep}", w)
                 best[w] = min(best.get(w, math.inf), wall)
                 first.setdefault(w, res)

@@ -79,7 +79,12 @@ def _cold_start(args: argparse.Namespace, n: int, t_end: float,
         return None
     if coldstart.serial_ready():
         return None
-    pid = coldstart.start_background_warmup()
+    state = coldstart.background_state()
+    if state not in ("start", "running"):
+        return None  # nothing would warm the cache: compile now, as a warm-up would
+    pid = coldstart.start_background_warmup() if state == "start" else None
+    if state == "start" and pid is None:
+        return None  # the warm-up could not be started
     return {"reason": "the numba cache has no compiled integrator yet",
             "used": {"method": "DOP853", "backend": "numpy"},
             "background_warmup_pid": pid,
@@ -89,7 +94,7 @@ def _cold_start(args: argparse.Namespace, n: int, t_end: float,
 def _cold_note(cold: dict[str, Any]) -> str:
     pid = cold["background_warmup_pid"]
     where = (f"compiling them in the background (pid {pid}, once, about 15 s)"
-             if pid is not None else "a warm-up already running compiles them")
+             if pid is not None else "a background warm-up started earlier compiles them")
     return ("twistkit: the compiled kernels are not in the cache yet; this run uses SciPy's "
             f"DOP853 on the NumPy rhs (same scheme, results within the tolerance), {where}. "
             f"{cold['switch_off']} compiles now instead.")

@@ -42,10 +42,15 @@ import sys
 from pathlib import Path
 from typing import IO, Any
 
-from twistkit.solve.kernels._native import cache_dirs, library_path, sources_mtime
+from twistkit.solve.kernels._native import (
+    cache_dirs,
+    library_name,
+    library_path,
+    sources_mtime,
+)
 
 __all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_running",
-           "start_background_warmup", "LOCK_NAME"]
+           "background_state", "start_background_warmup", "run_background", "LOCK_NAME"]
 
 #: Environment variable choosing the behaviour: ``background`` (default) or ``compile``.
 ENV = "TWISTKIT_COLD_START"
@@ -115,6 +120,8 @@ def serial_ready() -> bool:
 
 
 def _lock_path() -> Path | None:
+    """The lock file's path: in the first writable folder of the native library's cache
+    folders (``NUMBA_CACHE_DIR`` when set); ``None`` if there is none."""
     for d in cache_dirs():
         try:
             d.mkdir(parents=True, exist_ok=True)
@@ -123,6 +130,11 @@ def _lock_path() -> Path | None:
         if os.access(d, os.W_OK):
             return d / LOCK_NAME
     return None
+
+
+def _marker(lock: Path) -> Path:
+    """The file that records a failed background warm-up of the current sources."""
+    return lock.with_name(library_name().replace(".so", ".warmup-failed"))
 
 
 def _try_lock(path: Path) -> IO[Any] | None:
@@ -141,8 +153,10 @@ def _try_lock(path: Path) -> IO[Any] | None:
 def warmup_running(cache_dir: str | Path | None = None) -> bool:
     """Whether a background warm-up holds the lock now (the lock of this process's cache
     folders, or the one in ``cache_dir``, a ``NUMBA_CACHE_DIR`` of another process)."""
+    if os.name != "posix":
+        return False
     path = _lock_path() if cache_dir is None else Path(cache_dir) / LOCK_NAME
-    if path is None or not sys.platform.startswith("linux"):
+    if path is None or not path.parent.is_dir():
         return False
     fh = _try_lock(path)
     if fh is None:
@@ -151,14 +165,30 @@ def warmup_running(cache_dir: str | Path | None = None) -> bool:
     return False
 
 
+def background_state() -> str:
+    """What a background warm-up can do here: ``"start"`` (none running, one can be
+    started), ``"running"``, ``"failed"`` (an earlier one failed for the current sources:
+    runs compile in the foreground, where the error shows) or ``"unavailable"`` (not POSIX,
+    or no writable cache folder)."""
+    if os.name != "posix":
+        return "unavailable"
+    lock = _lock_path()
+    if lock is None:
+        return "unavailable"
+    if _marker(lock).exists():
+        return "failed"
+    return "running" if warmup_running() else "start"
+
+
 def start_background_warmup() -> int | None:
-    """Start the detached warm-up process unless one is running; its pid, or ``None``.
+    """Start the detached warm-up process if :func:`background_state` is ``"start"``; its
+    pid, or ``None``.
 
     The child runs in its own session (a Ctrl-C of the terminal does not stop it), with
     stdin/stdout/stderr closed, at a lower priority, and exits at once if another warm-up
     holds the lock.
     """
-    if not sys.platform.startswith("linux") or warmup_running():
+    if background_state() != "start":
         return None
     try:
         proc = subprocess.Popen(
@@ -172,7 +202,9 @@ def start_background_warmup() -> int | None:
 
 def run_background() -> int:
     """The background warm-up itself: take the lock, compile the serial kernels and the
-    native library, release.  Exit status 0 also when another warm-up held the lock."""
+    native library, release.  Exit status 0 also when another warm-up held the lock; on a
+    failure, 1 and a marker file with the error (:func:`background_state` then says
+    ``"failed"`` until the sources change)."""
     path = _lock_path()
     if path is None:
         return 0
@@ -187,6 +219,12 @@ def run_background() -> int:
         from twistkit.solve.kernels import warm_up
 
         warm_up(parallel=False, native=True)
+    except Exception as exc:  # recorded, so that later runs stop starting warm-ups
+        try:
+            _marker(path).write_text(f"{type(exc).__name__}: {exc}\n")
+        except OSError:
+            pass
+        return 1
     finally:
         fh.close()
     return 0
