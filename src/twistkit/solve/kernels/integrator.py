@@ -168,14 +168,22 @@ def integrate_spec(
     if t_bound <= t0:
         yout[0] = y
         istate[0] = 1
+    # The output at t_bound is the state after the last step, bit for bit (the kernel copies
+    # y_new there): the kernel is not given it, and it is copied once the work rows are
+    # freed, so that its pages are not part of the peak memory (n = 1e7: 80 MB).
+    te_k, yout_k = (t_eval[:-1], yout[:-1]) if len(t_eval) > 1 else (t_eval, yout)
     while code not in (FINISHED, TOO_SMALL, STIFF):
         left = limit - int(istate[2])
         if left <= 0:
             break
-        code = adv(*args, y, ynew, K, t_eval, yout, fstate, istate, t_bound, rtol, atol,
+        code = adv(*args, y, ynew, K, te_k, yout_k, fstate, istate, t_bound, rtol, atol,
                    float(max_step), min(chunk, left), limit, *wargs)
         if progress is not None:
             progress(float(fstate[0]))
+    if code == FINISHED and len(t_eval) > 1:
+        del K, ynew, wargs  # (used below only for a run that did not finish)
+        yout[-1] = y
+        istate[0] += 1
     got = int(istate[0])
     t_out, y_out = t_eval[:got], yout[:got]
     if code == FINISHED and np.all(np.isfinite(y_out)):
