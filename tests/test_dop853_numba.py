@@ -113,3 +113,37 @@ def test_problems_without_a_kernel_fall_back_to_scipy():
               "dop853-numba", rtol=1e-10, atol=1e-12)
     assert sol.success and "fallback" in sol.extra
     assert np.allclose(sol.y[-1], np.exp(-1.0), atol=1e-9, rtol=0)
+
+
+@pytest.mark.parametrize("sigma,b1,t_end", [(0.0, 0.55, 300.0), (math.pi / 3, 0.255, 200.0)])
+def test_lean_and_dense_layouts_take_the_same_steps(sigma, b1, t_end):
+    """Without interior outputs the integrator keeps 10 stage rows and forms ``y_new`` in one
+    of them (``_layout.LEAN_YNEW_ROW``); with them, 16 rows and a row of its own.  The steps
+    do not depend on the outputs: the same steps and rejections, and final states equal to
+    rounding (each stage sums its terms in row order, which the lean layout permutes; about
+    2e-13 here, against the tolerance rtol = 1e-10), far below the integration error.
+    """
+    prob = KuramotoProblem(Params(n=400, q=2, kappa=0.4, sigma=sigma, b1=b1, b3=0.5),
+                           backend="numpy")
+    spec = prob.kernel_spec()
+    y0 = prob.initial_deviation(0)
+    lean = integrate_spec(spec, y0, np.array([0.0, t_end]), 1e-10, 1e-12, native=False)
+    dense = integrate_spec(spec, y0, np.linspace(0.0, t_end, 7), 1e-10, 1e-12, native=False)
+    assert lean.status is Status.SUCCESS and dense.status is Status.SUCCESS
+    assert lean.nsteps == dense.nsteps and lean.extra["nrejected"] == dense.extra["nrejected"]
+    assert np.array_equal(lean.y[0], y0)
+    assert np.max(np.abs(lean.y[-1] - dense.y[-1])) < 1e-11
+    # the dense layout pays the three extra stages on the steps holding an interior output
+    assert dense.nfev > lean.nfev
+
+
+def test_stiffness_test_is_the_same_in_both_layouts():
+    """Hairer's test reads ``Y_12`` from stage rows that the lean layout reuses for
+    ``y_new``: it is computed first, so both layouts stop at the same step."""
+    prob = ModelSpec("km", "ring").build(Params(n=60, q=1, kappa=0.4, b1=1e12, b3=0.5))
+    spec = prob.kernel_spec()
+    y0 = prob.initial_deviation(0)
+    lean = integrate_spec(spec, y0, np.array([0.0, 10.0]), 1e-10, 1e-12, native=False)
+    dense = integrate_spec(spec, y0, np.linspace(0.0, 10.0, 11), 1e-10, 1e-12, native=False)
+    assert lean.status is Status.STIFF and dense.status is Status.STIFF
+    assert lean.nsteps == dense.nsteps > 1000

@@ -53,6 +53,7 @@ ERROR_EXPONENT = -1.0 / 8.0
 from twistkit.solve.kernels._layout import (  # noqa: E402, F401
     FINISHED,
     LEAN_ROWS,
+    LEAN_YNEW_ROW,
     RESUM,
     RUNNING,
     STIFF,
@@ -190,16 +191,24 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
             h_abs = abs(h)
             for s in range(1, N_STAGES):
                 _stage(ipar, fpar, theta, w, y, K, _AK[s], nrows, h, K[_SLOT[s]], cw, sw, bc, bs)
-            e5, e3 = _combine(y, K, h, ynew, rtol, atol)
-            if stiff_due:  # |y_new - Y_12|^2 now: the lean layout reuses rows for f(y_new)
+            if stiff_due:
+                # |y_new - Y_12|^2 before y_new is stored: the lean layout keeps y_new in
+                # stage 4's row, which Y_12 reads.  y_new[i] is formed as _combine_one
+                # forms it (the same terms in the same order: the same bits).
                 stden = 0.0
                 a12 = A[N_STAGES - 1]
                 for i in range(n):
                     acc = 0.0
+                    for j in range(N_STAGES):
+                        if _USED[j]:
+                            acc += K[_SLOT[j], i] * B[j]
+                    yn = y[i] + h * acc
+                    acc = 0.0
                     for j in range(N_STAGES - 1):
                         acc += a12[j] * K[_SLOT[j], i]
                     y12 = y[i] + h * acc
-                    stden += (ynew[i] - y12) ** 2
+                    stden += (yn - y12) ** 2
+            e5, e3 = _combine(y, K, h, ynew, rtol, atol)
             _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[s12], cw, sw, bc, bs)
             istate[1] += N_STAGES
             if not _finite(K[s12]):  # E5[12] = E3[12] = 0: SciPy's 0 * inf = nan error
@@ -439,10 +448,13 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 #: Row layouts of the stages ``K``.  ``full``: stage j in row j, 16 rows with the three
 #: dense-output stages.  ``lean`` (no output inside a step): 10 rows, a stage's row reused
-#: once the stage is no longer needed (stage 1 only feeds stage 2, stage 2 stages 3-4, and
-#: stages 1-4 enter neither y_new nor the error estimates; f(y_new) takes stage 3's row).
+#: once the stage is no longer needed (zero-based: stage 1 only feeds stage 2, stage 2
+#: stages 3-4, and stages 1-4 enter neither y_new nor the error estimates).  Once stage 11
+#: (the 12th) is formed, stage 3's row holds y_new (the integrator passes ``K[3]``,
+#: :data:`~twistkit.solve.kernels._layout.LEAN_YNEW_ROW`, as ``ynew``) and stage 4's row
+#: f(y_new).
 FULL_SLOT = np.arange(N_EXT)
-LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 9, 3])
+LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 9, 4])
 
 
 def _row_table(slot, rows):
@@ -462,6 +474,9 @@ _LAYOUTS = {"full": dict(_AK=np.ascontiguousarray(A), _SLOT=FULL_SLOT, _EXTENDED
 for _j, _last in ((1, 2), (2, 4)):
     assert not _USED[_j] and all(A[st, _j] == 0.0 for st in range(_last + 1, N_STAGES))
 assert not _USED[3] and not _USED[4]
+# y_new (row LEAN_YNEW_ROW) and f(y_new) take rows of stages that only stage 12 reads
+assert LEAN_SLOT[3] == LEAN_YNEW_ROW and LEAN_SLOT[N_STAGES] == LEAN_SLOT[4] != LEAN_YNEW_ROW
+assert all(LEAN_SLOT[j] != LEAN_YNEW_ROW for j in range(N_STAGES) if j != 3)
 
 #: SciPy's initial step (:func:`_initial_step_py`), inlined into the advance functions.
 _INLINE = dict(inline="always", nogil=True, error_model="numpy")

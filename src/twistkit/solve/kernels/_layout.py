@@ -21,6 +21,9 @@ RUNNING, FINISHED, TOO_SMALL, STIFF = 0, 1, 2, 3
 N_EXT = 16
 #: Stage rows of the lean layout (no output inside a step; ``_dop853.LEAN_SLOT``).
 LEAN_ROWS = 10
+#: Row of ``K`` that holds the candidate ``y_new`` in the lean layout (stage 4's row, free
+#: once stage 12 is formed); the integrator passes this row as ``ynew``.
+LEAN_YNEW_ROW = 3
 
 
 def work_len(n: int) -> int:

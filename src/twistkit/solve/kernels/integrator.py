@@ -5,10 +5,11 @@ contract.
 (so progress is reported and Ctrl-C is honoured between chunks); the compiled code releases
 the GIL, so several runs proceed in parallel on threads (:mod:`twistkit.experiments.ensemble`).
 
-Memory: the state, the candidate state, 10 stage rows (16 when an output time falls strictly
-inside a step and the dense output is needed: :data:`~twistkit.solve.kernels._dop853.LEAN_SLOT`
-says which rows the lean layout reuses), two cos/sin rows and the requested outputs;
-nothing of size ``n`` is allocated per step.
+Memory: the state, 10 stage rows holding the candidate state too (16 and a candidate row when
+an output time falls strictly inside a step and the dense output is needed:
+:data:`~twistkit.solve.kernels._dop853.LEAN_SLOT` says which rows the lean layout reuses), two
+cos/sin rows and the requested outputs, the one at the final time written once the work rows
+are freed; nothing of size ``n`` is allocated per step.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from twistkit.solve.kernels import O_N2_LIMIT, make_rhs, use_parallel
 from twistkit.solve.kernels._layout import (
     FINISHED,
     LEAN_ROWS,
+    LEAN_YNEW_ROW,
     N_EXT,
     RUNNING,
     STIFF,
@@ -137,7 +139,9 @@ def integrate_spec(
     # stage rows: all 16 when an output falls inside a step (dense output), else the lean
     # layout's 10 (rows of stages no longer needed are reused)
     K = np.empty((N_EXT if interior else LEAN_ROWS, n))
-    ynew = np.empty(n)
+    # the candidate state: its own row, or in the lean layout a stage row that is free when
+    # it is formed (LEAN_YNEW_ROW; n = 1e7: 80 MB less)
+    ynew = np.empty(n) if interior else K[LEAN_YNEW_ROW]
     yout = np.empty((len(t_eval), n))
     nw = work_len(n)
     wargs = (np.empty(n), np.empty(n), np.empty(nw), np.empty(nw))  # cw, sw, bc, bs
