@@ -350,3 +350,52 @@ def test_sweep_cli_refuses_an_overwritten_adjacency_file(tmp_path, capsys, monke
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "differs in: inputs" in err[0]
+
+
+def test_writes_do_not_list_the_folder_each_time(tmp_path, monkeypatch):
+    """A store of N files written one by one lists its folder O(1) times, not N times (it
+    was O(N^2) entries in all: 180,000 for a 600-point sweep)."""
+    import twistkit.io as tio
+    from twistkit.io import write_text_atomic
+
+    calls = []
+    real = os.scandir
+
+    def counting(path):
+        calls.append(str(path))
+        return real(path)
+
+    monkeypatch.setattr(tio.os, "scandir", counting)
+    for i in range(200):
+        write_text_atomic(tmp_path / f"point_{i:04d}.json", "{}")
+    assert calls.count(str(tmp_path)) == 1
+    assert len(list(tmp_path.iterdir())) == 200  # and no temporaries left behind
+
+
+def test_a_temporary_left_later_is_removed_after_the_listing_refreshes(tmp_path, monkeypatch):
+    """The listing is at most STALE_AFTER_S / 2 old: a temporary that appears after it
+    (and becomes removable only STALE_AFTER_S after its last write) is still found."""
+    import twistkit.io as tio
+    from twistkit.io import write_text_atomic
+
+    clock = [1000.0]
+    monkeypatch.setattr(tio, "_DOT_LISTINGS", {})
+    monkeypatch.setattr("time.monotonic", lambda: clock[0])
+    write_text_atomic(tmp_path / "x.txt", "1")  # lists the folder (no temporaries yet)
+    dead = 2**22 + 54321
+    while True:
+        try:
+            os.kill(dead, 0)
+            dead += 1
+        except ProcessLookupError:
+            break
+    stale = tmp_path / f".x.txt.{dead}-zzzz.tmp"
+    stale.write_bytes(b"partial")
+    old = os.stat(stale).st_mtime - 3600
+    os.utime(stale, (old, old))
+    clock[0] += tio.STALE_AFTER_S / 4  # listing still fresh: not seen yet
+    write_text_atomic(tmp_path / "x.txt", "2")
+    assert stale.exists()
+    clock[0] += tio.STALE_AFTER_S / 2  # older than half the stale age: listed again
+    write_text_atomic(tmp_path / "x.txt", "3")
+    assert not stale.exists() and (tmp_path / "x.txt").read_text() == "3"

@@ -151,13 +151,15 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def remove_stale_temporaries(folder: Path, prefix: str, suffix: str) -> list[Path]:
+def remove_stale_temporaries(folder: Path, prefix: str, suffix: str,
+                             names: list[str] | None = None) -> list[Path]:
     """Remove the temporaries ``PREFIX PID-XXXX SUFFIX`` left by killed writers.
 
     A temporary is stale when its writer process no longer exists and it is older than
     :data:`STALE_AFTER_S` (the age guard protects writers on other hosts of a shared file
     system, whose process ids mean nothing here); temporaries of the naming scheme before
     process ids were recorded are removed after one day.  Files and folders are handled.
+    ``names``: the entries of ``folder`` to look at (default: all of them, listed now).
     Returns the removed paths.
     """
     import re
@@ -166,10 +168,13 @@ def remove_stale_temporaries(folder: Path, prefix: str, suffix: str) -> list[Pat
 
     removed: list[Path] = []
     pattern = re.compile(re.escape(prefix) + r"(?:(\d+)-)?[^/]*" + re.escape(suffix) + "$")
-    try:
-        entries = list(folder.iterdir())
-    except OSError:
-        return removed
+    if names is None:
+        try:
+            entries = list(folder.iterdir())
+        except OSError:
+            return removed
+    else:
+        entries = [folder / name for name in names if name.startswith(prefix)]
     now = time.time()
     for entry in entries:
         m = pattern.match(entry.name)
@@ -192,6 +197,39 @@ def remove_stale_temporaries(folder: Path, prefix: str, suffix: str) -> list[Pat
     return removed
 
 
+#: This process's listings of the dot-entries of the folders it writes into, with the
+#: (monotonic) time of each listing (:func:`_dot_names`).
+_DOT_LISTINGS: dict[str, tuple[float, list[str]]] = {}
+
+
+def _dot_names(folder: Path) -> list[str]:
+    """The names starting with ``.`` in ``folder`` (where temporaries live), listed at most
+    every ``STALE_AFTER_S / 2`` seconds per folder and process.
+
+    :func:`atomic_path` looks for stale temporaries of its target at every write.  Listing
+    the whole folder each time made a sweep store of N points cost O(N^2) (600 points:
+    180,000 entries, 0.6 s of a 3.6 s sweep).  Nothing is missed by listing less often: a
+    temporary becomes removable only ``STALE_AFTER_S`` after it was last written, and the
+    listing is at most half that old, so it is in the listing by then.
+    """
+    import time
+
+    key = str(folder)
+    now = time.monotonic()
+    hit = _DOT_LISTINGS.get(key)
+    if hit is None or now - hit[0] > STALE_AFTER_S / 2:
+        try:
+            with os.scandir(folder) as it:
+                names = [e.name for e in it if e.name.startswith(".")]
+        except OSError:
+            names = []
+        hit = (now, names)
+        if len(_DOT_LISTINGS) >= 4096:  # a process writing into very many folders
+            _DOT_LISTINGS.clear()
+        _DOT_LISTINGS[key] = hit
+    return hit[1]
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
@@ -204,7 +242,10 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     suffix = suffix or ".tmp"
-    remove_stale_temporaries(path.parent, f".{path.name}.", suffix)
+    names = _dot_names(path.parent)
+    for gone in remove_stale_temporaries(path.parent, f".{path.name}.", suffix, names):
+        with contextlib.suppress(ValueError):
+            names.remove(gone.name)
     fd, tmp = tempfile.mkstemp(
         prefix=temporary_prefix(path.name), suffix=suffix, dir=path.parent
     )
