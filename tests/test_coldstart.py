@@ -213,3 +213,23 @@ def test_first_run_uses_the_reference_and_warms_the_cache(empty_cache):
         assert abs(warm[key] - out[key]) <= 1e-7 * max(1.0, abs(out[key])), key
     assert abs(warm["nfev"] - out["nfev"]) <= 0.03 * out["nfev"]
     assert np.isfinite(warm["wall_s"])
+
+
+@pytest.mark.skipif(os.name != "posix", reason="flock")
+def test_wait_for_warmup_blocks_until_the_lock_is_released(empty_cache):
+    import threading
+
+    assert coldstart.wait_for_warmup() is False  # none running: returns at once
+    fh = coldstart._try_lock(coldstart._lock_path())
+    assert fh is not None
+    released = []
+
+    def release():
+        time.sleep(0.3)
+        released.append(time.monotonic())
+        fh.close()
+
+    threading.Thread(target=release).start()
+    assert coldstart.wait_for_warmup() is True
+    assert released and time.monotonic() >= released[0]
+    assert not coldstart.warmup_running()

@@ -30,8 +30,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.solve.kernels import warm_up
+    from twistkit.solve.kernels import coldstart, warm_up
 
+    if coldstart.warmup_running():  # started by a first `twistkit simulate`: let it finish
+        sys.stderr.write("twistkit: waiting for the background warm-up to finish\n")
+        coldstart.wait_for_warmup()
     times = warm_up(parallel=False if args.serial_only else None,
                     native=not args.no_native)
     if args.json:

@@ -50,7 +50,8 @@ from twistkit.solve.kernels._native import (
 )
 
 __all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_running",
-           "background_state", "start_background_warmup", "run_background", "LOCK_NAME"]
+           "background_state", "start_background_warmup", "run_background",
+           "wait_for_warmup", "LOCK_NAME"]
 
 #: Environment variable choosing the behaviour: ``background`` (default) or ``compile``.
 ENV = "TWISTKIT_COLD_START"
@@ -163,6 +164,25 @@ def warmup_running(cache_dir: str | Path | None = None) -> bool:
         return True
     fh.close()
     return False
+
+
+def wait_for_warmup() -> bool:
+    """Block until a running background warm-up has finished; whether there was one.
+
+    ``twistkit warmup`` calls it first, so that it does not compile the same kernels at the
+    same time as the warm-up that a first ``twistkit simulate`` started.
+    """
+    if not warmup_running():
+        return False
+    path = _lock_path()
+    if path is None:  # pragma: no cover - warmup_running() found the lock
+        return False
+    import fcntl
+
+    with open(path, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)  # released when the warm-up exits
+        fcntl.flock(fh, fcntl.LOCK_UN)
+    return True
 
 
 def background_state() -> str:
