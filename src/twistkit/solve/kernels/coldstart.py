@@ -9,8 +9,8 @@ second.  ``twistkit simulate`` therefore does not wait for it when
 * the user chose neither ``--method`` nor ``--backend``,
 * the run is small (:func:`small_enough`: fewer than
   :data:`~twistkit.solve.kernels.PARALLEL_MIN_N` unknowns and ``n t_end`` at most
-  :data:`MAX_WORK`, where SciPy's DOP853 on the NumPy right-hand side finishes in about
-  1-3 s, less than the compile),
+  :data:`MAX_WORK`, where SciPy's DOP853 on the NumPy right-hand side finishes in 0.2-5 s,
+  less than the compile),
 * and the compiled code for such a run is not in the cache (:func:`serial_ready`).
 
 Such a run uses SciPy's ``DOP853`` with the ``numpy`` backend (the reference
@@ -57,8 +57,9 @@ __all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_ru
 ENV = "TWISTKIT_COLD_START"
 #: Largest ``n * t_end`` run on the reference path while the cache is cold.  The default
 #: ``twistkit simulate`` (n = 1000, t = 1000) is 1e6 and takes 0.2-0.8 s on that path on a
-#: 2-core machine (sigma = 0 and pi/3); 4e6 keeps the reference path below the compile time
-#: for the paper's cases.
+#: 2-core machine (sigma = 0 and pi/3); at 4e6 the oscillating case (sigma = pi/3, rtol
+#: 1e-10) took 3.0 s (n = 4000, t = 1000) and 4.4 s (n = 1000, t = 4000), below the
+#: 10-15 s of the compile.
 MAX_WORK = 4.0e6
 #: Lock file held by the background warm-up (in the first writable cache folder).
 LOCK_NAME = "twistkit_warmup.lock"
