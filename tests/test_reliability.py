@@ -184,16 +184,21 @@ def test_integer_grid_values_kept_exactly():
 
 
 # ---------------------------------------------------------------- 12: stale temporaries
-def test_next_write_removes_temporaries_of_killed_writers(tmp_path):
-    from twistkit.io import write_text_atomic
-
-    dead = 2**22 + 12345  # above pid_max on default kernels: no such process
+def _dead_pid(start: int = 2**22 + 12345) -> int:
+    """A process id with no process (above pid_max on default kernels)."""
+    dead = start
     while True:
         try:
             os.kill(dead, 0)
             dead += 1
         except ProcessLookupError:
-            break
+            return dead
+
+
+def test_next_write_removes_temporaries_of_killed_writers(tmp_path):
+    from twistkit.io import write_text_atomic
+
+    dead = _dead_pid()
     stale = tmp_path / f".x.txt.{dead}-abcd.tmp"
     live = tmp_path / f".x.txt.{os.getpid()}-efgh.tmp"
     young = tmp_path / f".x.txt.{dead}-ijkl.tmp"
@@ -382,14 +387,7 @@ def test_a_temporary_left_later_is_removed_after_the_listing_refreshes(tmp_path,
     monkeypatch.setattr(tio, "_DOT_LISTINGS", {})
     monkeypatch.setattr("time.monotonic", lambda: clock[0])
     write_text_atomic(tmp_path / "x.txt", "1")  # lists the folder (no temporaries yet)
-    dead = 2**22 + 54321
-    while True:
-        try:
-            os.kill(dead, 0)
-            dead += 1
-        except ProcessLookupError:
-            break
-    stale = tmp_path / f".x.txt.{dead}-zzzz.tmp"
+    stale = tmp_path / f".x.txt.{_dead_pid()}-zzzz.tmp"
     stale.write_bytes(b"partial")
     old = os.stat(stale).st_mtime - 3600
     os.utime(stale, (old, old))
