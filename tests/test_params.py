@@ -140,3 +140,21 @@ def test_t_eval_includes_end():
     assert len(t) == 1001 and t[-1] == 1000.0 and np.all(np.diff(t) > 0)
     t = RunSettings(t_end=0.3, save_every=0.1).t_eval()
     assert len(t) == 4 and t[-1] == 0.3
+
+
+def test_save_from_keeps_t0_and_the_tail_of_the_grid():
+    full = RunSettings(t_end=100, save_every=2.5).t_eval()
+    tail = RunSettings(t_end=100, save_every=2.5, save_from=80).t_eval()
+    assert tail[0] == 0.0 and tail[1] == 80.0 and tail[-1] == 100.0
+    assert np.array_equal(tail, np.r_[full[:1], full[full >= 80]])  # the same numbers
+    assert np.array_equal(RunSettings(t_end=100, save_every=2.5, save_from=100).t_eval(),
+                          [0.0, 100.0])
+    # the default leaves the stored configurations (hashes) as they were
+    assert "save_from" not in RunSettings().to_dict()
+    assert RunSettings(save_from=500).to_dict()["save_from"] == 500.0
+
+
+@pytest.mark.parametrize("bad", [-1.0, 1001.0, float("nan"), "x"])
+def test_save_from_out_of_range_is_refused(bad):
+    with pytest.raises(ParameterError, match="save_from"):
+        RunSettings(t_end=1000, save_from=bad)

@@ -14,7 +14,14 @@ import xarray as xr
 from _reproduce_smoke import smoke_report  # noqa: F401 (a fixture)
 from twistkit.experiments.simulate import simulate
 from twistkit.params import Params, RunSettings
-from twistkit.reproduce.experiments import MODES, RunSpec, experiments, replace_b1, run_spec
+from twistkit.reproduce.experiments import (
+    MODES,
+    POINT_SAVE_FROM,
+    RunSpec,
+    experiments,
+    replace_b1,
+    run_spec,
+)
 from twistkit.reproduce.runner import execute, sample_nodes
 from twistkit.solve.kernels import integrator
 
@@ -32,6 +39,10 @@ def test_run_record_has_the_bits_of_the_full_dataset(store, sigma):
                           target="continuum"),
                    RunSettings(t_end=20.0, save_every=0.5, seed=0), raise_on_failure=False)
     full = res.dataset  # the direct route: u(time, node) and every estimator
+    if store == "point":  # t = 0 and the last 20 % (POINT_SAVE_FROM): the same bits there
+        t = full["time"].values
+        full = full.isel(time=(t == 0) | (t >= POINT_SAVE_FROM * 20.0))
+        assert ds.sizes["time"] == full.sizes["time"] == 1 + 8 + 1
     assert "u" not in ds and "order_parameter" not in ds
     for name in ("r", "psi", "Omega_t", "max_deviation", "time", "node"):
         assert ds[name].dtype == full[name].dtype and ds[name].dims == full[name].dims
@@ -52,8 +63,13 @@ def test_run_record_has_the_bits_of_the_full_dataset(store, sigma):
     assert summary["order_parameter"] == pytest.approx(
         abs(np.mean(np.exp(1j * u[-1]))), abs=1e-14)
     direct = json.loads(full.attrs["summary"])
-    for key in set(direct) - {"wall_s"}:
+    # rms_deviation averages the saved times in [T/2, T]: a point run keeps [0.8 T, T]; and it
+    # takes the same steps without the dense output's extra stages before 0.8 T
+    skip = {"wall_s"} | ({"rms_deviation", "nfev"} if store == "point" else set())
+    for key in set(direct) - skip:
         assert summary[key] == direct[key], key
+    if store == "point":
+        assert summary["nsteps"] == direct["nsteps"] and summary["nfev"] < direct["nfev"]
 
 
 def test_to_dataset_leaves_out_only_what_is_asked():

@@ -115,3 +115,31 @@ def test_cl_run_and_initial_state_options():
     assert a.summary()["max_deviation"] < 1e-3 * 0.3
     with pytest.raises(Exception, match="length 64"):
         simulate(p, st, ModelSpec("cl", modes=64), v0=np.zeros(10))
+
+
+@pytest.mark.parametrize("method", ["dop853-numba", "DOP853"])
+def test_save_from_gives_the_same_bits_at_the_kept_times(method):
+    """The steps do not depend on the outputs: the kept outputs and the final state of a run
+    with save_from have the bits of the full run (fewer evaluations: no dense output before
+    save_from for the compiled integrator)."""
+    p = Params(n=200, q=2, kappa=0.4, sigma=math.pi / 3, b1=0.2, b3=0.5)
+    full = simulate(p, RunSettings(t_end=100, save_every=1, method=method))
+    tail = simulate(p, RunSettings(t_end=100, save_every=1, save_from=80, method=method))
+    keep = (full.t == 0) | (full.t >= 80)
+    assert np.array_equal(tail.t, full.t[keep]) and np.array_equal(tail.v, full.v[keep])
+    assert tail.solution.nsteps == full.solution.nsteps
+    if method == "dop853-numba":
+        assert tail.solution.nfev < full.solution.nfev
+    a, b = tail.summary(), full.summary()
+    for key in ("r", "psi", "Omega_t", "max_deviation", "rotation_rate", "oscillating"):
+        assert a[key] == b[key], key  # final values and the rotation window (last 20 %)
+
+
+def test_save_from_is_refused_with_noise():
+    from twistkit.models.perturbations import Perturbations
+    from twistkit.params import ParameterError
+
+    spec = ModelSpec("km", perturbations=Perturbations(noise=1e-4))
+    with pytest.raises(ParameterError, match="save_from"):
+        simulate(Params(n=50, q=1, kappa=0.4, b1=0.5), RunSettings(t_end=10, save_from=5),
+                 spec)

@@ -580,6 +580,14 @@ class RunSettings:
     save_every : float
         Output interval, ``0 < save_every <= t_end``; outputs are at ``0, save_every, ...``
         and always include ``t_end``.
+    save_from : float
+        Keep only the outputs at ``t = 0`` and at ``t >= save_from`` of that grid
+        (``0 <= save_from <= t_end``; default 0: all of them).  The integration is the same
+        (the steps do not depend on the outputs), so the kept outputs and the final state
+        have the same bits; a run that needs only its end (a bifurcation point) skips the
+        dense output of the steps before ``save_from``.  Estimators over time see only the
+        kept outputs (``rms_deviation`` averages those in ``[t_end/2, t_end]``).  Not with
+        noise or delay.
     rtol, atol : float
         Relative and absolute tolerances of the integrator, ``> 0``.  The state integrated is
         the deviation from the target orbit, so ``atol`` bounds the resolvable deviation; the
@@ -619,6 +627,7 @@ class RunSettings:
     method: str = field(default_factory=lambda: default_method())
     max_step: float = math.inf
     max_steps: int | None = None
+    save_from: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -657,6 +666,11 @@ class RunSettings:
                 f" (t_end = {t_end:g} needs {t_end / max_step:.3g} steps; max_steps = {limit})",
                 "too small for the step limit",
             )
+        save_from = _as_float(self.save_from, "save_from")
+        if not (0 <= save_from <= t_end):
+            raise ParameterError("save_from", self.save_from,
+                                 f"0 <= save_from <= t_end (t_end = {t_end:g})")
+        object.__setattr__(self, "save_from", save_from)
         object.__setattr__(self, "max_steps", max_steps)
         object.__setattr__(self, "method", check_method(self.method))
         object.__setattr__(self, "t_end", t_end)
@@ -670,7 +684,16 @@ class RunSettings:
         return DEFAULT_MAX_STEPS if self.max_steps is None else int(self.max_steps)
 
     def t_eval(self):
-        """Output times ``0, save_every, 2 save_every, ...`` and ``t_end``."""
+        """Output times ``0, save_every, 2 save_every, ...`` and ``t_end`` (with
+        ``save_from > 0``: ``0`` and those ``>= save_from``).
+
+        Examples
+        --------
+        >>> RunSettings(t_end=10, save_every=2).t_eval().tolist()
+        [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]
+        >>> RunSettings(t_end=10, save_every=2, save_from=5).t_eval().tolist()
+        [0.0, 6.0, 8.0, 10.0]
+        """
         import numpy as np
 
         m = int(math.floor(self.t_end / self.save_every * (1 + 1e-12)))
@@ -679,6 +702,8 @@ class RunSettings:
             t = np.append(t, self.t_end)
         else:
             t[-1] = self.t_end
+        if self.save_from > 0:
+            t = np.concatenate([t[:1], t[1:][t[1:] >= self.save_from]])
         return t
 
     def replace(self, **changes: Any) -> RunSettings:
@@ -690,5 +715,7 @@ class RunSettings:
             d["max_step"] = "inf"
         if d["max_steps"] is None:  # the default: configurations of older stores unchanged
             del d["max_steps"]
+        if d["save_from"] == 0.0:  # likewise
+            del d["save_from"]
         d.update(self.extra)
         return d

@@ -391,6 +391,9 @@ def simulate(
     v0 = initial_state(problem, settings, v0, u0)
     t0 = time.perf_counter()
     pert = spec.perturbations
+    if pert is not None and settings.save_from > 0 and (pert.noise > 0 or pert.delay > 0):
+        raise ParameterError("save_from", settings.save_from,
+                             "save_from = 0 with noise or delay (equispaced outputs)")
     if pert is None:
         sol = integrate(problem, v0, settings.t_eval(), settings, progress=progress)
     else:

@@ -318,12 +318,20 @@ def experiment_ids() -> list[str]:
     return [e.id for e in experiments(with_b1_grids=False)]
 
 
+#: Point runs keep the outputs at ``t = 0`` and from this fraction of ``t_end`` on: the
+#: window of the rotation estimate (the last 20 % of the run) and the final state, which is
+#: all that the bifurcation diagrams and the claims read of them.
+POINT_SAVE_FROM = 0.8
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """One simulation of the reproduction, the unit of caching and of distribution.
 
     ``store`` is ``trajectory`` (keeps the sampled-node histories and space-time frames) or
-    ``point`` (final state and time series of the fit only, for bifurcation diagrams).
+    ``point`` (final state and time series of the fit only, for bifurcation diagrams and
+    final values; from :data:`POINT_SAVE_FROM` ``t_end`` on, see
+    :func:`twistkit.reproduce.runner.execute`).
     """
 
     q: int
@@ -344,8 +352,9 @@ class RunSpec:
     extra: dict = field(default_factory=dict, compare=False, hash=False)
 
     #: Bumped whenever the stored content of a run changes (invalidates caches); 2: without
-    #: ``order_parameter(time)`` (:func:`twistkit.reproduce.runner.execute`).
-    SCHEMA = 2
+    #: ``order_parameter(time)`` (:func:`twistkit.reproduce.runner.execute`); 3: point runs
+    #: keep their outputs from ``POINT_SAVE_FROM t_end`` on.
+    SCHEMA = 3
 
     def key(self) -> str:
         """Stable hash of every parameter that affects the stored result."""

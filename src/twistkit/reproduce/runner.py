@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from twistkit.io import json_default, to_json
-from twistkit.reproduce.experiments import RunSpec
+from twistkit.reproduce.experiments import POINT_SAVE_FROM, RunSpec
 
 __all__ = ["execute", "execute_into", "warm_kernels", "local_writes", "RunCache",
            "submit_runs", "sample_nodes", "dataset_to_npz", "dataset_from_npz", "CACHE_FORMAT"]
@@ -56,8 +56,12 @@ def execute(spec: RunSpec):
 
     params = Params(n=spec.n, q=spec.q, kappa=spec.kappa, sigma=spec.sigma, b1=spec.b1,
                     b3=spec.b3, target=spec.target)
+    # a point run keeps t = 0 and the last 20 %: the same steps and the same bits there,
+    # without the dense output of the steps before (RunSettings.save_from)
+    save_from = POINT_SAVE_FROM * spec.t_end if spec.store == "point" else 0.0
     settings = RunSettings(t_end=spec.t_end, save_every=spec.save_every, seed=spec.seed,
-                           method=spec.method, rtol=spec.rtol, atol=spec.atol)
+                           method=spec.method, rtol=spec.rtol, atol=spec.atol,
+                           save_from=save_from)
     t0 = time.perf_counter()
     # with an empty cache the first run of every worker compiles with numba; building the
     # native library on top (seconds, :mod:`twistkit.solve.kernels._native`) would only help
@@ -124,7 +128,9 @@ def warm_kernels(spec: RunSpec) -> float:
     from dataclasses import replace
 
     t0 = time.perf_counter()
-    execute(replace(spec, t_end=2 * spec.save_every, store="point"))
+    # a trajectory run keeps every output: one falls inside a step, as in the real runs, so
+    # the dense-output integrator is what is compiled
+    execute(replace(spec, t_end=2 * spec.save_every, store="trajectory"))
     return time.perf_counter() - t0
 
 
