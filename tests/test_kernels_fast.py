@@ -264,3 +264,53 @@ def test_threaded_integration_is_bitwise_the_serial_one(outputs):
     assert ser.success and par.extra["parallel"] is True
     assert (par.nsteps, par.nfev) == (ser.nsteps, ser.nfev)
     np.testing.assert_array_equal(par.y, ser.y)
+
+
+@pytest.mark.parametrize("n", [7, 300, K.BLOCK * 5, 2 * K.DIFF_RUN + 3 * K.RESUM + 11])
+@pytest.mark.parametrize("q", [1, 3])
+def test_generated_target_offsets_are_bitwise_the_array(n, q, monkeypatch):
+    """The one-value form ``[2 pi q]`` of ``theta`` (the kernels generate the offsets) gives
+    bit for bit the result of the model's ``theta`` array, in pass 1 (also its libm fallback
+    for huge phases, and a stage combination) and through the threaded kernels."""
+    monkeypatch.setattr(kernels, "PARALLEL_MIN_N", 1)
+    prob = KuramotoProblem(Params(n=n, q=q, kappa=0.4, sigma=0.7, b1=0.3, b3=0.5),
+                           backend="numpy")
+    spec = prob.kernel_spec()
+    assert spec.theta.shape == (1,)
+    full = (spec.ipar, spec.fpar, prob.theta, spec.w)
+    rng = np.random.default_rng(n + q)
+    v = rng.uniform(-np.pi, np.pi, n)
+    v[n // 2] = 3e5  # outside the fast sin/cos range: that block takes libm
+    for parallel in (False, True):
+        rhs = NumbaRHS(spec, parallel=parallel)
+        ref = prob.rhs(0.0, v)
+        got = rhs(0.0, v)
+        np.testing.assert_array_equal(got, NumbaRHS(type(spec)(*full), parallel=parallel)(0.0, v))
+        assert np.max(np.abs(got - ref)) <= 1e-9  # |u| = 3e5: NumPy's own rounding of u
+    stages = rng.standard_normal((3, n))
+    a = np.array([0.2, 0.0, -0.1])
+    outs = []
+    for args in (spec.args(), full):
+        out, cw, sw = np.empty(n), np.empty(n), np.empty(n)
+        bc, bs = np.empty(K.work_len(n)), np.empty(K.work_len(n))
+        K.stage_rhs(*args, v, stages, a, np.int64(3), 0.01, out, cw, sw, bc, bs)
+        outs.append(out)
+    np.testing.assert_array_equal(outs[0], outs[1])
+
+
+def test_ring_pass2_does_not_depend_on_the_run_length():
+    """The window differences are formed over runs of any multiple of SEG: the same bits
+    (the running sums go piece by piece whatever the run); and the theory's value."""
+    n = 3 * K.DIFF_RUN + 1234
+    prob = _problems(n)[0]
+    spec = prob.kernel_spec()
+    v = np.random.default_rng(2).uniform(-np.pi, np.pi, n)
+    results = []
+    for extra in (K.SEG, 3 * K.SEG, K.DIFF_RUN):
+        nb = n // K.BLOCK + 2 + extra
+        out = np.empty(n)
+        K.rhs_into(*spec.args(), v, out, np.empty(n), np.empty(n), np.empty(nb), np.empty(nb))
+        results.append(out)
+    for out in results[1:]:
+        np.testing.assert_array_equal(out, results[0])
+    assert np.max(np.abs(results[0] - prob.rhs(0.0, v))) <= 1e-12

@@ -89,13 +89,23 @@ def test_initial_condition_is_seeded_uniform():
                                                        (999, 1, 0.5, -0.4, 0.1),
                                                        (64, 1, 0.25, 0.0, 0.3)])
 def test_problem_keeps_one_row_of_size_n_and_the_same_bits(n, q, kappa, sigma, omega):
-    """Only the target offsets theta are kept (16 bytes per node less in large runs); the
-    node indices and positions are built when asked for.  theta, Omega_D^n and the target
-    residual have the bits of the literal formulas (arrays of size n, eq. (eqn:ts))."""
+    """No row of size n is kept until asked for (24 bytes per node less in large runs): the
+    target offsets theta are built on first use, not by the compiled kernels' spec (whose
+    kernels generate them), then kept; the node indices and positions are built when asked
+    for.  theta, Omega_D^n and the target residual have the bits of the literal formulas
+    (arrays of size n, eq. (eqn:ts))."""
     prob = KuramotoProblem(Params(n=n, q=q, kappa=kappa, sigma=sigma, b1=0.5, b3=0.5,
                                   omega=omega, target="network"))
-    big = [k for k, v in vars(prob).items() if isinstance(v, np.ndarray) and v.size >= n]
-    assert big == ["theta"]
+
+    def big():
+        return [k for k, v in vars(prob).items() if isinstance(v, np.ndarray) and v.size >= n]
+
+    assert big() == []
+    spec = prob.kernel_spec()
+    assert spec is not None and spec.theta.tolist() == [2 * np.pi * q]
+    assert big() == []
+    assert prob.theta is prob.theta
+    assert big() == ["_theta"]
     k = np.arange(1, n + 1)
     assert np.array_equal(prob.theta, 2 * np.pi * q * k / n)
     assert np.array_equal(prob.k, k) and np.array_equal(prob.x, k / n)

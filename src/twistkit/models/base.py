@@ -60,6 +60,7 @@ __all__ = [
     "feedback_field",
     "feedback_jvp",
     "build_kernel_spec",
+    "twisted_factor",
     "RING",
     "COMPLETE",
     "CIRCULANT",
@@ -76,9 +77,14 @@ class KernelSpec:
     """Flat description of a problem for the compiled kernels.
 
     ``ipar = [kind, p, n]``, ``fpar = [scale, drift, b1, b3, cos sigma, sin sigma]``,
-    ``theta`` the target's phase offsets, ``w`` the circulant row / flattened dense matrix
-    (empty for ring and complete), ``fourier`` the Fourier multipliers of a circulant
-    coupling in FFT order when it is cheaper to apply by FFT (the CL), else ``None``.  The
+    ``theta`` the target's phase offsets (``n`` values), or for the q-twisted target of a
+    network the single value ``2 pi q`` (:func:`twisted_factor`), from which the kernels
+    generate ``theta_i = ((i + 1) 2 pi q) / n`` with the same two roundings as
+    :attr:`KuramotoProblem.theta <twistkit.models.network.KuramotoProblem.theta>` (8 bytes per
+    node less to keep and to read at every evaluation), ``w`` the circulant row /
+    flattened dense matrix (empty for ring and complete), ``fourier`` the Fourier
+    multipliers of a circulant coupling in FFT order when it is cheaper to apply by FFT (the
+    CL), else ``None``.  The
     right-hand side it describes is
 
         f_i(v) = drift - b1 v_i - b3 v_i^3 + scale * Im(exp(-i(u_i - sigma)) S_i),
@@ -91,7 +97,7 @@ class KernelSpec:
     fpar : ndarray of float
         ``[scale, drift, b1, b3, cos sigma, sin sigma]``.
     theta : ndarray
-        The target's phase offsets.
+        The target's phase offsets, shape ``(n,)``, or ``[2 pi q]`` (generated offsets).
     w : ndarray
         Circulant row or flattened dense matrix (empty for ring and complete).
     fourier : ndarray, optional
@@ -126,6 +132,17 @@ class KernelSpec:
 
     def args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         return self.ipar, self.fpar, self.theta, self.w
+
+
+def twisted_factor(q: float) -> float:
+    """``2 pi q``: the q-twisted target's offsets are ``theta_k = (k * 2 pi q) / n``.
+
+    Examples
+    --------
+    >>> twisted_factor(1) == 2 * np.pi
+    True
+    """
+    return 2 * np.pi * q
 
 
 def build_kernel_spec(

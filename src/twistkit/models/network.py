@@ -33,6 +33,7 @@ from twistkit.models.base import (
     feedback_field,
     feedback_jvp,
     jacobian_operator,
+    twisted_factor,
 )
 from twistkit.params import ParameterError, Params, check_backend
 
@@ -102,13 +103,10 @@ class KuramotoProblem(TargetFrame):
             raise ValueError(f"graph has {graph.n} nodes but params.n = {params.n}")
         self.graph = graph
         self.n = params.n
-        # theta = 2 pi q k / n in place (the same bits as the expression, no temporaries of
-        # size n); the node indices k and positions x are properties built when asked for
-        # (coordinates, plots), not kept beside a large run's state (16 bytes per node)
-        theta = np.arange(1, self.n + 1, dtype=float)
-        theta *= 2 * np.pi * params.q
-        theta /= self.n
-        self.theta = theta
+        # theta (the property below), the node indices k and positions x are built when
+        # asked for, not kept beside a large run's state (24 bytes per node): the compiled
+        # kernels generate theta themselves
+        self._theta: np.ndarray | None = None
         sums = graph.twisted_sums(params.q, params.sigma)
         #: Omega_D^n of eq. (eqn:ts), from the actual graph (node average if not circulant).
         self.Omega_network = float(params.omega + np.mean(sums))
@@ -208,6 +206,18 @@ class KuramotoProblem(TargetFrame):
         jac[diag] = -jac.sum(axis=1) - p.b1 - 3 * p.b3 * v[:k] ** 2
         return jac
 
+    @property
+    def theta(self) -> np.ndarray:  # type: ignore[override]
+        """The q-twisted target's offsets ``theta_k = 2 pi q k / n``, ``k = 1..n``, built on
+        first use (in place: ``(k * 2 pi q) / n``, the two roundings the compiled kernels
+        repeat when they generate it; see :func:`twistkit.models.base.build_kernel_spec`)."""
+        if self._theta is None:
+            theta = np.arange(1, self.n + 1, dtype=float)
+            theta *= twisted_factor(self.params.q)
+            theta /= self.n
+            self._theta = theta
+        return self._theta
+
     def kernel_spec(self) -> KernelSpec | None:
         """The graph's compiled form (ring window, total sum, circulant row or dense matrix)
         with ``scale = 1/n``; ``None`` for graphs without one (sparse, window, sums)."""
@@ -215,8 +225,10 @@ class KuramotoProblem(TargetFrame):
         if form is None:
             return None
         kind, p, w = form
+        # the one-value form: the kernels generate theta (8 bytes per node less to keep and
+        # to read at every evaluation)
         return build_kernel_spec(kind, self.n, 1.0 / self.n, self.drift, self.params,
-                                 self.theta, w, p=p)
+                                 np.array([twisted_factor(self.params.q)]), w, p=p)
 
     def coords(self) -> dict:
         """Dataset coordinates of the unknowns: ``node = 1..n`` and ``x = node / n``."""

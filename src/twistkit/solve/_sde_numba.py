@@ -6,7 +6,11 @@ import math
 
 from numba import njit
 
+from twistkit.solve.kernels._cache import drop_stale_indexes
 from twistkit.solve.kernels._numba import rhs_into
+
+# compiled with _numba's right-hand side inside: a cache older than it is stale
+drop_stale_indexes(__file__, ("kernels/_numba.py", "kernels/_layout.py"))
 
 SQRT3 = math.sqrt(3.0)
 

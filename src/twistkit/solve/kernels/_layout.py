@@ -12,8 +12,12 @@ BLOCK = 256
 #: The sliding window sum is recomputed from the block prefix sums at every multiple of
 #: RESUM (also where the parallel chunks of pass 2 start, so serial and parallel agree).
 RESUM = 4096
-#: Nodes per piece of the ring's pass 2 (the work rows ``bc, bs`` carry 2 x SEG scratch).
+#: Nodes per piece of the ring's pass 2 (running sums and coupling, L1-resident).
 SEG = 1024
+#: Nodes per run of the window differences of the ring's pass 2 on one core (a multiple of
+#: RESUM; the work rows ``bc, bs`` carry this much scratch each).  The result does not
+#: depend on it.
+DIFF_RUN = 4 * RESUM
 
 #: Status codes returned by the compiled ``advance`` functions.
 RUNNING, FINISHED, TOO_SMALL, STIFF = 0, 1, 2, 3
@@ -31,7 +35,19 @@ def work_len(n: int) -> int:
 
     Examples
     --------
-    >>> work_len(1000) == 1000 // BLOCK + 2 + SEG
+    >>> work_len(1000) == 1000 // BLOCK + 2 + DIFF_RUN
     True
     """
-    return n // BLOCK + 2 + SEG
+    return n // BLOCK + 2 + DIFF_RUN
+
+
+def par_run(n: int) -> int:
+    """Nodes per chunk of the threaded ring pass 2: :data:`RESUM` up to ``16 RESUM`` nodes,
+    then up to :data:`DIFF_RUN` (long runs, at least 16 chunks for the threads).
+
+    Examples
+    --------
+    >>> par_run(100_000) == RESUM, par_run(10**7) == DIFF_RUN
+    (True, True)
+    """
+    return RESUM * max(1, min(DIFF_RUN // RESUM, n // (16 * RESUM)))

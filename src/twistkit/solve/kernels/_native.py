@@ -145,7 +145,7 @@ def _c_signature() -> Any:
     from numba import types
 
     i64, f64, P = types.int64, types.float64, types.CPointer
-    return i64(i64, P(i64), P(f64), P(f64), P(f64), i64, P(f64), P(f64), P(f64), i64, P(f64),
+    return i64(i64, P(i64), P(f64), P(f64), i64, P(f64), i64, P(f64), P(f64), P(f64), i64, P(f64),
                i64, P(f64), P(f64), P(i64), f64, f64, f64, f64, i64, i64, P(f64), P(f64),
                P(f64), P(f64), i64, i64)
 
@@ -155,12 +155,12 @@ def _entry_source() -> Callable[..., Any]:
 
     from twistkit.solve.kernels._dop853 import advance, advance_lean
 
-    def twistkit_advance(lean, ipar_p, fpar_p, theta_p, w_p, nw, y_p, ynew_p, k_p, nrows, te_p,
-                         m, yout_p, fst_p, ist_p, t_bound, rtol, atol, max_step, max_steps,
-                         budget, cw_p, sw_p, bc_p, bs_p, nbc, n):
+    def twistkit_advance(lean, ipar_p, fpar_p, theta_p, ntheta, w_p, nw, y_p, ynew_p, k_p,
+                         nrows, te_p, m, yout_p, fst_p, ist_p, t_bound, rtol, atol, max_step,
+                         max_steps, budget, cw_p, sw_p, bc_p, bs_p, nbc, n):
         ipar = carray(ipar_p, 3)
         fpar = carray(fpar_p, 6)
-        theta = carray(theta_p, n)
+        theta = carray(theta_p, ntheta)  # n offsets, or [2 pi q] (generated offsets)
         w = carray(w_p, nw)
         y = carray(y_p, n)
         ynew = carray(ynew_p, n)
@@ -268,8 +268,8 @@ def load() -> Callable[..., int] | None:
             fn = getattr(lib, _ENTRY)
             i64, ptr, f64 = ctypes.c_int64, ctypes.c_void_p, ctypes.c_double
             fn.restype = i64
-            fn.argtypes = [i64, ptr, ptr, ptr, ptr, i64, ptr, ptr, ptr, i64, ptr, i64, ptr, ptr,
-                           ptr, f64, f64, f64, f64, i64, i64, ptr, ptr, ptr, ptr, i64, i64]
+            fn.argtypes = [i64, ptr, ptr, ptr, i64, ptr, i64, ptr, ptr, ptr, i64, ptr, i64, ptr,
+                           ptr, ptr, f64, f64, f64, f64, i64, i64, ptr, ptr, ptr, ptr, i64, i64]
         except (OSError, AttributeError):
             fn = None
     _LOADED["fn"] = fn

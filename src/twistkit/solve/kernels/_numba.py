@@ -50,7 +50,22 @@ if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
 import numpy as np  # noqa: E402
 from numba import njit, prange  # noqa: E402
 
-from twistkit.solve.kernels._layout import BLOCK, RESUM, SEG, work_len  # noqa: E402, F401
+from twistkit.solve.kernels._cache import drop_stale_indexes  # noqa: E402
+
+# the kernels freeze _layout's constants: a cache older than _layout.py is stale
+drop_stale_indexes(__file__, ("_layout.py",))
+
+from twistkit.solve.kernels._layout import (  # noqa: E402, F401
+    BLOCK,
+    DIFF_RUN,
+    RESUM,
+    SEG,
+    par_run,
+    work_len,
+)
+
+#: :func:`~twistkit.solve.kernels._layout.par_run` compiled (one formula, used in the kernels)
+_par_run = njit(cache=True, nogil=True)(par_run)
 
 RING = 0
 COMPLETE = 1
@@ -98,6 +113,9 @@ _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.1359
 #: Above this |u| the kernel falls back to libm's sin/cos (``k pi/2`` with ``|k| < 2**20``
 #: keeps the products ``k * pio2_1``, ``k * pio2_2`` exact).
 SINCOS_FAST_MAX = 1.0e5
+#: ``1, 2, ..., BLOCK`` (a compile-time constant): node numbers within a block, from which
+#: pass 1 generates the q-twisted target's offsets.
+_BASE = np.arange(1.0, BLOCK + 1.0)
 #: Largest difference from NumPy's (correctly rounded in practice) ``np.cos``/``np.sin``, in
 #: units of the last place of NumPy's value, that ``tests/test_kernels_fast.py`` allows.
 SINCOS_ULP = 2
@@ -189,7 +207,13 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
     yb = y[i0:i1]
     cb = cw[i0:i1]
     sb = sw[i0:i1]
-    tb = theta[i0:i1]
+    # the q-twisted target ([2 pi q]): theta_i = ((i + 1) 2 pi q) / n generated as the
+    # models compute it (the same two roundings), in the loop that uses it
+    gen = theta.shape[0] != n
+    tw = theta[0]
+    nf = float(n)
+    f0 = float(i0)
+    tb = theta[i0:i1] if not gen else theta[0:1]
     if ns > 0:
         first = True
         for j in range(ns):
@@ -207,9 +231,20 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
         if first:
             for i in range(m):
                 ob[i] = 0.0
+        if gen:
+            for i in range(m):
+                v = yb[i] + ob[i] * h
+                cb[i] = (_BASE[i] + f0) * tw / nf + v
+                ob[i] = drift - b1 * v - b3 * v * v * v
+        else:
+            for i in range(m):
+                v = yb[i] + ob[i] * h
+                cb[i] = tb[i] + v
+                ob[i] = drift - b1 * v - b3 * v * v * v
+    elif gen:
         for i in range(m):
-            v = yb[i] + ob[i] * h
-            cb[i] = tb[i] + v
+            v = yb[i]
+            cb[i] = (_BASE[i] + f0) * tw / nf + v
             ob[i] = drift - b1 * v - b3 * v * v * v
     else:
         for i in range(m):
@@ -225,7 +260,8 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
                     if a[j] != 0.0:
                         acc += K[j, i0 + i] * a[j]
                 v += acc * h
-            cb[i] = tb[i] + v
+            th = (_BASE[i] + f0) * tw / nf if gen else tb[i]
+            cb[i] = th + v
         _sincos_libm(cw, sw, i0, i1)
     s0 = 0.0
     s1 = 0.0
@@ -366,38 +402,46 @@ def _scan(bx, by, L):
 def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
     """Pass 2 of the ring for nodes ``i0 <= i < i1``; ``i0`` is a multiple of :data:`RESUM`.
 
-    ``bufc, bufs`` are scratch rows of length >= :data:`SEG`.
+    ``bufc, bufs`` are scratch rows of length ``L >= SEG``.  The window differences are
+    formed over runs of ``L`` nodes (rounded down to a multiple of :data:`SEG`): long runs
+    of the four far-apart streams (``z_{i+p+1}``, ``z_{i-p}``) let the hardware prefetchers
+    keep up (n = 1e7, one core: 3.4-3.9 ns per node against 4.8 with runs of ``SEG``).  The
+    running sums and the coupling then go piece by piece, :data:`SEG` nodes at a time,
+    exactly as with runs of ``SEG``: the result does not depend on ``L``.
     """
     scale = fpar[0]
     cs = fpar[4]
     ss = fpar[5]
+    run = max(SEG, min(bufc.shape[0], bufs.shape[0]) // SEG * SEG)
     x = 0.0
     yy = 0.0
-    for s0 in range(i0, i1, SEG):
-        s1 = min(i1, s0 + SEG)
-        L = s1 - s0
-        _window_diffs(cw, bufc, s0 + 1, s1, s0, p, n)
-        _window_diffs(sw, bufs, s0 + 1, s1, s0, p, n)
-        if s0 % RESUM == 0:
-            bufc[0] = _window(cw, bc, s0, p, n)
-            bufs[0] = _window(sw, bs, s0, p, n)
-        else:
-            _window_diffs(cw, bufc, s0, s0 + 1, s0, p, n)
-            _window_diffs(sw, bufs, s0, s0 + 1, s0, p, n)
-            bufc[0] += x
-            bufs[0] += yy
-        _scan(bufc, bufs, L)
-        cb = cw[s0:s1]
-        sb = sw[s0:s1]
-        ob = out[s0:s1]
-        for j in range(L):
-            c = cb[j]
-            s = sb[j]
-            X = bufc[j]
-            Y = bufs[j]
-            ob[j] += scale * ((c * Y - s * X) * cs + (c * X + s * Y) * ss)
-        x = bufc[L - 1]
-        yy = bufs[L - 1]
+    for d0 in range(i0, i1, run):
+        d1 = min(i1, d0 + run)
+        _window_diffs(cw, bufc, d0, d1, d0, p, n)
+        _window_diffs(sw, bufs, d0, d1, d0, p, n)
+        for s0 in range(d0, d1, SEG):
+            s1 = min(d1, s0 + SEG)
+            L = s1 - s0
+            bx = bufc[s0 - d0:s1 - d0]
+            by = bufs[s0 - d0:s1 - d0]
+            if s0 % RESUM == 0:
+                bx[0] = _window(cw, bc, s0, p, n)
+                by[0] = _window(sw, bs, s0, p, n)
+            else:
+                bx[0] += x
+                by[0] += yy
+            _scan(bx, by, L)
+            cb = cw[s0:s1]
+            sb = sw[s0:s1]
+            ob = out[s0:s1]
+            for j in range(L):
+                c = cb[j]
+                s = sb[j]
+                X = bx[j]
+                Y = by[j]
+                ob[j] += scale * ((c * Y - s * X) * cs + (c * X + s * Y) * ss)
+            x = bx[L - 1]
+            yy = by[L - 1]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
@@ -466,8 +510,8 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
     if kind == RING:
         off = nb + 1
         if bc.shape[0] >= off + SEG and bs.shape[0] >= off + SEG:
-            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, bc[off:off + SEG],
-                         bs[off:off + SEG])
+            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, bc[off:off + DIFF_RUN],
+                         bs[off:off + DIFF_RUN])
         else:  # work rows without the scratch (not from work_len): a scratch of our own
             buf = np.empty((2, SEG))
             _ring_couple(fpar, p, n, cw, sw, bc, bs, out, 0, n, buf[0], buf[1])
@@ -489,9 +533,11 @@ def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
     _accumulate_blocks(bc, bs, nb)
     nch = (n + RESUM - 1) // RESUM
     if kind == RING:
-        for c in prange(nch):
-            buf = np.empty((2, SEG))
-            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, c * RESUM, min(n, (c + 1) * RESUM),
+        # chunks of par_run(n) nodes (multiples of RESUM: the same sums as one core)
+        run = _par_run(n)
+        for c in prange((n + run - 1) // run):
+            buf = np.empty((2, run))
+            _ring_couple(fpar, p, n, cw, sw, bc, bs, out, c * run, min(n, (c + 1) * run),
                          buf[0], buf[1])
     elif kind == COMPLETE:
         x = bc[nb]

@@ -35,13 +35,13 @@ False
 
 from __future__ import annotations
 
-import hashlib
 import os
 import subprocess
 import sys
 from pathlib import Path
 from typing import IO, Any
 
+from twistkit.solve.kernels._cache import numba_cache_dirs
 from twistkit.solve.kernels._native import (
     cache_dirs,
     library_name,
@@ -83,17 +83,9 @@ def small_enough(n: int, t_end: float) -> bool:
 
 
 def _numba_cache_dirs() -> list[Path]:
-    """Where numba keeps the cache of this package's kernels: ``NUMBA_CACHE_DIR`` alone when
-    set, else ``__pycache__`` next to the sources or, where that is not writable, the
-    user-wide cache; the last two in numba's per-folder subdirectory
-    ``<name>_<sha1 of the folder>`` (``numba.core.caching``'s locators)."""
-    here = Path(__file__).resolve().parent
-    sub = here.name + "_" + hashlib.sha1(str(here).encode()).hexdigest()
-    env = os.environ.get("NUMBA_CACHE_DIR")
-    if env:
-        return [Path(env) / sub]
-    user = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "numba" / sub
-    return [here / "__pycache__", user]
+    """Where numba keeps the cache of this package's kernels
+    (:func:`~twistkit.solve.kernels._cache.numba_cache_dirs`)."""
+    return numba_cache_dirs(Path(__file__).resolve().parent)
 
 
 def serial_ready() -> bool:

@@ -250,7 +250,10 @@ def _native_advance(fn: Callable[..., int], lean: bool) -> Callable[..., int]:
                                                         else np.float64):
                 raise ValueError("native kernels need C-contiguous int64/float64 arrays")
         n = y.shape[0]
-        return int(fn(int(lean), ptr(ipar), ptr(fpar), ptr(theta), ptr(w), w.shape[0], ptr(y),
+        if theta.shape[0] not in (1, n):
+            raise ValueError(f"theta has {theta.shape[0]} values, expected 1 or n = {n}")
+        return int(fn(int(lean), ptr(ipar), ptr(fpar), ptr(theta), theta.shape[0], ptr(w),
+                      w.shape[0], ptr(y),
                       ptr(ynew), ptr(K), K.shape[0], ptr(t_eval), t_eval.shape[0], ptr(yout),
                       ptr(fstate), ptr(istate), t_bound, rtol, atol, max_step, max_steps, budget,
                       ptr(cw), ptr(sw), ptr(bc), ptr(bs), bc.shape[0], n))
