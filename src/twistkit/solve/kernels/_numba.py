@@ -78,25 +78,53 @@ _FM = {"contract"}
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _prefix(x, bpre, m):
-    """``sum_{j < m} x_j`` from the block prefix sums ``bpre`` and one partial block."""
-    b = m // BLOCK
-    acc = bpre[b]
-    for j in range(b * BLOCK, m):
-        acc += x[j]
-    return acc
+def _window(x, y, bx, by, i, p, n):
+    """Cyclic window sums ``sum_{|d| <= p} x_{(i + d) mod n}`` (and of ``y``) from the block
+    prefix sums ``bx, by``: ``P(hi) - P(lo)`` with ``P(m) = bx[m // BLOCK] + (the partial
+    block below m)``, wrapped around the ring as ``P(n) - P(lo) + P(hi)``.
 
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _window(x, bpre, i, p, n):
-    """Cyclic window sum ``sum_{|d| <= p} x_{(i + d) mod n}`` from prefix sums."""
+    Each partial block is summed in order (one chain per row and prefix, the bits of three
+    separate sums); the six chains run in one loop, so their additions overlap instead of
+    each waiting for the latency of the one before (at n = 1000 the sums took about 1 us
+    per evaluation, a sixth of it, as separate loops).
+    """
     lo = i - p
     hi = i + p + 1
+    wrap = lo < 0 or hi > n
     if lo < 0:
-        return _prefix(x, bpre, n) - _prefix(x, bpre, lo + n) + _prefix(x, bpre, hi)
-    if hi > n:
-        return _prefix(x, bpre, n) - _prefix(x, bpre, lo) + _prefix(x, bpre, hi - n)
-    return _prefix(x, bpre, hi) - _prefix(x, bpre, lo)
+        m1, m2, m3 = n, lo + n, hi
+    elif hi > n:
+        m1, m2, m3 = n, lo, hi - n
+    else:
+        m1, m2, m3 = hi, lo, 0
+    b1 = m1 // BLOCK
+    b2 = m2 // BLOCK
+    b3 = m3 // BLOCK
+    o1 = b1 * BLOCK
+    o2 = b2 * BLOCK
+    o3 = b3 * BLOCK
+    l1 = m1 - o1
+    l2 = m2 - o2
+    l3 = m3 - o3 if wrap else 0
+    x1 = bx[b1]
+    y1 = by[b1]
+    x2 = bx[b2]
+    y2 = by[b2]
+    x3 = bx[b3]
+    y3 = by[b3]
+    for k in range(max(l1, l2, l3)):
+        if k < l1:
+            x1 += x[o1 + k]
+            y1 += y[o1 + k]
+        if k < l2:
+            x2 += x[o2 + k]
+            y2 += y[o2 + k]
+        if k < l3:
+            x3 += x[o3 + k]
+            y3 += y[o3 + k]
+    if wrap:
+        return x1 - x2 + x3, y1 - y2 + y3
+    return x1 - x2, y1 - y2
 
 
 # fdlibm's Cody-Waite split of pi/2 (pio2_1, pio2_2, pio2_3 and the tail pio2_3t of
@@ -425,8 +453,7 @@ def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
             bx = bufc[s0 - d0:s1 - d0]
             by = bufs[s0 - d0:s1 - d0]
             if s0 % RESUM == 0:
-                bx[0] = _window(cw, bc, s0, p, n)
-                by[0] = _window(sw, bs, s0, p, n)
+                bx[0], by[0] = _window(cw, sw, bc, bs, s0, p, n)
             else:
                 bx[0] += x
                 by[0] += yy
