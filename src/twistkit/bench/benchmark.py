@@ -44,6 +44,7 @@ __all__ = [
     "bench_reproduce",
     "bench_sweep",
     "bench_memory",
+    "best_scale_run",
     "bench_hard_case",
     "best_time",
     "bench_cold_start",
@@ -230,12 +231,14 @@ def bench_kuramoto(ns: tuple[int, ...] = (1000, 2000), t_end: float = 20.0,
 
 # ------------------------------------------------------------------------------- (d)
 def bench_reproduce(modes: tuple[str, ...] = ("default", "full"),
-                    fresh: bool = True) -> dict[str, Any]:
+                    fresh: bool = True, repeats: int = 1) -> dict[str, Any]:
     """Wall times of ``twistkit reproduce``, each mode in a fresh folder.
 
     ``warm``: in this process (compiled code loaded).  ``fresh`` (default mode only): one
     ``twistkit reproduce`` process with an empty numba cache, which is what the first run on
-    a fresh clone sees (``NUMBA_CACHE_DIR`` pointing at a new folder).
+    a fresh clone sees (``NUMBA_CACHE_DIR`` pointing at a new folder).  The default mode's
+    warm and fresh runs are timed ``repeats`` times each (all listed in ``runs``);
+    ``<mode>_<cache>_s`` is the best of them, as for the other timings of this module.
     """
     try:
         from twistkit.reproduce import reproduce
@@ -244,12 +247,13 @@ def bench_reproduce(modes: tuple[str, ...] = ("default", "full"),
     runs: list[dict[str, Any]] = []
     out: dict[str, Any] = {"available": True, "runs": runs}
     for mode in modes:
-        with tempfile.TemporaryDirectory(prefix="twistkit-bench-repro-") as tmp:
-            t0 = time.perf_counter()
-            reproduce(Path(tmp) / "out", mode=mode, progress=False)
-            runs.append({"mode": mode, "cache": "warm",
-                         "wall_s": round(time.perf_counter() - t0, 1)})
-    if fresh:
+        for _ in range(max(1, repeats) if mode == "default" else 1):
+            with tempfile.TemporaryDirectory(prefix="twistkit-bench-repro-") as tmp:
+                t0 = time.perf_counter()
+                reproduce(Path(tmp) / "out", mode=mode, progress=False)
+                runs.append({"mode": mode, "cache": "warm",
+                             "wall_s": round(time.perf_counter() - t0, 1)})
+    for _ in range(max(1, repeats) if fresh else 0):
         with tempfile.TemporaryDirectory(prefix="twistkit-bench-repro-") as tmp:
             env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cache")}
             t0 = time.perf_counter()
@@ -263,7 +267,10 @@ def bench_reproduce(modes: tuple[str, ...] = ("default", "full"),
                 row["error"] = (proc.stderr.strip().splitlines() or ["?"])[-1]
             runs.append(row)
     for r in runs:
-        out[f"{r['mode']}_{r['cache']}_s"] = r["wall_s"]
+        if "error" in r:
+            continue
+        key = f"{r['mode']}_{r['cache']}_s"
+        out[key] = min(out.get(key, math.inf), r["wall_s"])
     return out
 
 
@@ -344,6 +351,28 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
         "rss_before_mb": round(rss0 / 1024, 1), "peak_rss_mb": round(peak / 1024, 1),
         "bytes_per_osc": round((peak - rss0) * 1024 / n, 1),
     }
+
+
+def best_scale_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The fastest of repeated :func:`bench_memory` runs, with every run's wall time
+    (``wall_all``) and the largest peak memory per oscillator (``bytes_per_osc_all``); a
+    failed run is reported only if every run failed.
+
+    Examples
+    --------
+    >>> best_scale_run([{"wall_s": 2.0, "bytes_per_osc": 9.0}, {"wall_s": 1.0,
+    ...                 "bytes_per_osc": 9.5}])["wall_s"]
+    1.0
+    >>> best_scale_run([{"error": ["x"]}])
+    {'error': ['x']}
+    """
+    good = [r for r in runs if "error" not in r and "wall_s" in r]
+    if not good:
+        return runs[-1]
+    best = dict(min(good, key=lambda r: r["wall_s"]))
+    best["wall_all"] = [r["wall_s"] for r in good]
+    best["bytes_per_osc_all"] = [r.get("bytes_per_osc") for r in good]
+    return best
 
 
 def bench_memory(n: int = 1_000_000, t_end: float = 10.0, timeout: float = 900) -> dict[str, Any]:
@@ -556,7 +585,8 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
         out["kuramoto"] = {"available": False, "message": "skipped (--no-kuramoto)"}
     if with_reproduce:
         log("(d) twistkit reproduce (warm, then a fresh numba cache)")
-        out["reproduce"] = bench_reproduce(("default",) if quick else ("default", "full"))
+        out["reproduce"] = bench_reproduce(("default",) if quick else ("default", "full"),
+                                           repeats=1 if quick else 2)
     else:
         import importlib.util
 
@@ -577,7 +607,7 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
     sn = scale_n or (200_000 if quick else 10_000_000)
     st = scale_t or (10.0 if quick else 100.0)
     log(f"(f) memory and scale: ring n = {sn:.0e}, t = {st:g}")
-    out["memory"] = bench_memory(sn, st)
+    out["memory"] = best_scale_run([bench_memory(sn, st) for _ in range(1 if quick else 2)])
     out["memory_bytes_per_osc"] = out["memory"].get("bytes_per_osc")
     out["goals"] = goals(out)
     try:
@@ -790,6 +820,9 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                   f"| {mem['n']:.0e} | {mem['t_end']:g} | {mem['wall_s']} | {mem['nsteps']} | "
                   f"{mem['nfev']} | {mem['ns_per_osc_eval']} | {mem['peak_rss_mb']} | "
                   f"{mem['bytes_per_osc']} |"]
+        if len(mem.get("wall_all", [])) > 1:
+            lines.append(f"\nBest of {len(mem['wall_all'])} runs (wall s: "
+                         + ", ".join(f"{w:g}" for w in mem["wall_all"]) + ").")
     lines.append("")
     text = "\n".join(lines)
     if png_path is not None:
