@@ -85,8 +85,8 @@ def _window(x, y, bx, by, i, p, n):
 
     Each partial block is summed in order (one chain per row and prefix, the bits of three
     separate sums); the six chains run in one loop, so their additions overlap instead of
-    each waiting for the latency of the one before (at n = 1000 the sums took about 1 us
-    per evaluation, a sixth of it, as separate loops).
+    each waiting for the latency of the one before (n = 1000, kappa = 0.4: 317 ns per
+    window pair against 610 ns as six loops, about 5 % of an evaluation).
     """
     lo = i - p
     hi = i + p + 1
