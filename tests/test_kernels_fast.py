@@ -314,3 +314,13 @@ def test_ring_pass2_does_not_depend_on_the_run_length():
     for out in results[1:]:
         np.testing.assert_array_equal(out, results[0])
     assert np.max(np.abs(results[0] - prob.rhs(0.0, v))) <= 1e-12
+
+
+def test_kernel_spec_refuses_a_theta_of_another_length():
+    """The kernels read theta without bounds checks: only n offsets or [2 pi q] pass."""
+    spec = _problems(40)[0].kernel_spec()
+    with pytest.raises(ValueError, match="n = 40 offsets or the one value"):
+        type(spec)(spec.ipar, spec.fpar, np.zeros(39), spec.w)
+    with pytest.raises(ValueError, match="n = 40"):
+        type(spec)(spec.ipar, spec.fpar, np.zeros(0), spec.w)
+    assert type(spec)(spec.ipar, spec.fpar, np.zeros(40), spec.w).theta.shape == (40,)

@@ -117,6 +117,12 @@ class KernelSpec:
     w: np.ndarray
     fourier: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        # the kernels read theta without bounds checks: n offsets, or the one value 2 pi q
+        if self.theta.ndim != 1 or self.theta.shape[0] not in (1, self.n):
+            raise ValueError(f"KernelSpec.theta has shape {self.theta.shape}: it must hold "
+                             f"n = {self.n} offsets or the one value 2 pi q")
+
     @property
     def n(self) -> int:
         return int(self.ipar[2])
