@@ -84,8 +84,7 @@ class KernelSpec:
     node less to keep and to read at every evaluation), ``w`` the circulant row /
     flattened dense matrix (empty for ring and complete), ``fourier`` the Fourier
     multipliers of a circulant coupling in FFT order when it is cheaper to apply by FFT (the
-    CL), else ``None``.  The
-    right-hand side it describes is
+    CL), else ``None``.  The right-hand side it describes is
 
         f_i(v) = drift - b1 v_i - b3 v_i^3 + scale * Im(exp(-i(u_i - sigma)) S_i),
         u_i = theta_i + v_i,   S_i = sum_j w_ij exp(i u_j).

@@ -209,8 +209,9 @@ class KuramotoProblem(TargetFrame):
     @property
     def theta(self) -> np.ndarray:  # type: ignore[override]
         """The q-twisted target's offsets ``theta_k = 2 pi q k / n``, ``k = 1..n``, built on
-        first use (in place: ``(k * 2 pi q) / n``, the two roundings the compiled kernels
-        repeat when they generate it; see :func:`twistkit.models.base.build_kernel_spec`)."""
+        first use (in place: ``(k * 2 pi q) / n`` with ``2 pi q`` from
+        :func:`~twistkit.models.base.twisted_factor`, the two roundings the compiled kernels
+        repeat when they generate it; see :class:`~twistkit.models.base.KernelSpec`)."""
         if self._theta is None:
             theta = np.arange(1, self.n + 1, dtype=float)
             theta *= twisted_factor(self.params.q)
