@@ -117,7 +117,7 @@ def test_problems_without_a_kernel_fall_back_to_scipy():
 
 @pytest.mark.parametrize("sigma,b1,t_end", [(0.0, 0.55, 300.0), (math.pi / 3, 0.255, 200.0)])
 def test_lean_and_dense_layouts_take_the_same_steps(sigma, b1, t_end):
-    """Without interior outputs the integrator keeps 10 stage rows and forms ``y_new`` in one
+    """Without interior outputs the integrator keeps 9 stage rows and forms ``y_new`` in one
     of them (``_layout.LEAN_YNEW_ROW``); with them, 16 rows and a row of its own.  The steps
     do not depend on the outputs: the same steps and rejections, and final states equal to
     rounding (each stage sums its terms in row order, which the lean layout permutes; about
@@ -138,8 +138,10 @@ def test_lean_and_dense_layouts_take_the_same_steps(sigma, b1, t_end):
 
 
 def test_stiffness_test_is_the_same_in_both_layouts():
-    """Hairer's test reads ``Y_12`` from stage rows that the lean layout reuses for
-    ``y_new``: it is computed first, so both layouts stop at the same step."""
+    """Hairer's test needs ``Y_12``, whose stage rows the lean layout reuses (stage 12 is
+    written over one of them, ``y_new`` over another): there stage 12 keeps its argument on
+    the test's steps, and both layouts stop at the same step, in the same state to
+    rounding."""
     prob = ModelSpec("km", "ring").build(Params(n=60, q=1, kappa=0.4, b1=1e12, b3=0.5))
     spec = prob.kernel_spec()
     y0 = prob.initial_deviation(0)
@@ -147,3 +149,56 @@ def test_stiffness_test_is_the_same_in_both_layouts():
     dense = integrate_spec(spec, y0, np.linspace(0.0, 10.0, 11), 1e-10, 1e-12, native=False)
     assert lean.status is Status.STIFF and dense.status is Status.STIFF
     assert lean.nsteps == dense.nsteps > 1000
+    assert np.max(np.abs(lean.y[-1] - dense.y[-1])) <= 1e-12 * np.max(np.abs(dense.y[-1]))
+
+
+def test_the_lean_layout_is_checked_and_has_nine_rows():
+    """The lean layout's rows are checked at import time (no stage is overwritten while
+    it is still needed); moved rows that would clobber a live stage are refused."""
+    from twistkit.solve.kernels import _dop853 as D
+
+    assert D.LEAN_ROWS == 9 and D.LEAN_SLOT.max() == 8
+    D._check_rows(D.LEAN_SLOT, D.LEAN_YNEW_ROW, D.LEAN_YNEW_ROW)
+    for stage, row in ((11, 0),   # stage 12 over K[0], which y_new and the error read
+                       (11, 3),   # over the row that keeps Y_12
+                       (10, 4),   # stage 11 over stage 5, which stage 12 reads
+                       (12, 4),   # f(y_new) over stage 12 (the stiffness test)
+                       (12, 0)):  # f(y_new) over K[0] (a rejected step restarts from it)
+        bad = D.LEAN_SLOT.copy()
+        bad[stage] = row
+        with pytest.raises(AssertionError):
+            D._check_rows(bad, D.LEAN_YNEW_ROW, D.LEAN_YNEW_ROW)
+
+
+def test_save_initial_false_keeps_the_later_outputs_only():
+    """``save_initial=False``: the outputs are those at ``t_eval[1:]``, bit for bit, and the
+    run allocates one row of n fewer than with the initial state kept (numpy reports its
+    arrays to tracemalloc)."""
+    import tracemalloc
+
+    n = 20_000
+    prob = KuramotoProblem(Params(n=n, q=2, kappa=0.4, b1=0.55, b3=0.5), backend="numpy")
+    spec = prob.kernel_spec()
+    y0 = prob.initial_deviation(0)
+    te = np.array([0.0, 5.0])
+    both = integrate_spec(spec, y0, te, 1e-10, 1e-12, native=False)
+    peaks = {}
+    for keep in (True, False):
+        y = y0.copy()
+        tracemalloc.start()
+        sol = integrate_spec(spec, y, te, 1e-10, 1e-12, native=False, overwrite_y0=True,
+                             save_initial=keep)
+        peaks[keep] = tracemalloc.get_traced_memory()[1] / (8 * n)
+        tracemalloc.stop()
+        assert sol.status is Status.SUCCESS
+    assert np.array_equal(sol.t, te[1:]) and np.array_equal(sol.y, both.y[1:])
+    # allocated (tracemalloc counts untouched pages too): 9 stage rows, cos and sin, the
+    # output rows (the final one is written after the run, when the others are freed) and
+    # the small work rows; the state is y itself
+    from twistkit.solve.kernels._layout import work_len
+
+    small = 2 * work_len(n) / n
+    for keep, outputs in ((True, 2), (False, 1)):
+        assert 9 + 2 + outputs + small <= peaks[keep] < 9 + 2 + outputs + small + 0.05, peaks
+    with pytest.raises(ValueError, match="save_initial"):
+        integrate_spec(spec, y0, np.array([0.0]), save_initial=False)

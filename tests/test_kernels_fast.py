@@ -293,7 +293,7 @@ def test_generated_target_offsets_are_bitwise_the_array(n, q, monkeypatch):
     for args in (spec.args(), full):
         out, cw, sw = np.empty(n), np.empty(n), np.empty(n)
         bc, bs = np.empty(K.work_len(n)), np.empty(K.work_len(n))
-        K.stage_rhs(*args, v, stages, a, np.int64(3), 0.01, out, cw, sw, bc, bs)
+        K.stage_rhs(*args, v, stages, a, np.int64(3), 0.01, out, cw, sw, bc, bs, out[:0])
         outs.append(out)
     np.testing.assert_array_equal(outs[0], outs[1])
 
@@ -324,3 +324,40 @@ def test_kernel_spec_refuses_a_theta_of_another_length():
     with pytest.raises(ValueError, match="n = 40"):
         type(spec)(spec.ipar, spec.fpar, np.zeros(0), spec.w)
     assert type(spec)(spec.ipar, spec.fpar, np.zeros(40), spec.w).theta.shape == (40,)
+
+
+@pytest.mark.parametrize("kappa", [0.4, 0.5])  # the ring's window sum, the complete graph
+@pytest.mark.parametrize("parallel", [False, True])
+def test_a_stage_may_write_over_rows_it_reads(kappa, parallel):
+    """Pass 1 reads a block's stage rows before it writes the block, so ``out`` and
+    ``keep`` may be rows of ``K`` that the stage itself reads (the lean layout's stage 12
+    does: ``_dop853.LEAN_SLOT``): bitwise what separate rows give, also in a block that
+    takes the libm fallback; ``keep`` holds the stage's argument, and ``out`` is the NumPy
+    right-hand side at it."""
+    n = 2 * K.DIFF_RUN + 3 * K.RESUM + 11
+    prob = KuramotoProblem(Params(n=n, q=2, kappa=kappa, sigma=0.7, b1=0.3, b3=0.5),
+                           backend="numpy")
+    spec = prob.kernel_spec()
+    rng = np.random.default_rng(5)
+    y = rng.uniform(-np.pi, np.pi, n)
+    y[n // 3] = 3e5  # outside the fast sin/cos range: that block takes libm
+    stages = 0.1 * rng.standard_normal((4, n))
+    a = np.array([0.3, -0.2, 0.5, 0.1])
+    h = 0.01
+    fn = K.stage_rhs_par if parallel else K.stage_rhs
+
+    def work():
+        return np.empty(n), np.empty(n), np.empty(K.work_len(n)), np.empty(K.work_len(n))
+
+    ref, arg = np.empty(n), np.empty(n)
+    fn(*spec.args(), y, stages.copy(), a, np.int64(4), h, ref, *work(), arg)
+    acc = stages[0] * a[0]
+    for j in range(1, 4):
+        acc = acc + stages[j] * a[j]
+    assert np.max(np.abs(arg - (y + acc * h))) <= 4 * np.spacing(3e5)  # FMA contraction
+    assert np.max(np.abs(ref - prob.rhs(0.0, arg))) <= 1e-9
+    for j_out, j_keep in ((0, 3), (2, 1), (3, 0)):  # the first, a middle and the last row
+        S = stages.copy()
+        fn(*spec.args(), y, S, a, np.int64(4), h, S[j_out], *work(), S[j_keep])
+        np.testing.assert_array_equal(S[j_out], ref)
+        np.testing.assert_array_equal(S[j_keep], arg)

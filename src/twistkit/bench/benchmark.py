@@ -308,7 +308,7 @@ def _rss_now_kb() -> int:
 def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-10,
               atol: float = 1e-12, progress: Callable[[float], None] | None = None
               ) -> dict[str, Any]:
-    """One large ring run (paper's parameters) keeping only the initial and final states.
+    """One large ring run (paper's parameters) keeping only the final state.
 
     Reports wall time, steps, the final-state observables and the peak RSS
     (:func:`_peak_rss_kb`) above the RSS before the run, per oscillator.
@@ -335,8 +335,10 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     assert spec is not None
     y0 = paper_initial_deviation(n, seed)
     max0 = float(np.max(np.abs(y0)))
+    # the final state alone is asked for (the initial one's figure is taken above), so no
+    # copy of the initial state is kept: 8 B per oscillator
     sol = integrate_spec(spec, y0, np.array([0.0, t_end]), rtol, atol, progress=progress,
-                         overwrite_y0=True)
+                         overwrite_y0=True, save_initial=False)
     wall = time.perf_counter() - t0
     del y0
     v = sol.y[-1]

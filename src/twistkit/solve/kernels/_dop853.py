@@ -17,7 +17,7 @@ stages (:func:`_combine_py`).
 
 One source, four compiled entry points (:func:`_specialise` binds the right-hand side, the
 vector operations and the row layout): :data:`advance` (16 stage rows: dense output),
-:data:`advance_lean` (10 rows, :data:`LEAN_SLOT`: outputs only at step ends) and their
+:data:`advance_lean` (9 rows, :data:`LEAN_SLOT`: outputs only at step ends) and their
 threaded twins :data:`advance_par`, :data:`advance_lean_par`.  Each is compiled and cached
 only when a run needs it; the serial two also go into the ahead-of-time library of
 :mod:`twistkit.solve.kernels._native`.
@@ -87,6 +87,7 @@ _first_step: Any = None
 _AK: Any = None  # stage coefficients by row of K (shape (stages, rows))
 _SLOT: Any = None  # row of K that holds stage j
 _EXTENDED = True  # the layout has the dense-output stages
+_KEEP_Y12 = False  # stage 12 keeps its argument Y_12 in row LEAN_YNEW_ROW (lean layout)
 
 
 def _initial_step_py(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rtol, atol, cw, sw,
@@ -115,7 +116,7 @@ def _initial_step_py(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rto
     for i in range(n):
         y1[i] = y0[i] + h0 * K[0, i]
     f1 = K[1]
-    _stage(ipar, fpar, theta, w, y1, K, A[0], np.int64(0), 0.0, f1, cw, sw, bc, bs)
+    _stage(ipar, fpar, theta, w, y1, K, A[0], np.int64(0), 0.0, f1, cw, sw, bc, bs, f1[:0])
     d2 = 0.0
     for i in range(n):
         sc = atol + abs(y0[i]) * rtol
@@ -162,7 +163,8 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
     extended = _EXTENDED and nrows >= N_EXT
     s12 = _SLOT[N_STAGES]
     if istate[1] == 0:  # first call: K[0] = f(y0) and SciPy's initial step (two evaluations)
-        _stage(ipar, fpar, theta, w, y, K, A[0], np.int64(0), 0.0, K[0], cw, sw, bc, bs)
+        _stage(ipar, fpar, theta, w, y, K, A[0], np.int64(0), 0.0, K[0], cw, sw, bc, bs,
+               y[:0])
         h_abs = _first_step(ipar, fpar, theta, w, y, K, ynew, t, t_bound, max_step, rtol, atol,
                             cw, sw, bc, bs)
         istate[1] = 2
@@ -195,11 +197,18 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, N_STAGES):
-                _stage(ipar, fpar, theta, w, y, K, _AK[s], nrows, h, K[_SLOT[s]], cw, sw, bc, bs)
+                row = K[_SLOT[s]]
+                keep = row[:0]
+                if _KEEP_Y12 and stiff_due and s == N_STAGES - 1:
+                    # the lean layout writes stage 12 over stage 5's row, which it reads:
+                    # its argument Y_12 goes to stage 4's row (read by stage 12 alone, and
+                    # y_new's row below) for the stiffness test
+                    keep = K[LEAN_YNEW_ROW]
+                _stage(ipar, fpar, theta, w, y, K, _AK[s], nrows, h, row, cw, sw, bc, bs, keep)
             if stiff_due:
-                # |y_new - Y_12|^2 before y_new is stored: the lean layout keeps y_new in
-                # stage 4's row, which Y_12 reads.  y_new[i] is formed as _combine_one
-                # forms it (the same terms in the same order: the same bits).
+                # |y_new - Y_12|^2 before y_new is stored (the lean layout keeps y_new where
+                # it keeps Y_12).  y_new[i] is formed as _combine_one forms it (the same
+                # terms in the same order: the same bits), and Y_12 as stage 12 formed it.
                 stden = 0.0
                 a12 = A[N_STAGES - 1]
                 for i in range(n):
@@ -208,13 +217,17 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
                         if _USED[j]:
                             acc += K[_SLOT[j], i] * B[j]
                     yn = y[i] + h * acc
-                    acc = 0.0
-                    for j in range(N_STAGES - 1):
-                        acc += a12[j] * K[_SLOT[j], i]
-                    y12 = y[i] + h * acc
+                    if _KEEP_Y12:
+                        y12 = K[LEAN_YNEW_ROW, i]
+                    else:
+                        acc = 0.0
+                        for j in range(N_STAGES - 1):
+                            acc += a12[j] * K[_SLOT[j], i]
+                        y12 = y[i] + h * acc
                     stden += (yn - y12) ** 2
             e5, e3 = _combine(y, K, h, ynew, rtol, atol)
-            _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[s12], cw, sw, bc, bs)
+            _stage(ipar, fpar, theta, w, ynew, K, A[0], np.int64(0), 0.0, K[s12], cw, sw, bc, bs,
+                   ynew[:0])
             istate[1] += N_STAGES
             if not _finite(K[s12]):  # E5[12] = E3[12] = 0: SciPy's 0 * inf = nan error
                 e5 = np.nan
@@ -258,7 +271,7 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
                 if not have_extra:
                     for s in range(N_STAGES + 1, N_EXT):
                         _stage(ipar, fpar, theta, w, y, K, A[s], nrows, h, K[s], cw, sw, bc,
-                               bs)
+                               bs, y[:0])
                     istate[1] += N_EXT - N_STAGES - 1
                     have_extra = True
                 for i in range(n):
@@ -452,14 +465,17 @@ def _specialise(fn, name, **bound):
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 #: Row layouts of the stages ``K``.  ``full``: stage j in row j, 16 rows with the three
-#: dense-output stages.  ``lean`` (no output inside a step): 10 rows, a stage's row reused
+#: dense-output stages.  ``lean`` (no output inside a step): 9 rows, a stage's row reused
 #: once the stage is no longer needed (zero-based: stage 1 only feeds stage 2, stage 2
-#: stages 3-4, and stages 1-4 enter neither y_new nor the error estimates).  Once stage 11
-#: (the 12th) is formed, stage 3's row holds y_new (the integrator passes ``K[3]``,
-#: :data:`~twistkit.solve.kernels._layout.LEAN_YNEW_ROW`, as ``ynew``) and stage 4's row
-#: f(y_new).
+#: stages 3-4, and stages 1-4 enter neither y_new nor the error estimates).  Stage 11 (the
+#: 12th, the last reader of stages 3 and 4) is written over stage 4's row, which it reads
+#: itself (the right-hand side reads a block's stage rows before it writes the block:
+#: ``_numba._pass1_block``); on the steps of the stiffness test it keeps its argument
+#: ``Y_12`` in stage 3's row.  Then stage 3's row holds y_new (the integrator passes
+#: ``K[3]``, :data:`~twistkit.solve.kernels._layout.LEAN_YNEW_ROW`, as ``ynew``) and stage
+#: 5's row, free once y_new and the error are formed, f(y_new).
 FULL_SLOT = np.arange(N_EXT)
-LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 9, 4])
+LEAN_SLOT = np.array([0, 1, 2, 3, 4, 1, 2, 5, 6, 7, 8, 4, 1])
 
 
 def _row_table(slot, rows):
@@ -468,20 +484,43 @@ def _row_table(slot, rows):
     for st in range(N_STAGES):
         for j in range(st):
             if A[st, j] != 0.0:
-                assert table[st, slot[j]] == 0.0 and slot[j] != slot[st]  # rows do not clash
+                assert table[st, slot[j]] == 0.0  # two live stages never share a row
                 table[st, slot[j]] = A[st, j]
     return table
 
 
-_LAYOUTS = {"full": dict(_AK=np.ascontiguousarray(A), _SLOT=FULL_SLOT, _EXTENDED=True),
-            "lean": dict(_AK=_row_table(LEAN_SLOT, LEAN_ROWS), _SLOT=LEAN_SLOT, _EXTENDED=False)}
+def _check_rows(slot, ynew_row, keep_row):
+    """Assert that the row layout ``slot`` never overwrites a stage that is still needed.
+
+    Stage ``st`` (``N_STAGES``: f(y_new)) writes row ``slot[st]``; the stage held there
+    before must be read by no later stage (it may be read by ``st`` itself), and, unless
+    ``st`` comes after y_new and the error estimates, must not enter them.  The rows of
+    y_new and of the kept ``Y_12`` must hold, when written, stages read by no later stage
+    and entering neither y_new nor the errors; f(y_new) must spare y_new, stage 12 (the
+    stiffness test) and ``K[0]`` (a rejected step starts again from it).
+    """
+    held = {int(slot[0]): 0}
+    for st in range(1, N_STAGES + 1):
+        r = int(slot[st])
+        if r in held:
+            j = held[r]
+            assert all(A[s2, j] == 0.0 for s2 in range(st + 1, N_STAGES)), (st, j)
+            assert st == N_STAGES or not _USED[j], (st, j)
+        held[r] = st
+        if st == N_STAGES - 1:  # Y_12, then y_new, go to ynew_row while stage 12 is formed
+            assert keep_row == ynew_row and ynew_row != r
+            j = held[ynew_row]
+            assert all(A[s2, j] == 0.0 for s2 in range(st + 1, N_STAGES)) and not _USED[j]
+    assert int(slot[N_STAGES]) not in (0, ynew_row, int(slot[N_STAGES - 1]))
+
+
+_LAYOUTS = {"full": dict(_AK=np.ascontiguousarray(A), _SLOT=FULL_SLOT, _EXTENDED=True,
+                         _KEEP_Y12=False),
+            "lean": dict(_AK=_row_table(LEAN_SLOT, LEAN_ROWS), _SLOT=LEAN_SLOT, _EXTENDED=False,
+                         _KEEP_Y12=True)}
 # a stage's row is free when it is overwritten: checked for the lean layout at import time
-for _j, _last in ((1, 2), (2, 4)):
-    assert not _USED[_j] and all(A[st, _j] == 0.0 for st in range(_last + 1, N_STAGES))
-assert not _USED[3] and not _USED[4]
-# y_new (row LEAN_YNEW_ROW) and f(y_new) take rows of stages that only stage 12 reads
-assert LEAN_SLOT[3] == LEAN_YNEW_ROW and LEAN_SLOT[N_STAGES] == LEAN_SLOT[4] != LEAN_YNEW_ROW
-assert all(LEAN_SLOT[j] != LEAN_YNEW_ROW for j in range(N_STAGES) if j != 3)
+_check_rows(LEAN_SLOT, LEAN_YNEW_ROW, LEAN_YNEW_ROW)
+assert LEAN_ROWS == int(LEAN_SLOT.max()) + 1
 
 #: SciPy's initial step (:func:`_initial_step_py`), inlined into the advance functions.
 _INLINE = dict(inline="always", nogil=True, error_model="numpy")

@@ -24,9 +24,10 @@ RUNNING, FINISHED, TOO_SMALL, STIFF = 0, 1, 2, 3
 #: Stage rows of DOP853 with its dense-output stages (Hairer's 16).
 N_EXT = 16
 #: Stage rows of the lean layout (no output inside a step; ``_dop853.LEAN_SLOT``).
-LEAN_ROWS = 10
+LEAN_ROWS = 9
 #: Row of ``K`` that holds the candidate ``y_new`` in the lean layout (stage 4's row, free
-#: once stage 12 is formed); the integrator passes this row as ``ynew``.
+#: once stage 12 is formed, which on the stiffness test's steps keeps its argument there
+#: until then); the integrator passes this row as ``ynew``.
 LEAN_YNEW_ROW = 3
 
 

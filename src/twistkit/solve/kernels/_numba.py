@@ -220,9 +220,18 @@ def sincos(u):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
-def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
+def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     """Pass 1 on block ``b``: stage state, phases, local terms, cos/sin; block sums into
-    ``bc[b + 1], bs[b + 1]`` (not yet accumulated)."""
+    ``bc[b + 1], bs[b + 1]`` (not yet accumulated).
+
+    Every read of the stage rows ``K`` (and of ``y``) in the block comes before the block's
+    first write to ``out`` or ``keep``: the stage sum is accumulated in ``cw``'s block, and
+    the range of the phases is tested as they are formed, so the libm fallback needs no
+    second read.  Hence ``out`` (and ``keep``) may be rows of ``K`` that this stage reads,
+    which the lean layout uses for stage 12 (``_dop853.LEAN_SLOT``).  ``keep``: a row of
+    length ``n`` that receives the stage's argument ``y + h sum_j a_j K_j``, or any shorter
+    row for none.
+    """
     n = y.shape[0]
     drift = fpar[1]
     b1 = fpar[2]
@@ -234,7 +243,6 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
     ob = out[i0:i1]
     yb = y[i0:i1]
     cb = cw[i0:i1]
-    sb = sw[i0:i1]
     # the q-twisted target ([2 pi q]): theta_i = ((i + 1) 2 pi q) / n generated as the
     # models compute it (the same two roundings), in the loop that uses it
     gen = theta.shape[0] != n
@@ -242,6 +250,7 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
     nf = float(n)
     f0 = float(i0)
     tb = theta[i0:i1] if not gen else theta[0:1]
+    ok = True
     if ns > 0:
         first = True
         for j in range(ns):
@@ -251,46 +260,51 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs):
             kb = K[j, i0:i1]
             if first:
                 for i in range(m):
-                    ob[i] = kb[i] * aj
+                    cb[i] = kb[i] * aj
                 first = False
             else:
                 for i in range(m):
-                    ob[i] += kb[i] * aj
+                    cb[i] += kb[i] * aj
         if first:
             for i in range(m):
-                ob[i] = 0.0
+                cb[i] = 0.0
+        if keep.shape[0] == n:
+            kp = keep[i0:i1]
+            for i in range(m):
+                kp[i] = yb[i] + cb[i] * h
         if gen:
             for i in range(m):
-                v = yb[i] + ob[i] * h
-                cb[i] = (_BASE[i] + f0) * tw / nf + v
+                v = yb[i] + cb[i] * h
+                ph = (_BASE[i] + f0) * tw / nf + v
+                ok &= abs(ph) <= SINCOS_FAST_MAX
+                cb[i] = ph
                 ob[i] = drift - b1 * v - b3 * v * v * v
         else:
             for i in range(m):
-                v = yb[i] + ob[i] * h
-                cb[i] = tb[i] + v
+                v = yb[i] + cb[i] * h
+                ph = tb[i] + v
+                ok &= abs(ph) <= SINCOS_FAST_MAX
+                cb[i] = ph
                 ob[i] = drift - b1 * v - b3 * v * v * v
     elif gen:
         for i in range(m):
             v = yb[i]
-            cb[i] = (_BASE[i] + f0) * tw / nf + v
+            ph = (_BASE[i] + f0) * tw / nf + v
+            ok &= abs(ph) <= SINCOS_FAST_MAX
+            cb[i] = ph
             ob[i] = drift - b1 * v - b3 * v * v * v
     else:
         for i in range(m):
             v = yb[i]
-            cb[i] = tb[i] + v
+            ph = tb[i] + v
+            ok &= abs(ph) <= SINCOS_FAST_MAX
+            cb[i] = ph
             ob[i] = drift - b1 * v - b3 * v * v * v
-    if not _sincos_range(cw, sw, i0, i1):  # huge or non-finite phases: libm
-        for i in range(m):
-            v = yb[i]
-            if ns > 0:
-                acc = 0.0
-                for j in range(ns):
-                    if a[j] != 0.0:
-                        acc += K[j, i0 + i] * a[j]
-                v += acc * h
-            th = (_BASE[i] + f0) * tw / nf if gen else tb[i]
-            cb[i] = th + v
+    if ok:
+        _sincos_range(cw, sw, i0, i1)
+    else:  # huge or non-finite phases: libm (cw's block holds the phases)
         _sincos_libm(cw, sw, i0, i1)
+    sb = sw[i0:i1]
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -521,18 +535,20 @@ def _quadratic_couple(kind, fpar, w, cw, sw, out):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
+def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     """``out = f(y + h sum_{j < ns} a_j K_j)`` for the deviation equation (fused, one core).
 
     ``ns = 0`` evaluates ``f(y)``.  ``bc, bs`` are work rows of length
-    :func:`work_len` ``(n)``.
+    :func:`work_len` ``(n)``.  ``out`` may be a row of ``K`` that the stage reads (see
+    :func:`_pass1_block`); a ``keep`` of length ``n`` receives the stage's argument
+    ``y + h sum_j a_j K_j`` (pass an empty row otherwise).
     """
     kind = ipar[0]
     p = ipar[1]
     n = y.shape[0]
     nb = (n + BLOCK - 1) // BLOCK
     for b in range(nb):
-        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs)
+        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep)
     _accumulate_blocks(bc, bs, nb)
     if kind == RING:
         off = nb + 1
@@ -549,14 +565,14 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs):
+def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     """:func:`stage_rhs` on numba's threads (same arithmetic, bitwise the same result)."""
     kind = ipar[0]
     p = ipar[1]
     n = y.shape[0]
     nb = (n + BLOCK - 1) // BLOCK
     for b in prange(nb):
-        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs)
+        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep)
     _accumulate_blocks(bc, bs, nb)
     nch = (n + RESUM - 1) // RESUM
     if kind == RING:
@@ -588,14 +604,14 @@ def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)``: the right-hand side at one state (one core)."""
     # K: any writable 2-d row; ns: an int64 that is not a compile-time literal
     stage_rhs(ipar, fpar, theta, w, v, out.reshape((1, out.shape[0])), _NO_A, np.int64(0),
-              0.0, out, cw, sw, bc, bs)
+              0.0, out, cw, sw, bc, bs, out[:0])
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into_par(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)`` on numba's threads (:func:`stage_rhs_par`)."""
     stage_rhs_par(ipar, fpar, theta, w, v, out.reshape((1, out.shape[0])), _NO_A,
-                  np.int64(0), 0.0, out, cw, sw, bc, bs)
+                  np.int64(0), 0.0, out, cw, sw, bc, bs, out[:0])
 
 
 # ---------------------------------------------------------------- continuum (FFT path)

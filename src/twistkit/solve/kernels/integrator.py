@@ -91,6 +91,7 @@ def integrate_spec(
     max_steps: int | None = None,
     parallel: bool | None = None,
     native: bool = True,
+    save_initial: bool = True,
 ) -> Solution:
     """Integrate the problem described by ``spec`` from ``y0`` with the compiled DOP853.
 
@@ -121,6 +122,10 @@ def integrate_spec(
         A serial run uses the ahead-of-time library of :mod:`twistkit.solve.kernels._native`
         when it has been built (same compiled code, bitwise the same results, no numba
         start-up); False keeps numba.
+    save_initial : bool
+        False: ``t_eval[0]`` is only the initial time, not an output time, and the solution
+        holds the states at ``t_eval[1:]`` (a large run that asks for its final state alone
+        then keeps no copy of the initial one: ``8 n`` bytes less).
 
     Returns
     -------
@@ -135,14 +140,18 @@ def integrate_spec(
     if y.shape != (n,):
         raise ValueError(f"y0 has shape {y.shape}, the problem has {n} unknowns")
     t0, t_bound = float(t_eval[0]), float(t_eval[-1])
+    if not save_initial:
+        if len(t_eval) < 2:
+            raise ValueError("save_initial=False needs an output time after t_eval[0]")
+        t_eval = t_eval[1:]
     interior = bool(np.any((t_eval > t0) & (t_eval < t_bound)))
     # stage rows: all 16 when an output falls inside a step (dense output), else the lean
-    # layout's 10 (rows of stages no longer needed are reused)
+    # layout's 9 (rows of stages no longer needed are reused)
     K = np.empty((N_EXT if interior else LEAN_ROWS, n))
     # the candidate state: its own row, or in the lean layout a stage row that is free when
     # it is formed (LEAN_YNEW_ROW; n = 1e7: 80 MB less)
     ynew = np.empty(n) if interior else K[LEAN_YNEW_ROW]
-    yout = np.empty((len(t_eval), n))
+    yout = np.empty((len(t_eval), n))  # (pages are touched only when a row is written)
     nw = work_len(n)
     wargs = (np.empty(n), np.empty(n), np.empty(nw), np.empty(nw))  # cw, sw, bc, bs
     args = spec.args()
@@ -175,7 +184,8 @@ def integrate_spec(
     # The output at t_bound is the state after the last step, bit for bit (the kernel copies
     # y_new there): the kernel is not given it, and it is copied once the work rows are
     # freed, so that its pages are not part of the peak memory (n = 1e7: 80 MB).
-    te_k, yout_k = (t_eval[:-1], yout[:-1]) if len(t_eval) > 1 else (t_eval, yout)
+    split = len(t_eval) > 1 or t_bound > t0  # the last output is copied after the run
+    te_k, yout_k = (t_eval[:-1], yout[:-1]) if split else (t_eval, yout)
     while code not in (FINISHED, TOO_SMALL, STIFF):
         left = limit - int(istate[2])
         if left <= 0:
@@ -184,7 +194,7 @@ def integrate_spec(
                    float(max_step), min(chunk, left), limit, *wargs)
         if progress is not None:
             progress(float(fstate[0]))
-    if code == FINISHED and len(t_eval) > 1:
+    if code == FINISHED and split:
         del K, ynew, wargs  # (used below only for a run that did not finish)
         yout[-1] = y
         istate[0] += 1
@@ -210,7 +220,7 @@ def integrate_spec(
                 from twistkit.solve.kernels._numba import NO_STAGES, stage_rhs
 
                 f = np.empty(n)
-                stage_rhs(*args, y, f.reshape(1, n), NO_STAGES, 0, 0.0, f, *wargs)
+                stage_rhs(*args, y, f.reshape(1, n), NO_STAGES, 0, 0.0, f, *wargs, f[:0])
             finite = bool(np.all(np.isfinite(f)) and np.all(np.isfinite(y)))
             status = Status.SOLVER_FAILED if finite else Status.NONFINITE
             why = "no step size met the tolerances" if finite else (

@@ -56,7 +56,8 @@ class NumbaRHS:
         par = use_parallel(self.n) if self.parallel is None else self.parallel
         # the stage kernel itself (the integrators' signature: nothing more to compile)
         (stage_rhs_par if par else stage_rhs)(*self.spec.args(), v, out.reshape(1, self.n),
-                                              NO_STAGES, 0, 0.0, out, *self.work.args())
+                                              NO_STAGES, 0, 0.0, out, *self.work.args(),
+                                              out[:0])
         return out
 
     def __call__(self, t: float, v: np.ndarray) -> np.ndarray:
