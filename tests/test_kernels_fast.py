@@ -361,3 +361,18 @@ def test_a_stage_may_write_over_rows_it_reads(kappa, parallel):
         fn(*spec.args(), y, S, a, np.int64(4), h, S[j_out], *work(), S[j_keep])
         np.testing.assert_array_equal(S[j_out], ref)
         np.testing.assert_array_equal(S[j_keep], arg)
+
+
+def test_the_unchecked_sincos_is_the_checked_one_in_range():
+    """Pass 1 tests the phases' range as it forms them and then calls the sin/cos without
+    the test: bitwise the tested routine's values (and NumPy's within SINCOS_ULP)."""
+    u = np.random.default_rng(3).uniform(-K.SINCOS_FAST_MAX, K.SINCOS_FAST_MAX, 4099)
+    c1, s1, c2, s2 = u.copy(), np.empty_like(u), u.copy(), np.empty_like(u)
+    assert K._sincos_range(c1, s1, 0, u.size)
+    K._sincos_inrange(c2, s2, 0, u.size)
+    np.testing.assert_array_equal(c1, c2)
+    np.testing.assert_array_equal(s1, s2)
+    assert ulp_diff(c2, np.cos(u)) <= K.SINCOS_ULP and ulp_diff(s2, np.sin(u)) <= K.SINCOS_ULP
+    big = u.copy()
+    big[17] = 2 * K.SINCOS_FAST_MAX
+    assert not K._sincos_range(big, np.empty_like(u), 0, u.size)

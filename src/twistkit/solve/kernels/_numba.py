@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import os
+import types
 
 # The threaded kernels start a parallel region several times per evaluation.  GNU OpenMP's
 # default wait (threads spin some 300000 times between regions) is ruinous when the cores
@@ -149,8 +150,12 @@ _BASE = np.arange(1.0, BLOCK + 1.0)
 SINCOS_ULP = 2
 
 
-@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
-def _sincos_range(cw, sw, i0, i1):
+#: Whether the sin/cos loop tests the range (a compile-time constant, bound per compiled
+#: copy by :func:`_bind_check`).
+_CHECK = True
+
+
+def _sincos_py(cw, sw, i0, i1):
     """``cw[i], sw[i] = cos(cw[i]), sin(cw[i])`` for ``i0 <= i < i1``; False if out of range.
 
     fdlibm's ``__ieee754_rem_pio2`` medium-size reduction ``r = u - k pi/2`` with ``pi/2`` in
@@ -160,16 +165,19 @@ def _sincos_range(cw, sw, i0, i1):
     quadrant ``k mod 4`` applied by selects, no branches: LLVM vectorises the loop (AVX-512
     or AVX2 with FMA on x86-64).  The result differs from NumPy by at most
     :data:`SINCOS_ULP` units in the last place (tested).  Valid for
-    ``|u| <= SINCOS_FAST_MAX``: returns False (and leaves garbage) if an entry is larger or
-    not finite, and the caller recomputes the range with libm.
+    ``|u| <= SINCOS_FAST_MAX``: :func:`_sincos_range` returns False (and leaves garbage) if
+    an entry is larger or not finite, and the caller recomputes the range with libm;
+    :func:`_sincos_inrange` is for a range already checked (pass 1 checks the phases as it
+    forms them), and does not test.
     """
     ok = True
     cb = cw[i0:i1]  # slices: indices from 0 need no wrap-around test, the loop vectorises
     sb = sw[i0:i1]
     for i in range(cb.shape[0]):
         x = cb[i]
-        inr = abs(x) <= SINCOS_FAST_MAX
-        ok &= inr
+        if _CHECK:
+            inr = abs(x) <= SINCOS_FAST_MAX
+            ok &= inr
         k = np.floor(x * _TWO_OVER_PI + 0.5)
         r = (((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3) - k * _PIO2_3T
         z = r * r
@@ -178,13 +186,33 @@ def _sincos_range(cw, sw, i0, i1):
         w = 1.0 - hz
         cr = w + (((1.0 - w) - hz)
                   + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
-        ki = np.int64(k) if inr else np.int64(0)
+        if _CHECK:
+            ki = np.int64(k) if inr else np.int64(0)
+        else:
+            ki = np.int64(k)
         odd = (ki & 1) != 0
         a = cr if odd else sr
         b = sr if odd else cr
         sb[i] = -a if (ki & 2) != 0 else a
         cb[i] = -b if ((ki + 1) & 2) != 0 else b
     return ok
+
+
+def _bind_check(check):
+    """A compiled copy of :func:`_sincos_py` with ``_CHECK = check`` (the other globals as
+    they are; numba freezes them at compile time)."""
+    g = dict(_sincos_py.__globals__)
+    g["_CHECK"] = check
+    fn = types.FunctionType(_sincos_py.__code__, g, "_sincos_range" if check
+                            else "_sincos_inrange")
+    fn.__doc__ = _sincos_py.__doc__
+    fn.__qualname__ = fn.__name__
+    fn.__module__ = __name__
+    return njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)(fn)
+
+
+_sincos_range = _bind_check(True)
+_sincos_inrange = _bind_check(False)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -301,7 +329,7 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
             cb[i] = ph
             ob[i] = drift - b1 * v - b3 * v * v * v
     if ok:
-        _sincos_range(cw, sw, i0, i1)
+        _sincos_inrange(cw, sw, i0, i1)
     else:  # huge or non-finite phases: libm (cw's block holds the phases)
         _sincos_libm(cw, sw, i0, i1)
     sb = sw[i0:i1]
