@@ -5,11 +5,12 @@ contract.
 (so progress is reported and Ctrl-C is honoured between chunks); the compiled code releases
 the GIL, so several runs proceed in parallel on threads (:mod:`twistkit.experiments.ensemble`).
 
-Memory: the state, 10 stage rows holding the candidate state too (16 and a candidate row when
+Memory: the state, 9 stage rows holding the candidate state too (16 and a candidate row when
 an output time falls strictly inside a step and the dense output is needed:
 :data:`~twistkit.solve.kernels._dop853.LEAN_SLOT` says which rows the lean layout reuses), two
 cos/sin rows and the requested outputs, the one at the final time written once the work rows
-are freed; nothing of size ``n`` is allocated per step.
+are freed (``save_initial=False`` asks for none at the initial time); nothing of size ``n``
+is allocated per step.
 """
 
 from __future__ import annotations
