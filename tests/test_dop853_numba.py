@@ -202,3 +202,22 @@ def test_save_initial_false_keeps_the_later_outputs_only():
         assert 9 + 2 + outputs + small <= peaks[keep] < 9 + 2 + outputs + small + 0.05, peaks
     with pytest.raises(ValueError, match="save_initial"):
         integrate_spec(spec, y0, np.array([0.0]), save_initial=False)
+
+
+def test_stiffness_steps_keep_y12_alike_on_the_threads():
+    """The threaded lean integrator keeps ``Y_12`` on the stiffness test's steps as the
+    serial one does: a run stopped by the test stops at the same step on both, and a run
+    that passes the test's steps (every 1000th) ends in bitwise the same state."""
+    for b1, n, t_end, status in ((1e12, 60, 10.0, Status.STIFF),
+                                 (0.3, 30, 3e4, Status.SUCCESS)):
+        prob = ModelSpec("km", "ring").build(Params(n=n, q=1, kappa=0.4, b1=b1, b3=0.5))
+        spec = prob.kernel_spec()
+        y0 = prob.initial_deviation(0)
+        te = np.array([0.0, t_end])
+        ser = integrate_spec(spec, y0, te, 1e-10, 1e-12, native=False, parallel=False)
+        par = integrate_spec(spec, y0, te, 1e-10, 1e-12, parallel=True)
+        assert ser.status is status and par.status is status
+        assert par.extra["parallel"] is True
+        assert (par.nsteps, par.nfev, par.message) == (ser.nsteps, ser.nfev, ser.message)
+        assert ser.nsteps > 1000  # the stiffness test ran
+        np.testing.assert_array_equal(par.y, ser.y)
