@@ -55,7 +55,8 @@ def test_auto_batch_is_derived_from_the_timed_point(monkeypatch, point_s, points
     assert choice.point_s == pytest.approx(point_s)
     left = points - choice.timed
     if point_s * left < 2 * STARTUP_S:
-        assert choice.in_process and not rest and len(clock.done) == points
+        # the rest runs in this process too, by the caller (run_sweep, on threads)
+        assert choice.in_process and len(clock.done) == choice.timed and len(rest) == left
     else:
         assert not choice.in_process and len(rest) == left and choice.timed >= 1
         share = math.ceil(left / (4 * workers))
@@ -94,6 +95,7 @@ def test_auto_results_equal_batch_one_in_process_and_on_dask(tmp_path, monkeypat
     ref = _sweep(tmp_path, "one", batch=1, processes=False, workers=2)
     here = _sweep(tmp_path, "auto-here", processes=False, workers=2)
     assert here.stats["in_process"] == len(GRID["b1"])  # a tiny sweep: no cluster
+    assert here.stats["in_process_threads"] == 2  # the two workers' share, as threads here
     # force the cluster (starting it "costs nothing") and batches of several points
     monkeypatch.setattr(sweep_run, "STARTUP_S", 0.0)
     monkeypatch.setattr(sweep_run, "AUTO_TASK_S", 1e3)

@@ -9,7 +9,8 @@ free cores is 2.  Besides the configurable sweep, two fixed cases show both ends
   states), where two workers should approach twice the throughput of one;
 * ``short``: points of 0.05 s or less (``n = 200``, ``t_end = 100``), where the default
   ``batch="auto"`` batches the points, or runs them all in this process when the workers
-  would cost more to start than they save, so two workers are never slower than one.
+  would cost more to start than they save, on as many threads as there would have been
+  workers (:func:`twistkit.experiments.sweep.run.in_process_threads`).
 """
 
 from __future__ import annotations

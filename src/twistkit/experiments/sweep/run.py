@@ -46,7 +46,7 @@ from twistkit.progress import Progress
 from twistkit.solve.solution import Status
 
 __all__ = ["SweepResult", "run_sweep", "run_batch", "auto_execution", "point_cost",
-           "AutoChoice", "AUTO_TASK_S", "STARTUP_S"]
+           "in_process_threads", "AutoChoice", "AUTO_TASK_S", "STARTUP_S"]
 
 #: Work per task of an automatic batch (seconds): enough to make the per-task costs of
 #: Dask and of the client's writes small, little enough to keep the workers balanced.
@@ -70,10 +70,12 @@ class SweepResult:
     dataset : xarray.Dataset
         The assembled dataset (dimensions: the swept names).
     stats : dict
-        ``points, computed, batch, in_process, point_s, reused, failed, failed_now,
-        converged, path, dataset, config_hash, wall_s`` (``batch``: points per task;
-        ``in_process``: points computed in this process, see :func:`auto_execution`;
-        ``point_s``: its timing of a point, ``None`` for an integer batch).
+        ``points, computed, batch, in_process, in_process_threads, point_s, reused, failed,
+        failed_now, converged, path, dataset, config_hash, wall_s`` (``batch``: points per
+        task; ``in_process``: points computed in this process, see :func:`auto_execution`;
+        ``in_process_threads``: the threads that ran the points after the timed ones there
+        (:func:`in_process_threads`; 0 if none did); ``point_s``: its timing of a point,
+        ``None`` for an integer batch).
 
     Examples
     --------
@@ -148,7 +150,8 @@ class AutoChoice:
     timed : int
         Points computed in this process to time them.
     in_process : bool
-        The remaining points run in this process too (no cluster is started).
+        The remaining points run in this process too (no cluster is started), on
+        :func:`in_process_threads` threads.
     """
 
     batch: int
@@ -169,20 +172,21 @@ def auto_execution(
     records it) and timed, and a second one if the first took three times its estimate
     (``cost(index)``: the first call of a process loads the compiled kernels).  If the
     remaining work ``point_s * len(rest)`` is below ``2 * STARTUP_S`` -- what the worker
-    processes would cost to start -- the rest also runs here.  Otherwise the batch is
+    processes would cost to start -- the rest also runs here (``in_process``; the caller
+    runs it, :func:`run_sweep` on :func:`in_process_threads` threads).  Otherwise the batch is
     ``AUTO_TASK_S / point_s`` points (at least 1), at most a quarter of each worker's share
     (so the workers stay balanced).  Points estimated above ``PROBE_MAX_S`` and sweeps on an
     existing cluster (``execution.scheduler``) are not timed here.
 
-    Returns the choice and the points left for the cluster.
+    Returns the choice and the points left (for the cluster, or for this process).
 
     Examples
     --------
     >>> done = []
     >>> choice, rest = auto_execution(range(10), done.append, lambda i: 0.01,
     ...                               Execution(workers=2))
-    >>> choice.in_process, len(done) + len(rest)
-    (True, 10)
+    >>> choice.in_process, len(done), len(rest)
+    (True, 1, 9)
     >>> choice, rest = auto_execution(range(40), done.append, lambda i: 5.0, Execution())
     >>> choice.batch, choice.timed, len(rest)
     (1, 0, 40)
@@ -201,13 +205,33 @@ def auto_execution(
             run_here(rest.pop(0))
             point_s, timed = min(point_s, time.perf_counter() - t0), 2
         if point_s * len(rest) < 2 * STARTUP_S:
-            for i in rest:
-                run_here(i)
-            return AutoChoice(1, point_s, timed, True), []
+            return AutoChoice(1, point_s, timed, True), rest
     workers = execution.workers or default_workers()
     share = math.ceil(len(rest) / (4 * workers))
     batch = max(1, min(int(AUTO_TASK_S / max(point_s, 1e-6)), share))
     return AutoChoice(batch, point_s, timed, False), rest
+
+
+def in_process_threads(execution: Execution, sizes: Sequence[int]) -> int:
+    """Threads for the points that a sweep runs in this process (``batch="auto"``).
+
+    The embedded cluster would have had ``execution.workers`` single-threaded workers
+    (default: one per core); the points share as many threads here, as the members of
+    :func:`~twistkit.experiments.ensemble.steady_ensemble` (the compiled integrator releases
+    the GIL).  Points large enough for the threaded kernels
+    (:func:`twistkit.solve.kernels.use_parallel`, ``sizes`` their numbers of unknowns) keep
+    one thread: their kernels already use the cores.
+
+    Examples
+    --------
+    >>> in_process_threads(Execution(workers=2), [200, 200])
+    2
+    """
+    from twistkit.solve.kernels import use_parallel
+
+    if any(use_parallel(int(n)) for n in sizes):
+        return 1
+    return max(1, int(execution.workers or default_workers()))
 
 
 def run_sweep(
@@ -277,6 +301,7 @@ def run_sweep(
     failed = 0
     done = 0
     choice = None
+    threads_here = 0
     if todo:
         progress = execution.progress
         bar = Progress(len(todo), desc="sweep",
@@ -307,7 +332,17 @@ def run_sweep(
                 batch = choice.batch
             else:
                 rest, batch = list(todo), int(execution.batch)
-            if rest:
+            if rest and choice is not None and choice.in_process:
+                threads_here = in_process_threads(
+                    execution, [plan.models[i].size(plan.params[i]) for i in rest])
+                step = 8 * threads_here  # records (and the progress bar) every few points
+                for j in range(0, len(rest), step):
+                    b = rest[j:j + step]
+                    record(run_batch(b, [plan.params[i] for i in b],
+                                     [plan.settings[i] for i in b],
+                                     [plan.options[i] for i in b],
+                                     [plan.models[i] for i in b], save_final, threads_here))
+            elif rest:
                 _run_on_dask(plan, rest, batch, execution, save_final, record)
         finally:
             bar.close()
@@ -319,6 +354,7 @@ def run_sweep(
         batch=(choice.batch if choice is not None else execution.batch) if todo else None,
         in_process=(0 if choice is None else
                     len(todo) if choice.in_process else choice.timed),
+        in_process_threads=threads_here,
         point_s=None if choice is None else round(choice.point_s, 4),
         reused=reused,
         failed=sum(1 for r in records.values() if r["status"] != Status.SUCCESS),
