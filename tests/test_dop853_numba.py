@@ -158,7 +158,8 @@ def test_the_lean_layout_is_checked_and_has_nine_rows():
     from twistkit.solve.kernels import _dop853 as D
 
     assert D.LEAN_ROWS == 9 and D.LEAN_SLOT.max() == 8
-    D._check_rows(D.LEAN_SLOT, D.LEAN_YNEW_ROW, D.LEAN_YNEW_ROW)
+    D._check_rows(D.LEAN_SLOT, D.LEAN_YNEW_ROW)
+    # (zero-based stage, row); the comments name the stages one-based
     for stage, row in ((11, 0),   # stage 12 over K[0], which y_new and the error read
                        (11, 3),   # over the row that keeps Y_12
                        (10, 4),   # stage 11 over stage 5, which stage 12 reads
@@ -167,7 +168,7 @@ def test_the_lean_layout_is_checked_and_has_nine_rows():
         bad = D.LEAN_SLOT.copy()
         bad[stage] = row
         with pytest.raises(AssertionError):
-            D._check_rows(bad, D.LEAN_YNEW_ROW, D.LEAN_YNEW_ROW)
+            D._check_rows(bad, D.LEAN_YNEW_ROW)
 
 
 def test_save_initial_false_keeps_the_later_outputs_only():

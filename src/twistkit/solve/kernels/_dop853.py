@@ -200,9 +200,9 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
                 row = K[_SLOT[s]]
                 keep = row[:0]
                 if _KEEP_Y12 and stiff_due and s == N_STAGES - 1:
-                    # the lean layout writes stage 12 over stage 5's row, which it reads:
-                    # its argument Y_12 goes to stage 4's row (read by stage 12 alone, and
-                    # y_new's row below) for the stiffness test
+                    # the lean layout writes the 12th stage over the 5th one's row, which it
+                    # reads: its argument Y_12 goes to the 4th one's row (read by the 12th
+                    # alone; y_new's row below) for the stiffness test
                     keep = K[LEAN_YNEW_ROW]
                 _stage(ipar, fpar, theta, w, y, K, _AK[s], nrows, h, row, cw, sw, bc, bs, keep)
             if stiff_due:
@@ -489,15 +489,16 @@ def _row_table(slot, rows):
     return table
 
 
-def _check_rows(slot, ynew_row, keep_row):
+def _check_rows(slot, ynew_row):
     """Assert that the row layout ``slot`` never overwrites a stage that is still needed.
 
-    Stage ``st`` (``N_STAGES``: f(y_new)) writes row ``slot[st]``; the stage held there
-    before must be read by no later stage (it may be read by ``st`` itself), and, unless
-    ``st`` comes after y_new and the error estimates, must not enter them.  The rows of
-    y_new and of the kept ``Y_12`` must hold, when written, stages read by no later stage
-    and entering neither y_new nor the errors; f(y_new) must spare y_new, stage 12 (the
-    stiffness test) and ``K[0]`` (a rejected step starts again from it).
+    Stages are zero-based here.  Stage ``st`` (``N_STAGES``: f(y_new)) writes row
+    ``slot[st]``; the stage held there before must be read by no later stage (it may be
+    read by ``st`` itself), and, unless ``st`` comes after y_new and the error estimates,
+    must not enter them.  Row ``ynew_row``, which receives ``Y_12`` while stage 11 is
+    formed and y_new after it, must then hold a stage read by no later stage and entering
+    neither y_new nor the errors; f(y_new) must spare y_new, stage 11 (the stiffness test)
+    and ``K[0]`` (a rejected step starts again from it).
     """
     held = {int(slot[0]): 0}
     for st in range(1, N_STAGES + 1):
@@ -508,7 +509,7 @@ def _check_rows(slot, ynew_row, keep_row):
             assert st == N_STAGES or not _USED[j], (st, j)
         held[r] = st
         if st == N_STAGES - 1:  # Y_12, then y_new, go to ynew_row while stage 12 is formed
-            assert keep_row == ynew_row and ynew_row != r
+            assert ynew_row != r
             j = held[ynew_row]
             assert all(A[s2, j] == 0.0 for s2 in range(st + 1, N_STAGES)) and not _USED[j]
     assert int(slot[N_STAGES]) not in (0, ynew_row, int(slot[N_STAGES - 1]))
@@ -519,7 +520,7 @@ _LAYOUTS = {"full": dict(_AK=np.ascontiguousarray(A), _SLOT=FULL_SLOT, _EXTENDED
             "lean": dict(_AK=_row_table(LEAN_SLOT, LEAN_ROWS), _SLOT=LEAN_SLOT, _EXTENDED=False,
                          _KEEP_Y12=True)}
 # a stage's row is free when it is overwritten: checked for the lean layout at import time
-_check_rows(LEAN_SLOT, LEAN_YNEW_ROW, LEAN_YNEW_ROW)
+_check_rows(LEAN_SLOT, LEAN_YNEW_ROW)
 assert LEAN_ROWS == int(LEAN_SLOT.max()) + 1
 
 #: SciPy's initial step (:func:`_initial_step_py`), inlined into the advance functions.
