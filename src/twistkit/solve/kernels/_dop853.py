@@ -15,7 +15,7 @@ only arrays of size ``n`` are the state, the candidate state, the stage rows ``K
 two cos/sin work rows.  ``y_new`` and both error estimates are formed in one pass over the
 stages (:func:`_combine_py`).
 
-One source, four compiled entry points (:func:`_specialise` binds the right-hand side, the
+One source, four compiled entry points (:func:`specialise` binds the right-hand side, the
 vector operations and the row layout): :data:`advance` (16 stage rows: dense output),
 :data:`advance_lean` (9 rows, :data:`LEAN_SLOT`: outputs only at step ends) and their
 threaded twins :data:`advance_par`, :data:`advance_lean_par`.  Each is compiled and cached
@@ -26,7 +26,6 @@ only when a run needs it; the serial two also go into the ahead-of-time library 
 from __future__ import annotations
 
 import math
-import types
 from typing import Any
 
 import numpy as np
@@ -34,7 +33,7 @@ from numba import njit, prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from twistkit.solve.kernels._cache import drop_stale_indexes
-from twistkit.solve.kernels._numba import stage_rhs, stage_rhs_par
+from twistkit.solve.kernels._numba import specialise, stage_rhs, stage_rhs_par
 
 # the integrators are compiled with _numba's right-hand side inlined (and _layout's
 # constants): a cache older than either file is stale
@@ -77,7 +76,7 @@ STIFF_HLAMB = 6.1
 STIFF_COUNT, NONSTIFF_COUNT = 15, 6
 
 # The right-hand side and the per-step vector operations of _initial_step_py / _advance_py,
-# bound per entry point by _specialise (see the end of the module).
+# bound per entry point by specialise (see the end of the module).
 _stage: Any = None
 _combine: Any = None
 _combine_one: Any = None
@@ -136,7 +135,7 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
     The right-hand side ``_stage`` (:func:`~twistkit.solve.kernels._numba.stage_rhs` or its
     threaded twin) and the per-step vector operations ``_combine``, ``_accept``, ``_finite``
     (:func:`combine`, :func:`accept`, :func:`finite` or their threaded twins) are globals
-    that :func:`_specialise` binds: :func:`advance` runs on one core, :func:`advance_par`
+    that :func:`specialise` binds: :func:`advance` runs on one core, :func:`advance_par`
     on numba's threads, and each is compiled (and cached) only when a run needs it.
 
     ``K[0]`` holds ``f(t, y)`` on exit (FSAL) and on entry, except on the first call
@@ -447,21 +446,6 @@ def finite_par(x):
 
 
 # ------------------------------------------------ entry points: one core or numba's threads
-def _specialise(fn, name, **bound):
-    """A copy of the plain function ``fn`` named ``name`` whose globals ``bound`` are fixed.
-
-    Each copy is its own numba dispatcher with its own cache file (named after
-    ``__qualname__``), so a serial run never compiles or loads the threaded code.
-    """
-    glob = dict(fn.__globals__)
-    glob.update(bound)
-    f = types.FunctionType(fn.__code__, glob, name, fn.__defaults__, fn.__closure__)
-    f.__qualname__ = name
-    f.__module__ = fn.__module__
-    f.__doc__ = fn.__doc__
-    return f
-
-
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 #: Row layouts of the stages ``K``.  ``full``: stage j in row j, 16 rows with the three
@@ -525,24 +509,24 @@ assert LEAN_ROWS == int(LEAN_SLOT.max()) + 1
 
 #: SciPy's initial step (:func:`_initial_step_py`), inlined into the advance functions.
 _INLINE = dict(inline="always", nogil=True, error_model="numpy")
-_first_serial = njit(**_INLINE)(_specialise(_initial_step_py, "initial_step", _stage=stage_rhs))
-_first_threaded = njit(**_INLINE)(_specialise(_initial_step_py, "initial_step_par",
+_first_serial = njit(**_INLINE)(specialise(_initial_step_py, "initial_step", _stage=stage_rhs))
+_first_threaded = njit(**_INLINE)(specialise(_initial_step_py, "initial_step_par",
                                               _stage=stage_rhs_par))
 
 _ENTRY: dict[str, Any] = {}
 for _name, _lay in _LAYOUTS.items():
-    _one = njit(**_JIT)(_specialise(_combine_one_py, f"combine_one_{_name}", _SLOT=_lay["_SLOT"]))
+    _one = njit(**_JIT)(specialise(_combine_one_py, f"combine_one_{_name}", _SLOT=_lay["_SLOT"]))
     _ser = dict(_stage=stage_rhs, _accept=accept, _finite=finite, _first_step=_first_serial,
-                _combine=njit(**_JIT)(_specialise(_combine_py, f"combine_{_name}",
+                _combine=njit(**_JIT)(specialise(_combine_py, f"combine_{_name}",
                                                   _combine_one=_one)))
     _thr = dict(_stage=stage_rhs_par, _accept=accept_par, _finite=finite_par,
                 _first_step=_first_threaded,
-                _combine=njit(parallel=True, **_JIT)(_specialise(
+                _combine=njit(parallel=True, **_JIT)(specialise(
                     _combine_par_py, f"combine_{_name}_par", _combine_one=_one)))
     _sfx = "" if _name == "full" else "_lean"
-    _ENTRY["advance" + _sfx] = njit(**_JIT)(_specialise(_advance_py, "advance" + _sfx,
+    _ENTRY["advance" + _sfx] = njit(**_JIT)(specialise(_advance_py, "advance" + _sfx,
                                                          **_ser, **_lay))
-    _ENTRY["advance" + _sfx + "_par"] = njit(**_JIT)(_specialise(
+    _ENTRY["advance" + _sfx + "_par"] = njit(**_JIT)(specialise(
         _advance_py, "advance" + _sfx + "_par", **_thr, **_lay))
 
 #: Up to ``max_steps`` accepted steps (:func:`_advance_py`): full layout (dense output

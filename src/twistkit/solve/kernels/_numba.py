@@ -198,16 +198,34 @@ def _sincos_py(cw, sw, i0, i1):
     return ok
 
 
+def specialise(fn, name, **bound):
+    """A copy of the plain function ``fn`` named ``name`` whose globals ``bound`` are fixed.
+
+    Each copy is its own numba dispatcher with its own cache file (named after
+    ``__qualname__``); numba freezes the bound globals at compile time.  Here it makes the
+    checked and unchecked sin/cos; :mod:`~twistkit.solve.kernels._dop853` makes its serial,
+    threaded, full and lean integrators with it, so a serial run never compiles or loads
+    the threaded code.
+
+    Examples
+    --------
+    >>> def f():
+    ...     return K
+    >>> specialise(f, "f_two", K=2)(), specialise(f, "f_two", K=2).__qualname__
+    (2, 'f_two')
+    """
+    glob = dict(fn.__globals__)
+    glob.update(bound)
+    f = types.FunctionType(fn.__code__, glob, name, fn.__defaults__, fn.__closure__)
+    f.__qualname__ = name
+    f.__module__ = fn.__module__
+    f.__doc__ = fn.__doc__
+    return f
+
+
 def _bind_check(check):
-    """A compiled copy of :func:`_sincos_py` with ``_CHECK = check`` (the other globals as
-    they are; numba freezes them at compile time)."""
-    g = dict(_sincos_py.__globals__)
-    g["_CHECK"] = check
-    fn = types.FunctionType(_sincos_py.__code__, g, "_sincos_range" if check
-                            else "_sincos_inrange")
-    fn.__doc__ = _sincos_py.__doc__
-    fn.__qualname__ = fn.__name__
-    fn.__module__ = __name__
+    """A compiled copy of :func:`_sincos_py` with ``_CHECK = check`` (:func:`specialise`)."""
+    fn = specialise(_sincos_py, "_sincos_range" if check else "_sincos_inrange", _CHECK=check)
     return njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)(fn)
 
 
