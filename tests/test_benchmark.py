@@ -122,3 +122,53 @@ def test_hard_case_short_run_agrees_with_the_baseline():
     assert h["cli_wall_s"] > 0 and h["baseline_nfev"] > 0
     # the ratio is of the two (rounded) times measured in this run
     assert h["ratio_warm"] == pytest.approx(h["baseline_s"] / h["warm_s"], rel=0.05)
+
+
+def test_bandwidth_kernels_do_the_accesses_they_time():
+    from twistkit.bench import bandwidth as bw
+
+    rows = [np.arange(1000.0) * (k + 1) for k in range(4)]
+    assert bw._read4(*rows) == pytest.approx(sum(float(r.sum()) for r in rows), rel=1e-14)
+    assert bw._read4_par(*rows, 2) == pytest.approx(bw._read4(*rows), rel=1e-14)
+    a = np.zeros(1001)
+    bw._write_par(a, 3.0, 2)
+    assert np.all(a == 3.0)
+    bw._update_par(a, 2)
+    bw._update(a)
+    assert np.all(a == 5.0)
+    res = bw.bandwidth(50_000, threads=2, repeats=1)
+    assert res["n"] == 50_000 and res["threads"] >= 1
+    assert all(res[k] > 0 for k in ("read", "write", "update"))
+
+
+def test_ring_floor_is_the_traffic_over_the_bandwidths():
+    from twistkit.bench.bandwidth import RING_TRAFFIC, ring_floor_ns
+
+    # 56 B at 14 GB/s + 24 B at 6 GB/s + 8 B at 4 GB/s = 4 + 4 + 2 ns
+    assert ring_floor_ns({"read": 14.0, "write": 6.0, "update": 4.0}) == pytest.approx(10.0)
+    # twice the bandwidth, half the floor; the traffic counts every row the rhs touches:
+    # y and out, cw, sw in pass 1, and cw, sw at three places and out in pass 2
+    assert ring_floor_ns({"read": 28.0, "write": 12.0, "update": 8.0}) == pytest.approx(5.0)
+    assert sum(RING_TRAFFIC.values()) == 8 * (1 + 3 + 6 + 1)
+
+
+def test_report_shows_the_bandwidth_and_the_floor(tmp_path):
+    from twistkit.bench.benchmark import bench_bandwidth, goals, write_report
+
+    bw = bench_bandwidth(20_000, repeats=1)
+    assert bw["floor_ns_per_osc"]["one_core"] > 0 and bw["floor_ns_per_osc"]["n"] == 20_000
+    rows = bench_rhs((1000,), min_time=0.0)
+    res = _fake_result(rhs=rows, rhs_single_core=[], bandwidth=bw,
+                       rhs_floor_ns_per_osc=bw["floor_ns_per_osc"],
+                       machine={"cpu": "x", "cores": 2, "loadavg": [0.1, 0.1, 0.1],
+                                "python": "3", "numpy": "1", "scipy": "1", "numba": "1"},
+                       paper_run={"paper_run_s": 0.04, "paper_run_nfev": 2639,
+                                  "scipy_dop853_numba_rhs_s": 0.1,
+                                  "scipy_dop853_numpy_rhs_s": 0.2, "baseline_run_s": 0.3,
+                                  "baseline_nfev": 2600, "ratio_vs_baseline": 7.5,
+                                  "max_abs_diff_vs_baseline": 1e-9, "max_deviation": 1e-6},
+                       kuramoto={"available": False, "message": "no"})
+    res["goals"] = goals(res)
+    text = write_report(res)
+    assert "### (i) Memory bandwidth (rows of n = 2e+04)" in text
+    assert f"{bw['floor_ns_per_osc']['one_core']:.2f} ns per oscillator on one core" in text

@@ -11,7 +11,11 @@ Items (each a function returning a JSON-serialisable ``dict``):
 (d) :func:`bench_reproduce` -- ``twistkit reproduce`` wall times (when available and asked for);
 (e) :func:`bench_sweep` -- sweep throughput against workers (when ``twistkit.sweep`` exists);
 (f) :func:`bench_memory` -- peak memory per oscillator of a large ring run (in a subprocess,
-    so the peak RSS is that run's alone).
+    so the peak RSS is that run's alone);
+(g) :func:`bench_hard_case` -- the hard case (sigma = pi/3), warm and as one CLI call;
+(h) :func:`bench_cold_start` -- the first ``twistkit simulate`` with an empty numba cache;
+(i) :func:`bench_bandwidth` -- this machine's memory bandwidth, and the floor it puts under
+    the ring rhs above the caches (:mod:`twistkit.bench.bandwidth`).
 
 Timings are the best of several repeats (the machine may be shared); ratios are measured in
 the same run.  :func:`write_report` writes the Markdown tables and the log-log plot.
@@ -48,6 +52,7 @@ __all__ = [
     "bench_hard_case",
     "best_time",
     "bench_cold_start",
+    "bench_bandwidth",
     "kernel_info",
     "goals",
     "GOALS",
@@ -536,13 +541,35 @@ def kernel_info() -> dict[str, Any]:
     return info
 
 
+# ------------------------------------------------------------------------------- (i)
+def bench_bandwidth(n: int = 10_000_000, repeats: int = 3) -> dict[str, Any]:
+    """Memory bandwidth on one core and on numba's threads, and the ring rhs's floor.
+
+    :func:`twistkit.bench.bandwidth.bandwidth` (read, write and update GB/s of rows of ``n``
+    nodes) and :func:`~twistkit.bench.bandwidth.ring_floor_ns`: the ns per node that the
+    ring rhs's traffic (:data:`~twistkit.bench.bandwidth.RING_TRAFFIC`) takes at those
+    bandwidths.  Measured at the largest ``n`` of item (a), so that it compares with the rhs
+    figure at that ``n`` (above the caches at n = 1e7; at smaller ``n`` the rows may be in
+    the last-level cache, and the floor is that cache's).
+    """
+    import numba
+
+    from twistkit.bench.bandwidth import RING_TRAFFIC, bandwidth, ring_floor_ns
+
+    one = bandwidth(n, threads=1, repeats=repeats)
+    par = bandwidth(n, threads=numba.get_num_threads(), repeats=repeats)
+    return {"n": n, "one_core": one, "threads": par, "traffic_bytes_per_node": RING_TRAFFIC,
+            "floor_ns_per_osc": {"n": n, "one_core": ring_floor_ns(one),
+                                 "threads": ring_floor_ns(par), "thread_count": par["threads"]}}
+
+
 # ------------------------------------------------------------------------------- all
 def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
                    scale_n: int | None = None, scale_t: float | None = None,
                    with_reproduce: bool = False, kuramoto: bool = True,
                    cold_start: bool = True,
                    log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Run items (a)-(h) and summarise issue 14's goals (:func:`goals`).
+    """Run items (a)-(i) and summarise issue 14's goals (:func:`goals`).
 
     ``quick`` keeps the whole run to a few minutes (smaller n, fewer repeats, a smaller
     memory run).  The full run measures the scale goal itself (``n = 1e7, t = 100``).
@@ -569,6 +596,9 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
                                          if r["graph"] == "ring"}
     out["rhs_ns_per_osc_complete_single_core"] = {
         str(r["n"]): r["ns_per_osc"] for r in single if r["graph"] == "complete"}
+    log(f"(i) memory bandwidth at n = {ns[-1]:.0e}, and the floor it puts under the ring rhs")
+    out["bandwidth"] = bench_bandwidth(ns[-1], repeats=2 if quick else 3)
+    out["rhs_floor_ns_per_osc"] = out["bandwidth"]["floor_ns_per_osc"]
     log("(b) the paper's run against NumPy + SciPy")
     paper = bench_paper_run(repeats=2 if quick else 3)
     out["paper_run"] = paper
@@ -715,6 +745,12 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
             lines.append(f"| {g['what']} | {g['sense']} {g['target']:g} | "
                          f"{'not measured' if x is None else f'{x:g}'} | {mark} |")
         lines.append("")
+        fl = res.get("rhs_floor_ns_per_osc")
+        if fl:
+            lines += [f"The ring rhs's floor at n = {fl['n']:.0e}, from its traffic and this "
+                      f"machine's memory bandwidth (item (i)): {fl['one_core']:.2f} ns per "
+                      f"oscillator on one core, {fl['threads']:.2f} ns with "
+                      f"{fl['thread_count']} threads.", ""]
     lines += ["### (a) Right-hand side, ns per oscillator per evaluation", "",
               "| n | ring numpy | ring numba | ring numba, 1 core | complete numpy | "
               "complete numba | complete numba, 1 core |",
@@ -810,6 +846,24 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                              f"{part['t2_s']:.2f} s; ratio {part['ratio']:.2f}.")
     else:
         lines.append(sw.get("message", "not available"))
+    bw = res.get("bandwidth")
+    if bw:
+        tr = bw["traffic_bytes_per_node"]
+        measured = {"one_core": res.get("rhs_ns_per_osc_single_core", {}).get(str(bw["n"])),
+                    "threads": res.get("rhs_ns_per_osc", {}).get(str(bw["n"]))}
+        lines += ["", f"### (i) Memory bandwidth (rows of n = {bw['n']:.0e}) and the ring "
+                  "rhs's floor", "",
+                  f"The ring rhs moves, per node and evaluation, {tr['read']} B read, "
+                  f"{tr['write']} B written and {tr['update']} B updated in place "
+                  "(`twistkit.bench.bandwidth`); the floor is the sum of each over its "
+                  "bandwidth.", "",
+                  "| | threads | read GB/s | write GB/s | update GB/s | floor ns/osc | "
+                  "rhs measured ns/osc |", "|---|---:|---:|---:|---:|---:|---:|"]
+        for key, name in (("one_core", "one core"), ("threads", "default threads")):
+            b = bw[key]
+            lines.append(f"| {name} | {b['threads']} | {b['read']:.1f} | {b['write']:.1f} | "
+                         f"{b['update']:.1f} | {bw['floor_ns_per_osc'][key]:.2f} | "
+                         f"{_num(measured[key], '.2f')} |")
     mem = res["memory"]
     lines += ["", "### (f) Memory and wall time of a large ring run", ""]
     if "nsteps" not in mem:

@@ -21,7 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "throughput (1 against 2 workers, long and short points), (f) peak memory per "
         "oscillator and wall time of a large ring run (n = 1e7, t = 100 unless --quick), (g) "
         "the hard case (sigma = pi/3) warm and as one CLI call against NumPy + SciPy, (h) the "
-        "cold start; then each goal of the performance round with its target and whether it "
+        "cold start, (i) the memory bandwidth and the floor it puts under the ring rhs; then "
+        "each goal of the performance round with its target and whether it "
         "holds.",
     )
     p.add_argument("--quick", action="store_true", help="smaller sizes; about a minute")
