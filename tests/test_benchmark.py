@@ -92,21 +92,28 @@ def test_goals_read_the_figures_and_their_sense():
     assert gb["scale_time"]["met"] is True and gb["scale_memory"]["met"] is False
 
 
-def test_report_and_figure_with_goals(tmp_path):
-    from twistkit.bench.benchmark import goals, write_report
+def _report_result(**over):
+    """A fake result with what :func:`write_report` reads besides the goals."""
+    from twistkit.bench.benchmark import goals
 
-    rows = bench_rhs((1000,), min_time=0.0)
-    res = _fake_result(rhs=rows, rhs_single_core=[dict(r, threads=1) for r in rows
-                                                 if r["backend"] == "numba"],
-                       machine={"cpu": "x", "cores": 2, "loadavg": [0.1, 0.1, 0.1],
+    res = _fake_result(machine={"cpu": "x", "cores": 2, "loadavg": [0.1, 0.1, 0.1],
                                 "python": "3", "numpy": "1", "scipy": "1", "numba": "1"},
                        paper_run={"paper_run_s": 0.04, "paper_run_nfev": 2639,
                                   "scipy_dop853_numba_rhs_s": 0.1,
                                   "scipy_dop853_numpy_rhs_s": 0.2, "baseline_run_s": 0.3,
                                   "baseline_nfev": 2600, "ratio_vs_baseline": 7.5,
                                   "max_abs_diff_vs_baseline": 1e-9, "max_deviation": 1e-6},
-                       kuramoto={"available": False, "message": "no"})
+                       kuramoto={"available": False, "message": "no"}, **over)
     res["goals"] = goals(res)
+    return res
+
+
+def test_report_and_figure_with_goals(tmp_path):
+    from twistkit.bench.benchmark import write_report
+
+    rows = bench_rhs((1000,), min_time=0.0)
+    res = _report_result(rhs=rows, rhs_single_core=[dict(r, threads=1) for r in rows
+                                                   if r["backend"] == "numba"])
     text = write_report(res, tmp_path / "r.md", tmp_path / "r.png")
     assert "### Goals of round two" in text and "| yes |" in text and "**no**" in text
     assert (tmp_path / "r.md").read_text() == text
@@ -153,22 +160,12 @@ def test_ring_floor_is_the_traffic_over_the_bandwidths():
 
 
 def test_report_shows_the_bandwidth_and_the_floor(tmp_path):
-    from twistkit.bench.benchmark import bench_bandwidth, goals, write_report
+    from twistkit.bench.benchmark import bench_bandwidth, write_report
 
     bw = bench_bandwidth(20_000, repeats=1)
     assert bw["floor_ns_per_osc"]["one_core"] > 0 and bw["floor_ns_per_osc"]["n"] == 20_000
-    rows = bench_rhs((1000,), min_time=0.0)
-    res = _fake_result(rhs=rows, rhs_single_core=[], bandwidth=bw,
-                       rhs_floor_ns_per_osc=bw["floor_ns_per_osc"],
-                       machine={"cpu": "x", "cores": 2, "loadavg": [0.1, 0.1, 0.1],
-                                "python": "3", "numpy": "1", "scipy": "1", "numba": "1"},
-                       paper_run={"paper_run_s": 0.04, "paper_run_nfev": 2639,
-                                  "scipy_dop853_numba_rhs_s": 0.1,
-                                  "scipy_dop853_numpy_rhs_s": 0.2, "baseline_run_s": 0.3,
-                                  "baseline_nfev": 2600, "ratio_vs_baseline": 7.5,
-                                  "max_abs_diff_vs_baseline": 1e-9, "max_deviation": 1e-6},
-                       kuramoto={"available": False, "message": "no"})
-    res["goals"] = goals(res)
+    res = _report_result(rhs=bench_rhs((1000,), min_time=0.0), rhs_single_core=[],
+                         bandwidth=bw, rhs_floor_ns_per_osc=bw["floor_ns_per_osc"])
     text = write_report(res)
     assert "### (i) Memory bandwidth (rows of n = 2e+04)" in text
     assert f"{bw['floor_ns_per_osc']['one_core']:.2f} ns per oscillator on one core" in text
