@@ -48,6 +48,26 @@ def test_cli_bad_input():
     assert main(["benchmark", "--scale-t", "-1"]) == 2
 
 
+def test_scale_runs_that_cannot_finish_are_refused_before_anything_runs(monkeypatch, capsys):
+    import twistkit.bench.benchmark as bm
+    from twistkit.params import ParameterError
+
+    bm.check_scale_run(10_000_000, 100.0)  # the benchmark's own run fits
+    # memory: 1e10 oscillators need about a TiB; time: 1e7 x 1e5 at least an hour
+    assert main(["benchmark", "--quick", "--scale-n", "1e10"]) == 2
+    assert "--scale-n" in capsys.readouterr().err
+    assert main(["benchmark", "--scale-n", "1e7", "--scale-t", "1e5"]) == 2
+    err = capsys.readouterr().err
+    assert "--scale-t" in err and "would take at least" in err and len(err.splitlines()) == 1
+
+    def boom(*a, **k):
+        raise AssertionError("the benchmark started before refusing")
+
+    monkeypatch.setattr(bm, "bench_rhs", boom)
+    with pytest.raises(ParameterError, match="scale_t"):
+        bm.run_benchmarks(scale_n=10_000_000, scale_t=1e6)
+
+
 def test_bench_rhs_single_core_records_threads():
     import numba
 

@@ -53,6 +53,7 @@ __all__ = [
     "best_time",
     "bench_cold_start",
     "bench_bandwidth",
+    "check_scale_run",
     "kernel_info",
     "goals",
     "GOALS",
@@ -382,7 +383,48 @@ def best_scale_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return best
 
 
-def bench_memory(n: int = 1_000_000, t_end: float = 10.0, timeout: float = 900) -> dict[str, Any]:
+#: Seconds the scale run's interpreter may take (:func:`bench_memory`).
+SCALE_TIMEOUT_S = 900.0
+#: Peak bytes per oscillator of the scale run (96 B measured since the seventh stop of issue
+#: 14, with a margin) and of its interpreter (numba, NumPy, SciPy loaded: about 150 MB).
+SCALE_BYTES_PER_OSC = 120.0
+SCALE_BASE_BYTES = 3e8
+#: A lower bound on the scale run's cost per oscillator and unit of time, in seconds: at
+#: least one evaluation per unit time (DOP853's stability limit on the twisted state's
+#: spectrum alone allows about three; the paper's run takes 2.7 at rtol 1e-10, the scale
+#: run 8.5) of at least 4 ns per oscillator (6.5-8 measured at n = 1e7).
+SCALE_MIN_S_PER_OSC_TIME = 1.0 * 4e-9
+
+
+def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> None:
+    """Refuse a scale run (item (f)) that cannot fit in memory or finish in ``timeout``.
+
+    Raises :class:`~twistkit.params.ParameterError` (one line: the parameter, its range and
+    why) before anything runs: the memory from :data:`SCALE_BYTES_PER_OSC`, the time from
+    the optimistic :data:`SCALE_MIN_S_PER_OSC_TIME`, so only runs that would certainly be
+    killed are refused.
+
+    Examples
+    --------
+    >>> check_scale_run(10_000_000, 100.0)  # the benchmark's own: fits, about a minute
+    >>> check_scale_run(10_000_000, 1e5)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: scale_t = 100000.0 is too large: ...
+    """
+    from twistkit.params import ParameterError, require_memory
+
+    require_memory("scale_n", n, SCALE_BYTES_PER_OSC * n + SCALE_BASE_BYTES,
+                   "the scale run (f)")
+    least = SCALE_MIN_S_PER_OSC_TIME * n * t_end
+    if least > timeout:
+        raise ParameterError(
+            "scale_t", t_end, f"scale_n * scale_t <= {timeout / SCALE_MIN_S_PER_OSC_TIME:.3g}",
+            f"too large: the scale run at n = {n:g} would take at least {least / 60:.0f} min, "
+            f"over its limit of {timeout / 60:.0f} min")
+
+
+def bench_memory(n: int = 1_000_000, t_end: float = 10.0,
+                 timeout: float = SCALE_TIMEOUT_S) -> dict[str, Any]:
     """:func:`scale_run` in a fresh interpreter, so the peak RSS is that run's."""
     import twistkit
 
@@ -575,6 +617,9 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
     memory run).  The full run measures the scale goal itself (``n = 1e7, t = 100``).
     """
     log = log or (lambda s: None)
+    sn = scale_n or (200_000 if quick else 10_000_000)
+    st = scale_t or (10.0 if quick else 100.0)
+    check_scale_run(sn, st)  # before anything runs
     t_start = time.perf_counter()
     out: dict[str, Any] = {"quick": quick, "machine": machine_info()}
     out["kernels"] = kernel_info()
@@ -636,8 +681,6 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
         out["cold_start"] = bench_cold_start()
     else:
         out["cold_start"] = {"available": False, "message": "skipped (--no-cold-start)"}
-    sn = scale_n or (200_000 if quick else 10_000_000)
-    st = scale_t or (10.0 if quick else 100.0)
     log(f"(f) memory and scale: ring n = {sn:.0e}, t = {st:g}")
     out["memory"] = best_scale_run([bench_memory(sn, st) for _ in range(1 if quick else 2)])
     out["memory_bytes_per_osc"] = out["memory"].get("bytes_per_osc")
