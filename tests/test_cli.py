@@ -53,6 +53,16 @@ def test_cl_model_from_cli(capsys):
     assert json.loads(out)["model"] == "cl"
 
 
+def test_integer_flags_take_exponent_notation(capsys):
+    args = [a if a != "60" else "6e1" for a in SMALL]
+    code, out, err = run_cli(["simulate", *args, "--seed", "1e0", "--json"], capsys)
+    assert code == 0, err
+    rec = json.loads(out)
+    assert rec["params"]["n"] == 60
+    code, _, err = run_cli(["simulate", *SMALL, "--n", "6.25e1"], capsys)
+    assert code == 2 and "--n" in err and "not an integer" in err
+
+
 @pytest.mark.parametrize(
     "args, flag",
     [

@@ -158,3 +158,17 @@ def test_save_from_keeps_t0_and_the_tail_of_the_grid():
 def test_save_from_out_of_range_is_refused(bad):
     with pytest.raises(ParameterError, match="save_from"):
         RunSettings(t_end=1000, save_from=bad)
+
+
+def test_integer_options_take_exponent_notation_that_is_an_integer():
+    from twistkit.params import ParameterError, parse_int
+
+    assert parse_int("1e6", "n", "x") == 1_000_000 and parse_int("2.5e3", "n", "x") == 2500
+    assert parse_int(" 1000 ", "n", "x") == 1000 and parse_int("-3", "seed", "x") == -3
+    assert parse_int(str(2**60 + 1), "n", "x") == 2**60 + 1  # digits stay exact
+    for bad in ("2.5", "1e-3", "inf", "nan", "1e30", "pi", "0x10", ""):
+        with pytest.raises(ParameterError, match="not an integer"):
+            parse_int(bad, "n", "an integer n >= 3")
+    assert Params(n="1e3").n == 1000  # the API and every CLI flag share the parser
+    with pytest.raises(ParameterError, match="n = '1e3.5'|not an integer"):
+        Params(n="1e3.5")

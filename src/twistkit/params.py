@@ -22,6 +22,7 @@ __all__ = [
     "ParameterError",
     "Params",
     "RunSettings",
+    "parse_int",
     "DEFAULT_MAX_STEPS",
     "available_memory",
     "require_memory",
@@ -322,6 +323,36 @@ def parse_number(text: Any, name: str) -> float:
     return parse_expr(text, name)
 
 
+def parse_int(text: Any, name: str, allowed: str) -> int:
+    """An integer given as text: digits (``"1000"``) or exponent notation that is exactly an
+    integer (``"1e6"``, ``"2.5e3"``), as the float options take it.
+
+    Raises :class:`ParameterError` naming ``name`` and ``allowed`` for anything else (a
+    fraction, ``inf``, ``nan``, an exponent form beyond 2**53, where floats skip integers).
+    Range checks are the caller's.
+
+    Examples
+    --------
+    >>> parse_int("1e6", "n", "an integer n >= 3"), parse_int(" 42 ", "seed", "an integer")
+    (1000000, 42)
+    >>> parse_int("2.5", "n", "an integer n >= 3")  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: n = '2.5' is not an integer; allowed: an integer n >= 3
+    """
+    s = str(text).strip()
+    try:
+        return int(s)
+    except ValueError:
+        pass
+    try:
+        x = float(s)
+    except ValueError:
+        raise ParameterError(name, text, allowed, "not an integer") from None
+    if not (math.isfinite(x) and x.is_integer() and abs(x) <= 2.0**53):
+        raise ParameterError(name, text, allowed, "not an integer")
+    return int(x)
+
+
 def _as_int(value: Any, name: str, allowed: str) -> int:
     if isinstance(value, bool):
         raise ParameterError(name, value, allowed, "not an integer")
@@ -330,10 +361,7 @@ def _as_int(value: Any, name: str, allowed: str) -> int:
     if isinstance(value, float) and value.is_integer():
         return int(value)
     if isinstance(value, str):
-        try:
-            return int(value.strip())
-        except ValueError:
-            raise ParameterError(name, value, allowed, "not an integer") from None
+        return parse_int(value, name, allowed)
     try:
         import numpy as np
 

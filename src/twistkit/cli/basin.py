@@ -9,15 +9,11 @@ from pathlib import Path
 
 from twistkit.cli import CliError, output_args
 from twistkit.cli.common import print_json
-from twistkit.params import ParameterError, Params, parse_expr
+from twistkit.params import ParameterError, Params, parse_expr, parse_int
 
 
 def _int(name: str, text: str, minimum: int) -> int:
-    try:
-        val = int(str(text))
-    except ValueError:
-        raise ParameterError(name, text, f"an integer {name} >= {minimum}",
-                             "not an integer") from None
+    val = parse_int(text, name, f"an integer {name} >= {minimum}")
     if val < minimum:
         raise ParameterError(name, text, f"an integer {name} >= {minimum}")
     return val

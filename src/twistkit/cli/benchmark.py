@@ -44,12 +44,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _int_arg(value, name: str, lo: int) -> int | None:
     if value is None:
         return None
-    x = parse_expr(value, name)
-    if not float(x).is_integer() or x < lo:
-        from twistkit.params import ParameterError
+    from twistkit.params import ParameterError, parse_int
 
+    x = parse_int(value, name, f"an integer {name} >= {lo}")
+    if x < lo:
         raise ParameterError(name, value, f"an integer {name} >= {lo}")
-    return int(x)
+    return x
 
 
 def run(args: argparse.Namespace) -> int:

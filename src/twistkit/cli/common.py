@@ -7,7 +7,7 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
-from twistkit.params import ParameterError, Params, RunSettings, parse_expr
+from twistkit.params import ParameterError, Params, RunSettings, parse_expr, parse_int
 
 if TYPE_CHECKING:  # the models load NumPy and SciPy: only when a command runs
     from twistkit.models.spec import ModelSpec
@@ -127,10 +127,7 @@ def perturbation_values(args: argparse.Namespace) -> dict[str, Any]:
         if k in ("omega_spread", "noise", "dt", "delay"):
             values[k] = parse_expr(v, k)
         elif k in ("omega_seed", "control_seed"):
-            try:
-                values[k] = int(str(v))
-            except ValueError:
-                raise ParameterError(k, v, f"an integer {k} >= 0", "not an integer") from None
+            values[k] = parse_int(v, k, f"an integer {k} >= 0")
         else:
             values[k] = v
     return values

@@ -13,7 +13,7 @@ from twistkit.cli.common import (
     params_from_args,
     print_json,
 )
-from twistkit.params import ParameterError, parse_expr
+from twistkit.params import ParameterError, parse_expr, parse_int
 
 #: Option names reported under their CLI flag.
 _RENAME = {"stop": "to"}
@@ -61,10 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _int(name: str, text: str) -> int:
-    try:
-        return int(str(text))
-    except ValueError:
-        raise ParameterError(name, text, f"an integer {name}", "not an integer") from None
+    return parse_int(text, name, f"an integer {name}")
 
 
 def options_from_args(args: argparse.Namespace, start: float):

@@ -14,7 +14,7 @@ from twistkit.cli.common import (
     params_from_args,
     print_json,
 )
-from twistkit.params import ParameterError, parse_expr
+from twistkit.params import ParameterError, parse_expr, parse_int
 from twistkit.progress import Progress
 
 
@@ -50,10 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _int(text: str, name: str, low: int) -> int:
-    try:
-        val = int(str(text).strip())
-    except ValueError:
-        raise ParameterError(name, text, f"an integer >= {low}", "not an integer") from None
+    val = parse_int(text, name, f"an integer >= {low}")
     if val < low:
         raise ParameterError(name, text, f"an integer >= {low}")
     return val

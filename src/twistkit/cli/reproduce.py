@@ -38,9 +38,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _workers(text: str | None) -> int | None:
     if text is None:
         return None
+    from twistkit.params import ParameterError, parse_int
+
     try:
-        w = int(text)
-    except ValueError:
+        w = parse_int(text, "workers", "1 <= workers <= 64")
+    except ParameterError:
         raise CliError(
             f"--workers: {text!r} is not an integer; allowed: 1 <= workers <= 64"
         ) from None

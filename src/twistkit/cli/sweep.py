@@ -16,7 +16,7 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.params import ParameterError, parse_expr
+from twistkit.params import ParameterError, parse_expr, parse_int
 
 if TYPE_CHECKING:  # the experiments load NumPy, SciPy and Dask: only when a command runs
     from twistkit.experiments.cluster import Execution
@@ -82,10 +82,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _int_flag(name: str, text: str | None) -> int | None:
     if text is None:
         return None
-    try:
-        return int(str(text))
-    except ValueError:
-        raise ParameterError(name, text, f"an integer {name} >= 1", "not an integer") from None
+    return parse_int(text, name, f"an integer {name} >= 1")
 
 
 def execution_from_args(args: argparse.Namespace) -> Execution:

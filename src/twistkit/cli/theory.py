@@ -12,7 +12,7 @@ from twistkit.cli.common import (
     perturbation_values,
     print_json,
 )
-from twistkit.params import ParameterError, parse_expr
+from twistkit.params import ParameterError, parse_expr, parse_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,11 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _int(text: str, name: str, allowed: str) -> int:
-    try:
-        value = int(str(text).strip())
-    except ValueError:
-        raise ParameterError(name, text, allowed, "not an integer") from None
-    return value
+    return parse_int(text, name, allowed)
 
 
 def run(args: argparse.Namespace) -> int:
