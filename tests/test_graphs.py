@@ -5,6 +5,7 @@ import pytest
 
 from twistkit.graphs import (
     CompleteCoupling,
+    Coupling,
     DenseCoupling,
     RingCoupling,
     make_graph,
@@ -31,6 +32,8 @@ def test_fast_coupling_matches_dense_paper_matrix(n, kappa):
     g = make_graph("ring", n, kappa)
     w = paper_weights(n, kappa)
     np.testing.assert_array_equal(g.dense(), w)
+    # the band built from the offsets is the generic route (apply to the identity) exactly
+    np.testing.assert_array_equal(Coupling.dense(g), w)
     ref = DenseCoupling(w)
     z = np.exp(1j * rng.uniform(-10, 10, size=(3, n)))
     np.testing.assert_allclose(g.apply(z), ref.apply(z), rtol=0, atol=1e-12)

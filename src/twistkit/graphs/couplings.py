@@ -41,6 +41,7 @@ __all__ = [
     "CIRCULANT",
     "DENSE",
     "Coupling",
+    "circulant_dense",
     "RingCoupling",
     "CompleteCoupling",
     "DenseCoupling",
@@ -180,6 +181,10 @@ class RingCoupling(Coupling):
         out[..., 1:] -= cs[..., : n - 1]
         return out / n
 
+    def dense(self) -> np.ndarray:
+        """The band of ones, built from :meth:`offset_weights` (O(n^2) writes, no products)."""
+        return circulant_dense(self.offset_weights())
+
     def offset_weights(self) -> np.ndarray:
         w = np.zeros(self.n)
         w[: self.p + 1] = 1.0
@@ -298,6 +303,20 @@ class DenseCoupling(Coupling):
         return {**super().describe(), **self.info}
 
 
+def circulant_dense(w: np.ndarray) -> np.ndarray:
+    """The circulant matrix ``W[k, j] = w[(j - k) mod n]`` of the offset weights ``w``
+    (``S_k = (1/n) sum_d w(d) z_{k+d}``, :meth:`Coupling.offset_weights`).
+
+    Examples
+    --------
+    >>> circulant_dense(np.array([1.0, 2.0, 0.0])).tolist()
+    [[1.0, 2.0, 0.0], [0.0, 1.0, 2.0], [2.0, 0.0, 1.0]]
+    """
+    n = w.shape[0]
+    d = (np.arange(n)[None, :] - np.arange(n)[:, None]) % n
+    return w[d]
+
+
 def _real_matmul(w: Any, z: np.ndarray) -> np.ndarray:
     """``sum_j w_kj z_j`` along the last axis of ``z`` with a real (dense or sparse) ``w``.
 
@@ -377,8 +396,7 @@ class WindowCoupling(Coupling):
         return w
 
     def dense(self) -> np.ndarray:
-        d = (np.arange(self.n)[None, :] - np.arange(self.n)[:, None]) % self.n
-        return self.offset_weights()[d]
+        return circulant_dense(self.offset_weights())
 
     def describe(self) -> dict:
         return {**super().describe(), "p": self.p}

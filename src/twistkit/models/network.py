@@ -192,15 +192,20 @@ class KuramotoProblem(TargetFrame):
         if self._dense is None:
             self._dense = self.graph.dense()
         w = self._dense[:k]
-        # cos(u_j - u_k + sigma) = Re(e^{-i(u_k - sigma/2)} e^{i(u_j + sigma/2)}): two real
-        # outer products instead of n^2 cosines (about 3x faster at n = 400)
+        # cos(u_j - u_k + sigma) = Re(e^{-i(u_k - sigma/2)} e^{i(u_j + sigma/2)}): a rank-2
+        # product (one pass over the k x n result) instead of n^2 cosines
         half = np.exp(0.5j * p.sigma)
         zj = np.exp(1j * u) * half  # e^{i(u_j + sigma/2)}
         zk = np.conj(zj[:k]) * half * half  # e^{-i(u_k - sigma/2)}
-        jac = np.multiply.outer(zk.real, zj.real)
-        jac -= np.multiply.outer(zk.imag, zj.imag)
+        left = np.empty((k, 2))
+        left[:, 0] = zk.real
+        left[:, 1] = zk.imag
+        left *= 1.0 / self.n
+        right = np.empty((2, self.n))
+        right[0] = zj.real
+        right[1] = -zj.imag
+        jac = left @ right
         jac *= w
-        jac *= 1.0 / self.n
         diag = (np.arange(k), np.arange(k))
         jac[diag] = 0.0
         jac[diag] = -jac.sum(axis=1) - p.b1 - 3 * p.b3 * v[:k] ** 2
