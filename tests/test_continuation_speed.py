@@ -162,3 +162,25 @@ def test_folded_solve_on_the_symmetric_subspace_equals_the_full_solve():
     v = x[:-1].copy()
     v[3] += 1e-6
     assert periodic_fold(np.append(v, [0.0, p]), rep.n, rep.fold_period(v)) is None
+
+
+@pytest.mark.parametrize("npts", [5, 8, 64, 999, 1000])
+def test_spectral_derivative_by_fft_is_the_matrix(npts):
+    from twistkit.experiments.continuation.jacobian import (
+        spectral_derivative,
+        spectral_derivative_matrix,
+    )
+
+    rng = np.random.default_rng(npts)
+    v = rng.normal(size=npts)
+    ref = spectral_derivative_matrix(npts) @ v
+    got = spectral_derivative(v)
+    assert np.max(np.abs(got - ref)) <= 1e-14 * max(np.max(np.abs(ref)), 1.0) * np.log2(npts)
+    # exact on the trigonometric polynomials below the Nyquist mode, with it dropped
+    x = np.arange(npts) / npts
+    top = (npts - 1) // 2
+    np.testing.assert_allclose(spectral_derivative(np.sin(2 * np.pi * top * x)),
+                               2 * np.pi * top * np.cos(2 * np.pi * top * x),
+                               atol=1e-13 * 2 * np.pi * top * npts, rtol=0)
+    if npts % 2 == 0:
+        assert np.max(np.abs(spectral_derivative(np.cos(np.pi * npts * x)))) < 1e-12

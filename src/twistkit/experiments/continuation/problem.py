@@ -32,7 +32,10 @@ import numpy as np
 
 from twistkit.estimators import leading_term
 from twistkit.experiments.continuation.floquet import bloch_block
-from twistkit.experiments.continuation.jacobian import spectral_derivative_matrix
+from twistkit.experiments.continuation.jacobian import (
+    spectral_derivative,
+    spectral_derivative_matrix,
+)
 from twistkit.params import ParameterError
 
 __all__ = ["RelativeEquilibriumProblem", "model_jacobian", "with_parameter", "check_parameter"]
@@ -201,7 +204,7 @@ class RelativeEquilibriumProblem:
     def residual(self, x: np.ndarray, p: float) -> np.ndarray:
         """``G(x, p)``, shape ``(N + 1,)``."""
         v, c = x[:-1], x[-1]
-        return np.concatenate([self.field(v, p) + c * (self.D @ v), [self.phase_row @ v]])
+        return np.concatenate([self.field(v, p) + c * spectral_derivative(v), [self.phase_row @ v]])
 
     def jacobian(self, x: np.ndarray, p: float, rows: int | None = None
                  ) -> tuple[np.ndarray, np.ndarray]:
@@ -225,7 +228,7 @@ class RelativeEquilibriumProblem:
         gx[:k, :-1] = self.field_jacobian(v, p, rows)
         if abs(c) > SYMMETRIC_C:
             gx[:k, :-1] += c * self.D[:k]
-        gx[:-1, -1] = self.D @ v
+        gx[:-1, -1] = spectral_derivative(v)
         gx[-1, :-1] = self.phase_row
         gp = np.concatenate([self.field_dp(v, p), [0.0]])
         gx.flags.writeable = False
@@ -339,7 +342,7 @@ class RelativeEquilibriumProblem:
         eigenproblem; otherwise :func:`_rightmost` (dense, or ARPACK above ``DENSE_EIG_MAX``).
         """
         v, c = x[:-1], x[-1]
-        dv = self.D @ v
+        dv = spectral_derivative(v)
         period = self._bloch_period(v)
         symmetric = done = False
         if period is not None and abs(c) <= SYMMETRIC_C:
