@@ -27,7 +27,7 @@ from twistkit.experiments.basin import (
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.ensemble import run_member
 from twistkit.experiments.sweep import SweepStoreError
-from twistkit.params import ParameterError
+from twistkit.params import RUNAWAY_S, ParameterError
 from twistkit.theory import finite_n_critical_b1
 from twistkit.viz import basin as viz_basin
 
@@ -237,7 +237,10 @@ CLI = ["basin", "--n", "16", "--kappa", "1/16", "--samples", "8"]
     [(["--samples", "0"], "--samples"), (["--init", "paper", "--spread", "0"], "--spread"),
      (["--init", "sphere"], "--init"), (["--t-max", "0"], "--t-max"),
      (["--samples", "two"], "--samples"), (["--kappa", "1/20"], "--kappa"),
-     (["--grid", "omega=1,2"], "unknown parameter")],
+     (["--grid", "omega=1,2"], "unknown parameter"),
+     # out of all proportion: a TiB of records; days even if every sample settled at once
+     (["--samples", "1e12"], "--samples"), (["--n", "1e7", "--samples", "1e6"], "days"),
+     (["--grid", "spread=0.5,1", "--samples", "1e9"], "--samples")],
 )
 def test_cli_bad_input_exit_2_one_line_no_file(tmp_path, capsys, extra, needle):
     out = tmp_path / "o"
@@ -313,3 +316,20 @@ def test_cli_grid_sigkill_then_rerun_computes_only_missing(tmp_path):
     ref = open_basin_store(store)
     assert [r.samples for r in ref.results] == [300] * 8
     assert all(r.ok for r in ref.results)
+
+
+def test_check_basin_bounds_memory_and_time_from_below():
+    from twistkit.experiments import basin as bs
+
+    bs.check_basin(tk.Params(n=100, kappa=0.4), bs.BasinOptions())  # the defaults
+    big = tk.Params(n=10**7, kappa=0.4)
+    opts = bs.BasinOptions(samples=1000)
+    least = 1000 * 10**7 * opts.t_segment * bs.MIN_S_PER_OSC_TIME  # 2e3 s: allowed
+    assert least < RUNAWAY_S
+    bs.check_basin(big, opts)
+    # the bound scales with samples and n and divides by the workers
+    with pytest.raises(ParameterError, match=r"on 1 worker.*at least 2.3 days"):
+        bs.check_basin(big, opts.replace(samples=100_000))
+    bs.check_basin(big, opts.replace(samples=40_000), workers=4)
+    with pytest.raises(ParameterError, match="kappa"):
+        bs.check_basin(tk.Params(n=10, kappa=0.05), opts)

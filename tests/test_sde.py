@@ -226,3 +226,32 @@ def test_continuum_problem_paths():
     assert np.abs(fast.y - ref.y).max() < 1e-12
     big = solve_sde(tk.ContinuumProblem(p, modes=256), np.zeros(256), o)
     assert big.success and not big.extra["compiled"]  # O(n^2) loop avoided: FFT rhs
+
+
+def test_runs_out_of_all_proportion_are_refused_before_they_start(tmp_path, capsys):
+    import twistkit as tk
+    from twistkit.cli import main
+    from twistkit.experiments.sweep import plan_sweep
+    from twistkit.models.perturbations import Perturbations
+    from twistkit.models.spec import ModelSpec
+    from twistkit.params import RUNAWAY_S, ParameterError
+    from twistkit.solve.sde import MIN_S_PER_STEP_OSC, SDEOptions, check_sde_cost, solve_sde
+
+    check_sde_cost(1000, 1000.0, 0.01)  # 1e5 steps of 1000: well within a day
+    # the bound: steps * n * MIN_S_PER_STEP_OSC against a day, either side of it
+    edge = RUNAWAY_S / MIN_S_PER_STEP_OSC  # steps * n at the limit
+    check_sde_cost(1000, 0.5 * edge / 1000 * 0.01, 0.01)
+    with pytest.raises(ParameterError, match="dt = .* out of proportion"):
+        check_sde_cost(1000, 2.0 * edge / 1000 * 0.01, 0.01)
+    prob = tk.KuramotoProblem(tk.Params(n=1000, kappa=0.4, b1=0.5))
+    with pytest.raises(ParameterError, match="days"):
+        solve_sde(prob, np.zeros(1000), SDEOptions(t_end=1000.0, dt=1e-9, D=1.0))
+    model = ModelSpec(perturbations=Perturbations(noise=1.0, dt=1e-9))
+    with pytest.raises(ParameterError, match="dt"):
+        plan_sweep(tk.Params(n=1000, kappa=0.4), tk.RunSettings(t_end=1000.0),
+                   {"b1": [0.3, 0.4]}, model)
+    out = tmp_path / "run.nc"
+    assert main(["simulate", "--noise", "1", "--dt", "1e-9", "--t-end", "1000",
+                 "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--dt" in err and len(err.strip().splitlines()) == 1 and not out.exists()

@@ -26,6 +26,8 @@ __all__ = [
     "DEFAULT_MAX_STEPS",
     "available_memory",
     "require_memory",
+    "require_time",
+    "RUNAWAY_S",
     "format_bytes",
     "default_omega",
     "parse_expr",
@@ -135,6 +137,32 @@ def require_memory(name: str, value: Any, nbytes: float, what: str) -> None:
         name, value, f"a request that fits in memory ({format_bytes(avail)} available)",
         f"too large: {what} needs about {format_bytes(nbytes)}",
     )
+
+
+#: Seconds above which a run's *lower bound* of time makes it refused before it starts
+#: (:func:`require_time`): a day.  The bounds are optimistic (typically 10 to 100 times below
+#: the real time), so only runs out of all proportion are refused.
+RUNAWAY_S = 86400.0
+
+
+def require_time(name: str, value: Any, least_s: float, what: str, allowed: str) -> None:
+    """Refuse a request whose time is at least ``least_s`` seconds, if that exceeds
+    :data:`RUNAWAY_S`: one :class:`ParameterError` line naming ``name``, ``allowed`` and
+    the bound, before anything runs.
+
+    Examples
+    --------
+    >>> require_time("dt", 0.01, 3600.0, "1e5 steps", "a larger dt")  # an hour: fine
+    >>> require_time("dt", 1e-9, 4e6, "1e12 steps", "a larger dt"
+    ...              )  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: dt = 1e-09 is too small: 1e12 steps would take at least 46.3 days ...
+    """
+    if least_s > RUNAWAY_S:
+        raise ParameterError(name, value, allowed,
+                             f"out of proportion: {what} would take at least "
+                             f"{least_s / 86400:.1f} days (refused above "
+                             f"{RUNAWAY_S / 86400:g} day)")
 
 
 #: Largest phase ``|Omega_D| t`` of a run: the target ``theta + Omega_D t`` and the

@@ -120,8 +120,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.grid:
         if args.scheduler is not None:
             raise CliError("--scheduler applies to --grid runs only")
-        bs._check_ring(params)
-        res = bs.run_basin(params, options, workers=workers or default_workers())
+        nw = workers or default_workers()
+        bs.check_basin(params, options, nw)
+        res = bs.run_basin(params, options, workers=nw)
         summary = res.summary()
         if out is not None:
             if out.exists() and any(out.iterdir()) and not (out / "basin.nc").exists():

@@ -73,12 +73,13 @@ from twistkit.experiments.sweep.store import (
 from twistkit.graphs import ring_radius
 from twistkit.io import provenance, to_json, write_netcdf
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import ParameterError, Params
+from twistkit.params import RUNAWAY_S, ParameterError, Params, require_memory, require_time
 from twistkit.solve.kernels._numba import rhs_into
 from twistkit.solve.kernels.integrator import integrate_spec
 from twistkit.solve.kernels.numba_backend import Workspace
 
 __all__ = [
+    "check_basin",
     "INIT_KINDS",
     "KINDS",
     "GRID_NAMES",
@@ -609,6 +610,45 @@ def _check_ring(params: Params) -> None:
                              f"kappa >= 1/n (at least one neighbour per side; n = {params.n})")
 
 
+#: Bytes a sample's record takes in memory until the result is built (a tuple of nine
+#: Python objects, measured about 0.4 kB) and a thread's rows (state, stages, work rows).
+SAMPLE_BYTES = 500.0
+THREAD_ROWS = 24
+#: A lower bound on the seconds per oscillator and unit of time of one sample: at least one
+#: evaluation per unit time of at least 4 ns per oscillator (the compiled integrator; 6-8 ns
+#: and 2.7-8.5 evaluations per unit time measured in ``twistkit benchmark``).
+MIN_S_PER_OSC_TIME = 4e-9
+
+
+def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None:
+    """Refuse a basin run that cannot fit in memory or whose time is out of all proportion.
+
+    Raises :class:`~twistkit.params.ParameterError` (one line naming ``samples`` or ``n``):
+    a ring without neighbours (``kappa < 1/n``), records of all samples beyond the memory
+    (:data:`SAMPLE_BYTES` each), or a run that would take more than
+    :data:`~twistkit.params.RUNAWAY_S` even if every sample settled after its first segment at
+    :data:`MIN_S_PER_OSC_TIME` (real runs take 10 to 100 times that bound).
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> check_basin(tk.Params(n=100, kappa=0.4), BasinOptions())  # the default: fine
+    >>> check_basin(tk.Params(n=10**7, kappa=0.4), BasinOptions(samples=10**6)
+    ...             )  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: samples = 1000000 is too large: ...
+    """
+    _check_ring(params)
+    w = max(1, int(workers))
+    n, s = int(params.n), int(options.samples)
+    require_memory("samples", s, SAMPLE_BYTES * s + THREAD_ROWS * 8.0 * n * w,
+                   f"the basin run ({s} samples of n = {n})")
+    require_time("samples", s, s * n * options.t_segment * MIN_S_PER_OSC_TIME / w,
+                 f"{s} samples of n = {n} on {w} worker(s), even if each settled after its "
+                 f"first segment (t = {options.t_segment:g}),",
+                 f"samples * n * t_segment / workers <= {RUNAWAY_S / MIN_S_PER_OSC_TIME:.3g}")
+
+
 def run_basin(
     params: Params,
     options: BasinOptions | None = None,
@@ -648,7 +688,7 @@ def run_basin(
     options = options or BasinOptions()
     if isinstance(workers, bool) or int(workers) < 1:
         raise ParameterError("workers", workers, "an integer workers >= 1")
-    _check_ring(params)
+    check_basin(params, options, int(workers))
     idx = list(range(options.samples)) if indices is None else [int(i) for i in indices]
     t0 = time.perf_counter()
     problem, spec = _make_spec(params)
@@ -845,6 +885,8 @@ def run_basin_grid(
     progress = execution.progress if callable(execution.progress) else None
     t_start = time.perf_counter()
     names, values, points, plist, olist = _grid_points(params, options, grid)
+    for pp, oo in zip(plist, olist, strict=True):  # every point, before anything runs
+        check_basin(pp, oo, execution.threads or 1)
     config = {
         "format": STORE_FORMAT,
         "base_params": params.to_dict(),

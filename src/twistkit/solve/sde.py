@@ -38,11 +38,11 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import ParameterError
+from twistkit.params import RUNAWAY_S, ParameterError, require_time
 from twistkit.solve.kernels import O_N2_LIMIT
 from twistkit.solve.solution import Solution, Status
 
-__all__ = ["SCHEMES", "SDEOptions", "solve_sde", "sde_steps", "increments",
+__all__ = ["check_sde_cost", "SCHEMES", "SDEOptions", "solve_sde", "sde_steps", "increments",
            "normals_from_increments", "coarsen_increments"]
 
 #: Implemented schemes (see the module docstring).
@@ -239,6 +239,31 @@ def sde_steps(problem, y0: np.ndarray, h: float, dW: np.ndarray, dZ: np.ndarray,
     return y
 
 
+#: A lower bound on the seconds per step and oscillator: at least one evaluation of the
+#: right-hand side per step (SRA1 takes two) of at least 4 ns per oscillator (measured 6-8 ns
+#: in ``twistkit benchmark``).  :func:`solve_sde` refuses a run whose bound passes
+#: :data:`~twistkit.params.RUNAWAY_S`.
+MIN_S_PER_STEP_OSC = 4e-9
+
+
+def check_sde_cost(n: int, t_end: float, dt: float) -> None:
+    """Refuse ``t_end / dt`` steps of ``n`` unknowns if even :data:`MIN_S_PER_STEP_OSC` per
+    step and unknown makes them take longer than :data:`~twistkit.params.RUNAWAY_S`
+    (:func:`~twistkit.params.require_time`: one line naming ``dt``).
+
+    Examples
+    --------
+    >>> check_sde_cost(1000, 1000.0, 0.01)  # 1e5 steps: fine
+    >>> check_sde_cost(1000, 1000.0, 1e-9)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: dt = 1e-09 is out of proportion: ...
+    """
+    steps = float(t_end) / float(dt)
+    require_time("dt", dt, steps * int(n) * MIN_S_PER_STEP_OSC,
+                 f"{steps:.3g} steps of n = {int(n)}",
+                 f"(t_end / dt) * n <= {RUNAWAY_S / MIN_S_PER_STEP_OSC:.3g}")
+
+
 def solve_sde(problem, y0: np.ndarray, options: SDEOptions, *,
               forcing: np.ndarray | None = None, progress=None) -> Solution:
     """Integrate ``dv = (f(v) + forcing) dt + sqrt(2 D) dW`` with a fixed-step scheme.
@@ -278,6 +303,7 @@ def solve_sde(problem, y0: np.ndarray, options: SDEOptions, *,
     if y.ndim != 1:
         raise ParameterError("y0", y.shape, "a 1-D initial state")
     n = y.size
+    check_sde_cost(n, options.t_end, options.dt)
     if forcing is not None:
         forcing = np.asarray(forcing, dtype=float)
         if forcing.shape != (n,) or not np.all(np.isfinite(forcing)):

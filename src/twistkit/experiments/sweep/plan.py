@@ -29,6 +29,7 @@ from twistkit.io import file_digest, to_json
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.solve.sde import check_sde_cost
 
 __all__ = ["SweepPlan", "plan_sweep", "plan_from_config", "input_digests", "STORE_FORMAT"]
 
@@ -186,6 +187,8 @@ def plan_sweep(
             base_pert = m.perturbations or Perturbations()
             m = dataclasses.replace(m, perturbations=base_pert.replace(**pert_changes))
         m.check(p)
+        if m.perturbations is not None and m.perturbations.noise > 0:
+            check_sde_cost(m.size(p), s.t_end, m.perturbations.dt)  # at least t_end
         mlist.append(m)
         plist.append(p)
         slist.append(s)
