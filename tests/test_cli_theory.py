@@ -63,7 +63,9 @@ def test_theory_pitchfork_text(capsys):
     "args,name",
     [(["--kappa", "0.7"], "--kappa"), (["--sigma", "2"], "--sigma"), (["--q", "0"], "--q"),
      (["--q", "x"], "--q"), (["--b3", "-1"], "--b3"), (["--b1", "-0.1"], "--b1"),
-     (["--n", "3", "--q", "2"], "--n"), (["--kappa", "__import__('os')"], "--kappa")],
+     (["--n", "3", "--q", "2"], "--n"), (["--kappa", "__import__('os')"], "--kappa"),
+     # refused before any work of size q (1e9 used to run out of memory first, exit 1)
+     (["--q", "1e9"], "--q"), (["--q", "1e9", "--kernel", "exp:0.1"], "--q")],
 )
 def test_theory_bad_input(args, name, capsys):
     assert main(["theory", *args]) == 2

@@ -268,7 +268,9 @@ def analyse_kernel(
     ``finite_n_critical_b1, finite_n_critical_mode``; with ``b1`` ``stable, predicted_r``
     (and ``stable_finite_n, predicted_r_finite_n`` with both).
     """
-    q = check_q(q)
+    from twistkit.theory.numerical import check_galerkin_q
+
+    q = check_galerkin_q(q)  # before any work of size q
     k = _k(kernel)
     sigma = check_sigma(sigma)
     b3 = check_b3(b3)

@@ -64,6 +64,7 @@ from twistkit.theory.spectrum import check_kappa, check_q
 MAX_GALERKIN_Q = 200
 
 __all__ = [
+    "check_galerkin_q",
     "GalerkinCL",
     "NumericalNormalForm",
     "numerical_normal_form",
@@ -242,6 +243,24 @@ class NumericalNormalForm:
         return d
 
 
+def check_galerkin_q(q) -> int:
+    """``q`` (:func:`~twistkit.theory.spectrum.check_q`) if the Galerkin check of the
+    normal form can afford it (``q <= MAX_GALERKIN_Q``), else one
+    :class:`~twistkit.params.ParameterError`; callers that run the check (``analyse``,
+    ``analyse_kernel``) call it first, before any work of size ``q``.
+
+    Examples
+    --------
+    >>> check_galerkin_q(2)
+    2
+    """
+    q = check_q(q)
+    if q > MAX_GALERKIN_Q:
+        raise ParameterError("q", q, f"q <= {MAX_GALERKIN_Q} for the Galerkin check of the "
+                             "normal form (its cost grows faster than q^2)", "too large")
+    return q
+
+
 def numerical_normal_form(
     q: int,
     kappa: float,
@@ -272,9 +291,7 @@ def numerical_normal_form(
         ``q^2`` (measured: q = 50 in ~1 s, 200 in ~8 s, 1000 in ~160 s), so a huge ``q`` is
         refused instead of running for minutes.
     """
-    if check_q(q) > MAX_GALERKIN_Q:
-        raise ParameterError("q", q, f"q <= {MAX_GALERKIN_Q} for the Galerkin check of the "
-                             "normal form (its cost grows faster than q^2)", "too large")
+    check_galerkin_q(q)
     base = GalerkinCL(q, kappa, sigma, 0.0, b3, truncation=modes, grid=grid, kernel=kernel)
     lam_q0 = base.eigenvalue(base.q)
     b1q = float(lam_q0.real)

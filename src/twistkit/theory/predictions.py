@@ -13,12 +13,11 @@ from typing import Any
 
 from twistkit.params import ParameterError
 from twistkit.theory.normal_form import coefficients, hopf_period, rth_amplitude
-from twistkit.theory.numerical import numerical_normal_form
+from twistkit.theory.numerical import check_galerkin_q, numerical_normal_form
 from twistkit.theory.spectrum import (
     check_b1,
     check_b3,
     check_kappa,
-    check_q,
     check_sigma,
     critical_b1,
     finite_n_critical_b1,
@@ -63,7 +62,7 @@ def analyse(
         and ``predicted_r_finite_n`` (eq. (eqn:rth) with the finite-n critical gain).
         ``beta`` is ``beta_0`` for ``sigma = 0`` and ``beta_sigma`` otherwise.
     """
-    q = check_q(q)
+    q = check_galerkin_q(q)  # before any work of size q
     kappa = check_kappa(kappa)
     sigma = check_sigma(sigma)
     b3 = check_b3(b3)
