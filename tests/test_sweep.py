@@ -270,3 +270,24 @@ def test_kernel_parameter_axis_equals_direct_runs(tmp_path):
         plan_sweep(base, st, {"kernel.A": [0.1]}, model)  # a cos parameter on an exp kernel
     with pytest.raises(ParameterError):
         plan_sweep(base, st, {"kernel.ell": [0.1]})  # no kernel in the model
+
+
+def test_a_point_whose_stored_states_cannot_fit_is_refused_before_the_store(tmp_path, capsys):
+    import twistkit as tk
+    from twistkit.cli import main
+    from twistkit.experiments.steady import SteadyOptions, check_steady_memory
+    from twistkit.experiments.sweep import plan_sweep
+    from twistkit.params import ParameterError, Params, RunSettings
+
+    big = Params(n=10_000_000, q=1, kappa=0.4, b3=0.5)  # the problem fits, 1002 states do not
+    check_steady_memory(big.replace(n=1000), RunSettings(), tk.ModelSpec(), SteadyOptions())
+    with pytest.raises(ParameterError, match="save_every.*1002 states of 10000000"):
+        check_steady_memory(big, RunSettings(), tk.ModelSpec(), SteadyOptions())
+    with pytest.raises(ParameterError, match="save_every"):
+        plan_sweep(big, RunSettings(), {"b1": [0.3, 0.4]})
+    with pytest.raises(ParameterError, match="save_every"):
+        tk.run_to_steady_state(big.replace(b1=0.3), RunSettings())
+    out = tmp_path / "b"
+    assert main(["bifurcation", "--b1", "0.3:0.6:5", "--n", "1e7", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--save-every" in err and len(err.strip().splitlines()) == 1 and not out.exists()

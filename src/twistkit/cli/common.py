@@ -250,12 +250,7 @@ def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
 
 
 def modes_from_args(args: argparse.Namespace) -> int:
-    try:
-        modes = int(str(args.modes))
-    except ValueError:
-        raise ParameterError(
-            "modes", args.modes, "an integer modes >= 8", "not an integer"
-        ) from None
+    modes = parse_int(args.modes, "modes", "an integer modes >= 8")
     if modes < 8:
         raise ParameterError("modes", args.modes, "an integer modes >= 8")
     return modes

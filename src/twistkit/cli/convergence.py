@@ -62,10 +62,7 @@ def parse_ns(text: str) -> list[int]:
     allowed = "a comma-separated list of at least two integers n >= 3, e.g. 128,256,512"
     if len(parts) < 2:
         raise ParameterError("n", text, allowed, "not a list of sizes")
-    try:
-        return [int(s) for s in parts]
-    except ValueError:
-        raise ParameterError("n", text, allowed, "not a list of integers") from None
+    return [parse_int(s, "n", allowed) for s in parts]
 
 
 def run(args: argparse.Namespace) -> int:

@@ -17,7 +17,7 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.params import ParameterError, parse_expr
+from twistkit.params import ParameterError, parse_expr, parse_int
 from twistkit.progress import Progress
 
 
@@ -51,15 +51,12 @@ def parse_seeds(text: str | None) -> list[int] | None:
     """``"0:4"`` -> ``[0, 1, 2, 3]``; ``"1,5"`` -> ``[1, 5]``."""
     if text is None:
         return None
-    try:
-        if ":" in text:
-            a, b = (int(x) for x in text.split(":", 1))
-            span: range | list[int] = range(a, b)
-        else:
-            span = [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise ParameterError("seeds", text, "a list 0,1,5 or a range 0:8 of integers",
-                             "not understood") from None
+    allowed = "a list 0,1,5 or a range 0:8 of integers"
+    if ":" in text:
+        a, b = (parse_int(x, "seeds", allowed) for x in text.split(":", 1))
+        span: range | list[int] = range(a, b)
+    else:
+        span = [parse_int(x, "seeds", allowed) for x in text.split(",") if x.strip()]
     if len(span) > MAX_SEEDS:
         raise ParameterError("seeds", text, f"at most {MAX_SEEDS} seeds", "too many")
     seeds = list(span)
@@ -100,10 +97,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--out: {args.out!r} must end with .nc")
     workers = None
     if args.workers is not None:
-        try:
-            workers = int(args.workers)
-        except ValueError:
-            raise ParameterError("workers", args.workers, "an integer workers >= 1") from None
+        workers = parse_int(args.workers, "workers", "an integer workers >= 1")
     vary = parse_vary(args.vary)
     seeds = parse_seeds(args.seeds) or [settings.seed]
     points = []

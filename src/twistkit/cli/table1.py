@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from twistkit.cli.common import print_json
-from twistkit.params import ParameterError
+from twistkit.params import ParameterError, parse_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,11 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from twistkit.theory.table1 import format_table1_csv, format_table1_text, table1
 
-    try:
-        precision = int(args.precision)
-    except ValueError:
-        raise ParameterError("precision", args.precision, "an integer 0..15",
-                             "not an integer") from None
+    precision = parse_int(args.precision, "precision", "an integer 0..15")
     if not 0 <= precision <= 15:
         raise ParameterError("precision", args.precision, "an integer 0..15")
     rows = table1(precision=precision)

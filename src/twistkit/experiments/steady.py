@@ -31,12 +31,19 @@ import numpy as np
 from twistkit import estimators as est
 from twistkit.experiments.perturbed import integrate_perturbed
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params, RunSettings, check_phase_range
+from twistkit.params import (
+    ParameterError,
+    Params,
+    RunSettings,
+    check_phase_range,
+    require_memory,
+)
 from twistkit.solve.integrate import integrate
 from twistkit.solve.solution import Status
 from twistkit.theory.robustness import rms_deviation
 
-__all__ = ["SteadyState", "SteadyOptions", "run_to_steady_state", "SUMMARY_FIELDS"]
+__all__ = [
+    "check_steady_memory", "SteadyState", "SteadyOptions", "run_to_steady_state", "SUMMARY_FIELDS"]
 
 #: Scalar fields of :class:`SteadyState` (the per-point variables of a sweep).
 SUMMARY_FIELDS = (
@@ -261,6 +268,28 @@ class SteadyOptions:
                 "atol_r": self.atol_r}
 
 
+def check_steady_memory(params: Params, settings: RunSettings, model: ModelSpec,
+                        options: SteadyOptions) -> None:
+    """Refuse a steady-state run whose longest segment's stored states cannot fit in memory.
+
+    The first segment keeps a state every ``save_every`` up to ``t_end`` and later ones up
+    to ``chunk`` (:meth:`SteadyOptions.resolve`), as :func:`twistkit.simulate` keeps its
+    outputs; one :class:`~twistkit.params.ParameterError` line naming ``save_every``, before
+    anything is allocated.  :func:`run_to_steady_state` and every point of a sweep's plan
+    call it.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> check_steady_memory(tk.Params(n=1000), tk.RunSettings(), tk.ModelSpec(),
+    ...                     SteadyOptions())
+    """
+    _, chunk = options.resolve(settings)
+    nout = int(max(settings.t_end, chunk) / settings.save_every) + 2
+    require_memory("save_every", settings.save_every, model.memory_bytes(params, outputs=nout),
+                   f"storing {nout} states of {model.size(params)} unknowns per segment")
+
+
 def run_to_steady_state(
     params: Params,
     settings: RunSettings | None = None,
@@ -308,6 +337,7 @@ def run_to_steady_state(
     t_min = settings.t_end
     t_max, chunk = options.resolve(settings)
     rtol_r, atol_r = options.rtol_r, options.atol_r
+    check_steady_memory(params, settings, model, options)
     problem = model.build(params)
     offset = problem.node_offset
     check_phase_range(params.omega, float(problem.Omega_D), t_max)

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from twistkit.models.perturbations import PERTURBATION_NAMES
-from twistkit.params import ParameterError, parse_expr
+from twistkit.params import ParameterError, parse_expr, parse_int
 
 __all__ = ["PARAM_NAMES", "RUN_NAMES", "KERNEL_NAMES", "INT_NAMES", "MAX_POINTS",
            "PERTURBATION_NAMES", "ALL_NAMES",
@@ -59,12 +59,7 @@ def parse_values(name: str, text: str) -> np.ndarray:
             )
         start = parse_expr(parts[0], f"grid {name} START")
         stop = parse_expr(parts[1], f"grid {name} STOP")
-        try:
-            count = int(parts[2].strip())
-        except ValueError:
-            raise ParameterError(
-                f"grid {name} COUNT", parts[2], "an integer COUNT >= 1", "not an integer"
-            ) from None
+        count = parse_int(parts[2], f"grid {name} COUNT", "an integer COUNT >= 1")
         if count < 1:
             raise ParameterError(f"grid {name} COUNT", count, "an integer COUNT >= 1")
         if count > MAX_POINTS:

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.experiments.steady import SteadyOptions
+from twistkit.experiments.steady import SteadyOptions, check_steady_memory
 from twistkit.experiments.sweep.grid import (
     INT_NAMES,
     KERNEL_NAMES,
@@ -192,8 +192,9 @@ def plan_sweep(
         mlist.append(m)
         plist.append(p)
         slist.append(s)
-        olist.append(SteadyOptions(t_max=tm, chunk=ch, rtol_r=steady.rtol_r,
-                                   atol_r=steady.atol_r))
+        so = SteadyOptions(t_max=tm, chunk=ch, rtol_r=steady.rtol_r, atol_r=steady.atol_r)
+        check_steady_memory(p, s, m, so)
+        olist.append(so)
     config = {
         "format": STORE_FORMAT,
         "base_params": base_params.to_dict(),
