@@ -27,7 +27,7 @@ from twistkit.experiments.basin import (
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.ensemble import run_member
 from twistkit.experiments.sweep import SweepStoreError
-from twistkit.params import RUNAWAY_S, ParameterError
+from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError
 from twistkit.theory import finite_n_critical_b1
 from twistkit.viz import basin as viz_basin
 
@@ -324,7 +324,7 @@ def test_check_basin_bounds_memory_and_time_from_below():
     bs.check_basin(tk.Params(n=100, kappa=0.4), bs.BasinOptions())  # the defaults
     big = tk.Params(n=10**7, kappa=0.4)
     opts = bs.BasinOptions(samples=1000)
-    least = 1000 * 10**7 * opts.t_segment * bs.MIN_S_PER_OSC_TIME  # 2e3 s: allowed
+    least = 1000 * 10**7 * opts.t_segment * MIN_S_PER_OSC_EVAL  # 2e3 s: allowed
     assert least < RUNAWAY_S
     bs.check_basin(big, opts)
     # the bound scales with samples and n and divides by the workers

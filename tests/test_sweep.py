@@ -291,3 +291,26 @@ def test_a_point_whose_stored_states_cannot_fit_is_refused_before_the_store(tmp_
     assert main(["bifurcation", "--b1", "0.3:0.6:5", "--n", "1e7", "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "--save-every" in err and len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_a_sweep_out_of_all_proportion_is_refused_before_it_is_planned(tmp_path):
+    import twistkit as tk
+    from twistkit.experiments.cluster import Execution
+    from twistkit.experiments.sweep.run import check_sweep_time
+    from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError
+
+    base, st = tk.Params(n=100_000, q=1, kappa=0.4), tk.RunSettings(t_end=1000)
+    grid = {"b1": np.linspace(0, 1, 1000), "b3": np.linspace(0, 1, 1000)}
+    # sum of n * t_end = 1e14: 4.6 days even at MIN_S_PER_OSC_EVAL on one worker
+    assert 1e6 * 1e5 * 1e3 * MIN_S_PER_OSC_EVAL > RUNAWAY_S
+    with pytest.raises(ParameterError, match="grid.*1000000 points"):
+        check_sweep_time(base, st, grid, None, Execution(workers=1))
+    # n and t_end axes are summed over the product grid: 2 x (1e3 + 1e4) x (10 + 20) fits
+    check_sweep_time(base, st, {"n": [1000, 10000], "t_end": [10.0, 20.0], "b1": [0.1, 0.2]},
+                     None, Execution(workers=1))
+    # an external cluster of unknown size: not refused (its capacity is not known)
+    check_sweep_time(base, st, grid, None, Execution(scheduler="tcp://x:1"))
+    out = tmp_path / "s"
+    with pytest.raises(ParameterError, match="grid"):
+        tk.run_sweep(base, st, grid, out, execution=Execution(workers=1, progress=False))
+    assert not out.exists()

@@ -28,6 +28,7 @@ __all__ = [
     "require_memory",
     "require_time",
     "RUNAWAY_S",
+    "MIN_S_PER_OSC_EVAL",
     "format_bytes",
     "default_omega",
     "parse_expr",
@@ -143,6 +144,12 @@ def require_memory(name: str, value: Any, nbytes: float, what: str) -> None:
 #: (:func:`require_time`): a day.  The bounds are optimistic (typically 10 to 100 times below
 #: the real time), so only runs out of all proportion are refused.
 RUNAWAY_S = 86400.0
+#: A lower bound on the seconds per oscillator and right-hand-side evaluation of any run:
+#: 4 ns (the compiled kernels take 6-10 ns per oscillator and evaluation at n = 1000 to 1e7
+#: in ``twistkit benchmark``).  The bounds of :func:`require_time` count at least one
+#: evaluation per unit time (per step for fixed-step runs) at this cost; DOP853's stability
+#: limit on the twisted state's spectrum alone asks for about three per unit time.
+MIN_S_PER_OSC_EVAL = 4e-9
 
 
 def require_time(name: str, value: Any, least_s: float, what: str, allowed: str) -> None:

@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import Params, RunSettings
+from twistkit.params import MIN_S_PER_OSC_EVAL, Params, RunSettings
 
 __all__ = [
     "bench_rhs",
@@ -393,7 +393,7 @@ SCALE_BASE_BYTES = 3e8
 #: least one evaluation per unit time (DOP853's stability limit on the twisted state's
 #: spectrum alone allows about three; the paper's run takes 2.7 at rtol 1e-10, the scale
 #: run 8.5) of at least 4 ns per oscillator (6.5-8 measured at n = 1e7).
-SCALE_MIN_S_PER_OSC_TIME = 1.0 * 4e-9
+SCALE_MIN_S_PER_OSC_TIME = 1.0 * MIN_S_PER_OSC_EVAL
 
 
 def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> None:

@@ -73,7 +73,14 @@ from twistkit.experiments.sweep.store import (
 from twistkit.graphs import ring_radius
 from twistkit.io import provenance, to_json, write_netcdf
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import RUNAWAY_S, ParameterError, Params, require_memory, require_time
+from twistkit.params import (
+    MIN_S_PER_OSC_EVAL,
+    RUNAWAY_S,
+    ParameterError,
+    Params,
+    require_memory,
+    require_time,
+)
 from twistkit.solve.kernels._numba import rhs_into
 from twistkit.solve.kernels.integrator import integrate_spec
 from twistkit.solve.kernels.numba_backend import Workspace
@@ -614,10 +621,6 @@ def _check_ring(params: Params) -> None:
 #: Python objects, measured about 0.4 kB) and a thread's rows (state, stages, work rows).
 SAMPLE_BYTES = 500.0
 THREAD_ROWS = 24
-#: A lower bound on the seconds per oscillator and unit of time of one sample: at least one
-#: evaluation per unit time of at least 4 ns per oscillator (the compiled integrator; 6-8 ns
-#: and 2.7-8.5 evaluations per unit time measured in ``twistkit benchmark``).
-MIN_S_PER_OSC_TIME = 4e-9
 
 
 def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None:
@@ -626,8 +629,9 @@ def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None
     Raises :class:`~twistkit.params.ParameterError` (one line naming ``samples`` or ``n``):
     a ring without neighbours (``kappa < 1/n``), records of all samples beyond the memory
     (:data:`SAMPLE_BYTES` each), or a run that would take more than
-    :data:`~twistkit.params.RUNAWAY_S` even if every sample settled after its first segment at
-    :data:`MIN_S_PER_OSC_TIME` (real runs take 10 to 100 times that bound).
+    :data:`~twistkit.params.RUNAWAY_S` even if every sample settled after its first segment
+    at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` per unit time (real runs take 10 to 100
+    times that bound).
 
     Examples
     --------
@@ -643,10 +647,10 @@ def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None
     n, s = int(params.n), int(options.samples)
     require_memory("samples", s, SAMPLE_BYTES * s + THREAD_ROWS * 8.0 * n * w,
                    f"the basin run ({s} samples of n = {n})")
-    require_time("samples", s, s * n * options.t_segment * MIN_S_PER_OSC_TIME / w,
+    require_time("samples", s, s * n * options.t_segment * MIN_S_PER_OSC_EVAL / w,
                  f"{s} samples of n = {n} on {w} worker(s), even if each settled after its "
                  f"first segment (t = {options.t_segment:g}),",
-                 f"samples * n * t_segment / workers <= {RUNAWAY_S / MIN_S_PER_OSC_TIME:.3g}")
+                 f"samples * n * t_segment / workers <= {RUNAWAY_S / MIN_S_PER_OSC_EVAL:.3g}")
 
 
 def run_basin(

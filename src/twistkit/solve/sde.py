@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import RUNAWAY_S, ParameterError, require_time
+from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError, require_time
 from twistkit.solve.kernels import O_N2_LIMIT
 from twistkit.solve.solution import Solution, Status
 
@@ -240,10 +240,9 @@ def sde_steps(problem, y0: np.ndarray, h: float, dW: np.ndarray, dZ: np.ndarray,
 
 
 #: A lower bound on the seconds per step and oscillator: at least one evaluation of the
-#: right-hand side per step (SRA1 takes two) of at least 4 ns per oscillator (measured 6-8 ns
-#: in ``twistkit benchmark``).  :func:`solve_sde` refuses a run whose bound passes
-#: :data:`~twistkit.params.RUNAWAY_S`.
-MIN_S_PER_STEP_OSC = 4e-9
+#: right-hand side per step (SRA1 takes two) at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL`.
+#: :func:`solve_sde` refuses a run whose bound passes :data:`~twistkit.params.RUNAWAY_S`.
+MIN_S_PER_STEP_OSC = MIN_S_PER_OSC_EVAL
 
 
 def check_sde_cost(n: int, t_end: float, dt: float) -> None:

@@ -41,12 +41,12 @@ from twistkit.experiments.sweep.store import (
     write_point,
 )
 from twistkit.models.spec import ModelSpec
-from twistkit.params import Params, RunSettings
+from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, Params, RunSettings, require_time
 from twistkit.progress import Progress
 from twistkit.solve.solution import Status
 
 __all__ = ["SweepResult", "run_sweep", "run_batch", "auto_execution", "point_cost",
-           "in_process_threads", "AutoChoice", "AUTO_TASK_S", "STARTUP_S"]
+           "check_sweep_time", "in_process_threads", "AutoChoice", "AUTO_TASK_S", "STARTUP_S"]
 
 #: Work per task of an automatic batch (seconds): enough to make the per-task costs of
 #: Dask and of the client's writes small, little enough to keep the workers balanced.
@@ -125,6 +125,46 @@ def run_batch(
         rec["index"] = index
         out.append((rec, ss.v if save_final else None))
     return out
+
+
+def check_sweep_time(base_params: Params, settings: RunSettings | None, grid,
+                     model: ModelSpec | None, execution: Execution) -> None:
+    """Refuse a new sweep whose points would take more than
+    :data:`~twistkit.params.RUNAWAY_S` even at one evaluation per unit time and
+    :data:`~twistkit.params.MIN_S_PER_OSC_EVAL`: one :class:`~twistkit.params.ParameterError`
+    line naming ``grid``, before the points are planned (planning a million points takes
+    minutes itself).
+
+    The work is the sum of ``n * t_end`` over the product grid, from the grid's axes alone.
+    The workers are ``execution.workers`` or, for the embedded cluster, the cores; with an
+    external scheduler and no worker count the capacity is unknown and nothing is refused.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> check_sweep_time(tk.Params(n=50), tk.RunSettings(t_end=20), {"b1": [0.1, 0.2]},
+    ...                  None, Execution(workers=1))
+    """
+    from twistkit.experiments.sweep.grid import normalise_grid
+
+    if execution.scheduler is not None and not execution.workers:
+        return
+    settings = settings or RunSettings()
+    model = model or ModelSpec()
+    values = normalise_grid(grid)
+    n_axis, t_axis = values.get("n"), values.get("t_end")
+    if n_axis is not None and model.is_network:
+        sum_n = float(np.sum(np.asarray(n_axis, dtype=float)))
+    else:  # the CL's size is its modes, whatever n is
+        sum_n = float(model.size(base_params)) * (1 if n_axis is None else len(n_axis))
+    sum_t = float(settings.t_end) if t_axis is None else float(np.sum(np.asarray(t_axis, float)))
+    points = math.prod(len(v) for v in values.values())
+    work = sum_n * sum_t * math.prod(len(v) for k, v in values.items() if k not in ("n", "t_end"))
+    workers = max(1, int(execution.workers or default_workers()))
+    require_time("grid", f"{points} points", work * MIN_S_PER_OSC_EVAL / workers,
+                 f"{points} points (sum of n * t_end = {work:.3g}) on {workers} worker(s)",
+                 f"a grid with sum of n * t_end <= {RUNAWAY_S / MIN_S_PER_OSC_EVAL:.3g} per "
+                 "worker")
 
 
 def point_cost(params: Params, settings: RunSettings, model: ModelSpec) -> float:
@@ -283,8 +323,10 @@ def run_sweep(
     """
     execution = execution or Execution()
     t_start = time.perf_counter()
-    plan = plan_sweep(base_params, settings, grid, model, steady, save_final)
     store = Path(out)
+    if not (store / "sweep.json").exists():  # a new sweep (a resumed one was accepted)
+        check_sweep_time(base_params, settings, grid, model, execution)
+    plan = plan_sweep(base_params, settings, grid, model, steady, save_final)
     open_store(store, plan)
     records: dict[int, dict[str, Any]] = {}
     npts = plan.model.size(plan.params[0]) if save_final else 0
