@@ -209,3 +209,17 @@ def test_finite_n_critical_gain_against_the_dense_jacobian():
     assert mode_r is None and b_r is not None and abs(b_r - b) < 0.2
     assert finite_n_critical_gain(cpl, p, O(max_dense_n=39)) == (None, None)
     assert finite_n_critical_gain(ring, p, O(critical=False)) == (None, None)
+
+
+def test_quad_points_are_bounded_before_any_work(capsys):
+    from twistkit.cli import main
+    from twistkit.experiments.convergence_options import MAX_QUAD_POINTS, ConvergenceOptions
+    from twistkit.params import ParameterError
+
+    assert ConvergenceOptions(quad_points=MAX_QUAD_POINTS).quad_points == MAX_QUAD_POINTS
+    with pytest.raises(ParameterError, match="quad_points"):
+        ConvergenceOptions(quad_points=MAX_QUAD_POINTS + 1)
+    # leggauss(1e9) would solve a 1e9 x 1e9 eigenproblem: refused in the options
+    assert main(["convergence", "--n", "128,256", "--quad-points", "1e9"]) == 2
+    err = capsys.readouterr().err
+    assert "--quad-points" in err and len(err.strip().splitlines()) == 1

@@ -45,6 +45,13 @@ def default_profile(x: np.ndarray) -> np.ndarray:
     return 0.8 * np.sin(2 * np.pi * x) + 0.5 * np.cos(4 * np.pi * x + 1.0)
 
 
+#: Most Gauss-Legendre points per cell (:class:`ConvergenceOptions`): the rule with k points
+#: is exact to degree 2k - 1, and its error on a cell of width 1/n is O(n^(-2k)); far fewer
+#: already reach rounding (the tests compare 4 and 8), and NumPy's ``leggauss(k)`` solves a
+#: k x k eigenproblem.
+MAX_QUAD_POINTS = 64
+
+
 def _int(name: str, value: Any, low: int, allowed: str | None = None) -> int:
     allowed = allowed or f"an integer {name} >= {low}"
     if isinstance(value, bool) or isinstance(value, str):
@@ -229,8 +236,8 @@ class ConvergenceOptions:
     method : str
         Integrator name (default SciPy's ``"DOP853"``, the reference).
     quad_points : int
-        Gauss-Legendre points per cell of the step-function ``L2`` distance, ``>= 1``
-        (paper's graphon only).
+        Gauss-Legendre points per cell of the step-function ``L2`` distance,
+        ``1 .. MAX_QUAD_POINTS`` (paper's graphon only).
     max_modes : int
         Largest CL resolution of the doubling, ``>= 8`` (paper's graphon only).
     critical : bool
@@ -280,7 +287,12 @@ class ConvergenceOptions:
             object.__setattr__(self, "sparsity", check_sparsity(self.sparsity))
         if self.modes is not None:
             object.__setattr__(self, "modes", _int("modes", self.modes, 8))
-        object.__setattr__(self, "quad_points", _int("quad_points", self.quad_points, 1))
+        qp = _int("quad_points", self.quad_points, 1)
+        if qp > MAX_QUAD_POINTS:  # leggauss(k) solves a k x k eigenproblem: 1e9 ran away
+            raise ParameterError("quad_points", qp, f"1 <= quad_points <= {MAX_QUAD_POINTS}",
+                                 "too large: more points do not change the double-precision "
+                                 "integral")
+        object.__setattr__(self, "quad_points", qp)
         object.__setattr__(self, "max_modes", _int("max_modes", self.max_modes, 8))
         object.__setattr__(self, "max_dense_n", _int("max_dense_n", self.max_dense_n, 1))
         if not isinstance(self.critical, bool | np.bool_):
