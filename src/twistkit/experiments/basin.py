@@ -626,9 +626,9 @@ THREAD_ROWS = 24
 def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None:
     """Refuse a basin run that cannot fit in memory or whose time is out of all proportion.
 
-    Raises :class:`~twistkit.params.ParameterError` (one line naming ``samples`` or ``n``):
-    a ring without neighbours (``kappa < 1/n``), records of all samples beyond the memory
-    (:data:`SAMPLE_BYTES` each), or a run that would take more than
+    Raises :class:`~twistkit.params.ParameterError` (one line naming ``kappa`` or
+    ``samples``): a ring without neighbours (``kappa < 1/n``), records of all samples
+    beyond the memory (:data:`SAMPLE_BYTES` each), or a run that would take more than
     :data:`~twistkit.params.RUNAWAY_S` even if every sample settled after its first segment
     at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` per unit time (real runs take 10 to 100
     times that bound).
