@@ -234,12 +234,12 @@ def test_runs_out_of_all_proportion_are_refused_before_they_start(tmp_path, caps
     from twistkit.experiments.sweep import plan_sweep
     from twistkit.models.perturbations import Perturbations
     from twistkit.models.spec import ModelSpec
-    from twistkit.params import RUNAWAY_S, ParameterError
-    from twistkit.solve.sde import MIN_S_PER_STEP_OSC, SDEOptions, check_sde_cost, solve_sde
+    from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError
+    from twistkit.solve.sde import SDEOptions, check_sde_cost, solve_sde
 
     check_sde_cost(1000, 1000.0, 0.01)  # 1e5 steps of 1000: well within a day
-    # the bound: steps * n * MIN_S_PER_STEP_OSC against a day, either side of it
-    edge = RUNAWAY_S / MIN_S_PER_STEP_OSC  # steps * n at the limit
+    # the bound: steps * n * MIN_S_PER_OSC_EVAL against a day, either side of it
+    edge = RUNAWAY_S / MIN_S_PER_OSC_EVAL  # steps * n at the limit
     check_sde_cost(1000, 0.5 * edge / 1000 * 0.01, 0.01)
     with pytest.raises(ParameterError, match="dt = .* out of proportion"):
         check_sde_cost(1000, 2.0 * edge / 1000 * 0.01, 0.01)

@@ -389,11 +389,6 @@ SCALE_TIMEOUT_S = 900.0
 #: 14, with a margin) and of its interpreter (numba, NumPy, SciPy loaded: about 150 MB).
 SCALE_BYTES_PER_OSC = 120.0
 SCALE_BASE_BYTES = 3e8
-#: A lower bound on the scale run's cost per oscillator and unit of time, in seconds: at
-#: least one evaluation per unit time (DOP853's stability limit on the twisted state's
-#: spectrum alone allows about three; the paper's run takes 2.7 at rtol 1e-10, the scale
-#: run 8.5) of at least 4 ns per oscillator (6.5-8 measured at n = 1e7).
-SCALE_MIN_S_PER_OSC_TIME = 1.0 * MIN_S_PER_OSC_EVAL
 
 
 def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> None:
@@ -401,8 +396,9 @@ def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> N
 
     Raises :class:`~twistkit.params.ParameterError` (one line: the parameter, its range and
     why) before anything runs: the memory from :data:`SCALE_BYTES_PER_OSC`, the time from
-    the optimistic :data:`SCALE_MIN_S_PER_OSC_TIME`, so only runs that would certainly be
-    killed are refused.
+    one evaluation per unit time at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` (the scale
+    run takes 8.5 evaluations per unit time), so only runs that would certainly be killed
+    are refused.
 
     Examples
     --------
@@ -415,10 +411,10 @@ def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> N
 
     require_memory("scale_n", n, SCALE_BYTES_PER_OSC * n + SCALE_BASE_BYTES,
                    "the scale run (f)")
-    least = SCALE_MIN_S_PER_OSC_TIME * n * t_end
+    least = MIN_S_PER_OSC_EVAL * n * t_end
     if least > timeout:
         raise ParameterError(
-            "scale_t", t_end, f"scale_n * scale_t <= {timeout / SCALE_MIN_S_PER_OSC_TIME:.3g}",
+            "scale_t", t_end, f"scale_n * scale_t <= {timeout / MIN_S_PER_OSC_EVAL:.3g}",
             f"too large: the scale run at n = {n:g} would take at least {least / 60:.0f} min, "
             f"over its limit of {timeout / 60:.0f} min")
 

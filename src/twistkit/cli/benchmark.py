@@ -69,11 +69,6 @@ def run(args: argparse.Namespace) -> int:
 
             raise ParameterError("scale_t", args.scale_t, "scale_t > 0")
 
-    from twistkit.bench.benchmark import check_scale_run
-
-    check_scale_run(scale_n or (200_000 if args.quick else 10_000_000),
-                    scale_t or (10.0 if args.quick else 100.0))
-
     def log(msg: str) -> None:
         print(f"twistkit benchmark: {msg}", file=sys.stderr, flush=True)
 

@@ -239,16 +239,12 @@ def sde_steps(problem, y0: np.ndarray, h: float, dW: np.ndarray, dZ: np.ndarray,
     return y
 
 
-#: A lower bound on the seconds per step and oscillator: at least one evaluation of the
-#: right-hand side per step (SRA1 takes two) at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL`.
-#: :func:`solve_sde` refuses a run whose bound passes :data:`~twistkit.params.RUNAWAY_S`.
-MIN_S_PER_STEP_OSC = MIN_S_PER_OSC_EVAL
-
-
 def check_sde_cost(n: int, t_end: float, dt: float) -> None:
-    """Refuse ``t_end / dt`` steps of ``n`` unknowns if even :data:`MIN_S_PER_STEP_OSC` per
-    step and unknown makes them take longer than :data:`~twistkit.params.RUNAWAY_S`
-    (:func:`~twistkit.params.require_time`: one line naming ``dt``).
+    """Refuse ``t_end / dt`` steps of ``n`` unknowns if even one evaluation per step (SRA1
+    takes two) at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` per unknown makes them take
+    longer than :data:`~twistkit.params.RUNAWAY_S` (:func:`~twistkit.params.require_time`:
+    one line naming ``dt``).  :func:`solve_sde` and every noisy point of a sweep's plan
+    call it.
 
     Examples
     --------
@@ -258,9 +254,9 @@ def check_sde_cost(n: int, t_end: float, dt: float) -> None:
     ParameterError: dt = 1e-09 is out of proportion: ...
     """
     steps = float(t_end) / float(dt)
-    require_time("dt", dt, steps * int(n) * MIN_S_PER_STEP_OSC,
+    require_time("dt", dt, steps * int(n) * MIN_S_PER_OSC_EVAL,
                  f"{steps:.3g} steps of n = {int(n)}",
-                 f"(t_end / dt) * n <= {RUNAWAY_S / MIN_S_PER_STEP_OSC:.3g}")
+                 f"(t_end / dt) * n <= {RUNAWAY_S / MIN_S_PER_OSC_EVAL:.3g}")
 
 
 def solve_sde(problem, y0: np.ndarray, options: SDEOptions, *,

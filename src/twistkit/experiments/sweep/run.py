@@ -29,6 +29,7 @@ import numpy as np
 from twistkit.experiments.cluster import Execution, dask_client, default_workers, limit_threads
 from twistkit.experiments.ensemble import steady_ensemble
 from twistkit.experiments.steady import SteadyOptions
+from twistkit.experiments.sweep.grid import normalise_grid
 from twistkit.experiments.sweep.plan import plan_sweep
 from twistkit.experiments.sweep.store import (
     assemble,
@@ -145,8 +146,6 @@ def check_sweep_time(base_params: Params, settings: RunSettings | None, grid,
     >>> check_sweep_time(tk.Params(n=50), tk.RunSettings(t_end=20), {"b1": [0.1, 0.2]},
     ...                  None, Execution(workers=1))
     """
-    from twistkit.experiments.sweep.grid import normalise_grid
-
     if execution.scheduler is not None and not execution.workers:
         return
     settings = settings or RunSettings()
