@@ -120,9 +120,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.grid:
         if args.scheduler is not None:
             raise CliError("--scheduler applies to --grid runs only")
-        nw = workers or default_workers()
-        bs.check_basin(params, options, nw)
-        res = bs.run_basin(params, options, workers=nw)
+        # run_basin refuses bad input (check_basin) before it computes anything
+        res = bs.run_basin(params, options, workers=workers or default_workers())
         summary = res.summary()
         if out is not None:
             if out.exists() and any(out.iterdir()) and not (out / "basin.nc").exists():
