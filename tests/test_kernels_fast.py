@@ -68,6 +68,59 @@ def test_sincos_loop_is_vectorised():
     assert packed, "no packed double-precision arithmetic in the sin/cos loop"
 
 
+def _compiled_functions(tree):
+    """The functions of a kernel module that numba compiles: ``@njit``-decorated ones and
+    the plain ``*_py`` sources that :func:`~twistkit.solve.kernels._numba.specialise` binds."""
+    import ast
+
+    for node in tree.body:
+        if not isinstance(node, ast.FunctionDef):
+            continue
+        jit = any("njit" in ast.unparse(d) for d in node.decorator_list)
+        if jit or node.name.endswith("_py"):
+            yield node
+
+
+@pytest.mark.parametrize("module", ["kernels/_numba.py", "kernels/_dop853.py", "_sde_numba.py"])
+def test_every_kernel_and_parallel_body_asks_for_wide_vectors(module):
+    import ast
+    from pathlib import Path
+
+    import twistkit.solve as solve
+
+    tree = ast.parse((Path(solve.__file__).parent / module).read_text())
+
+    def calls_wide(stmt):
+        return (isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Call)
+                and ast.unparse(stmt.value.func) == "wide_vectors")
+
+    funcs = list(_compiled_functions(tree))
+    assert len(funcs) >= 1
+    for fn in funcs:
+        body = fn.body[1:] if isinstance(fn.body[0], ast.Expr) and isinstance(
+            fn.body[0].value, ast.Constant) else fn.body  # after the docstring
+        assert calls_wide(body[0]), f"{module}: {fn.name} does not start with wide_vectors()"
+        for loop in ast.walk(fn):  # numba compiles a prange body as a function of its own
+            if (isinstance(loop, ast.For) and isinstance(loop.iter, ast.Call)
+                    and ast.unparse(loop.iter.func) == "prange"):
+                assert calls_wide(loop.body[0]), f"{module}: a prange body of {fn.name}"
+
+
+def test_wide_vectors_marks_the_function_and_widens_its_loops():
+    import llvmlite.binding as ll
+
+    fresh = numba.njit(fastmath={"contract"}, error_model="numpy")(K._sincos_range.py_func)
+    x = np.linspace(-3.0, 3.0, 64)
+    assert fresh(x.copy(), np.empty(64), 0, 64)
+    ir = "\n".join(fresh.inspect_llvm().values())
+    assert f'"prefer-vector-width"="{K.VECTOR_WIDTH}"' in ir
+    if "+avx512f" in ll.get_host_cpu_features().flatten().split(","):
+        # on an AVX-512 machine the loop now runs on 8 doubles at a time (LLVM's tuning of
+        # Intel's AVX-512 cores would otherwise give 4)
+        assert "<8 x double>" in ir
+        assert "zmm" in "\n".join(fresh.inspect_asm().values())
+
+
 def _problems(n, sigma=0.4):
     out = []
     for kappa in (0.37, 0.5):  # ring and complete graph

@@ -7,7 +7,7 @@ import math
 from numba import njit
 
 from twistkit.solve.kernels._cache import drop_stale_indexes
-from twistkit.solve.kernels._numba import rhs_into
+from twistkit.solve.kernels._numba import rhs_into, wide_vectors
 
 # compiled with _numba's right-hand side inside: a cache older than it is stale
 drop_stale_indexes(__file__, ("kernels/_numba.py", "kernels/_layout.py"))
@@ -24,6 +24,7 @@ def sde_steps_compiled(ipar, fpar, theta, w, y, forcing, g, h, U, scheme, step0,
     ``y`` into ``yout[iout]`` after every global step that is a multiple of ``stride``; returns
     ``(iout, finite)`` and stops at the first non-finite saved state.
     """
+    wide_vectors()
     n = y.shape[0]
     sh = math.sqrt(h)
     zc = 0.5 * h * sh

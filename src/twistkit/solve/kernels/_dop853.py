@@ -33,7 +33,7 @@ from numba import njit, prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from twistkit.solve.kernels._cache import drop_stale_indexes
-from twistkit.solve.kernels._numba import specialise, stage_rhs, stage_rhs_par
+from twistkit.solve.kernels._numba import specialise, stage_rhs, stage_rhs_par, wide_vectors
 
 # the integrators are compiled with _numba's right-hand side inlined (and _layout's
 # constants): a cache older than either file is stale
@@ -95,6 +95,7 @@ def _initial_step_py(ipar, fpar, theta, w, y0, K, y1, t0, t_bound, max_step, rto
 
     Uses ``y1`` and ``K[1]`` as scratch; one right-hand-side evaluation.
     """
+    wide_vectors()
     n = y0.shape[0]
     interval = abs(t_bound - t0)
     if interval == 0.0:
@@ -154,6 +155,7 @@ def _advance_py(ipar, fpar, theta, w, y, ynew, K, t_eval, yout, fstate, istate, 
     steps left under the run's step limit): a run that relaxes onto an attracting state is
     stability-limited too, but cheaply, and goes on.
     """
+    wide_vectors()
     n = y.shape[0]
     m = t_eval.shape[0]
     t = fstate[0]
@@ -350,6 +352,7 @@ def _combine_one_py(y, K, h, ynew, rtol, atol, i):
     equal SciPy's ``K.T @ B`` and ``K.T @ E5 / scale`` (``DOP853._estimate_error_norm``) up
     to the order of BLAS's sum.
     """
+    wide_vectors()
     acc = 0.0
     a5 = 0.0
     a3 = 0.0
@@ -374,6 +377,7 @@ def _combine_py(y, K, h, ynew, rtol, atol):
     twin sums the same chunks on its threads, so both give bitwise the same error norm and
     hence the same steps, whatever the number of threads.
     """
+    wide_vectors()
     n = y.shape[0]
     e5 = 0.0
     e3 = 0.0
@@ -391,10 +395,12 @@ def _combine_py(y, K, h, ynew, rtol, atol):
 
 def _combine_par_py(y, K, h, ynew, rtol, atol):
     """:func:`_combine_py` on numba's threads (the same chunks, the same sums)."""
+    wide_vectors()
     n = y.shape[0]
     nch = (n + RESUM - 1) // RESUM
     part = np.empty((nch, 2))
     for c in prange(nch):
+        wide_vectors()  # the body is compiled as a function of its own
         p5 = 0.0
         p3 = 0.0
         for i in range(c * RESUM, min(n, (c + 1) * RESUM)):
@@ -414,6 +420,7 @@ def _combine_par_py(y, K, h, ynew, rtol, atol):
 @njit(cache=True, nogil=True, error_model="numpy")
 def accept(y, ynew, K, s12):
     """``y = y_new``, ``K_0 = f(y_new)`` (FSAL; ``f(y_new)`` is in row ``s12``)."""
+    wide_vectors()
     for i in range(y.shape[0]):
         y[i] = ynew[i]
         K[0, i] = K[s12, i]
@@ -422,7 +429,9 @@ def accept(y, ynew, K, s12):
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def accept_par(y, ynew, K, s12):
     """:func:`accept` on numba's threads."""
+    wide_vectors()
     for i in prange(y.shape[0]):
+        wide_vectors()  # the body is compiled as a function of its own
         y[i] = ynew[i]
         K[0, i] = K[s12, i]
 
@@ -430,6 +439,7 @@ def accept_par(y, ynew, K, s12):
 @njit(cache=True, nogil=True, error_model="numpy")
 def finite(x):
     """Whether every entry of ``x`` is finite."""
+    wide_vectors()
     acc = 0.0
     for i in range(x.shape[0]):
         acc += x[i] * 0.0
@@ -439,8 +449,10 @@ def finite(x):
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def finite_par(x):
     """:func:`finite` on numba's threads."""
+    wide_vectors()
     acc = 0.0
     for i in prange(x.shape[0]):
+        wide_vectors()  # the body is compiled as a function of its own
         acc += x[i] * 0.0
     return acc == 0.0
 

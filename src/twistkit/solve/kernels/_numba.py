@@ -50,6 +50,8 @@ if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
 
 import numpy as np  # noqa: E402
 from numba import njit, prange  # noqa: E402
+from numba.core import types as _nbtypes  # noqa: E402
+from numba.extending import intrinsic  # noqa: E402
 
 from twistkit.solve.kernels._cache import drop_stale_indexes  # noqa: E402
 
@@ -67,6 +69,38 @@ from twistkit.solve.kernels._layout import (  # noqa: E402, F401
 
 #: :func:`~twistkit.solve.kernels._layout.par_run` compiled (one formula, used in the kernels)
 _par_run = njit(cache=True, nogil=True)(par_run)
+
+#: Vector width (bits) the kernels ask LLVM's vectoriser and code generator to use
+#: (:func:`wide_vectors`).
+VECTOR_WIDTH = 512
+
+
+@intrinsic
+def wide_vectors(typingctx):
+    """Mark the compiled function that calls it ``"prefer-vector-width"="512"``.
+
+    LLVM tunes Intel's AVX-512 cores (Skylake-SP to Sapphire Rapids) to prefer 256-bit
+    vectors, so on those machines numba's code uses half the width the hardware has.  This
+    function attribute lifts that for the one function that carries it, instead of
+    ``NUMBA_CPU_FEATURES`` for the whole process (every numba function a user compiles).
+    Each kernel calls it first: a function inlined into another is then compiled with the
+    same width, so no 512-bit code is split at a boundary.  On a CPU without AVX-512 the
+    attribute changes nothing (the widest vectors are 256-bit).  It alters no result: the
+    kernels' arithmetic is element-wise or in explicit chains, never reassociated.
+    Measured on a 2-core Xeon with AVX-512 (docs/performance.md, *Ninth stop*): the ring
+    rhs at n = 1e5 on one core 5.37-5.52 ns per oscillator against 5.04-5.18 with it.
+    Should llvmlite ever refuse the attribute, the kernel compiles without it.
+    """
+
+    def codegen(context, builder, signature, args):
+        try:  # FunctionAttributes admits only its own names: a string attribute goes around it
+            set.add(builder.function.attributes, f'"prefer-vector-width"="{VECTOR_WIDTH}"')
+        except Exception:  # pragma: no cover - a future llvmlite: the default width
+            pass
+        return context.get_dummy_value()
+
+    return _nbtypes.none(), codegen
+
 
 RING = 0
 COMPLETE = 1
@@ -89,6 +123,7 @@ def _window(x, y, bx, by, i, p, n):
     each waiting for the latency of the one before (n = 1000, kappa = 0.4: 317 ns per
     window pair against 610 ns as six loops, about 5 % of an evaluation).
     """
+    wide_vectors()
     lo = i - p
     hi = i + p + 1
     wrap = lo < 0 or hi > n
@@ -170,6 +205,7 @@ def _sincos_py(cw, sw, i0, i1):
     :func:`_sincos_inrange` is for a range already checked (pass 1 checks the phases as it
     forms them), and does not test.
     """
+    wide_vectors()
     ok = True
     cb = cw[i0:i1]  # slices: indices from 0 need no wrap-around test, the loop vectorises
     sb = sw[i0:i1]
@@ -236,6 +272,7 @@ _sincos_inrange = _bind_check(False)
 @njit(cache=True, nogil=True, error_model="numpy")
 def _sincos_libm(cw, sw, i0, i1):
     """``cw[i], sw[i] = cos(cw[i]), sin(cw[i])`` by libm (huge or non-finite phases)."""
+    wide_vectors()
     for i in range(i0, i1):
         u = cw[i]
         cw[i] = math.cos(u)
@@ -253,6 +290,7 @@ def sincos(u):
     >>> bool(abs(c[1] - np.cos(1.0)) < 1e-15 and s[0] == 0.0)
     True
     """
+    wide_vectors()
     c = np.ascontiguousarray(u).copy()
     s = np.empty_like(c)
     n = c.shape[0]
@@ -278,6 +316,7 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     length ``n`` that receives the stage's argument ``y + h sum_j a_j K_j``, or any shorter
     row for none.
     """
+    wide_vectors()
     n = y.shape[0]
     drift = fpar[1]
     b1 = fpar[2]
@@ -379,6 +418,7 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
 @njit(cache=True, nogil=True, error_model="numpy")
 def _accumulate_blocks(bc, bs, nb):
     """Turn the block sums ``bc[1:nb+1]`` into prefix sums (``bc[0] = 0``)."""
+    wide_vectors()
     bc[0] = 0.0
     bs[0] = 0.0
     accc = 0.0
@@ -393,6 +433,7 @@ def _accumulate_blocks(bc, bs, nb):
 @njit(cache=True, nogil=True, error_model="numpy")
 def _diff(x, buf, a, b, s0, on, oo):
     """``buf[i - s0] = x[i + on] - x[i + oo]`` for ``a <= i < b`` (contiguous, vectorised)."""
+    wide_vectors()
     d = buf[a - s0:b - s0]
     xn = x[a + on:b + on]
     xo = x[a + oo:b + oo]
@@ -403,6 +444,7 @@ def _diff(x, buf, a, b, s0, on, oo):
 @njit(cache=True, nogil=True, error_model="numpy")
 def _window_diffs(x, buf, a, b, s0, p, n):
     """``buf[i - s0] = x_{(i+p) mod n} - x_{(i-p-1) mod n}`` for ``a <= i < b`` (``2p < n``)."""
+    wide_vectors()
     lo = min(b, p + 1)
     if a < lo:
         _diff(x, buf, a, lo, s0, p, n - p - 1)
@@ -423,6 +465,7 @@ def _scan(bx, by, L):
     of those before it), so the loop is limited by throughput, not by the latency of one
     chain of additions.
     """
+    wide_vectors()
     q = L // 4
     if q < 16:
         ax = 0.0
@@ -497,6 +540,7 @@ def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
     running sums and the coupling then go piece by piece, :data:`SEG` nodes at a time,
     exactly as with runs of ``SEG``: the result does not depend on ``L``.
     """
+    wide_vectors()
     scale = fpar[0]
     cs = fpar[4]
     ss = fpar[5]
@@ -534,6 +578,7 @@ def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
 @njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
 def _total_couple(fpar, x, yy, cw, sw, out, i0, i1):
     """Pass 2 of the complete graph: ``S_i = sum_j z_j = x + i yy``."""
+    wide_vectors()
     scale = fpar[0]
     cs = fpar[4]
     ss = fpar[5]
@@ -549,6 +594,7 @@ def _total_couple(fpar, x, yy, cw, sw, out, i0, i1):
 @njit(cache=True, nogil=True, error_model="numpy")
 def _quadratic_couple(kind, fpar, w, cw, sw, out):
     """Pass 2 of a circulant row (``kind = CIRCULANT``) or a dense matrix (O(n^2))."""
+    wide_vectors()
     n = cw.shape[0]
     scale = fpar[0]
     cs = fpar[4]
@@ -589,6 +635,7 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     :func:`_pass1_block`); a ``keep`` of length ``n`` receives the stage's argument
     ``y + h sum_j a_j K_j`` (pass an empty row otherwise).
     """
+    wide_vectors()
     kind = ipar[0]
     p = ipar[1]
     n = y.shape[0]
@@ -613,11 +660,13 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     """:func:`stage_rhs` on numba's threads (same arithmetic, bitwise the same result)."""
+    wide_vectors()
     kind = ipar[0]
     p = ipar[1]
     n = y.shape[0]
     nb = (n + BLOCK - 1) // BLOCK
     for b in prange(nb):
+        wide_vectors()  # the body is compiled as a function of its own
         _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep)
     _accumulate_blocks(bc, bs, nb)
     nch = (n + RESUM - 1) // RESUM
@@ -625,6 +674,7 @@ def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, kee
         # chunks of par_run(n) nodes (multiples of RESUM: the same sums as one core)
         run = _par_run(n)
         for c in prange((n + run - 1) // run):
+            wide_vectors()  # the body is compiled as a function of its own
             buf = np.empty((2, run))
             _ring_couple(fpar, p, n, cw, sw, bc, bs, out, c * run, min(n, (c + 1) * run),
                          buf[0], buf[1])
@@ -632,6 +682,7 @@ def stage_rhs_par(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, kee
         x = bc[nb]
         yy = bs[nb]
         for c in prange(nch):
+            wide_vectors()  # the body is compiled as a function of its own
             _total_couple(fpar, x, yy, cw, sw, out, c * RESUM, min(n, (c + 1) * RESUM))
     else:
         _quadratic_couple(kind, fpar, w, cw, sw, out)
@@ -648,6 +699,7 @@ _NO_A = NO_STAGES
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)``: the right-hand side at one state (one core)."""
+    wide_vectors()
     # K: any writable 2-d row; ns: an int64 that is not a compile-time literal
     stage_rhs(ipar, fpar, theta, w, v, out.reshape((1, out.shape[0])), _NO_A, np.int64(0),
               0.0, out, cw, sw, bc, bs, out[:0])
@@ -656,6 +708,7 @@ def rhs_into(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_into_par(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
     """``out = f(v)`` on numba's threads (:func:`stage_rhs_par`)."""
+    wide_vectors()
     stage_rhs_par(ipar, fpar, theta, w, v, out.reshape((1, out.shape[0])), _NO_A,
                   np.int64(0), 0.0, out, cw, sw, bc, bs, out[:0])
 
@@ -664,6 +717,7 @@ def rhs_into_par(ipar, fpar, theta, w, v, out, cw, sw, bc, bs):
 @njit(cache=True, nogil=True, error_model="numpy")
 def cl_exp(theta, v, z):
     """``z = exp(i (theta + v))``."""
+    wide_vectors()
     for i in range(v.shape[0]):
         u = theta[i] + v[i]
         z[i] = complex(math.cos(u), math.sin(u))
@@ -672,6 +726,7 @@ def cl_exp(theta, v, z):
 @njit(cache=True, nogil=True, error_model="numpy")
 def cl_finish(fpar, v, z, conv, out):
     """``out = drift - b1 v - b3 v^3 + scale Im(conj(z) conv exp(i sigma))``."""
+    wide_vectors()
     scale = fpar[0]
     drift = fpar[1]
     b1 = fpar[2]
