@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write("twistkit: waiting for the background warm-up to finish\n")
         coldstart.wait_for_warmup()
     times = warm_up(parallel=False if args.serial_only else None,
-                    native=not args.no_native)
+                    native=not args.no_native, split=True)
     if args.json:
         print_json({k: round(v, 3) for k, v in times.items()})
         return 0

@@ -50,7 +50,7 @@ from twistkit.reproduce.figures import (
     fig_4a,
     trajectory_figure,
 )
-from twistkit.reproduce.runner import RunCache, local_writes, submit_runs, warm_kernels
+from twistkit.reproduce.runner import RunCache, local_writes, submit_runs, submit_warm_up
 
 __all__ = ["reproduce", "load_theory", "TABLE1_FIELDS", "FIGURE_SCHEMA"]
 
@@ -350,10 +350,10 @@ def reproduce(
         # The workers of an embedded cluster share this file system and write the runs'
         # cache files themselves.  With runs to compute, one worker first compiles (or loads)
         # the numba kernels while the others start on the theory: with a fresh cache every
-        # worker would otherwise compile the same kernels at once.
+        # worker would otherwise compile the same kernels at once.  On the embedded cluster
+        # (one machine, one numba cache) two workers compile its two halves at once first.
         todo = [s for s in specs if not cache.has(s)]
-        warm = (client.submit(warm_kernels, todo[0], key="twistkit-warm-kernels", pure=False)
-                if todo else None)
+        warm = submit_warm_up(client, todo[0], split=scheduler is None) if todo else None
         theory_future = (client.submit(_theory_claims, key="twistkit-theory-claims", pure=False)
                          if theory is not None else None)
         figs = _Figures(out, workers_write=scheduler is None)

@@ -23,7 +23,7 @@ import numpy as np
 from twistkit.io import json_default, to_json
 from twistkit.reproduce.experiments import POINT_SAVE_FROM, RunSpec
 
-__all__ = ["execute", "execute_into", "warm_kernels", "local_writes", "RunCache",
+__all__ = ["execute", "execute_into", "warm_kernels", "submit_warm_up", "local_writes", "RunCache",
            "submit_runs", "sample_nodes", "dataset_to_npz", "dataset_from_npz", "CACHE_FORMAT"]
 
 
@@ -114,7 +114,7 @@ def local_writes() -> Iterator[None]:
         yield
 
 
-def warm_kernels(spec: RunSpec) -> float:
+def warm_kernels(spec: RunSpec, *after: Any) -> float:
     """Compile (or load from numba's cache) the kernels that ``spec`` runs with, by a run of
     the same model to ``t = 2 save_every``; returns the seconds it took.
 
@@ -123,7 +123,8 @@ def warm_kernels(spec: RunSpec) -> float:
     same kernels at the same time.  It compiles only what the runs use (numba's serial
     DOP853 ``advance`` with dense output and the coupling kernels of its ``stage_rhs``,
     not the lean or threaded variants); the native library is not
-    built on this critical path (:func:`execute`).
+    built on this critical path (:func:`execute`).  ``after``: results of tasks it must wait
+    for (the parts of :func:`submit_warm_up`), not used.
     """
     from dataclasses import replace
 
@@ -132,6 +133,26 @@ def warm_kernels(spec: RunSpec) -> float:
     # the dense-output integrator is what is compiled
     execute(replace(spec, t_end=2 * spec.save_every, store="trajectory"))
     return time.perf_counter() - t0
+
+
+def submit_warm_up(client: Any, spec: RunSpec, split: bool) -> Any:
+    """Submit :func:`warm_kernels` for ``spec``; the future of its result.
+
+    ``split`` (workers of one machine, sharing numba's cache): the two parts of
+    :mod:`twistkit.solve.kernels.parts` first, one on each of two workers, and
+    :func:`warm_kernels` once both are in the cache.  With an empty cache that takes about
+    6 s instead of 9.5-10.7 s on one worker while the other waited (2-core machine, the
+    reproduction's task stream); with a warm one each part only loads.
+    """
+    from twistkit.solve.kernels.parts import PARTS, compile_part
+
+    workers = sorted(client.scheduler_info().get("workers", {}))
+    if not split or len(workers) < 2:
+        return client.submit(warm_kernels, spec, key="twistkit-warm-kernels", pure=False)
+    parts = [client.submit(compile_part, name, key=f"twistkit-compile-{name}", pure=False,
+                           workers=[w], allow_other_workers=True)
+             for name, w in zip(PARTS, workers[:len(PARTS)], strict=True)]
+    return client.submit(warm_kernels, spec, *parts, key="twistkit-warm-kernels", pure=False)
 
 
 def execute_into(spec: RunSpec, root: str | None = None):

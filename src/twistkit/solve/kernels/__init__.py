@@ -191,7 +191,8 @@ def kernel_info() -> dict[str, Any]:
             "sincos": SINCOS_DESCRIPTION, "cpu": cpu}
 
 
-def warm_up(parallel: bool | None = None, native: bool = True) -> dict[str, float]:
+def warm_up(parallel: bool | None = None, native: bool = True,
+            split: bool = False) -> dict[str, float]:
     """Compile the integrator's entry points into numba's disk cache, and the native library.
 
     A fresh checkout compiles them on its first run (about ten seconds); running this once
@@ -200,7 +201,9 @@ def warm_up(parallel: bool | None = None, native: bool = True) -> dict[str, floa
     has more than one thread).  ``native``: also build the ahead-of-time library of the
     serial integrator (:mod:`twistkit.solve.kernels._native`), which later processes load
     with ctypes instead of starting numba (first-call overhead about 10 ms instead of
-    0.2-0.3 s).
+    0.2-0.3 s).  ``split``: when the serial integrator is not in the cache yet, first compile
+    the two halves of its kernels in two processes at once
+    (:func:`twistkit.solve.kernels.parts.compile_parts_at_once`; reported as ``parts``).
 
     Returns
     -------
@@ -220,14 +223,19 @@ def warm_up(parallel: bool | None = None, native: bool = True) -> dict[str, floa
 
     from twistkit.models.network import KuramotoProblem
     from twistkit.params import Params
+    from twistkit.solve.kernels import coldstart
     from twistkit.solve.kernels.integrator import integrate_spec
 
+    out: dict[str, float] = {}
+    if split and not coldstart.serial_ready():
+        from twistkit.solve.kernels.parts import compile_parts_at_once
+
+        out["parts"] = compile_parts_at_once()
     threaded = numba.get_num_threads() > 1 if parallel is None else bool(parallel)
     prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
     spec = prob.kernel_spec()
     assert spec is not None
     y0 = prob.initial_deviation(0)
-    out: dict[str, float] = {}
     for par in (False, True) if threaded else (False,):
         for name, t_eval in (("advance", np.array([0.0, 0.5, 1.0])),
                              ("advance_lean", np.array([0.0, 1.0]))):

@@ -526,6 +526,9 @@ _first_threaded = njit(**_INLINE)(specialise(_initial_step_py, "initial_step_par
                                               _stage=stage_rhs_par))
 
 _ENTRY: dict[str, Any] = {}
+#: The serial step kernels (``_combine``, ``_accept``, ``_finite``) bound into each layout's
+#: ``advance`` (:mod:`twistkit.solve.kernels.parts` compiles them on their own).
+STEP_KERNELS: dict[str, dict[str, Any]] = {}
 for _name, _lay in _LAYOUTS.items():
     _one = njit(**_JIT)(specialise(_combine_one_py, f"combine_one_{_name}", _SLOT=_lay["_SLOT"]))
     _ser = dict(_stage=stage_rhs, _accept=accept, _finite=finite, _first_step=_first_serial,
@@ -535,6 +538,7 @@ for _name, _lay in _LAYOUTS.items():
                 _first_step=_first_threaded,
                 _combine=njit(parallel=True, **_JIT)(specialise(
                     _combine_par_py, f"combine_{_name}_par", _combine_one=_one)))
+    STEP_KERNELS[_name] = {k: _ser[k] for k in ("_combine", "_accept", "_finite")}
     _sfx = "" if _name == "full" else "_lean"
     _ENTRY["advance" + _sfx] = njit(**_JIT)(specialise(_advance_py, "advance" + _sfx,
                                                          **_ser, **_lay))

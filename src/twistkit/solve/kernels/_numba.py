@@ -627,21 +627,17 @@ def _quadratic_couple(kind, fpar, w, cw, sw, out):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
-    """``out = f(y + h sum_{j < ns} a_j K_j)`` for the deviation equation (fused, one core).
+def _pass2(ipar, fpar, w, n, nb, cw, sw, bc, bs, out):
+    """Pass 2 of :func:`stage_rhs` on one core: the block sums of pass 1 made prefix sums,
+    then the coupling of ``ipar[0]``'s kind added to ``out``.
 
-    ``ns = 0`` evaluates ``f(y)``.  ``bc, bs`` are work rows of length
-    :func:`work_len` ``(n)``.  ``out`` may be a row of ``K`` that the stage reads (see
-    :func:`_pass1_block`); a ``keep`` of length ``n`` receives the stage's argument
-    ``y + h sum_j a_j K_j`` (pass an empty row otherwise).
+    A function of its own, with arguments a call from Python types as :func:`stage_rhs`'s
+    call does, so that another process can compile it (into numba's cache) while this one
+    compiles pass 1 (:mod:`twistkit.solve.kernels.parts`).
     """
     wide_vectors()
     kind = ipar[0]
     p = ipar[1]
-    n = y.shape[0]
-    nb = (n + BLOCK - 1) // BLOCK
-    for b in range(nb):
-        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep)
     _accumulate_blocks(bc, bs, nb)
     if kind == RING:
         off = nb + 1
@@ -655,6 +651,28 @@ def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
         _total_couple(fpar, bc[nb], bs[nb], cw, sw, out, 0, n)
     else:
         _quadratic_couple(kind, fpar, w, cw, sw, out)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def stage_rhs(ipar, fpar, theta, w, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
+    """``out = f(y + h sum_{j < ns} a_j K_j)`` for the deviation equation (fused, one core).
+
+    ``ns = 0`` evaluates ``f(y)``.  ``bc, bs`` are work rows of length
+    :func:`work_len` ``(n)``.  ``out`` may be a row of ``K`` that the stage reads (see
+    :func:`_pass1_block`); a ``keep`` of length ``n`` receives the stage's argument
+    ``y + h sum_j a_j K_j`` (pass an empty row otherwise).
+    """
+    wide_vectors()
+    n = y.shape[0]
+    nb = (n + BLOCK - 1) // BLOCK
+    for b in range(nb):
+        _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep)
+    _pass2(ipar, fpar, w, n, nb, cw, sw, bc, bs, out)
+
+
+#: The serial stage's parts by name, for :mod:`twistkit.solve.kernels.parts` (which compiles
+#: them on their own): pass 1 of one block, pass 2, and pass 2's circulant/dense coupling.
+PASS_KERNELS = {"pass1": _pass1_block, "pass2": _pass2, "quadratic": _quadratic_couple}
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)

@@ -1,0 +1,130 @@
+"""The integrator's kernels compiled in two parts (``twistkit.solve.kernels.parts``) and the
+reproduction's use of them (``twistkit.reproduce.runner.submit_warm_up``).
+
+Independent route: numba's own compile events.  After the two parts, compiling the
+dense-output integrator must compile nothing but the integrator and the stage function that
+joins the parts; a signature of a part that differed from the one the integrator asks for
+would be compiled again and show up.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from twistkit.solve.kernels.parts import PARTS, compile_part
+
+pytest.importorskip("numba")
+
+_LISTEN = r"""
+import json, sys
+from numba.core import event
+names = set()
+class L(event.Listener):
+    def on_start(self, ev):
+        names.add(ev.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, ev):
+        pass
+event.register("numba:compile", L())
+what = sys.argv[1]
+if what == "run":
+    import numpy as np
+    from twistkit import KuramotoProblem, Params
+    from twistkit.solve.kernels.integrator import integrate_spec
+    prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
+    integrate_spec(prob.kernel_spec(), prob.initial_deviation(0), np.array([0.0, 0.5, 1.0]),
+                   parallel=False, native=False)
+else:
+    from twistkit.solve.kernels.parts import compile_part
+    compile_part(what)
+print(json.dumps(sorted(n for n in names if "impl" not in n and not n.startswith("ol_"))))
+"""
+
+
+def _compiled(what: str, cache: str) -> set[str]:
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache, "TWISTKIT_COLD_START": "compile"}
+    out = subprocess.run([sys.executable, "-c", _LISTEN, what], env=env, check=True,
+                         capture_output=True, text=True, timeout=300).stdout
+    return set(json.loads(out.strip().splitlines()[-1]))
+
+
+def test_after_both_parts_the_integrator_compiles_only_what_joins_them(tmp_path):
+    cache = str(tmp_path / "numba")
+    first = _compiled("pass1", cache)
+    second = _compiled("pass2", cache)
+    assert {"_pass1_block", "combine_full", "_quadratic_couple"} <= first
+    assert {"_pass2", "_ring_couple", "_total_couple"} <= second
+    assert "_quadratic_couple" not in second  # loaded: compiled by the first part
+    assert not first & second
+    assert _compiled("run", cache) == {"advance", "stage_rhs"}
+    assert _compiled("run", cache) == set()  # and then everything is in the cache
+
+
+def test_compile_part_refuses_an_unknown_part():
+    with pytest.raises(ValueError, match="part: 'pass3' is not one of pass1, pass2"):
+        compile_part("pass3")
+
+
+class _Client:
+    """The part of ``distributed.Client`` that ``submit_warm_up`` uses."""
+
+    def __init__(self, workers):
+        self.workers = workers
+        self.calls = []
+
+    def scheduler_info(self):
+        return {"workers": {w: {} for w in self.workers}}
+
+    def submit(self, fn, *args, **kw):
+        self.calls.append((fn.__name__, args, kw))
+        return f"future-{len(self.calls)}"
+
+
+def test_warm_up_splits_over_two_workers_and_waits_for_both():
+    from twistkit.reproduce.runner import submit_warm_up
+
+    client = _Client(["tcp://b", "tcp://a", "tcp://c"])
+    final = submit_warm_up(client, "spec", split=True)
+    (f1, a1, k1), (f2, a2, k2), (f3, a3, k3) = client.calls
+    assert (f1, f2, f3) == ("compile_part", "compile_part", "warm_kernels")
+    assert (a1, a2) == ((PARTS[0],), (PARTS[1],))
+    assert k1["workers"] != k2["workers"]  # one part on each of two workers
+    assert a3 == ("spec", "future-1", "future-2")  # the run waits for both parts
+    assert final == "future-3"
+
+
+@pytest.mark.parametrize("workers, split", [(["tcp://a"], True), (["tcp://a", "tcp://b"], False)])
+def test_warm_up_in_one_piece_on_one_worker_or_a_foreign_cluster(workers, split):
+    from twistkit.reproduce.runner import submit_warm_up
+
+    client = _Client(workers)
+    submit_warm_up(client, "spec", split=split)
+    assert [(c[0], c[1]) for c in client.calls] == [("warm_kernels", ("spec",))]
+
+
+def test_warm_up_compiles_the_parts_first_only_for_a_cold_cache(monkeypatch):
+    import twistkit.solve.kernels.coldstart as coldstart
+    import twistkit.solve.kernels.parts as parts
+    from twistkit.solve.kernels import warm_up
+
+    calls = []
+    monkeypatch.setattr(parts, "compile_parts_at_once", lambda: calls.append("parts") or 0.5)
+    monkeypatch.setattr(coldstart, "serial_ready", lambda: True)
+    assert "parts" not in warm_up(parallel=False, native=False, split=True)
+    assert calls == []
+    monkeypatch.setattr(coldstart, "serial_ready", lambda: False)
+    assert "parts" not in warm_up(parallel=False, native=False)  # split is asked for
+    assert warm_up(parallel=False, native=False, split=True)["parts"] == 0.5
+    assert calls == ["parts"]
+
+
+def test_parts_module_runs_one_named_part(capsys):
+    from twistkit.solve.kernels.parts import main
+
+    assert main(["pass3"]) == 2
+    assert "usage: python -m twistkit.solve.kernels.parts {pass1,pass2}" in capsys.readouterr().err
+    assert main(["pass2"]) == 0
