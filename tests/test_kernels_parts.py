@@ -106,25 +106,52 @@ def test_warm_up_in_one_piece_on_one_worker_or_a_foreign_cluster(workers, split)
     assert [(c[0], c[1]) for c in client.calls] == [("warm_kernels", ("spec",))]
 
 
-def test_warm_up_compiles_the_parts_first_only_for_a_cold_cache(monkeypatch):
+def _record_parts(monkeypatch, ready):
     import twistkit.solve.kernels.coldstart as coldstart
     import twistkit.solve.kernels.parts as parts
-    from twistkit.solve.kernels import warm_up
 
     calls = []
-    monkeypatch.setattr(parts, "compile_parts_at_once", lambda: calls.append("parts") or 0.5)
-    monkeypatch.setattr(coldstart, "serial_ready", lambda: True)
-    assert "parts" not in warm_up(parallel=False, native=False, split=True)
-    assert calls == []
-    monkeypatch.setattr(coldstart, "serial_ready", lambda: False)
-    assert "parts" not in warm_up(parallel=False, native=False)  # split is asked for
-    assert warm_up(parallel=False, native=False, split=True)["parts"] == 0.5
-    assert calls == ["parts"]
+    monkeypatch.setattr(coldstart, "serial_ready", lambda: ready)
+    monkeypatch.setattr(parts, "start", lambda name: calls.append(("start", name)) or name)
+    monkeypatch.setattr(parts, "finish", lambda proc: calls.append(("finish", proc)) or 0.25)
+    monkeypatch.setattr(parts, "compile_part", lambda name: calls.append(("here", name)))
+    monkeypatch.setattr(parts, "compile_entries",
+                        lambda par: calls.append(("entries", par)) or {f"e{par}": 0.5})
+    return calls
+
+
+def test_warm_up_on_a_cold_cache_uses_a_second_process(monkeypatch):
+    from twistkit.solve.kernels import warm_up
+
+    calls = _record_parts(monkeypatch, ready=False)
+    times = warm_up(parallel=True, native=False, split=True)
+    # the halves at once (pass 2 there, pass 1 here); then the threaded variants there while
+    # the serial ones are made here; then the threaded ones loaded here
+    assert calls == [("start", "pass2"), ("here", "pass1"), ("finish", "pass2"),
+                     ("start", "threaded"), ("entries", False), ("finish", "threaded"),
+                     ("entries", True)]
+    assert set(times) == {"parts", "threaded", "eFalse", "eTrue"}
+    calls.clear()
+    warm_up(parallel=False, native=False, split=True)
+    assert calls == [("start", "pass2"), ("here", "pass1"), ("finish", "pass2"),
+                     ("entries", False)]
+
+
+@pytest.mark.parametrize("ready, split", [(True, True), (False, False)])
+def test_warm_up_in_this_process_alone_when_warm_or_not_split(monkeypatch, ready, split):
+    from twistkit.solve.kernels import warm_up
+
+    calls = _record_parts(monkeypatch, ready=ready)
+    warm_up(parallel=True, native=False, split=split)
+    assert calls == [("entries", False), ("entries", True)]
 
 
 def test_parts_module_runs_one_named_part(capsys):
-    from twistkit.solve.kernels.parts import main
+    from twistkit.solve.kernels.parts import main, start
 
     assert main(["pass3"]) == 2
-    assert "usage: python -m twistkit.solve.kernels.parts {pass1,pass2}" in capsys.readouterr().err
+    assert ("usage: python -m twistkit.solve.kernels.parts {pass1,pass2,threaded}"
+            in capsys.readouterr().err)
+    with pytest.raises(ValueError, match="part: 'pass3'"):
+        start("pass3")
     assert main(["pass2"]) == 0

@@ -201,15 +201,19 @@ def warm_up(parallel: bool | None = None, native: bool = True,
     has more than one thread).  ``native``: also build the ahead-of-time library of the
     serial integrator (:mod:`twistkit.solve.kernels._native`), which later processes load
     with ctypes instead of starting numba (first-call overhead about 10 ms instead of
-    0.2-0.3 s).  ``split``: when the serial integrator is not in the cache yet, first compile
-    the two halves of its kernels in two processes at once
-    (:func:`twistkit.solve.kernels.parts.compile_parts_at_once`; reported as ``parts``).
+    0.2-0.3 s).
+
+    ``split``: when the serial integrator is not in the cache yet, use a second process
+    (:mod:`twistkit.solve.kernels.parts`): the two halves of the serial kernels are compiled
+    at once, one here and one there (``parts`` in the result), and then the threaded
+    variants there while the serial ones and the library are made here (``threaded``: the
+    time then waited for them).
 
     Returns
     -------
     dict
-        Seconds spent per entry point (near zero when already warm), and ``native`` when
-        the library was built or found.
+        Seconds spent per step (near zero when already warm), and ``native`` when the
+        library was built or found.
 
     Examples
     --------
@@ -221,33 +225,30 @@ def warm_up(parallel: bool | None = None, native: bool = True,
 
     import numba
 
-    from twistkit.models.network import KuramotoProblem
-    from twistkit.params import Params
-    from twistkit.solve.kernels import coldstart
-    from twistkit.solve.kernels.integrator import integrate_spec
+    from twistkit.solve.kernels import coldstart, parts
 
-    out: dict[str, float] = {}
-    if split and not coldstart.serial_ready():
-        from twistkit.solve.kernels.parts import compile_parts_at_once
-
-        out["parts"] = compile_parts_at_once()
     threaded = numba.get_num_threads() > 1 if parallel is None else bool(parallel)
-    prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
-    spec = prob.kernel_spec()
-    assert spec is not None
-    y0 = prob.initial_deviation(0)
-    for par in (False, True) if threaded else (False,):
-        for name, t_eval in (("advance", np.array([0.0, 0.5, 1.0])),
-                             ("advance_lean", np.array([0.0, 1.0]))):
-            t0 = time.perf_counter()
-            integrate_spec(spec, y0, t_eval, parallel=par, native=False)
-            out[name + ("_par" if par else "")] = time.perf_counter() - t0
+    out: dict[str, float] = {}
+    other = None
+    if split and not coldstart.serial_ready():
+        t0 = time.perf_counter()
+        half = parts.start(parts.PARTS[1])
+        parts.compile_part(parts.PARTS[0])
+        parts.finish(half)
+        out["parts"] = time.perf_counter() - t0
+        if threaded:
+            other = parts.start("threaded")
+    out.update(parts.compile_entries(False))
     if native:
         from twistkit.solve.kernels._native import build
 
         t0 = time.perf_counter()
         if build() is not None:
             out["native"] = time.perf_counter() - t0
+    if threaded:
+        if other is not None:
+            out["threaded"] = parts.finish(other)
+        out.update(parts.compile_entries(True))
     return out
 
 

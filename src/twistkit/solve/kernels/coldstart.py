@@ -231,7 +231,7 @@ def run_background() -> int:
             pass
         from twistkit.solve.kernels import warm_up
 
-        warm_up(parallel=False, native=True)
+        warm_up(parallel=False, native=True, split=True)
     except Exception as exc:  # recorded, so that later runs stop starting warm-ups
         try:
             _marker(path).write_text(f"{type(exc).__name__}: {exc}\n")

@@ -38,7 +38,7 @@ import time
 
 import numpy as np
 
-__all__ = ["PARTS", "compile_part", "compile_parts_at_once", "main"]
+__all__ = ["PARTS", "compile_part", "compile_entries", "start", "finish", "main"]
 
 #: The parts, in the order in which :func:`compile_part` takes them.
 PARTS = ("pass1", "pass2")
@@ -96,33 +96,65 @@ def compile_part(name: str) -> float:
     return time.perf_counter() - t0
 
 
-def compile_parts_at_once(timeout: float = 600.0) -> float:
-    """Compile every part, each in a process of its own, all at once; seconds taken.
+def compile_entries(parallel: bool) -> dict[str, float]:
+    """Compile (or load) the integrator's two entry points, dense output (``advance``) and
+    lean (``advance_lean``), on one core or (``parallel``) on numba's threads, by a short
+    run of each; seconds per entry point (``_par`` appended for the threaded ones)."""
+    from twistkit.models.network import KuramotoProblem
+    from twistkit.params import Params
+    from twistkit.solve.kernels.integrator import integrate_spec
 
-    The processes inherit the environment (``NUMBA_CACHE_DIR`` included).  A part whose
-    process fails or times out is left to whoever compiles the integrator next (numba then
-    compiles what is missing), so this never makes a warm-up fail.
+    prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
+    spec = prob.kernel_spec()
+    assert spec is not None
+    y0 = prob.initial_deviation(0)
+    out: dict[str, float] = {}
+    for name, t_eval in (("advance", np.array([0.0, 0.5, 1.0])),
+                         ("advance_lean", np.array([0.0, 1.0]))):
+        t0 = time.perf_counter()
+        integrate_spec(spec, y0, t_eval, parallel=parallel, native=False)
+        out[name + ("_par" if parallel else "")] = time.perf_counter() - t0
+    return out
+
+
+def start(name: str) -> subprocess.Popen:
+    """Start ``python -m twistkit.solve.kernels.parts NAME`` (a part of :data:`PARTS`, or
+    ``threaded``: :func:`compile_entries` on numba's threads) in the background.
+
+    The process inherits the environment (``NUMBA_CACHE_DIR`` included) and the niceness.
+    """
+    if name not in (*PARTS, "threaded"):
+        raise ValueError(f"part: {name!r} is not one of {', '.join((*PARTS, 'threaded'))}")
+    return subprocess.Popen([sys.executable, "-m", "twistkit.solve.kernels.parts", name],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def finish(proc: subprocess.Popen, timeout: float = 600.0) -> float:
+    """Wait for a process of :func:`start` (killed after ``timeout`` s); seconds waited.
+
+    A part whose process failed or was killed is left to whoever compiles the integrator
+    next (numba then compiles what is missing), so this never makes a warm-up fail.
     """
     t0 = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-m", "twistkit.solve.kernels.parts", name],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-             for name in PARTS]
-    for p in procs:
-        try:
-            p.wait(timeout=max(1.0, timeout - (time.perf_counter() - t0)))
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
     return time.perf_counter() - t0
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m twistkit.solve.kernels.parts NAME``: compile one part."""
+    """``python -m twistkit.solve.kernels.parts NAME``: compile one part (or ``threaded``)."""
     args = sys.argv[1:] if argv is None else argv
-    if len(args) != 1 or args[0] not in PARTS:
-        sys.stderr.write(f"usage: python -m twistkit.solve.kernels.parts {{{','.join(PARTS)}}}\n")
+    names = (*PARTS, "threaded")
+    if len(args) != 1 or args[0] not in names:
+        sys.stderr.write(f"usage: python -m twistkit.solve.kernels.parts {{{','.join(names)}}}\n")
         return 2
-    compile_part(args[0])
+    if args[0] == "threaded":
+        compile_entries(True)
+    else:
+        compile_part(args[0])
     return 0
 
 
