@@ -179,6 +179,11 @@ def test_kernel_info_keys():
     assert info["threads"] == numba.get_num_threads()
     assert info["parallel_threshold"] == kernels.PARALLEL_MIN_N
     assert isinstance(info["sincos"], str) and info["sincos"]
+    import llvmlite.binding as ll
+
+    features = ll.get_host_cpu_features().flatten().split(",")
+    assert info["vector_bits"] == (512 if "+avx512f" in features else
+                                   256 if "+avx2" in features else 128)
 
 
 def _scipy(prob, v0, t_end, rtol, atol):

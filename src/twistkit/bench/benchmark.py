@@ -772,6 +772,7 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
               f"numba threads: {kin.get('threads')} (threading layer "
               f"{kin.get('threading_layer')}), SVML: {'on' if kin.get('svml') else 'off'}"
               + (f", sin/cos: {kin['sincos']}" if kin.get("sincos") else "")
+              + (f", {kin['vector_bits']}-bit vectors" if kin.get("vector_bits") else "")
               + (f", parallel above n = {kin['parallel_threshold']}"
                  if kin.get("parallel_threshold") else "")
               + ".  Times are the best of several repeats; the machine may be shared.", ""]

@@ -166,7 +166,9 @@ def kernel_info() -> dict[str, Any]:
         ``svml`` (numba uses Intel SVML), ``threads`` (``numba.get_num_threads()``),
         ``threading_layer`` (the layer in use, or ``None`` before the first threaded call),
         ``parallel_threshold`` (:data:`PARALLEL_MIN_N`), ``sincos`` (the sin/cos used),
-        ``cpu`` (LLVM's name of the host CPU).
+        ``cpu`` (LLVM's name of the host CPU), ``vector_bits`` (the widest vectors the
+        kernels' loops use here: the kernels' ``VECTOR_WIDTH``, 512, where the CPU has
+        AVX-512, else 256 with AVX2, else 128).
 
     Examples
     --------
@@ -180,15 +182,19 @@ def kernel_info() -> dict[str, Any]:
         layer: str | None = numba.threading_layer()
     except ValueError:
         layer = None
+    from twistkit.solve.kernels._numba import VECTOR_WIDTH
+
     try:
         import llvmlite.binding as llvm
 
         cpu = str(llvm.get_host_cpu_name())
+        features = str(llvm.get_host_cpu_features().flatten()).split(",")
     except Exception:  # pragma: no cover
-        cpu = "unknown"
+        cpu, features = "unknown", []
+    host = 512 if "+avx512f" in features else 256 if "+avx2" in features else 128
     return {"svml": bool(numba.config.USING_SVML), "threads": int(numba.get_num_threads()),
             "threading_layer": layer, "parallel_threshold": int(PARALLEL_MIN_N),
-            "sincos": SINCOS_DESCRIPTION, "cpu": cpu}
+            "sincos": SINCOS_DESCRIPTION, "cpu": cpu, "vector_bits": min(VECTOR_WIDTH, host)}
 
 
 def warm_up(parallel: bool | None = None, native: bool = True,
