@@ -56,6 +56,9 @@ def test_bad_input():
         simulate_ensemble(POINTS, SETTINGS, seeds=[1, 2])
     with pytest.raises(ParameterError, match="workers"):
         simulate_ensemble(POINTS, SETTINGS, workers=0)
+    # a thread per member of a large ensemble would be a runaway: refused before any run
+    with pytest.raises(ParameterError, match=r"workers.*1 <= workers <= 256"):
+        simulate_ensemble(POINTS, SETTINGS, workers=1_000_000)
     with pytest.raises(ParameterError, match="keep"):
         simulate_ensemble(POINTS, SETTINGS, keep="all")
     with pytest.raises(ParameterError, match="params"):

@@ -106,6 +106,8 @@ CASES = [
       contains="--plot"),
     C("reproduce out in /proc", ("reproduce", "--out", "/proc/rep"), contains="--out"),
     C("reproduce bad workers", ("reproduce", "--workers", "0", "--out", "{tmp}/r")),
+    C("ensemble a million threads", ("ensemble", "--seeds", "0:4", "--workers", "1e6"),
+      contains="1 <= workers <= 256"),
     # ---- continue
     C("continue to equals start", ("continue", "--b1", "0.5", "--to", "0.5"), contains="--to"),
     C("continue ds zero", ("continue", "--to", "0.3", "--ds", "0"), contains="--ds"),

@@ -97,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--out: {args.out!r} must end with .nc")
     workers = None
     if args.workers is not None:
-        workers = parse_int(args.workers, "workers", "an integer workers >= 1")
+        from twistkit.experiments.ensemble import MAX_WORKERS
+
+        workers = parse_int(args.workers, "workers", f"an integer 1 <= workers <= {MAX_WORKERS}")
     vary = parse_vary(args.vary)
     seeds = parse_seeds(args.seeds) or [settings.seed]
     points = []

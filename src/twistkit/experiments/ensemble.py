@@ -162,6 +162,11 @@ def run_member(
     return summary, res
 
 
+#: Most threads an ensemble may ask for: the members share the cores, so more threads than
+#: a large machine's cores buy nothing and each costs a stack.
+MAX_WORKERS = 256
+
+
 def simulate_ensemble(
     params: Params | Sequence[Params],
     settings: RunSettings | None = None,
@@ -188,7 +193,8 @@ def simulate_ensemble(
     model : ModelSpec or str, optional
         As for :func:`twistkit.experiments.simulate.simulate` (default: the KM on the ring).
     workers : int, optional
-        Threads (default: the number of CPUs available to this process).
+        Threads, 1 to :data:`MAX_WORKERS` (default: the number of CPUs available to this
+        process; never more than there are members).
     keep : {"summary", "final", "trajectory"}
         What to keep besides the summaries.
     window : float, optional
@@ -237,8 +243,9 @@ def simulate_ensemble(
     if workers is None:
         workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
             os.cpu_count() or 1)
-    if int(workers) < 1:
-        raise ParameterError("workers", workers, "an integer workers >= 1")
+    if not 1 <= int(workers) <= MAX_WORKERS:
+        # a thread per member (up to 1e6 of them) would be a runaway, not a speed-up
+        raise ParameterError("workers", workers, f"an integer 1 <= workers <= {MAX_WORKERS}")
     workers = min(int(workers), len(plist))
     t0 = time.perf_counter()
 
