@@ -108,6 +108,8 @@ CASES = [
     C("reproduce bad workers", ("reproduce", "--workers", "0", "--out", "{tmp}/r")),
     C("ensemble a million threads", ("ensemble", "--seeds", "0:4", "--workers", "1e6"),
       contains="1 <= workers <= 256"),
+    C("sweep a million workers", ("sweep", "--grid", "b1=0.1,0.2", "--workers", "1e6", "--out",
+                                  "{tmp}/s"), contains="1 <= workers <= 256"),
     # ---- continue
     C("continue to equals start", ("continue", "--b1", "0.5", "--to", "0.5"), contains="--to"),
     C("continue ds zero", ("continue", "--to", "0.3", "--ds", "0"), contains="--ds"),

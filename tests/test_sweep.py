@@ -314,3 +314,30 @@ def test_a_sweep_out_of_all_proportion_is_refused_before_it_is_planned(tmp_path)
     with pytest.raises(ParameterError, match="grid"):
         tk.run_sweep(base, st, grid, out, execution=Execution(workers=1, progress=False))
     assert not out.exists()
+
+
+def test_an_unreachable_scheduler_leaves_no_new_store(tmp_path, monkeypatch):
+    import twistkit.experiments.sweep.run as sweep_run
+    from twistkit.experiments.cluster import ClusterError
+
+    def unreachable(*args, **kwargs):
+        raise ClusterError("scheduler 'tcp://127.0.0.1:1': cannot connect (test)")
+
+    monkeypatch.setattr(sweep_run, "_run_on_dask", unreachable)
+    grid = {"b1": [0.1, 0.2]}
+    ex = dict(scheduler="tcp://127.0.0.1:1", batch=1, progress=False)
+    out = tmp_path / "new"
+    with pytest.raises(ClusterError, match="cannot connect"):
+        sweep(BASE, SET, grid, out=out, t_max=200, **ex)
+    assert not out.exists()  # the store this call made is gone
+    # a folder that was there before is the user's: kept, with the (resumable) store in it
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    with pytest.raises(ClusterError):
+        sweep(BASE, SET, grid, out=mine, t_max=200, **ex)
+    assert (mine / "sweep.json").exists()
+    # and the same store then resumes on a cluster that can be reached
+    monkeypatch.undo()
+    ds = sweep(BASE, SET, grid, out=mine, t_max=200, processes=False, workers=1, batch=1,
+               progress=False)
+    assert ds.sizes["b1"] == 2

@@ -169,6 +169,18 @@ def test_batch_must_be_a_positive_integer_or_auto(value):
     assert Execution(batch=np.int64(2)).batch == 2
 
 
+@pytest.mark.parametrize("field", ["workers", "threads"])
+def test_workers_and_threads_are_bounded(field):
+    from twistkit.params import MAX_WORKERS
+
+    # a process (or thread) per point of a large grid would be a runaway
+    with pytest.raises(ParameterError, match=rf"1 <= {field} <= {MAX_WORKERS}"):
+        Execution(**{field: MAX_WORKERS + 1})
+    with pytest.raises(ParameterError, match=field):
+        Execution(**{field: 0})
+    assert getattr(Execution(**{field: MAX_WORKERS}), field) == MAX_WORKERS
+
+
 def test_cli_batch_auto_default_and_bad_value(tmp_path, capsys):
     common = ["sweep", "--n", "64", "--q", "1", "--kappa", "0.4", "--b3", "1", "--t-end", "20",
               "--grid", "b1=0.1,0.2", "--json"]

@@ -29,6 +29,7 @@ __all__ = [
     "require_time",
     "RUNAWAY_S",
     "MIN_S_PER_OSC_EVAL",
+    "MAX_WORKERS",
     "format_bytes",
     "default_omega",
     "parse_expr",
@@ -150,6 +151,11 @@ RUNAWAY_S = 86400.0
 #: evaluation per unit time (per step for fixed-step runs) at this cost; DOP853's stability
 #: limit on the twisted state's spectrum alone asks for about three per unit time.
 MIN_S_PER_OSC_EVAL = 4e-9
+#: Most workers (processes of the embedded Dask cluster) or threads a run may ask for on one
+#: machine.  They share the cores, so more than a large machine's cores buy nothing, and a
+#: worker per point or member of a large grid (each a process or a thread with its own
+#: stack) would be a runaway.
+MAX_WORKERS = 256
 
 
 def require_time(name: str, value: Any, least_s: float, what: str, allowed: str) -> None:

@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--out: {args.out!r} must end with .nc")
     workers = None
     if args.workers is not None:
-        from twistkit.experiments.ensemble import MAX_WORKERS
+        from twistkit.params import MAX_WORKERS
 
         workers = parse_int(args.workers, "workers", f"an integer 1 <= workers <= {MAX_WORKERS}")
     vary = parse_vary(args.vary)

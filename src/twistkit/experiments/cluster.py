@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import ParameterError
+from twistkit.params import MAX_WORKERS, ParameterError
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
            "MALLOC_ENV", "thread_env", "limit_threads", "thread_report"]
@@ -54,9 +54,12 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _positive_int(name: str, value: Any, minimum: int = 1) -> int:
+def _positive_int(name: str, value: Any, minimum: int = 1, maximum: int | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise ParameterError(name, value, f"an integer {name} >= {minimum}")
+        raise ParameterError(name, value, f"an integer {name} >= {minimum}"
+                             if maximum is None else f"an integer {minimum} <= {name} <= {maximum}")
+    if maximum is not None and value > maximum:
+        raise ParameterError(name, value, f"an integer {minimum} <= {name} <= {maximum}")
     return int(value)
 
 
@@ -112,7 +115,8 @@ class Execution:
 
     def __post_init__(self) -> None:
         if self.workers is not None:
-            object.__setattr__(self, "workers", _positive_int("workers", self.workers))
+            object.__setattr__(self, "workers",
+                               _positive_int("workers", self.workers, 1, MAX_WORKERS))
         if self.batch != "auto":
             if isinstance(self.batch, str):
                 raise ParameterError("batch", self.batch, "an integer batch >= 1 or 'auto'")
@@ -121,7 +125,8 @@ class Execution:
             except ParameterError:
                 raise ParameterError("batch", self.batch,
                                      "an integer batch >= 1 or 'auto'") from None
-        object.__setattr__(self, "threads", _positive_int("threads", self.threads))
+        object.__setattr__(self, "threads",
+                           _positive_int("threads", self.threads, 1, MAX_WORKERS))
         object.__setattr__(self, "retries", _positive_int("retries", self.retries, 0))
         if self.scheduler is not None:
             s = str(self.scheduler)

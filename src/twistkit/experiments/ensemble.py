@@ -29,7 +29,7 @@ from twistkit.experiments.perturbed import integrate_perturbed
 from twistkit.experiments.simulate import SimulationResult, as_model_spec, initial_state
 from twistkit.experiments.steady import SteadyOptions, SteadyState, run_to_steady_state
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.params import MAX_WORKERS, ParameterError, Params, RunSettings
 from twistkit.solve.integrate import integrate
 
 __all__ = [
@@ -162,11 +162,6 @@ def run_member(
     return summary, res
 
 
-#: Most threads an ensemble may ask for: the members share the cores, so more threads than
-#: a large machine's cores buy nothing and each costs a stack.
-MAX_WORKERS = 256
-
-
 def simulate_ensemble(
     params: Params | Sequence[Params],
     settings: RunSettings | None = None,
@@ -193,8 +188,8 @@ def simulate_ensemble(
     model : ModelSpec or str, optional
         As for :func:`twistkit.experiments.simulate.simulate` (default: the KM on the ring).
     workers : int, optional
-        Threads, 1 to :data:`MAX_WORKERS` (default: the number of CPUs available to this
-        process; never more than there are members).
+        Threads, 1 to :data:`twistkit.params.MAX_WORKERS` (default: the number of CPUs
+        available to this process; never more than there are members).
     keep : {"summary", "final", "trajectory"}
         What to keep besides the summaries.
     window : float, optional

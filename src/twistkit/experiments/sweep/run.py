@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -26,7 +27,13 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.experiments.cluster import Execution, dask_client, default_workers, limit_threads
+from twistkit.experiments.cluster import (
+    ClusterError,
+    Execution,
+    dask_client,
+    default_workers,
+    limit_threads,
+)
 from twistkit.experiments.ensemble import steady_ensemble
 from twistkit.experiments.steady import SteadyOptions
 from twistkit.experiments.sweep.grid import normalise_grid
@@ -326,6 +333,7 @@ def run_sweep(
     if not (store / "sweep.json").exists():  # a new sweep (a resumed one was accepted)
         check_sweep_time(base_params, settings, grid, model, execution)
     plan = plan_sweep(base_params, settings, grid, model, steady, save_final)
+    created = not store.exists()
     open_store(store, plan)
     records: dict[int, dict[str, Any]] = {}
     npts = plan.model.size(plan.params[0]) if save_final else 0
@@ -385,6 +393,12 @@ def run_sweep(
                                      [plan.models[i] for i in b], save_final, threads_here))
             elif rest:
                 _run_on_dask(plan, rest, batch, execution, save_final, record)
+        except ClusterError:
+            # the scheduler cannot be reached: a store this call created and nothing was
+            # computed into is removed, so that a mistyped address leaves nothing behind
+            if created and done == 0:
+                shutil.rmtree(store, ignore_errors=True)
+            raise
         finally:
             bar.close()
     ds = assemble(store, plan, records)
