@@ -55,11 +55,11 @@ def default_workers() -> int:
 
 
 def _positive_int(name: str, value: Any, minimum: int = 1, maximum: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise ParameterError(name, value, f"an integer {name} >= {minimum}"
-                             if maximum is None else f"an integer {minimum} <= {name} <= {maximum}")
-    if maximum is not None and value > maximum:
-        raise ParameterError(name, value, f"an integer {minimum} <= {name} <= {maximum}")
+    allowed = (f"an integer {name} >= {minimum}" if maximum is None
+               else f"an integer {minimum} <= {name} <= {maximum}")
+    if (isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum
+            or (maximum is not None and value > maximum)):
+        raise ParameterError(name, value, allowed)
     return int(value)
 
 

@@ -140,9 +140,11 @@ def submit_warm_up(client: Any, spec: RunSpec, split: bool) -> Any:
 
     ``split`` (workers of one machine, sharing numba's cache): the two parts of
     :mod:`twistkit.solve.kernels.parts` first, one on each of two workers, and
-    :func:`warm_kernels` once both are in the cache.  With an empty cache that takes about
-    6 s instead of 9.5-10.7 s on one worker while the other waited (2-core machine, the
-    reproduction's task stream); with a warm one each part only loads.
+    :func:`warm_kernels` once both are in the cache.  With an empty cache the simulations
+    then started 8.3-9.3 s after the cluster instead of 10.8 s, the other worker no longer
+    idle meanwhile (2-core machine, the reproduction's task stream; the whole reproduction
+    was not measurably faster: docs/performance.md, *Ninth stop*); with a warm cache each
+    part only loads.
     """
     from twistkit.solve.kernels.parts import PARTS, compile_part
 

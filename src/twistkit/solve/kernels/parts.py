@@ -21,7 +21,8 @@ are the ones :func:`~twistkit.solve.kernels._numba.stage_rhs` asks for.  Two pro
 compile one part each, followed by one that compiles ``advance`` (loading both parts from
 the cache), reach a warm cache sooner than one process alone: in the reproduction, which
 does that on its first two workers (:func:`twistkit.reproduce.runner.submit_warm_up`), the
-simulations started 8.3 s after the cluster instead of 10.8 s (2 cores, empty cache).  With
+simulations started 8.3-9.3 s after the cluster instead of 10.8 s (2 cores, empty cache),
+and ``twistkit warmup`` took 19.4-20.5 s instead of 28.5-30.2 s.  With
 a warm cache each part only loads (a few tenths of a second).
 
 Examples
@@ -38,10 +39,13 @@ import time
 
 import numpy as np
 
-__all__ = ["PARTS", "compile_part", "compile_entries", "start", "finish", "main"]
+__all__ = ["PARTS", "NAMES", "compile_part", "compile_entries", "start", "finish", "main"]
 
 #: The parts, in the order in which :func:`compile_part` takes them.
 PARTS = ("pass1", "pass2")
+#: What :func:`start` runs in a process of its own: a part, or ``threaded`` (the threaded
+#: entry points, :func:`compile_entries` with ``parallel=True``).
+NAMES = (*PARTS, "threaded")
 
 #: Size of the arrays the kernels are called on (any size compiles the same code).
 _N = 64
@@ -84,8 +88,8 @@ def compile_part(name: str) -> float:
         K_rows = np.zeros((N_EXT, n))
         a = np.zeros(N_EXT)
         a.setflags(write=False)  # the integrator passes rows of its read-only tableau
-        PASS_KERNELS["pass1"](0, fpar, np.zeros(n), y, K_rows, a, np.int64(0), 0.0, out, cw, sw,
-                       bc, bs, y[:0])
+        PASS_KERNELS["pass1"](0, fpar, np.zeros(n), y, K_rows, a, np.int64(0), 0.0, out, cw,
+                              sw, bc, bs, y[:0])
         step = STEP_KERNELS["full"]  # the layout with dense output, which the reproduction uses
         step["_combine"](y, K_rows, 0.1, np.zeros(n), 1e-6, 1e-8)
         step["_accept"](y, np.zeros(n), K_rows, 1)
@@ -123,8 +127,8 @@ def start(name: str) -> subprocess.Popen:
 
     The process inherits the environment (``NUMBA_CACHE_DIR`` included) and the niceness.
     """
-    if name not in (*PARTS, "threaded"):
-        raise ValueError(f"part: {name!r} is not one of {', '.join((*PARTS, 'threaded'))}")
+    if name not in NAMES:
+        raise ValueError(f"part: {name!r} is not one of {', '.join(NAMES)}")
     return subprocess.Popen([sys.executable, "-m", "twistkit.solve.kernels.parts", name],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -147,9 +151,8 @@ def finish(proc: subprocess.Popen, timeout: float = 600.0) -> float:
 def main(argv: list[str] | None = None) -> int:
     """``python -m twistkit.solve.kernels.parts NAME``: compile one part (or ``threaded``)."""
     args = sys.argv[1:] if argv is None else argv
-    names = (*PARTS, "threaded")
-    if len(args) != 1 or args[0] not in names:
-        sys.stderr.write(f"usage: python -m twistkit.solve.kernels.parts {{{','.join(names)}}}\n")
+    if len(args) != 1 or args[0] not in NAMES:
+        sys.stderr.write(f"usage: python -m twistkit.solve.kernels.parts {{{','.join(NAMES)}}}\n")
         return 2
     if args[0] == "threaded":
         compile_entries(True)
