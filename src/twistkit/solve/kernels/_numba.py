@@ -88,7 +88,7 @@ def wide_vectors(typingctx):
     attribute changes nothing (the widest vectors are 256-bit).  It alters no result: the
     kernels' arithmetic is element-wise or in explicit chains, never reassociated.
     Measured on a 2-core Xeon with AVX-512 (docs/performance.md, *Ninth stop*): the ring
-    rhs at n = 1e5 on one core 5.37-5.52 ns per oscillator against 5.04-5.18 with it.
+    rhs at n = 1e5 on one core 5.36-5.40 ns per oscillator without it, 5.05-5.20 with it.
     Should llvmlite ever refuse the attribute, the kernel compiles without it.
     """
 
