@@ -102,3 +102,28 @@ def test_tutorial_page_in_chromium(site, stem):
     broken = [i["src"] for i in res["images"] if i["naturalWidth"] <= 0]
     assert not broken, f"tutorial {stem}: images that did not load: {broken}"
     assert not res["errors"], f"tutorial {stem}: console errors: {res['errors']}"
+
+
+@needs_mkdocs
+def test_architecture_page_shows_the_generated_layer_diagram(site):
+    page = site / "architecture" / "index.html"
+    svgs = re.findall(r'<img[^>]+src="([^"]+\.svg)"', page.read_text())
+    assert svgs, "the architecture page shows no layer diagram"
+    for src in svgs:
+        svg = (page.parent / src).resolve()
+        assert svg.is_file(), src
+        text = svg.read_text()
+        assert "<svg" in text and all(f">{name}<" in text for name in ("cli", "models")), src
+    assert not (ROOT / "docs" / "img" / "generated").exists(), "the diagram is generated"
+
+
+@needs_mkdocs
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed "
+                    "(.ci/install-chromium.sh): the browser check of the architecture page "
+                    "was skipped")
+def test_architecture_page_in_chromium(site):
+    res = check_report(site / "architecture" / "index.html", chromium=CHROMIUM,
+                       screenshot=False, root=site)
+    broken = [i["src"] for i in res["images"] if i["naturalWidth"] <= 0]
+    assert res["images"] and not broken, broken
+    assert not res["errors"], res["errors"]

@@ -6,6 +6,9 @@ At every build they generate, so that nothing of it is written by hand:
   argparse parsers (:func:`twistkit.cli.build_parser`);
 * ``reference/api/<name>.md``: one page per public name in ``twistkit.__all__``, rendered by
   mkdocstrings from the docstrings, and the "API reference" section of the navigation;
+* ``img/generated/layers.svg``: the layers of the import-linter contract and the imports
+  between twistkit's top-level packages, read from ``pyproject.toml`` and the code by
+  ``tools/layer_diagram.py`` (shown on ``architecture.md``);
 * ``tutorials/<name>.md``: each Jupytext notebook ``docs/tutorials/<name>.py`` (py:percent)
   executed by a Jupyter kernel running this interpreter (nbclient), converted to Markdown by
   nbconvert, with its figures as PNG files beside it; the executed ``.ipynb`` is published too.
@@ -29,6 +32,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+# layer_diagram is tools/layer_diagram.py: MkDocs puts tools/ on sys.path while it loads
+# this hook
+import layer_diagram
 from mkdocs.structure.files import File, Files
 
 log = logging.getLogger("mkdocs.hooks.twistkit")
@@ -38,6 +44,7 @@ SRC = ROOT / "src" / "twistkit"
 API_DIR = "reference/api"
 CLI_PAGE = "reference/cli.md"
 TUTORIALS = "tutorials"
+LAYERS_FIGURE = "img/generated/layers.svg"
 NOTEBOOK_TIMEOUT_S = 600
 
 # Sections of the API reference: defining-module prefix -> title, in navigation order.
@@ -307,6 +314,8 @@ def on_files(files: Files, config: Any) -> Files:
     for uri, text in _api_pages().items():
         files.append(File.generated(config, uri, content=text))
     files.append(File.generated(config, CLI_PAGE, content=_cli_page()))
+    files.append(File.generated(config, LAYERS_FIGURE, content=layer_diagram.render(
+        layer_diagram.architecture(ROOT / "pyproject.toml"))))
     docs = Path(config["docs_dir"])
     code_hash = _code_hash()
     for src in sorted((docs / TUTORIALS).glob("*.py")):
