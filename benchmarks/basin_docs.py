@@ -1,7 +1,7 @@
 """The measurements of docs/basins.md (figures and JSON in docs/img/basin_*).
 
 Run once: ``python benchmarks/basin_docs.py ring|variance|kappa|control|spread|all``.
-Timings depend on the machine's load (2 shared cores when docs/basins.md was written).
+Timings depend on the machine and its load.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Coupling kernels W(x) (issue 17): parser, Fourier coefficients, graphs, CL plumbing, CLI."""
+"""Coupling kernels W(x): parser, Fourier coefficients, graphs, CL plumbing, CLI."""
 
 from __future__ import annotations
 

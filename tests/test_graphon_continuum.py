@@ -1,4 +1,4 @@
-"""Nystrom CL of general graphons and ``twistkit convergence --graphon`` (issue 17)."""
+"""Nystrom CL of general graphons and ``twistkit convergence --graphon``."""
 
 from __future__ import annotations
 

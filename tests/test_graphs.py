@@ -96,7 +96,7 @@ def test_ring_twisted_sums_at_zero_lag_are_the_exact_sum_without_the_terms(n, ka
         k = np.arange(1, n + 1)
         dense = (w * np.sin(2 * np.pi * q * (k[None, :] - k[:, None]) / n)).sum(1) / n
         assert np.max(np.abs(dense)) < 1e-13
-    # with a lag the terms are summed as before
+    # with a lag: the correctly rounded sum of the terms
     s = g.twisted_sums(q, 0.3)
     assert s[0] == math.fsum(np.sin(2 * np.pi * q * d / n + 0.3)) / n
 

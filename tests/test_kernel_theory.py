@@ -1,4 +1,4 @@
-"""Theory of the twisted state for any coupling kernel (issue 17): box reduction, finite n
+"""Theory of the twisted state for any coupling kernel: box reduction, finite n
 against the dense Jacobian and the CL, normal form against Galerkin and network simulations."""
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ def test_cl_spectrum_is_the_limit_of_the_finite_n_spectrum(spec, rate):
     err = [np.max(np.abs(kt.kernel_finite_n_eigenvalues(n, 2, spec, 0.5, 0.1)[1:5] - lam))
            for n in ns]
     slope = -np.polyfit(np.log(ns), np.log(err), 1)[0]
-    assert slope == pytest.approx(rate, abs=0.25)  # power:0.5 measures 2.30 (pre-asymptotic)
+    assert slope == pytest.approx(rate, abs=0.25)  # power:0.5: 2.30 at these n (pre-asymptotic)
     # the cos kernel is a trigonometric polynomial: the Riemann sums are exact
     lam = kt.kernel_cl_eigenvalues(np.arange(1, 5), 1, "cos:0.8", 0.5, 0.1)
     assert np.max(np.abs(kt.kernel_finite_n_eigenvalues(16, 1, "cos:0.8", 0.5, 0.1)[1:5]

@@ -1,4 +1,4 @@
-"""Reliability defects of issue 16, one test per class (docs/reliability.md)."""
+"""Reliability: one test per class of defect that docs/reliability.md lists."""
 
 from __future__ import annotations
 
@@ -341,7 +341,8 @@ def test_adjacency_complex_or_out_of_range_refused(tmp_path):
 
 
 def test_sweep_cli_refuses_an_overwritten_adjacency_file(tmp_path, capsys, monkeypatch):
-    """The issue's case end to end: ring -> complete graph under the same name, exit 2."""
+    """End to end: the file is rewritten from a ring to a complete graph under the same name;
+    resuming the sweep exits with 2."""
     from twistkit.cli import main
 
     monkeypatch.chdir(tmp_path)
@@ -358,8 +359,8 @@ def test_sweep_cli_refuses_an_overwritten_adjacency_file(tmp_path, capsys, monke
 
 
 def test_writes_do_not_list_the_folder_each_time(tmp_path, monkeypatch):
-    """A store of N files written one by one lists its folder O(1) times, not N times (it
-    was O(N^2) entries in all: 180,000 for a 600-point sweep)."""
+    """A store of N files written one by one lists its folder O(1) times, not N times
+    (listing it at every write would be O(N^2) entries in all)."""
     import twistkit.io as tio
     from twistkit.io import write_text_atomic
 

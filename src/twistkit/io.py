@@ -157,8 +157,8 @@ def remove_stale_temporaries(folder: Path, prefix: str, suffix: str,
 
     A temporary is stale when its writer process no longer exists and it is older than
     :data:`STALE_AFTER_S` (the age guard protects writers on other hosts of a shared file
-    system, whose process ids mean nothing here); temporaries of the naming scheme before
-    process ids were recorded are removed after one day.  Files and folders are handled.
+    system, whose process ids mean nothing here); temporaries whose names hold no process id
+    are removed after one day.  Files and folders are handled.
     ``names``: the entries of ``folder`` to look at (default: all of them, listed now).
     Returns the removed paths.
     """
@@ -206,11 +206,11 @@ def _dot_names(folder: Path) -> list[str]:
     """The names starting with ``.`` in ``folder`` (where temporaries live), listed at most
     every ``STALE_AFTER_S / 2`` seconds per folder and process.
 
-    :func:`atomic_path` looks for stale temporaries of its target at every write.  Listing
-    the whole folder each time made a sweep store of N points cost O(N^2) (600 points:
-    180,000 entries, 0.6 s of a 3.6 s sweep).  Nothing is missed by listing less often: a
-    temporary becomes removable only ``STALE_AFTER_S`` after it was last written, and the
-    listing is at most half that old, so it is in the listing by then.
+    :func:`atomic_path` looks for stale temporaries of its target at every write; listing
+    the whole folder each time would make a sweep store of N points cost O(N^2).  Nothing
+    is missed by listing less often: a temporary becomes removable only ``STALE_AFTER_S``
+    after it was last written, and the listing is at most half that old, so it is in the
+    listing by then.
     """
     import time
 

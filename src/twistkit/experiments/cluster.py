@@ -31,10 +31,9 @@ THREAD_ENV = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
 #: glibc's allocator settings for a worker process of the embedded cluster (read when the
 #: process starts; other C libraries ignore them), unless this process has them set already.
 #: By default glibc returns every freed block above a few MiB to the system and maps it
-#: again at the next allocation, so each run record of a reproduction (arrays of
-#: 1001 x 1000 doubles, 8 MB each) paid its page faults again: 56 ms against 40 ms of CPU
-#: per run for 40 sigma = 0 runs of ``twistkit reproduce``, half the system time of the
-#: whole reproduction.  With these, blocks under 32 MiB come from the heap and up to
+#: again at the next allocation, so each large run record (a reproduction's arrays of
+#: 1001 x 1000 doubles, 8 MB each) pays its page faults again, which can cost more than the
+#: run's own computation.  With these, blocks under 32 MiB come from the heap and up to
 #: 256 MiB of freed memory is kept for reuse (32 MiB is glibc's largest dynamic threshold).
 MALLOC_ENV = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20),
               "MALLOC_TRIM_THRESHOLD_": str(256 * 2**20)}

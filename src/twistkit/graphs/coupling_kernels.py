@@ -1,4 +1,4 @@
-"""Translation-invariant coupling kernels ``W(x)`` beyond the paper's box (issue 17).
+"""Translation-invariant coupling kernels ``W(x)`` beyond the paper's box.
 
 A kernel is a function ``W(x) >= 0`` of the circular distance ``x in [0, 1/2]``; the graphon
 is ``W(x, y) = W(dist(x, y))`` and the continuum limit eq. (eqn:csys) becomes
@@ -79,7 +79,7 @@ def box_multiplier(m: Any, kappa: float) -> Any:
     """
     if np.ndim(m) == 0:
         # a scalar (the spectrum asks for one at a time, tens of thousands of times per
-        # figure): the same operations on a float, without the arrays (4x faster, same bits)
+        # figure): the same operations on a float, without the arrays' overhead (same bits)
         x = float(m)
         return float(2.0 * kappa) if x == 0 else float(np.sin(2 * np.pi * x * kappa)
                                                        / (np.pi * x))

@@ -294,7 +294,7 @@ def reproduce(
     out : path
         Output folder (created); a rerun reuses its cache.
     mode : {"default", "full", "smoke"} or Mode
-        ``default`` fits a 2-core laptop in minutes (fewer ``b1`` per bifurcation panel,
+        ``default`` runs in minutes on two cores (fewer ``b1`` per bifurcation panel,
         listed on the report); ``full`` is the paper's resolution; ``smoke`` is a tiny
         configuration for tests.
     scheduler : str, optional
@@ -346,7 +346,7 @@ def reproduce(
         t1 = time.perf_counter()
         # Everything is submitted as one graph: the theory claims and figures (they need no
         # run), the runs (longest first) and the figures of the runs, each a task that
-        # starts as soon as its own runs are finished, so both cores stay busy to the end.
+        # starts as soon as its own runs are finished, so the workers stay busy to the end.
         # The workers of an embedded cluster share this file system and write the runs'
         # cache files themselves.  With runs to compute, one worker first compiles (or loads)
         # the numba kernels while the others start on the theory: with a fresh cache every

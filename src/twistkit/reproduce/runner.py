@@ -103,7 +103,7 @@ def local_writes() -> Iterator[None]:
 
     Under a ``distributed`` client (the reproduction's main process, or inside a task on a
     worker) xarray guards every HDF5 variable it writes with a ``distributed.Lock``, a round
-    trip to the scheduler per variable (about 5 ms each, 40 % of a run's write).  The data
+    trip to the scheduler per variable (a large share of the time a run's write takes).  The data
     written here are NumPy arrays in memory, each file is written by one process under its
     own temporary name (:func:`twistkit.io.write_netcdf`), so the process-local HDF5 lock
     that xarray uses without a cluster suffices.  The files are the same.
@@ -140,11 +140,9 @@ def submit_warm_up(client: Any, spec: RunSpec, split: bool) -> Any:
 
     ``split`` (workers of one machine, sharing numba's cache): the two parts of
     :mod:`twistkit.solve.kernels.parts` first, one on each of two workers, and
-    :func:`warm_kernels` once both are in the cache.  With an empty cache the simulations
-    then started 8.3-9.3 s after the cluster instead of 10.8 s, the other worker no longer
-    idle meanwhile (2-core machine, the reproduction's task stream; the whole reproduction
-    was not measurably faster: docs/performance.md, *Ninth stop*); with a warm cache each
-    part only loads.
+    :func:`warm_kernels` once both are in the cache: with an empty cache two workers compile
+    at once, instead of one compiling while the other waits, and the simulations start
+    sooner; with a warm cache each part only loads.
     """
     from twistkit.solve.kernels.parts import PARTS, compile_part
 
@@ -180,9 +178,9 @@ def dataset_to_npz(ds, path: str | os.PathLike) -> Path:
     Every variable and coordinate is stored as the raw array (its bits and dtype); names,
     dimensions, the variables' and the dataset's attributes go into a JSON header stored as
     an array of bytes (no pickles: :func:`dataset_from_npz` loads with
-    ``allow_pickle=False``).  About 40 times faster to write than NetCDF-4 through h5netcdf
-    (0.002 s against 0.04-0.09 s for a run of the reproduction), which the reproduction's
-    run cache writes 142 times.  Written atomically.
+    ``allow_pickle=False``).  An order of magnitude faster to write than NetCDF-4 through
+    h5netcdf, which matters for the reproduction's run cache (one file per run).  Written
+    atomically.
 
     Examples
     --------

@@ -1,10 +1,10 @@
 """Centre-manifold coefficients of the bifurcation at ``b1 = b_{1q}`` (section 4).
 
 Every formula of eq. (eqn:ifex), Proposition prop:4a, eqs. (eqn:beta1), (eqn:beta1s) and
-(eqn:beta1s') is implemented here once, as printed.  Each was checked against the
+(eqn:beta1s') is implemented here once, as printed.  The tests check each against the
 independent Galerkin computation of :mod:`twistkit.theory.numerical` (which reads the
 coefficients off the CL vector field and computes the cubic normal-form coefficient with
-Kuznetsov's formula); they agree to rounding for q = 1..8 (tests, ``docs/theory.md``).
+Kuznetsov's formula); they agree to rounding for q = 1..8 (``docs/theory.md``).
 
 Three printed statements of section 4 do *not* follow from these formulas and are corrected
 (``docs/errata.md``):

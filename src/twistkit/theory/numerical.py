@@ -1,6 +1,6 @@
 """Normal-form coefficients computed numerically from a Fourier-Galerkin truncation of the CL.
 
-This is the independent route of issue 3: nothing here uses the closed forms of section 4
+This is an independent route to them: nothing here uses the closed forms of section 4
 (``a_1``, ``a_2``, ``beta_1``, ...).  It starts from the CL vector field itself,
 eq. (eqn:csys1) in the frame rotating with ``Omega``::
 
@@ -60,7 +60,7 @@ from twistkit.models.continuum import box_kernel_multipliers
 from twistkit.params import ParameterError
 from twistkit.theory.spectrum import check_kappa, check_q
 
-#: Largest twist of :func:`numerical_normal_form` (about 10 s at this q on one core).
+#: Largest twist of :func:`numerical_normal_form` (its cost grows faster than ``q^2``).
 MAX_GALERKIN_Q = 200
 
 __all__ = [
@@ -288,8 +288,7 @@ def numerical_normal_form(
     ------
     ParameterError
         For ``q > MAX_GALERKIN_Q``: the truncation grows with ``q`` and the cost faster than
-        ``q^2`` (measured: q = 50 in ~1 s, 200 in ~8 s, 1000 in ~160 s), so a huge ``q`` is
-        refused instead of running for minutes.
+        ``q^2``, so a huge ``q`` is refused instead of running for minutes.
     """
     check_galerkin_q(q)
     base = GalerkinCL(q, kappa, sigma, 0.0, b3, truncation=modes, grid=grid, kernel=kernel)

@@ -60,8 +60,8 @@ __all__ = ["SweepResult", "run_sweep", "run_batch", "auto_execution", "point_cos
 #: Dask and of the client's writes small, little enough to keep the workers balanced.
 AUTO_TASK_S = 0.25
 #: Cost of starting, warming and closing the embedded cluster's worker processes (seconds):
-#: spawning them, importing twistkit and numba, loading the compiled kernels (measured about
-#: 1 + 1.4 + 0.7 s on a 2-core machine).  With ``batch="auto"`` a sweep whose remaining work
+#: spawning them, importing twistkit and numba, loading the compiled kernels (about a second
+#: each).  With ``batch="auto"`` a sweep whose remaining work
 #: is less than twice this runs in this process (two workers would not win it back).
 STARTUP_S = 3.0
 #: Points estimated (:func:`point_cost`) above this many seconds are not timed in this
@@ -176,9 +176,9 @@ def check_sweep_time(base_params: Params, settings: RunSettings | None, grid,
 def point_cost(params: Params, settings: RunSettings, model: ModelSpec) -> float:
     """A priori seconds of one sweep point: 5 ms plus 1 us per unknown and unit of time.
 
-    The compiled DOP853 on the ring costs 0.06 to 0.9 us per unknown and unit of time
-    (converging to oscillating states, measured at n = 400 to 2000), so this is the upper
-    end; :func:`auto_execution` uses it only to skip timing points that are long anyway.
+    The compiled DOP853 on the ring costs 0.06 to 0.9 us per unknown and unit of time (from
+    converging to oscillating states), so this is the upper end; :func:`auto_execution`
+    uses it only to skip timing points that are long anyway.
     """
     return 5e-3 + 1e-6 * model.size(params) * float(settings.t_end)
 

@@ -134,8 +134,8 @@ def read_point(store: Path, index: int,
                validate: Callable[[dict[str, Any]], Any] | None = None) -> dict[str, Any] | None:
     """The record of point ``index``, or ``None`` if there is none or it is damaged.
 
-    A record is used only if it is a JSON object of this index whose checksum (when present;
-    stores written before checksums have none) matches and which passes ``validate`` (a
+    A record is used only if it is a JSON object of this index whose checksum (when it has
+    one) matches and which passes ``validate`` (a
     callable raising ``KeyError``, ``TypeError`` or ``ValueError`` on a bad record).  A
     damaged record is reported by a warning and treated as missing, so it is recomputed.
     """
