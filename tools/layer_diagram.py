@@ -248,8 +248,8 @@ def render(arch: Architecture, fmt: str = "svg") -> bytes:
     """The diagram as ``fmt`` (``"svg"``, ``"png"``, ...): a box per module in its layer's
     band, an arc per import.
 
-    Allowed imports are arcs on the right, coloured by importer; an import the contract
-    forbids is a red dashed arc on the left.  Text stays text (searchable, scalable).
+    Each import is an arc on the right of the boxes, coloured by importer; an import the
+    contract forbids is a thick red dashed arc.  Text stays text (searchable, scalable).
     """
     import matplotlib
     from matplotlib.figure import Figure
@@ -259,8 +259,10 @@ def render(arch: Architecture, fmt: str = "svg") -> bytes:
     height, pos, bands = _positions(arch)
     longest = max((abs(pos[a] - pos[b]) for a, b in arch.edges), default=0.0)
     width = LEFT + BOX_W + 0.3 + 0.75 * (0.35 + 0.55 * longest)
-    x_right, x_left = LEFT + BOX_W, LEFT
-    colours = matplotlib.colormaps["tab10"]
+    x0 = LEFT + BOX_W
+    # tab20's dark colours, then its light ones, without its reds (red marks what is forbidden)
+    tab20 = matplotlib.colormaps["tab20"]
+    palette = [tab20(k) for k in (*range(0, 20, 2), *range(1, 20, 2)) if k not in (6, 7)]
 
     with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "twistkit-layers",
                                 "font.family": "DejaVu Sans"}):
@@ -293,11 +295,10 @@ def render(arch: Architecture, fmt: str = "svg") -> bytes:
             ax.text(LEFT + 0.12, y - 0.1, "\n".join(caption), fontsize=6.8, va="center",
                     color="0.25", linespacing=1.25, zorder=3)
         sources = sorted({a for a, _ in arch.edges}, key=lambda m: -pos[m])
-        colour = {m: colours(i % colours.N) for i, m in enumerate(sources)}
+        colour = {m: palette[i % len(palette)] for i, m in enumerate(sources)}
         for (a, b), (ys, yt) in sorted(_ports(arch, pos).items()):
             ok = arch.allowed(a, b)
-            x0, sign = (x_right, 1.0) if ok else (x_left, -1.0)
-            bulge = sign * (0.35 + 0.55 * abs(ys - yt))
+            bulge = 0.35 + 0.55 * abs(ys - yt)
             path = MPath([(x0, ys), (x0 + bulge, ys), (x0 + bulge, yt), (x0, yt)],
                          [MPath.MOVETO, MPath.CURVE4, MPath.CURVE4, MPath.CURVE4])
             ax.add_patch(FancyArrowPatch(
@@ -305,7 +306,7 @@ def render(arch: Architecture, fmt: str = "svg") -> bytes:
                 color=colour[a] if ok else "red", linestyle="-" if ok else "--",
                 alpha=0.85, zorder=1 if ok else 4))
         ax.text(0.2, 0.45, "An arrow A → B: a module of A imports a module of B; coloured by "
-                "A.  Red dashed, on the left: an import the layers contract forbids.",
+                "A.  Red dashed: an import the layers contract forbids.",
                 fontsize=7.5, va="center", color="0.3")
         ax.text(0.2, 0.22, "Generated from the code at every documentation build "
                 "(tools/layer_diagram.py).", fontsize=7.5, va="center", color="0.3")
