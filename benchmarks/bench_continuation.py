@@ -40,8 +40,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 import numpy as np  # noqa: E402
 
 import twistkit as tk  # noqa: E402
-from twistkit.experiments.continuation import ContinuationOptions, continuation  # noqa: E402
-from twistkit.experiments.continuation.problem import RelativeEquilibriumProblem  # noqa: E402
+from twistkit.continuation import ContinuationOptions, continuation  # noqa: E402
+from twistkit.continuation.problem import RelativeEquilibriumProblem  # noqa: E402
 from twistkit.theory import spectrum as sp  # noqa: E402
 from twistkit.theory.normal_form import coefficients  # noqa: E402
 
@@ -158,7 +158,7 @@ def stab(n, modes):
             prob = make(model, case, n, modes, b1)
             rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
             x0 = np.append(br.states[i], 0.0 if br.speed is None else br.speed[i])
-            from twistkit.experiments.continuation import solve_at
+            from twistkit.continuation import solve_at
 
             x = solve_at(rep, x0, b1, ContinuationOptions())
             v0 = x[:-1] + 1e-6 * rng.standard_normal(x.size - 1)
@@ -178,7 +178,7 @@ def phase(n):
     br = res.branches[1]
     rep = RelativeEquilibriumProblem(prob, "b1", 2)
     i = int(np.argmin(np.abs(br.values - 0.45)))
-    from twistkit.experiments.continuation import solve_at
+    from twistkit.continuation import solve_at
 
     x = solve_at(rep, np.append(br.states[i], 0.0), 0.45, ContinuationOptions())
     v, c = x[:-1], x[-1]
@@ -256,7 +256,7 @@ def speed(n, repeats: int = 3):
 
 
 def floquet():
-    from twistkit.experiments.continuation import km_orbit_defect
+    from twistkit.continuation import km_orbit_defect
 
     rows = []
     cases = [("pd", math.pi / 3, [("cl", 64), ("cl", 96), ("cl", 128), ("km", 60), ("km", 100)]),

@@ -9,15 +9,15 @@ import pytest
 import scipy.integrate as sint
 
 import twistkit as tk
-from twistkit.experiments.continuation import (
+from twistkit.continuation import (
     ContinuationOptions,
     continuation,
     km_orbit_defect,
     open_branches,
     spectral_derivative_matrix,
 )
-from twistkit.experiments.continuation.problem import RelativeEquilibriumProblem
-from twistkit.experiments.continuation.twisted import critical_points, twisted_spectrum
+from twistkit.continuation.problem import RelativeEquilibriumProblem
+from twistkit.continuation.twisted import critical_points, twisted_spectrum
 from twistkit.theory import spectrum as sp
 from twistkit.theory.normal_form import coefficients, hopf_period
 
@@ -202,7 +202,7 @@ def test_bad_options(kw, name):
 def test_sizes_beyond_the_dense_route_are_refused():
     """A bifurcating branch needs dense N x N Jacobians: N > MAX_DENSE_N is refused before
     any work (the KM by its n, the CL by its modes); the twisted branch alone is allowed."""
-    from twistkit.experiments.continuation.driver import MAX_DENSE_N
+    from twistkit.continuation.driver import MAX_DENSE_N
 
     big = MAX_DENSE_N + 1
     with pytest.raises(tk.ParameterError) as err:
@@ -274,7 +274,7 @@ def test_km_floquet_exponents_match_the_comoving_spectrum():
     i = int(np.argmin(np.abs(br.values - 0.2)))
     prob = _km(n=n, sigma=sigma, b1=0.2)
     rep = RelativeEquilibriumProblem(prob, "b1", 2)
-    from twistkit.experiments.continuation import solve_at
+    from twistkit.continuation import solve_at
 
     x = solve_at(rep, np.append(br.states[i], br.speed[i]), 0.2, ContinuationOptions())
     v, c = x[:-1], x[-1]
@@ -299,7 +299,7 @@ def test_km_floquet_exponents_match_the_comoving_spectrum():
 
 
 def test_arpack_leading_eigenvalues_match_dense(monkeypatch):
-    from twistkit.experiments.continuation import problem as prob_mod
+    from twistkit.continuation import problem as prob_mod
 
     res = continuation(_km(n=120), ContinuationOptions(start=0.6, stop=0.36, at=(0.38,)))
     br = res.branches[1]
@@ -364,7 +364,7 @@ def test_docstring_examples(module):
     import doctest
     import importlib
 
-    mod = importlib.import_module(f"twistkit.experiments.continuation.{module}")
+    mod = importlib.import_module(f"twistkit.continuation.{module}")
     failed, _ = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     assert failed == 0
 

@@ -18,15 +18,15 @@ import pytest
 import scipy.integrate as sint
 
 import twistkit as tk
-from twistkit.experiments.continuation import ContinuationOptions, continuation, driver, solve_at
-from twistkit.experiments.continuation.floquet import (
+from twistkit.continuation import ContinuationOptions, continuation, driver, solve_at
+from twistkit.continuation.floquet import (
     Multipliers,
     bloch_eigenvalues,
     crossing_kind,
     floquet_multipliers,
     period_doubling_test,
 )
-from twistkit.experiments.continuation.problem import RelativeEquilibriumProblem
+from twistkit.continuation.problem import RelativeEquilibriumProblem
 
 
 @pytest.mark.parametrize("l", [2, 3, 4])
@@ -245,7 +245,7 @@ def test_crossing_kind_and_period_doubling_test():
 def test_floquet_docstring_examples():
     import doctest
 
-    from twistkit.experiments.continuation import floquet
+    from twistkit.continuation import floquet
 
     failed, tried = doctest.testmod(floquet, optionflags=doctest.ELLIPSIS)
     assert failed == 0 and tried >= 5

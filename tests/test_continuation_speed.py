@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 import twistkit as tk
-from twistkit.experiments.continuation import ContinuationOptions, continuation, solve_at
-from twistkit.experiments.continuation import problem as prob_mod
-from twistkit.experiments.continuation.palc import bordered_newton
-from twistkit.experiments.continuation.problem import RelativeEquilibriumProblem
-from twistkit.experiments.continuation.twisted import _max_re, twisted_branch
+from twistkit.continuation import ContinuationOptions, continuation, solve_at
+from twistkit.continuation import problem as prob_mod
+from twistkit.continuation.palc import bordered_newton
+from twistkit.continuation.problem import RelativeEquilibriumProblem
+from twistkit.continuation.twisted import _max_re, twisted_branch
 
 PAPER = dict(q=2, kappa=0.4, b3=0.5)
 
@@ -144,7 +144,7 @@ def test_twisted_branch_in_b1_uses_the_shifted_spectrum():
 def test_folded_solve_on_the_symmetric_subspace_equals_the_full_solve():
     """The Z_l-equivariant bordered system solved on the fixed subspace (folded, n/l
     unknowns) against the full LU solve, for a right-hand side with the symmetry."""
-    from twistkit.experiments.continuation.palc import _Factor, periodic_fold
+    from twistkit.continuation.palc import _Factor, periodic_fold
 
     rep, x, p = _branch_state(_km(120))
     gx, gp = rep.jacobian(x, p)
@@ -166,7 +166,7 @@ def test_folded_solve_on_the_symmetric_subspace_equals_the_full_solve():
 
 @pytest.mark.parametrize("npts", [5, 8, 64, 999, 1000])
 def test_spectral_derivative_by_fft_is_the_matrix(npts):
-    from twistkit.experiments.continuation.jacobian import (
+    from twistkit.continuation.jacobian import (
         spectral_derivative,
         spectral_derivative_matrix,
     )

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import twistkit as tk
-from twistkit.experiments.continuation import ContinuationOptions, continuation, driver
-from twistkit.experiments.continuation.problem import (
+from twistkit.continuation import ContinuationOptions, continuation, driver
+from twistkit.continuation.problem import (
     RelativeEquilibriumProblem,
     _reflection_permutation,
     _rightmost_symmetric,
@@ -197,7 +197,7 @@ def test_two_lattice_families_of_the_km_and_their_stability_against_simulation()
 def test_lattice_both_follows_the_two_families_and_saves_them(tmp_path):
     """``lattice="both"``: branch 1 is the node family, branch 2 the midpoint family, with
     the same points as the single-family runs; the result round-trips through NetCDF."""
-    from twistkit.experiments.continuation import open_branches
+    from twistkit.continuation import open_branches
 
     prob = tk.KuramotoProblem(tk.Params(n=120, q=2, kappa=0.4, b3=0.5))
     both = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(0.38,),

@@ -21,7 +21,7 @@
 # 1. the **centre-manifold prediction** r = sqrt((b1c - b1)/β) of section 4 (eq. (eqn:rth));
 # 2. a **Dask sweep** of simulations run to a steady state, `tk.bifurcation_diagram`, for the
 #    continuum limit (CL) and for a network;
-# 3. the branch traced by **numerical continuation** (`twistkit.experiments.continuation`),
+# 3. the branch traced by **numerical continuation** (`twistkit.continuation`),
 #    stable and unstable parts alike, with its Hopf point located exactly.
 #
 # and explains why the closed form printed in the paper for κ = 1/2 (the ρ2 case of the
@@ -148,7 +148,7 @@ print(f"extrapolated to μ = 0: {intercept:.4f}   (twistkit β = {nf.beta:.4f}, 
 # the CL with 32 modes, the resolution of the sweep above, so the two are comparable.
 
 # %%
-from twistkit.experiments.continuation import ContinuationOptions, continuation  # noqa: E402
+from twistkit.continuation import ContinuationOptions, continuation  # noqa: E402
 
 prob = tk.ModelSpec("cl", modes=32, backend="numpy").build(
     tk.Params(q=q, kappa=kappa, sigma=sigma, b1=0.3, b3=b3))

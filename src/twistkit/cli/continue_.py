@@ -65,7 +65,7 @@ def _int(name: str, text: str) -> int:
 
 
 def options_from_args(args: argparse.Namespace, start: float):
-    from twistkit.experiments.continuation import ContinuationOptions
+    from twistkit.continuation import ContinuationOptions
 
     at = ()
     if args.at is not None:
@@ -92,7 +92,7 @@ def options_from_args(args: argparse.Namespace, start: float):
 def run(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from twistkit.experiments.continuation import PARAMETERS, continuation
+    from twistkit.continuation import PARAMETERS, continuation
     from twistkit.io import atomic_path
     from twistkit.viz.continuation import plot_branches
 

@@ -1,7 +1,7 @@
 """Continued branches for the reproduction: fig:4a and the overlays of fig:5a4-fig:6b4.
 
 The branches are computed by pseudo-arclength continuation
-(:func:`twistkit.experiments.continuation.continuation`) of the CL, eq. (eqn:csys), on
+(:func:`twistkit.continuation.continuation`) of the CL, eq. (eqn:csys), on
 ``modes`` collocation points: the twisted branch with its exact stability, the switch at its
 first instability and the bifurcating (modulated or oscillating) branch, solved exactly at the
 simulated gains (user points).  The CL is used because it costs a fraction of a second per
@@ -37,7 +37,7 @@ def continuation_modes(mode) -> int:
 
 def continuation_version() -> str:
     """Hash of the continuation sources (part of the cached figures' keys)."""
-    import twistkit.experiments.continuation as pkg
+    import twistkit.continuation as pkg
 
     h = hashlib.sha256()
     for f in sorted(Path(pkg.__file__).parent.glob("*.py")):
@@ -49,7 +49,7 @@ def continuation_version() -> str:
 def _run(q: int, kappa: float, sigma: float, b3: float, start: float, stop: float,
          at: tuple[float, ...], modes: int, r_max: float = 1.5):
     import twistkit as tk
-    from twistkit.experiments.continuation import ContinuationOptions, continuation
+    from twistkit.continuation import ContinuationOptions, continuation
 
     prob = tk.ContinuumProblem(tk.Params(q=q, kappa=kappa, sigma=sigma, b3=b3), modes=modes)
     return continuation(prob, ContinuationOptions(start=start, stop=stop, at=tuple(at),

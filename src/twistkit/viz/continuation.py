@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from twistkit.experiments.continuation.branches import Branches
+from twistkit.continuation.branches import Branches
 
 __all__ = ["plot_branches"]
 
@@ -34,7 +34,7 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
     Examples
     --------
     >>> import numpy as np
-    >>> from twistkit.experiments.continuation import Branch, Branches
+    >>> from twistkit.continuation import Branch, Branches
     >>> from twistkit.viz.continuation import plot_branches
     >>> b = Branch("twisted", None, np.array([0.6, 0.5]), np.zeros((2, 4)), np.zeros(2),
     ...            np.array([True, False]), np.array([-0.1, 0.05]))

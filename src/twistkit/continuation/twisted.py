@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize as sopt
 
-from twistkit.experiments.continuation.branches import Branch, Event
-from twistkit.experiments.continuation.options import ContinuationOptions
+from twistkit.continuation.branches import Branch, Event
+from twistkit.continuation.options import ContinuationOptions
 from twistkit.params import ParameterError
 from twistkit.theory import spectrum as sp
 

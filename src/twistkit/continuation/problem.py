@@ -18,7 +18,7 @@ the branch.  A travelling profile ``V(x - c t)`` solves ``v_t = F(v)`` iff ``F(V
   same equations are solved: at ``sigma = 0`` the multiplier ``c`` comes out at rounding
   level (measured in ``docs/continuation.md``), at ``sigma != 0`` the profile is the
   periodic orbit ``v_k(t) = V(x_k - c t)`` up to that same exponentially small defect,
-  which :func:`twistkit.experiments.continuation.driver.km_orbit_defect` measures by
+  which :func:`twistkit.continuation.driver.km_orbit_defect` measures by
   integrating the KM over the symmetry-reduced time ``1 / (n |c|)``.
 
 The phase condition ``<cos(2 pi l x), v> = 0`` fixes the representative of the circle with
@@ -30,12 +30,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from twistkit.estimators import leading_term
-from twistkit.experiments.continuation.floquet import bloch_block
-from twistkit.experiments.continuation.jacobian import (
+from twistkit.continuation.floquet import bloch_block
+from twistkit.continuation.jacobian import (
     spectral_derivative,
     spectral_derivative_matrix,
 )
+from twistkit.estimators import leading_term
 from twistkit.params import ParameterError
 
 __all__ = ["RelativeEquilibriumProblem", "model_jacobian", "with_parameter", "check_parameter"]
@@ -269,7 +269,7 @@ class RelativeEquilibriumProblem:
         """All co-moving eigenvalues by Bloch block (:func:`~.floquet.bloch_eigenvalues`)
         with their blocks and block 0's vectors, remembered for the last point (the
         spectrum and the Floquet multipliers of a point share them)."""
-        from twistkit.experiments.continuation.floquet import bloch_eigenvalues
+        from twistkit.continuation.floquet import bloch_eigenvalues
 
         key = (float(p), np.asarray(x, dtype=float).tobytes(), period)
         if self._bloch_last is not None and self._bloch_last[0] == key:
@@ -285,7 +285,7 @@ class RelativeEquilibriumProblem:
         (:func:`~.floquet.floquet_multipliers`; ``blocks`` as for
         :func:`~.floquet.bloch_eigenvalues`).  ``None`` for an equilibrium (``|c|`` at
         rounding level) or a state without the ``Z_l`` symmetry."""
-        from twistkit.experiments.continuation.floquet import (
+        from twistkit.continuation.floquet import (
             bloch_eigenvalues,
             floquet_multipliers,
         )

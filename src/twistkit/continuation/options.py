@@ -1,4 +1,4 @@
-"""Validated options of :func:`twistkit.experiments.continuation.continuation`."""
+"""Validated options of :func:`twistkit.continuation.continuation`."""
 
 from __future__ import annotations
 

@@ -25,16 +25,16 @@ import dataclasses
 import numpy as np
 import scipy.integrate as sint
 
-from twistkit.experiments.continuation.branches import Branch, Branches, Event, UserPoint
-from twistkit.experiments.continuation.floquet import crossing_kind, period_doubling_test
-from twistkit.experiments.continuation.options import ContinuationOptions
-from twistkit.experiments.continuation.palc import (
+from twistkit.continuation.branches import Branch, Branches, Event, UserPoint
+from twistkit.continuation.floquet import crossing_kind, period_doubling_test
+from twistkit.continuation.options import ContinuationOptions
+from twistkit.continuation.palc import (
     bordered_newton,
     periodic_fold,
     pseudo_arclength,
 )
-from twistkit.experiments.continuation.problem import RelativeEquilibriumProblem, with_parameter
-from twistkit.experiments.continuation.twisted import (
+from twistkit.continuation.problem import RelativeEquilibriumProblem, with_parameter
+from twistkit.continuation.twisted import (
     first_instability,
     twisted_branch,
     twisted_spectrum,
@@ -135,7 +135,7 @@ def switch_branch(problem, opts: ContinuationOptions, event: Event):
     Examples
     --------
     >>> import twistkit as tk
-    >>> from twistkit.experiments.continuation.twisted import first_instability
+    >>> from twistkit.continuation.twisted import first_instability
     >>> prob = tk.ContinuumProblem(tk.Params(q=2, kappa=0.4, b3=0.5), modes=32)
     >>> opts = ContinuationOptions(start=0.6, stop=0.4)
     >>> rep, pts = switch_branch(prob, opts, first_instability(prob, opts))
@@ -220,7 +220,7 @@ def _unaligned(rep):
 def _pin_value(da: dict, db: dict, pa: float, pb: float) -> float:
     """Parameter where ``|lambda_aligned|`` passes ``NEUTRAL_TOL`` between two points
     (linear interpolation: it only labels the branch's message)."""
-    from twistkit.experiments.continuation.problem import NEUTRAL_TOL
+    from twistkit.continuation.problem import NEUTRAL_TOL
 
     fa = abs(da["aligned"]) - NEUTRAL_TOL
     fb = abs(db["aligned"]) - NEUTRAL_TOL

@@ -7,26 +7,26 @@ BifurcationKit.jl's split: a *problem* (:class:`RelativeEquilibriumProblem`, bui
 :func:`open_branches`).  See ``docs/continuation.md``.
 """
 
-from twistkit.experiments.continuation.branches import (
+from twistkit.continuation.branches import (
     Branch,
     Branches,
     Event,
     UserPoint,
     open_branches,
 )
-from twistkit.experiments.continuation.driver import (
+from twistkit.continuation.driver import (
     continuation,
     km_orbit_defect,
     solve_at,
     switch_branch,
 )
-from twistkit.experiments.continuation.jacobian import (
+from twistkit.continuation.jacobian import (
     spectral_derivative_matrix,
 )
-from twistkit.experiments.continuation.options import PARAMETERS, ContinuationOptions
-from twistkit.experiments.continuation.palc import pseudo_arclength
-from twistkit.experiments.continuation.problem import RelativeEquilibriumProblem
-from twistkit.experiments.continuation.twisted import (
+from twistkit.continuation.options import PARAMETERS, ContinuationOptions
+from twistkit.continuation.palc import pseudo_arclength
+from twistkit.continuation.problem import RelativeEquilibriumProblem
+from twistkit.continuation.twisted import (
     critical_points,
     first_instability,
     twisted_branch,
