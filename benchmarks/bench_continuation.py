@@ -1,4 +1,4 @@
-"""Acceptance measurements of ``twistkit continue`` (issue 11); numbers go to docs/continuation.md.
+"""Acceptance measurements of ``twistkit continue``; numbers go to docs/continuation.md.
 
 Sections (``--only`` picks some):
 
@@ -40,12 +40,33 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 import numpy as np  # noqa: E402
 
 import twistkit as tk  # noqa: E402
-from twistkit.continuation import ContinuationOptions, continuation  # noqa: E402
+from twistkit.continuation import (  # noqa: E402
+    ContinuationOptions,
+    EventOptions,
+    NewtonOptions,
+    PseudoArclength,
+    SwitchOptions,
+    km_orbit_defect,
+    solve_at,
+)
+from twistkit.continuation import continuation as _continuation  # noqa: E402
 from twistkit.continuation.problem import RelativeEquilibriumProblem  # noqa: E402
 from twistkit.theory import spectrum as sp  # noqa: E402
 from twistkit.theory.normal_form import coefficients  # noqa: E402
 
 PI3 = math.pi / 3
+
+
+def options(at=(), amplitude0=None, **kw):
+    """``ContinuationOptions`` with the user points ``at`` and the first amplitude."""
+    sw = SwitchOptions() if amplitude0 is None else SwitchOptions(amplitude0=amplitude0)
+    return ContinuationOptions(**kw, events=EventOptions(at=tuple(at)), switching=sw)
+
+
+def continuation(prob, opts):
+    """Pseudo-arclength continuation of ``prob`` with ``opts``."""
+    return _continuation(prob, PseudoArclength(), opts)
+
 CASES = {
     "pitchfork": dict(q=2, kappa=0.4, sigma=0.0, b3=0.5),
     "hopf": dict(q=2, kappa=0.4, sigma=PI3, b3=0.5),
@@ -79,8 +100,7 @@ def onset(n, modes):
             at = tuple(b1c + sgn * m for m in mus)
             lo, hi = (b1c - 0.02, b1c + 0.2) if sgn > 0 else (b1c - 0.2, b1c + 0.02)
             start, stop = (lo, hi) if sgn > 0 else (hi, lo)
-            opts = ContinuationOptions(start=start, stop=stop, at=at, r_max=0.5,
-                                       amplitude0=0.005)
+            opts = options(start=start, stop=stop, at=at, r_max=0.5, amplitude0=0.005)
             res = continuation(make(model, case, n, modes), opts)
             for m, a in zip(mus, at, strict=True):
                 pts = [p for p in res.points if p.branch == 1 and abs(p.value - a) < 1e-12]
@@ -116,7 +136,7 @@ def sim(n, modes):
     grid = {"pitchfork": (0.42, 0.46, 0.50), "hopf": (0.16, 0.20, 0.24)}
     for case, b1s in grid.items():
         for model in ("km", "cl"):
-            opts = ContinuationOptions(start=0.6, stop=0.1, at=b1s)
+            opts = options(start=0.6, stop=0.1, at=b1s)
             t0 = time.perf_counter()
             res = continuation(make(model, case, n, modes), opts)
             t_cont = time.perf_counter() - t0
@@ -150,7 +170,7 @@ def stab(n, modes):
               ("cl", "subcritical", 0.2), ("km", "subcritical", 0.2), ("cl", "hopf", 0.2)]
     for model, case, b1 in checks:
         start, stop = (0.0, 0.6) if case == "subcritical" else (0.6, 0.1)
-        res = continuation(make(model, case, n, modes), ContinuationOptions(
+        res = continuation(make(model, case, n, modes), options(
             start=start, stop=stop, at=(b1,)))
         br = res.branches[1]
         for pt in [p for p in res.points if p.branch == 1]:
@@ -158,9 +178,7 @@ def stab(n, modes):
             prob = make(model, case, n, modes, b1)
             rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
             x0 = np.append(br.states[i], 0.0 if br.speed is None else br.speed[i])
-            from twistkit.continuation import solve_at
-
-            x = solve_at(rep, x0, b1, ContinuationOptions())
+            x = solve_at(rep, x0, b1, NewtonOptions())
             v0 = x[:-1] + 1e-6 * rng.standard_normal(x.size - 1)
             vend = _integrate(prob, v0, 1500.0)
             r_end = float(tk.leading_term(prob.theta + vend, prob.params.q,
@@ -174,13 +192,11 @@ def stab(n, modes):
 
 def phase(n):
     prob = tk.KuramotoProblem(tk.Params(n=n, q=2, kappa=0.4, b3=0.5, b1=0.45))
-    res = continuation(prob, ContinuationOptions(start=0.6, stop=0.4, at=(0.45,)))
+    res = continuation(prob, options(start=0.6, stop=0.4, at=(0.45,)))
     br = res.branches[1]
     rep = RelativeEquilibriumProblem(prob, "b1", 2)
     i = int(np.argmin(np.abs(br.values - 0.45)))
-    from twistkit.continuation import solve_at
-
-    x = solve_at(rep, np.append(br.states[i], 0.0), 0.45, ContinuationOptions())
+    x = solve_at(rep, np.append(br.states[i], 0.0), 0.45, NewtonOptions())
     v, c = x[:-1], x[-1]
     jac = rep.field_jacobian(v, 0.45)
     gx, _ = rep.jacobian(x, 0.45)
@@ -225,8 +241,8 @@ def speed(n, repeats: int = 3):
 
     def cont():
         return continuation(tk.KuramotoProblem(params),
-                            ContinuationOptions(start=float(grid[-1]), stop=float(grid[0]),
-                                                at=tuple(grid)))
+                            options(start=float(grid[-1]), stop=float(grid[0]),
+                                    at=tuple(grid)))
 
     def bif():
         return bifurcation_diagram(params, grid, execution=Execution(
@@ -256,8 +272,6 @@ def speed(n, repeats: int = 3):
 
 
 def floquet():
-    from twistkit.continuation import km_orbit_defect
-
     rows = []
     cases = [("pd", math.pi / 3, [("cl", 64), ("cl", 96), ("cl", 128), ("km", 60), ("km", 100)]),
              ("torus", 0.5, [("cl", 64), ("cl", 128), ("cl", 256)])]
@@ -268,7 +282,7 @@ def floquet():
                 return tk.KuramotoProblem(p) if model == "km" else \
                     tk.ContinuumProblem(p, modes=size)
             t0 = time.perf_counter()
-            res = continuation(mk(0.6), ContinuationOptions(start=0.6, stop=0.0, r_max=1.5))
+            res = continuation(mk(0.6), options(start=0.6, stop=0.0, r_max=1.5))
             t = time.perf_counter() - t0
             br = res.branches[1]
             for e in res.events:

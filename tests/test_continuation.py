@@ -1,4 +1,4 @@
-"""Continuation (issue 11): Jacobians, twisted branch, branch switching, events, I/O."""
+"""Continuation: Jacobians, twisted branch, branch switching, events, I/O."""
 
 from __future__ import annotations
 
@@ -11,6 +11,11 @@ import scipy.integrate as sint
 import twistkit as tk
 from twistkit.continuation import (
     ContinuationOptions,
+    EventOptions,
+    NewtonOptions,
+    PseudoArclength,
+    StepControl,
+    SwitchOptions,
     continuation,
     km_orbit_defect,
     open_branches,
@@ -22,6 +27,7 @@ from twistkit.theory import spectrum as sp
 from twistkit.theory.normal_form import coefficients, hopf_period
 
 PAPER = dict(q=2, kappa=0.4, b3=0.5)
+PALC = PseudoArclength()
 
 
 def _cl(modes=48, **kw):
@@ -85,7 +91,8 @@ def test_first_crossing_is_the_critical_b1(model):
 
 # ---------------------------------------------------------------- branches vs theory
 def test_cl_pitchfork_branch_near_onset_and_user_points():
-    res = continuation(_cl(), ContinuationOptions(start=0.6, stop=0.4, at=(0.45, 0.5)))
+    opts = ContinuationOptions(start=0.6, stop=0.4, events=EventOptions(at=(0.45, 0.5)))
+    res = continuation(_cl(), PALC, opts)
     assert [b.kind for b in res.branches] == ["twisted", "modulated"]
     nf = coefficients(2, 0.4, 0.0, 0.5)
     br = res.branches[1]
@@ -104,7 +111,7 @@ def test_cl_pitchfork_branch_near_onset_and_user_points():
 
 def test_subcritical_branch_is_unstable_on_the_side_above_b1q():
     prob = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=48, backend="numpy")
-    res = continuation(prob, ContinuationOptions(start=0.0, stop=0.6))
+    res = continuation(prob, PALC, ContinuationOptions(start=0.0, stop=0.6))
     nf = coefficients(1, 0.4, 0.0, 0.0)
     assert nf.beta < 0
     br = res.branches[1]
@@ -117,7 +124,7 @@ def test_subcritical_branch_is_unstable_on_the_side_above_b1q():
 
 def test_cl_hopf_rotating_wave():
     sigma = math.pi / 3
-    res = continuation(_cl(sigma=sigma), ContinuationOptions(start=0.4, stop=0.2))
+    res = continuation(_cl(sigma=sigma), PALC, ContinuationOptions(start=0.4, stop=0.2))
     assert res.events[0].kind == "hopf"
     br = res.branches[1]
     assert br.kind == "oscillating" and br.stable.all()
@@ -128,7 +135,7 @@ def test_cl_hopf_rotating_wave():
 
 
 def test_km_pitchfork_phase_condition_multiplier_vanishes():
-    res = continuation(_km(), ContinuationOptions(start=0.6, stop=0.42))
+    res = continuation(_km(), PALC, ContinuationOptions(start=0.6, stop=0.42))
     br = res.branches[1]
     assert br.kind == "modulated"
     b1c, _ = sp.finite_n_critical_b1(120, 2, 0.4, 0.0)
@@ -140,7 +147,7 @@ def test_km_pitchfork_phase_condition_multiplier_vanishes():
 
 
 def test_km_hopf_orbit_has_the_ring_symmetry():
-    res = continuation(_km(sigma=math.pi / 3), ContinuationOptions(start=0.4, stop=0.2))
+    res = continuation(_km(sigma=math.pi / 3), PALC, ContinuationOptions(start=0.4, stop=0.2))
     br = res.branches[1]
     assert br.kind == "oscillating"
     i = len(br) // 2
@@ -152,7 +159,8 @@ def test_km_hopf_orbit_has_the_ring_symmetry():
 def test_stability_agrees_with_time_integration():
     """Perturbed states on a stable branch return; on the subcritical branch they leave."""
     rng = np.random.default_rng(1)
-    res = continuation(_cl(modes=32), ContinuationOptions(start=0.6, stop=0.45, at=(0.47,)))
+    opts = ContinuationOptions(start=0.6, stop=0.45, events=EventOptions(at=(0.47,)))
+    res = continuation(_cl(modes=32), PALC, opts)
     pt = [p for p in res.points if p.branch == 1][0]
     br = res.branches[1]
     i = int(np.argmin(np.abs(br.values - 0.47)))
@@ -163,7 +171,8 @@ def test_stability_agrees_with_time_integration():
     assert pt.stable and abs(r_end - pt.r) < 1e-6
 
     sub = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=32, backend="numpy")
-    res = continuation(sub, ContinuationOptions(start=0.0, stop=0.6, at=(0.2,)))
+    opts = ContinuationOptions(start=0.0, stop=0.6, events=EventOptions(at=(0.2,)))
+    res = continuation(sub, PALC, opts)
     up = [p for p in res.points if p.branch == 1 and not p.stable][0]
     j = int(np.argmin(np.abs(res.branches[1].r - up.r)))
     prob = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4, b1=0.2), modes=32, backend="numpy")
@@ -175,7 +184,8 @@ def test_stability_agrees_with_time_integration():
 
 # ---------------------------------------------------------------- I/O and bad input
 def test_open_branches_round_trip(tmp_path):
-    res = continuation(_cl(modes=32), ContinuationOptions(start=0.6, stop=0.45, at=(0.5,)))
+    opts = ContinuationOptions(start=0.6, stop=0.45, events=EventOptions(at=(0.5,)))
+    res = continuation(_cl(modes=32), PALC, opts)
     res.save(tmp_path)
     back = open_branches(tmp_path)
     assert back.to_dict() == res.to_dict()
@@ -183,19 +193,19 @@ def test_open_branches_round_trip(tmp_path):
     assert back.params["q"] == 2 and back.parameter == "b1"
 
 
-@pytest.mark.parametrize("kw,name", [
-    (dict(start=0.5, stop=0.5), "stop"),
-    (dict(ds=0.0), "ds"),
-    (dict(ds=-1.0), "ds"),
-    (dict(start=0.6, stop=0.3, at=(0.7,)), "at"),
-    (dict(param="omega"), "param"),
-    (dict(max_steps=0), "max_steps"),
-    (dict(start=-0.1, stop=0.3), "start"),
-    (dict(lattice="edge"), "lattice"),
+@pytest.mark.parametrize("build,name", [
+    (lambda: ContinuationOptions(start=0.5, stop=0.5), "stop"),
+    (lambda: StepControl(ds=0.0), "ds"),
+    (lambda: StepControl(ds=-1.0), "ds"),
+    (lambda: ContinuationOptions(start=0.6, stop=0.3, events=EventOptions(at=(0.7,))), "at"),
+    (lambda: ContinuationOptions(param="omega"), "param"),
+    (lambda: StepControl(max_steps=0), "max_steps"),
+    (lambda: ContinuationOptions(start=-0.1, stop=0.3), "start"),
+    (lambda: SwitchOptions(lattice="edge"), "lattice"),
 ])
-def test_bad_options(kw, name):
+def test_bad_options(build, name):
     with pytest.raises(tk.ParameterError) as err:
-        ContinuationOptions(**kw)
+        build()
     assert err.value.name == name and "\n" not in str(err.value)
 
 
@@ -206,12 +216,13 @@ def test_sizes_beyond_the_dense_route_are_refused():
 
     big = MAX_DENSE_N + 1
     with pytest.raises(tk.ParameterError) as err:
-        continuation(_km(n=big), ContinuationOptions(start=0.6, stop=0.5))
+        continuation(_km(n=big), PALC, ContinuationOptions(start=0.6, stop=0.5))
     assert err.value.name == "n" and "GiB" in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(tk.ParameterError) as err:
-        continuation(_cl(modes=big), ContinuationOptions(start=0.6, stop=0.5))
+        continuation(_cl(modes=big), PALC, ContinuationOptions(start=0.6, stop=0.5))
     assert err.value.name == "modes"
-    res = continuation(_km(n=big), ContinuationOptions(start=0.6, stop=0.5, switch=False))
+    opts = ContinuationOptions(start=0.6, stop=0.5, switching=SwitchOptions(switch=False))
+    res = continuation(_km(n=big), PALC, opts)
     assert [b.kind for b in res.branches] == ["twisted"] and res.events[0].kind == "pitchfork"
     # the KM's finite-n critical gain, from the exact circulant spectrum
     assert abs(res.events[0].value - sp.finite_n_critical_b1(big, 2, 0.4, 0.0)[0]) < 1e-9
@@ -219,7 +230,7 @@ def test_sizes_beyond_the_dense_route_are_refused():
 
 def test_kappa_refused_for_the_km():
     with pytest.raises(tk.ParameterError) as err:
-        continuation(_km(n=20), ContinuationOptions(param="kappa", start=0.3, stop=0.4))
+        continuation(_km(n=20), PALC, ContinuationOptions(param="kappa", start=0.3, stop=0.4))
     assert err.value.name == "param"
 
 
@@ -267,8 +278,8 @@ def test_km_floquet_exponents_match_the_comoving_spectrum():
     symmetry-reduced time tau = 1/(n |c|) composed with the node shift (variational equation
     integrated with the dense Jacobian), exponents log|mu| / tau, the trivial one removed."""
     n, sigma = 40, math.pi / 3
-    res = continuation(_km(n=n, sigma=sigma), ContinuationOptions(start=0.4, stop=0.19,
-                                                                   at=(0.2,)))
+    opts = ContinuationOptions(start=0.4, stop=0.19, events=EventOptions(at=(0.2,)))
+    res = continuation(_km(n=n, sigma=sigma), PALC, opts)
     pt = [p for p in res.points if p.branch == 1][0]
     br = res.branches[1]
     i = int(np.argmin(np.abs(br.values - 0.2)))
@@ -276,7 +287,7 @@ def test_km_floquet_exponents_match_the_comoving_spectrum():
     rep = RelativeEquilibriumProblem(prob, "b1", 2)
     from twistkit.continuation import solve_at
 
-    x = solve_at(rep, np.append(br.states[i], br.speed[i]), 0.2, ContinuationOptions())
+    x = solve_at(rep, np.append(br.states[i], br.speed[i]), 0.2, NewtonOptions())
     v, c = x[:-1], x[-1]
     tau = 1.0 / (n * abs(c))
 
@@ -293,7 +304,7 @@ def test_km_floquet_exponents_match_the_comoving_spectrum():
     trivial = int(np.argmin(np.abs(expo)))
     assert abs(expo[trivial]) < 1e-6  # time translation: multiplier 1
     expo = np.delete(expo, trivial)
-    lam = np.sort(rep.spectrum(x, 0.2).real)[::-1]
+    lam = np.sort(rep.spectrum(x, 0.2).eigenvalues.real)[::-1]
     assert abs(expo[0] - pt.max_re) < 1e-6
     assert np.max(np.abs(expo[:5] - lam[:5])) < 1e-6
 
@@ -301,24 +312,28 @@ def test_km_floquet_exponents_match_the_comoving_spectrum():
 def test_arpack_leading_eigenvalues_match_dense(monkeypatch):
     from twistkit.continuation import problem as prob_mod
 
-    res = continuation(_km(n=120), ContinuationOptions(start=0.6, stop=0.36, at=(0.38,)))
+    opts = ContinuationOptions(start=0.6, stop=0.36, events=EventOptions(at=(0.38,)))
+    res = continuation(_km(n=120), PALC, opts)
     br = res.branches[1]
     rep = RelativeEquilibriumProblem(_km(n=120), "b1", 2)
     i = int(np.argmin(np.abs(br.values - 0.45)))  # above the secondary branch point
     x = np.append(br.states[i], 0.0)
-    dense = rep.spectrum(x, br.values[i])
-    assert rep.neutral_found
+    spec = rep.spectrum(x, br.values[i])
+    dense = spec.eigenvalues
+    assert spec.neutral_found
     monkeypatch.setattr(prob_mod, "DENSE_EIG_MAX", 50)
-    sparse = rep.spectrum(x, br.values[i])
-    assert rep.neutral_found
+    spec = rep.spectrum(x, br.values[i])
+    sparse = spec.eigenvalues
+    assert spec.neutral_found
     assert np.max(np.abs(sparse[:4] - dense[:4])) < 1e-8
 
 
 def test_secondary_switch_leaves_the_primary_branch():
     """At the branch point of the modulated branch the perpendicular switch finds a second
     family of solutions (distinct states solving the same equations)."""
-    opts = ContinuationOptions(start=0.6, stop=0.34, secondary=True, at=(0.36,))
-    res = continuation(_cl(modes=48), opts)
+    opts = ContinuationOptions(start=0.6, stop=0.34, events=EventOptions(at=(0.36,)),
+                               switching=SwitchOptions(secondary=True))
+    res = continuation(_cl(modes=48), PALC, opts)
     assert [b.kind for b in res.branches][:2] == ["twisted", "modulated"]
     assert len(res.branches) == 3 and res.branches[2].kind.startswith("secondary")
     bp = [e for e in res.events if e.kind == "branch-point" and e.branch == 1][0]
@@ -337,8 +352,9 @@ def test_secondary_switch_leaves_the_primary_branch():
 def test_continuation_in_sigma_finds_the_hopf_point():
     """In sigma the twisted state loses stability where b1 = b1q(sigma) = chi_1 cos(sigma)."""
     prob = _cl(modes=32, b1=0.4)
-    res = continuation(prob, ContinuationOptions(param="sigma", start=1.2, stop=0.2,
-                                                 at=(0.5,)))
+    opts = ContinuationOptions(param="sigma", start=1.2, stop=0.2,
+                               events=EventOptions(at=(0.5,)))
+    res = continuation(prob, PALC, opts)
     ev = res.events[0]
     chi = sp.chi1(2, 2, 0.4)
     assert ev.kind == "hopf" and ev.mode == 2
@@ -351,15 +367,16 @@ def test_continuation_in_sigma_finds_the_hopf_point():
 
 def test_newton_failure_is_recorded_not_raised():
     # a residual tolerance below rounding cannot be met: Newton "fails" everywhere
-    opts = ContinuationOptions(start=0.6, stop=0.45, newton_tol=1e-18)
-    res = continuation(_cl(modes=32), opts)
+    opts = ContinuationOptions(start=0.6, stop=0.45, newton=NewtonOptions(tol=1e-18))
+    res = continuation(_cl(modes=32), PALC, opts)
     assert [b.kind for b in res.branches][0] == "twisted"
     assert len(res.branches) == 1 or res.branches[1].status == "failed"
     assert res.messages and "converge" in " ".join(res.messages)
 
 
 @pytest.mark.parametrize("module", ["branches", "driver", "jacobian", "options", "palc",
-                                    "problem", "twisted"])
+                                    "problem", "twisted", "base", "newton", "points",
+                                    "detectors", "switching"])
 def test_docstring_examples(module):
     import doctest
     import importlib

@@ -1,4 +1,4 @@
-"""Floquet multipliers of rotating waves and the period-doubling / torus detectors (issue 11).
+"""Floquet multipliers of rotating waves and the period-doubling / torus detectors.
 
 * the Bloch-block eigenvalues against the dense eigenvalues of the same matrix;
 * the multiplier formula ``mu = exp(lambda T - 2 pi i sign(c) j / l)`` against the monodromy
@@ -18,7 +18,16 @@ import pytest
 import scipy.integrate as sint
 
 import twistkit as tk
-from twistkit.continuation import ContinuationOptions, continuation, driver, solve_at
+from twistkit.continuation import (
+    ContinuationOptions,
+    EventOptions,
+    NewtonOptions,
+    PseudoArclength,
+    Spectrum,
+    continuation,
+    solve_at,
+)
+from twistkit.continuation.detectors import ScanContext, TracedPoints, scan_branch
 from twistkit.continuation.floquet import (
     Multipliers,
     bloch_eigenvalues,
@@ -26,7 +35,10 @@ from twistkit.continuation.floquet import (
     floquet_multipliers,
     period_doubling_test,
 )
+from twistkit.continuation.points import PointAnalysis
 from twistkit.continuation.problem import RelativeEquilibriumProblem
+
+PALC = PseudoArclength()
 
 
 @pytest.mark.parametrize("l", [2, 3, 4])
@@ -72,7 +84,7 @@ def test_period_doubling_found_and_confirmed_by_the_monodromy():
     def cl(b1):
         return tk.ContinuumProblem(tk.Params(**PD_CASE, b1=b1), modes=modes, backend="numpy")
 
-    res = continuation(cl(0.6), ContinuationOptions(start=0.6, stop=0.165, r_max=1.5))
+    res = continuation(cl(0.6), PALC, ContinuationOptions(start=0.6, stop=0.165, r_max=1.5))
     pd = [e for e in res.events if e.kind == "period-doubling"]
     assert len(pd) == 1
     ev, br = pd[0], res.branches[1]
@@ -82,7 +94,7 @@ def test_period_doubling_found_and_confirmed_by_the_monodromy():
     for d in (0.003, -0.003):
         b1 = ev.value + d
         i = int(np.argmin(np.abs(br.values - b1) + 10 * np.abs(br.r - ev.r)))
-        x = solve_at(rep, np.append(br.states[i], br.speed[i]), b1, ContinuationOptions())
+        x = solve_at(rep, np.append(br.states[i], br.speed[i]), b1, NewtonOptions())
         mono = _monodromy(cl(b1), x[:-1], x[-1])
         bloch = rep.floquet(x, b1).mu
         # the leading multipliers agree (1: time shift; the one near -1), to the size of
@@ -111,11 +123,13 @@ def test_no_period_doubling_on_the_paper_hopf_branch():
     """q = 2, kappa = 0.4, sigma = pi/3, b3 = 0.5 (KM, n = 40): no event after the Hopf, and
     the monodromy's real negative multipliers, if any, are inside the unit circle."""
     prob = tk.KuramotoProblem(tk.Params(n=40, q=2, kappa=0.4, sigma=math.pi / 3, b3=0.5))
-    res = continuation(prob, ContinuationOptions(start=0.4, stop=0.19, at=(0.2,)))
+    opts = ContinuationOptions(start=0.4, stop=0.19, events=EventOptions(at=(0.2,)))
+    res = continuation(prob, PALC, opts)
     assert [e.kind for e in res.events] == ["hopf"]
     br = res.branches[1]
     rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
-    pds = [driver._point_data(rep, np.append(s, c), p)["pd"]
+    analysis = PointAnalysis(rep)
+    pds = [analysis.at(np.append(s, c), p).pd_test
            for s, c, p in zip(br.states, br.speed, br.values, strict=True)]
     assert all(g is None or g < 0 for g in pds)
     i = int(np.flatnonzero(br.values == 0.2)[0])
@@ -133,7 +147,8 @@ def test_complex_block_multipliers_match_the_monodromy():
     blocks j = 1, 2 against the monodromy of the KM orbit (defect 1e-4 at n = 36)."""
     n = 36
     prob = tk.KuramotoProblem(tk.Params(n=n, q=3, kappa=0.4, sigma=math.pi / 3, b3=0.5))
-    res = continuation(prob, ContinuationOptions(start=0.3, stop=0.12, at=(0.13,)))
+    opts = ContinuationOptions(start=0.3, stop=0.12, events=EventOptions(at=(0.13,)))
+    res = continuation(prob, PALC, opts)
     br = res.branches[1]
     assert br.mode == 3 and br.kind == "oscillating"
     i = int(np.flatnonzero(br.values == 0.13)[0])
@@ -159,8 +174,6 @@ class _Prescribed:
 
     def __init__(self, mode, eigs, c=0.05):
         self.mode, self.eigs, self.x0 = mode, eigs, np.array([0.1, c])
-        self.neutral_found, self.neutral, self.aligned = True, 0j, None
-        self.point_data: dict = {}
 
     def residual(self, x, p):
         return x - self.x0
@@ -180,8 +193,7 @@ class _Prescribed:
 
     def spectrum(self, x, p):
         lam, _ = self._lam(p)
-        self.unaligned_max = float(np.max(lam.real))
-        return lam[np.argsort(-lam.real)]
+        return Spectrum(lam[np.argsort(-lam.real)], 0j, None, float(np.max(lam.real)))
 
     def floquet(self, x, p, blocks=None):
         lam, block = self._lam(p)
@@ -195,10 +207,12 @@ def _events(rep, p_star=0.3):
     opts = ContinuationOptions(start=0.5, stop=0.1)
     ps = np.linspace(0.5, 0.1, 9)
     pts = [(rep.x0.copy(), float(p)) for p in ps]
-    data = [driver._point_data(rep, x, p) for x, p in pts]
+    analysis = PointAnalysis(rep)
+    data = [analysis.at(x, p) for x, p in pts]
     taus = [np.array([0.0, 0.0, -1.0])] * len(pts)
-    events, _ = driver._branch_events(rep, opts, pts, data, taus, 1, True)
-    return [(e.kind, e.value) for e in events], opts.locate_tol
+    context = ScanContext(rep, analysis, opts.newton, opts.events.locate_tol, 1, True)
+    events = scan_branch(TracedPoints(pts, taus, data), context, opts.events.detectors).events
+    return [(e.kind, e.value) for e in events], opts.events.locate_tol
 
 
 P_STAR = 0.3123456
@@ -228,7 +242,7 @@ def test_no_event_where_no_multiplier_crosses():
     rep = _Prescribed(2, lambda p: [(-0.3 + 0.1 * p, 1), (-0.5 + 0.2j, 0), (-0.5 - 0.2j, 0)])
     found, _ = _events(rep)
     assert found == []
-    assert driver._point_data(rep, rep.x0, 0.2)["pd"] < 0
+    assert PointAnalysis(rep).at(rep.x0, 0.2).pd_test < 0
 
 
 def test_crossing_kind_and_period_doubling_test():

@@ -1,4 +1,4 @@
-"""The fast paths of the continuation (issue 11, speed): each against the plain route.
+"""The fast paths of the continuation: each against the plain route.
 
 * the symmetric / Bloch-block eigensolver of ``spectrum`` against the dense nonsymmetric
   eigenvalues of the same Jacobian;
@@ -15,13 +15,21 @@ import numpy as np
 import pytest
 
 import twistkit as tk
-from twistkit.continuation import ContinuationOptions, continuation, solve_at
+from twistkit.continuation import (
+    ContinuationOptions,
+    EventOptions,
+    NewtonOptions,
+    PseudoArclength,
+    continuation,
+    solve_at,
+)
 from twistkit.continuation import problem as prob_mod
-from twistkit.continuation.palc import bordered_newton
+from twistkit.continuation.newton import bordered_newton
 from twistkit.continuation.problem import RelativeEquilibriumProblem
 from twistkit.continuation.twisted import _max_re, twisted_branch
 
 PAPER = dict(q=2, kappa=0.4, b3=0.5)
+PALC = PseudoArclength()
 
 
 def _km(n, **kw):
@@ -29,7 +37,8 @@ def _km(n, **kw):
 
 
 def _branch_state(prob, b1=0.47):
-    res = continuation(prob, ContinuationOptions(start=0.6, stop=0.44, at=(b1,)))
+    opts = ContinuationOptions(start=0.6, stop=0.44, events=EventOptions(at=(b1,)))
+    res = continuation(prob, PALC, opts)
     rep = RelativeEquilibriumProblem(prob, "b1", res.branches[1].mode)
     br = res.branches[1]
     i = int(np.flatnonzero(br.values == b1)[0])
@@ -48,8 +57,9 @@ def _dense_without_neutral(rep, x, p):
 def test_symmetric_bloch_spectrum_matches_the_dense_eigenvalues(n):
     rep, x, p = _branch_state(_km(n))
     assert rep._bloch_period(x[:-1]) == n // 2  # the mode-2 state repeats after n/2 nodes
-    lam = rep.spectrum(x, p)
-    assert rep.neutral_found and abs(rep.neutral) < 1e-6
+    spec = rep.spectrum(x, p)
+    lam = spec.eigenvalues
+    assert spec.neutral_found and abs(spec.neutral) < 1e-6
     dense = _dense_without_neutral(rep, x, p)
     assert np.max(np.abs(lam[:5].real - dense[:5].real)) < 1e-9
     assert np.all(lam.imag == 0)  # gradient system at sigma = 0: real spectrum
@@ -58,7 +68,8 @@ def test_symmetric_bloch_spectrum_matches_the_dense_eigenvalues(n):
 def _rotating_wave_state():
     """The KM rotating wave (n = 120, sigma = pi/3) at b1 = 0.24: ``(rep, (V, c))``."""
     prob = _km(120, sigma=math.pi / 3)
-    res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
+    opts = ContinuationOptions(start=0.35, stop=0.2, events=EventOptions(at=(0.24,)))
+    res = continuation(prob, PALC, opts)
     br = res.branches[1]
     i = int(np.flatnonzero(br.values == 0.24)[0])
     return RelativeEquilibriumProblem(prob, "b1", br.mode), np.append(br.states[i], br.speed[i])
@@ -69,7 +80,7 @@ def test_nonsymmetric_case_keeps_the_general_eigensolver(monkeypatch):
     Bloch blocks for a Z_l-symmetric state); it agrees with the dense spectrum."""
     rep, x = _rotating_wave_state()
     monkeypatch.setattr(prob_mod, "DENSE_EIG_MAX", 50)
-    lam = rep.spectrum(x, 0.24)
+    lam = rep.spectrum(x, 0.24).eigenvalues
     dense = _dense_without_neutral(rep, x, 0.24)
     assert abs(x[-1]) > 1e-3 and np.any(np.abs(dense.imag) > 1e-6)
     assert abs(lam[0].real - dense[0].real) < 1e-8
@@ -79,8 +90,7 @@ def test_state_without_symmetry_sigma_nonzero_arpack_matches_dense(monkeypatch):
     """sigma != 0 and no Z_l symmetry (a secondary branch's state): the spectrum comes from
     shift-invert ARPACK above DENSE_EIG_MAX.  For several such states its eigenvalues are
     the rightmost ones of the dense matrix, and a repeated call gives the same numbers
-    (fixed starting vectors; with ARPACK's random start and the Gershgorin shift 7 of 200
-    calls on the first state missed the rightmost pair)."""
+    (fixed starting vectors, not ARPACK's random start)."""
     rep, x0 = _rotating_wave_state()
     monkeypatch.setattr(prob_mod, "DENSE_EIG_MAX", 50)
     k = np.arange(120) / 120
@@ -88,14 +98,15 @@ def test_state_without_symmetry_sigma_nonzero_arpack_matches_dense(monkeypatch):
         x = x0.copy()
         x[:-1] += 0.05 * np.cos(2 * np.pi * mode * k + phase)  # breaks the Z_2 symmetry
         assert rep._bloch_period(x[:-1]) is None
-        lam = rep.spectrum(x, 0.24)
+        spec = rep.spectrum(x, 0.24)
+        lam = spec.eigenvalues
         assert 1 <= lam.size <= prob_mod.LEADING
-        again = [rep.spectrum(x, 0.24) for _ in range(5)]
+        again = [rep.spectrum(x, 0.24).eigenvalues for _ in range(5)]
         assert all(np.array_equal(lam, b) for b in again)
         a = np.array(rep.jacobian(x, 0.24)[0][:-1, :-1])
         dense = np.linalg.eigvals(a)
-        if rep.neutral_found:
-            dense = np.delete(dense, int(np.argmin(np.abs(dense - rep.neutral))))
+        if spec.neutral_found:
+            dense = np.delete(dense, int(np.argmin(np.abs(dense - spec.neutral))))
         dense = dense[np.argsort(-dense.real)]
         # the leading ones, complex pairs included (both members), in the same order
         assert np.max(np.abs(lam.real - dense[:lam.size].real)) < 1e-8
@@ -106,10 +117,9 @@ def test_state_without_symmetry_sigma_nonzero_arpack_matches_dense(monkeypatch):
 def test_chord_newton_finds_the_full_newton_solution():
     rep, x, p = _branch_state(_km(80))
     guess = np.append(x * (1 + 0.02 * np.cos(np.arange(x.size))), p)
-    y1, it1, ok1 = bordered_newton(rep.residual, rep.jacobian, guess, None, 0.0, tol=1e-12,
-                                   maxiter=30, fixed_p=True, chord=True)
-    y2, it2, ok2 = bordered_newton(rep.residual, rep.jacobian, guess, None, 0.0, tol=1e-12,
-                                   maxiter=30, fixed_p=True, chord=False)
+    n1 = bordered_newton(rep, guess, NewtonOptions(tol=1e-12, maxiter=30, chord=True))
+    n2 = bordered_newton(rep, guess, NewtonOptions(tol=1e-12, maxiter=30, chord=False))
+    (y1, ok1), (y2, ok2) = (n1.y, n1.converged), (n2.y, n2.converged)
     assert ok1 and ok2 and np.max(np.abs(y1 - y2)) < 1e-10
     assert np.max(np.abs(y1[:-1] - x)) < 1e-8
 
@@ -117,7 +127,8 @@ def test_chord_newton_finds_the_full_newton_solution():
 def test_user_points_landed_on_equal_independent_solves():
     prob = _km(100)
     at = (0.45, 0.47, 0.49, 0.51)
-    res = continuation(prob, ContinuationOptions(start=0.6, stop=0.44, at=at))
+    opts = ContinuationOptions(start=0.6, stop=0.44, events=EventOptions(at=at))
+    res = continuation(prob, PALC, opts)
     br = res.branches[1]
     # the trace stepped onto the user points away from onset (near onset the branch is
     # nearly vertical in b1, |tau_p| < LAND_MIN, and the point is solved separately)
@@ -128,7 +139,7 @@ def test_user_points_landed_on_equal_independent_solves():
     for u in (u for u in res.points if u.branch == 1 and u.value in landed):
         i = int(np.flatnonzero(br.values == u.value)[0])
         guess = np.append(br.states[i] + 1e-3 * np.sin(4 * np.pi * prob.x), 0.0)
-        x = solve_at(rep, guess, u.value, ContinuationOptions())
+        x = solve_at(rep, guess, u.value, NewtonOptions())
         assert x is not None and abs(rep.r(x) - u.r) < 1e-9
         assert np.max(np.abs(rep.residual(np.append(br.states[i], 0.0), u.value))) < 1e-9
 
@@ -144,7 +155,7 @@ def test_twisted_branch_in_b1_uses_the_shifted_spectrum():
 def test_folded_solve_on_the_symmetric_subspace_equals_the_full_solve():
     """The Z_l-equivariant bordered system solved on the fixed subspace (folded, n/l
     unknowns) against the full LU solve, for a right-hand side with the symmetry."""
-    from twistkit.continuation.palc import _Factor, periodic_fold
+    from twistkit.continuation.newton import BorderedFactors, periodic_fold
 
     rep, x, p = _branch_state(_km(120))
     gx, gp = rep.jacobian(x, p)
@@ -157,7 +168,7 @@ def test_folded_solve_on_the_symmetric_subspace_equals_the_full_solve():
     a[121] = rep.weights * np.append(np.tile(np.linspace(0, 1, 60), 2), [0.3, 1.0])
     rhs = np.append(np.tile(np.sin(np.arange(60.0)), 2), [0.1, 0.2])
     full = np.linalg.solve(a, rhs)
-    assert np.max(np.abs(_Factor(a, fold).solve(rhs) - full)) < 1e-10 * np.max(np.abs(full))
+    assert np.max(np.abs(BorderedFactors(a, fold).solve(rhs) - full)) < 1e-10 * np.max(np.abs(full))
     # a state without the symmetry is not folded
     v = x[:-1].copy()
     v[3] += 1e-6

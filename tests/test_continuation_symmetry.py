@@ -1,4 +1,4 @@
-"""The symmetry-reduced linear algebra of the continuation (issue 11, speed), each against
+"""The symmetry-reduced linear algebra of the continuation, each against
 the plain dense route on the same matrix:
 
 * the dihedral (Bloch blocks split by the reflection) eigensolver against ``eigvalsh`` of
@@ -18,16 +18,27 @@ import numpy as np
 import pytest
 
 import twistkit as tk
-from twistkit.continuation import ContinuationOptions, continuation, driver
+from twistkit.continuation import (
+    ContinuationOptions,
+    EventOptions,
+    PseudoArclength,
+    SwitchOptions,
+    continuation,
+    solve_at,
+)
+from twistkit.continuation.points import PointAnalysis
 from twistkit.continuation.problem import (
     RelativeEquilibriumProblem,
     _reflection_permutation,
     _rightmost_symmetric,
 )
 
+PALC = PseudoArclength()
+
 
 def _state(prob, start, stop, at):
-    res = continuation(prob, ContinuationOptions(start=start, stop=stop, at=(at,)))
+    opts = ContinuationOptions(start=start, stop=stop, events=EventOptions(at=(at,)))
+    res = continuation(prob, PALC, opts)
     br = res.branches[1]
     i = int(np.flatnonzero(br.values == at)[0])
     rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
@@ -105,7 +116,7 @@ def test_secondary_branch_point_is_a_zero_eigenvalue_not_the_pinned_translation(
     prob = tk.KuramotoProblem(params) if model == "km" else \
         tk.ContinuumProblem(params, modes=size)
     opts = ContinuationOptions(start=0.6, stop=0.34)
-    res = continuation(prob, opts)
+    res = continuation(prob, PALC, opts)
     bps = [e for e in res.events if e.kind == "branch-point"]
     assert len(bps) == 1
     ev = bps[0]
@@ -113,7 +124,7 @@ def test_secondary_branch_point_is_a_zero_eigenvalue_not_the_pinned_translation(
     assert "pinned" in br.message and "not a bifurcation" in br.message
     rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
     i = int(np.argmin(np.abs(br.values - ev.value)))
-    x = driver.solve_at(rep, np.append(br.states[i], 0.0), ev.value, opts)
+    x = solve_at(rep, np.append(br.states[i], 0.0), ev.value, opts.newton)
     assert x is not None
     gx, _ = rep.jacobian(x, ev.value)
     a = gx[:-1, :-1]
@@ -127,9 +138,9 @@ def test_secondary_branch_point_is_a_zero_eigenvalue_not_the_pinned_translation(
     assert np.max(np.abs(np.roll(e, size // 2) + e)) < 1e-8
     # the translation (aligned) eigenvalue there is positive and past NEUTRAL_TOL or
     # about to be: the two effects are distinct
-    d = driver._point_data(rep, x, ev.value)
-    assert d["aligned"] is not None and d["aligned"] > 0
-    assert abs(d["g"]) < 1e-7
+    d = PointAnalysis(rep).at(x, ev.value)
+    assert d.aligned_re is not None and d.aligned_re > 0
+    assert abs(d.unaligned_max) < 1e-7
 
 
 @pytest.mark.parametrize("n", [120, 240])  # below / above DENSE_EIG_MAX
@@ -137,14 +148,16 @@ def test_rotating_wave_spectrum_by_blocks_matches_the_dense_eigenvalues(n):
     """sigma != 0: A = dF/dv + c D is not symmetric; its eigenvalues by Bloch block (dense
     per block) against the dense eigenvalues of the whole matrix, neutral mode removed."""
     prob = tk.KuramotoProblem(tk.Params(n=n, q=2, kappa=0.4, b3=0.5, sigma=np.pi / 3))
-    res = continuation(prob, ContinuationOptions(start=0.35, stop=0.2, at=(0.24,)))
+    opts = ContinuationOptions(start=0.35, stop=0.2, events=EventOptions(at=(0.24,)))
+    res = continuation(prob, PALC, opts)
     br = res.branches[1]
     i = int(np.flatnonzero(br.values == 0.24)[0])
     x = np.append(br.states[i], br.speed[i])
     rep = RelativeEquilibriumProblem(prob, "b1", br.mode)
     assert rep._bloch_period(x[:-1]) == n // 2 and abs(x[-1]) > 1e-3
-    lam = rep.spectrum(x, 0.24)
-    assert rep.neutral_found and abs(rep.neutral) < 1e-6
+    spec = rep.spectrum(x, 0.24)
+    lam = spec.eigenvalues
+    assert spec.neutral_found and abs(spec.neutral) < 1e-6
     a = np.array(rep.jacobian(x, 0.24)[0][:-1, :-1])
     dense = np.linalg.eigvals(a)
     dense = np.delete(dense, int(np.argmin(np.abs(dense))))
@@ -167,8 +180,9 @@ def test_two_lattice_families_of_the_km_and_their_stability_against_simulation()
     prob = tk.KuramotoProblem(tk.Params(n=n, q=2, kappa=0.4, b3=0.5))
     got = {}
     for lattice in ("node", "midpoint"):
-        res = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(b1,),
-                                                     lattice=lattice))
+        opts = ContinuationOptions(start=0.6, stop=0.35, events=EventOptions(at=(b1,)),
+                                   switching=SwitchOptions(lattice=lattice))
+        res = continuation(prob, PALC, opts)
         br = res.branches[1]
         i = int(np.flatnonzero(br.values == b1)[0])
         pt = [p for p in res.points if p.branch == 1 and p.value == b1][0]
@@ -200,12 +214,13 @@ def test_lattice_both_follows_the_two_families_and_saves_them(tmp_path):
     from twistkit.continuation import open_branches
 
     prob = tk.KuramotoProblem(tk.Params(n=120, q=2, kappa=0.4, b3=0.5))
-    both = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(0.38,),
-                                                  lattice="both"))
+    events = EventOptions(at=(0.38,))
+    both = continuation(prob, PALC, ContinuationOptions(
+        start=0.6, stop=0.35, events=events, switching=SwitchOptions(lattice="both")))
     assert [b.kind for b in both.branches] == ["twisted", "modulated", "modulated-midpoint"]
     for index, lattice in ((1, "node"), (2, "midpoint")):
-        one = continuation(prob, ContinuationOptions(start=0.6, stop=0.35, at=(0.38,),
-                                                     lattice=lattice))
+        one = continuation(prob, PALC, ContinuationOptions(
+            start=0.6, stop=0.35, events=events, switching=SwitchOptions(lattice=lattice)))
         assert np.array_equal(both.branches[index].states, one.branches[1].states)
         pb = [p for p in both.points if p.branch == index][0]
         p1 = [p for p in one.points if p.branch == 1][0]

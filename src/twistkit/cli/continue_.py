@@ -1,9 +1,16 @@
-"""``twistkit continue``: numerical continuation of twisted, modulated and oscillating states."""
+"""``twistkit continue``: numerical continuation of twisted, modulated and oscillating states.
+
+Flags -> :class:`~twistkit.continuation.ContinuationOptions` -> one call of
+:func:`twistkit.continuation.continuation` -> the branches printed, saved and drawn.  Errors
+of the library name its options; they are reported under their flags here (``stop`` as
+``--to``, ``start`` as the parameter's flag).
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from twistkit.cli import CliError, output_args
 from twistkit.cli.common import (
@@ -15,8 +22,12 @@ from twistkit.cli.common import (
 )
 from twistkit.params import ParameterError, parse_expr, parse_int
 
-#: Option names reported under their CLI flag.
-_RENAME = {"stop": "to"}
+if TYPE_CHECKING:
+    from twistkit.continuation import ContinuationOptions
+
+#: Library option names reported under another CLI flag (``start`` is the value given to
+#: the flag of the continuation parameter, e.g. ``--b1``).
+_FLAGS = {"stop": "to"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -64,49 +75,51 @@ def _int(name: str, text: str) -> int:
     return parse_int(text, name, f"an integer {name}")
 
 
-def options_from_args(args: argparse.Namespace, start: float):
-    from twistkit.continuation import ContinuationOptions
+def options_from_args(args: argparse.Namespace, start: float) -> ContinuationOptions:
+    """The :class:`ContinuationOptions` of the command line (``start``: the parameter's
+    value in the model's parameters)."""
+    from twistkit.continuation import ContinuationOptions, EventOptions, StepControl, SwitchOptions
 
     at = ()
     if args.at is not None:
         at = tuple(parse_expr(a, "at") for a in args.at.split(",") if a.strip())
-    try:
-        return ContinuationOptions(
-            param=args.param, start=start, stop=parse_expr(args.to, "to"),
-            ds=parse_expr(args.ds, "ds"), ds_max=max(0.05, parse_expr(args.ds, "ds")),
-            ds_min=min(1e-5, parse_expr(args.ds, "ds")) if parse_expr(args.ds, "ds") > 0
-            else 1e-5,
-            max_steps=_int("max_steps", args.max_steps), r_max=parse_expr(args.r_max, "r_max"),
-            at=at, secondary=bool(getattr(args, "secondary", False)),
-            lattice=getattr(args, "lattice", "node"),
-        )
-    except ParameterError as err:
-        if err.name in _RENAME:
-            raise ParameterError(_RENAME[err.name], err.value, err.allowed,
-                                 str(err).split(" is ", 1)[1].split(";", 1)[0]) from None
-        if err.name == "start":
-            raise ParameterError(args.param, err.value, err.allowed) from None
-        raise
+    return ContinuationOptions(
+        param=args.param, start=start, stop=parse_expr(args.to, "to"),
+        r_max=parse_expr(args.r_max, "r_max"),
+        step=StepControl(ds=parse_expr(args.ds, "ds"),
+                         max_steps=_int("max_steps", args.max_steps)),
+        events=EventOptions(at=at),
+        switching=SwitchOptions(secondary=args.secondary, lattice=args.lattice),
+    )
+
+
+def _under_flag(err: ParameterError, param: str) -> ParameterError:
+    """``err`` named after its command-line flag."""
+    flags = {**_FLAGS, "start": param}
+    if err.name not in flags:
+        return err
+    return ParameterError(flags[err.name], err.value, err.allowed, err.reason)
 
 
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
+    try:
+        return _run(args)
+    except ParameterError as err:
+        raise _under_flag(err, args.param) from None
 
-    from twistkit.continuation import PARAMETERS, continuation
+
+def _run(args: argparse.Namespace) -> int:
+    from twistkit.continuation import (
+        PseudoArclength,
+        continuation,
+        continuation_model,
+        parameter_value,
+    )
     from twistkit.io import atomic_path
     from twistkit.viz.continuation import plot_branches
 
-    if args.param not in PARAMETERS:
-        raise ParameterError("param", args.param, "one of " + ", ".join(PARAMETERS), "unknown")
-    if args.param == "kappa" and args.model == "km":
-        raise ParameterError("param", "kappa", "b1, b3 or sigma with --model km",
-                             "not continuous in the network (kappa enters via floor(n kappa))")
-    model = model_spec_from_args(args)
-    if model.graph not in ("ring", "complete"):
-        raise ParameterError("graph", args.graph, "ring or complete (circulant)", "unsupported")
     params = params_from_args(args)
-    start = float(getattr(params, args.param))
-    opts = options_from_args(args, start)
+    opts = options_from_args(args, parameter_value(params, args.param))
     plot = None
     if args.plot is not None:
         plot = Path(args.plot)
@@ -122,8 +135,8 @@ def run(args: argparse.Namespace) -> int:
             sweep = open_sweep(args.overlay_sweep)
         except (SweepStoreError, OSError) as err:
             raise CliError(f"--overlay-sweep: {err}") from None
-    problem = dataclasses.replace(model, backend="numpy").build(params)
-    result = continuation(problem, opts)
+    model = continuation_model(model_spec_from_args(args))
+    result = continuation(model.build(params), PseudoArclength(), opts)
     saved = None
     if args.out is not None:
         saved = result.save(Path(args.out))

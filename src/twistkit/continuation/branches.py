@@ -1,4 +1,13 @@
-"""Results of a continuation: branches, events, user points; xarray / NetCDF round trip."""
+"""Results of a continuation: branches, events, user points; xarray / NetCDF round trip.
+
+A :class:`Branches` holds every branch of one run (branch 0 the twisted state), the located
+:class:`Event` s and the :class:`UserPoint` s.  Each branch ends with a
+:class:`~twistkit.solve.solution.Status`: ``SUCCESS`` when a stop criterion or the step limit
+ended it, ``SOLVER_FAILED`` when Newton failed.  :meth:`Branches.save` writes one NetCDF
+dataset (states along ``point`` and ``node``, the rest as JSON attributes) that
+:func:`open_branches` reads back; files that store the status as ``"done"`` / ``"failed"``
+read as ``SUCCESS`` / ``SOLVER_FAILED``.
+"""
 
 from __future__ import annotations
 
@@ -11,8 +20,24 @@ from typing import Any
 import numpy as np
 
 from twistkit.io import open_dataset, provenance, write_netcdf
+from twistkit.solve.solution import Status
 
-__all__ = ["Branch", "Event", "UserPoint", "Branches", "open_branches"]
+__all__ = ["Branch", "Event", "UserPoint", "Branches", "open_branches", "stored_status"]
+
+#: Status words of files written before the status was a :class:`Status`.
+_LEGACY_STATUS = {"done": Status.SUCCESS, "failed": Status.SOLVER_FAILED}
+
+
+def stored_status(value: str) -> Status:
+    """The :class:`Status` of a branch as stored in a file (``"done"`` and ``"failed"`` as
+    ``SUCCESS`` and ``SOLVER_FAILED``).
+
+    Examples
+    --------
+    >>> stored_status("done"), stored_status("solver_failed")
+    (<Status.SUCCESS: 'success'>, <Status.SOLVER_FAILED: 'solver_failed'>)
+    """
+    return _LEGACY_STATUS.get(value) or Status(value)
 
 
 @dataclass
@@ -22,7 +47,8 @@ class Branch:
     ``kind`` is ``"twisted"``, ``"modulated"`` (sigma = 0 equilibria) or ``"oscillating"``
     (rotating waves / periodic orbits).  ``states`` has shape ``(points, N)`` (the deviation
     ``v``), ``speed`` the co-moving speed ``c`` (``None`` for equilibria), ``period`` the
-    period ``1 / (l |c|)`` of the oscillation (``None`` for equilibria).
+    period ``1 / (l |c|)`` of the oscillation (``None`` for equilibria); ``status`` and
+    ``message`` say how the branch ended.
     """
 
     kind: str
@@ -34,7 +60,7 @@ class Branch:
     max_re: np.ndarray
     speed: np.ndarray | None = None
     period: np.ndarray | None = None
-    status: str = "done"
+    status: Status = Status.SUCCESS
     message: str = ""
 
     def __len__(self) -> int:
@@ -43,7 +69,9 @@ class Branch:
 
 @dataclass
 class Event:
-    """A located bifurcation: ``kind`` in fold, pitchfork, hopf, branch-point, torus."""
+    """A located event on branch ``branch`` at parameter ``value``: ``kind`` one of fold,
+    pitchfork, hopf (the twisted state's), branch-point, hopf, torus, period-doubling;
+    ``mode`` the critical mode (twisted state) and ``r`` the amplitude there."""
 
     kind: str
     value: float
@@ -54,7 +82,9 @@ class Event:
 
 @dataclass
 class UserPoint:
-    """A branch solved exactly at a user value of the parameter."""
+    """Branch ``branch`` solved exactly at the user value ``value`` of the parameter: its
+    amplitude ``r``, stability, speed and period (``None`` for equilibria) and largest real
+    part ``max_re``."""
 
     branch: int
     value: float
@@ -88,12 +118,13 @@ class Branches:
     messages: list[str] = field(default_factory=list)
 
     @property
-    def status(self) -> str:
-        """``"done"`` when every branch ended normally, else ``"failed"``."""
-        return "failed" if any(b.status != "done" for b in self.branches) else "done"
+    def status(self) -> Status:
+        """``SUCCESS`` when every branch ended normally, else the first other status."""
+        return next((b.status for b in self.branches if b.status != Status.SUCCESS),
+                    Status.SUCCESS)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON object of ``twistkit continue --json`` (issue 11)."""
+        """The JSON object of ``twistkit continue --json``."""
         def lst(a):
             return None if a is None else [float(x) for x in a]
 
@@ -136,7 +167,8 @@ class Branches:
                 "state": (("point", "node"), cat(lambda b: b.states.reshape(len(b), n))),
             },
         )
-        meta = [{"kind": b.kind, "mode": b.mode, "status": b.status, "message": b.message,
+        meta = [{"kind": b.kind, "mode": b.mode, "status": str(b.status.value),
+                 "message": b.message,
                  "has_speed": b.speed is not None} for b in self.branches]
         ds.attrs.update(provenance(params=self.params))
         ds.attrs.update({
@@ -162,7 +194,7 @@ class Branches:
                 stable=ds["stable"].values[sel].astype(bool), max_re=ds["max_re"].values[sel],
                 speed=ds["speed"].values[sel] if m["has_speed"] else None,
                 period=ds["period"].values[sel] if m["has_speed"] else None,
-                status=m["status"], message=m["message"],
+                status=stored_status(m["status"]), message=m["message"],
             ))
         params = json.loads(ds.attrs.get("params", "{}"))
         return cls(

@@ -13,7 +13,7 @@ the Floquet multipliers are
 
     mu = exp(lambda T - 2 pi i sign(c) j / l)        (one per eigenvalue of B_j).
 
-Consequences used by the event detectors (:mod:`.driver`):
+Consequences used by the event detectors (:mod:`.detectors`):
 
 * block 0, real ``lambda``: ``mu > 0``; a crossing is a branch point of periodic orbits
   (multiplier ``+1``); the translation / time-shift mode gives the trivial ``mu = 1``;

@@ -1,58 +1,114 @@
-"""Validated options of :func:`twistkit.continuation.continuation`."""
+"""Validated options of :func:`twistkit.continuation.continuation`.
+
+:class:`ContinuationOptions` holds the parameter and its range, where a bifurcating branch
+ends (``r_max``), the BLAS threads, and four groups: the arclength step
+(:class:`~twistkit.continuation.base.StepControl`), Newton
+(:class:`~twistkit.continuation.base.NewtonOptions`), events (:class:`EventOptions`: user
+points and the event detectors) and branch switching (:class:`SwitchOptions`).  Each is a
+frozen dataclass validated in its constructor (:class:`~twistkit.params.ParameterError`
+naming the field); the range checks that need several groups are made by
+:class:`ContinuationOptions`.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 
-from twistkit.params import ParameterError
+from twistkit.continuation.base import NewtonOptions, StepControl, finite_option
+from twistkit.continuation.detectors import (
+    DEFAULT_DETECTORS,
+    Detector,
+    UserPointDetector,
+)
+from twistkit.params import ParameterError, Params
 
-__all__ = ["ContinuationOptions", "PARAMETERS"]
+__all__ = ["ContinuationOptions", "EventOptions", "SwitchOptions", "StepControl",
+           "NewtonOptions", "PARAMETERS", "LATTICE_CHOICES", "parameter_value"]
 
 #: Parameters a branch can be continued in (``kappa`` only for the CL).
 PARAMETERS = ("b1", "b3", "sigma", "kappa")
+#: Choices of :attr:`SwitchOptions.lattice`.
+LATTICE_CHOICES = ("node", "midpoint", "both")
 
 
-def _finite(name: str, value, allowed: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, allowed, "not a number") from None
-    if not math.isfinite(x):
-        raise ParameterError(name, value, allowed, "not finite")
-    return x
+def _check_parameter_name(param: str) -> None:
+    if param not in PARAMETERS:
+        raise ParameterError("param", param, "one of " + ", ".join(PARAMETERS), "unknown")
+
+
+def parameter_value(params: Params, param: str) -> float:
+    """The value of the continuation parameter ``param`` in ``params`` (the natural start of a
+    branch), after checking that ``param`` is one of :data:`PARAMETERS`.
+
+    Examples
+    --------
+    >>> parameter_value(Params(b1=0.3), "b1")
+    0.3
+    """
+    _check_parameter_name(param)
+    return float(params.to_dict()[param])
 
 
 @dataclass(frozen=True)
-class ContinuationOptions:
-    """Options of pseudo-arclength continuation (validated on construction).
+class EventOptions:
+    """User points and event detectors (validated on construction).
 
     Parameters
     ----------
-    param : {"b1", "b3", "sigma", "kappa"}
-        Continuation parameter.
-    start, stop : float
-        Range of the parameter; ``start`` is where the twisted branch starts.
-    ds : float
-        Initial arclength step, ``> 0`` (in the norm ``|dv|_rms^2 + dc^2 + dp^2``).
-    ds_min, ds_max : float
-        Bounds of the adapted step, ``0 < ds_min <= ds <= ds_max``.
-    max_steps : int
-        Largest number of steps per branch, ``>= 1``.
-    r_max : float
-        A bifurcating branch ends when the mode-q amplitude ``r`` exceeds this, ``> 0``.
-    newton_tol : float
-        Newton stops when the residual's max-norm is below this, ``0 < newton_tol < 1``.
-    newton_maxiter : int
-        Newton iterations per point, ``>= 2``.
     at : tuple of float
-        User points (AUTO's UZR): every branch is solved exactly at these parameter values;
-        each must lie in the closed range ``[min(start, stop), max(start, stop)]``.
-    amplitude0 : float
-        Amplitude ``r`` of the first point of a bifurcating branch (branch switching),
-        ``> 0``.
+        User points (AUTO's UZR): every branch is solved exactly at these parameter values
+        (the same as a :class:`~.detectors.UserPointDetector` of them in ``detectors``);
+        each must lie in the closed range of the parameter (checked by
+        :class:`ContinuationOptions`).  Stored sorted.
     locate_tol : float
         Tolerance in the parameter of located events, ``> 0``.
+    detectors : tuple of Detector
+        The detectors run along every followed branch, in this order (default
+        :data:`~.detectors.DEFAULT_DETECTORS`: folds, period doubling, and the branch
+        points, Hopf and torus bifurcations of the rightmost eigenvalue).
+
+    Examples
+    --------
+    >>> EventOptions(at=(0.5, 0.4)).at
+    (0.4, 0.5)
+    """
+
+    at: tuple[float, ...] = field(default_factory=tuple)
+    locate_tol: float = 1e-8
+    detectors: tuple[Detector, ...] = DEFAULT_DETECTORS
+
+    def __post_init__(self) -> None:
+        at = tuple(sorted(finite_option("at", a, "finite values") for a in self.at))
+        lt = finite_option("locate_tol", self.locate_tol, "locate_tol > 0")
+        if lt <= 0:
+            raise ParameterError("locate_tol", self.locate_tol, "locate_tol > 0")
+        object.__setattr__(self, "at", at)
+        object.__setattr__(self, "locate_tol", lt)
+        object.__setattr__(self, "detectors", tuple(self.detectors))
+
+    @property
+    def user_values(self) -> tuple[float, ...]:
+        """Every user value: ``at`` and those of the user-point detectors, sorted, once each."""
+        vals = set(self.at)
+        for d in self.detectors:
+            if isinstance(d, UserPointDetector):
+                vals.update(d.values)
+        return tuple(sorted(vals))
+
+    @property
+    def scanning(self) -> tuple[Detector, ...]:
+        """The detectors run along a branch: ``detectors``, and one for ``at`` if given."""
+        extra = (UserPointDetector(self.at),) if self.at else ()
+        return self.detectors + extra
+
+
+@dataclass(frozen=True)
+class SwitchOptions:
+    """Branch switching at the twisted state's first instability (validated on construction).
+
+    Parameters
+    ----------
     switch : bool
         Switch onto the branch bifurcating at the twisted state's first instability.
     secondary : bool
@@ -60,6 +116,9 @@ class ContinuationOptions:
         secondary branch (Keller's perpendicular switch).  Experimental, off by default:
         see ``docs/continuation.md`` (the secondary instability of the modulated branch
         interacts with the broken translation symmetry of the grid / ring).
+    amplitude0 : float
+        Amplitude ``r`` of the first point of a bifurcating branch, ``0 < amplitude0 <
+        r_max`` (``r_max`` checked by :class:`ContinuationOptions`).
     lattice : {"node", "midpoint", "both"}
         The representative of a modulated state (sigma = 0) on a discrete ring or grid:
         odd about a node (default) or about the midpoint between two nodes.  The two are
@@ -69,94 +128,111 @@ class ContinuationOptions:
         midpoint family as branch 2 (kind ``"modulated-midpoint"``).  For rotating waves
         (sigma != 0) the choice only fixes the phase of the profile, and ``"both"``
         follows one.
-    blas_threads : int or None
-        BLAS threads during the run (``threadpoolctl``), default 1: the dense LU and
-        eigenvalue problems here are small (N <= a few thousand), and multi-threaded BLAS
-        on them was measured 80x slower on a loaded 2-core machine; ``None`` leaves BLAS
-        alone.
 
     Examples
     --------
-    >>> ContinuationOptions(param="b1", start=0.6, stop=0.3).ds
+    >>> SwitchOptions(lattice="both").families
+    ('node', 'midpoint')
+    """
+
+    switch: bool = True
+    secondary: bool = False
+    amplitude0: float = 0.02
+    lattice: str = "node"
+
+    def __post_init__(self) -> None:
+        a0 = finite_option("amplitude0", self.amplitude0, "amplitude0 > 0")
+        if a0 <= 0:
+            raise ParameterError("amplitude0", self.amplitude0, "0 < amplitude0 < r_max")
+        if self.lattice not in LATTICE_CHOICES:
+            raise ParameterError("lattice", self.lattice, "node, midpoint or both")
+        object.__setattr__(self, "amplitude0", a0)
+        object.__setattr__(self, "switch", bool(self.switch))
+        object.__setattr__(self, "secondary", bool(self.secondary))
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        """The lattice families followed, in branch order."""
+        return ("node", "midpoint") if self.lattice == "both" else (self.lattice,)
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Options of a continuation run (validated on construction).
+
+    Parameters
+    ----------
+    param : {"b1", "b3", "sigma", "kappa"}
+        Continuation parameter.
+    start, stop : float
+        Range of the parameter; ``start`` is where the twisted branch starts.
+    r_max : float
+        A bifurcating branch ends when the mode-q amplitude ``r`` exceeds this, ``> 0``.
+    blas_threads : int or None
+        BLAS threads during the run (``threadpoolctl``), default 1: the dense LU and
+        eigenvalue problems here are small (N <= a few thousand), where threaded BLAS costs
+        more in synchronisation than it gains; ``None`` leaves BLAS alone.
+    step : StepControl
+        Arclength step control.
+    newton : NewtonOptions
+        Newton's tolerance and iterations at every point.
+    events : EventOptions
+        User points and event detectors; ``events.at`` must lie in ``[min(start, stop),
+        max(start, stop)]``.
+    switching : SwitchOptions
+        Branch switching; ``switching.amplitude0`` must be below ``r_max``.
+
+    Examples
+    --------
+    >>> ContinuationOptions(param="b1", start=0.6, stop=0.3).step.ds
     0.01
+    >>> ContinuationOptions(events=EventOptions(at=(0.4,))).events.at
+    (0.4,)
     """
 
     param: str = "b1"
     start: float = 0.6
     stop: float = 0.3
-    ds: float = 0.01
-    ds_min: float = 1e-5
-    ds_max: float = 0.05
-    max_steps: int = 400
     r_max: float = 1.5
-    newton_tol: float = 1e-10
-    newton_maxiter: int = 12
-    at: tuple[float, ...] = field(default_factory=tuple)
-    amplitude0: float = 0.02
-    locate_tol: float = 1e-8
-    switch: bool = True
-    secondary: bool = False
-    lattice: str = "node"
     blas_threads: int | None = 1
+    step: StepControl = field(default_factory=StepControl)
+    newton: NewtonOptions = field(default_factory=NewtonOptions)
+    events: EventOptions = field(default_factory=EventOptions)
+    switching: SwitchOptions = field(default_factory=SwitchOptions)
 
     def __post_init__(self) -> None:
-        if self.param not in PARAMETERS:
-            raise ParameterError("param", self.param, "one of " + ", ".join(PARAMETERS),
-                                 "unknown")
-        start = _finite("start", self.start, "a finite number")
-        stop = _finite("stop", self.stop, f"a finite number != start ({start:g})")
+        _check_parameter_name(self.param)
+        start = finite_option("start", self.start, "a finite number")
+        stop = finite_option("stop", self.stop, f"a finite number != start ({start:g})")
         if stop == start:
             raise ParameterError("stop", self.stop, f"a finite number != start ({start:g})",
                                  "equal to start")
-        lo_allowed = {"b1": 0.0, "b3": 0.0}
-        if self.param in lo_allowed and min(start, stop) < 0:
+        if self.param in ("b1", "b3") and min(start, stop) < 0:
             bad = ("start", start) if start < 0 else ("stop", stop)
             raise ParameterError(bad[0], bad[1], f"a value of {self.param} >= 0")
         if self.param == "kappa" and not (0 < min(start, stop) and max(start, stop) <= 0.5):
             raise ParameterError("stop", stop, "values of kappa in (0, 1/2]")
         if self.param == "sigma" and max(abs(start), abs(stop)) >= math.pi / 2:
             raise ParameterError("stop", stop, "values of sigma in (-pi/2, pi/2)")
-        ds = _finite("ds", self.ds, "ds > 0")
-        if ds <= 0:
-            raise ParameterError("ds", self.ds, "ds > 0")
-        ds_min = _finite("ds_min", self.ds_min, f"0 < ds_min <= ds ({ds:g})")
-        if not 0 < ds_min <= ds:
-            raise ParameterError("ds_min", self.ds_min, f"0 < ds_min <= ds ({ds:g})")
-        ds_max = _finite("ds_max", self.ds_max, f"ds_max >= ds ({ds:g})")
-        if ds_max < ds:
-            raise ParameterError("ds_max", self.ds_max, f"ds_max >= ds ({ds:g})")
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) \
-                or self.max_steps < 1:
-            raise ParameterError("max_steps", self.max_steps, "an integer max_steps >= 1")
-        r_max = _finite("r_max", self.r_max, "r_max > 0")
+        r_max = finite_option("r_max", self.r_max, "r_max > 0")
         if r_max <= 0:
             raise ParameterError("r_max", self.r_max, "r_max > 0")
-        tol = _finite("newton_tol", self.newton_tol, "0 < newton_tol < 1")
-        if not 0 < tol < 1:
-            raise ParameterError("newton_tol", self.newton_tol, "0 < newton_tol < 1")
-        if isinstance(self.newton_maxiter, bool) or not isinstance(self.newton_maxiter, int) \
-                or self.newton_maxiter < 2:
-            raise ParameterError("newton_maxiter", self.newton_maxiter, "an integer >= 2")
-        a0 = _finite("amplitude0", self.amplitude0, "0 < amplitude0 < r_max")
-        if not 0 < a0 < r_max:
-            raise ParameterError("amplitude0", self.amplitude0, f"0 < amplitude0 < r_max "
-                                 f"({r_max:g})")
-        lt = _finite("locate_tol", self.locate_tol, "locate_tol > 0")
-        if lt <= 0:
-            raise ParameterError("locate_tol", self.locate_tol, "locate_tol > 0")
-        if self.lattice not in ("node", "midpoint", "both"):
-            raise ParameterError("lattice", self.lattice, "node, midpoint or both")
+        if not self.switching.amplitude0 < r_max:
+            raise ParameterError("amplitude0", self.switching.amplitude0,
+                                 f"0 < amplitude0 < r_max ({r_max:g})")
         bt = self.blas_threads
         if bt is not None and (isinstance(bt, bool) or not isinstance(bt, int) or bt < 1):
             raise ParameterError("blas_threads", bt, "an integer >= 1 or None")
+        for name, kind in (("step", StepControl), ("newton", NewtonOptions),
+                           ("events", EventOptions), ("switching", SwitchOptions)):
+            if not isinstance(getattr(self, name), kind):
+                raise ParameterError(name, type(getattr(self, name)).__name__,
+                                     f"a {kind.__name__}", "not an option object")
         lo, hi = min(start, stop), max(start, stop)
-        at = tuple(_finite("at", a, f"values in [{lo:g}, {hi:g}]") for a in self.at)
-        for a in at:
+        for a in self.events.user_values:
             if not lo <= a <= hi:
                 raise ParameterError("at", a, f"values in [{lo:g}, {hi:g}]")
-        for k, v in dict(start=start, stop=stop, ds=ds, ds_min=ds_min, ds_max=ds_max,
-                         r_max=r_max, newton_tol=tol, amplitude0=a0, locate_tol=lt,
-                         at=tuple(sorted(at))).items():
+        for k, v in dict(start=start, stop=stop, r_max=r_max).items():
             object.__setattr__(self, k, v)
 
     @property

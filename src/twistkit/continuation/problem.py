@@ -16,34 +16,44 @@ the branch.  A travelling profile ``V(x - c t)`` solves ``v_t = F(v)`` iff ``F(V
 * In the KM (finite ``n``) the translation symmetry is discrete, and continuous shifts are
   broken only by exponentially small terms; with the Fourier-interpolated shift ``D`` the
   same equations are solved: at ``sigma = 0`` the multiplier ``c`` comes out at rounding
-  level (measured in ``docs/continuation.md``), at ``sigma != 0`` the profile is the
-  periodic orbit ``v_k(t) = V(x_k - c t)`` up to that same exponentially small defect,
-  which :func:`twistkit.continuation.driver.km_orbit_defect` measures by
-  integrating the KM over the symmetry-reduced time ``1 / (n |c|)``.
+  level (``docs/continuation.md``), at ``sigma != 0`` the profile is the periodic orbit
+  ``v_k(t) = V(x_k - c t)`` up to that same exponentially small defect, which
+  :func:`twistkit.continuation.driver.km_orbit_defect` measures by integrating the KM over
+  the symmetry-reduced time ``1 / (n |c|)``.
 
 The phase condition ``<cos(2 pi l x), v> = 0`` fixes the representative of the circle with
 ``v`` odd about ``x = 0`` to leading order (``v ~ a sin(2 pi l x)``), which is also the
 representative chosen at the branch point.
+
+The model is seen only through :class:`twistkit.models.base.Problem`: its ``rhs``, its dense
+``jacobian`` (of the first ``rows`` rows where the symmetric solves need no more), the node
+positions ``x``, the target phases ``theta``, ``continuous_parameters`` and ``with_params``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from twistkit.continuation.floquet import bloch_block
+from twistkit.continuation.floquet import (
+    Multipliers,
+    bloch_block,
+    bloch_eigenvalues,
+    floquet_multipliers,
+)
 from twistkit.continuation.jacobian import (
     spectral_derivative,
     spectral_derivative_matrix,
 )
+from twistkit.continuation.points import Spectrum
 from twistkit.estimators import leading_term
+from twistkit.models.base import Problem
 from twistkit.params import ParameterError
 
-__all__ = ["RelativeEquilibriumProblem", "model_jacobian", "with_parameter", "check_parameter"]
+__all__ = ["RelativeEquilibriumProblem", "with_parameter", "check_parameter", "LATTICES"]
 
 
-def with_parameter(problem, name: str, value: float):
-    """A copy of ``problem`` (any :class:`twistkit.models.base.Problem`) with parameter
-    ``name`` set to ``value`` (:meth:`with_params`).
+def with_parameter(problem: Problem, name: str, value: float) -> Problem:
+    """A copy of ``problem`` with parameter ``name`` set to ``value`` (:meth:`with_params`).
 
     ``omega`` is re-derived from eq. (omega) if it was the default (``Params.replace``).
     ``name`` must be one of the model's ``continuous_parameters``: the network refuses
@@ -60,9 +70,16 @@ def with_parameter(problem, name: str, value: float):
     return problem.with_params(problem.params.replace(**{name: float(value)}))
 
 
-def check_parameter(problem, name: str) -> None:
-    """Refuse a continuation parameter the model does not vary continuously."""
-    allowed = getattr(problem, "continuous_parameters", ())
+def check_parameter(problem: Problem, name: str) -> None:
+    """Refuse a continuation parameter the model does not vary continuously.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> check_parameter(tk.ContinuumProblem(tk.Params(q=1), modes=16), "kappa") is None
+    True
+    """
+    allowed = problem.continuous_parameters
     if name not in allowed:
         model = problem.describe().get("model", "this model")
         why = ("not continuous in the network (kappa enters via floor(n kappa))"
@@ -70,33 +87,14 @@ def check_parameter(problem, name: str) -> None:
         raise ParameterError("param", name, f"one of {', '.join(allowed)} for {model}", why)
 
 
-def model_jacobian(problem, v: np.ndarray, rows: int | None = None) -> np.ndarray:
-    """Dense Jacobian of ``problem.rhs`` at ``v`` (the model's own ``jacobian``); with
-    ``rows`` only its first ``rows`` rows (computed alone where the model supports it).
-
-    Examples
-    --------
-    >>> import numpy as np, twistkit as tk
-    >>> model_jacobian(tk.KuramotoProblem(tk.Params(n=10, q=1)), np.zeros(10)).shape
-    (10, 10)
-    >>> model_jacobian(tk.KuramotoProblem(tk.Params(n=10, q=1)), np.zeros(10), rows=5).shape
-    (5, 10)"""
-    if rows is None:
-        return problem.jacobian(v)
-    import inspect
-
-    if "rows" in inspect.signature(problem.jacobian).parameters:
-        return problem.jacobian(v, rows=rows)
-    return problem.jacobian(v)[:rows]
-
-
 class RelativeEquilibriumProblem:
     """Equations ``G(x, p) = 0`` of a (relative) equilibrium branch (module docstring).
 
     Parameters
     ----------
-    problem : twistkit.KuramotoProblem or twistkit.ContinuumProblem
-        The model at the base parameters.
+    problem : Problem
+        The model at the base parameters (:class:`twistkit.KuramotoProblem`,
+        :class:`twistkit.ContinuumProblem`, ...).
     param : str
         Continuation parameter (``b1``, ``b3``, ``sigma``; ``kappa`` for the CL).
     mode : int
@@ -117,7 +115,7 @@ class RelativeEquilibriumProblem:
     17
     """
 
-    def __init__(self, problem, param: str, mode: int, lattice: str = "node"):
+    def __init__(self, problem: Problem, param: str, mode: int, lattice: str = "node"):
         check_parameter(problem, param)
         self.base = problem
         self.model = problem.describe().get("model", "")
@@ -139,21 +137,15 @@ class RelativeEquilibriumProblem:
         self.phase_row = np.cos(ang) / self.n
         self.amp_row = 2 * np.sin(ang) / self.n
         self._refl = _reflection_permutation(self.x_nodes, self.center)
-        self._cache: dict[float, object] = {}
+        # memoisation only (the model at recent p, the last Jacobian and Bloch spectrum)
+        self._cache: dict[float, Problem] = {}
         self._last_jac: tuple | None = None
         self._bloch_last: tuple | None = None
-        #: per-point summaries (r, max_re, ...) memoised by the driver
-        self.point_data: dict = {}
-        self.neutral_found = False
-        self.neutral: complex | None = None
-        self.aligned: complex | None = None
-        #: largest real part of the spectrum without the aligned eigenvalue (:meth:`spectrum`)
-        self.unaligned_max = -np.inf
         #: weights of the arclength norm on (v, c, p): rms of v, plain c and p
         self.weights = np.concatenate([np.full(self.n, 1.0 / self.n), [1.0, 1.0]])
 
     # ---------------------------------------------------------------- model at p
-    def model_at(self, p: float):
+    def model_at(self, p: float) -> Problem:
         """The model problem with the continuation parameter at ``p`` (cached)."""
         p = float(p)
         if self.param in ("b1", "b3"):
@@ -185,7 +177,7 @@ class RelativeEquilibriumProblem:
     def field_jacobian(self, v: np.ndarray, p: float, rows: int | None = None) -> np.ndarray:
         """``dF/dv`` at ``(v, p)`` (dense, analytic); with ``rows`` its first ``rows`` rows."""
         d1, d3 = self._gain_shift(p)
-        jac = model_jacobian(self.model_at(p), v, rows)
+        jac = self.model_at(p).jacobian(v, rows=rows)
         if d1 or d3:
             k = jac.shape[0]
             jac[np.arange(k), np.arange(k)] -= d1 + 3 * d3 * v[:k] ** 2
@@ -269,8 +261,6 @@ class RelativeEquilibriumProblem:
         """All co-moving eigenvalues by Bloch block (:func:`~.floquet.bloch_eigenvalues`)
         with their blocks and block 0's vectors, remembered for the last point (the
         spectrum and the Floquet multipliers of a point share them)."""
-        from twistkit.continuation.floquet import bloch_eigenvalues
-
         key = (float(p), np.asarray(x, dtype=float).tobytes(), period)
         if self._bloch_last is not None and self._bloch_last[0] == key:
             return self._bloch_last[1]
@@ -279,17 +269,13 @@ class RelativeEquilibriumProblem:
         self._bloch_last = (key, out)
         return out
 
-    def floquet(self, x: np.ndarray, p: float, blocks=None):
+    def floquet(self, x: np.ndarray, p: float, blocks: list[int] | None = None
+                ) -> Multipliers | None:
         """Floquet multipliers of the rotating wave ``x = (V, c)`` over its period
         ``1 / (l |c|)``, from the Bloch blocks of ``A = dF/dv + c D``
         (:func:`~.floquet.floquet_multipliers`; ``blocks`` as for
         :func:`~.floquet.bloch_eigenvalues`).  ``None`` for an equilibrium (``|c|`` at
         rounding level) or a state without the ``Z_l`` symmetry."""
-        from twistkit.continuation.floquet import (
-            bloch_eigenvalues,
-            floquet_multipliers,
-        )
-
         v, c = x[:-1], float(x[-1])
         period = self._bloch_period(v)
         if abs(c) <= SYMMETRIC_C or period is None:
@@ -314,7 +300,7 @@ class RelativeEquilibriumProblem:
         """Mode-l sine amplitude ``(2/N) sum_k sin(2 pi l x_k) v_k`` (the branch's own)."""
         return float(self.amp_row @ x[:-1])
 
-    def spectrum(self, x: np.ndarray, p: float) -> np.ndarray:
+    def spectrum(self, x: np.ndarray, p: float) -> Spectrum:
         """Eigenvalues in the co-moving frame with the neutral translation mode removed.
 
         The linearisation of ``v_t = F(v) + c v_x`` at ``V`` is ``A = dF/dv + c D``; the
@@ -323,16 +309,16 @@ class RelativeEquilibriumProblem:
         aligned with ``D V`` (cosine ``> NEUTRAL_ALIGN``) among those with
         ``|lambda| < NEUTRAL_TOL``; if there is none (the discretisation does not resolve
         the translation, e.g. a non-smooth profile), nothing is removed and
-        :attr:`neutral_found` is false.  Returns the others by decreasing real part (above
-        ``DENSE_EIG_MAX`` unknowns only the ``LEADING`` rightmost ones).  :attr:`aligned` is
-        the eigenvalue best aligned with ``D V`` whatever its size (``None`` if no cosine
-        exceeds ``NEUTRAL_ALIGN`` or no eigenvectors were computed), and
-        :attr:`unaligned_max` the largest real part of the others: the test function of
-        the driver's bifurcation events.  Where the aligned eigenvalue (the translation,
-        pinned by the discreteness of the ring or grid) grows past ``NEUTRAL_TOL`` it is
-        kept in the spectrum returned (the point is reported unstable, as it is: the state
-        slides along the lattice), but a bifurcation is an eigenvalue of the other modes
-        crossing, see ``docs/continuation.md``.
+        :attr:`Spectrum.neutral_found` is false.  :attr:`Spectrum.eigenvalues` are the others
+        by decreasing real part (above ``DENSE_EIG_MAX`` unknowns only the ``LEADING``
+        rightmost ones).  :attr:`Spectrum.aligned` is the eigenvalue best aligned with
+        ``D V`` whatever its size (``None`` if no cosine exceeds ``NEUTRAL_ALIGN`` or no
+        eigenvectors were computed), and :attr:`Spectrum.unaligned_max` the largest real part
+        of the others: the test function of the bifurcation detector.  Where the aligned
+        eigenvalue (the translation, pinned by the discreteness of the ring or grid) grows
+        past ``NEUTRAL_TOL`` it is kept in the spectrum returned (the point is reported
+        unstable, as it is: the state slides along the lattice), but a bifurcation is an
+        eigenvalue of the other modes crossing, see ``docs/continuation.md``.
 
         At ``sigma = 0`` and ``c = 0`` both models are gradient systems: ``dF/dv`` is
         symmetric (``cos(u_j - u_k)`` times a symmetric coupling, eq. (eqn:dsys) /
@@ -366,8 +352,7 @@ class RelativeEquilibriumProblem:
             symmetric = abs(c) <= SYMMETRIC_C and \
                 float(np.max(np.abs(a - a.T))) <= 1e-12 * max(scale, 1.0)
             lam, vec = _rightmost_symmetric(a) if symmetric else _rightmost(a)
-        self.neutral_found = False
-        self.neutral = None
+        neutral: complex | None = None
         if vec is not None and vec.shape[0] < dv.size:  # Bloch block 0: the first period
             dv = dv[: vec.shape[0]]
         nrm = float(np.linalg.norm(dv))
@@ -378,33 +363,33 @@ class RelativeEquilibriumProblem:
             # align with D V at every shift, since D V is itself an eigenvector)
             lam, vec = np.linalg.eig(a)
             small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL)
-        self.aligned = None
+        aligned: complex | None = None
         if vec is not None and nrm > 0 and vec.shape[1]:
             # columns are the block-0 eigenvectors (Bloch) or all of them
             cos = np.abs(vec.conj().T @ dv) / (np.linalg.norm(vec, axis=0) * nrm)
             top = int(np.argmax(cos))
             if cos[top] > NEUTRAL_ALIGN:
-                self.aligned = complex(lam[top])
+                aligned = complex(lam[top])
             for i in small:
                 if i < cos.size and cos[i] > best_align:
                     best, best_align = int(i), float(cos[i])
         if best >= 0:
-            self.neutral_found, self.neutral = True, complex(lam[best])
+            neutral = complex(lam[best])
             lam = np.delete(lam, best)
         lam = np.asarray(lam, dtype=complex)
         lam = lam[np.argsort(-lam.real)]
         rest = lam
-        if self.aligned is not None and not (self.neutral_found and self.neutral == self.aligned):
-            rest = np.delete(lam, int(np.argmin(np.abs(lam - self.aligned))))
-        self.unaligned_max = float(rest[0].real) if rest.size else -np.inf
-        return lam
+        if aligned is not None and not (neutral is not None and neutral == aligned):
+            rest = np.delete(lam, int(np.argmin(np.abs(lam - aligned))))
+        unaligned_max = float(rest[0].real) if rest.size else -np.inf
+        return Spectrum(lam, neutral, aligned, unaligned_max)
 
 
 #: Centres of the representative of a modulated state (:class:`RelativeEquilibriumProblem`).
 LATTICES = ("node", "midpoint")
 
 #: ``|c|`` up to which ``c D`` is dropped from a symmetric ``dF/dv`` in ``spectrum`` (at
-#: sigma = 0 the multiplier ``c`` comes out at rounding level, 2e-18 measured).
+#: sigma = 0 the multiplier ``c`` comes out at rounding level).
 SYMMETRIC_C = 1e-12
 #: Largest ``l`` for which ``spectrum`` block-diagonalises a mode-``l`` state's Jacobian.
 BLOCH_MAX = 16
@@ -431,12 +416,12 @@ def _rightmost(a: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     computed with ARPACK in shift-invert mode (one LU) and the ``LEADING`` rightmost of them
     returned.  ``s0`` is Bendixson's bound on the real parts (every eigenvalue of ``a`` has
     ``Re lambda <= lambda_max((a + a^T) / 2)``; the top eigenvalue of the symmetric part by
-    Lanczos) plus ``ARPACK_MARGIN``: just right of the spectrum.  (The Gershgorin bound used
-    before lies far to the right when ``c D`` is large, 30 against a spectrum in
-    ``Re <= 0`` at n = 120, where the nearest eigenvalues are sorted by their imaginary
-    parts: 7 of 200 calls missed the rightmost pair.)  The starting vectors are fixed, so
-    the result does not depend on ARPACK's random start.  Dense fallback if ARPACK does not
-    converge.  Tested against the dense eigenvalues of the same matrices.
+    Lanczos) plus ``ARPACK_MARGIN``: just right of the spectrum (a Gershgorin bound would
+    lie far to the right when ``c D`` is large, where the eigenvalues nearest the shift are
+    ordered by their imaginary parts and the rightmost pair can be missed).  The starting
+    vectors are fixed, so the result does not depend on ARPACK's random start.  Dense
+    fallback if ARPACK does not converge.  Tested against the dense eigenvalues of the same
+    matrices.
     """
     k_all = a.shape[0]
     if k_all <= DENSE_EIG_MAX:

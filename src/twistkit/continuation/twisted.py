@@ -18,17 +18,18 @@ import scipy.optimize as sopt
 
 from twistkit.continuation.branches import Branch, Event
 from twistkit.continuation.options import ContinuationOptions
-from twistkit.params import ParameterError
+from twistkit.models.base import Problem
+from twistkit.params import ParameterError, Params
 from twistkit.theory import spectrum as sp
 
-__all__ = ["twisted_spectrum", "twisted_branch", "critical_points"]
+__all__ = ["twisted_spectrum", "twisted_branch", "critical_points", "first_instability"]
 
 
-def _params_at(problem, param: str, value: float):
+def _params_at(problem: Problem, param: str, value: float) -> Params:
     return problem.params.replace(**{param: float(value)})
 
 
-def twisted_spectrum(problem, param: str, value: float) -> tuple[np.ndarray, np.ndarray]:
+def twisted_spectrum(problem: Problem, param: str, value: float) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues ``lambda_l`` and modes ``l`` of the twisted state at ``param = value``.
 
     All ``n`` modes ``l = 0..n-1`` of the circulant linearisation (``l`` and ``n - l``
@@ -55,19 +56,19 @@ def twisted_spectrum(problem, param: str, value: float) -> tuple[np.ndarray, np.
     return np.asarray(lam), np.arange(problem.n)
 
 
-def _max_re(problem, param: str, value: float) -> tuple[float, int, complex]:
+def _max_re(problem: Problem, param: str, value: float) -> tuple[float, int, complex]:
     lam, l = twisted_spectrum(problem, param, value)
     i = int(np.argmax(lam.real))
     return float(lam[i].real), int(abs(l[i])), complex(lam[i])
 
 
-def _fold_mode(problem, mode: int) -> int:
+def _fold_mode(problem: Problem, mode: int) -> int:
     """``l`` and ``n - l`` are the same mode pair in the KM: report ``min(l, n - l)``."""
     mode = mode % problem.n
     return min(mode, problem.n - mode)
 
 
-def critical_points(problem, opts: ContinuationOptions) -> list[Event]:
+def critical_points(problem: Problem, opts: ContinuationOptions) -> list[Event]:
     """Parameter values in range where a twisted-state eigenvalue crosses the imaginary axis.
 
     Sorted by distance from ``opts.start``; ``kind`` is ``pitchfork`` (real crossing, a circle
@@ -104,7 +105,7 @@ def critical_points(problem, opts: ContinuationOptions) -> list[Event]:
         for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
             if fa == 0.0 or fa * fb < 0:
                 f = lambda s: _max_re(problem, opts.param, s)[0]  # noqa: E731
-                root = float(sopt.brentq(f, a, b, xtol=opts.locate_tol)) if fa else float(a)
+                root = float(sopt.brentq(f, a, b, xtol=opts.events.locate_tol)) if fa else float(a)
                 # the mode that crosses: largest real part just on the unstable side
                 side = b if fb > 0 else a
                 _, l, lam = _max_re(problem, opts.param, side)
@@ -114,7 +115,7 @@ def critical_points(problem, opts: ContinuationOptions) -> list[Event]:
     return events
 
 
-def first_instability(problem, opts: ContinuationOptions) -> Event | None:
+def first_instability(problem: Problem, opts: ContinuationOptions) -> Event | None:
     """The crossing through which the twisted state first loses stability.
 
     For ``b1`` the largest crossing (the state is stable above it; this is
@@ -134,7 +135,7 @@ def first_instability(problem, opts: ContinuationOptions) -> Event | None:
     return max(ev, key=lambda e: e.value) if opts.param == "b1" else ev[0]
 
 
-def twisted_branch(problem, opts: ContinuationOptions, points: int = 101) -> Branch:
+def twisted_branch(problem: Problem, opts: ContinuationOptions, points: int = 101) -> Branch:
     """The branch ``v = 0`` from ``start`` to ``stop`` with exact stability.
 
     Examples
@@ -146,7 +147,7 @@ def twisted_branch(problem, opts: ContinuationOptions, points: int = 101) -> Bra
     ('twisted', True, False)
     """
     values = np.linspace(opts.start, opts.stop, points)
-    extra = [e.value for e in critical_points(problem, opts)] + list(opts.at)
+    extra = [e.value for e in critical_points(problem, opts)] + list(opts.events.user_values)
     values = np.unique(np.concatenate([values, extra]))
     if opts.stop < opts.start:
         values = values[::-1]

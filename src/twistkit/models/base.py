@@ -3,9 +3,10 @@
 Contract
 --------
 A *problem* is the mathematics of one model at one parameter point, in the frame of its
-twisted target.  Integrators (:mod:`twistkit.solve`), steady-state drivers, ensembles,
-sweeps, continuation and basin sampling (:mod:`twistkit.experiments`) take a problem and
-use only what :class:`Problem` lists; they never look at which model it is.
+twisted target.  Integrators (:mod:`twistkit.solve`), continuation
+(:mod:`twistkit.continuation`), steady-state drivers, ensembles, sweeps and basin sampling
+(:mod:`twistkit.experiments`) take a problem and use only what :class:`Problem` lists; they
+never look at which model it is.
 
 ``n``
     number of unknowns (oscillators of the network, collocation points of the CL).
@@ -15,8 +16,9 @@ use only what :class:`Problem` lists; they never look at which model it is.
 ``rhs(t, y)``
     ``dy/dt`` of the deviation ``y = u - hat u(t)`` from the target orbit (the NumPy
     reference; works on ``(..., n)`` stacks).
-``jacobian(y)``, ``jacobian_operator(y)``
-    ``d rhs / d y`` as a dense array (small ``n``) and as a
+``jacobian(y, rows)``, ``jacobian_operator(y)``
+    ``d rhs / d y`` as a dense array (small ``n``; with ``rows`` only its first ``rows``
+    rows, which continuation's symmetry-reduced solves read) and as a
     :class:`scipy.sparse.linalg.LinearOperator` (any ``n``; one coupling product per
     application).
 ``kernel_spec()``
@@ -31,9 +33,11 @@ use only what :class:`Problem` lists; they never look at which model it is.
 ``symmetry``
     a :class:`Symmetry`: the translation group of the ring / circle and, at ``sigma = 0``,
     the reflection.
-``node_offset``, ``space``, ``coords()``
+``node_offset``, ``space``, ``coords()``, ``x``, ``theta``
     how the unknowns are labelled (nodes ``k = 1..n`` of the network, points ``x = m/M`` of
-    the CL) for estimators and datasets.
+    the CL) for estimators and datasets; their positions ``x`` on the circle ``[0, 1)`` and
+    the target's phase offsets ``theta`` (``2 pi q x``), from which continuation builds its
+    phase conditions and the mode-q amplitude.
 ``circulant_row()``
     the offset weights of a circulant coupling (the exact twisted-state spectrum by FFT), or
     ``None``.
@@ -319,8 +323,12 @@ class Problem(Protocol):
         Name of the spatial coordinate (``"node"`` or ``"x"``).
     symmetry : Symmetry
         The continuous symmetry of the model (the rotation of all phases).
+    continuous_parameters : tuple of str
+        The parameters the model varies continuously (continuation refuses the others).
     Omega_D, target_residual : float
         Rotation speed of the target orbit, and its residual (0 when it is exact).
+    x, theta : ndarray
+        Positions of the unknowns on ``[0, 1)`` and the target's phase offsets there.
 
     Examples
     --------
@@ -347,7 +355,13 @@ class Problem(Protocol):
 
     def jvp(self, v: np.ndarray, dv: np.ndarray) -> np.ndarray: ...
 
-    def jacobian(self, v: np.ndarray | None = None) -> np.ndarray: ...
+    @property
+    def x(self) -> np.ndarray: ...
+
+    @property
+    def theta(self) -> np.ndarray: ...
+
+    def jacobian(self, v: np.ndarray | None = None, rows: int | None = None) -> np.ndarray: ...
 
     def jacobian_operator(self, v: np.ndarray | None = None) -> LinearOperator: ...
 

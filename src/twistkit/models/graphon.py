@@ -116,10 +116,12 @@ class GraphonContinuumProblem(TargetFrame):
         return feedback_jvp(v, z, self.coupling.apply(z), self.coupling.apply(z * dv), dv,
                             self._eis, p.b1, p.b3)
 
-    def jacobian(self, v: np.ndarray | None = None) -> np.ndarray:
-        """Dense Jacobian at ``v`` (default the target), column by column from :meth:`jvp`."""
+    def jacobian(self, v: np.ndarray | None = None, rows: int | None = None) -> np.ndarray:
+        """Dense Jacobian at ``v`` (default the target), column by column from :meth:`jvp`;
+        ``rows`` (default all): only the first ``rows`` rows."""
         v = np.zeros(self.n) if v is None else np.asarray(v, dtype=float)
-        return np.stack([self.jvp(v, e) for e in np.eye(self.n)], axis=1)
+        jac = np.stack([self.jvp(v, e) for e in np.eye(self.n)], axis=1)
+        return jac if rows is None else jac[: int(rows)]
 
     def jacobian_operator(self, v: np.ndarray | None = None) -> LinearOperator:
         """The Jacobian at ``v`` as a matrix-free operator."""

@@ -419,6 +419,11 @@ class PerturbedProblem:
         self.symmetry = Symmetry("none", reflection=False, period=self.n,
                                  offset=self.node_offset)
 
+    @property
+    def x(self) -> np.ndarray:
+        """Positions of the unknowns on ``[0, 1)`` (the base problem's)."""
+        return self.base.x
+
     def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
         """``f_0(v) + delta_omega - b1 P v - b3 P v^3`` (NumPy; ``(..., n)`` stacks)."""
         v = np.asarray(v, dtype=float)
@@ -429,9 +434,13 @@ class PerturbedProblem:
         v = np.asarray(v, dtype=float)
         return self.coupling.jvp(v, dv) - (self.gain1 + 3 * self.gain3 * v * v) * dv
 
-    def jacobian(self, v: np.ndarray | None = None) -> np.ndarray:
+    def jacobian(self, v: np.ndarray | None = None, rows: int | None = None) -> np.ndarray:
+        """Dense Jacobian at ``v``; ``rows`` (default all): only the first ``rows`` rows."""
         v = np.zeros(self.n) if v is None else np.asarray(v, dtype=float)
-        return self.coupling.jacobian(v) - np.diag(self.gain1 + 3 * self.gain3 * v * v)
+        jac = self.coupling.jacobian(v, rows=rows)
+        k = jac.shape[0]
+        jac[np.arange(k), np.arange(k)] -= (self.gain1 + 3 * self.gain3 * v * v)[:k]
+        return jac
 
     def jacobian_operator(self, v: np.ndarray | None = None) -> LinearOperator:
         return jacobian_operator(self, v)

@@ -49,11 +49,17 @@ def continuation_version() -> str:
 def _run(q: int, kappa: float, sigma: float, b3: float, start: float, stop: float,
          at: tuple[float, ...], modes: int, r_max: float = 1.5):
     import twistkit as tk
-    from twistkit.continuation import ContinuationOptions, continuation
+    from twistkit.continuation import (
+        ContinuationOptions,
+        EventOptions,
+        PseudoArclength,
+        continuation,
+    )
 
     prob = tk.ContinuumProblem(tk.Params(q=q, kappa=kappa, sigma=sigma, b3=b3), modes=modes)
-    return continuation(prob, ContinuationOptions(start=start, stop=stop, at=tuple(at),
-                                                  r_max=r_max))
+    opts = ContinuationOptions(start=start, stop=stop, r_max=r_max,
+                               events=EventOptions(at=tuple(at)))
+    return continuation(prob, PseudoArclength(), opts)
 
 
 def panel_branches(q: int, kappa: float, sigma: float, b3: float, b1_values, *,

@@ -1,0 +1,360 @@
+"""Event detectors run along a traced branch: folds, bifurcations, period doubling, user points.
+
+A branch is a sequence of points ``(x_i, p_i)`` with unit tangents ``tau_i`` and their
+:class:`~twistkit.continuation.points.PointData`.  Each detector looks at one segment
+``[i, i + 1]`` at a time (:class:`Segment`) and reports what it finds there: a located
+:class:`Event` (as :class:`Located`, with the state) or a :class:`UserPoint`.
+:func:`scan_branch` runs a list of detectors over every segment, in order; an event of a
+kind an earlier detector already reported on the same segment is not reported again.
+
+* :class:`FoldDetector`: the parameter component of the tangent changes sign; the fold is
+  the vertex of the parabola ``p(s)`` through points ``i - 1, i, i + 1``.
+* :class:`BifurcationDetector`: the test function ``unaligned_max`` (the rightmost
+  eigenvalue of the modes other than the translation) changes sign; the crossing is located
+  by Illinois (regula falsi) at fixed parameter and classified by
+  :func:`~twistkit.continuation.floquet.crossing_kind`: ``branch-point`` or ``hopf`` on
+  equilibria, ``branch-point``, ``period-doubling`` or ``torus`` on rotating waves.
+* :class:`PeriodDoublingDetector`: the test function ``pd_test`` (``log |mu*|`` of the real
+  negative multiplier nearest ``-1``) changes sign, also when that multiplier is not the
+  rightmost one.
+* :class:`UserPointDetector`: the branch solved exactly at given parameter values.
+
+Near a fold the fixed-parameter solves of the locating are ill-posed, so the crossing
+detectors skip the segments where the tangent turns; no detector reports on the first
+segment except the user points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from twistkit.continuation.base import NewtonOptions, finite_option
+from twistkit.continuation.branches import Event, UserPoint
+from twistkit.continuation.floquet import crossing_kind
+from twistkit.continuation.newton import solve_at
+from twistkit.continuation.points import (
+    LEADING_KEPT,
+    BranchProblem,
+    PointAnalysis,
+    PointData,
+    crossing_multiplier,
+    period_doubling_value,
+)
+from twistkit.params import ParameterError
+
+__all__ = ["TracedPoints", "Segment", "ScanContext", "Located", "BranchScan", "Detector",
+           "FoldDetector", "BifurcationDetector", "PeriodDoublingDetector",
+           "UserPointDetector", "DEFAULT_DETECTORS", "BIFURCATION_KINDS", "scan_branch",
+           "locate_crossing", "LOCATE_ITERATIONS"]
+
+#: Kinds of event the :class:`BifurcationDetector` classifies a crossing as.
+BIFURCATION_KINDS = ("branch-point", "hopf", "torus", "period-doubling")
+#: Largest number of regula falsi steps of :func:`locate_crossing`.
+LOCATE_ITERATIONS = 40
+
+
+@dataclass(frozen=True)
+class TracedPoints:
+    """The points ``(x, p)`` of a branch, their unit tangents and their summaries."""
+
+    points: list[tuple[np.ndarray, float]]
+    tangents: list[np.ndarray]
+    data: list[PointData]
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """The segment between points ``index`` and ``index + 1`` of a :class:`TracedPoints`."""
+
+    index: int
+    trace: TracedPoints
+
+    @property
+    def a(self) -> tuple[np.ndarray, float]:
+        return self.trace.points[self.index]
+
+    @property
+    def b(self) -> tuple[np.ndarray, float]:
+        return self.trace.points[self.index + 1]
+
+    @property
+    def data_a(self) -> PointData:
+        return self.trace.data[self.index]
+
+    @property
+    def data_b(self) -> PointData:
+        return self.trace.data[self.index + 1]
+
+    @property
+    def turns(self) -> bool:
+        """The parameter component of the tangent changes sign (past the first segment)."""
+        i, tau = self.index, self.trace.tangents
+        return bool(i >= 1 and tau[i][-1] * tau[i + 1][-1] < 0)
+
+
+@dataclass(frozen=True)
+class ScanContext:
+    """What the detectors of one branch share: its problem and point summaries, Newton's
+    settings, the tolerance of located events, the branch's index and whether it
+    oscillates."""
+
+    problem: BranchProblem
+    analysis: PointAnalysis
+    newton: NewtonOptions
+    locate_tol: float
+    branch: int
+    oscillating: bool
+
+
+@dataclass(frozen=True)
+class Located:
+    """A located event with the state there (``None`` for a fold) and, for a branch point,
+    the branch's tangent next to it (the start of a secondary switch)."""
+
+    event: Event
+    x: np.ndarray | None = None
+    tangent: np.ndarray | None = None
+
+
+@dataclass
+class BranchScan:
+    """What :func:`scan_branch` found along one branch."""
+
+    located: list[Located]
+    points: list[UserPoint]
+
+    @property
+    def events(self) -> list[Event]:
+        return [loc.event for loc in self.located]
+
+    @property
+    def branch_points(self) -> list[Located]:
+        """The located branch points (with their states and tangents)."""
+        return [loc for loc in self.located if loc.event.kind == "branch-point"]
+
+
+class Detector(Protocol):
+    """What every detector offers: what it finds on one segment of a branch."""
+
+    def scan(self, segment: Segment, context: ScanContext) -> list[Located | UserPoint]:
+        """Events or user points on ``segment``."""
+        ...
+
+
+def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, fa: float,
+                    fb: float) -> tuple[float, np.ndarray]:
+    """Illinois (regula falsi) on ``test`` at fixed parameter between the ends of
+    ``segment``, where it takes the values ``fa`` and ``fb`` of opposite signs.
+
+    Stops when the bracket is below ``context.locate_tol``, a solve fails or the test is
+    undefined; returns ``(p, x)`` at the end with the smaller ``|test|``."""
+    (xa, pa), (xb, pb) = segment.a, segment.b
+    side = 0
+    for _ in range(LOCATE_ITERATIONS):
+        if abs(pb - pa) <= context.locate_tol:
+            break
+        pm = (pa * fb - pb * fa) / (fb - fa)
+        t = (pm - pa) / (pb - pa)
+        xm = solve_at(context.problem, (1 - t) * xa + t * xb, pm, context.newton)
+        if xm is None:
+            break
+        fm = test.value(context, xm, pm)
+        if fm is None:
+            break
+        if fm * fb > 0:
+            pb, xb, fb = pm, xm, fm
+            if side == -1:
+                fa /= 2
+            side = -1
+        else:
+            pa, xa, fa = pm, xm, fm
+            if side == 1:
+                fb /= 2
+            side = 1
+        if fm == 0:
+            break
+    return (pa, xa) if abs(fa) < abs(fb) else (pb, xb)
+
+
+class CrossingTest(Protocol):
+    """A test function that changes sign at an event (:func:`locate_crossing`)."""
+
+    def value(self, context: ScanContext, x: np.ndarray, p: float) -> float | None:
+        """The test function at ``(x, p)`` (``None`` where it is undefined)."""
+        ...
+
+
+@dataclass(frozen=True)
+class FoldDetector:
+    """Folds (limit points) of the parameter along the branch (module docstring).
+
+    Examples
+    --------
+    >>> FoldDetector() in DEFAULT_DETECTORS
+    True
+    """
+
+    def scan(self, segment: Segment, context: ScanContext) -> list[Located | UserPoint]:
+        if not segment.turns:
+            return []
+        i, pts = segment.index, segment.trace.points
+        p3 = np.array([pts[i - 1][1], segment.a[1], segment.b[1]])
+        cf = np.polyfit([-1.0, 0.0, 1.0], p3, 2)
+        s = -cf[1] / (2 * cf[0]) if cf[0] else 0.0
+        ev = Event("fold", float(np.polyval(cf, s)), context.branch, None,
+                   float(segment.data_a.r))
+        return [Located(ev)]
+
+
+@dataclass(frozen=True)
+class PeriodDoublingDetector:
+    """Period doublings of rotating waves: a real negative multiplier passes ``-1``.
+
+    Examples
+    --------
+    >>> PeriodDoublingDetector() in DEFAULT_DETECTORS
+    True
+    """
+
+    def value(self, context: ScanContext, x: np.ndarray, p: float) -> float | None:
+        return period_doubling_value(context.problem, x, p)
+
+    def scan(self, segment: Segment, context: ScanContext) -> list[Located | UserPoint]:
+        ga, gb = segment.data_a.pd_test, segment.data_b.pd_test
+        if segment.index < 1 or segment.turns or ga is None or gb is None or ga * gb >= 0:
+            return []
+        p, x = locate_crossing(self, context, segment, ga, gb)
+        return [Located(Event("period-doubling", float(p), context.branch, None,
+                              context.problem.r(x)), x)]
+
+
+@dataclass(frozen=True)
+class BifurcationDetector:
+    """Crossings of the rightmost eigenvalue of the modes other than the translation,
+    located and classified (module docstring); only those of ``kinds`` are reported.
+
+    Examples
+    --------
+    >>> BifurcationDetector(kinds=("hopf",)).kinds
+    ('hopf',)
+    """
+
+    kinds: tuple[str, ...] = BIFURCATION_KINDS
+
+    def __post_init__(self) -> None:
+        kinds = tuple(self.kinds)
+        for k in kinds:
+            if k not in BIFURCATION_KINDS:
+                raise ParameterError("kinds", k, "kinds among " + ", ".join(BIFURCATION_KINDS))
+        object.__setattr__(self, "kinds", kinds)
+
+    def value(self, context: ScanContext, x: np.ndarray, p: float) -> float | None:
+        return context.problem.spectrum(x, p).unaligned_max
+
+    def scan(self, segment: Segment, context: ScanContext) -> list[Located | UserPoint]:
+        da, db = segment.data_a, segment.data_b
+        ga, gb = da.unaligned_max, db.unaligned_max
+        if segment.index < 1 or segment.turns or ga * gb >= 0:
+            return []
+        rep = context.problem
+        dc = da if abs(ga) < abs(gb) else db
+        lam = dc.leading
+        crit = lam[int(np.argmin(np.abs(lam.real - dc.unaligned_max)))]
+        p, x = locate_crossing(self, context, segment, ga, gb)
+        mu = None
+        if context.oscillating:
+            at = rep.spectrum(x, p).eigenvalues
+            crit = at[int(np.argmin(np.abs(at[:LEADING_KEPT].real)))]
+            mu = crossing_multiplier(rep, x, p, crit)
+        kind = crossing_kind(mu, crit, context.oscillating)
+        if kind not in self.kinds:
+            return []
+        tangent = segment.trace.tangents[segment.index + 1]
+        return [Located(Event(kind, float(p), context.branch, None, rep.r(x)), x, tangent)]
+
+
+@dataclass(frozen=True)
+class UserPointDetector:
+    """The branch solved exactly at the parameter values ``values`` (AUTO's user points):
+    a point of the trace that landed on a value is taken as it is, otherwise Newton at that
+    value from the interpolated state.
+
+    Examples
+    --------
+    >>> UserPointDetector((0.5, 0.4)).values
+    (0.4, 0.5)
+    """
+
+    values: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        vals = tuple(sorted(finite_option("values", v, "finite values") for v in self.values))
+        object.__setattr__(self, "values", vals)
+
+    def scan(self, segment: Segment, context: ScanContext) -> list[Located | UserPoint]:
+        (xa, pa), (xb, pb) = segment.a, segment.b
+        rep = context.problem
+        out: list[Located | UserPoint] = []
+        for a in self.values:
+            if (pa - a) * (pb - a) > 0 or pa == pb:
+                continue
+            if pa == a or pb == a:  # a traced point landed on it
+                x: np.ndarray | None = xa if pa == a else xb
+            else:
+                t = (a - pa) / (pb - pa)
+                x = solve_at(rep, (1 - t) * xa + t * xb, a, context.newton)
+            if x is None:
+                continue
+            d = context.analysis.at(x, a)
+            osc = context.oscillating
+            out.append(UserPoint(
+                context.branch, float(a), d.r, bool(d.max_re < 0), d.speed if osc else None,
+                1.0 / (rep.mode * abs(d.speed)) if osc else None, d.max_re))
+        return out
+
+
+#: The detectors of :class:`~twistkit.continuation.options.EventOptions` by default.
+DEFAULT_DETECTORS: tuple[Detector, ...] = (FoldDetector(), PeriodDoublingDetector(),
+                                           BifurcationDetector())
+
+
+def scan_branch(trace: TracedPoints, context: ScanContext, detectors: tuple[Detector, ...]
+                ) -> BranchScan:
+    """Run ``detectors`` over every segment of ``trace`` (module docstring).
+
+    Examples
+    --------
+    Two points of the modulated branch of the CL (q = 2), solved at b1 = 0.5 and 0.48, and
+    the user point between them:
+
+    >>> import twistkit as tk
+    >>> from twistkit.continuation.problem import RelativeEquilibriumProblem
+    >>> prob = tk.ContinuumProblem(tk.Params(q=2, kappa=0.4, b3=0.5), modes=32)
+    >>> rep = RelativeEquilibriumProblem(prob, "b1", 2)
+    >>> x0 = np.append(0.3 * np.sin(4 * np.pi * prob.x), 0.0)
+    >>> pts = [(solve_at(rep, x0, p, NewtonOptions()), p) for p in (0.5, 0.48)]
+    >>> analysis = PointAnalysis(rep)
+    >>> trace = TracedPoints(pts, [np.ones(34)] * 2, [analysis.at(x, p) for x, p in pts])
+    >>> ctx = ScanContext(rep, analysis, NewtonOptions(), 1e-8, 1, False)
+    >>> [(u.value, u.stable) for u in scan_branch(trace, ctx, (UserPointDetector((0.49,)),)).points]
+    [(0.49, True)]
+    """
+    located: list[Located] = []
+    points: list[UserPoint] = []
+    for i in range(len(trace) - 1):
+        segment = Segment(i, trace)
+        kinds: set[str] = set()
+        for det in detectors:
+            for found in det.scan(segment, context):
+                if isinstance(found, UserPoint):
+                    points.append(found)
+                elif found.event.kind not in kinds:
+                    kinds.add(found.event.kind)
+                    located.append(found)
+    return BranchScan(located, points)
