@@ -140,19 +140,26 @@ print(f"extrapolated to μ = 0: {intercept:.4f}   (twistkit β = {nf.beta:.4f}, 
 # %% [markdown]
 # ## 3. Numerical continuation
 #
-# `continuation(problem, ContinuationOptions(...))` follows the twisted state from b1 = 0.3
-# down to 0.12 with its exact spectrum, locates its first instability (a Hopf point: σ ≠ 0),
-# switches onto the bifurcating branch of rotating waves V(x - c t) (the speed c is an extra
-# unknown, fixed by a phase condition) and follows it, reporting stability, the speed and the
-# period. `at=` solves the branch exactly at user values of b1 (AUTO's UZR points). Here on
-# the CL with 32 modes, the resolution of the sweep above, so the two are comparable.
+# `continuation(problem, PseudoArclength(), ContinuationOptions(...))` follows the twisted
+# state from b1 = 0.3 down to 0.12 with its exact spectrum, locates its first instability (a
+# Hopf point: σ ≠ 0), switches onto the bifurcating branch of rotating waves V(x - c t) (the
+# speed c is an extra unknown, fixed by a phase condition) and follows it, reporting
+# stability, the speed and the period. `EventOptions(at=...)` solves the branch exactly at
+# user values of b1 (AUTO's UZR points). Here on the CL with 32 modes, the resolution of the
+# sweep above, so the two are comparable.
 
 # %%
-from twistkit.continuation import ContinuationOptions, continuation  # noqa: E402
+from twistkit.continuation import (  # noqa: E402
+    ContinuationOptions,
+    EventOptions,
+    PseudoArclength,
+    continuation,
+)
 
 prob = tk.ModelSpec("cl", modes=32, backend="numpy").build(
     tk.Params(q=q, kappa=kappa, sigma=sigma, b1=0.3, b3=b3))
-res = continuation(prob, ContinuationOptions(start=0.3, stop=0.12, at=(0.17, 0.21, 0.235)))
+opts = ContinuationOptions(start=0.3, stop=0.12, events=EventOptions(at=(0.17, 0.21, 0.235)))
+res = continuation(prob, PseudoArclength(), opts)
 for ev in res.events:
     print(f"{ev.kind} at b1 = {ev.value:.6f} (mode {ev.mode}) on branch {ev.branch}")
 wave = res.branches[1]

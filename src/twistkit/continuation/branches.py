@@ -69,9 +69,11 @@ class Branch:
 
 @dataclass
 class Event:
-    """A located event on branch ``branch`` at parameter ``value``: ``kind`` one of fold,
-    pitchfork, hopf (the twisted state's), branch-point, hopf, torus, period-doubling;
-    ``mode`` the critical mode (twisted state) and ``r`` the amplitude there."""
+    """A located event on branch ``branch`` at parameter ``value``.
+
+    ``kind`` is ``pitchfork`` or ``hopf`` for the crossings of the twisted state (with the
+    critical ``mode``), and ``fold``, ``branch-point``, ``hopf``, ``torus`` or
+    ``period-doubling`` on a bifurcating branch; ``r`` is the amplitude there."""
 
     kind: str
     value: float

@@ -214,6 +214,13 @@ class ContinuationOptions:
             raise ParameterError("stop", stop, "values of kappa in (0, 1/2]")
         if self.param == "sigma" and max(abs(start), abs(stop)) >= math.pi / 2:
             raise ParameterError("stop", stop, "values of sigma in (-pi/2, pi/2)")
+        groups = (("step", self.step, StepControl), ("newton", self.newton, NewtonOptions),
+                  ("events", self.events, EventOptions),
+                  ("switching", self.switching, SwitchOptions))
+        for name, value, kind in groups:
+            if not isinstance(value, kind):
+                raise ParameterError(name, type(value).__name__, f"a {kind.__name__}",
+                                     "not an option object")
         r_max = finite_option("r_max", self.r_max, "r_max > 0")
         if r_max <= 0:
             raise ParameterError("r_max", self.r_max, "r_max > 0")
@@ -223,11 +230,6 @@ class ContinuationOptions:
         bt = self.blas_threads
         if bt is not None and (isinstance(bt, bool) or not isinstance(bt, int) or bt < 1):
             raise ParameterError("blas_threads", bt, "an integer >= 1 or None")
-        for name, kind in (("step", StepControl), ("newton", NewtonOptions),
-                           ("events", EventOptions), ("switching", SwitchOptions)):
-            if not isinstance(getattr(self, name), kind):
-                raise ParameterError(name, type(getattr(self, name)).__name__,
-                                     f"a {kind.__name__}", "not an option object")
         lo, hi = min(start, stop), max(start, stop)
         for a in self.events.user_values:
             if not lo <= a <= hi:

@@ -35,7 +35,7 @@ never look at which model it is.
     the reflection.
 ``node_offset``, ``space``, ``coords()``, ``x``, ``theta``
     how the unknowns are labelled (nodes ``k = 1..n`` of the network, points ``x = m/M`` of
-    the CL) for estimators and datasets; their positions ``x`` on the circle ``[0, 1)`` and
+    the CL) for estimators and datasets; their positions ``x`` on the circle (mod 1) and
     the target's phase offsets ``theta`` (``2 pi q x``), from which continuation builds its
     phase conditions and the mode-q amplitude.
 ``circulant_row()``
@@ -328,7 +328,8 @@ class Problem(Protocol):
     Omega_D, target_residual : float
         Rotation speed of the target orbit, and its residual (0 when it is exact).
     x, theta : ndarray
-        Positions of the unknowns on ``[0, 1)`` and the target's phase offsets there.
+        Positions of the unknowns on the circle ``[0, 1]`` (mod 1) and the target's phase
+        offsets there.
 
     Examples
     --------

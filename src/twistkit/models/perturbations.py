@@ -421,7 +421,7 @@ class PerturbedProblem:
 
     @property
     def x(self) -> np.ndarray:
-        """Positions of the unknowns on ``[0, 1)`` (the base problem's)."""
+        """Positions of the unknowns on the circle (mod 1; the base problem's)."""
         return self.base.x
 
     def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
