@@ -210,8 +210,9 @@ class Trace:
 
 
 class ContinuationAlgorithm(abc.ABC):
-    """A way of following a branch of :class:`BranchEquations` (pseudo-arclength now; a
-    matrix-free corrector or a two-parameter curve of events implement the same method)."""
+    """A way of following a branch of :class:`BranchEquations`: pseudo-arclength
+    (:class:`~twistkit.continuation.palc.PseudoArclength`); a matrix-free corrector or a
+    two-parameter curve of events implements the same :meth:`trace`."""
 
     @abc.abstractmethod
     def trace(self, equations: BranchEquations, start: StartPoint, step: StepControl,

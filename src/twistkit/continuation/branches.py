@@ -24,7 +24,7 @@ from twistkit.solve.solution import Status
 
 __all__ = ["Branch", "Event", "UserPoint", "Branches", "open_branches", "stored_status"]
 
-#: Status words of files written before the status was a :class:`Status`.
+#: The :class:`Status` of the words ``done`` / ``failed`` a file may store.
 _LEGACY_STATUS = {"done": Status.SUCCESS, "failed": Status.SOLVER_FAILED}
 
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.integrate as sint
 
-from twistkit.continuation.base import ContinuationAlgorithm, StartPoint
+from twistkit.continuation.base import ContinuationAlgorithm, StartPoint, Trace
 from twistkit.continuation.branches import Branch, Branches, Event, UserPoint
 from twistkit.continuation.detectors import (
     BranchScan,
@@ -135,7 +135,8 @@ class FollowedBranch:
 
 
 def _traced_points(start: BranchStart, algorithm: ContinuationAlgorithm,
-                   analysis: PointAnalysis, opts: ContinuationOptions):
+                   analysis: PointAnalysis, opts: ContinuationOptions
+                   ) -> tuple[Trace, TracedPoints]:
     """The trace from ``start``, with its last point outside the range replaced by the
     solution at the boundary; returns the trace's status and message and the points."""
     rep = start.equations

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from twistkit.reproduce.experiments import Mode
+
 __all__ = ["CONT_MODES", "SMOKE_MODES", "continuation_modes", "panel_branches",
            "fig4a_cases", "case_branches", "continuation_version"]
 
@@ -30,9 +32,16 @@ CONT_MODES = 128
 SMOKE_MODES = 32
 
 
-def continuation_modes(mode) -> int:
-    """Collocation points for a reproduction ``mode`` (:class:`~.experiments.Mode`)."""
-    return SMOKE_MODES if getattr(mode, "name", "") == "smoke" else CONT_MODES
+def continuation_modes(mode: Mode) -> int:
+    """Collocation points for a reproduction ``mode`` (:class:`~.experiments.Mode`).
+
+    Examples
+    --------
+    >>> from twistkit.reproduce.experiments import MODES
+    >>> continuation_modes(MODES["smoke"]), continuation_modes(MODES["default"])
+    (32, 128)
+    """
+    return SMOKE_MODES if mode.name == "smoke" else CONT_MODES
 
 
 def continuation_version() -> str:
