@@ -13,6 +13,7 @@ import scipy.io
 import scipy.sparse as sp
 
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.graphs import (
     DenseCoupling,
     SparseCoupling,
@@ -21,7 +22,6 @@ from twistkit.graphs import (
     read_adjacency,
     validate_adjacency,
 )
-from twistkit.params import ParameterError
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 

@@ -95,3 +95,16 @@ def test_no_private_names_imported_across_modules():
                     if alias.name.startswith("_") and not alias.name.startswith("__"):
                         offenders.append(f"{path.relative_to(SRC)}: {alias.name}")
     assert offenders == []
+
+
+def test_bottom_layer_names_have_one_home():
+    """The errors, the expression parser, the guards and the name registry are importable from
+    their own modules only, never through ``twistkit.params``."""
+    import importlib
+
+    import twistkit.params
+
+    leaked = [f"{mod}.{name}" for mod in ("errors", "expressions", "guards", "registry")
+              for name in importlib.import_module(f"twistkit.{mod}").__all__
+              if hasattr(twistkit.params, name)]
+    assert leaked == []

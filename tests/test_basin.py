@@ -12,6 +12,7 @@ from scipy.stats import binomtest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments import basin as bs
 from twistkit.experiments.basin import (
     BasinOptions,
@@ -27,7 +28,7 @@ from twistkit.experiments.basin import (
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.ensemble import run_member
 from twistkit.experiments.sweep import SweepStoreError
-from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError
+from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S
 from twistkit.theory import finite_n_critical_b1
 from twistkit.viz import basin as viz_basin
 

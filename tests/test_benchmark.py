@@ -50,7 +50,7 @@ def test_cli_bad_input():
 
 def test_scale_runs_that_cannot_finish_are_refused_before_anything_runs(monkeypatch, capsys):
     import twistkit.bench.benchmark as bm
-    from twistkit.params import ParameterError
+    from twistkit.errors import ParameterError
 
     bm.check_scale_run(10_000_000, 100.0)  # the benchmark's own run fits
     # memory: 1e10 oscillators need about a TiB; time: 1e7 x 1e5 at least an hour

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from twistkit import ModelSpec
+from twistkit.errors import ParameterError
 from twistkit.experiments.simulate import simulate
 from twistkit.models.continuum import ContinuumProblem, box_kernel_multipliers, interpolate_periodic
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.params import Params, RunSettings
 
 
 @pytest.mark.parametrize("q", [1, 2, 4])

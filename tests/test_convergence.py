@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments.convergence import (
     ConvergenceOptions,
     cl_values,
@@ -18,7 +19,7 @@ from twistkit.experiments.convergence import (
 )
 from twistkit.graphs import SparseCoupling, make_graph
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import ParameterError, Params
+from twistkit.params import Params
 from twistkit.theory.spectrum import chi1, finite_n_critical_b1, graph_critical_b1
 from twistkit.theory.spectrum import critical_b1 as cl_critical_b1
 

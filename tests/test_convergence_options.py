@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import twistkit as tk
+from twistkit.errors import ParameterError
 from twistkit.experiments.convergence import convergence_study
 from twistkit.experiments.convergence_options import (
     ConvergenceOptions,
@@ -27,7 +28,6 @@ from twistkit.experiments.convergence_options import (
 from twistkit.experiments.graphon_convergence import graphon_convergence_study
 from twistkit.graphs import GraphSpec, make_graph
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import ParameterError
 from twistkit.theory.spectrum import finite_n_critical_b1
 
 REFERENCE = json.loads((Path(__file__).parent / "data" / "convergence_reference.json")
@@ -213,8 +213,8 @@ def test_finite_n_critical_gain_against_the_dense_jacobian():
 
 def test_quad_points_are_bounded_before_any_work(capsys):
     from twistkit.cli import main
+    from twistkit.errors import ParameterError
     from twistkit.experiments.convergence_options import MAX_QUAD_POINTS, ConvergenceOptions
-    from twistkit.params import ParameterError
 
     assert ConvergenceOptions(quad_points=MAX_QUAD_POINTS).quad_points == MAX_QUAD_POINTS
     with pytest.raises(ParameterError, match="quad_points"):

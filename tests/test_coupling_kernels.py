@@ -12,10 +12,11 @@ from scipy.special import gamma
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr
 from twistkit.graphs import CirculantCoupling, DenseCoupling, RingCoupling
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel, read_kernel_file
 from twistkit.models.continuum import ContinuumProblem, box_kernel_multipliers
-from twistkit.params import ParameterError, parse_expr
 from twistkit.theory.spectrum import box_multiplier
 
 

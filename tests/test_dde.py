@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 
 import twistkit as tk
 from _ode import ode
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.solve.dde import DDEOptions, DelayedFeedback, coupling_part, solve_dde
 from twistkit.theory import robustness as R
 

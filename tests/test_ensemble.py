@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from twistkit import Params, RunSettings, simulate
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 
 pytest.importorskip("numba")
 

@@ -9,10 +9,10 @@ import pytest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments.graphon_convergence import graphon_convergence_study
 from twistkit.graphs.graphons import graphon_network, parse_graphon
 from twistkit.models.graphon import GraphonContinuumProblem
-from twistkit.params import ParameterError
 
 
 @pytest.mark.parametrize("text, why", [("x - y", "negative"), ("0*x*y", "identically zero"),

@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from twistkit.errors import ParameterError
 from twistkit.graphs import (
     CompleteCoupling,
     Coupling,
@@ -11,7 +12,6 @@ from twistkit.graphs import (
     make_graph,
     ring_radius,
 )
-from twistkit.params import ParameterError
 
 
 def paper_weights(n: int, kappa: float) -> np.ndarray:

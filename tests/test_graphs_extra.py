@@ -9,6 +9,7 @@ import pytest
 import scipy.sparse as sp
 
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.graphs import (
     DenseCoupling,
     Graphon,
@@ -24,7 +25,7 @@ from twistkit.graphs import (
     w_random_graph,
 )
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import ParameterError, Params
+from twistkit.params import Params
 
 RNG = np.random.default_rng(12345)
 

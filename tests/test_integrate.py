@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from _ode import ode
+from twistkit.errors import ParameterError
 from twistkit.experiments.simulate import SimulationError, simulate
-from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.params import Params, RunSettings
 from twistkit.solve.integrate import METHODS, Status, register_method
 
 

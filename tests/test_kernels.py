@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from twistkit import ContinuumProblem, DenseCoupling, KuramotoProblem, Params
-from twistkit.params import ParameterError, check_backend
+from twistkit.errors import ParameterError
+from twistkit.registry import check_backend
 from twistkit.solve.kernels import (
     BACKENDS,
     available_backends,

@@ -4,7 +4,9 @@ import warnings
 import numpy as np
 import pytest
 
-from twistkit.params import ParameterError, Params, RunSettings, default_omega, parse_expr
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr
+from twistkit.params import Params, RunSettings, default_omega
 
 
 @pytest.mark.parametrize(
@@ -161,7 +163,8 @@ def test_save_from_out_of_range_is_refused(bad):
 
 
 def test_integer_options_take_exponent_notation_that_is_an_integer():
-    from twistkit.params import ParameterError, parse_int
+    from twistkit.errors import ParameterError
+    from twistkit.expressions import parse_int
 
     assert parse_int("1e6", "n", "x") == 1_000_000 and parse_int("2.5e3", "n", "x") == 2500
     assert parse_int(" 1000 ", "n", "x") == 1000 and parse_int("-3", "seed", "x") == -3

@@ -16,13 +16,13 @@ import pytest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.perturbed import integrate_perturbed, noise_seed
 from twistkit.experiments.sweep import parse_grid
 from twistkit.experiments.sweep.plan import plan_from_config, plan_sweep
 from twistkit.models.perturbations import Perturbations, PerturbedProblem
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError
 from twistkit.theory import robustness as R
 
 

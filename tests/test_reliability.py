@@ -126,7 +126,7 @@ def test_truncated_final_state_is_recomputed(tmp_path):
 # ---------------------------------------------------------------- 8: tiny kappa
 @pytest.mark.parametrize("kappa", [1e-9, 1e-300])
 def test_theory_refuses_unresolvable_kappa(kappa):
-    from twistkit.params import ParameterError
+    from twistkit.errors import ParameterError
     from twistkit.theory import analyse
 
     with pytest.raises(ParameterError, match="kappa"):
@@ -168,8 +168,8 @@ def test_output_path_check_leaves_nothing(tmp_path):
 @pytest.mark.parametrize("spec", ["seed=9223372036854775807,0", "seed=0:1e19:3",
                                   "n=50.7,60", "q=1.9"])
 def test_integer_grid_values_exact_or_refused(spec):
+    from twistkit.errors import ParameterError
     from twistkit.experiments.sweep import parse_grid
-    from twistkit.params import ParameterError
 
     with pytest.raises(ParameterError):
         parse_grid(spec)
@@ -263,7 +263,7 @@ def test_relaxing_run_is_not_called_stiff(method):
 
 
 def test_step_size_bound_refused_up_front():
-    from twistkit.params import ParameterError
+    from twistkit.errors import ParameterError
 
     with pytest.raises(ParameterError, match="max_step"):
         RunSettings(t_end=200, max_step=1e-7)
@@ -273,7 +273,8 @@ def test_step_size_bound_refused_up_front():
 
 # ---------------------------------------------------------------- 7: memory estimates
 def test_memory_refusal_names_need_and_availability():
-    from twistkit.params import ParameterError, available_memory, require_memory
+    from twistkit.errors import ParameterError
+    from twistkit.guards import available_memory, require_memory
 
     avail = available_memory()
     assert avail is not None and avail > 0
@@ -284,7 +285,7 @@ def test_memory_refusal_names_need_and_availability():
 
 @pytest.mark.parametrize("model, size", [("km", "n"), ("cl", "modes")])
 def test_huge_problem_refused_before_allocating(model, size):
-    from twistkit.params import ParameterError
+    from twistkit.errors import ParameterError
 
     spec = ModelSpec(model, "ring", 10**12 if model == "cl" else 256)
     p = Params(n=10**12 if model == "km" else 1000, q=1, kappa=0.4)
@@ -294,7 +295,7 @@ def test_huge_problem_refused_before_allocating(model, size):
 
 
 def test_huge_spectrum_refused():
-    from twistkit.params import ParameterError
+    from twistkit.errors import ParameterError
     from twistkit.theory.spectrum import finite_n_critical_b1
 
     with pytest.raises(ParameterError, match="too large"):
@@ -303,8 +304,8 @@ def test_huge_spectrum_refused():
 
 # ---------------------------------------------------------------- 10: adjacency files
 def test_adjacency_header_checked_before_reading(tmp_path):
+    from twistkit.errors import ParameterError
     from twistkit.graphs.adjacency import read_adjacency
-    from twistkit.params import ParameterError
 
     huge = tmp_path / "huge.npz"
     np.savez(huge, format=b"csr", shape=np.array([10**9, 10**9]), data=np.ones(1),
@@ -321,8 +322,8 @@ def test_adjacency_header_checked_before_reading(tmp_path):
 def test_adjacency_complex_or_out_of_range_refused(tmp_path):
     import scipy.io
 
+    from twistkit.errors import ParameterError
     from twistkit.graphs.adjacency import read_adjacency, validate_adjacency
-    from twistkit.params import ParameterError
 
     c = sp.csr_matrix(np.array([[0, 1 + 2j], [1 - 2j, 0]]))
     sp.save_npz(tmp_path / "c.npz", c)

@@ -9,7 +9,7 @@ import pytest
 
 import twistkit as tk
 from _ode import ode
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.solve import sde
 from twistkit.solve.integrate import Status
 from twistkit.solve.sde import (
@@ -231,10 +231,11 @@ def test_continuum_problem_paths():
 def test_runs_out_of_all_proportion_are_refused_before_they_start(tmp_path, capsys):
     import twistkit as tk
     from twistkit.cli import main
+    from twistkit.errors import ParameterError
     from twistkit.experiments.sweep import plan_sweep
+    from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S
     from twistkit.models.perturbations import Perturbations
     from twistkit.models.spec import ModelSpec
-    from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError
     from twistkit.solve.sde import SDEOptions, check_sde_cost, solve_sde
 
     check_sde_cost(1000, 1000.0, 0.01)  # 1e5 steps of 1000: well within a day

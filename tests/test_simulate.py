@@ -136,8 +136,8 @@ def test_save_from_gives_the_same_bits_at_the_kept_times(method):
 
 
 def test_save_from_is_refused_with_noise():
+    from twistkit.errors import ParameterError
     from twistkit.models.perturbations import Perturbations
-    from twistkit.params import ParameterError
 
     spec = ModelSpec("km", perturbations=Perturbations(noise=1e-4))
     with pytest.raises(ParameterError, match="save_from"):

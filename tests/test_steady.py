@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from twistkit import ModelSpec, Params, RunSettings, simulate
+from twistkit.errors import ParameterError
 from twistkit.experiments.steady import SteadyOptions, run_to_steady_state
-from twistkit.params import ParameterError
 
 CL = dict(model=ModelSpec("cl", modes=32))
 

@@ -16,10 +16,10 @@ import pytest
 import xarray as xr
 
 from twistkit import ModelSpec, Params, RunSettings, open_sweep, run_sweep, simulate
+from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.steady import SteadyOptions, run_to_steady_state
 from twistkit.experiments.sweep import SweepStoreError, parse_grid, plan_sweep
-from twistkit.params import ParameterError
 from twistkit.solve.integrate import METHODS, Solution, Status, register_method
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -275,9 +275,10 @@ def test_kernel_parameter_axis_equals_direct_runs(tmp_path):
 def test_a_point_whose_stored_states_cannot_fit_is_refused_before_the_store(tmp_path, capsys):
     import twistkit as tk
     from twistkit.cli import main
+    from twistkit.errors import ParameterError
     from twistkit.experiments.steady import SteadyOptions, check_steady_memory
     from twistkit.experiments.sweep import plan_sweep
-    from twistkit.params import ParameterError, Params, RunSettings
+    from twistkit.params import Params, RunSettings
 
     big = Params(n=10_000_000, q=1, kappa=0.4, b3=0.5)  # the problem fits, 1002 states do not
     check_steady_memory(big.replace(n=1000), RunSettings(), tk.ModelSpec(), SteadyOptions())
@@ -295,9 +296,10 @@ def test_a_point_whose_stored_states_cannot_fit_is_refused_before_the_store(tmp_
 
 def test_a_sweep_out_of_all_proportion_is_refused_before_it_is_planned(tmp_path):
     import twistkit as tk
+    from twistkit.errors import ParameterError
     from twistkit.experiments.cluster import Execution
     from twistkit.experiments.sweep.run import check_sweep_time
-    from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError
+    from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S
 
     base, st = tk.Params(n=100_000, q=1, kappa=0.4), tk.RunSettings(t_end=1000)
     grid = {"b1": np.linspace(0, 1, 1000), "b3": np.linspace(0, 1, 1000)}

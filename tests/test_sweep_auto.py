@@ -11,12 +11,12 @@ import xarray as xr
 
 from twistkit import Params, RunSettings, run_sweep
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments import cluster
 from twistkit.experiments.cluster import Execution, dask_client, limit_threads, thread_report
 from twistkit.experiments.steady import SteadyOptions
 from twistkit.experiments.sweep import run as sweep_run
 from twistkit.experiments.sweep.run import AUTO_TASK_S, STARTUP_S, auto_execution
-from twistkit.params import ParameterError
 
 BASE = Params(n=64, q=1, kappa=0.4, b1=0.1, b3=1.0)
 SET = RunSettings(t_end=40, save_every=1)
@@ -171,7 +171,7 @@ def test_batch_must_be_a_positive_integer_or_auto(value):
 
 @pytest.mark.parametrize("field", ["workers", "threads"])
 def test_workers_and_threads_are_bounded(field):
-    from twistkit.params import MAX_WORKERS
+    from twistkit.guards import MAX_WORKERS
 
     # a process (or thread) per point of a large grid would be a runaway
     with pytest.raises(ParameterError, match=rf"1 <= {field} <= {MAX_WORKERS}"):

@@ -10,7 +10,7 @@ from scipy.optimize import linear_sum_assignment
 
 import twistkit as tk
 from _ode import ode
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.theory import robustness as R
 from twistkit.theory.spectrum import finite_n_critical_b1
 

@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import quad
 
 from twistkit import KuramotoProblem, Params
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.theory import (
     chi1,
     chi1_limit,

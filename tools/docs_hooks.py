@@ -40,16 +40,20 @@ CLI_PAGE = "reference/cli.md"
 TUTORIALS = "tutorials"
 NOTEBOOK_TIMEOUT_S = 600
 
-# Sections of the API reference: defining-module prefix -> title, in navigation order.
+# Sections of the API reference: defining-module prefixes -> title, in navigation order.
 API_SECTIONS = [
-    ("twistkit.params", "Parameters and errors"),
-    ("twistkit.graphs", "Graphs and graphons"),
-    ("twistkit.models", "Models"),
-    ("twistkit.solve", "Solvers and solutions"),
-    ("twistkit.estimators", "Estimators"),
-    ("twistkit.io", "Input and output"),
-    ("twistkit.experiments", "Experiments"),
+    (("twistkit.params", "twistkit.errors", "twistkit.expressions"), "Parameters and errors"),
+    (("twistkit.graphs",), "Graphs and graphons"),
+    (("twistkit.models",), "Models"),
+    (("twistkit.solve",), "Solvers and solutions"),
+    (("twistkit.estimators",), "Estimators"),
+    (("twistkit.io",), "Input and output"),
+    (("twistkit.experiments",), "Experiments"),
 ]
+
+
+def _in_section(module: str, prefixes: tuple[str, ...]) -> bool:
+    return any(module == p or module.startswith(p + ".") for p in prefixes)
 
 
 # ----------------------------------------------------------------------------- API reference
@@ -74,8 +78,8 @@ def _api_pages() -> dict[str, str]:
         "",
         "- [`__version__`](version.md): the package version string.",
     ]
-    for prefix, title in API_SECTIONS:
-        names = [n for n, m in exports.items() if m == prefix or m.startswith(prefix + ".")]
+    for prefixes, title in API_SECTIONS:
+        names = [n for n, m in exports.items() if _in_section(m, prefixes)]
         if not names:
             continue
         index += ["", f"## {title}", ""]
@@ -105,8 +109,8 @@ def _api_pages() -> dict[str, str]:
 def _api_nav() -> list[Any]:
     exports = _exports()
     nav: list[Any] = [{"Overview": f"{API_DIR}/index.md"}, {"__version__": f"{API_DIR}/version.md"}]
-    for prefix, title in API_SECTIONS:
-        names = [n for n, m in exports.items() if m == prefix or m.startswith(prefix + ".")]
+    for prefixes, title in API_SECTIONS:
+        names = [n for n, m in exports.items() if _in_section(m, prefixes)]
         if names:
             nav.append({title: [{n: f"{API_DIR}/{n}.md"} for n in names]})
     return nav

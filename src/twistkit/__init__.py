@@ -15,8 +15,8 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "Params": "twistkit.params",
     "RunSettings": "twistkit.params",
-    "ParameterError": "twistkit.params",
-    "parse_expr": "twistkit.params",
+    "ParameterError": "twistkit.errors",
+    "parse_expr": "twistkit.expressions",
     "default_omega": "twistkit.params",
     "Coupling": "twistkit.graphs",
     "RingCoupling": "twistkit.graphs",

@@ -39,7 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import MIN_S_PER_OSC_EVAL, Params, RunSettings
+from twistkit.guards import MIN_S_PER_OSC_EVAL
+from twistkit.params import Params, RunSettings
 
 __all__ = [
     "bench_rhs",
@@ -394,9 +395,9 @@ SCALE_BASE_BYTES = 3e8
 def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> None:
     """Refuse a scale run (item (f)) that cannot fit in memory or finish in ``timeout``.
 
-    Raises :class:`~twistkit.params.ParameterError` (one line: the parameter, its range and
+    Raises :class:`~twistkit.errors.ParameterError` (one line: the parameter, its range and
     why) before anything runs: the memory from :data:`SCALE_BYTES_PER_OSC`, the time from
-    one evaluation per unit time at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` (the scale
+    one evaluation per unit time at :data:`~twistkit.guards.MIN_S_PER_OSC_EVAL` (the scale
     run takes 8.5 evaluations per unit time), so only runs that would certainly be killed
     are refused.
 
@@ -407,7 +408,8 @@ def check_scale_run(n: int, t_end: float, timeout: float = SCALE_TIMEOUT_S) -> N
     Traceback (most recent call last):
     ParameterError: scale_t = 100000.0 is too large: ...
     """
-    from twistkit.params import ParameterError, require_memory
+    from twistkit.errors import ParameterError
+    from twistkit.guards import require_memory
 
     require_memory("scale_n", n, SCALE_BYTES_PER_OSC * n + SCALE_BASE_BYTES,
                    "the scale run (f)")

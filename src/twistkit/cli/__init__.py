@@ -13,7 +13,7 @@ import sys
 import warnings
 from typing import NoReturn
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError", "output_args", "check_outputs",
            "clip"]

@@ -9,7 +9,9 @@ from pathlib import Path
 
 from twistkit.cli import CliError, output_args
 from twistkit.cli.common import print_json
-from twistkit.params import ParameterError, Params, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
+from twistkit.params import Params
 
 
 def _int(name: str, text: str, minimum: int) -> int:

@@ -7,7 +7,7 @@ import sys
 
 from twistkit.cli import CliError, output_args
 from twistkit.cli.common import print_json
-from twistkit.params import parse_expr
+from twistkit.expressions import parse_expr
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -44,7 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _int_arg(value, name: str, lo: int) -> int | None:
     if value is None:
         return None
-    from twistkit.params import ParameterError, parse_int
+    from twistkit.errors import ParameterError
+    from twistkit.expressions import parse_int
 
     x = parse_int(value, name, f"an integer {name} >= {lo}")
     if x < lo:
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     if args.scale_t is not None:
         scale_t = parse_expr(args.scale_t, "scale_t")
         if not scale_t > 0:
-            from twistkit.params import ParameterError
+            from twistkit.errors import ParameterError
 
             raise ParameterError("scale_t", args.scale_t, "scale_t > 0")
 

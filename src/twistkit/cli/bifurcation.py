@@ -16,7 +16,7 @@ from twistkit.cli.common import (
     settings_from_args,
 )
 from twistkit.cli.sweep import add_sweep_args, execution_from_args, print_stats, steady_from_args
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 
 
 def register(sub: argparse._SubParsersAction) -> None:

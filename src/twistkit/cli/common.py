@@ -7,7 +7,9 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
-from twistkit.params import ParameterError, Params, RunSettings, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
+from twistkit.params import Params, RunSettings
 
 if TYPE_CHECKING:  # the models load NumPy and SciPy: only when a command runs
     from twistkit.models.spec import ModelSpec

@@ -13,7 +13,8 @@ from twistkit.cli.common import (
     params_from_args,
     print_json,
 )
-from twistkit.params import ParameterError, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 
 #: Option names reported under their CLI flag.
 _RENAME = {"stop": "to"}

@@ -17,7 +17,8 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.params import ParameterError, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 from twistkit.progress import Progress
 
 
@@ -97,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--out: {args.out!r} must end with .nc")
     workers = None
     if args.workers is not None:
-        from twistkit.params import MAX_WORKERS
+        from twistkit.guards import MAX_WORKERS
 
         workers = parse_int(args.workers, "workers", f"an integer 1 <= workers <= {MAX_WORKERS}")
     vary = parse_vary(args.vary)

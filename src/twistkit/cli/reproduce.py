@@ -38,7 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _workers(text: str | None) -> int | None:
     if text is None:
         return None
-    from twistkit.params import ParameterError, parse_int
+    from twistkit.errors import ParameterError
+    from twistkit.expressions import parse_int
 
     try:
         w = parse_int(text, "workers", "1 <= workers <= 64")

@@ -64,7 +64,7 @@ def _cold_start(args: argparse.Namespace, n: int, t_end: float,
     (no noise, no delay), small (``coldstart.small_enough``) and ``TWISTKIT_COLD_START`` is
     not ``compile``.
     """
-    from twistkit.params import default_method
+    from twistkit.registry import default_method
 
     if args.method is not None or args.backend is not None:
         return None

@@ -16,7 +16,8 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.params import ParameterError, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 
 if TYPE_CHECKING:  # the experiments load NumPy, SciPy and Dask: only when a command runs
     from twistkit.experiments.cluster import Execution

@@ -6,7 +6,8 @@ import argparse
 import sys
 
 from twistkit.cli.common import print_json
-from twistkit.params import ParameterError, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:

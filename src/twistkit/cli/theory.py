@@ -12,7 +12,8 @@ from twistkit.cli.common import (
     perturbation_values,
     print_json,
 )
-from twistkit.params import ParameterError, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:

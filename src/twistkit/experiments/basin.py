@@ -61,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution, dask_client
 from twistkit.experiments.sweep.grid import parse_values
 from twistkit.experiments.sweep.store import (
@@ -71,16 +72,10 @@ from twistkit.experiments.sweep.store import (
     write_point,
 )
 from twistkit.graphs import ring_radius
+from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S, require_memory, require_time
 from twistkit.io import provenance, to_json, write_netcdf
 from twistkit.models.network import KuramotoProblem
-from twistkit.params import (
-    MIN_S_PER_OSC_EVAL,
-    RUNAWAY_S,
-    ParameterError,
-    Params,
-    require_memory,
-    require_time,
-)
+from twistkit.params import Params
 from twistkit.solve.kernels._numba import rhs_into
 from twistkit.solve.kernels.integrator import integrate_spec
 from twistkit.solve.kernels.numba_backend import Workspace
@@ -626,11 +621,11 @@ THREAD_ROWS = 24
 def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None:
     """Refuse a basin run that cannot fit in memory or whose time is out of all proportion.
 
-    Raises :class:`~twistkit.params.ParameterError` (one line naming ``kappa`` or
+    Raises :class:`~twistkit.errors.ParameterError` (one line naming ``kappa`` or
     ``samples``): a ring without neighbours (``kappa < 1/n``), records of all samples
     beyond the memory (:data:`SAMPLE_BYTES` each), or a run that would take more than
-    :data:`~twistkit.params.RUNAWAY_S` even if every sample settled after its first segment
-    at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` per unit time (real runs take 10 to 100
+    :data:`~twistkit.guards.RUNAWAY_S` even if every sample settled after its first segment
+    at :data:`~twistkit.guards.MIN_S_PER_OSC_EVAL` per unit time (real runs take 10 to 100
     times that bound).
 
     Examples

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import MAX_WORKERS, ParameterError
+from twistkit.errors import ParameterError
+from twistkit.guards import MAX_WORKERS
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
            "MALLOC_ENV", "thread_env", "limit_threads", "thread_report"]
@@ -101,7 +102,7 @@ class Execution:
     >>> Execution(batch=0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    twistkit.params.ParameterError: batch = 0 is out of range; allowed: an integer batch >= 1 ...
+    twistkit.errors.ParameterError: batch = 0 is out of range; allowed: an integer batch >= 1 ...
     """
 
     scheduler: str | None = None

@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.convergence_options import (
     ConvergenceOptions,
     InitialProfile,
@@ -54,7 +55,7 @@ from twistkit.experiments.simulate import simulate
 from twistkit.graphs import GraphSpec
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params
+from twistkit.params import Params
 from twistkit.theory import spectrum
 from twistkit.theory.kernel_theory import kernel_critical_b1
 

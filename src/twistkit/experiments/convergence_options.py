@@ -17,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr
 from twistkit.graphs import check_sparsity
-from twistkit.params import ParameterError, Params, RunSettings, parse_expr
+from twistkit.params import Params, RunSettings
 from twistkit.theory.spectrum import graph_critical_b1
 
 __all__ = [
@@ -151,7 +153,7 @@ class InitialProfile:
 
     @classmethod
     def from_expr(cls, text: str) -> InitialProfile:
-        """``g(x)`` from an expression in ``x`` (:func:`twistkit.params.parse_expr`, no eval).
+        """``g(x)`` from an expression in ``x`` (:func:`twistkit.expressions.parse_expr`, no eval).
 
         Examples
         --------
@@ -259,7 +261,7 @@ class ConvergenceOptions:
     >>> ConvergenceOptions(ns=[64])
     Traceback (most recent call last):
     ...
-    twistkit.params.ParameterError: n = [64] is out of range; allowed: at least two distinct sizes
+    twistkit.errors.ParameterError: n = [64] is out of range; allowed: at least two distinct sizes
     """
 
     ns: Sequence[int] | None = None

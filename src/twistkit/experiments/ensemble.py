@@ -25,11 +25,13 @@ from typing import Any, Literal
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.perturbed import integrate_perturbed
 from twistkit.experiments.simulate import SimulationResult, as_model_spec, initial_state
 from twistkit.experiments.steady import SteadyOptions, SteadyState, run_to_steady_state
+from twistkit.guards import MAX_WORKERS
 from twistkit.models.spec import ModelSpec
-from twistkit.params import MAX_WORKERS, ParameterError, Params, RunSettings
+from twistkit.params import Params, RunSettings
 from twistkit.solve.integrate import integrate
 
 __all__ = [
@@ -188,7 +190,7 @@ def simulate_ensemble(
     model : ModelSpec or str, optional
         As for :func:`twistkit.experiments.simulate.simulate` (default: the KM on the ring).
     workers : int, optional
-        Threads, 1 to :data:`twistkit.params.MAX_WORKERS` (default: the number of CPUs
+        Threads, 1 to :data:`twistkit.guards.MAX_WORKERS` (default: the number of CPUs
         available to this process; never more than there are members).
     keep : {"summary", "final", "trajectory"}
         What to keep besides the summaries.

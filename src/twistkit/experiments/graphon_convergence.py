@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.convergence import ConvergenceResult, fit_rate
 from twistkit.experiments.convergence_options import (
     ConvergenceOptions,
@@ -27,7 +28,7 @@ from twistkit.experiments.simulate import SimulationError, simulate
 from twistkit.graphs.graphons import GRAPHON_NETWORKS, graphon_network, parse_graphon
 from twistkit.models.graphon import GraphonContinuumProblem
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.params import Params, RunSettings
 from twistkit.solve.integrate import integrate
 from twistkit.theory.spectrum import graph_critical_b1
 

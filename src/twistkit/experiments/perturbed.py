@@ -27,8 +27,9 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.models.perturbations import Perturbations, PerturbedProblem
-from twistkit.params import ParameterError, RunSettings
+from twistkit.params import RunSettings
 from twistkit.solve.dde import DDEOptions, DelayedFeedback, solve_dde
 from twistkit.solve.integrate import FunctionProblem, integrate
 from twistkit.solve.kernels import make_rhs

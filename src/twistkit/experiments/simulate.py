@@ -17,12 +17,14 @@ from typing import Any
 import numpy as np
 
 from twistkit import estimators as est
+from twistkit.errors import ParameterError
 from twistkit.experiments.perturbed import integrate_perturbed
+from twistkit.guards import check_phase_range, require_memory
 from twistkit.io import provenance, to_json
 from twistkit.models.base import Problem
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params, RunSettings, check_phase_range, require_memory
+from twistkit.params import Params, RunSettings
 from twistkit.solve.integrate import integrate
 from twistkit.solve.solution import Solution
 from twistkit.theory.robustness import rms_deviation

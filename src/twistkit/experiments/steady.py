@@ -29,15 +29,11 @@ from typing import Any
 import numpy as np
 
 from twistkit import estimators as est
+from twistkit.errors import ParameterError
 from twistkit.experiments.perturbed import integrate_perturbed
+from twistkit.guards import check_phase_range, require_memory
 from twistkit.models.spec import ModelSpec
-from twistkit.params import (
-    ParameterError,
-    Params,
-    RunSettings,
-    check_phase_range,
-    require_memory,
-)
+from twistkit.params import Params, RunSettings
 from twistkit.solve.integrate import integrate
 from twistkit.solve.solution import Status
 from twistkit.theory.robustness import rms_deviation
@@ -274,7 +270,7 @@ def check_steady_memory(params: Params, settings: RunSettings, model: ModelSpec,
 
     The first segment keeps a state every ``save_every`` up to ``t_end`` and later ones up
     to ``chunk`` (:meth:`SteadyOptions.resolve`), as :func:`twistkit.simulate` keeps its
-    outputs; one :class:`~twistkit.params.ParameterError` line naming ``save_every``, before
+    outputs; one :class:`~twistkit.errors.ParameterError` line naming ``save_every``, before
     anything is allocated.  :func:`run_to_steady_state` and every point of a sweep's plan
     call it.
 

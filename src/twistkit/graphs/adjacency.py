@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.graphs.couplings import Coupling, DenseCoupling, SparseCoupling
-from twistkit.params import ParameterError, require_memory
+from twistkit.guards import require_memory
 
 __all__ = ["read_adjacency", "validate_adjacency", "adjacency_coupling", "coupling_from_matrix"]
 
@@ -152,7 +153,7 @@ def check_header(path: Path, suffix: str, n: int | None) -> None:
     """Check the size a ``.npz`` / ``.mtx`` file declares before anything is allocated.
 
     The declared size must be ``n`` (when given) and the arrays must fit in memory
-    (:func:`twistkit.params.require_memory`): a header claiming 10^9 nodes is refused
+    (:func:`twistkit.guards.require_memory`): a header claiming 10^9 nodes is refused
     without reading the matrix.  Edge lists are sized by their contents, read line by line.
     """
     import scipy.io

@@ -13,7 +13,7 @@ Presets (``name:value``)
     ``power:alpha`` ``W = x^(-alpha)``, ``alpha < 1`` (integrable; singular at 0 for
     ``alpha > 0``).
 Expressions
-    any expression in ``x`` of :func:`twistkit.params.parse_expr` (``abs exp cos sin min max``
+    any expression in ``x`` of :func:`twistkit.expressions.parse_expr` (``abs exp cos sin min max``
     ..., no ``eval``), e.g. ``exp(-x/0.2)`` or ``1 + 0.8*cos(2*pi*x)``; it must be finite
     on ``[0, 1/2]``.
 Samples (:func:`read_kernel_file`)
@@ -21,7 +21,7 @@ Samples (:func:`read_kernel_file`)
     ``x W`` with ``0 = x_0 < ... < x_{m-1} = 1/2``; the kernel is their piecewise-linear
     interpolant.
 
-Validation (:class:`~twistkit.params.ParameterError`): negative somewhere, not finite, or
+Validation (:class:`~twistkit.errors.ParameterError`): negative somewhere, not finite, or
 identically zero; an expression with another variable.  Checked on a grid of 4097 points
 and on every quadrature node.
 
@@ -59,9 +59,10 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr
 from twistkit.graphs.couplings import CirculantCoupling, Coupling
 from twistkit.graphs.factory import make_graph
-from twistkit.params import ParameterError, parse_expr
 
 
 def box_multiplier(m: Any, kappa: float) -> Any:

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 
 __all__ = [
     "RING",

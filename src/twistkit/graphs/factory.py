@@ -10,10 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from twistkit.errors import ParameterError
 from twistkit.graphs import adjacency as _adjacency
 from twistkit.graphs import graphons as _graphons
 from twistkit.graphs.couplings import CompleteCoupling, Coupling, RingCoupling, ring_radius
-from twistkit.params import ParameterError
 
 __all__ = ["GRAPH_KINDS", "GraphSpec", "make_graph"]
 

@@ -61,6 +61,8 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr
 from twistkit.graphs.couplings import (
     Coupling,
     DenseCoupling,
@@ -68,7 +70,6 @@ from twistkit.graphs.couplings import (
     SumCoupling,
     WindowCoupling,
 )
-from twistkit.params import ParameterError, parse_expr
 
 __all__ = [
     "Graphon",
@@ -447,8 +448,8 @@ def parse_graphon(text: Any) -> Graphon:
     """A :class:`~twistkit.graphons.Graphon` from an expression in ``x`` and ``y``.
 
     ``x`` is the receiving node's position; the expression goes through the safe parser
-    (:func:`twistkit.params.parse_expr`, no ``eval``) and is validated on a 257 x 257 grid:
-    finite, ``>= 0`` and not identically zero (:class:`~twistkit.params.ParameterError`).
+    (:func:`twistkit.expressions.parse_expr`, no ``eval``) and is validated on a 257 x 257 grid:
+    finite, ``>= 0`` and not identically zero (:class:`~twistkit.errors.ParameterError`).
     A Graphon is returned unchanged.
 
     Examples

@@ -21,6 +21,7 @@ import numpy as np
 import scipy.fft as sfft
 from scipy.sparse.linalg import LinearOperator
 
+from twistkit.errors import ParameterError
 from twistkit.graphs.coupling_kernels import CouplingKernel, box_multiplier, parse_kernel
 from twistkit.models.base import (
     CIRCULANT,
@@ -32,7 +33,8 @@ from twistkit.models.base import (
     feedback_jvp,
     jacobian_operator,
 )
-from twistkit.params import ParameterError, Params, check_backend
+from twistkit.params import Params
+from twistkit.registry import check_backend
 
 __all__ = ["ContinuumProblem", "box_kernel_multipliers", "convolution_matrix",
            "interpolate_periodic"]

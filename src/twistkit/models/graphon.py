@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from twistkit.errors import ParameterError
 from twistkit.graphs.couplings import Coupling, DenseCoupling, LowRankCoupling, low_rank_factors
 from twistkit.graphs.graphons import parse_graphon
 from twistkit.models.base import (
@@ -37,7 +38,8 @@ from twistkit.models.base import (
     feedback_jvp,
     jacobian_operator,
 )
-from twistkit.params import ParameterError, Params, check_backend
+from twistkit.params import Params
+from twistkit.registry import check_backend
 
 __all__ = ["GraphonContinuumProblem"]
 

@@ -23,6 +23,7 @@ from functools import cached_property
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from twistkit.errors import ParameterError
 from twistkit.graphs import Coupling, GraphSpec, make_graph
 from twistkit.graphs.coupling_kernels import CouplingKernel
 from twistkit.models.base import (
@@ -35,7 +36,8 @@ from twistkit.models.base import (
     jacobian_operator,
     twisted_factor,
 )
-from twistkit.params import ParameterError, Params, check_backend
+from twistkit.params import Params
+from twistkit.registry import check_backend
 
 __all__ = ["KuramotoProblem", "paper_initial_deviation"]
 

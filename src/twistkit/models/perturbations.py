@@ -34,8 +34,9 @@ from typing import Any
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from twistkit.errors import ParameterError
 from twistkit.models.base import KernelSpec, Symmetry, jacobian_operator
-from twistkit.params import ParameterError, Params
+from twistkit.params import Params
 
 __all__ = ["OMEGA_DISTRIBUTIONS", "PERTURBATION_NAMES", "frequency_offsets", "control_mask",
            "load_offsets", "Perturbations", "PerturbedProblem"]

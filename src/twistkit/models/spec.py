@@ -11,13 +11,16 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.graphs import GRAPH_KINDS, Coupling, GraphSpec, make_graph
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel
+from twistkit.guards import require_memory
 from twistkit.models.base import Problem
 from twistkit.models.continuum import ContinuumProblem
 from twistkit.models.network import KuramotoProblem
 from twistkit.models.perturbations import Perturbations, PerturbedProblem
-from twistkit.params import ParameterError, Params, check_backend, require_memory
+from twistkit.params import Params
+from twistkit.registry import check_backend
 
 __all__ = ["MODELS", "ModelSpec", "make_problem"]
 

@@ -24,7 +24,8 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
-from twistkit.params import ParameterError, default_method
+from twistkit.errors import ParameterError
+from twistkit.registry import default_method
 
 __all__ = [
     "Panel",

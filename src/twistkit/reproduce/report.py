@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from twistkit.io import write_text_atomic
-from twistkit.params import default_method
+from twistkit.registry import default_method
 
 __all__ = ["write_report", "markdown_to_html", "find_errata"]
 

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.solve.kernels import make_rhs
 from twistkit.solve.solution import Solution, Status
 

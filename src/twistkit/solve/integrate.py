@@ -26,14 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.models.base import KernelSpec
-from twistkit.params import (
-    SCIPY_METHODS,
-    ParameterError,
-    RunSettings,
-    numba_available,
-    register_method_name,
-)
+from twistkit.params import RunSettings
+from twistkit.registry import SCIPY_METHODS, numba_available, register_method_name
 from twistkit.solve.kernels import make_rhs
 from twistkit.solve.scipy_methods import scipy_method
 from twistkit.solve.solution import Solution, Status

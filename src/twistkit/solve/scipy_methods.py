@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from twistkit.params import DEFAULT_MAX_STEPS
+from twistkit.guards import DEFAULT_MAX_STEPS
 from twistkit.solve.solution import Solution, Status
 
 __all__ = ["scipy_method", "EVALS_PER_STEP"]

@@ -38,7 +38,8 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError, require_time
+from twistkit.errors import ParameterError
+from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S, require_time
 from twistkit.solve.kernels import O_N2_LIMIT
 from twistkit.solve.solution import Solution, Status
 
@@ -241,8 +242,8 @@ def sde_steps(problem, y0: np.ndarray, h: float, dW: np.ndarray, dZ: np.ndarray,
 
 def check_sde_cost(n: int, t_end: float, dt: float) -> None:
     """Refuse ``t_end / dt`` steps of ``n`` unknowns if even one evaluation per step (SRA1
-    takes two) at :data:`~twistkit.params.MIN_S_PER_OSC_EVAL` per unknown makes them take
-    longer than :data:`~twistkit.params.RUNAWAY_S` (:func:`~twistkit.params.require_time`:
+    takes two) at :data:`~twistkit.guards.MIN_S_PER_OSC_EVAL` per unknown makes them take
+    longer than :data:`~twistkit.guards.RUNAWAY_S` (:func:`~twistkit.guards.require_time`:
     one line naming ``dt``).  :func:`solve_sde` and every noisy point of a sweep's plan
     call it.
 

@@ -48,8 +48,8 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.graphs.coupling_kernels import CouplingKernel, parse_kernel
-from twistkit.params import ParameterError
 from twistkit.theory.normal_form import (
     NormalFormCoefficients,
     assemble_coefficients,

@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.theory.spectrum import b1q as _b1q
 from twistkit.theory.spectrum import check_kappa, check_q, chi1, chi2, sup_mode_eigen_real
 

@@ -56,8 +56,8 @@ from itertools import product
 import numpy as np
 import scipy.fft as sfft
 
+from twistkit.errors import ParameterError
 from twistkit.models.continuum import box_kernel_multipliers
-from twistkit.params import ParameterError
 from twistkit.theory.spectrum import check_kappa, check_q
 
 #: Largest twist of :func:`numerical_normal_form` (about 10 s at this q on one core).
@@ -246,7 +246,7 @@ class NumericalNormalForm:
 def check_galerkin_q(q) -> int:
     """``q`` (:func:`~twistkit.theory.spectrum.check_q`) if the Galerkin check of the
     normal form can afford it (``q <= MAX_GALERKIN_Q``), else one
-    :class:`~twistkit.params.ParameterError`; callers that run the check (``analyse``,
+    :class:`~twistkit.errors.ParameterError`; callers that run the check (``analyse``,
     ``analyse_kernel``) call it first, before any work of size ``q``.
 
     Examples

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.theory.normal_form import coefficients, hopf_period, rth_amplitude
 from twistkit.theory.numerical import check_galerkin_q, numerical_normal_form
 from twistkit.theory.spectrum import (

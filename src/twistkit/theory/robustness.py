@@ -42,8 +42,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import lambertw
 
+from twistkit.errors import ParameterError
 from twistkit.models.perturbations import OMEGA_DISTRIBUTIONS, control_mask, frequency_offsets
-from twistkit.params import ParameterError
 from twistkit.theory.spectrum import circulant_eigenvalues
 
 __all__ = [

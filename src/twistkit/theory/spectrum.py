@@ -36,8 +36,9 @@ import math
 import numpy as np
 import scipy.optimize as sopt
 
+from twistkit.errors import ParameterError
 from twistkit.graphs.coupling_kernels import box_multiplier
-from twistkit.params import ParameterError, require_memory
+from twistkit.guards import require_memory
 
 __all__ = [
     "box_multiplier",

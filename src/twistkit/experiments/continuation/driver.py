@@ -25,6 +25,7 @@ import dataclasses
 import numpy as np
 import scipy.integrate as sint
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.continuation.branches import Branch, Branches, Event, UserPoint
 from twistkit.experiments.continuation.floquet import crossing_kind, period_doubling_test
 from twistkit.experiments.continuation.options import ContinuationOptions
@@ -39,7 +40,6 @@ from twistkit.experiments.continuation.twisted import (
     twisted_branch,
     twisted_spectrum,
 )
-from twistkit.params import ParameterError
 
 __all__ = ["continuation", "switch_branch", "km_orbit_defect", "solve_at"]
 

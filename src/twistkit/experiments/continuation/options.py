@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 
 __all__ = ["ContinuationOptions", "PARAMETERS"]
 

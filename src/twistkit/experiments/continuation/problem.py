@@ -30,13 +30,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.estimators import leading_term
 from twistkit.experiments.continuation.floquet import bloch_block
 from twistkit.experiments.continuation.jacobian import (
     spectral_derivative,
     spectral_derivative_matrix,
 )
-from twistkit.params import ParameterError
 
 __all__ = ["RelativeEquilibriumProblem", "model_jacobian", "with_parameter", "check_parameter"]
 

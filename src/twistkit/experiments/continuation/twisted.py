@@ -16,9 +16,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize as sopt
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.continuation.branches import Branch, Event
 from twistkit.experiments.continuation.options import ContinuationOptions
-from twistkit.params import ParameterError
 from twistkit.theory import spectrum as sp
 
 __all__ = ["twisted_spectrum", "twisted_branch", "critical_points"]

@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 from twistkit.models.perturbations import PERTURBATION_NAMES
-from twistkit.params import ParameterError, parse_expr, parse_int
 
 __all__ = ["PARAM_NAMES", "RUN_NAMES", "KERNEL_NAMES", "INT_NAMES", "MAX_POINTS",
            "PERTURBATION_NAMES", "ALL_NAMES",
@@ -39,7 +40,7 @@ def _allowed_names() -> str:
 def parse_values(name: str, text: str) -> np.ndarray:
     """Values of one grid axis: ``START:STOP:COUNT`` (inclusive linspace) or ``V1,V2,...``.
 
-    Every number may be an expression (``pi/3``, see :func:`twistkit.params.parse_expr`).
+    Every number may be an expression (``pi/3``, see :func:`twistkit.expressions.parse_expr`).
     ``n``, ``q`` and ``seed`` take integers.
 
     Raises

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.steady import SteadyOptions, check_steady_memory
 from twistkit.experiments.sweep.grid import (
     INT_NAMES,
@@ -28,7 +29,7 @@ from twistkit.graphs import GraphSpec
 from twistkit.io import file_digest, to_json
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError, Params, RunSettings
+from twistkit.params import Params, RunSettings
 from twistkit.solve.sde import check_sde_cost
 
 __all__ = ["SweepPlan", "plan_sweep", "plan_from_config", "input_digests", "STORE_FORMAT"]
@@ -134,7 +135,7 @@ def plan_sweep(
 ) -> SweepPlan:
     """Validate every point of a sweep (``Params``, ``RunSettings``, steady options, model).
 
-    Raises :class:`~twistkit.params.ParameterError` naming the first bad parameter; nothing
+    Raises :class:`~twistkit.errors.ParameterError` naming the first bad parameter; nothing
     is computed or written.
 
     Examples

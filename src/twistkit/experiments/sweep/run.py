@@ -48,8 +48,9 @@ from twistkit.experiments.sweep.store import (
     write_dataset,
     write_point,
 )
+from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S, require_time
 from twistkit.models.spec import ModelSpec
-from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, Params, RunSettings, require_time
+from twistkit.params import Params, RunSettings
 from twistkit.progress import Progress
 from twistkit.solve.solution import Status
 
@@ -138,8 +139,8 @@ def run_batch(
 def check_sweep_time(base_params: Params, settings: RunSettings | None, grid,
                      model: ModelSpec | None, execution: Execution) -> None:
     """Refuse a new sweep whose points would take more than
-    :data:`~twistkit.params.RUNAWAY_S` even at one evaluation per unit time and
-    :data:`~twistkit.params.MIN_S_PER_OSC_EVAL`: one :class:`~twistkit.params.ParameterError`
+    :data:`~twistkit.guards.RUNAWAY_S` even at one evaluation per unit time and
+    :data:`~twistkit.guards.MIN_S_PER_OSC_EVAL`: one :class:`~twistkit.errors.ParameterError`
     line naming ``grid``, before the points are planned (planning a million points takes
     minutes itself).
 

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from twistkit.models.base import KernelSpec
-from twistkit.params import backend_names, check_backend, numba_available, register_backend_name
+from twistkit.registry import backend_names, check_backend, numba_available, register_backend_name
 
 __all__ = [
     "Backend",

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.guards import DEFAULT_MAX_STEPS
 from twistkit.models.base import KernelSpec
-from twistkit.params import DEFAULT_MAX_STEPS
 from twistkit.solve.kernels import O_N2_LIMIT, make_rhs, use_parallel
 from twistkit.solve.kernels._layout import (
     FINISHED,
@@ -112,7 +112,7 @@ def integrate_spec(
         Use ``y0`` (float64, contiguous) as the state array instead of a copy (saves ``8 n``
         bytes in large runs; ``y0`` then holds the final state).
     max_steps : int, optional
-        Step limit (default :data:`twistkit.params.DEFAULT_MAX_STEPS`): the run stops with
+        Step limit (default :data:`twistkit.guards.DEFAULT_MAX_STEPS`): the run stops with
         ``Status.MAX_STEPS`` when it is reached.  A problem that Hairer's stiffness test
         finds stiff stops with ``Status.STIFF``.
     parallel : bool, optional

@@ -1,0 +1,53 @@
+"""The error every validation in twistkit raises: :class:`ParameterError`.
+
+Every option object, model and algorithm refuses a malformed or out-of-range value with one
+``ParameterError(name, value, allowed, reason)``; the CLI prints its single line and exits
+with status 2.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["ParameterError"]
+
+
+class ParameterError(ValueError):
+    """A parameter is malformed or outside its allowed range.
+
+    ``str(err)`` is a single line naming the parameter and the allowed range; the CLI prints
+    it and exits with status 2.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name (as in the library, never a CLI flag).
+    value : Any
+        The value given.
+    allowed : str
+        The allowed range or values, in words.
+    reason : str, optional
+        What is wrong with it (default ``"out of range"``).
+
+    Examples
+    --------
+    >>> err = ParameterError("kappa", 0.7, "0 < kappa <= 1/2")
+    >>> str(err)
+    'kappa = 0.7 is out of range; allowed: 0 < kappa <= 1/2'
+    >>> err.name, err.value
+    ('kappa', 0.7)
+    """
+
+    def __init__(self, name: str, value: Any, allowed: str, reason: str | None = None):
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        why = reason or "out of range"
+        self.reason = why
+        super().__init__(f"{name} = {_shown(value)} is {why}; allowed: {allowed}")
+
+
+def _shown(value: Any, limit: int = 120) -> str:
+    """``repr(value)``, cut to ``limit`` characters (messages never echo huge inputs)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 24] + f"... ({len(text)} chars)"
