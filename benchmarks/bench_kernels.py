@@ -18,7 +18,7 @@ Sections (each can be skipped):
     ``twistkit simulate`` (n = 1000, t = 50) with an empty numba cache (``NUMBA_CACHE_DIR``
     in a temporary folder: what a fresh clone sees), then again with that cache.
 ``scale``
-    :func:`twistkit.bench.benchmark.bench_memory` (wall time, peak RSS per oscillator) for
+    :func:`twistkit.bench.scale.bench_memory` (wall time, peak RSS per oscillator) for
     ``--scale-n`` and ``--scale-t`` (long for n = 1e7: off unless asked).
 
 Timings on a shared machine are noisy; ratios taken in the same process are more stable.
@@ -46,7 +46,7 @@ sys.path.insert(0, str(SRC))
 
 import numpy as np  # noqa: E402
 
-from twistkit.bench.benchmark import best_time as _best  # noqa: E402
+from twistkit.bench.timing import best_time as _best  # noqa: E402
 
 HARD = dict(n=1000, q=2, kappa=0.4, sigma=math.pi / 3, b1=0.255, b3=0.5)
 HARD_TOL = dict(rtol=1e-9, atol=1e-11)
@@ -177,7 +177,7 @@ def bench_cold() -> dict:
 
 
 def bench_scale(n: int, t_end: float) -> dict:
-    from twistkit.bench.benchmark import bench_memory
+    from twistkit.bench.scale import bench_memory
 
     return bench_memory(n, t_end, timeout=3600)
 
@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scale-t", type=float, default=100.0)
     args = ap.parse_args(argv)
     skip = {s for s in args.skip.split(",") if s}
-    from twistkit.bench.benchmark import machine_info
+    from twistkit.bench.timing import machine_info
     from twistkit.solve.kernels import kernel_info
 
     out: dict = {"machine": machine_info()}

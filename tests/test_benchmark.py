@@ -10,7 +10,9 @@ from twistkit import Params
 pytest.importorskip("numba")
 
 from twistkit.bench.baselines import numpy_scipy_rhs, ring_adjacency  # noqa: E402
-from twistkit.bench.benchmark import bench_rhs, plot_rhs, scale_run  # noqa: E402
+from twistkit.bench.items import bench_rhs  # noqa: E402
+from twistkit.bench.report import plot_rhs  # noqa: E402
+from twistkit.bench.scale import scale_run  # noqa: E402
 from twistkit.cli import main  # noqa: E402
 from twistkit.models.network import KuramotoProblem  # noqa: E402
 
@@ -129,7 +131,7 @@ def _report_result(**over):
 
 
 def test_report_and_figure_with_goals(tmp_path):
-    from twistkit.bench.benchmark import write_report
+    from twistkit.bench.report import write_report
 
     rows = bench_rhs((1000,), min_time=0.0)
     res = _report_result(rhs=rows, rhs_single_core=[dict(r, threads=1) for r in rows
@@ -141,7 +143,7 @@ def test_report_and_figure_with_goals(tmp_path):
 
 
 def test_hard_case_short_run_agrees_with_the_baseline():
-    from twistkit.bench.benchmark import bench_hard_case
+    from twistkit.bench.items import bench_hard_case
 
     h = bench_hard_case(t_end=5.0, repeats=1)
     # the same problem at rtol 1e-9: the two integrations agree far below the state's size
@@ -180,7 +182,8 @@ def test_ring_floor_is_the_traffic_over_the_bandwidths():
 
 
 def test_report_shows_the_bandwidth_and_the_floor(tmp_path):
-    from twistkit.bench.benchmark import bench_bandwidth, write_report
+    from twistkit.bench.items import bench_bandwidth
+    from twistkit.bench.report import write_report
 
     bw = bench_bandwidth(20_000, repeats=1)
     assert bw["floor_ns_per_osc"]["one_core"] > 0 and bw["floor_ns_per_osc"]["n"] == 20_000

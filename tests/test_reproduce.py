@@ -14,6 +14,8 @@ import xarray as xr
 
 from _reproduce_smoke import run_cli, smoke_report  # noqa: F401  (fixture)
 from twistkit.reproduce import claims as cl
+from twistkit.reproduce.claims import branches as cl_branches
+from twistkit.reproduce.claims import simulation as cl_sim
 from twistkit.reproduce.experiments import (
     FIG_5A1P_AS_PRINTED,
     MODES,
@@ -151,13 +153,13 @@ def test_deviation_claim_uses_left_columns_and_decade_rule():
         return _fake_run(1, r_final=0.0 if left else 0.2, shape_dev=2e-7 if left else 0.2,
                          omega_t=0.0, oscillating=False)
 
-    c = cl._c_deviation(_ctx(good), "x", ["fig:5a2"], 1e-7, "s", "st")
+    c = cl_sim._c_deviation(_ctx(good), "x", ["fig:5a2"], 1e-7, "s", "st")
     assert c.agrees is True and len(c.values) == 4
 
     def bad(fig, lab):
         return _fake_run(1, r_final=0.0, shape_dev=5e-5, omega_t=0.0, oscillating=False)
 
-    assert cl._c_deviation(_ctx(bad), "x", ["fig:5a2"], 1e-7, "s", "st").agrees is False
+    assert cl_sim._c_deviation(_ctx(bad), "x", ["fig:5a2"], 1e-7, "s", "st").agrees is False
 
 
 def test_oscillation_rotation_and_convergence_claims():
@@ -167,24 +169,24 @@ def test_oscillation_rotation_and_convergence_claims():
                          oscillating=right, r_mid=0.14 if right else 0.0)
 
     ctx = _ctx(runs)
-    assert cl._c_oscillation(ctx, "o", "fig:5b1", "right", True, "s").agrees is True
-    assert cl._c_oscillation(ctx, "o", "fig:5b1", "left", False, "s").agrees is True
-    assert cl._c_oscillation(ctx, "o", "fig:5b1", "left", True, "s").agrees is False
-    assert cl._c_no_rotation(ctx).agrees is True  # constant Omega t: no drift
-    assert cl._c_converged(ctx, "c", "fig:5b1").agrees is True
+    assert cl_sim._c_oscillation(ctx, "o", "fig:5b1", "right", True, "s").agrees is True
+    assert cl_sim._c_oscillation(ctx, "o", "fig:5b1", "left", False, "s").agrees is True
+    assert cl_sim._c_oscillation(ctx, "o", "fig:5b1", "left", True, "s").agrees is False
+    assert cl_sim._c_no_rotation(ctx).agrees is True  # constant Omega t: no drift
+    assert cl_sim._c_converged(ctx, "c", "fig:5b1").agrees is True
 
     def drifting(fig, lab):
         return _fake_run(2, r_final=0.3, shape_dev=0.1, omega_t=0.0, oscillating=False,
                          r_mid=0.1)
 
-    assert cl._c_converged(_ctx(drifting), "c", "fig:5b1").agrees is False
+    assert cl_sim._c_converged(_ctx(drifting), "c", "fig:5b1").agrees is False
 
 
 def test_leading_term_claim_detects_a_non_sinusoidal_state():
     def clean(fig, lab):
         return _fake_run(3, r_final=0.2, shape_dev=0.2, omega_t=0.0, oscillating=False)
 
-    assert cl._c_leading_term(_ctx(clean), "f", "fig:5a2", "st").agrees is True
+    assert cl_sim._c_leading_term(_ctx(clean), "f", "fig:5a2", "st").agrees is True
 
     def harmonic(fig, lab):
         ds = _fake_run(3, r_final=0.2, shape_dev=0.2, omega_t=0.0, oscillating=False)
@@ -192,13 +194,13 @@ def test_leading_term_claim_detects_a_non_sinusoidal_state():
         ds["u_final"] = ds["u_final"] + 0.1 * np.sin(2 * np.pi * 6 * k / k.size)
         return ds
 
-    assert cl._c_leading_term(_ctx(harmonic), "f", "fig:5a2", "st").agrees is False
+    assert cl_sim._c_leading_term(_ctx(harmonic), "f", "fig:5a2", "st").agrees is False
 
 
 def test_claims_needing_theory_are_not_evaluated_without_it():
     ctx = _ctx(lambda f, lab: _fake_run(1, r_final=0.1, shape_dev=0.1, omega_t=0.0,
                                          oscillating=False))
-    c = cl._c_b1_straddle(ctx, "fig:5a1")
+    c = cl_sim._c_b1_straddle(ctx, "fig:5a1")
     assert c.agrees is None and "not evaluated" in c.ours
 
 
@@ -305,17 +307,17 @@ def test_continued_branch_claims_judge_simulations_and_onset():
     # the continued branch is stable at both gains below b1q and r = 0 above it
     assert c["stable_at"].all() and c["r_at"][0] > c["r_at"][1] > 0 and c["r_at"][2] == 0
     good, _ = _bif_ds(c["r_at"] * (1 + 1e-3))
-    assert cl._c_cont_sim(_cont_ctx({"fig:5a4": good}), "fig:5a4").agrees is True
+    assert cl_branches._c_cont_sim(_cont_ctx({"fig:5a4": good}), "fig:5a4").agrees is True
     bad, _ = _bif_ds(c["r_at"] * np.array([1.2, 1.0, 1.0]))
-    claim = cl._c_cont_sim(_cont_ctx({"fig:5a4": bad}), "fig:5a4")
+    claim = cl_branches._c_cont_sim(_cont_ctx({"fig:5a4": bad}), "fig:5a4")
     assert claim.agrees is False and "(a) b1=" in next(iter(claim.values))
     # unconverged points (|b1 - b1q| t_end < 10) are not judged
-    assert cl._c_cont_sim(_cont_ctx({"fig:5a4": bad}, t_end=1.0), "fig:5a4").agrees is None
+    assert cl_branches._c_cont_sim(_cont_ctx({"fig:5a4": bad}, t_end=1.0), "fig:5a4").agrees is None
     # the CL onset (b1q) is within 2/n of the finite-n critical gain for n = 1000, not n = 10
-    assert cl._c_cont_onset(_cont_ctx({"fig:5a4": good}), "fig:5a4").agrees is True
+    assert cl_branches._c_cont_onset(_cont_ctx({"fig:5a4": good}), "fig:5a4").agrees is True
     small, _ = _bif_ds(c["r_at"], n=10)
     assert abs(c["b1_event"] - float(small["b1q"][0])) < 1e-9
-    claim = cl._c_cont_onset(_cont_ctx({"fig:5a4": small}), "fig:5a4")
+    claim = cl_branches._c_cont_onset(_cont_ctx({"fig:5a4": small}), "fig:5a4")
     assert claim.values["(a) q=2"]["diff"] > 0 and claim.agrees is (
         claim.values["(a) q=2"]["diff"] <= 0.2)
 
@@ -328,7 +330,7 @@ def test_fig_4a_is_drawn_from_computed_branches():
 
     fig, ds = fig_4a(modes=32)
     ctx = _cont_ctx({"fig:4a": ds})
-    sup, sub = cl._c_cont_4a(ctx, "a"), cl._c_cont_4a(ctx, "b")
+    sup, sub = cl_branches._c_cont_4a(ctx, "a"), cl_branches._c_cont_4a(ctx, "b")
     assert sup.agrees is True and sub.agrees is True
     assert abs(sup.values["ratio"] - 1) < 5e-3 and abs(sub.values["ratio"] - 1) < 5e-3
     assert ds.attrs["beta0_a"] > 0 > ds.attrs["beta0_b"] and ds["folds_b"].size >= 1
@@ -337,7 +339,7 @@ def test_fig_4a_is_drawn_from_computed_branches():
     swapped = ds.rename({f"{v}_b": f"{v}_a" for v in ("mu", "r", "stable", "folds")}
                         | {f"{v}_a": f"{v}_b" for v in ("mu", "r", "stable", "folds")})
     swapped.attrs.update(beta0_a=ds.attrs["beta0_b"], beta0_b=ds.attrs["beta0_a"])
-    assert cl._c_cont_4a(_cont_ctx({"fig:4a": swapped}), "a").agrees is False
+    assert cl_branches._c_cont_4a(_cont_ctx({"fig:4a": swapped}), "a").agrees is False
     import matplotlib.pyplot as plt
 
     plt.close(fig)

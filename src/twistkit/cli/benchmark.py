@@ -54,7 +54,8 @@ def _int_arg(value, name: str, lo: int) -> int | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.bench.benchmark import run_benchmarks, write_report
+    from twistkit.bench.benchmark import run_benchmarks
+    from twistkit.bench.report import write_report
 
     if args.markdown is not None and not args.markdown.endswith(".md"):
         raise CliError(f"--markdown: {args.markdown!r} must end with .md")

@@ -1,0 +1,182 @@
+"""Delayed feedback: the roots of ``lam = a_m - b1 exp(-lam tau)`` on the Lambert W
+branches, the critical delay and the stability chart.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import lambertw
+
+from twistkit.theory.robustness.spectra import nonneg
+
+__all__ = [
+    "delay_roots",
+    "delay_abscissa",
+    "DelayThreshold",
+    "critical_delay",
+    "DelayChart",
+    "delay_stability_chart",
+    "dde_generator_eigenvalues",
+]
+
+
+# ============================================================================ delay
+def delay_roots(a, b1: float, tau: float, branches: int = 3) -> np.ndarray:
+    """Roots of ``lam = a - b1 exp(-lam tau)`` on the Lambert W branches ``|k| <= branches``.
+
+    ``lam_k = a + W_k(-b1 tau exp(-a tau)) / tau``; returns shape ``(2 branches + 1, len(a))``
+    (``tau = 0``: one row ``a - b1``).  The principal branch ``k = 0`` carries the rightmost
+    root (Shinozaki & Mori, Automatica 42 (2006) 1791; checked in the tests).
+    """
+    a = np.atleast_1d(np.asarray(a, dtype=complex))
+    b = nonneg(b1, "b1")
+    t = nonneg(tau, "delay")
+    if t == 0 or b == 0:
+        return (a - b)[None, :]
+    z = -b * t * np.exp(-a * t)
+    ks = np.arange(-int(branches), int(branches) + 1)
+    return np.array([a + lambertw(z, k) / t for k in ks])
+
+
+def delay_abscissa(a, b1: float, tau: float, branches: int = 3) -> float:
+    """Spectral abscissa (largest real part of all roots, all modes) of the delayed loop."""
+    return float(np.max(delay_roots(a, b1, tau, branches).real))
+
+
+@dataclass(frozen=True)
+class DelayThreshold:
+    """First crossing of the imaginary axis as the delay grows (see :func:`critical_delay`).
+
+    Attributes
+    ----------
+    tau_c : float or None
+        Critical delay; ``None`` if stable for all delays; ``0.0`` if unstable at ``tau = 0``.
+    omega_c : float or None
+        ``|Im lam|`` of the crossing root (``None`` with ``tau_c``).
+    mode : int or None
+        Index ``m`` of the crossing mode in ``a``.
+    stable_without_delay : bool
+    """
+
+    tau_c: float | None
+    omega_c: float | None
+    mode: int | None
+    stable_without_delay: bool
+
+
+def critical_delay(a, b1: float) -> DelayThreshold:
+    """Critical delay ``tau_c(b1)`` of ``lam = a_m - b1 exp(-lam tau)`` over all modes.
+
+    A root ``lam = i w`` needs ``|i w - a| = b1``: ``w = Im a +- s``,
+    ``s = sqrt(b1^2 - Re a^2)`` (no crossing for ``b1 < |Re a|``), and
+    ``exp(-i w tau) = (a - i w)/b1``, whence the smallest ``tau > 0``.  At the crossing
+    ``sign Re(d lam/d tau) = sign(w (w - Im a))`` (implicit differentiation), so only those
+    crossings destabilise; the first one over all modes is ``tau_c`` (all roots are in the
+    left half plane for ``tau < tau_c`` when stable at ``tau = 0``, and new roots enter from
+    ``Re lam = -inf``).  With every node controlled the rotation mode ``a_0 = 0`` alone gives
+    ``tau = pi/(2 b1)``, so ``tau_c <= pi/(2 b1)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> th = critical_delay(np.zeros(1, complex), 1.0)
+    >>> round(th.tau_c / np.pi, 12), round(th.omega_c, 12)
+    (0.5, 1.0)
+    """
+    a = np.atleast_1d(np.asarray(a, dtype=complex))
+    b = nonneg(b1, "b1")
+    stable0 = bool(b > 0 and np.all(a.real - b < 0))
+    if not stable0:
+        return DelayThreshold(0.0, None, None, False)
+    best: tuple[float, float | None, int | None] = (math.inf, None, None)
+    for m, am in enumerate(a):
+        re, im = float(am.real), float(am.imag)
+        if b < abs(re):
+            continue
+        s = math.sqrt(max(b * b - re * re, 0.0))
+        if s == 0.0:
+            continue  # tangency: no transversal crossing
+        for w, sgn in ((im + s, 1.0), (im - s, -1.0)):
+            if w == 0.0 or sgn * w <= 0:  # not destabilising
+                continue
+            z = (am - 1j * w) / b
+            phase = (-math.atan2(z.imag, z.real) * math.copysign(1.0, w)) % (2 * math.pi)
+            if phase == 0.0:
+                phase = 2 * math.pi
+            tau = phase / abs(w)
+            if tau < best[0]:
+                best = (tau, abs(w), m)
+    if best[1] is None or best[2] is None:
+        return DelayThreshold(None, None, None, True)
+    return DelayThreshold(float(best[0]), float(best[1]), int(best[2]), True)
+
+
+@dataclass(frozen=True)
+class DelayChart:
+    """Stability chart in the ``(b1, tau)`` plane.
+
+    ``abscissa[i, j]`` is the largest real part at ``b1_values[i]``, ``tau_values[j]``
+    (Lambert W); ``tau_c[i]`` the critical delay (``nan``: stable for all delays, ``0``:
+    unstable at ``tau = 0``).
+    """
+
+    b1_values: np.ndarray
+    tau_values: np.ndarray
+    abscissa: np.ndarray
+    tau_c: np.ndarray
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.abscissa < 0
+
+    def to_xarray(self):
+        import xarray as xr
+
+        return xr.Dataset(
+            {"abscissa": (("b1", "delay"), self.abscissa), "critical_delay": (("b1",), self.tau_c)},
+            coords={"b1": self.b1_values, "delay": self.tau_values},
+        )
+
+
+def delay_stability_chart(a, b1_values, tau_values, branches: int = 3) -> DelayChart:
+    """The ``(b1, tau)`` stability chart of the delayed feedback for the spectrum ``a``."""
+    b1v = np.asarray(b1_values, dtype=float).ravel()
+    tv = np.asarray(tau_values, dtype=float).ravel()
+    ab = np.array([[delay_abscissa(a, b, t, branches) for t in tv] for b in b1v])
+    tc = []
+    for b in b1v:
+        th = critical_delay(a, b)
+        tc.append(np.nan if th.tau_c is None else th.tau_c)
+    return DelayChart(b1v, tv, ab, np.array(tc))
+
+
+def dde_generator_eigenvalues(A: np.ndarray, B: np.ndarray, tau: float, N: int = 24
+                              ) -> np.ndarray:
+    """Eigenvalues of the pseudospectral discretisation of ``x' = A x(t) + B x(t - tau)``.
+
+    Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 27 (2005) 482: the infinitesimal
+    generator of the solution semigroup on ``C([-tau, 0])`` is collocated on the Chebyshev
+    points ``theta_j = tau (cos(j pi/N) - 1)/2``, ``j = 0..N`` (Trefethen's differentiation
+    matrix scaled by ``2/tau``), with the boundary row ``A x(0) + B x(-tau)``.  The rightmost
+    eigenvalues converge spectrally in ``N``.  Dense, O(((N+1) n)^3): for small ``n``.
+    """
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    B = np.atleast_2d(np.asarray(B, dtype=float))
+    n = A.shape[0]
+    t = nonneg(tau, "delay", positive=True)
+    x = np.cos(np.pi * np.arange(N + 1) / N)
+    c = np.ones(N + 1)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(N + 1)
+    dx = x[:, None] - x[None, :]
+    Dm = np.outer(c, 1.0 / c) / (dx + np.eye(N + 1))
+    Dm -= np.diag(Dm.sum(axis=1))
+    Dm *= 2.0 / t
+    M = np.kron(Dm, np.eye(n))
+    M[:n, :] = 0.0
+    M[:n, :n] = A
+    M[:n, N * n:] = B
+    return np.linalg.eigvals(M)
