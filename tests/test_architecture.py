@@ -108,3 +108,22 @@ def test_bottom_layer_names_have_one_home():
               for name in importlib.import_module(f"twistkit.{mod}").__all__
               if hasattr(twistkit.params, name)]
     assert leaked == []
+
+
+def test_no_subcommand_imports_the_cli_package():
+    """``twistkit.cli`` loads its subcommand modules; they never import it back (what they
+    share is in ``twistkit.cli.base`` and ``twistkit.cli.common``)."""
+    offenders = []
+    for path in sorted((SRC / "cli").glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([node.module] if isinstance(node, ast.ImportFrom) and node.level == 0
+                     else [a.name for a in node.names] if isinstance(node, ast.Import) else [])
+            if isinstance(node, ast.ImportFrom) and node.level == 1 and not node.module:
+                names = ["twistkit.cli"]
+            if "twistkit.cli" in names or (isinstance(node, ast.ImportFrom)
+                                           and node.module == "twistkit"
+                                           and any(a.name == "cli" for a in node.names)):
+                offenders.append(f"cli/{path.name}:{node.lineno}")
+    assert offenders == []

@@ -158,3 +158,19 @@ def test_help_loads_no_numerical_library():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()
     assert out == "[]", out
+
+
+def test_a_closed_pipe_ends_the_command_quietly(python, subprocess_env):
+    """``twistkit table1 | head -1``: the reader goes away before the table is written; the
+    command exits 0 with nothing on stderr (no traceback, no error line)."""
+    proc = subprocess.Popen([python, "-m", "twistkit", "table1"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=subprocess_env)
+    proc.stdout.close()  # before the table is written: the write meets a closed pipe
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert err == ""
+    shell = subprocess.run(["bash", "-o", "pipefail", "-c",
+                            f"'{python}' -m twistkit table1 | head -1"],
+                           capture_output=True, text=True, env=subprocess_env, timeout=120)
+    assert shell.returncode == 0, shell.stderr
+    assert shell.stderr == "" and len(shell.stdout.splitlines()) == 1

@@ -295,7 +295,7 @@ def output_path_problem(path: str | os.PathLike, kind: str = "file") -> str | No
     be created: a probe file is created there and removed at once, which also catches
     read-only mounts and pseudo file systems (``/proc``) that permission bits do not (and
     works for root).  Nothing is left behind and no folder is created.  The CLI turns a
-    problem into a ``ParameterError`` (:func:`twistkit.cli.check_outputs`).
+    problem into a ``ParameterError`` (:func:`twistkit.cli.base.check_outputs`).
 
     Examples
     --------

@@ -2,7 +2,9 @@
 
 Each subcommand lives in its own module ``twistkit.cli.<name>`` with a function
 ``register(subparsers)`` that adds its parser and sets ``func``; :data:`SUBCOMMANDS` lists
-them.  Errors are reported on one line: bad input exits with status 2, a failed run with 1.
+them.  What they share is in :mod:`twistkit.cli.base` (errors, output checks) and
+:mod:`twistkit.cli.common` (model and run flags); no subcommand imports this package.
+Errors are reported on one line: bad input exits with status 2, a failed run with 1.
 """
 
 from __future__ import annotations
@@ -13,10 +15,10 @@ import sys
 import warnings
 from typing import NoReturn
 
+from twistkit.cli.base import CliError, check_outputs, clip, format_parameter_error
 from twistkit.errors import ParameterError
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError", "output_args", "check_outputs",
-           "clip"]
+__all__ = ["main", "build_parser", "SUBCOMMANDS"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = [
@@ -36,53 +38,13 @@ SUBCOMMANDS = [
 ]
 
 
-class CliError(Exception):
-    """Bad command-line input that is not a :class:`ParameterError` (exit status 2)."""
-
-
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, exit 2, no usage dump
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _flag(name: str) -> str:
-    return "--" + name.replace("_", "-") if name.replace("_", "").isalnum() else name
-
-
-def format_parameter_error(err: ParameterError) -> str:
-    """``--kappa: 0.7 is out of range; allowed: 0 < kappa <= 1/2`` (a huge value is cut)."""
-    reason = getattr(err, "reason", None) or "invalid"
-    return f"{_flag(err.name)}: {clip(repr(err.value), 120)} is {reason}; allowed: {err.allowed}"
-
-
-def output_args(parser: argparse.ArgumentParser, **kinds: str) -> None:
-    """Declare a subcommand's output flags (``dest="file"`` or ``"dir"``): :func:`main`
-    checks every one with :func:`twistkit.io.output_path_problem` before the command runs."""
-    parser.set_defaults(_outputs=dict(kinds))
-
-
-def check_outputs(args: argparse.Namespace) -> None:
-    """Check the declared output locations of ``args`` (exit status 2 on a bad one)."""
-    from twistkit.io import output_path_problem
-
-    for dest, kind in getattr(args, "_outputs", {}).items():
-        value = getattr(args, dest, None)
-        if value is None:
-            continue
-        problem = output_path_problem(value, kind)
-        if problem is not None:
-            allowed = ("a file path in a writable folder" if kind == "file"
-                       else "a writable directory (existing or to be created)")
-            raise ParameterError(dest, str(value), allowed, problem)
-
-
-def clip(text: str, limit: int = 200) -> str:
-    """``text`` cut to ``limit`` characters (error lines never echo huge inputs in full)."""
-    text = str(text).replace("\n", " ")
-    return text if len(text) <= limit else text[: limit - 20] + f"... ({len(text)} chars)"
-
-
 def build_parser() -> argparse.ArgumentParser:
+    """The `twistkit` parser with every subcommand of :data:`SUBCOMMANDS` registered."""
     from twistkit import __version__
 
     parser = _Parser(
@@ -113,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         check_outputs(args)
         return int(args.func(args) or 0)
     except ParameterError as err:
-        print(f"{prog}: error: {clip(format_parameter_error(err), 400)}", file=sys.stderr)
+        line = format_parameter_error(err, getattr(args, "_flag_names", None))
+        print(f"{prog}: error: {clip(line, 400)}", file=sys.stderr)
         return 2
     except CliError as err:
         print(f"{prog}: error: {clip(str(err), 400)}", file=sys.stderr)
@@ -121,6 +84,12 @@ def main(argv: list[str] | None = None) -> int:
     except SimulationError as err:
         print(f"{prog}: error: {clip(str(err), 400)}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # e.g. `twistkit table1 | head`: the reader went away
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except OSError as err:  # a write (or read) failure that the checks could not foresee
         where = f": {err.filename}" if getattr(err, "filename", None) else ""
         print(f"{prog}: error: {clip(err.strerror or str(err))}{clip(where)}",
@@ -132,9 +101,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # e.g. `twistkit table1 | head`: the reader went away
-        import os
-
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 0

@@ -7,7 +7,7 @@ import json
 import time
 from pathlib import Path
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import print_json
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int

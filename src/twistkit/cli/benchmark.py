@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import print_json
 from twistkit.expressions import parse_expr
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import itertools
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import (
     MODEL_FLAGS,
     add_kernel_args,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import print_json
 
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
