@@ -1,4 +1,4 @@
-"""Benchmark of the compiled kernels (issue #14, goals 1, 2, 4 and 6); prints one JSON object.
+"""Benchmark of the compiled kernels; prints one JSON object.
 
 Sections (each can be skipped):
 
@@ -9,7 +9,7 @@ Sections (each can be skipped):
     ns per oscillator per evaluation of ``NumbaRHS.into`` (what the benchmark's item (a)
     times), serial and threaded, ring and complete graph.
 ``hard``
-    issue #14's hard case (``sigma = pi/3``, ``q = 2``, ``kappa = 0.4``, ``b1 = 0.255``,
+    the hard case (``sigma = pi/3``, ``q = 2``, ``kappa = 0.4``, ``b1 = 0.255``,
     ``b3 = 0.5``, ``n = 1000``, ``t = 1000``, rtol 1e-9, atol 1e-11) in this process (warm),
     against the NumPy + SciPy baseline and SciPy's DOP853 over the same equations; also one
     ``twistkit simulate --json`` call of the same run (its ``wall_s``, first-call overhead

@@ -17,6 +17,12 @@ from twistkit.experiments.convergence import (
     fit_rate,
     step_l2_distance,
 )
+from twistkit.experiments.convergence_options import (
+    ContinuumResolution,
+    CriticalGain,
+    StudyNetworks,
+    StudyRuns,
+)
 from twistkit.graphs import SparseCoupling, make_graph
 from twistkit.models.network import KuramotoProblem
 from twistkit.params import Params
@@ -108,8 +114,8 @@ def test_finite_n_critical_b1(q, kappa, sigma):
 
 def test_convergence_study_ring_rate_and_outputs(tmp_path):
     p = Params(n=64, q=1, kappa=0.4, sigma=0.5, b1=0.3, b3=0.5)
-    res = convergence_study(p, "ring", ConvergenceOptions(ns=[32, 64, 128, 256], t_end=3.0,
-                                                          modes=64))
+    res = convergence_study(p, "ring", ConvergenceOptions(
+        StudyNetworks(ns=[32, 64, 128, 256]), StudyRuns(t_end=3.0), ContinuumResolution(modes=64)))
     assert res.n == [32, 64, 128, 256]
     # the step-function distance is O(1/n) (floor (2 pi q)/(sqrt 3 n) plus dynamics)
     assert 0.85 < res.rate < 1.15
@@ -138,7 +144,8 @@ def test_convergence_study_ring_rate_and_outputs(tmp_path):
 def test_convergence_study_w_random_seeds():
     p = Params(n=64, q=1, kappa=0.4, sigma=0.0, b1=0.3, b3=0.5)
     res = convergence_study(p, "w-random", ConvergenceOptions(
-        ns=[32, 64, 128], t_end=2.0, seeds=2, modes=64, max_dense_n=64))
+        StudyNetworks(ns=[32, 64, 128], seeds=2), StudyRuns(t_end=2.0),
+        ContinuumResolution(modes=64), CriticalGain(max_dense_n=64)))
     assert res.seeds == 2 and len(res.errors[0]) == 2
     assert all(r > 0 for r in res.target_residual)
     assert res.critical_b1[2] is None and res.critical_b1[0] is not None
@@ -148,11 +155,11 @@ def test_convergence_study_w_random_seeds():
 def test_convergence_errors():
     p = Params()
     with pytest.raises(ParameterError, match="graph"):
-        convergence_study(p, "adjacency", ConvergenceOptions(ns=[32, 64]))
+        convergence_study(p, "adjacency", ConvergenceOptions(StudyNetworks(ns=[32, 64])))
     with pytest.raises(ParameterError, match="n"):
-        convergence_study(p, "ring", ConvergenceOptions(ns=[32]))
+        convergence_study(p, "ring", ConvergenceOptions().replace(ns=[32]))
     with pytest.raises(ParameterError, match="seeds"):
-        convergence_study(p, "w-random", ConvergenceOptions(ns=[32, 64], seeds=0))
+        convergence_study(p, "w-random", ConvergenceOptions().replace(ns=[32, 64], seeds=0))
 
 
 def test_cli_convergence(tmp_path, capsys):

@@ -20,8 +20,12 @@ import twistkit as tk
 from twistkit.errors import ParameterError
 from twistkit.experiments.convergence import convergence_study
 from twistkit.experiments.convergence_options import (
+    ContinuumResolution,
     ConvergenceOptions,
+    CriticalGain,
     InitialProfile,
+    StudyNetworks,
+    StudyRuns,
     check_ns,
     finite_n_critical_gain,
 )
@@ -42,30 +46,32 @@ PROF = InitialProfile(_prof, "0.3 sin(2 pi x) - 0.2 cos(6 pi x)")
 P = tk.Params(q=1, kappa=0.4, sigma=0.5, b1=0.3, b3=0.5)
 PG = tk.Params(q=1, sigma=0.3, b1=0.2, b3=0.1)
 O = ConvergenceOptions
+N, R, C, G = StudyNetworks, StudyRuns, ContinuumResolution, CriticalGain
 
 # the same inputs as the reference file's, through the option objects
 CASES = {
-    "ring": lambda: convergence_study(P, "ring", O(ns=[16, 32], t_end=1.0, modes=16,
-                                                  max_modes=64, quad_points=3,
-                                                  save_every=0.25)),
-    "w-random": lambda: convergence_study(P, "w-random", O(ns=[16, 24], t_end=1.0, seeds=2,
-                                                          modes=16, graph_seed=5,
-                                                          max_dense_n=16), initial=PROF),
+    "ring": lambda: convergence_study(P, "ring", O(
+        N(ns=[16, 32]), R(t_end=1.0, save_every=0.25),
+        C(modes=16, max_modes=64, quad_points=3))),
+    "w-random": lambda: convergence_study(P, "w-random", O(
+        N(ns=[16, 24], seeds=2, graph_seed=5), R(t_end=1.0), C(modes=16),
+        G(max_dense_n=16)), initial=PROF),
     "sparse-random": lambda: convergence_study(P, "sparse-random", O(
-        ns=[16, 32], t_end=1.0, sparsity=0.3, modes=16, critical=False, rtol=1e-8,
-        atol=1e-10)),
+        N(ns=[16, 32], sparsity=0.3), R(t_end=1.0, rtol=1e-8, atol=1e-10), C(modes=16),
+        G(critical=False))),
     "complete": lambda: convergence_study(P.replace(kappa=0.5), "complete",
-                                          O(ns=[8, 16], t_end=1.0, modes=16)),
-    "kernel": lambda: convergence_study(PG, "ring", O(ns=(16, 32), t_end=1.0, modes=32),
-                                        kernel="exp:0.2"),
+                                          O(N(ns=[8, 16]), R(t_end=1.0), C(modes=16))),
+    "kernel": lambda: convergence_study(PG, "ring", O(N(ns=(16, 32)), R(t_end=1.0),
+                                                      C(modes=32)), kernel="exp:0.2"),
     "graphon-weighted": lambda: graphon_convergence_study(
-        PG, "1 - max(x, y)", O(ns=(8, 16), t_end=1.0, modes=64)),
+        PG, "1 - max(x, y)", O(N(ns=(8, 16)), R(t_end=1.0), C(modes=64))),
     "graphon-w-random": lambda: graphon_convergence_study(
-        PG, "1 - max(x, y)", O(ns=(8, 16), t_end=1.0, seeds=2, graph_seed=3, modes=32,
-                               critical=False, save_every=0.5),
+        PG, "1 - max(x, y)", O(N(ns=(8, 16), seeds=2, graph_seed=3),
+                               R(t_end=1.0, save_every=0.5), C(modes=32), G(critical=False)),
         network="w-random", initial=PROF),
     "graphon-sparse": lambda: graphon_convergence_study(
-        PG, "0.2 + x*y", O(ns=(8, 16), t_end=1.0, sparsity=0.25, max_dense_n=8),
+        PG, "0.2 + x*y", O(N(ns=(8, 16), sparsity=0.25), R(t_end=1.0),
+                           critical_gain=G(max_dense_n=8)),
         network="sparse-random"),
 }
 
@@ -120,7 +126,7 @@ def test_the_reference_is_not_trivial():
 ])
 def test_bad_options_raise_one_line_naming_the_field(field, value):
     with pytest.raises(ParameterError) as err:
-        ConvergenceOptions(**{field: value})
+        ConvergenceOptions().replace(**{field: value})
     name = "n" if field == "ns" else field
     assert err.value.name == name
     text = str(err.value)
@@ -129,23 +135,25 @@ def test_bad_options_raise_one_line_naming_the_field(field, value):
 
 
 def test_options_are_validated_and_normalised():
-    o = ConvergenceOptions(ns=np.array([256, 64, 128]), t_end="pi", seeds=2.0, modes=64.0)
-    assert o.ns == (64, 128, 256) and all(type(n) is int for n in o.ns)
-    assert o.t_end == pytest.approx(math.pi) and o.seeds == 2 and type(o.modes) is int
+    o = ConvergenceOptions(N(ns=np.array([256, 64, 128]), seeds=2.0), R(t_end="pi"),
+                           C(modes=64.0))
+    n, r = o.networks, o.runs
+    assert n.ns == (64, 128, 256) and all(type(k) is int for k in n.ns)
+    assert r.t_end == pytest.approx(math.pi) and n.seeds == 2 and type(o.resolution.modes) is int
     s = o.settings()
     assert s.save_every == pytest.approx(math.pi / 40) and s.method == "DOP853"
-    assert (s.rtol, s.atol) == (1e-10, 1e-12) and s.t_eval()[-1] == o.t_end
+    assert (s.rtol, s.atol) == (1e-10, 1e-12) and s.t_eval()[-1] == o.runs.t_end
     assert o.replace(t_end=2).settings().save_every == 0.05
     with pytest.raises(ParameterError, match="seeds"):
         o.replace(seeds=0)
     with pytest.raises(AttributeError):
-        o.t_end = 3.0  # type: ignore[misc]
+        o.runs.t_end = 3.0  # type: ignore[misc]
     assert ConvergenceOptions() == ConvergenceOptions()
     json.dumps(o.to_dict())
     # n > 2 q needs the twist: checked by the studies
     assert o.sizes((8, 16), tk.Params(q=2)) == [64, 128, 256]
     with pytest.raises(ParameterError, match="n > 2 q"):
-        ConvergenceOptions(ns=(4, 8)).sizes((), tk.Params(q=2))
+        ConvergenceOptions(N(ns=(4, 8))).sizes((), tk.Params(q=2))
     assert check_ns((16, 8), 3) == [8, 16]
 
 
@@ -154,12 +162,12 @@ def test_studies_refuse_what_is_not_an_option_object():
     with pytest.raises(ParameterError, match="options"):
         convergence_study(p, "ring", {"ns": [16, 32]})  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="initial"):
-        convergence_study(p, "ring", O(ns=[16, 32]), initial=np.sin)  # type: ignore[arg-type]
+        convergence_study(p, "ring", O(N(ns=[16, 32])), initial=np.sin)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="initial"):
-        graphon_convergence_study(p, "1 - x*y", O(ns=[8, 16]),
+        graphon_convergence_study(p, "1 - x*y", O(N(ns=[8, 16])),
                                   initial=np.sin)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="n > 2 q"):
-        convergence_study(tk.Params(q=3), "ring", O(ns=[6, 12]))
+        convergence_study(tk.Params(q=3), "ring", O(N(ns=[6, 12])))
 
 
 @pytest.mark.parametrize("fn", [convergence_study, graphon_convergence_study])
@@ -188,7 +196,7 @@ def test_initial_profile():
     with pytest.raises(ParameterError, match="finite"):
         InitialProfile(lambda x: np.full_like(x, np.inf), "inf")(x)
     # the default is the study's default profile: same result with and without it
-    opts = O(ns=[8, 16], t_end=0.5, modes=16, max_modes=32, critical=False)
+    opts = O(N(ns=[8, 16]), R(t_end=0.5), C(modes=16, max_modes=32), G(critical=False))
     a = convergence_study(P, "ring", opts).error
     b = convergence_study(P, "ring", opts, initial=InitialProfile()).error
     assert a == b
@@ -207,18 +215,18 @@ def test_finite_n_critical_gain_against_the_dense_jacobian():
     cpl = GraphSpec("w-random", graph_seed=2).build(40, 0.4)
     b_r, mode_r = finite_n_critical_gain(cpl, p, O())
     assert mode_r is None and b_r is not None and abs(b_r - b) < 0.2
-    assert finite_n_critical_gain(cpl, p, O(max_dense_n=39)) == (None, None)
-    assert finite_n_critical_gain(ring, p, O(critical=False)) == (None, None)
+    assert finite_n_critical_gain(cpl, p, O(critical_gain=G(max_dense_n=39))) == (None, None)
+    assert finite_n_critical_gain(ring, p, O(critical_gain=G(critical=False))) == (None, None)
 
 
 def test_quad_points_are_bounded_before_any_work(capsys):
     from twistkit.cli import main
     from twistkit.errors import ParameterError
-    from twistkit.experiments.convergence_options import MAX_QUAD_POINTS, ConvergenceOptions
+    from twistkit.experiments.convergence_options import MAX_QUAD_POINTS, ContinuumResolution
 
-    assert ConvergenceOptions(quad_points=MAX_QUAD_POINTS).quad_points == MAX_QUAD_POINTS
+    assert ContinuumResolution(quad_points=MAX_QUAD_POINTS).quad_points == MAX_QUAD_POINTS
     with pytest.raises(ParameterError, match="quad_points"):
-        ConvergenceOptions(quad_points=MAX_QUAD_POINTS + 1)
+        ContinuumResolution(quad_points=MAX_QUAD_POINTS + 1)
     # leggauss(1e9) would solve a 1e9 x 1e9 eigenproblem: refused in the options
     assert main(["convergence", "--n", "128,256", "--quad-points", "1e9"]) == 2
     err = capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""Coupling kernels W(x) (issue 17): parser, Fourier coefficients, graphs, CL plumbing, CLI."""
+"""Coupling kernels W(x): parser, Fourier coefficients, graphs, CL plumbing, CLI."""
 
 from __future__ import annotations
 
@@ -191,12 +191,14 @@ def test_convergence_study_with_a_kernel():
     from twistkit.theory.kernel_theory import kernel_critical_b1
 
     p = tk.Params(n=64, q=1, sigma=0.3, b1=0.2, b3=0.1)
-    res = convergence_study(p, "ring", tk.ConvergenceOptions(ns=(16, 32, 64), t_end=2.0, modes=64),
-                            kernel="exp:0.2")
+    opts = tk.ConvergenceOptions(tk.StudyNetworks(ns=(16, 32, 64)), tk.StudyRuns(t_end=2.0),
+                                 tk.ContinuumResolution(modes=64))
+    res = convergence_study(p, "ring", opts, kernel="exp:0.2")
     # nodal distance: the Riemann sum of a kernel with a kink at 0 is O(n^-2)
     assert res.rate_nodal == pytest.approx(2.0, abs=0.15)
     assert res.rate == pytest.approx(1.0, abs=0.1)  # the step-function floor
     assert (res.critical_b1_cl, res.critical_mode_cl) == kernel_critical_b1(1, "exp:0.2", 0.3)
     assert res.graph_info["kernel"]["kernel"] == "exp:0.2"
     with pytest.raises(ParameterError):
-        convergence_study(p, "w-random", tk.ConvergenceOptions(ns=(16, 32)), kernel="exp:0.2")
+        convergence_study(p, "w-random", tk.ConvergenceOptions(tk.StudyNetworks(ns=(16, 32))),
+                          kernel="exp:0.2")

@@ -1,4 +1,4 @@
-"""Nystrom CL of general graphons and ``twistkit convergence --graphon`` (issue 17)."""
+"""Nystrom CL of general graphons and ``twistkit convergence --graphon``."""
 
 from __future__ import annotations
 
@@ -59,7 +59,8 @@ def test_networks_from_a_graphon():
 
 def test_convergence_on_a_non_translation_invariant_graphon_reports_a_rate():
     p = tk.Params(n=64, q=1, sigma=0.3, b1=0.2, b3=0.1)
-    opts = tk.ConvergenceOptions(ns=(8, 16, 32), t_end=2.0, modes=128)
+    opts = tk.ConvergenceOptions(tk.StudyNetworks(ns=(8, 16, 32)), tk.StudyRuns(t_end=2.0),
+                                 tk.ContinuumResolution(modes=128))
     res = graphon_convergence_study(p, "1 - max(x, y)", opts)
     assert res.rate == pytest.approx(1.0, abs=0.1)
     assert res.cl_self_error < 1e-2 * min(res.error)

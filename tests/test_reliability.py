@@ -1,4 +1,4 @@
-"""Reliability defects of issue 16, one test per class (docs/reliability.md)."""
+"""Reliability guarantees, one test per class of defect (docs/reliability.md)."""
 
 from __future__ import annotations
 
@@ -342,7 +342,7 @@ def test_adjacency_complex_or_out_of_range_refused(tmp_path):
 
 
 def test_sweep_cli_refuses_an_overwritten_adjacency_file(tmp_path, capsys, monkeypatch):
-    """The issue's case end to end: ring -> complete graph under the same name, exit 2."""
+    """End to end: ring -> complete graph under the same name, exit 2."""
     from twistkit.cli import main
 
     monkeypatch.chdir(tmp_path)

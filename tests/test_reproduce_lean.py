@@ -1,4 +1,4 @@
-"""The lighter routes of the reproduction (issue 14, goal 5) give what the direct ones give:
+"""The lighter routes of the reproduction give what the direct ones give:
 the run record without the phase history, the deferred native build, and the continued
 branches computed in a task of their own."""
 

@@ -1,4 +1,4 @@
-"""The faster routes of the reproduction give the numbers of the direct ones (issue 14, goal 5)."""
+"""The faster routes of the reproduction give the numbers of the direct ones."""
 
 from __future__ import annotations
 

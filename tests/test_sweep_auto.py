@@ -1,4 +1,4 @@
-"""Automatic batching of sweeps and the thread limit of Dask workers (issue 14, goal 3)."""
+"""Automatic batching of sweeps and the thread limit of Dask workers."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Figures and numbers of ``docs/kernels.md`` (issue 17).  Run from the repository root:
+"""Figures and numbers of ``docs/kernels.md``.  Run from the repository root:
 
     python docs/scripts/kernel_figures.py [critical|bifurcation|graphon|all]
 
@@ -119,7 +119,8 @@ def graphon() -> None:
     from twistkit.viz.convergence import plot_convergence
 
     p = tk.Params(n=512, q=1, sigma=0.3, b1=0.2, b3=0.1)
-    opts = tk.ConvergenceOptions(ns=(64, 128, 256, 512), t_end=20.0, modes=2048)
+    opts = tk.ConvergenceOptions(tk.StudyNetworks(ns=(64, 128, 256, 512)),
+                                 tk.StudyRuns(t_end=20.0), tk.ContinuumResolution(modes=2048))
     res = graphon_convergence_study(p, "1 - max(x, y)", opts)
     fig = plot_convergence(res)
     save(fig, "kernel_convergence_graphon.png", res.to_dict())

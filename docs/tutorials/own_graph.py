@@ -109,8 +109,8 @@ plt.show()
 
 # %%
 base = tk.Params(q=1, kappa=0.4, sigma=math.pi / 6, b1=0.3, b3=0.5)
-ring = tk.convergence_study(base, "ring", tk.ConvergenceOptions(ns=[64, 128, 256, 512, 1024],
-                                                                t_end=20))
+ring = tk.convergence_study(base, "ring", tk.ConvergenceOptions(
+    tk.StudyNetworks(ns=[64, 128, 256, 512, 1024]), tk.StudyRuns(t_end=20)))
 for m, e in zip(ring.n, ring.error, strict=True):
     print(f"ring n = {m:5d}: max_t ||u_n - u||_L2 = {e:.3e}")
 print(f"fitted rate: error ~ n^-{ring.rate:.2f}")
@@ -125,7 +125,7 @@ plt.show()
 
 # %%
 sparse = tk.convergence_study(base, "sparse-random", tk.ConvergenceOptions(
-    ns=[128, 256, 512, 1024], t_end=20, seeds=2, sparsity=0.3))
+    tk.StudyNetworks(ns=[128, 256, 512, 1024], seeds=2, sparsity=0.3), tk.StudyRuns(t_end=20)))
 for m, e, sd in zip(sparse.n, sparse.error, sparse.error_std, strict=True):
     print(f"sparse-random n = {m:5d}: {e:.3e} ± {sd:.1e}")
 print(f"fitted rate: error ~ n^-{sparse.rate:.2f}")

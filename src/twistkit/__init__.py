@@ -63,6 +63,10 @@ _EXPORTS = {
     "convergence_study": "twistkit.experiments.convergence",
     "ConvergenceResult": "twistkit.experiments.convergence",
     "ConvergenceOptions": "twistkit.experiments.convergence_options",
+    "StudyNetworks": "twistkit.experiments.convergence_options",
+    "StudyRuns": "twistkit.experiments.convergence_options",
+    "ContinuumResolution": "twistkit.experiments.convergence_options",
+    "CriticalGain": "twistkit.experiments.convergence_options",
     "InitialProfile": "twistkit.experiments.convergence_options",
 }
 

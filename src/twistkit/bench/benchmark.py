@@ -46,6 +46,7 @@ from twistkit.bench.items import (
 )
 from twistkit.bench.scale import bench_memory, best_scale_run, check_scale_run
 from twistkit.bench.timing import kernel_info, machine_info
+from twistkit.errors import ParameterError
 
 __all__ = ["run_benchmarks", "GOALS", "goals"]
 
@@ -59,7 +60,17 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
 
     ``quick`` keeps the whole run to a few minutes (smaller n, fewer repeats, a smaller
     memory run).  The full run measures the scale goal itself (``n = 1e7, t = 100``).
+    ``rhs_max_n`` (largest n of item (a)) and ``scale_n`` (n of item (f)) are integers
+    ``>= 1000``, ``scale_t`` (t_end of item (f)) is ``> 0``; a bad one, or a scale run that
+    cannot fit or finish (:func:`~twistkit.bench.scale.check_scale_run`), raises
+    :class:`~twistkit.errors.ParameterError` before anything runs.
     """
+    for name, value in (("rhs_max_n", rhs_max_n), ("scale_n", scale_n)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                  or value < 1000):
+            raise ParameterError(name, value, f"an integer {name} >= 1000")
+    if scale_t is not None and not scale_t > 0:
+        raise ParameterError("scale_t", scale_t, "scale_t > 0")
     log = log or (lambda s: None)
     sn = scale_n or (200_000 if quick else 10_000_000)
     st = scale_t or (10.0 if quick else 100.0)

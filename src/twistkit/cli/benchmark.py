@@ -7,7 +7,7 @@ import sys
 
 from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import print_json
-from twistkit.expressions import parse_expr
+from twistkit.expressions import parse_expr, parse_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,8 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "oscillator and wall time of a large ring run (n = 1e7, t = 100 unless --quick), (g) "
         "the hard case (sigma = pi/3) warm and as one CLI call against NumPy + SciPy, (h) the "
         "cold start, (i) the memory bandwidth and the floor it puts under the ring rhs; then "
-        "each goal of the performance round with its target and whether it "
-        "holds.",
+        "each performance goal with its target and whether it holds.",
     )
     p.add_argument("--quick", action="store_true", help="smaller sizes; about a minute")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -41,18 +40,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     output_args(p, plot="file")
 
 
-def _int_arg(value, name: str, lo: int) -> int | None:
-    if value is None:
-        return None
-    from twistkit.errors import ParameterError
-    from twistkit.expressions import parse_int
-
-    x = parse_int(value, name, f"an integer {name} >= {lo}")
-    if x < lo:
-        raise ParameterError(name, value, f"an integer {name} >= {lo}")
-    return x
-
-
 def run(args: argparse.Namespace) -> int:
     from twistkit.bench.benchmark import run_benchmarks
     from twistkit.bench.report import write_report
@@ -61,15 +48,11 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--markdown: {args.markdown!r} must end with .md")
     if args.plot is not None and not args.plot.endswith(".png"):
         raise CliError(f"--plot: {args.plot!r} must end with .png")
-    rhs_max_n = _int_arg(args.rhs_max_n, "rhs_max_n", 1000)
-    scale_n = _int_arg(args.scale_n, "scale_n", 1000)
-    scale_t = None
-    if args.scale_t is not None:
-        scale_t = parse_expr(args.scale_t, "scale_t")
-        if not scale_t > 0:
-            from twistkit.errors import ParameterError
-
-            raise ParameterError("scale_t", args.scale_t, "scale_t > 0")
+    rhs_max_n = None if args.rhs_max_n is None else parse_int(
+        args.rhs_max_n, "rhs_max_n", "an integer rhs_max_n >= 1000")
+    scale_n = None if args.scale_n is None else parse_int(
+        args.scale_n, "scale_n", "an integer scale_n >= 1000")
+    scale_t = None if args.scale_t is None else parse_expr(args.scale_t, "scale_t")
 
     def log(msg: str) -> None:
         print(f"twistkit benchmark: {msg}", file=sys.stderr, flush=True)

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, figure_path, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -16,7 +15,6 @@ from twistkit.cli.common import (
     settings_from_args,
 )
 from twistkit.cli.sweep import add_sweep_args, execution_from_args, print_stats, steady_from_args
-from twistkit.errors import ParameterError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -47,16 +45,10 @@ def run(args: argparse.Namespace) -> int:
     from twistkit.viz.common import save_figure
 
     b1 = parse_values("b1", args.b1)
-    if (b1 < 0).any():
-        raise ParameterError("b1", args.b1, "values b1 >= 0")
     model = model_spec_from_args(args)
     base = params_from_args(argparse.Namespace(**{**vars(args), "b1": "0"}))
     settings = settings_from_args(args)
-    plot = None
-    if args.plot is not None:
-        plot = Path(args.plot)
-        if plot.suffix.lower() not in (".png", ".pdf", ".svg"):
-            raise CliError(f"--plot: {args.plot!r} must end with .png, .pdf or .svg")
+    plot = figure_path(args.plot)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
     try:

@@ -252,10 +252,8 @@ def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
 
 
 def modes_from_args(args: argparse.Namespace) -> int:
-    modes = parse_int(args.modes, "modes", "an integer modes >= 8")
-    if modes < 8:
-        raise ParameterError("modes", args.modes, "an integer modes >= 8")
-    return modes
+    """``--modes`` as an integer (its range is :class:`~twistkit.models.spec.ModelSpec`'s)."""
+    return parse_int(args.modes, "modes", "an integer modes >= 8")
 
 
 def settings_from_args(args: argparse.Namespace, **override: Any) -> RunSettings:

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import figure_path, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -27,10 +26,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(eq. csys) from the same profile, report max over t in [0, T] of the L2(I) distance "
         "of the step function u_n to the CL solution, its fitted rate, the nodal distance and "
         "the finite-n critical b1 against n.",
+        conflict_handler="resolve",
     )
     add_model_args(p)
     add_kernel_args(p)
     p.set_defaults(n="128,256,512,1024,2048,4096,8192,16384")
+    p.add_argument("--modes", default=None, help="CL resolution: initial Fourier modes, "
+                   "doubled as needed (default 256), or with --graphon the Nystrom nodes "
+                   "(default: enough for the sizes)")
     p.add_argument("--t-end", default="20", help="T of the maximum over [0, T] (default 20)")
     p.add_argument("--save-every", default=None, help="output interval (default T/40)")
     p.add_argument("--seeds", default="1", help="random graphs per n (default 1)")
@@ -50,13 +53,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     output_args(p, plot="file")
 
 
-def _int(text: str, name: str, low: int) -> int:
-    val = parse_int(text, name, f"an integer >= {low}")
-    if val < low:
-        raise ParameterError(name, text, f"an integer >= {low}")
-    return val
-
-
 def parse_ns(text: str) -> list[int]:
     """``"128,256,512"`` -> ``[128, 256, 512]``."""
     parts = [s for s in str(text).replace(" ", "").split(",") if s]
@@ -66,96 +62,73 @@ def parse_ns(text: str) -> list[int]:
     return [parse_int(s, "n", allowed) for s in parts]
 
 
-def run(args: argparse.Namespace) -> int:
-    from twistkit.experiments.convergence import (
-        CONVERGENCE_GRAPHS,
+def _options(args: argparse.Namespace, ns: list[int], *, sparsity: float | None = None,
+             modes: int | None = None):
+    """The study's numerics from the flags (validated by their groups)."""
+    from twistkit.experiments.convergence_options import (
+        ContinuumResolution,
         ConvergenceOptions,
-        check_ns,
-        convergence_study,
+        StudyNetworks,
+        StudyRuns,
     )
+
+    return ConvergenceOptions(
+        networks=StudyNetworks(ns=ns, seeds=parse_int(args.seeds, "seeds", "an integer >= 1"),
+                               graph_seed=parse_int(args.graph_seed, "graph_seed",
+                                                    "an integer >= 0"),
+                               sparsity=sparsity),
+        runs=StudyRuns(t_end=parse_expr(args.t_end, "t_end"),
+                       save_every=None if args.save_every is None
+                       else parse_expr(args.save_every, "save_every"),
+                       rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
+                       method=args.method),
+        resolution=ContinuumResolution(
+            modes=modes, quad_points=parse_int(args.quad_points, "quad_points",
+                                               "an integer >= 1")),
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from twistkit.experiments.convergence import convergence_study
 
     if args.model != "km":
         raise ParameterError("model", args.model, "km (the study compares it with the CL)")
     ns = parse_ns(args.n)
+    modes = None if args.modes is None else parse_int(args.modes, "modes", "an integer >= 8")
     if args.graphon is not None:
         if args.kernel is not None or args.kernel_file is not None:
             raise ParameterError("graphon", args.graphon, "a graphon or a kernel, not both",
                                  "ambiguous")
-        return _run_graphon(args, ns)
+        return _run_graphon(args, ns, modes)
     kernel = kernel_from_cli(args)
     spec = graph_from_args(args)
-    kind = spec if isinstance(spec, str) else spec.kind
-    if kind not in CONVERGENCE_GRAPHS:
-        raise ParameterError("graph", kind, "one of " + ", ".join(CONVERGENCE_GRAPHS),
-                             "unsupported by the convergence study")
     params = params_from_args(args, n=max(ns))
-    _check_plot(args)
-    seeds = _int(args.seeds, "seeds", 1)
-    modes = _int(args.modes, "modes", 8)
-    t_end = parse_expr(args.t_end, "t_end")
-    save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
-    quad = _int(args.quad_points, "quad_points", 1)
-    options = ConvergenceOptions(
-        ns=check_ns(ns, params.q), t_end=t_end, seeds=seeds, modes=modes,
-        save_every=save_every,
-        rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
-        method=args.method, quad_points=quad,
-    )
-    random = kind in ("w-random", "sparse-random")
-    total = len(ns) * (seeds if random else 1)
+    figure_path(args.plot)
+    options = _options(args, ns, modes=modes)
+    random = (spec if isinstance(spec, str) else spec.kind) in ("w-random", "sparse-random")
+    total = len(ns) * (options.networks.seeds if random else 1)
     with Progress(total, desc="convergence") as bar:
         res = convergence_study(params, spec, options, kernel=kernel, progress=bar)
     return _report(args, res)
 
 
-def _check_plot(args: argparse.Namespace) -> None:
-    if args.plot is not None:
-        path = Path(args.plot)
-        if path.suffix.lower() not in (".png", ".pdf", ".svg"):
-            raise CliError(f"--plot: {args.plot!r} must end with .png, .pdf or .svg")
-        if path.is_dir():
-            raise CliError(f"--plot: {args.plot!r} is a directory")
-
-
-def _run_graphon(args: argparse.Namespace, ns: list[int]) -> int:
+def _run_graphon(args: argparse.Namespace, ns: list[int], modes: int | None) -> int:
     """``--graphon``: :func:`twistkit.experiments.graphon_convergence.graphon_convergence_study`."""
-    from twistkit.experiments.convergence_options import ConvergenceOptions, check_ns
     from twistkit.experiments.graphon_convergence import graphon_convergence_study
-    from twistkit.graphs.graphons import GRAPHON_NETWORKS, parse_graphon
+    from twistkit.graphs.graphons import parse_graphon
 
     network = args.graph or "weighted"
-    if network not in GRAPHON_NETWORKS:
-        raise ParameterError("graph", network, "weighted, w-random or sparse-random with a "
-                             "graphon", "unsupported")
     if args.adjacency is not None:
         raise ParameterError("adjacency", args.adjacency, "no adjacency with --graphon",
                              "inconsistent")
-    sparsity = None
-    if network == "sparse-random":
-        from twistkit.graphs import check_sparsity
-
-        sparsity = check_sparsity(None if args.sparsity is None
-                                  else parse_expr(args.sparsity, "sparsity"))
-    elif args.sparsity is not None:
-        raise ParameterError("sparsity", args.sparsity, "only with --graph sparse-random",
-                             "not applicable")
+    sparsity = None if args.sparsity is None else parse_expr(args.sparsity, "sparsity")
     args.sparsity = None
     graphon = parse_graphon(args.graphon)
     args.graph = None
     params = params_from_args(args, n=max(ns))
-    _check_plot(args)
-    seeds = _int(args.seeds, "seeds", 1)
-    modes = _int(args.modes, "modes", 8)
-    t_end = parse_expr(args.t_end, "t_end")
-    save_every = None if args.save_every is None else parse_expr(args.save_every, "save_every")
-    options = ConvergenceOptions(
-        ns=check_ns(ns, params.q), t_end=t_end, seeds=seeds,
-        graph_seed=_int(args.graph_seed, "graph_seed", 0),
-        sparsity=sparsity, modes=None if modes == 256 else modes, save_every=save_every,
-        rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol"),
-        method=args.method,
-    )
-    total = len(ns) * (seeds if network != "weighted" else 1)
+    figure_path(args.plot)
+    options = _options(args, ns, sparsity=sparsity, modes=modes)
+    total = len(ns) * (options.networks.seeds if network != "weighted" else 1)
     with Progress(total, desc="convergence") as bar:
         res = graphon_convergence_study(params, graphon, options, network=network,
                                         progress=bar)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import itertools
+from collections.abc import Sequence
 
 from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import (
@@ -17,7 +17,6 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 from twistkit.progress import Progress
 
@@ -44,51 +43,34 @@ def register(sub: argparse._SubParsersAction) -> None:
     output_args(p, out="file")
 
 
-#: Most seeds of one ensemble call (the members are held in memory together).
-MAX_SEEDS = 1_000_000
-
-
-def parse_seeds(text: str | None) -> list[int] | None:
-    """``"0:4"`` -> ``[0, 1, 2, 3]``; ``"1,5"`` -> ``[1, 5]``."""
+def parse_seeds(text: str | None) -> Sequence[int] | None:
+    """``"0:4"`` -> ``range(0, 4)``; ``"1,5"`` -> ``[1, 5]`` (checked by the ensemble)."""
     if text is None:
         return None
     allowed = "a list 0,1,5 or a range 0:8 of integers"
     if ":" in text:
         a, b = (parse_int(x, "seeds", allowed) for x in text.split(":", 1))
-        span: range | list[int] = range(a, b)
-    else:
-        span = [parse_int(x, "seeds", allowed) for x in text.split(",") if x.strip()]
-    if len(span) > MAX_SEEDS:
-        raise ParameterError("seeds", text, f"at most {MAX_SEEDS} seeds", "too many")
-    seeds = list(span)
-    if not seeds or min(seeds) < 0:
-        raise ParameterError("seeds", text, "at least one integer seed >= 0")
-    return seeds
+        return range(a, b)
+    return [parse_int(x, "seeds", allowed) for x in text.split(",") if x.strip()]
 
 
 def parse_vary(items: list[str]) -> dict[str, list[float]]:
+    """``["b1=0.1,0.2"]`` -> ``{"b1": [0.1, 0.2]}`` (checked by the ensemble)."""
     out: dict[str, list[float]] = {}
     for item in items:
         if "=" not in item:
             raise CliError(f"--vary: {item!r} must look like NAME=V1,V2,...")
         name, values = item.split("=", 1)
         name = name.strip()
-        if name not in MODEL_FLAGS:
-            raise ParameterError("vary", name, "one of " + ", ".join(MODEL_FLAGS), "unknown")
         vals = [parse_expr(v, name) for v in values.split(",") if v.strip()]
         if not vals:
             raise CliError(f"--vary: no values for {name}")
-        if name in ("n", "q"):
-            for v in vals:
-                if v != int(v):
-                    raise ParameterError(name, v, f"integer values of {name}", "not an integer")
-            vals = [int(v) for v in vals]
         out[name] = vals
     return out
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.experiments.ensemble import simulate_ensemble
+    from twistkit.experiments.ensemble import product_members, simulate_ensemble
     from twistkit.io import write_netcdf
 
     base = params_from_args(args)
@@ -102,15 +84,10 @@ def run(args: argparse.Namespace) -> int:
 
         workers = parse_int(args.workers, "workers", f"an integer 1 <= workers <= {MAX_WORKERS}")
     vary = parse_vary(args.vary)
-    seeds = parse_seeds(args.seeds) or [settings.seed]
-    points = []
-    member_seeds = []
+    seeds = parse_seeds(args.seeds)
+    points, member_seeds = product_members(base, vary, [settings.seed] if seeds is None
+                                           else seeds)
     names = list(vary)
-    for combo in itertools.product(*(vary[k] for k in names)):
-        p = base.replace(**dict(zip(names, combo, strict=True))) if names else base
-        for s in seeds:
-            points.append(p)
-            member_seeds.append(s)
     with Progress(len(points), desc="ensemble") as bar:
         ens = simulate_ensemble(points, settings, seeds=member_seeds, model=model,
                                 workers=workers, progress=lambda k: bar(k))

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import print_json
+from twistkit.expressions import parse_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -35,36 +36,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     output_args(p, out="dir")
 
 
-def _workers(text: str | None) -> int | None:
-    if text is None:
-        return None
-    from twistkit.errors import ParameterError
-    from twistkit.expressions import parse_int
-
-    try:
-        w = parse_int(text, "workers", "1 <= workers <= 64")
-    except ParameterError:
-        raise CliError(
-            f"--workers: {text!r} is not an integer; allowed: 1 <= workers <= 64"
-        ) from None
-    if not 1 <= w <= 64:
-        raise CliError(f"--workers: {w} is out of range; allowed: 1 <= workers <= 64")
-    return w
-
-
 def run(args: argparse.Namespace) -> int:
     from twistkit.reproduce import reproduce
+    from twistkit.reproduce.pipeline import MAX_REPRODUCE_WORKERS
 
     if args.full and args.smoke:
         raise CliError("--full and --smoke exclude each other")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise CliError(f"--out: {args.out!r} exists and is not a directory")
-    workers = _workers(args.workers)
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise CliError("--scheduler: empty address; allowed: tcp://HOST:PORT")
+    workers = None if args.workers is None else parse_int(
+        args.workers, "workers", f"1 <= workers <= {MAX_REPRODUCE_WORKERS}")
     mode = "full" if args.full else "smoke" if args.smoke else "default"
-    res = reproduce(out, mode=mode, scheduler=args.scheduler, workers=workers)
+    res = reproduce(Path(args.out), mode=mode, scheduler=args.scheduler, workers=workers)
     summary = {
         "index": str(res["index"]),
         "mode": mode,

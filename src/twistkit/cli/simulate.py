@@ -45,13 +45,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def check_out(out: str | None, suffixes: tuple[str, ...] = (".nc",)) -> Path | None:
+    """``--out`` as a path with one of ``suffixes`` (where it may be written is checked by
+    :func:`~twistkit.cli.base.check_outputs`)."""
     if out is None:
         return None
     path = Path(out)
     if path.suffix not in suffixes:
         raise CliError(f"--out: {out!r} must end with {' or '.join(suffixes)}")
-    if path.exists() and path.is_dir():
-        raise CliError(f"--out: {out!r} is a directory")
     return path
 
 

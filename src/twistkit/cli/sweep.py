@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, flag_names, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -16,7 +16,6 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 
 if TYPE_CHECKING:  # the experiments load NumPy, SciPy and Dask: only when a command runs
@@ -55,6 +54,7 @@ def add_sweep_args(p: argparse.ArgumentParser, *, out_required: bool = True) -> 
     g.add_argument("--retry-failed", action="store_true",
                    help="recompute points recorded as failed")
     g.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    flag_names(p, threads="--task-threads")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -90,12 +90,8 @@ def execution_from_args(args: argparse.Namespace) -> Execution:
     """The execution flags (``--scheduler --workers --threads --batch --task-threads``)."""
     from twistkit.experiments.cluster import Execution
 
-    if args.scheduler is not None and (args.workers is not None or args.threads):
-        raise CliError("--workers/--threads apply to the embedded cluster, not to --scheduler")
     batch = "auto" if str(args.batch) == "auto" else _int_flag("batch", args.batch)
     threads = _int_flag("task_threads", args.task_threads)
-    if threads is not None and threads < 1:
-        raise ParameterError("task_threads", args.task_threads, "an integer task_threads >= 1")
     return Execution(
         scheduler=args.scheduler,
         workers=_int_flag("workers", args.workers),
@@ -132,17 +128,13 @@ def print_stats(stats: dict, ds) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.cluster import ClusterError
-    from twistkit.experiments.sweep import SweepStoreError, parse_grid, run_sweep
+    from twistkit.experiments.sweep import SweepStoreError, run_sweep
+    from twistkit.experiments.sweep.grid import normalise_grid
 
     model = model_spec_from_args(args)
     params = params_from_args(args)
     settings = settings_from_args(args)
-    grid: dict = {}
-    for spec in args.grid:
-        name, values = parse_grid(spec)
-        if name in grid:
-            raise ParameterError("grid", name, "each parameter at most once", "repeated")
-        grid[name] = values
+    grid = normalise_grid(args.grid)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
     try:

@@ -6,7 +6,6 @@ import argparse
 import sys
 
 from twistkit.cli.common import print_json
-from twistkit.errors import ParameterError
 from twistkit.expressions import parse_int
 
 
@@ -28,10 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from twistkit.theory.table1 import format_table1_csv, format_table1_text, table1
 
-    precision = parse_int(args.precision, "precision", "an integer 0..15")
-    if not 0 <= precision <= 15:
-        raise ParameterError("precision", args.precision, "an integer 0..15")
-    rows = table1(precision=precision)
+    rows = table1(precision=parse_int(args.precision, "precision", "an integer 0..15"))
     if args.json:
         print_json(rows)
     elif args.csv:

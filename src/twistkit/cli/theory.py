@@ -12,7 +12,6 @@ from twistkit.cli.common import (
     perturbation_values,
     print_json,
 )
-from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 
 
@@ -37,36 +36,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _int(text: str, name: str, allowed: str) -> int:
-    return parse_int(text, name, allowed)
-
-
 def run(args: argparse.Namespace) -> int:
-    from twistkit.theory import analyse
+    from twistkit.theory.report import TheoryPoint, theory_report
 
-    q = _int(args.q, "q", "an integer q >= 1")
-    kappa = parse_expr(args.kappa, "kappa")
-    sigma = parse_expr(args.sigma, "sigma")
-    b3 = parse_expr(args.b3, "b3")
-    b1 = None if args.b1 is None else parse_expr(args.b1, "b1")
-    n = None if args.n is None else _int(args.n, "n", "an integer n >= 3")
-    if args.graph not in ("ring", "complete"):
-        raise ParameterError("graph", args.graph, "ring or complete", "unknown")
-    if args.graph == "complete" and kappa != 0.5:
-        raise ParameterError("kappa", args.kappa, "kappa = 1/2 with --graph complete")
-    kernel = kernel_from_cli(args)
-    if kernel is not None:
-        from twistkit.theory.kernel_theory import analyse_kernel
-
-        out = analyse_kernel(q, kernel, sigma, b3, b1=b1, n=n)
-    else:
-        out = analyse(q, kappa, sigma, b3, b1=b1, n=n, graph=args.graph)
-    values = perturbation_values(args)
-    if values:
-        if kernel is not None:
-            raise ParameterError("kernel", args.kernel, "the box kernel with the robustness "
-                                 "options", "not supported")
-        out.update(robustness(values, q, kappa, sigma, b3, b1, n, args.graph, out))
+    point = TheoryPoint(
+        q=parse_int(args.q, "q", "an integer q >= 1"),
+        kappa=parse_expr(args.kappa, "kappa"),
+        sigma=parse_expr(args.sigma, "sigma"),
+        b3=parse_expr(args.b3, "b3"),
+        b1=None if args.b1 is None else parse_expr(args.b1, "b1"),
+        n=None if args.n is None else parse_int(args.n, "n", "an integer n >= 3"),
+        graph=args.graph,
+    )
+    out = theory_report(point, kernel=kernel_from_cli(args),
+                        perturbations=perturbation_values(args))
     if args.json:
         print_json(out)
         return 0
@@ -77,43 +60,3 @@ def run(args: argparse.Namespace) -> int:
             text = str(value)
         print(f"{key:>24}: {text}")
     return 0
-
-
-def robustness(values: dict, q: int, kappa: float, sigma: float, b3: float, b1: float | None,
-               n: int | None, graph: str, out: dict) -> dict:
-    """The keys of :func:`twistkit.theory.robustness.robustness_predictions` for the options
-    given: the finite-n ring with ``n``, else the CL (noise and delay only)."""
-    import numpy as np
-
-    from twistkit.models.perturbations import Perturbations
-    from twistkit.params import Params
-    from twistkit.theory.robustness import robustness_predictions
-
-    pert = Perturbations(**values)
-    hetero = "omega_spread" in values or "omegas" in values
-    partial = "controlled" in values
-    if (hetero or partial) and n is None:
-        raise ParameterError("n", None, "an integer n >= 3 (the ring's size) for frequency "
-                             "offsets and partial control", "missing")
-    if ("noise" in values or "delay" in values) and b1 is None:
-        raise ParameterError("b1", None, "a gain b1 > 0 for the noise and delay predictions",
-                             "missing")
-    params = Params(n=n if n is not None else max(3, 2 * q + 1), q=q, kappa=kappa, sigma=sigma,
-                    b1=0.0 if b1 is None else b1, b3=b3)
-    mask = pert.mask(params.n) if partial else None
-    pred = robustness_predictions(
-        params, graph,
-        noise=pert.noise if "noise" in values else None,
-        delay=pert.delay if "delay" in values else None,
-        delta_omega=(None if not hetero else
-                     (pert.offsets(params.n) if pert.heterogeneous else np.zeros(params.n))),
-        controlled=mask,
-        model="km" if n is not None else "cl",
-    )
-    if mask is not None:
-        if bool(mask.all()):
-            pred.pop("critical_b1")  # every node controlled: critical_b1 keeps its meaning
-        elif "critical_b1" in out:
-            pred["critical_b1_full_control"] = out["critical_b1"]
-        pred["n_controlled"] = int(mask.sum())
-    return pred

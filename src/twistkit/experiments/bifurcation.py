@@ -22,9 +22,12 @@ from typing import Any
 
 import numpy as np
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.steady import SteadyOptions
+from twistkit.experiments.sweep.grid import parse_values
 from twistkit.experiments.sweep.run import SweepResult, run_sweep
+from twistkit.expressions import as_float
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
 from twistkit.theory import normal_form, spectrum
@@ -73,6 +76,15 @@ def predicted_r(b1, q: int, kappa: float, sigma: float, b3: float, b1c: float | 
     return normal_form.predicted_r(b1, q, kappa, sigma, b3, b1c=b1c)
 
 
+def _check_gains(b1_values: Any) -> None:
+    """Refuse a ``b1`` axis with a negative gain (one line naming ``b1``)."""
+    values = (parse_values("b1", b1_values) if isinstance(b1_values, str)
+              else np.array([as_float(v, "b1") for v in np.ravel(np.asarray(b1_values,
+                                                                             dtype=object))]))
+    if (values < 0).any():
+        raise ParameterError("b1", b1_values, "values b1 >= 0")
+
+
 def bifurcation_diagram(
     base: Params,
     b1_values: Any,
@@ -91,7 +103,8 @@ def bifurcation_diagram(
     base : Params
         ``n, q, kappa, sigma, omega, b3`` of the diagram (its ``b1`` is ignored).
     b1_values : sequence of float or str
-        The ``b1`` axis (a ``"START:STOP:COUNT"`` or ``"V1,V2"`` string is accepted).
+        The ``b1`` axis, values ``>= 0`` (a ``"START:STOP:COUNT"`` or ``"V1,V2"`` string is
+        accepted).
     settings : RunSettings, optional
         ``t_end`` is the shortest run (default 1000 as in the paper), ``seed`` the initial
         condition.
@@ -116,6 +129,7 @@ def bifurcation_diagram(
     >>> res.dataset.attrs["theory_b1q"] > 0.4
     True
     """
+    _check_gains(b1_values)
     settings = settings or RunSettings()
     model = model or ModelSpec()
     base = base.replace(b1=0.0)

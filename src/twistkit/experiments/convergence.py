@@ -204,7 +204,10 @@ class ConvergenceResult:
     Examples
     --------
     >>> import twistkit as tk
-    >>> opts = tk.ConvergenceOptions(ns=[64, 128], t_end=2, critical=False)
+    >>> from twistkit.experiments.convergence_options import (
+    ...     CriticalGain, StudyNetworks, StudyRuns)
+    >>> opts = tk.ConvergenceOptions(StudyNetworks(ns=[64, 128]), StudyRuns(t_end=2),
+    ...                              critical_gain=CriticalGain(critical=False))
     >>> res = tk.convergence_study(tk.Params(q=1, kappa=0.4, b1=0.3, b3=0.5), "ring", opts)
     >>> res.graph, len(res.error), sorted(res.to_dict())[:3]
     ('ring', 2, ['cl_self_error', 'critical_b1', 'critical_b1_cl'])
@@ -270,11 +273,11 @@ def convergence_study(
     Parameters
     ----------
     params : Params
-        Model parameters; ``params.n`` is replaced by each size of ``options.ns``.
+        Model parameters; ``params.n`` is replaced by each size of ``options.networks.ns``.
     graph : {"ring", "complete", "w-random", "sparse-random"} or GraphSpec
         Graph family (its CL is eq. (eqn:csys) with the paper's nearest-neighbour ``W``).  A
-        name takes ``options.graph_seed`` and ``options.sparsity``; a ``GraphSpec`` carries
-        its own.
+        name takes ``graph_seed`` and ``sparsity`` of ``options.networks``; a ``GraphSpec``
+        carries its own.
     options : ConvergenceOptions, optional
         The numerics: sizes (default :data:`DEFAULT_NS`), ``T``, graph seeds, the CL's
         resolution (initial ``modes``, default 256, doubled up to ``max_modes``),
@@ -298,7 +301,9 @@ def convergence_study(
     --------
     >>> import math, twistkit as tk
     >>> p = tk.Params(q=1, kappa=0.4, sigma=math.pi / 6, b1=0.3, b3=0.5)
-    >>> res = tk.convergence_study(p, "ring", tk.ConvergenceOptions(ns=[64, 128, 256], t_end=5))
+    >>> from twistkit.experiments.convergence_options import StudyNetworks, StudyRuns
+    >>> opts = tk.ConvergenceOptions(StudyNetworks(ns=[64, 128, 256]), StudyRuns(t_end=5))
+    >>> res = tk.convergence_study(p, "ring", opts)
     >>> res.n, res.error[0] > res.error[1] > res.error[2]
     ([64, 128, 256], True)
     >>> 0.5 < res.rate < 1.5            # the distance falls like 1/n on the ring
@@ -313,7 +318,8 @@ def convergence_study(
         if graph not in CONVERGENCE_GRAPHS:
             raise ParameterError("graph", graph, "one of " + ", ".join(CONVERGENCE_GRAPHS),
                                  "unsupported by the convergence study")
-        spec = GraphSpec(graph, graph_seed=options.graph_seed, sparsity=options.sparsity)
+        spec = GraphSpec(graph, graph_seed=options.networks.graph_seed,
+                         sparsity=options.networks.sparsity)
     if spec.kind not in CONVERGENCE_GRAPHS or spec.graphon is not None:
         raise ParameterError("graph", spec.kind, "ring, complete, w-random or sparse-random "
                              "with the paper's graphon (the CL solver's kernel)", "unsupported")
@@ -324,11 +330,11 @@ def convergence_study(
                                  "kernel", "inconsistent")
     ns = options.sizes(DEFAULT_NS, params)
     random = spec.kind in ("w-random", "sparse-random")
-    seeds = options.seeds if random else 1
-    quad_points = options.quad_points
-    max_modes = options.max_modes
+    seeds = options.networks.seeds if random else 1
+    quad_points = options.resolution.quad_points
+    max_modes = options.resolution.max_modes
     settings = options.settings()
-    m0 = 256 if options.modes is None else options.modes
+    m0 = 256 if options.resolution.modes is None else options.resolution.modes
     t = settings.t_eval()
 
     def run_cl(m: int):

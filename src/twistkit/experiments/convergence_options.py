@@ -1,6 +1,7 @@
 """Validated options of the convergence studies, their initial profile, and the critical gain.
 
-:class:`ConvergenceOptions` holds the numerics of
+:class:`ConvergenceOptions` holds the numerics (four groups: :class:`StudyNetworks`,
+:class:`StudyRuns`, :class:`ContinuumResolution`, :class:`CriticalGain`) of
 :func:`twistkit.experiments.convergence.convergence_study` (the paper's graphon) and of
 :func:`twistkit.experiments.graphon_convergence.graphon_convergence_study` (a general graphon);
 :class:`InitialProfile` is the smooth periodic initial deviation ``g(x)`` that both studies give
@@ -25,6 +26,11 @@ from twistkit.theory.spectrum import graph_critical_b1
 
 __all__ = [
     "ConvergenceOptions",
+    "StudyNetworks",
+    "StudyRuns",
+    "ContinuumResolution",
+    "CriticalGain",
+    "OPTION_GROUPS",
     "InitialProfile",
     "default_profile",
     "check_sizes",
@@ -202,13 +208,8 @@ def check_initial(initial: Any) -> InitialProfile:
 
 
 @dataclass(frozen=True)
-class ConvergenceOptions:
-    """Numerics of a convergence study (validated on construction).
-
-    One class for both studies; :func:`~twistkit.experiments.convergence.convergence_study`
-    (paper's graphon, Fourier CL) uses every field,
-    :func:`~twistkit.experiments.graphon_convergence.graphon_convergence_study` (Nystrom CL)
-    ignores ``quad_points`` and ``max_modes`` and reads ``modes`` differently (below).
+class StudyNetworks:
+    """The networks of a convergence study: their sizes and random graphs.
 
     Parameters
     ----------
@@ -216,8 +217,6 @@ class ConvergenceOptions:
         Network sizes, at least two distinct integers ``>= 3`` (stored sorted); the studies
         also need ``n > 2 q``.  Default ``None``: each study's own default
         (``DEFAULT_NS = 128 .. 16384`` for the paper's graphon, ``64 .. 512`` for a graphon).
-    t_end : float
-        ``T`` of the maximum over ``[0, T]``, ``> 0``.
     seeds : int
         Random graphs per size, ``>= 1`` (seeds ``graph_seed .. graph_seed + seeds - 1``);
         the studies use 1 on deterministic graphs.
@@ -226,59 +225,17 @@ class ConvergenceOptions:
     sparsity : float, optional
         ``gamma`` of ``alpha_n = n^-gamma`` for ``sparse-random`` graphs,
         ``0 < gamma < 1/2`` (used when the graph is given by name).
-    modes : int, optional
-        Paper's graphon: initial CL resolution ``M`` (default 256, ``>= 8``), doubled until
-        the CL's own error is small (up to ``max_modes``).  Graphon: the number of Nystrom
-        nodes (default: the smallest multiple of ``lcm(ns)`` that is ``>= max(512, 4 max(ns))``;
-        it must be an even multiple of ``lcm(ns)``, at most 16384).
-    save_every : float, optional
-        Output interval over which the maximum in ``t`` is taken (default ``t_end / 40``).
-    rtol, atol : float
-        Integrator tolerances, ``0 < tol < 1``.
-    method : str
-        Integrator name (default SciPy's ``"DOP853"``, the reference).
-    quad_points : int
-        Gauss-Legendre points per cell of the step-function ``L2`` distance,
-        ``1 .. MAX_QUAD_POINTS`` (paper's graphon only).
-    max_modes : int
-        Largest CL resolution of the doubling, ``>= 8`` (paper's graphon only).
-    critical : bool
-        Also compute the finite-``n`` critical ``b1`` per size (:func:`finite_n_critical_gain`).
-    max_dense_n : int
-        Largest non-circulant network whose critical gain is computed (dense Jacobian),
-        ``>= 1``.
-
-    Raises
-    ------
-    ParameterError
-        If a value is malformed or out of range (one line naming the field).
 
     Examples
     --------
-    >>> o = ConvergenceOptions(ns=[256, 64, 128], t_end=5)
-    >>> o.ns, o.settings().save_every, o.settings().method
-    ((64, 128, 256), 0.125, 'DOP853')
-    >>> ConvergenceOptions(ns=[64])
-    Traceback (most recent call last):
-    ...
-    twistkit.errors.ParameterError: n = [64] is out of range; allowed: at least two distinct sizes
+    >>> StudyNetworks(ns=[256, 64, 128], seeds=2).ns
+    (64, 128, 256)
     """
 
     ns: Sequence[int] | None = None
-    t_end: float = 20.0
     seeds: int = 1
     graph_seed: int = 0
     sparsity: float | None = None
-    modes: int | None = None
-    save_every: float | None = None
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    method: str = "DOP853"
-    quad_points: int = 4
-    max_modes: int = 4096
-    critical: bool = True
-    max_dense_n: int = 1024
-    _settings: RunSettings = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.ns is not None:
@@ -287,20 +244,38 @@ class ConvergenceOptions:
         object.__setattr__(self, "graph_seed", _int("graph_seed", self.graph_seed, 0))
         if self.sparsity is not None:
             object.__setattr__(self, "sparsity", check_sparsity(self.sparsity))
-        if self.modes is not None:
-            object.__setattr__(self, "modes", _int("modes", self.modes, 8))
-        qp = _int("quad_points", self.quad_points, 1)
-        if qp > MAX_QUAD_POINTS:  # leggauss(k) solves a k x k eigenproblem: 1e9 ran away
-            raise ParameterError("quad_points", qp, f"1 <= quad_points <= {MAX_QUAD_POINTS}",
-                                 "too large: more points do not change the double-precision "
-                                 "integral")
-        object.__setattr__(self, "quad_points", qp)
-        object.__setattr__(self, "max_modes", _int("max_modes", self.max_modes, 8))
-        object.__setattr__(self, "max_dense_n", _int("max_dense_n", self.max_dense_n, 1))
-        if not isinstance(self.critical, bool | np.bool_):
-            raise ParameterError("critical", self.critical, "True or False", "not a boolean")
-        object.__setattr__(self, "critical", bool(self.critical))
-        # the integrator part: RunSettings' own checks (t_end, save_every, rtol, atol, method)
+
+
+@dataclass(frozen=True)
+class StudyRuns:
+    """The integration of every run of a convergence study (network and CL alike).
+
+    Parameters
+    ----------
+    t_end : float
+        ``T`` of the maximum over ``[0, T]``, ``> 0``.
+    save_every : float, optional
+        Output interval over which the maximum in ``t`` is taken (default ``t_end / 40``).
+    rtol, atol : float
+        Integrator tolerances, ``0 < tol < 1``.
+    method : str
+        Integrator name (default SciPy's ``"DOP853"``, the reference).
+
+    Examples
+    --------
+    >>> StudyRuns(t_end=2).settings().t_eval()[:3].tolist()
+    [0.0, 0.05, 0.1]
+    """
+
+    t_end: float = 20.0
+    save_every: float | None = None
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    method: str = "DOP853"
+    _settings: RunSettings = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # RunSettings' own checks (t_end, save_every, rtol, atol, method)
         t_end: Any = self.t_end
         if isinstance(t_end, numbers.Real) and not isinstance(t_end, bool):
             t_end = float(t_end)
@@ -319,17 +294,147 @@ class ConvergenceOptions:
         object.__setattr__(self, "_settings", settings)
 
     def settings(self) -> RunSettings:
-        """The integrator settings of every run (``save_every`` resolved to ``t_end / 40``).
+        """The integrator settings of every run (``save_every`` resolved to ``t_end / 40``)."""
+        return self._settings
+
+
+@dataclass(frozen=True)
+class ContinuumResolution:
+    """The continuum limit's resolution and the quadrature of the ``L2`` distance.
+
+    Parameters
+    ----------
+    modes : int, optional
+        Paper's graphon: initial CL resolution ``M`` (default 256, ``>= 8``), doubled until
+        the CL's own error is small (up to ``max_modes``).  Graphon: the number of Nystrom
+        nodes (default: the smallest multiple of ``lcm(ns)`` that is ``>= max(512, 4 max(ns))``;
+        it must be an even multiple of ``lcm(ns)``, at most 16384).
+    max_modes : int
+        Largest CL resolution of the doubling, ``>= 8`` (paper's graphon only).
+    quad_points : int
+        Gauss-Legendre points per cell of the step-function ``L2`` distance,
+        ``1 .. MAX_QUAD_POINTS`` (paper's graphon only).
+
+    Examples
+    --------
+    >>> ContinuumResolution(modes=64.0).modes
+    64
+    """
+
+    modes: int | None = None
+    max_modes: int = 4096
+    quad_points: int = 4
+
+    def __post_init__(self) -> None:
+        if self.modes is not None:
+            object.__setattr__(self, "modes", _int("modes", self.modes, 8))
+        object.__setattr__(self, "max_modes", _int("max_modes", self.max_modes, 8))
+        qp = _int("quad_points", self.quad_points, 1)
+        if qp > MAX_QUAD_POINTS:  # leggauss(k) solves a k x k eigenproblem
+            raise ParameterError("quad_points", qp, f"1 <= quad_points <= {MAX_QUAD_POINTS}",
+                                 "too large: more points do not change the double-precision "
+                                 "integral")
+        object.__setattr__(self, "quad_points", qp)
+
+
+@dataclass(frozen=True)
+class CriticalGain:
+    """Whether and up to which size a study computes the finite-``n`` critical ``b1``.
+
+    Parameters
+    ----------
+    critical : bool
+        Also compute the finite-``n`` critical ``b1`` per size (:func:`finite_n_critical_gain`).
+    max_dense_n : int
+        Largest non-circulant network whose critical gain is computed (dense Jacobian),
+        ``>= 1``.
+
+    Examples
+    --------
+    >>> CriticalGain(critical=False).max_dense_n
+    1024
+    """
+
+    critical: bool = True
+    max_dense_n: int = 1024
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "max_dense_n", _int("max_dense_n", self.max_dense_n, 1))
+        if not isinstance(self.critical, bool | np.bool_):
+            raise ParameterError("critical", self.critical, "True or False", "not a boolean")
+        object.__setattr__(self, "critical", bool(self.critical))
+
+
+#: The groups of :class:`ConvergenceOptions`: field name -> class.
+OPTION_GROUPS: dict[str, Any] = {
+    "networks": StudyNetworks, "runs": StudyRuns, "resolution": ContinuumResolution,
+    "critical_gain": CriticalGain,
+}
+
+
+@dataclass(frozen=True)
+class ConvergenceOptions:
+    """Numerics of a convergence study, in four groups, each validated on construction.
+
+    One class for both studies; :func:`~twistkit.experiments.convergence.convergence_study`
+    (paper's graphon, Fourier CL) uses every field,
+    :func:`~twistkit.experiments.graphon_convergence.graphon_convergence_study` (Nystrom CL)
+    ignores ``quad_points`` and ``max_modes`` and reads ``modes`` differently
+    (:class:`ContinuumResolution`).
+
+    Parameters
+    ----------
+    networks : StudyNetworks
+        Sizes and random graphs.
+    runs : StudyRuns
+        ``T``, output interval and integrator.
+    resolution : ContinuumResolution
+        The CL's resolution and the quadrature of the distance.
+    critical_gain : CriticalGain
+        The finite-``n`` critical gains.
+
+    Raises
+    ------
+    ParameterError
+        If a group is not of its class (a value out of range is refused by its group, in one
+        line naming the field).
+
+    Examples
+    --------
+    >>> o = ConvergenceOptions(StudyNetworks(ns=[256, 64, 128]), StudyRuns(t_end=5))
+    >>> o.networks.ns, o.settings().save_every, o.settings().method
+    ((64, 128, 256), 0.125, 'DOP853')
+    >>> o.replace(t_end=2, modes=64).runs.t_end
+    2.0
+    >>> StudyNetworks(ns=[64])
+    Traceback (most recent call last):
+    ...
+    twistkit.errors.ParameterError: n = [64] is out of range; allowed: at least two distinct sizes
+    """
+
+    networks: StudyNetworks = field(default_factory=StudyNetworks)
+    runs: StudyRuns = field(default_factory=StudyRuns)
+    resolution: ContinuumResolution = field(default_factory=ContinuumResolution)
+    critical_gain: CriticalGain = field(default_factory=CriticalGain)
+
+    def __post_init__(self) -> None:
+        for name, cls in OPTION_GROUPS.items():
+            if not isinstance(getattr(self, name), cls):
+                raise ParameterError(name, getattr(self, name), f"a {cls.__name__}",
+                                     f"not a {cls.__name__}")
+
+    def settings(self) -> RunSettings:
+        """The integrator settings of every run (:meth:`StudyRuns.settings`).
 
         Examples
         --------
-        >>> ConvergenceOptions(t_end=2).settings().t_eval()[:3].tolist()
+        >>> ConvergenceOptions(runs=StudyRuns(t_end=2)).settings().t_eval()[:3].tolist()
         [0.0, 0.05, 0.1]
         """
-        return self._settings
+        return self.runs.settings()
 
     def sizes(self, default: Sequence[int], params: Params) -> list[int]:
-        """``ns`` (or ``default``) checked against the twist: ``n > 2 q``.
+        """``networks.ns`` (or ``default``) checked against the twist: ``n > 2 q``.
 
         Examples
         --------
@@ -337,17 +442,39 @@ class ConvergenceOptions:
         >>> ConvergenceOptions().sizes((8, 16), tk.Params(q=1))
         [8, 16]
         """
-        return check_ns(self.ns if self.ns is not None else tuple(default), params.q)
+        ns = self.networks.ns
+        return check_ns(ns if ns is not None else tuple(default), params.q)
 
     def replace(self, **changes: Any) -> ConvergenceOptions:
-        """A copy with some fields changed (validated again)."""
-        return replace(self, **changes)
+        """A copy with some groups, or some fields of the groups, changed (validated again
+        by their groups): ``o.replace(t_end=2)`` is
+        ``o.replace(runs=dataclasses.replace(o.runs, t_end=2))``."""
+        groups = {k: changes.pop(k) for k in list(changes) if k in OPTION_GROUPS}
+        for name in OPTION_GROUPS:
+            group: Any = groups.get(name, getattr(self, name))
+            if not isinstance(group, OPTION_GROUPS[name]):
+                continue  # refused by __post_init__
+            mine = {k: changes.pop(k) for k in list(changes) if k in _init_fields(group)}
+            if mine:
+                groups[name] = replace(group, **mine)
+        if changes:
+            key = next(iter(changes))
+            raise ParameterError(key, changes[key], "a field of " + ", ".join(
+                cls.__name__ for cls in OPTION_GROUPS.values()), "unknown")
+        return replace(self, **groups)
 
     def to_dict(self) -> dict[str, Any]:
-        """The fields as a JSON-serialisable dict."""
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
-        d["ns"] = None if self.ns is None else list(self.ns)
+        """The fields of every group as one JSON-serialisable dict."""
+        d: dict[str, Any] = {}
+        for name in OPTION_GROUPS:
+            group = getattr(self, name)
+            d.update({k: getattr(group, k) for k in _init_fields(group)})
+        d["ns"] = None if self.networks.ns is None else list(self.networks.ns)
         return d
+
+
+def _init_fields(obj: Any) -> list[str]:
+    return [f.name for f in fields(obj) if f.init]
 
 
 def check_options(options: Any) -> ConvergenceOptions:
@@ -355,7 +482,7 @@ def check_options(options: Any) -> ConvergenceOptions:
 
     Examples
     --------
-    >>> check_options(None).t_end
+    >>> check_options(None).runs.t_end
     20.0
     """
     if options is None:
@@ -375,7 +502,7 @@ def finite_n_critical_gain(
     eigenvalue with positive real part (the neutral mode ``1`` excluded):
     :func:`twistkit.theory.spectrum.graph_critical_b1` (FFT of the circulant eigenvalues of
     eq. (eqn:ls) on circulant graphs, deflated dense Jacobian otherwise, up to
-    ``options.max_dense_n`` nodes).  ``(None, None)`` when ``options.critical`` is off or the
+    ``max_dense_n`` nodes).  ``(None, None)`` when ``critical`` is off or the
     network is too large for the dense route.  Both studies call it on the first graph of
     each size.
 
@@ -386,7 +513,7 @@ def finite_n_critical_gain(
     params : Params
         ``q`` and ``sigma`` are used.
     options : ConvergenceOptions
-        ``critical`` and ``max_dense_n``.
+        Its ``critical_gain``: ``critical`` and ``max_dense_n``.
 
     Returns
     -------
@@ -402,9 +529,11 @@ def finite_n_critical_gain(
     >>> b, mode = finite_n_critical_gain(make_graph("ring", 48, 0.4), p, ConvergenceOptions())
     >>> (b, mode) == finite_n_critical_b1(48, 1, 0.4, 0.5)
     True
-    >>> finite_n_critical_gain(make_graph("ring", 48, 0.4), p, ConvergenceOptions(critical=False))
+    >>> off = ConvergenceOptions(critical_gain=CriticalGain(critical=False))
+    >>> finite_n_critical_gain(make_graph("ring", 48, 0.4), p, off)
     (None, None)
     """
-    if not options.critical:
+    gain = options.critical_gain
+    if not gain.critical:
         return None, None
-    return graph_critical_b1(coupling, params.q, params.sigma, max_dense_n=options.max_dense_n)
+    return graph_critical_b1(coupling, params.q, params.sigma, max_dense_n=gain.max_dense_n)

@@ -16,9 +16,10 @@ Dask worker that owns ``k`` cores), or :func:`run_member` per point.  Both retur
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -36,12 +37,72 @@ from twistkit.solve.integrate import integrate
 
 __all__ = [
     "EnsembleResult", "simulate_ensemble", "run_member", "steady_ensemble", "COMPILED_METHODS",
+    "VARY_FIELDS", "MAX_SEEDS", "product_members",
 ]
 
 #: Methods an ensemble member runs compiled; ``DOP853`` maps to its compiled twin.
 COMPILED_METHODS = ("DOP853", "dop853-numba")
 
 Keep = Literal["summary", "final", "trajectory"]
+
+#: Model parameters an ensemble may vary (fields of :class:`~twistkit.params.Params`).
+VARY_FIELDS = ("n", "q", "kappa", "sigma", "omega", "b1", "b3")
+#: Most seeds of one ensemble call (the members are held in memory together).
+MAX_SEEDS = 1_000_000
+
+
+def product_members(base: Params, vary: Mapping[str, Sequence[float]],
+                    seeds: Sequence[int]) -> tuple[list[Params], list[int]]:
+    """The members of the cartesian product of the varied parameters and the seeds.
+
+    Parameters
+    ----------
+    base : Params
+        The parameters not varied.
+    vary : mapping
+        Fields of :data:`VARY_FIELDS` and their values (integral values for ``n`` and
+        ``q``); the product runs over them in the order given, the seeds innermost.
+    seeds : sequence of int
+        At least one and at most :data:`MAX_SEEDS` seeds ``>= 0`` (a ``range`` is counted
+        before it is expanded).
+
+    Returns
+    -------
+    (list of Params, list of int)
+        The members' parameters and seeds, for :func:`simulate_ensemble`.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> params, seeds = product_members(tk.Params(n=50), {"b1": [0.1, 0.2]}, range(2))
+    >>> [p.b1 for p in params], seeds
+    ([0.1, 0.1, 0.2, 0.2], [0, 1, 0, 1])
+    """
+    if len(seeds) > MAX_SEEDS:
+        raise ParameterError("seeds", seeds, f"at most {MAX_SEEDS} seeds", "too many")
+    seed_list = [int(s) for s in seeds]
+    if not seed_list or min(seed_list) < 0:
+        raise ParameterError("seeds", seeds, "at least one integer seed >= 0")
+    values: dict[str, list[Any]] = {}
+    for name, vals in vary.items():
+        if name not in VARY_FIELDS:
+            raise ParameterError("vary", name, "one of " + ", ".join(VARY_FIELDS), "unknown")
+        vals = list(vals)
+        if name in ("n", "q"):
+            for v in vals:
+                if v != int(v):
+                    raise ParameterError(name, v, f"integer values of {name}", "not an integer")
+            vals = [int(v) for v in vals]
+        values[name] = vals
+    points: list[Params] = []
+    member_seeds: list[int] = []
+    names = list(values)
+    for combo in itertools.product(*(values[k] for k in names)):
+        p = base.replace(**dict(zip(names, combo, strict=True))) if names else base
+        for s in seed_list:
+            points.append(p)
+            member_seeds.append(s)
+    return points, member_seeds
 
 
 @dataclass

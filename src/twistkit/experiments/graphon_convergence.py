@@ -25,7 +25,12 @@ from twistkit.experiments.convergence_options import (
     finite_n_critical_gain,
 )
 from twistkit.experiments.simulate import SimulationError, simulate
-from twistkit.graphs.graphons import GRAPHON_NETWORKS, graphon_network, parse_graphon
+from twistkit.graphs.graphons import (
+    GRAPHON_NETWORKS,
+    check_sparsity,
+    graphon_network,
+    parse_graphon,
+)
 from twistkit.models.graphon import GraphonContinuumProblem
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
@@ -39,7 +44,7 @@ def _cell_index(m: int, n: int) -> np.ndarray:
     return np.floor((np.arange(m) + 0.5) / m * n).astype(np.int64)
 
 
-#: Default sizes of :func:`graphon_convergence_study` (``options.ns`` unset).
+#: Default sizes of :func:`graphon_convergence_study` (``options.networks.ns`` unset).
 GRAPHON_NS = (64, 128, 256, 512)
 
 
@@ -84,12 +89,15 @@ def graphon_convergence_study(
         ``u_k`` to the CL's cell means (the dynamical error) and ``error_projection`` the
         distance of those cell means to the CL (the ``O(1/n)`` floor of any step function).
         ``critical_b1_cl`` is the critical gain of the Nystrom operator on ``min(M, 512)``
-        nodes (deflated dense Jacobian; ``nan`` without ``options.critical``).
+        nodes (deflated dense Jacobian; ``nan`` without ``critical``).
 
     Examples
     --------
     >>> import twistkit as tk
-    >>> opts = tk.ConvergenceOptions(ns=(8, 16), t_end=1.0, modes=64)
+    >>> from twistkit.experiments.convergence_options import (
+    ...     ContinuumResolution, StudyNetworks, StudyRuns)
+    >>> opts = tk.ConvergenceOptions(StudyNetworks(ns=(8, 16)), StudyRuns(t_end=1.0),
+    ...                              ContinuumResolution(modes=64))
     >>> res = graphon_convergence_study(tk.Params(q=1, sigma=0.3, b1=0.2, b3=0.1),
     ...                                 "1 - max(x, y)", opts)
     >>> res.graph, res.n, res.modes, res.error[1] < res.error[0]
@@ -103,9 +111,15 @@ def graphon_convergence_study(
     if network not in GRAPHON_NETWORKS:
         raise ParameterError("graph", network, "weighted, w-random or sparse-random with a "
                              "graphon", "unknown")
+    if network == "sparse-random":
+        check_sparsity(options.networks.sparsity)
+    elif options.networks.sparsity is not None:
+        raise ParameterError("sparsity", options.networks.sparsity,
+                             "only with the sparse-random network", "not applicable")
     ns = options.sizes(GRAPHON_NS, params)
-    seeds = options.seeds if network != "weighted" else 1
-    graph_seed, sparsity, modes = options.graph_seed, options.sparsity, options.modes
+    seeds = options.networks.seeds if network != "weighted" else 1
+    graph_seed, sparsity = options.networks.graph_seed, options.networks.sparsity
+    modes = options.resolution.modes
     lcm = math.lcm(*ns)
     if modes is None:
         need = max(512, 4 * max(ns))
@@ -159,11 +173,11 @@ def graphon_convergence_study(
     err_nodal = nod.mean(axis=1)
     rate, pref = fit_rate(ns, err)
     rate_nodal, _ = fit_rate(ns, err_nodal)
-    if options.critical:
+    if options.critical_gain.critical:
         mc = min(m, 512)
         small = GraphonContinuumProblem(params.replace(n=mc), g, mc)
         b1_cl, _ = graph_critical_b1(small.coupling, params.q, params.sigma,
-                                     max_dense_n=max(options.max_dense_n, mc))
+                                     max_dense_n=max(options.critical_gain.max_dense_n, mc))
     else:
         b1_cl = math.nan
     std = (lambda a: a.std(axis=1, ddof=1).tolist()) if seeds > 1 else (

@@ -389,7 +389,7 @@ def run_to_steady_state(
     ph = np.concatenate(psis) if psis else np.zeros(0)
     om = np.concatenate(oms) if oms else np.zeros(0)
     msd = np.concatenate(msds) if msds else np.zeros(0)
-    # the rms_deviation from the per-time (1/n) sum_k v_k^2 (a one-column state
+    # rms_deviation from the per-time (1/n) sum_k v_k^2 (a one-column state
     # whose square is that mean)
     rms = rms_deviation(th, np.sqrt(msd)[:, None]) if len(th) else float("nan")
     nan = float("nan")

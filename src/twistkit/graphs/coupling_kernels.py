@@ -1,4 +1,4 @@
-"""Translation-invariant coupling kernels ``W(x)`` beyond the paper's box (issue 17).
+"""Translation-invariant coupling kernels ``W(x)`` beyond the paper's box.
 
 A kernel is a function ``W(x) >= 0`` of the circular distance ``x in [0, 1/2]``; the graphon
 is ``W(x, y) = W(dist(x, y))`` and the continuum limit eq. (eqn:csys) becomes

@@ -140,7 +140,7 @@ def make_graph(
     if kind in ("w-random", "sparse-random", "adjacency"):
         if kind == "adjacency":
             if adjacency is None:
-                raise ParameterError("adjacency", None, "a file or matrix with --graph adjacency",
+                raise ParameterError("adjacency", None, "a file or matrix for an adjacency graph",
                                      "missing")
             return _adjacency.adjacency_coupling(adjacency, n)
         return _graphons.random_graph(

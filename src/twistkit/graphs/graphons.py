@@ -317,7 +317,7 @@ def check_sparsity(sparsity: Any) -> float:
     """Validate ``gamma`` of ``alpha_n = n^(-gamma)``: ``0 < gamma < 1/2``."""
     allowed = "0 < sparsity < 1/2 (alpha_n = n^-sparsity)"
     if sparsity is None:
-        raise ParameterError("sparsity", None, allowed + " with --graph sparse-random", "missing")
+        raise ParameterError("sparsity", None, allowed + " for sparse-random graphs", "missing")
     try:
         g = float(sparsity)
     except (TypeError, ValueError):

@@ -209,7 +209,7 @@ FIG_5A1P_AS_PRINTED = _pairs(0.4, 0.0, [(1, 0.16, 0.12, 1.0), (2, 0.275, 0.255, 
                                          (3, 0.17, 0.15, 0.5), (4, 0.245, 0.225, 0.5)])
 
 
-#: Caption suffix of the bifurcation diagrams (the continued branches, issue 11).
+#: Caption suffix of the bifurcation diagrams (the continued branches).
 CONT = " Blue: continued branches (CL; stable solid, unstable dashed)."
 
 

@@ -30,6 +30,7 @@ from dataclasses import asdict, is_dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution, dask_client, default_workers
 from twistkit.io import atomic_path, provenance, to_json, write_netcdf, write_text_atomic
 from twistkit.progress import Progress
@@ -278,6 +279,10 @@ def render_into(dest: tuple[str, str, str, str], attrs: dict, fn, *args):
     return ds
 
 
+#: Most worker processes of the reproduction's embedded cluster.
+MAX_REPRODUCE_WORKERS = 64
+
+
 def reproduce(
     out: str | os.PathLike = "reproduce-out",
     *,
@@ -300,7 +305,8 @@ def reproduce(
     scheduler : str, optional
         Address of a Dask scheduler; default an embedded ``LocalCluster``.
     workers : int, optional
-        Worker processes of the embedded cluster (default: CPU count, at most 8).
+        Worker processes of the embedded cluster, ``1 <= workers <= 64`` (default: CPU
+        count, at most 8).
     processes : bool
         Embedded cluster with worker processes (default) or threads.
     progress : bool, optional
@@ -313,6 +319,13 @@ def reproduce(
         counts and ``timings``.
     """
     t_start = time.perf_counter()
+    if isinstance(mode, str) and mode not in MODES:
+        raise ParameterError("mode", mode, "one of " + ", ".join(MODES), "unknown")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= MAX_REPRODUCE_WORKERS):
+        raise ParameterError("workers", workers, f"1 <= workers <= {MAX_REPRODUCE_WORKERS}")
+    if scheduler is not None and not str(scheduler).strip():
+        raise ParameterError("scheduler", scheduler, "tcp://HOST:PORT", "an empty address")
     mode = MODES[mode] if isinstance(mode, str) else mode
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,5 +1,5 @@
 """Linear and weakly nonlinear theory of the q-twisted state for any translation-invariant
-coupling kernel ``W`` (issue 17), through its Fourier coefficients ``W_hat(m)``.
+coupling kernel ``W``, through its Fourier coefficients ``W_hat(m)``.
 
 CL spectrum
 -----------

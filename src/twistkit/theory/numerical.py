@@ -1,6 +1,6 @@
 """Normal-form coefficients computed numerically from a Fourier-Galerkin truncation of the CL.
 
-This is the independent route of issue 3: nothing here uses the closed forms of section 4
+This is an independent route: nothing here uses the closed forms of section 4
 (``a_1``, ``a_2``, ``beta_1``, ...).  It starts from the CL vector field itself,
 eq. (eqn:csys1) in the frame rotating with ``Omega``::
 

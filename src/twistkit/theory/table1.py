@@ -16,6 +16,7 @@ import io
 import math
 from typing import Any
 
+from twistkit.errors import ParameterError
 from twistkit.theory.normal_form import coefficients
 from twistkit.theory.spectrum import chi1, chi2
 
@@ -96,7 +97,8 @@ def table1(precision: int = 5) -> list[dict[str, Any]]:
     Parameters
     ----------
     precision : int
-        Decimals of ``ours_text`` (the rounded value shown by the text/CSV formats).
+        Decimals of ``ours_text`` (the rounded value shown by the text/CSV formats),
+        ``0 <= precision <= 15``.
 
     Returns
     -------
@@ -105,7 +107,21 @@ def table1(precision: int = 5) -> list[dict[str, Any]]:
         published, published_text, ours, ours_text, abs_diff, tolerance, flagged, note``.
         ``tolerance`` is half a unit of the last printed digit; ``flagged`` is
         ``abs_diff > tolerance``.
+
+    Raises
+    ------
+    ParameterError
+        If ``precision`` is not an integer in ``0..15``.
+
+    Examples
+    --------
+    >>> rows = table1(precision=3)
+    >>> len(rows), rows[0]["quantity"]
+    (72, 'b1q/cos(sigma)')
     """
+    if (isinstance(precision, bool) or not isinstance(precision, int)
+            or not 0 <= precision <= 15):
+        raise ParameterError("precision", precision, "an integer 0..15")
     rows: list[dict[str, Any]] = []
     for quantity in QUANTITIES:
         for (kappa, qlabel), text in PUBLISHED_TABLE1[quantity].items():

@@ -1,0 +1,170 @@
+"""The theory of one parameter set, as ``twistkit theory`` reports it.
+
+:class:`TheoryPoint` holds the parameter set (validated once); :func:`theory_report` gathers
+the linear and weakly nonlinear theory (:func:`~twistkit.theory.predictions.analyse`, or
+:func:`~twistkit.theory.kernel_theory.analyse_kernel` for a coupling kernel) and the
+robustness predictions (:func:`~twistkit.theory.robustness.robustness_predictions`) for the
+perturbation options given.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from twistkit.errors import ParameterError
+
+__all__ = ["THEORY_GRAPHS", "TheoryPoint", "theory_report"]
+
+#: Graphs of the finite-n theory.
+THEORY_GRAPHS = ("ring", "complete")
+
+
+@dataclass(frozen=True)
+class TheoryPoint:
+    """A parameter set of the theory: the q-twisted state at ``(kappa, sigma, b3)``, and
+    optionally a gain ``b1`` and an ``n``-node graph.
+
+    Parameters
+    ----------
+    q : int
+        Twist of the target (validated by :func:`~twistkit.theory.predictions.analyse`).
+    kappa, sigma, b3 : float
+        Neighbourhood size, phase lag and cubic gain.
+    b1 : float, optional
+        A gain at which to evaluate stability, the predicted amplitude and the noise and
+        delay predictions.
+    n : int, optional
+        Nodes of the finite graph (finite-n critical gain; frequency offsets and partial
+        control need it); without it the robustness predictions are those of the CL.
+    graph : {"ring", "complete"}
+        The finite graph; the complete graph has ``kappa = 1/2``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown graph, or the complete graph with ``kappa != 1/2``.
+
+    Examples
+    --------
+    >>> TheoryPoint(q=2, kappa=0.4, b1=0.3).graph
+    'ring'
+    >>> TheoryPoint(q=1, kappa=0.4, graph="complete")  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: kappa = 0.4 is out of range; allowed: kappa = 1/2 on the complete graph
+    """
+
+    q: int
+    kappa: float = 0.4
+    sigma: float = 0.0
+    b3: float = 0.0
+    b1: float | None = None
+    n: int | None = None
+    graph: str = "ring"
+
+    def __post_init__(self) -> None:
+        if self.graph not in THEORY_GRAPHS:
+            raise ParameterError("graph", self.graph, " or ".join(THEORY_GRAPHS), "unknown")
+        if self.graph == "complete" and self.kappa != 0.5:
+            raise ParameterError("kappa", self.kappa, "kappa = 1/2 on the complete graph")
+
+
+def theory_report(point: TheoryPoint, *, kernel: Any = None,
+                  perturbations: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The theory of ``point``: one flat dict (the ``--json`` output of ``twistkit theory``).
+
+    Parameters
+    ----------
+    point : TheoryPoint
+        The parameter set.
+    kernel : CouplingKernel, optional
+        A translation-invariant coupling kernel instead of the box of ``kappa``
+        (:func:`~twistkit.theory.kernel_theory.analyse_kernel`); not with ``perturbations``.
+    perturbations : mapping, optional
+        The perturbation options given (fields of
+        :class:`~twistkit.models.perturbations.Perturbations` and their values); each one
+        given adds its predictions: ``delay`` and ``noise`` need ``point.b1``, frequency
+        offsets (``omega_spread``, ``omegas``) and partial control (``controlled``) need
+        ``point.n``.  With ``controlled``, ``critical_b1`` is that of partial control (the
+        full-control value is kept as ``critical_b1_full_control``) unless every node is
+        controlled, and ``n_controlled`` counts the controlled nodes.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> d = theory_report(TheoryPoint(q=1, kappa=0.35, b1=0.2), perturbations={"delay": 0.5})
+    >>> d["critical_delay"] > 0, "msd_predicted" in d
+    (True, False)
+    """
+    from twistkit.theory.predictions import analyse
+
+    given = dict(perturbations or {})
+    pert = _perturbations(point, kernel, given) if given else None
+    if kernel is not None:
+        from twistkit.theory.kernel_theory import analyse_kernel
+
+        out = analyse_kernel(point.q, kernel, point.sigma, point.b3, b1=point.b1, n=point.n)
+    else:
+        out = analyse(point.q, point.kappa, point.sigma, point.b3, b1=point.b1, n=point.n,
+                      graph=point.graph)
+    if pert is not None:
+        out.update(_robustness(point, pert, given, out))
+    return out
+
+
+def _perturbations(point: TheoryPoint, kernel: Any, given: dict[str, Any]) -> Any:
+    """The given perturbation options, validated, and what their predictions need."""
+    from twistkit.models.perturbations import Perturbations
+
+    pert = Perturbations(**given)
+    if kernel is not None:
+        raise ParameterError("kernel", kernel.text, "the box kernel with the robustness "
+                             "options", "not supported")
+    if (_heterogeneous(given) or "controlled" in given) and point.n is None:
+        raise ParameterError("n", None, "an integer n >= 3 (the ring's size) for frequency "
+                             "offsets and partial control", "missing")
+    if ("noise" in given or "delay" in given) and point.b1 is None:
+        raise ParameterError("b1", None, "a gain b1 > 0 for the noise and delay predictions",
+                             "missing")
+    return pert
+
+
+def _heterogeneous(given: dict[str, Any]) -> bool:
+    return "omega_spread" in given or "omegas" in given
+
+
+def _robustness(point: TheoryPoint, pert: Any, given: dict[str, Any],
+                out: dict[str, Any]) -> dict[str, Any]:
+    """The keys of :func:`~twistkit.theory.robustness.robustness_predictions` for the options
+    given: the finite-n graph with ``point.n``, else the CL (noise and delay only)."""
+    import numpy as np
+
+    from twistkit.params import Params
+    from twistkit.theory.robustness import robustness_predictions
+
+    n = point.n
+    params = Params(n=n if n is not None else max(3, 2 * point.q + 1), q=point.q,
+                    kappa=point.kappa, sigma=point.sigma,
+                    b1=0.0 if point.b1 is None else point.b1, b3=point.b3)
+    hetero = _heterogeneous(given)
+    mask = pert.mask(params.n) if "controlled" in given else None
+    pred = robustness_predictions(
+        params, point.graph,
+        noise=pert.noise if "noise" in given else None,
+        delay=pert.delay if "delay" in given else None,
+        delta_omega=(None if not hetero else
+                     (pert.offsets(params.n) if pert.heterogeneous else np.zeros(params.n))),
+        controlled=mask,
+        model="km" if n is not None else "cl",
+    )
+    if mask is not None:
+        if bool(mask.all()):
+            pred.pop("critical_b1")  # every node controlled: critical_b1 keeps its meaning
+        elif "critical_b1" in out:
+            pred["critical_b1_full_control"] = out["critical_b1"]
+        pred["n_controlled"] = int(mask.sum())
+    return pred
