@@ -12,10 +12,11 @@ from scipy.special import gamma
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr
 from twistkit.graphs import CirculantCoupling, DenseCoupling, RingCoupling
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel, read_kernel_file
 from twistkit.models.continuum import ContinuumProblem, box_kernel_multipliers
-from twistkit.params import ParameterError, parse_expr
 from twistkit.theory.spectrum import box_multiplier
 
 
@@ -190,12 +191,14 @@ def test_convergence_study_with_a_kernel():
     from twistkit.theory.kernel_theory import kernel_critical_b1
 
     p = tk.Params(n=64, q=1, sigma=0.3, b1=0.2, b3=0.1)
-    res = convergence_study(p, "ring", tk.ConvergenceOptions(ns=(16, 32, 64), t_end=2.0, modes=64),
-                            kernel="exp:0.2")
+    opts = tk.ConvergenceOptions(tk.StudyNetworks(ns=(16, 32, 64)), tk.StudyRuns(t_end=2.0),
+                                 tk.ContinuumResolution(modes=64))
+    res = convergence_study(p, "ring", opts, kernel="exp:0.2")
     # nodal distance: the Riemann sum of a kernel with a kink at 0 is O(n^-2)
     assert res.rate_nodal == pytest.approx(2.0, abs=0.15)
     assert res.rate == pytest.approx(1.0, abs=0.1)  # the step-function floor
     assert (res.critical_b1_cl, res.critical_mode_cl) == kernel_critical_b1(1, "exp:0.2", 0.3)
     assert res.graph_info["kernel"]["kernel"] == "exp:0.2"
     with pytest.raises(ParameterError):
-        convergence_study(p, "w-random", tk.ConvergenceOptions(ns=(16, 32)), kernel="exp:0.2")
+        convergence_study(p, "w-random", tk.ConvergenceOptions(tk.StudyNetworks(ns=(16, 32))),
+                          kernel="exp:0.2")

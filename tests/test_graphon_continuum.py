@@ -9,10 +9,10 @@ import pytest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments.graphon_convergence import graphon_convergence_study
 from twistkit.graphs.graphons import graphon_network, parse_graphon
 from twistkit.models.graphon import GraphonContinuumProblem
-from twistkit.params import ParameterError
 
 
 @pytest.mark.parametrize("text, why", [("x - y", "negative"), ("0*x*y", "identically zero"),
@@ -59,7 +59,8 @@ def test_networks_from_a_graphon():
 
 def test_convergence_on_a_non_translation_invariant_graphon_reports_a_rate():
     p = tk.Params(n=64, q=1, sigma=0.3, b1=0.2, b3=0.1)
-    opts = tk.ConvergenceOptions(ns=(8, 16, 32), t_end=2.0, modes=128)
+    opts = tk.ConvergenceOptions(tk.StudyNetworks(ns=(8, 16, 32)), tk.StudyRuns(t_end=2.0),
+                                 tk.ContinuumResolution(modes=128))
     res = graphon_convergence_study(p, "1 - max(x, y)", opts)
     assert res.rate == pytest.approx(1.0, abs=0.1)
     assert res.cl_self_error < 1e-2 * min(res.error)

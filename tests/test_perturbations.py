@@ -1,4 +1,4 @@
-"""Robustness options reachable from the model, the experiments and the CLI (issue 12, phase 2).
+"""Robustness options reachable from the model, the experiments and the CLI.
 
 Simulations through :func:`twistkit.simulate` with each option against the linear theory of
 :mod:`twistkit.theory.robustness` (small ``n``; the ``n = 1000`` acceptance runs are in
@@ -16,13 +16,13 @@ import pytest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.perturbed import integrate_perturbed, noise_seed
 from twistkit.experiments.sweep import parse_grid
 from twistkit.experiments.sweep.plan import plan_from_config, plan_sweep
 from twistkit.models.perturbations import Perturbations, PerturbedProblem
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError
 from twistkit.theory import robustness as R
 
 

@@ -15,8 +15,8 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "Params": "twistkit.params",
     "RunSettings": "twistkit.params",
-    "ParameterError": "twistkit.params",
-    "parse_expr": "twistkit.params",
+    "ParameterError": "twistkit.errors",
+    "parse_expr": "twistkit.expressions",
     "default_omega": "twistkit.params",
     "Coupling": "twistkit.graphs",
     "RingCoupling": "twistkit.graphs",
@@ -63,6 +63,10 @@ _EXPORTS = {
     "convergence_study": "twistkit.experiments.convergence",
     "ConvergenceResult": "twistkit.experiments.convergence",
     "ConvergenceOptions": "twistkit.experiments.convergence_options",
+    "StudyNetworks": "twistkit.experiments.convergence_options",
+    "StudyRuns": "twistkit.experiments.convergence_options",
+    "ContinuumResolution": "twistkit.experiments.convergence_options",
+    "CriticalGain": "twistkit.experiments.convergence_options",
     "InitialProfile": "twistkit.experiments.convergence_options",
 }
 

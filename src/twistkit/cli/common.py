@@ -7,7 +7,9 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
-from twistkit.params import ParameterError, Params, RunSettings, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
+from twistkit.params import Params, RunSettings
 
 if TYPE_CHECKING:  # the models load NumPy and SciPy: only when a command runs
     from twistkit.models.spec import ModelSpec
@@ -250,10 +252,8 @@ def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
 
 
 def modes_from_args(args: argparse.Namespace) -> int:
-    modes = parse_int(args.modes, "modes", "an integer modes >= 8")
-    if modes < 8:
-        raise ParameterError("modes", args.modes, "an integer modes >= 8")
-    return modes
+    """``--modes`` as an integer (its range is :class:`~twistkit.models.spec.ModelSpec`'s)."""
+    return parse_int(args.modes, "modes", "an integer modes >= 8")
 
 
 def settings_from_args(args: argparse.Namespace, **override: Any) -> RunSettings:

@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -20,7 +20,8 @@ from twistkit.cli.common import (
     params_from_args,
     print_json,
 )
-from twistkit.params import ParameterError, parse_expr, parse_int
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 
 if TYPE_CHECKING:
     from twistkit.continuation import ContinuationOptions

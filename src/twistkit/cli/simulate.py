@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from twistkit.cli import CliError, output_args
+from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -45,13 +45,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def check_out(out: str | None, suffixes: tuple[str, ...] = (".nc",)) -> Path | None:
+    """``--out`` as a path with one of ``suffixes`` (where it may be written is checked by
+    :func:`~twistkit.cli.base.check_outputs`)."""
     if out is None:
         return None
     path = Path(out)
     if path.suffix not in suffixes:
         raise CliError(f"--out: {out!r} must end with {' or '.join(suffixes)}")
-    if path.exists() and path.is_dir():
-        raise CliError(f"--out: {out!r} is a directory")
     return path
 
 
@@ -64,7 +64,7 @@ def _cold_start(args: argparse.Namespace, n: int, t_end: float,
     (no noise, no delay), small (``coldstart.small_enough``) and ``TWISTKIT_COLD_START`` is
     not ``compile``.
     """
-    from twistkit.params import default_method
+    from twistkit.registry import default_method
 
     if args.method is not None or args.backend is not None:
         return None

@@ -20,7 +20,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.solve.solution import Status
 
 __all__ = ["BranchEquations", "StopCriterion", "StepControl", "NewtonOptions", "StartPoint",

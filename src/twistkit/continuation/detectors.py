@@ -43,7 +43,7 @@ from twistkit.continuation.points import (
     crossing_multiplier,
     period_doubling_value,
 )
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 
 __all__ = ["TracedPoints", "Segment", "ScanContext", "Located", "BranchScan", "Detector",
            "FoldDetector", "BifurcationDetector", "PeriodDoublingDetector",

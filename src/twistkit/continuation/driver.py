@@ -34,9 +34,9 @@ from twistkit.continuation.points import SPEED_TOL, PointAnalysis, PointData
 from twistkit.continuation.problem import NEUTRAL_TOL, RelativeEquilibriumProblem, with_parameter
 from twistkit.continuation.switching import BranchStart, switch_branch, switch_secondary
 from twistkit.continuation.twisted import first_instability, twisted_branch, twisted_spectrum
+from twistkit.errors import ParameterError
 from twistkit.models.base import Problem
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError
 
 __all__ = ["continuation", "continuation_model", "km_orbit_defect", "FollowedBranch",
            "MAX_DENSE_N", "BACKEND"]

@@ -21,7 +21,8 @@ from twistkit.continuation.detectors import (
     Detector,
     UserPointDetector,
 )
-from twistkit.params import ParameterError, Params
+from twistkit.errors import ParameterError
+from twistkit.params import Params
 
 __all__ = ["ContinuationOptions", "EventOptions", "SwitchOptions", "StepControl",
            "NewtonOptions", "PARAMETERS", "LATTICE_CHOICES", "parameter_value"]

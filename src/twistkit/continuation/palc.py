@@ -47,7 +47,7 @@ from twistkit.continuation.newton import (
     bordered_tangent,
     periodic_fold,
 )
-from twistkit.params import ParameterError
+from twistkit.errors import ParameterError
 from twistkit.solve.solution import Status
 
 __all__ = ["PseudoArclength", "pseudo_arclength"]

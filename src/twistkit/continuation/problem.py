@@ -45,9 +45,9 @@ from twistkit.continuation.jacobian import (
     spectral_derivative_matrix,
 )
 from twistkit.continuation.points import Spectrum
+from twistkit.errors import ParameterError
 from twistkit.estimators import leading_term
 from twistkit.models.base import Problem
-from twistkit.params import ParameterError
 
 __all__ = ["RelativeEquilibriumProblem", "with_parameter", "check_parameter", "LATTICES"]
 

@@ -18,8 +18,9 @@ import scipy.optimize as sopt
 
 from twistkit.continuation.branches import Branch, Event
 from twistkit.continuation.options import ContinuationOptions
+from twistkit.errors import ParameterError
 from twistkit.models.base import Problem
-from twistkit.params import ParameterError, Params
+from twistkit.params import Params
 from twistkit.theory import spectrum as sp
 
 __all__ = ["twisted_spectrum", "twisted_branch", "critical_points", "first_instability"]
