@@ -5,7 +5,7 @@ ends (``r_max``), the BLAS threads, and four groups: the arclength step
 (:class:`~twistkit.continuation.base.StepControl`), Newton
 (:class:`~twistkit.continuation.base.NewtonOptions`), events (:class:`EventOptions`: user
 points and the event detectors) and branch switching (:class:`SwitchOptions`).  Each is a
-frozen dataclass validated in its constructor (:class:`~twistkit.params.ParameterError`
+frozen dataclass validated in its constructor (:class:`~twistkit.errors.ParameterError`
 naming the field); the range checks that need several groups are made by
 :class:`ContinuationOptions`.
 """
