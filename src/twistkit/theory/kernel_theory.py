@@ -44,6 +44,7 @@ box).  The independent route is the Galerkin normal form of
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -221,21 +222,48 @@ def kernel_coefficients(q: int, kernel, sigma: float, b3: float) -> NormalFormCo
     half-width (``nan`` for other kernels).
     """
     q, k = check_q(q), _k(kernel)
-    sigma, b3 = float(sigma), float(b3)
+    return assemble_coefficients(KernelCoefficients(q, k, float(sigma)), float(b3))
 
-    def mu_max() -> tuple[float, int]:
-        b1q = float(kernel_chi1(q, q, k)) * math.cos(sigma)
-        _, mode, upper, _ = kernel_sup_mode(q, k, sigma, exclude=q, stop_below=b1q)
+
+@dataclass(frozen=True)
+class KernelCoefficients:
+    """The section-4 ingredients of any kernel through its Fourier coefficients
+    (:class:`twistkit.theory.normal_form.CouplingCoefficients`).
+
+    Examples
+    --------
+    >>> from twistkit.graphs.coupling_kernels import parse_kernel
+    >>> src = KernelCoefficients(1, parse_kernel("box:0.5"), 0.0)
+    >>> src.kappa
+    0.5
+    """
+
+    q: int
+    kernel: CouplingKernel
+    sigma: float
+
+    @property
+    def kappa(self) -> float:
+        """The box's half-width (``nan`` for other kernels)."""
+        return float(self.kernel.value) if self.kernel.is_box else math.nan
+
+    def a1(self, j: int) -> float:
+        return kernel_a1(self.q, j, self.kernel)
+
+    def a2(self, j: int) -> float:
+        return kernel_a2(self.q, j, self.kernel)
+
+    def chi1(self, j: int) -> float:
+        return float(kernel_chi1(j, self.q, self.kernel))
+
+    def chi2(self, j: int) -> float:
+        return float(kernel_chi2(j, self.q, self.kernel))
+
+    def mu_max(self) -> tuple[float, int]:
+        b1q = float(kernel_chi1(self.q, self.q, self.kernel)) * math.cos(self.sigma)
+        _, mode, upper, _ = kernel_sup_mode(self.q, self.kernel, self.sigma, exclude=self.q,
+                                            stop_below=b1q)
         return upper - b1q, mode
-
-    return assemble_coefficients(
-        q, float(k.value) if k.is_box else math.nan, sigma, b3,
-        A1=lambda j: kernel_a1(q, j, k),
-        A2=lambda j: kernel_a2(q, j, k),
-        chi1=lambda j: float(kernel_chi1(j, q, k)),
-        chi2=lambda j: float(kernel_chi2(j, q, k)),
-        mu_max=mu_max,
-    )
 
 
 def kernel_numerical_normal_form(q: int, kernel, sigma: float, b3: float = 0.0, **kw):

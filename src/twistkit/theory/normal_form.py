@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -46,6 +46,8 @@ __all__ = [
     "NormalFormCoefficients",
     "coefficients",
     "assemble_coefficients",
+    "CouplingCoefficients",
+    "BoxCoefficients",
     "beta1sigma_half",
     "beta1sigma_half_published",
     "predicted_r",
@@ -200,43 +202,79 @@ def _coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCo
         raise ParameterError("kappa", kappa, f"kappa >= {_KAPPA_RESOLVED / q:.2g} at q = {q} "
                              "(the box's closed forms are resolved in double precision)",
                              "too small")
-    return assemble_coefficients(
-        q, kappa, sigma, b3,
-        A1=lambda j: a1(q, j, kappa),
-        A2=lambda j: a2(q, j, kappa),
-        chi1=lambda j: float(chi1(j, q, kappa)),
-        chi2=lambda j: float(chi2(j, q, kappa)),
-        mu_max=lambda: _mu_max_other(q, kappa, sigma),
-    )
+    return assemble_coefficients(BoxCoefficients(q, kappa, sigma), b3)
 
 
-def assemble_coefficients(
-    q: int,
-    kappa: float,
-    sigma: float,
-    b3: float,
-    *,
-    A1: Callable[[int], float],  # noqa: N803 - the paper's symbols
-    A2: Callable[[int], float],  # noqa: N803
-    chi1: Callable[[int], float],
-    chi2: Callable[[int], float],
-    mu_max: Callable[[], tuple[float, int]],
-) -> NormalFormCoefficients:
-    """Eqs. (eqn:ifex), prop:4a, (eqn:beta1), (eqn:beta1s') from ``a_1(q, .)``, ``a_2(q, .)``.
+class CouplingCoefficients(Protocol):
+    """The coupling's ingredients of the section-4 assembly at one ``(q, sigma)``.
 
-    The one implementation of the section-4 assembly, shared by :func:`coefficients` (the
-    printed closed forms of the box) and
-    :func:`twistkit.theory.kernel_theory.kernel_coefficients` (any kernel, through its
-    Fourier coefficients).  ``A1(j)``, ``A2(j)`` are ``a_1(q, j)``, ``a_2(q, j)``;
-    ``chi1(j)``, ``chi2(j)`` are ``chi_1(j, q)``, ``chi_2(j, q)``; ``mu_max()`` returns
-    ``(sup_{j != q} mu_j, mode)``.  ``kappa`` is only stored.
+    ``a1(j)``, ``a2(j)`` are ``a_1(q, j)``, ``a_2(q, j)``; ``chi1(j)``, ``chi2(j)`` are
+    ``chi_1(j, q)``, ``chi_2(j, q)``; ``mu_max()`` returns ``(sup_{j != q} mu_j, mode)``.
+    ``kappa`` is the box's half-width (only stored; ``nan`` for other kernels).
+    """
+
+    @property
+    def q(self) -> int: ...
+    @property
+    def kappa(self) -> float: ...
+    @property
+    def sigma(self) -> float: ...
+
+    def a1(self, j: int) -> float: ...
+    def a2(self, j: int) -> float: ...
+    def chi1(self, j: int) -> float: ...
+    def chi2(self, j: int) -> float: ...
+    def mu_max(self) -> tuple[float, int]: ...
+
+
+@dataclass(frozen=True)
+class BoxCoefficients:
+    """:class:`CouplingCoefficients` of the box kernel (the paper's printed closed forms).
 
     Examples
     --------
-    >>> nf = coefficients(1, 0.5, 0.0, 0.0)
+    >>> round(BoxCoefficients(1, 0.5, 0.0).a2(0), 12)
+    -0.0
+    """
+
+    q: int
+    kappa: float
+    sigma: float
+
+    def a1(self, j: int) -> float:
+        return a1(self.q, j, self.kappa)
+
+    def a2(self, j: int) -> float:
+        return a2(self.q, j, self.kappa)
+
+    def chi1(self, j: int) -> float:
+        return float(chi1(j, self.q, self.kappa))
+
+    def chi2(self, j: int) -> float:
+        return float(chi2(j, self.q, self.kappa))
+
+    def mu_max(self) -> tuple[float, int]:
+        return _mu_max_other(self.q, self.kappa, self.sigma)
+
+
+def assemble_coefficients(source: CouplingCoefficients, b3: float) -> NormalFormCoefficients:
+    """Eqs. (eqn:ifex), prop:4a, (eqn:beta1), (eqn:beta1s') from ``a_1(q, .)``, ``a_2(q, .)``.
+
+    The one implementation of the section-4 assembly, shared by :func:`coefficients` (the
+    printed closed forms of the box, :class:`BoxCoefficients`) and
+    :func:`twistkit.theory.kernel_theory.kernel_coefficients` (any kernel, through its
+    Fourier coefficients).  ``source`` gives the coupling's ingredients
+    (:class:`CouplingCoefficients`).
+
+    Examples
+    --------
+    >>> nf = assemble_coefficients(BoxCoefficients(1, 0.5, 0.0), 0.0)
     >>> round(nf.beta1, 12)
     0.25
     """
+    q, kappa, sigma = source.q, source.kappa, source.sigma
+    A1, A2, chi1, chi2 = source.a1, source.a2, source.chi1, source.chi2  # noqa: N806
+    mu_max = source.mu_max
     cs, sn = math.cos(sigma), math.sin(sigma)
     beta1 = 3 / 8 * A2(0) - 1 / 2 * A2(q) + 1 / 8 * A2(2 * q)
     beta2 = 1 / 4 * A1(q) - 1 / 8 * A1(2 * q)
