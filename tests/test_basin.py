@@ -24,6 +24,7 @@ from twistkit.experiments.basin import (
     wilson_interval,
     winding_number,
 )
+from twistkit.experiments.basin import run as basin_run
 from twistkit.experiments.cluster import Execution
 from twistkit.experiments.ensemble import run_member
 from twistkit.experiments.sweep import SweepStoreError
@@ -156,7 +157,7 @@ def test_certificate_agrees_with_long_integration(monkeypatch):
         c = classify_state(u, problem.phase_rhs(3000.0, u), opt)
         assert (c.winding, c.kind) == (cert.winding[i], "twisted")
     # and the general segment rule (no certificate) reaches the same classes
-    monkeypatch.setattr(bs, "_certifiable", lambda *a: False)
+    monkeypatch.setattr(basin_run, "_certifiable", lambda *a: False)
     slow = run_basin(RING, opt.replace(t_max=2e4))
     assert slow.ok and not slow.certified.any()
     assert np.array_equal(slow.winding, cert.winding) and (slow.kind == "twisted").all()

@@ -18,7 +18,7 @@ import pytest
 
 pytest.importorskip("numba")
 
-from twistkit.solve.kernels import PARALLEL_MIN_N, _native, coldstart  # noqa: E402
+from twistkit.solve.kernels import PARALLEL_MIN_N, _native, build, coldstart  # noqa: E402
 
 ARGS = ["simulate", "--n", "200", "--q", "1", "--kappa", "0.4", "--b1", "0.4", "--b3", "0.5",
         "--t-end", "60", "--save-every", "2", "--json"]
@@ -72,7 +72,7 @@ def _fake_index(d: Path, prefix: str, mtime: float) -> None:
 def test_serial_ready_needs_both_entries_newer_than_the_sources(empty_cache, monkeypatch):
     monkeypatch.setenv("TWISTKIT_NATIVE", "0")  # numba's index only
     assert not coldstart.serial_ready()
-    (d,) = coldstart._numba_cache_dirs()
+    (d,) = build._numba_cache_dirs()
     assert d.parent == empty_cache and d.name.startswith("kernels_")
     d.mkdir()
     newest = _native.sources_mtime()
@@ -114,14 +114,13 @@ def test_a_held_lock_means_no_second_warmup(empty_cache):
 def test_a_failed_background_warmup_is_recorded_and_not_retried(empty_cache, monkeypatch):
     import argparse
 
-    import twistkit.solve.kernels as kernels
     from twistkit.cli.simulate import _cold_start
     from twistkit.models.spec import ModelSpec
 
     def broken(**kwargs):
         raise RuntimeError("no compiler today")
 
-    monkeypatch.setattr(kernels, "warm_up", broken)
+    monkeypatch.setattr(build, "warm_up", broken)
     assert coldstart.background_state() == "start"
     assert coldstart.run_background() == 1
     marker = coldstart._marker(coldstart._lock_path())

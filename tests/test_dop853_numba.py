@@ -14,6 +14,10 @@ from twistkit.solve.integrate import METHODS, FunctionProblem, Status, integrate
 pytest.importorskip("numba")
 
 from twistkit.solve.kernels.integrator import integrate_spec  # noqa: E402
+from twistkit.solve.options import BuildPolicy, ComputeOptions, OutputOptions  # noqa: E402
+from twistkit.solve.options import StepControl as S  # noqa: E402
+
+NUMBA = BuildPolicy(native=False)
 
 
 def run(problem, y0, t_eval, method, **tolerances):
@@ -69,7 +73,7 @@ def test_matches_scipy(case, t_end):
     assert abs(sol.nsteps - steps) <= max(2, 0.03 * steps)
     assert np.max(np.abs(sol.y[-1] - y_end)) <= 200 * scale
     # nfev without the dense-output stages equals 2 + 12 (steps + rejections)
-    no_dense = integrate_spec(prob.kernel_spec(), y0, np.array([0.0, t_end]), rtol, atol)
+    no_dense = integrate_spec(prob.kernel_spec(), y0, np.array([0.0, t_end]), S(rtol, atol))
     assert abs(no_dense.nfev - nfev) <= max(24, 0.03 * nfev)
     assert no_dense.nfev == 2 + 12 * (no_dense.nsteps + no_dense.extra["nrejected"])
 
@@ -100,11 +104,11 @@ def test_failures_are_reported_not_raised():
     p = Params(n=50, q=1, kappa=0.3)
     spec = KuramotoProblem(p, backend="numpy").kernel_spec()
     y0 = np.random.default_rng(0).uniform(-3, 3, 50)
-    sol = integrate_spec(spec, y0, np.array([0.0, 10.0]), rtol=1e-300, atol=1e-300)
+    sol = integrate_spec(spec, y0, np.array([0.0, 10.0]), S(rtol=1e-300, atol=1e-300))
     assert sol.status is Status.SOLVER_FAILED and "stopped at t" in sol.message
     bad = y0.copy()
     bad[3] = np.nan
-    sol = integrate_spec(spec, bad, np.array([0.0, 1.0, 10.0]), rtol=1e-8, atol=1e-10)
+    sol = integrate_spec(spec, bad, np.array([0.0, 1.0, 10.0]), S(rtol=1e-8, atol=1e-10))
     assert sol.status is Status.NONFINITE
 
 
@@ -127,8 +131,9 @@ def test_lean_and_dense_layouts_take_the_same_steps(sigma, b1, t_end):
                            backend="numpy")
     spec = prob.kernel_spec()
     y0 = prob.initial_deviation(0)
-    lean = integrate_spec(spec, y0, np.array([0.0, t_end]), 1e-10, 1e-12, native=False)
-    dense = integrate_spec(spec, y0, np.linspace(0.0, t_end, 7), 1e-10, 1e-12, native=False)
+    lean = integrate_spec(spec, y0, np.array([0.0, t_end]), S(1e-10, 1e-12), build=NUMBA)
+    dense = integrate_spec(spec, y0, np.linspace(0.0, t_end, 7), S(1e-10, 1e-12),
+                           build=NUMBA)
     assert lean.status is Status.SUCCESS and dense.status is Status.SUCCESS
     assert lean.nsteps == dense.nsteps and lean.extra["nrejected"] == dense.extra["nrejected"]
     assert np.array_equal(lean.y[0], y0)
@@ -145,8 +150,9 @@ def test_stiffness_test_is_the_same_in_both_layouts():
     prob = ModelSpec("km", "ring").build(Params(n=60, q=1, kappa=0.4, b1=1e12, b3=0.5))
     spec = prob.kernel_spec()
     y0 = prob.initial_deviation(0)
-    lean = integrate_spec(spec, y0, np.array([0.0, 10.0]), 1e-10, 1e-12, native=False)
-    dense = integrate_spec(spec, y0, np.linspace(0.0, 10.0, 11), 1e-10, 1e-12, native=False)
+    lean = integrate_spec(spec, y0, np.array([0.0, 10.0]), S(1e-10, 1e-12), build=NUMBA)
+    dense = integrate_spec(spec, y0, np.linspace(0.0, 10.0, 11), S(1e-10, 1e-12),
+                           build=NUMBA)
     assert lean.status is Status.STIFF and dense.status is Status.STIFF
     assert lean.nsteps == dense.nsteps > 1000
     assert np.max(np.abs(lean.y[-1] - dense.y[-1])) <= 1e-12 * np.max(np.abs(dense.y[-1]))
@@ -182,13 +188,13 @@ def test_save_initial_false_keeps_the_later_outputs_only():
     spec = prob.kernel_spec()
     y0 = prob.initial_deviation(0)
     te = np.array([0.0, 5.0])
-    both = integrate_spec(spec, y0, te, 1e-10, 1e-12, native=False)
+    both = integrate_spec(spec, y0, te, S(1e-10, 1e-12), build=NUMBA)
     peaks = {}
     for keep in (True, False):
         y = y0.copy()
         tracemalloc.start()
-        sol = integrate_spec(spec, y, te, 1e-10, 1e-12, native=False, overwrite_y0=True,
-                             save_initial=keep)
+        sol = integrate_spec(spec, y, te, S(1e-10, 1e-12), build=NUMBA,
+                             output=OutputOptions(save_initial=keep, overwrite_y0=True))
         peaks[keep] = tracemalloc.get_traced_memory()[1] / (8 * n)
         tracemalloc.stop()
         assert sol.status is Status.SUCCESS
@@ -202,7 +208,7 @@ def test_save_initial_false_keeps_the_later_outputs_only():
     for keep, outputs in ((True, 2), (False, 1)):
         assert 9 + 2 + outputs + small <= peaks[keep] < 9 + 2 + outputs + small + 0.05, peaks
     with pytest.raises(ValueError, match="save_initial"):
-        integrate_spec(spec, y0, np.array([0.0]), save_initial=False)
+        integrate_spec(spec, y0, np.array([0.0]), output=OutputOptions(save_initial=False))
 
 
 def test_stiffness_steps_keep_y12_alike_on_the_threads():
@@ -215,8 +221,10 @@ def test_stiffness_steps_keep_y12_alike_on_the_threads():
         spec = prob.kernel_spec()
         y0 = prob.initial_deviation(0)
         te = np.array([0.0, t_end])
-        ser = integrate_spec(spec, y0, te, 1e-10, 1e-12, native=False, parallel=False)
-        par = integrate_spec(spec, y0, te, 1e-10, 1e-12, parallel=True)
+        ser = integrate_spec(spec, y0, te, S(1e-10, 1e-12), build=NUMBA,
+                             compute=ComputeOptions(parallel=False))
+        par = integrate_spec(spec, y0, te, S(1e-10, 1e-12),
+                             compute=ComputeOptions(parallel=True))
         assert ser.status is status and par.status is status
         assert par.extra["parallel"] is True
         assert (par.nsteps, par.nfev, par.message) == (ser.nsteps, ser.nfev, ser.message)

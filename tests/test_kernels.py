@@ -20,6 +20,7 @@ from twistkit.solve.kernels import (
 numba = pytest.importorskip("numba")
 
 from twistkit.solve.kernels import _numba as K  # noqa: E402
+from twistkit.solve.kernels import _sincos as SC  # noqa: E402
 from twistkit.solve.kernels.numba_backend import NumbaRHS  # noqa: E402
 
 CASES = [
@@ -54,7 +55,7 @@ def test_sincos_accuracy():
         rng.uniform(1e5, 1e9, 50),  # libm fallback
         [0.0, -0.0, 1e-300],
     ])
-    c, s = K.sincos(u)
+    c, s = SC.sincos(u)
     assert np.max(np.abs(c - np.cos(u))) <= 5e-16
     assert np.max(np.abs(s - np.sin(u))) <= 5e-16
 

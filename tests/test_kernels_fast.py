@@ -1,4 +1,4 @@
-"""The vectorised sin/cos, the serial/threaded kernels and their integrator (issue #14).
+"""The vectorised sin/cos, the serial/threaded kernels and their integrator.
 
 Independent routes: NumPy's ``np.sin``/``np.cos`` for the sin/cos, the problem's NumPy
 ``rhs`` for the fused kernels, SciPy's DOP853 over that NumPy ``rhs`` for the compiled
@@ -18,12 +18,18 @@ from twistkit import KuramotoProblem, Params
 
 numba = pytest.importorskip("numba")
 
-import twistkit.solve.kernels as kernels  # noqa: E402
 from twistkit.solve.kernels import _numba as K  # noqa: E402
+from twistkit.solve.kernels import _sincos as SC  # noqa: E402
+from twistkit.solve.kernels import policy as kernels  # noqa: E402
+from twistkit.solve.kernels._codegen import VECTOR_WIDTH  # noqa: E402
 from twistkit.solve.kernels.integrator import integrate_spec  # noqa: E402
+from twistkit.solve.options import BuildPolicy, ComputeOptions  # noqa: E402
+from twistkit.solve.options import StepControl as S  # noqa: E402
+
+NUMBA = BuildPolicy(native=False)
 from twistkit.solve.kernels.numba_backend import NumbaRHS  # noqa: E402
 
-HARD = dict(q=2, kappa=0.4, sigma=math.pi / 3, b1=0.255, b3=0.5)  # issue #14's hard case
+HARD = dict(q=2, kappa=0.4, sigma=math.pi / 3, b1=0.255, b3=0.5)  # the oscillating hard case
 
 
 def ulp_diff(x: np.ndarray, ref: np.ndarray) -> float:
@@ -37,21 +43,21 @@ def test_sincos_within_two_ulp_of_numpy():
     quad = k * (np.pi / 2)
     u = np.concatenate([
         rng.uniform(-50.0, 50.0, 100_000),
-        rng.uniform(-K.SINCOS_FAST_MAX, K.SINCOS_FAST_MAX, 100_000),
+        rng.uniform(-SC.SINCOS_FAST_MAX, SC.SINCOS_FAST_MAX, 100_000),
         quad, np.nextafter(quad, np.inf), np.nextafter(quad, -np.inf),  # zeros of sin/cos
         k * (np.pi / 4), np.nextafter(k * (np.pi / 4), np.inf),  # quadrant boundaries
         [0.0, -0.0, 1e-300, -1e-300, 5e-324],
     ])
-    c, s = K.sincos(u)
-    assert ulp_diff(c, np.cos(u)) <= K.SINCOS_ULP
-    assert ulp_diff(s, np.sin(u)) <= K.SINCOS_ULP
+    c, s = SC.sincos(u)
+    assert ulp_diff(c, np.cos(u)) <= SC.SINCOS_ULP
+    assert ulp_diff(s, np.sin(u)) <= SC.SINCOS_ULP
     # the ulp bound is not vacuous: one ulp of error at 1 is 2.2e-16 absolute
-    assert np.max(np.abs(c - np.cos(u))) <= 2 * K.SINCOS_ULP * 1.2e-16
+    assert np.max(np.abs(c - np.cos(u))) <= 2 * SC.SINCOS_ULP * 1.2e-16
 
 
 def test_sincos_fallback_outside_the_fast_range():
     u = np.array([1.5e5, -3e7, 1e300, np.inf, -np.inf, np.nan, 2.0])
-    c, s = K.sincos(u)
+    c, s = SC.sincos(u)
     with np.errstate(invalid="ignore"):
         np.testing.assert_array_equal(c, np.cos(u))
         np.testing.assert_array_equal(s, np.sin(u))
@@ -60,7 +66,7 @@ def test_sincos_fallback_outside_the_fast_range():
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 assembly")
 def test_sincos_loop_is_vectorised():
     # a fresh (uncached) compilation of the same source, so that its assembly can be read
-    fresh = numba.njit(fastmath={"contract"}, error_model="numpy")(K._sincos_range.py_func)
+    fresh = numba.njit(fastmath={"contract"}, error_model="numpy")(SC.sincos_range.py_func)
     x = np.linspace(-3.0, 3.0, 64)
     assert fresh(x.copy(), np.empty(64), 0, 64)
     asm = "\n".join(fresh.inspect_asm().values())
@@ -81,7 +87,8 @@ def _compiled_functions(tree):
             yield node
 
 
-@pytest.mark.parametrize("module", ["kernels/_numba.py", "kernels/_dop853.py", "_sde_numba.py"])
+@pytest.mark.parametrize("module", ["kernels/_numba.py", "kernels/_sincos.py", "kernels/_dop853.py",
+                                    "_sde_numba.py"])
 def test_every_kernel_and_parallel_body_asks_for_wide_vectors(module):
     import ast
     from pathlib import Path
@@ -109,11 +116,11 @@ def test_every_kernel_and_parallel_body_asks_for_wide_vectors(module):
 def test_wide_vectors_marks_the_function_and_widens_its_loops():
     import llvmlite.binding as ll
 
-    fresh = numba.njit(fastmath={"contract"}, error_model="numpy")(K._sincos_range.py_func)
+    fresh = numba.njit(fastmath={"contract"}, error_model="numpy")(SC.sincos_range.py_func)
     x = np.linspace(-3.0, 3.0, 64)
     assert fresh(x.copy(), np.empty(64), 0, 64)
     ir = "\n".join(fresh.inspect_llvm().values())
-    assert f'"prefer-vector-width"="{K.VECTOR_WIDTH}"' in ir
+    assert f'"prefer-vector-width"="{VECTOR_WIDTH}"' in ir
     if "+avx512f" in ll.get_host_cpu_features().flatten().split(","):
         # on an AVX-512 machine the loop now runs on 8 doubles at a time (LLVM's tuning of
         # Intel's AVX-512 cores would otherwise give 4)
@@ -198,18 +205,18 @@ def _scipy(prob, v0, t_end, rtol, atol):
 
 @pytest.mark.parametrize("parallel", [False, True])
 def test_hard_case_trajectory_and_steps_match_scipy_dop853(parallel):
-    """Issue #14's hard case (sigma = pi/3, oscillating) on a small ring."""
+    """The hard case (sigma = pi/3, oscillating) on a small ring."""
     p = Params(n=120, **HARD)
     prob = KuramotoProblem(p, backend="numpy")
     v0 = prob.initial_deviation(0)
     rtol, atol, t_end = 1e-9, 1e-11, 150.0
     steps, y_ref = _scipy(prob, v0, t_end, rtol, atol)
-    sol = integrate_spec(prob.kernel_spec(), v0, np.array([0.0, t_end]), rtol, atol,
-                         parallel=parallel)
+    sol = integrate_spec(prob.kernel_spec(), v0, np.array([0.0, t_end]), S(rtol, atol),
+                         compute=ComputeOptions(parallel=parallel))
     assert sol.success and sol.extra["parallel"] is parallel
     assert abs(sol.nsteps - steps) <= 0.03 * steps
     # the same method and controller: the step sequences agree up to rounding, so the final
-    # states agree far inside the local tolerance (measured: 1e-14 against 1.5e-10)
+    # states agree far inside the local tolerance
     scale = atol + rtol * np.max(np.abs(y_ref))
     assert np.max(np.abs(sol.y[-1] - y_ref)) <= 10 * scale
     assert np.max(np.abs(y_ref)) > 1e-3  # the deviation has not decayed: a real test
@@ -246,9 +253,10 @@ def test_native_library_is_bitwise_the_numba_integrator(outputs):
     prob = KuramotoProblem(p, backend="numpy")
     v0 = prob.initial_deviation(2)
     t_eval = np.array([0.0, 30.0]) if outputs == "ends" else np.linspace(0.0, 30.0, 31)
-    nat = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=False)
-    ref = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=False,
-                         native=False)
+    nat = integrate_spec(prob.kernel_spec(), v0, t_eval, S(1e-9, 1e-11),
+                         compute=ComputeOptions(parallel=False))
+    ref = integrate_spec(prob.kernel_spec(), v0, t_eval, S(1e-9, 1e-11),
+                         compute=ComputeOptions(parallel=False), build=NUMBA)
     assert nat.extra["native"] is True and ref.extra["native"] is False
     assert (nat.nfev, nat.nsteps, nat.status) == (ref.nfev, ref.nsteps, ref.status)
     np.testing.assert_array_equal(nat.y, ref.y)  # the same compiled code
@@ -316,9 +324,10 @@ def test_threaded_integration_is_bitwise_the_serial_one(outputs):
     prob = KuramotoProblem(Params(n=n, **HARD), backend="numpy")
     v0 = prob.initial_deviation(4)
     t_eval = np.array([0.0, 3.0]) if outputs == "ends" else np.linspace(0.0, 3.0, 7)
-    ser = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=False,
-                         native=False)
-    par = integrate_spec(prob.kernel_spec(), v0, t_eval, 1e-9, 1e-11, parallel=True)
+    ser = integrate_spec(prob.kernel_spec(), v0, t_eval, S(1e-9, 1e-11),
+                         compute=ComputeOptions(parallel=False), build=NUMBA)
+    par = integrate_spec(prob.kernel_spec(), v0, t_eval, S(1e-9, 1e-11),
+                         compute=ComputeOptions(parallel=True))
     assert ser.success and par.extra["parallel"] is True
     assert (par.nsteps, par.nfev) == (ser.nsteps, ser.nfev)
     np.testing.assert_array_equal(par.y, ser.y)
@@ -424,13 +433,13 @@ def test_a_stage_may_write_over_rows_it_reads(kappa, parallel):
 def test_the_unchecked_sincos_is_the_checked_one_in_range():
     """Pass 1 tests the phases' range as it forms them and then calls the sin/cos without
     the test: bitwise the tested routine's values (and NumPy's within SINCOS_ULP)."""
-    u = np.random.default_rng(3).uniform(-K.SINCOS_FAST_MAX, K.SINCOS_FAST_MAX, 4099)
+    u = np.random.default_rng(3).uniform(-SC.SINCOS_FAST_MAX, SC.SINCOS_FAST_MAX, 4099)
     c1, s1, c2, s2 = u.copy(), np.empty_like(u), u.copy(), np.empty_like(u)
-    assert K._sincos_range(c1, s1, 0, u.size)
-    K._sincos_inrange(c2, s2, 0, u.size)
+    assert SC.sincos_range(c1, s1, 0, u.size)
+    SC.sincos_inrange(c2, s2, 0, u.size)
     np.testing.assert_array_equal(c1, c2)
     np.testing.assert_array_equal(s1, s2)
-    assert ulp_diff(c2, np.cos(u)) <= K.SINCOS_ULP and ulp_diff(s2, np.sin(u)) <= K.SINCOS_ULP
+    assert ulp_diff(c2, np.cos(u)) <= SC.SINCOS_ULP and ulp_diff(s2, np.sin(u)) <= SC.SINCOS_ULP
     big = u.copy()
-    big[17] = 2 * K.SINCOS_FAST_MAX
-    assert not K._sincos_range(big, np.empty_like(u), 0, u.size)
+    big[17] = 2 * SC.SINCOS_FAST_MAX
+    assert not SC.sincos_range(big, np.empty_like(u), 0, u.size)

@@ -35,9 +35,10 @@ if what == "run":
     import numpy as np
     from twistkit import KuramotoProblem, Params
     from twistkit.solve.kernels.integrator import integrate_spec
+    from twistkit.solve.options import BuildPolicy, ComputeOptions
     prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
     integrate_spec(prob.kernel_spec(), prob.initial_deviation(0), np.array([0.0, 0.5, 1.0]),
-                   parallel=False, native=False)
+                   compute=ComputeOptions(parallel=False), build=BuildPolicy(native=False))
 else:
     from twistkit.solve.kernels.parts import compile_part
     compile_part(what)
@@ -107,11 +108,11 @@ def test_warm_up_in_one_piece_on_one_worker_or_a_foreign_cluster(workers, split)
 
 
 def _record_parts(monkeypatch, ready):
-    import twistkit.solve.kernels.coldstart as coldstart
+    import twistkit.solve.kernels.build as build
     import twistkit.solve.kernels.parts as parts
 
     calls = []
-    monkeypatch.setattr(coldstart, "serial_ready", lambda: ready)
+    monkeypatch.setattr(build, "serial_ready", lambda: ready)
     monkeypatch.setattr(parts, "start", lambda name: calls.append(("start", name)) or name)
     monkeypatch.setattr(parts, "finish", lambda proc: calls.append(("finish", proc)) or 0.25)
     monkeypatch.setattr(parts, "compile_part", lambda name: calls.append(("here", name)))

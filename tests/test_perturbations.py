@@ -1,4 +1,4 @@
-"""Robustness options reachable from the model, the experiments and the CLI (issue 12, phase 2).
+"""Robustness options reachable from the model, the experiments and the CLI.
 
 Simulations through :func:`twistkit.simulate` with each option against the linear theory of
 :mod:`twistkit.theory.robustness` (small ``n``; the ``n = 1000`` acceptance runs are in

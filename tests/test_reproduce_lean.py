@@ -24,6 +24,7 @@ from twistkit.reproduce.experiments import (
 )
 from twistkit.reproduce.runner import execute, sample_nodes
 from twistkit.solve.kernels import integrator
+from twistkit.solve.options import BuildPolicy
 
 
 def _spec(store: str, sigma: float = 0.0) -> RunSpec:
@@ -86,18 +87,17 @@ def test_to_dataset_leaves_out_only_what_is_asked():
         k: v for k, v in full.attrs.items() if k not in skip}
 
 
-def test_native_build_is_deferred_inside_the_block_only(monkeypatch):
+def test_native_build_is_deferred_by_the_build_policy_only(monkeypatch):
     calls = []
     monkeypatch.setattr(integrator, "load_native", lambda: None)  # no library: numba runs
     monkeypatch.setattr(integrator, "ensure_built", lambda: calls.append(1))
     p, s = Params(n=40, q=1, kappa=0.3, b1=0.5, b3=0.5), RunSettings(t_end=2, save_every=1)
-    with integrator.native_build_deferred():
-        with integrator.native_build_deferred():
-            a = simulate(p, s)
-        b = simulate(p, s)
-    assert calls == [] and integrator._DEFER_BUILD[0] == 0
+    deferred = BuildPolicy(build_native=False)
+    a = simulate(p, s, build=deferred)
+    b = simulate(p, s, build=deferred)
+    assert calls == []
     c = simulate(p, s)
-    assert calls == [1]  # outside the blocks a serial numba run builds it, as before
+    assert calls == [1]  # with the default policy a serial numba run builds it, as before
     assert not a.solution.extra["native"]
     np.testing.assert_array_equal(a.v, b.v)
     np.testing.assert_array_equal(a.v, c.v)

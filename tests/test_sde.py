@@ -23,7 +23,19 @@ from twistkit.solve.sde import (
 from twistkit.theory import robustness as R
 
 
-class OU:
+class Drift:
+    """A drift given by ``rhs`` alone, as a problem of the solver door (no compiled kernel)."""
+
+    backend = "numpy"
+
+    def kernel_spec(self):
+        return None
+
+    def feedback_split(self):
+        return None
+
+
+class OU(Drift):
     """``dX = -a X dt + sqrt(2D) dW``: mean ``0`` and variance ``D (1 - e^{-2aT})/a`` from 0."""
 
     def __init__(self, a: float):
@@ -33,7 +45,7 @@ class OU:
         return -self.a * y
 
 
-class Nonlinear:
+class Nonlinear(Drift):
     def rhs(self, t, y):
         return -y + 0.5 * np.sin(2 * y)
 
@@ -124,7 +136,7 @@ def test_forcing_and_deterministic_limit():
 
 
 def test_nonfinite_status():
-    class Blow:
+    class Blow(Drift):
         def rhs(self, t, y):
             return y**3
 

@@ -322,6 +322,7 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     from twistkit import estimators as est
     from twistkit.models.network import KuramotoProblem, paper_initial_deviation
     from twistkit.solve.kernels.integrator import integrate_spec
+    from twistkit.solve.options import BuildPolicy, ComputeOptions, OutputOptions, StepControl
 
     # load the compiled code (and LLVM) before taking the reference RSS
     small = KuramotoProblem(Params(n=64, q=2, kappa=0.4, b1=0.55, b3=0.5), backend="numpy")
@@ -332,7 +333,8 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     from twistkit.solve.kernels import use_parallel
 
     integrate_spec(small_spec, small.initial_deviation(0), np.array([0.0, 1.0]),
-                   parallel=use_parallel(n), native=False)
+                   compute=ComputeOptions(parallel=use_parallel(n)),
+                   build=BuildPolicy(native=False))
     rss0 = _rss_now_kb()
     p = Params(n=n, q=2, kappa=0.4, b1=0.55, b3=0.5)
     t0 = time.perf_counter()
@@ -343,8 +345,9 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     max0 = float(np.max(np.abs(y0)))
     # the final state alone is asked for (the initial one's figure is taken above), so no
     # copy of the initial state is kept: 8 B per oscillator
-    sol = integrate_spec(spec, y0, np.array([0.0, t_end]), rtol, atol, progress=progress,
-                         overwrite_y0=True, save_initial=False)
+    sol = integrate_spec(spec, y0, np.array([0.0, t_end]), StepControl(rtol, atol),
+                         output=OutputOptions(save_initial=False, overwrite_y0=True),
+                         progress=progress)
     wall = time.perf_counter() - t0
     del y0
     v = sol.y[-1]

@@ -12,13 +12,6 @@ from twistkit.cli.common import print_json
 from twistkit.params import ParameterError, Params, parse_expr, parse_int
 
 
-def _int(name: str, text: str, minimum: int) -> int:
-    val = parse_int(text, name, f"an integer {name} >= {minimum}")
-    if val < minimum:
-        raise ParameterError(name, text, f"an integer {name} >= {minimum}")
-    return val
-
-
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "basin",
@@ -72,10 +65,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     output_args(p, out="dir", plot="file")
 
 
+def _int(text: str, name: str) -> int:
+    return parse_int(text, name, f"an integer {name}")
+
+
 def _params(args: argparse.Namespace) -> Params:
     omega = {} if args.omega is None else {"omega": parse_expr(args.omega, "omega")}
     return Params(
-        n=_int("n", args.n, 3),
+        n=_int(args.n, "n"),
         q=args.q,
         kappa=parse_expr(args.kappa, "kappa"),
         sigma=parse_expr(args.sigma, "sigma"),
@@ -86,34 +83,37 @@ def _params(args: argparse.Namespace) -> Params:
 
 
 def _options(args: argparse.Namespace):
-    from twistkit.experiments.basin import BasinOptions
+    from twistkit.experiments.basin import BasinOptions, Classification, Sampling, Schedule
+    from twistkit.solve import StepControl
 
     return BasinOptions(
-        samples=_int("samples", args.samples, 1),
-        init=args.init,
-        spread=parse_expr(args.spread, "spread"),
-        t_max=parse_expr(args.t_max, "t_max"),
-        t_segment=parse_expr(args.t_segment, "t_segment"),
-        tol_twisted=parse_expr(args.tol_twisted, "tol_twisted"),
-        rtol=parse_expr(args.rtol, "rtol"),
-        atol=parse_expr(args.atol, "atol"),
-        seed=_int("seed", args.seed, 0),
+        sampling=Sampling(samples=_int(args.samples, "samples"), init=args.init,
+                          spread=parse_expr(args.spread, "spread"), seed=_int(args.seed, "seed")),
+        schedule=Schedule(t_max=parse_expr(args.t_max, "t_max"),
+                          t_segment=parse_expr(args.t_segment, "t_segment")),
+        classification=Classification(tol_twisted=parse_expr(args.tol_twisted, "tol_twisted")),
+        step=StepControl(rtol=parse_expr(args.rtol, "rtol"), atol=parse_expr(args.atol, "atol")),
     )
+
+
+def _execution(args: argparse.Namespace):
+    from twistkit.experiments.cluster import Execution
+
+    return Execution(scheduler=args.scheduler,
+                     workers=None if args.workers is None else _int(args.workers, "workers"),
+                     threads=_int(args.task_threads, "task_threads"))
 
 
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments import basin as bs
-    from twistkit.experiments.cluster import ClusterError, Execution, default_workers
-    from twistkit.experiments.sweep import SweepStoreError, parse_grid  # noqa: F401
+    from twistkit.experiments.cluster import ClusterError, default_workers
+    from twistkit.experiments.sweep import SweepStoreError
     from twistkit.viz import basin as viz_basin
 
     params = _params(args)
     options = _options(args)
-    workers = None if args.workers is None else _int("workers", args.workers, 1)
-    task_threads = _int("task_threads", args.task_threads, 1)
+    execution = _execution(args)
     out = None if args.out is None else Path(args.out)
-    if out is not None and out.exists() and not out.is_dir():
-        raise CliError(f"--out {str(out)!r} exists and is not a directory")
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise ParameterError("plot", args.plot, "a .png, .pdf or .svg file", "unsupported")
     t0 = time.perf_counter()
@@ -121,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         if args.scheduler is not None:
             raise CliError("--scheduler applies to --grid runs only")
         # run_basin refuses bad input (check_basin) before it computes anything
-        res = bs.run_basin(params, options, workers=workers or default_workers())
+        res = bs.run_basin(params, options, workers=execution.workers or default_workers())
         summary = res.summary()
         if out is not None:
             if out.exists() and any(out.iterdir()) and not (out / "basin.nc").exists():
@@ -138,27 +138,10 @@ def run(args: argparse.Namespace) -> int:
         else:
             _print(summary)
         return 0
-    grid: dict = {}
-    for spec in args.grid:
-        if "=" not in spec:
-            raise ParameterError("grid", spec, "NAME=START:STOP:COUNT or NAME=V1,V2,...",
-                                 "malformed")
-        name, text = (t.strip() for t in spec.split("=", 1))
-        if name not in bs.GRID_NAMES:
-            raise ParameterError("grid", name, "one of " + ", ".join(bs.GRID_NAMES),
-                                 "an unknown parameter")
-        if name in grid:
-            raise ParameterError("grid", name, "each parameter at most once", "repeated")
-        from twistkit.experiments.sweep import parse_values
-
-        grid[name] = parse_values(name, text)
     if out is None:
         raise ParameterError("out", None, "a directory (the store) with --grid", "missing")
-    if args.scheduler is not None and args.workers is not None:
-        raise CliError("--workers applies to the embedded cluster, not to --scheduler")
     try:
-        gres = bs.run_basin_grid(params, options, grid, out=out, execution=Execution(
-            scheduler=args.scheduler, workers=workers, threads=task_threads))
+        gres = bs.run_basin_grid(params, options, args.grid, out=out, execution=execution)
     except (SweepStoreError, ClusterError) as err:
         raise CliError(str(err)) from None
     from twistkit.io import write_netcdf, write_text_atomic

@@ -24,6 +24,7 @@ from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import ParameterError, Params, RunSettings, check_phase_range, require_memory
 from twistkit.solve.integrate import integrate
+from twistkit.solve.options import BuildPolicy
 from twistkit.solve.solution import Solution
 from twistkit.theory.robustness import rms_deviation
 
@@ -344,6 +345,7 @@ def simulate(
     u0: np.ndarray | None = None,
     progress: Any = None,
     raise_on_failure: bool = True,
+    build: BuildPolicy | None = None,
 ) -> SimulationResult:
     """Simulate the KM eq. (eqn:dsys) or the CL eq. (eqn:csys).
 
@@ -367,6 +369,9 @@ def simulate(
     raise_on_failure : bool
         Raise :class:`SimulationError` if the integration fails (default), else return the
         failed result with its status.
+    build : BuildPolicy, optional
+        Build policy of the compiled DOP853 (:class:`twistkit.solve.options.BuildPolicy`;
+        default: use the native library and build it after a serial numba run).
 
     Returns
     -------
@@ -395,10 +400,10 @@ def simulate(
         raise ParameterError("save_from", settings.save_from,
                              "save_from = 0 with noise or delay (equispaced outputs)")
     if pert is None:
-        sol = integrate(problem, v0, settings.t_eval(), settings, progress=progress)
+        sol = integrate(problem, v0, settings.t_eval(), settings, progress=progress, build=build)
     else:
         sol = integrate_perturbed(problem, v0, settings.t_eval(), settings, pert,
-                                  progress=progress)
+                                  progress=progress, build=build)
     res = SimulationResult(problem, params, settings, sol, time.perf_counter() - t0, pert)
     if not sol.success and raise_on_failure:
         raise SimulationError(f"{run_label(params, problem)} failed: {sol.message}", res)

@@ -66,6 +66,7 @@ __all__ = [
     "CIRCULANT",
     "DENSE",
     "KIND_NAMES",
+    "FeedbackSplit",
 ]
 
 # kinds of KernelSpec (the compiled kernels in twistkit.solve.kernels._numba switch on them)
@@ -368,3 +369,54 @@ class Problem(Protocol):
     def circulant_row(self) -> np.ndarray | None: ...
 
     def with_params(self, params: Params) -> Problem: ...
+
+    # ---- solver door (twistkit.solve): the members the SDE, DDE and ODE solvers use --------
+    def feedback_split(self) -> FeedbackSplit | None:
+        """The right-hand side as coupling, forcing and per-node feedback, or ``None``.
+
+        ``None``: the problem is one piece (the solvers evaluate its ``kernel_spec()`` or
+        ``rhs``; the DDE solver splits off the feedback with ``with_params``).  A
+        :class:`FeedbackSplit` (frequency offsets, partial control): the solvers evaluate
+        the coupling with its compiled kernel and add the rest.
+        """
+        ...
+    # ---- end of the solver door
+
+
+# ---- solver door (twistkit.solve): how a perturbed model presents itself to the solvers ----
+@dataclass(frozen=True)
+class FeedbackSplit:
+    """A right-hand side ``dv/dt = coupling(v) + forcing - gain1 v - gain3 v^3``.
+
+    What :meth:`Problem.feedback_split` returns for a model whose feedback acts on a node
+    subset or whose frequencies differ (:class:`~twistkit.models.perturbations.PerturbedProblem`).
+
+    Attributes
+    ----------
+    coupling : Problem
+        The model without feedback (``b1 = b3 = 0``: same graph, backend and target orbit),
+        with its compiled kernel.
+    gain1, gain3 : ndarray
+        The per-node gains of the linear and the cubic feedback.
+    forcing : ndarray
+        The constant drift (frequency offsets in the frame of the target).
+    whole : Problem or None
+        The model with the feedback on every node (the gains uniform): then
+        ``dv/dt = whole(v) + forcing``, with the whole model's compiled kernel.
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> from twistkit.models.perturbations import PerturbedProblem
+    >>> base = tk.KuramotoProblem(tk.Params(n=8, kappa=0.25, b1=0.5))
+    >>> split = PerturbedProblem(base, mask=np.arange(8) % 2 == 0).feedback_split()
+    >>> split.gain1.tolist()[:2], split.whole is None
+    ([0.5, 0.0], True)
+    """
+
+    coupling: Problem
+    gain1: np.ndarray
+    gain3: np.ndarray
+    forcing: np.ndarray
+    whole: Problem | None = None
+# ---- end of the solver door

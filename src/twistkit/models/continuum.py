@@ -24,6 +24,7 @@ from scipy.sparse.linalg import LinearOperator
 from twistkit.graphs.coupling_kernels import CouplingKernel, box_multiplier, parse_kernel
 from twistkit.models.base import (
     CIRCULANT,
+    FeedbackSplit,
     KernelSpec,
     Symmetry,
     TargetFrame,
@@ -235,3 +236,9 @@ class ContinuumProblem(TargetFrame):
         if self.coupling_kernel is not None:
             d["kernel"] = self.coupling_kernel.describe()
         return d
+
+    # ---- solver door (twistkit.solve) -------------------------------------------------
+    def feedback_split(self) -> FeedbackSplit | None:
+        """``None``: one piece for the solvers (its kernel or its ``rhs``)."""
+        return None
+    # ---- end of the solver door

@@ -30,6 +30,7 @@ from scipy.sparse.linalg import LinearOperator
 from twistkit.graphs.couplings import Coupling, DenseCoupling, LowRankCoupling, low_rank_factors
 from twistkit.graphs.graphons import parse_graphon
 from twistkit.models.base import (
+    FeedbackSplit,
     KernelSpec,
     Symmetry,
     TargetFrame,
@@ -155,3 +156,9 @@ class GraphonContinuumProblem(TargetFrame):
             "target_residual": self.target_residual,
             "target_exact": False,
         }
+
+    # ---- solver door (twistkit.solve) -------------------------------------------------
+    def feedback_split(self) -> FeedbackSplit | None:
+        """``None``: one piece for the solvers (its kernel or its ``rhs``)."""
+        return None
+    # ---- end of the solver door

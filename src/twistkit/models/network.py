@@ -26,6 +26,7 @@ from scipy.sparse.linalg import LinearOperator
 from twistkit.graphs import Coupling, GraphSpec, make_graph
 from twistkit.graphs.coupling_kernels import CouplingKernel
 from twistkit.models.base import (
+    FeedbackSplit,
     KernelSpec,
     Symmetry,
     TargetFrame,
@@ -271,3 +272,8 @@ class KuramotoProblem(TargetFrame):
             **({"kernel": self.kernel.describe()} if self.kernel is not None else {}),
         }
 
+    # ---- solver door (twistkit.solve) -------------------------------------------------
+    def feedback_split(self) -> FeedbackSplit | None:
+        """``None``: one piece for the solvers (its kernel or its ``rhs``)."""
+        return None
+    # ---- end of the solver door

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
-from twistkit.models.base import KernelSpec, Symmetry, jacobian_operator
+from twistkit.models.base import FeedbackSplit, KernelSpec, Symmetry, jacobian_operator
 from twistkit.params import ParameterError, Params
 
 __all__ = ["OMEGA_DISTRIBUTIONS", "PERTURBATION_NAMES", "frequency_offsets", "control_mask",
@@ -466,3 +466,11 @@ class PerturbedProblem:
 
     def with_params(self, params: Params) -> PerturbedProblem:
         return PerturbedProblem(self.base.with_params(params), self.delta_omega, self.mask)
+
+    # ---- solver door (twistkit.solve) -------------------------------------------------
+    def feedback_split(self) -> FeedbackSplit:
+        """The coupling ``f_0``, the gains ``b1 P``, ``b3 P`` and the offsets; ``whole`` is the
+        base problem when every node is controlled."""
+        return FeedbackSplit(self.coupling, self.gain1, self.gain3, self.delta_omega,
+                             self.base if bool(self.mask.all()) else None)
+    # ---- end of the solver door

@@ -52,7 +52,7 @@ def execute(spec: RunSpec):
     from twistkit.experiments.simulate import simulate
     from twistkit.io import provenance
     from twistkit.params import Params, RunSettings
-    from twistkit.solve.kernels.integrator import native_build_deferred
+    from twistkit.solve.options import BuildPolicy
 
     params = Params(n=spec.n, q=spec.q, kappa=spec.kappa, sigma=spec.sigma, b1=spec.b1,
                     b3=spec.b3, target=spec.target)
@@ -66,8 +66,8 @@ def execute(spec: RunSpec):
     # with an empty cache the first run of every worker compiles with numba; building the
     # native library on top (seconds, :mod:`twistkit.solve.kernels._native`) would only help
     # later processes, so it is left to `twistkit warmup` or a later simulation
-    with native_build_deferred():
-        res = simulate(params, settings, raise_on_failure=False)
+    res = simulate(params, settings, raise_on_failure=False,
+                   build=BuildPolicy(build_native=False))
     wall = time.perf_counter() - t0
     ds = res.to_dataset(phases=False, order_parameter=False)
     # the phases computed once by the result (read-only; the dataset gets copies)

@@ -7,10 +7,12 @@ import math
 from numba import njit
 
 from twistkit.solve.kernels._cache import drop_stale_indexes
-from twistkit.solve.kernels._numba import rhs_into, wide_vectors
+from twistkit.solve.kernels._codegen import wide_vectors
+from twistkit.solve.kernels._numba import rhs_into
 
 # compiled with _numba's right-hand side inside: a cache older than it is stale
-drop_stale_indexes(__file__, ("kernels/_numba.py", "kernels/_layout.py"))
+drop_stale_indexes(__file__, ("kernels/_numba.py", "kernels/_sincos.py", "kernels/_codegen.py",
+                              "kernels/_layout.py"))
 
 SQRT3 = math.sqrt(3.0)
 

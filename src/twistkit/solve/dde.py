@@ -12,39 +12,47 @@ control: safety 0.9, factors in [0.2, 10], error exponent -1/5, mixed rms norm o
 ``atol + rtol max(|y|, |y_new|)``).  Steps are at most ``tau`` long, so every delayed stage
 argument ``t + c_i h - tau <= t`` lies in the computed past, which is represented by the
 pair's own 4th-order continuous extension on every accepted step (SciPy's ``RK45.P``; a
-cubic Hermite interpolant, local error ``O(h^4)``, limited the accuracy on ``[tau, 2 tau]``
-to ~100 rtol in the scalar test).  The derivative discontinuity of the
-constant history at ``t = 0`` propagates to ``t = k tau`` with one more order of smoothness
-each time; the first :attr:`DDEOptions.breakpoints` of them are step end points (Bellen &
-Zennaro, *Numerical Methods for Delay Differential Equations*, ch. 4).  Only the last
-``tau`` of history is kept.
+cubic Hermite interpolant, local error ``O(h^4)``, would limit the accuracy on
+``[tau, 2 tau]``).  The derivative discontinuity of the constant history at ``t = 0``
+propagates to ``t = k tau`` with one more order of smoothness each time; the first
+:attr:`DDEOptions.breakpoints` of them are step end points (Bellen & Zennaro, *Numerical
+Methods for Delay Differential Equations*, ch. 4).  Only the last ``tau`` of history is
+kept.
 
-Library evaluation (recorded for the design; 2 shared, loaded cores, so times are rough)
----------------------------------------------------------------------------------------
-``ddeint`` 0.3 (installs offline) wraps ``odeint`` on the output grid with the history
-interpolated from the grid: first order in the grid spacing (scalar test of
-``tests/test_dde.py``: error 5.8e-2 / 1.8e-2 / 3.6e-3 at spacing 0.05 / 0.01 / 0.002) and
-~0.12 s per unit time at ``n = 1000``.  ``jitcdde`` 1.8 (installs offline, needs a C
-compiler) generates C code from symbolic equations: with O(n) prefix-sum helpers for the
-ring it compiles in 21 s at ``n = 1000`` (after raising Python's recursion limit) and
-integrates ``t = 300`` (``tau = 1``) in 7.5 s, against 0.06-0.2 s here (312 steps, the
-compiled right-hand side, NumPy for the stages).
+Why not a library: ``ddeint`` wraps ``odeint`` on the output grid with the history
+interpolated from the grid, first order in the grid spacing; ``jitcdde`` generates C code
+from symbolic equations, which for the ring needs O(n) helper terms and a long compile at
+``n = 1000``.  Here the compiled right-hand side does the work and NumPy the stages.
+
+A problem in pieces (frequency offsets, partial control: ``feedback_split()``) enters as
+its coupling, its per-node gains and its offsets as a forcing (:func:`dde_form`).
+:class:`DDESolver` is the registered solver object (``dde-rk45``): it reads the delay from
+the run's :class:`~twistkit.models.perturbations.Perturbations`, the tolerances and the
+largest step from the run settings, and integrates on the output times of the run.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from twistkit.params import ParameterError
-from twistkit.solve.kernels import make_rhs
+from twistkit.models.base import Problem
+from twistkit.params import ParameterError, RunSettings
+from twistkit.solve.kernels.backends import make_rhs
+from twistkit.solve.options import BuildPolicy
 from twistkit.solve.solution import Solution, Status
+from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind, equispaced, on_times
 
-__all__ = ["DDEOptions", "solve_dde", "coupling_part", "DelayedFeedback"]
+if TYPE_CHECKING:
+    from twistkit.models.perturbations import Perturbations
+
+__all__ = ["DDEOptions", "DDESolver", "solve_dde", "coupling_part", "dde_form",
+           "DelayedFeedback"]
 
 # Dormand-Prince 5(4), as in scipy.integrate.RK45
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -161,10 +169,13 @@ class DelayedFeedback:
     """``dv/dt = coupling(t, v) - b1 v(t - tau) - b3 v(t - tau)^3`` as parts.
 
     ``b1`` and ``b3`` are numbers or per-node gain vectors (feedback on a node subset:
-    ``b1 * mask``).
+    ``b1 * mask``).  It can be passed to :func:`solve_dde` in place of a problem (the tests
+    use a scalar linear DDE with a known solution).
 
-    Any object with these three attributes can be passed to :func:`solve_dde` (the tests use
-    a scalar linear DDE with a known solution).
+    Examples
+    --------
+    >>> DelayedFeedback(lambda t, y: -y, 0.5, 0.0).b1
+    0.5
     """
 
     coupling_rhs: Any
@@ -178,21 +189,49 @@ def _gain(g):
     return float(arr) if arr.ndim == 0 else arr
 
 
-def coupling_part(problem) -> DelayedFeedback:
-    """Split a KM or CL problem into its coupling part (``b1 = b3 = 0``) and its gains.
+def dde_form(problem: Problem | DelayedFeedback) -> tuple[DelayedFeedback, np.ndarray | None]:
+    """Split a problem into its coupling part and its gains, and its forcing (or ``None``).
 
-    The coupling part is the same class rebuilt from ``params.replace(b1=0, b3=0)`` with the
-    same graph (KM) or resolution (CL) and backend, so its target orbit ``Omega_D`` (which
-    does not depend on the gains) and compiled kernel are the problem's own.  Objects that
-    already have ``coupling_rhs``, ``b1`` and ``b3`` are returned as they are.
+    A model in one piece (``feedback_split()`` is ``None``) is rebuilt from
+    ``params.replace(b1=0, b3=0)`` with the same graph (KM) or resolution (CL) and backend,
+    so its target orbit ``Omega_D`` (which does not depend on the gains) and compiled kernel
+    are the problem's own; a model in pieces gives its coupling, per-node gains and
+    offsets.  A :class:`DelayedFeedback` is returned as it is.
+
+    Raises
+    ------
+    TypeError
+        For anything else.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> parts, forcing = dde_form(tk.KuramotoProblem(tk.Params(n=20, kappa=0.2, b1=0.5)))
+    >>> parts.b1, forcing
+    (0.5, None)
     """
-    if all(hasattr(problem, a) for a in ("coupling_rhs", "b1", "b3")):
-        return problem
-    params = getattr(problem, "params", None)
-    if params is None:
-        raise TypeError("problem must be a twistkit KM/CL problem or a DelayedFeedback")
+    if isinstance(problem, DelayedFeedback):
+        return problem, None
+    if not isinstance(problem, Problem):
+        raise TypeError("problem must be a twistkit problem or a DelayedFeedback")
+    split = problem.feedback_split()
+    if split is not None:
+        return DelayedFeedback(make_rhs(split.coupling), split.gain1, split.gain3), split.forcing
+    params = problem.params
     base = problem.with_params(params.replace(b1=0.0, b3=0.0))
-    return DelayedFeedback(make_rhs(base), float(params.b1), float(params.b3))
+    return DelayedFeedback(make_rhs(base), float(params.b1), float(params.b3)), None
+
+
+def coupling_part(problem: Problem | DelayedFeedback) -> DelayedFeedback:
+    """The coupling part and the gains of ``problem`` (:func:`dde_form` without the forcing).
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> coupling_part(tk.KuramotoProblem(tk.Params(n=20, kappa=0.2, b1=0.5, b3=0.2))).b3
+    0.2
+    """
+    return dde_form(problem)[0]
 
 
 class _History:
@@ -253,15 +292,15 @@ def _dense(y, h, Q, x):
     return y + h * (Q @ np.array([x, x * x, x**3, x**4]))
 
 
-def solve_dde(problem, y0: np.ndarray, options: DDEOptions, *,
-              forcing: np.ndarray | None = None, progress=None) -> Solution:
+def solve_dde(problem: Problem | DelayedFeedback, y0: np.ndarray, options: DDEOptions, *,
+              forcing: np.ndarray | None = None, progress: Progress | None = None) -> Solution:
     """Integrate the delayed-feedback system from the constant history ``v = y0``.
 
     Parameters
     ----------
-    problem
-        A KM or CL problem (:func:`coupling_part` splits off its feedback gains) or a
-        :class:`DelayedFeedback`.
+    problem : Problem or DelayedFeedback
+        A twistkit problem (:func:`dde_form` splits off its feedback gains and its forcing)
+        or a :class:`DelayedFeedback`.
     y0 : ndarray, shape (n,)
         Initial deviation, held for ``t <= 0``.
     options : DDEOptions
@@ -287,7 +326,7 @@ def solve_dde(problem, y0: np.ndarray, options: DDEOptions, *,
     if not isinstance(options, DDEOptions):
         raise TypeError("options must be a DDEOptions")
     start = time.perf_counter()
-    parts = coupling_part(problem)
+    parts, own = dde_form(problem)
     fc, b1, b3 = parts.coupling_rhs, _gain(parts.b1), _gain(parts.b3)
     o = options
     tau = o.tau
@@ -309,6 +348,9 @@ def solve_dde(problem, y0: np.ndarray, options: DDEOptions, *,
         forcing = np.asarray(forcing, dtype=float)
         if forcing.shape != (n,) or not np.all(np.isfinite(forcing)):
             raise ParameterError("forcing", forcing.shape, f"{n} finite values")
+    if own is not None:
+        forcing = own if forcing is None else own + forcing
+    if forcing is not None:
 
         def f(t, yy, lag):
             return fc(t, yy) - feedback(lag) + forcing
@@ -401,3 +443,47 @@ def solve_dde(problem, y0: np.ndarray, options: DDEOptions, *,
         wall_s=time.perf_counter() - start, method="dde-rk45",
         extra={"tau": tau, "nrejected": nrej},
     )
+
+
+@dataclass(frozen=True)
+class DDESolver(Solver):
+    """The delayed-feedback solver behind the solver contract (see the module docstring).
+
+    Attributes
+    ----------
+    delay : float
+        The feedback delay ``tau``, from the run's perturbations (:meth:`configure`).
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> from twistkit.models.perturbations import Perturbations
+    >>> prob = tk.KuramotoProblem(tk.Params(n=20, kappa=0.3, b1=0.5))
+    >>> solver = DDESolver().configure(Perturbations(delay=0.5))
+    >>> sol = solver(prob, np.full(20, 0.01), np.linspace(0.0, 5.0, 6), tk.RunSettings(t_end=5))
+    >>> sol.method, sol.success
+    ('dde-rk45', True)
+    """
+
+    delay: float = 0.0
+    name: str = "dde-rk45"
+    kind: ClassVar[SolverKind] = SolverKind.DDE
+
+    def configure(self, perturbations: Perturbations | None = None,
+                  build: BuildPolicy | None = None) -> Solver:
+        """This solver with the delay of ``perturbations``."""
+        if perturbations is None:
+            return self
+        return dataclasses.replace(self, delay=perturbations.delay)
+
+    def solve(self, problem: Integrable, y0: np.ndarray, t_eval: np.ndarray,
+              settings: RunSettings, progress: Progress | None = None) -> Solution:
+        """:func:`solve_dde` on the output times ``t_eval`` with the run's tolerances and
+        largest step; the history is ``y0`` held constant."""
+        if not isinstance(problem, Problem):
+            raise TypeError("the DDE solver integrates a twistkit problem")
+        t0, span, every = equispaced(t_eval)
+        opts = DDEOptions(tau=self.delay, t_end=span, save_every=every, rtol=settings.rtol,
+                          atol=settings.atol, max_step=settings.max_step)
+        sol = solve_dde(problem, np.asarray(y0, dtype=float), opts, progress=progress)
+        return on_times(sol, t0, t_eval, "delay", self.delay)

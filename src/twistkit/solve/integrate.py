@@ -1,142 +1,192 @@
-"""One integrator front end for every problem.
+"""The one solver door: the registry of solvers, the chooser, and :func:`integrate`.
 
-Contract
---------
-:func:`integrate` takes a *problem* (:class:`twistkit.models.base.Problem`: ``n``, ``rhs``,
-``kernel_spec()``, ``backend``), an initial state, the output times and the
-:class:`~twistkit.params.RunSettings` (method, tolerances, largest step).  It returns a
+Every solver, ODE, SDE or DDE, is an object of a :class:`~twistkit.solve.solver.Solver`
+subclass (the contract is in :mod:`twistkit.solve.solver`) registered by name in
+:data:`METHODS` with :func:`register_method`.  :func:`select_solver` picks the solver of a
+run from the problem and the run settings: the SDE solver when the run has noise, the DDE
+solver when it has a delay, else the ODE solver ``RunSettings.method`` names; then the
+solver the problem needs (the compiled DOP853 hands a problem without a kernel to SciPy's).
+Experiments call :func:`integrate` (an ODE run) or
+:func:`twistkit.experiments.perturbed.integrate_perturbed` (a run with perturbations), never
+a solver kind directly.
+
+:func:`integrate` takes a problem, an initial state, the output times and the
+:class:`~twistkit.params.RunSettings`; it returns a
 :class:`~twistkit.solve.solution.Solution` with the states at the output times, a
 :class:`~twistkit.solve.solution.Status` with a readable message, and counters.  It never
 raises for a failed integration: batched callers (sweeps) record the status instead;
 :func:`twistkit.experiments.simulate.simulate` turns a failure into ``SimulationError``.
-
-Methods are looked up in :data:`METHODS`; each is ``method(problem, y0, t_eval, settings,
-progress) -> Solution``.  ``DOP853`` (SciPy's ``solve_ivp``, the paper's solver) is the
-reference and evaluates the problem's ``rhs`` through its kernel backend
-(:func:`twistkit.solve.kernels.make_rhs`); ``dop853-numba`` is the compiled DOP853
-(:mod:`twistkit.solve.kernels.integrator`).  Other integrators register themselves here with
-:func:`register_method`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from twistkit.models.base import KernelSpec
-from twistkit.params import (
-    SCIPY_METHODS,
-    ParameterError,
-    RunSettings,
-    numba_available,
-    register_method_name,
-)
-from twistkit.solve.kernels import make_rhs
-from twistkit.solve.scipy_methods import scipy_method
+from twistkit.params import SCIPY_METHODS, ParameterError, RunSettings, register_method_name
+from twistkit.solve.dde import DDESolver
+from twistkit.solve.forms import FunctionProblem
+from twistkit.solve.ode import CallableSolver, Dop853Solver, ScipySolver
+from twistkit.solve.options import BuildPolicy
+from twistkit.solve.sde import SCHEMES, SDESolver
 from twistkit.solve.solution import Solution, Status
+from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind
 
-__all__ = ["Status", "Solution", "integrate", "METHODS", "register_method", "FunctionProblem"]
+if TYPE_CHECKING:
+    from twistkit.models.perturbations import Perturbations
 
-Method = Callable[[Any, np.ndarray, np.ndarray, Any, Callable[[float], None] | None], Solution]
+__all__ = ["Status", "Solution", "Solver", "integrate", "METHODS", "DEFAULTS",
+           "register_method", "select_solver", "FunctionProblem"]
 
+#: Solvers by name.
+METHODS: dict[str, Solver] = {}
+"""Solvers by name: every ODE, SDE and DDE solver (:class:`~twistkit.solve.solver.Solver`).
 
-def _scipy_problem_method(name: str) -> Method:
-    run = scipy_method(name)
-
-    def method(problem, y0, t_eval, settings, progress=None):
-        return run(make_rhs(problem), y0, t_eval, settings, progress)
-
-    method.__name__ = f"scipy_{name}"
-    return method
-
-
-def _dop853_numba(problem, y0, t_eval, settings, progress=None) -> Solution:
-    """Compiled DOP853 (:mod:`twistkit.solve.kernels.integrator`), imported on first use."""
-    from twistkit.solve.kernels.integrator import dop853_numba
-
-    return dop853_numba(problem, y0, t_eval, settings, progress)
-
-
-#: Integrators by name; each is ``method(problem, y0, t_eval, settings, progress)``.
-METHODS: dict[str, Method] = {name: _scipy_problem_method(name) for name in SCIPY_METHODS}
-"""Integrators by name: the valid values of ``RunSettings.method``.
-
-Each value is called as ``method(problem, y0, t_eval, settings, progress)`` and returns a
-:class:`~twistkit.solve.solution.Solution`.  SciPy's ``solve_ivp`` methods (``"DOP853"``, the
-reference, ``"RK45"``, ``"LSODA"``, ...) are always there; ``"dop853-numba"``, the compiled
-transcription of SciPy's DOP853 and the default, when numba imports.
-:func:`register_method` adds one.
+The ODE solvers' names are the valid values of ``RunSettings.method``: SciPy's
+``solve_ivp`` methods (``"DOP853"``, the reference, ``"RK45"``, ``"LSODA"``, ...) are always
+there; ``"dop853-numba"``, the compiled transcription of SciPy's DOP853 and the default,
+when numba imports.  The SDE schemes (``"sde-sra1"``, ``"sde-heun"``, ``"sde-euler"``) and
+the DDE solver (``"dde-rk45"``) are chosen by :func:`select_solver` from the run's noise
+and delay (:data:`DEFAULTS`).  Each value is called as
+``solver(problem, y0, t_eval, settings, progress)`` and returns a
+:class:`~twistkit.solve.solution.Solution`; :func:`register_method` adds one.
 
 Examples
 --------
 >>> "DOP853" in METHODS and "dop853-numba" in METHODS
 True
+>>> sorted(name for name, s in METHODS.items() if s.kind != "ode")
+['dde-rk45', 'sde-euler', 'sde-heun', 'sde-sra1']
 >>> import twistkit as tk
 >>> tk.RunSettings(method="DOP853").method
 'DOP853'
 """
-if numba_available():
-    METHODS["dop853-numba"] = _dop853_numba
+
+#: The solver :func:`select_solver` takes for a run with noise (SDE) or a delay (DDE).
+DEFAULTS: dict[SolverKind, str] = {SolverKind.SDE: "sde-sra1", SolverKind.DDE: "dde-rk45"}
 
 
-def register_method(name: str, func: Method, available: Callable[[], bool] | None = None) -> None:
-    """Add an integrator to :data:`METHODS` (its name becomes a valid ``RunSettings.method``)."""
-    METHODS[name] = func
-    register_method_name(name, available)
+def register_method(name: str, solver: Solver | Callable[..., Solution],
+                    available: Callable[[], bool] | None = None) -> None:
+    """Add a solver to :data:`METHODS` under ``name``.
 
-
-@dataclass
-class FunctionProblem:
-    """An ODE ``dy/dt = rhs(t, y)`` given by a function, as a minimal problem.
-
-    For tests and for systems that are not twistkit models (Galerkin truncations, linear
-    test equations); it has no compiled kernel and is evaluated with NumPy.
+    Parameters
+    ----------
+    name : str
+        The registry key; for an ODE solver also a valid ``RunSettings.method``.
+    solver : Solver or callable
+        A :class:`~twistkit.solve.solver.Solver`, or a function
+        ``fn(problem, y0, t_eval, settings, progress) -> Solution`` (an ODE solver,
+        :class:`~twistkit.solve.ode.CallableSolver`).
+    available : callable, optional
+        ``available() -> bool`` (default: the solver's own :meth:`~Solver.available`).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> sol = integrate(FunctionProblem(lambda t, y: -y, 1), np.ones(1), np.array([0.0, 1.0]))
-    >>> round(float(sol.y[-1, 0]), 8)
-    0.36787944
+    >>> register_method("DOP853-again", METHODS["DOP853"])
+    >>> METHODS["DOP853-again"] is METHODS["DOP853"]
+    True
+    >>> del METHODS["DOP853-again"]
     """
+    obj = solver if isinstance(solver, Solver) else CallableSolver(name, solver)
+    METHODS[name] = obj
+    if obj.kind is SolverKind.ODE:
+        register_method_name(name, available or obj.available)
 
-    func: Callable[[float, np.ndarray], np.ndarray]
-    n: int
-    backend: str = "numpy"
 
-    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        return self.func(t, y)
+for _name in SCIPY_METHODS:
+    register_method(_name, ScipySolver(_name))
+register_method("dop853-numba", Dop853Solver())
+for _scheme in SCHEMES:
+    register_method(f"sde-{_scheme}", SDESolver(scheme=_scheme))
+register_method("dde-rk45", DDESolver())
 
-    def kernel_spec(self) -> KernelSpec | None:
-        return None
+
+def _kind(perturbations: Perturbations | None) -> SolverKind:
+    """The kind of equation a run with ``perturbations`` integrates (noise before delay)."""
+    if perturbations is not None and perturbations.noise > 0:
+        return SolverKind.SDE
+    if perturbations is not None and perturbations.delay > 0:
+        return SolverKind.DDE
+    return SolverKind.ODE
+
+
+def select_solver(problem: Integrable, settings: RunSettings,
+                  perturbations: Perturbations | None = None, *,
+                  build: BuildPolicy | None = None) -> Solver:
+    """The solver of a run of ``problem`` with ``settings`` and ``perturbations``.
+
+    Noise (``perturbations.noise > 0``) takes the SDE solver, else a delay the DDE solver
+    (:data:`DEFAULTS`), configured with the perturbations; otherwise the ODE solver
+    ``settings.method`` names, with the build policy ``build`` (default: the solver's own).
+    The solver then says which one integrates this problem (:meth:`Solver.resolve`).
+
+    Parameters
+    ----------
+    problem : Integrable
+    settings : RunSettings
+    perturbations : Perturbations, optional
+    build : BuildPolicy, optional
+
+    Returns
+    -------
+    Solver
+
+    Raises
+    ------
+    ParameterError
+        ``settings.method`` is not a registered ODE solver.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> from twistkit.models.perturbations import Perturbations
+    >>> prob = tk.KuramotoProblem(tk.Params(n=20, kappa=0.2))
+    >>> st = tk.RunSettings(t_end=10)
+    >>> select_solver(prob, st, Perturbations(noise=0.1)).name
+    'sde-sra1'
+    >>> select_solver(prob, st, Perturbations(delay=0.5)).kind
+    <SolverKind.DDE: 'dde'>
+    >>> select_solver(prob, st.replace(method="RK45")).name
+    'RK45'
+    """
+    kind = _kind(perturbations)
+    name = settings.method if kind is SolverKind.ODE else DEFAULTS[kind]
+    solver = METHODS.get(name)
+    if solver is None or solver.kind is not kind:
+        odes = sorted(k for k, s in METHODS.items() if s.kind is SolverKind.ODE)
+        raise ParameterError("method", name, "one of " + ", ".join(odes), "unknown")
+    return solver.configure(perturbations, build).resolve(problem)
 
 
 def integrate(
-    problem: Any,
+    problem: Integrable,
     y0: np.ndarray,
     t_eval: np.ndarray,
     settings: RunSettings | None = None,
     *,
-    progress: Callable[[float], None] | None = None,
+    progress: Progress | None = None,
+    build: BuildPolicy | None = None,
 ) -> Solution:
     """Integrate ``problem`` from ``y0`` and return the states at ``t_eval``.
 
     Parameters
     ----------
-    problem : Problem
-        A twistkit model (or a :class:`FunctionProblem`).
+    problem : Integrable
+        A twistkit model (or a :class:`~twistkit.solve.forms.FunctionProblem`).
     y0 : ndarray
         Initial state at ``t_eval[0]``.
     t_eval : ndarray
         Increasing output times.
     settings : RunSettings, optional
-        ``method`` (a key of :data:`METHODS`), ``rtol``, ``atol`` and ``max_step``
+        ``method`` (an ODE solver of :data:`METHODS`), ``rtol``, ``atol`` and ``max_step``
         (default: ``RunSettings()``).
     progress : callable, optional
         Called now and then with the time reached.
+    build : BuildPolicy, optional
+        Build policy of the compiled DOP853 (default: use and build the native library).
 
     Returns
     -------
@@ -152,10 +202,6 @@ def integrate(
     (<Status.SUCCESS: 'success'>, True)
     """
     settings = settings or RunSettings()
-    try:
-        fn = METHODS[settings.method]
-    except KeyError:
-        raise ParameterError("method", settings.method, "one of " + ", ".join(sorted(METHODS)),
-                             "unknown") from None
+    solver = select_solver(problem, settings, build=build)
     t_eval = np.asarray(t_eval, dtype=float)
-    return fn(problem, np.asarray(y0, dtype=float), t_eval, settings, progress)
+    return solver.solve(problem, np.asarray(y0, dtype=float), t_eval, settings, progress)

@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from twistkit.params import DEFAULT_MAX_STEPS
+from twistkit.params import RunSettings
 from twistkit.solve.solution import Solution, Status
 
 __all__ = ["scipy_method", "EVALS_PER_STEP"]
@@ -96,11 +95,11 @@ def scipy_method(name: str) -> Callable[..., Solution]:
         rhs: Callable[[float, np.ndarray], np.ndarray],
         y0: np.ndarray,
         t_eval: np.ndarray,
-        settings: Any,
+        settings: RunSettings,
         progress: Callable[[float], None] | None = None,
     ) -> Solution:
         rtol, atol, max_step = settings.rtol, settings.atol, settings.max_step
-        steps = getattr(settings, "step_limit", None) or DEFAULT_MAX_STEPS
+        steps = settings.step_limit
         per_step = EVALS_PER_STEP.get(name, 13 + np.size(y0))
         budget = steps * per_step + 2
         last = [float(t_eval[0]), time.monotonic()]

@@ -20,30 +20,51 @@ drawn from ``numpy.random.default_rng(seed)`` step by step as ``(U1, U2)`` rows 
 (``U1`` only for ``heun`` and ``euler``), so a run is reproducible for a fixed seed whatever
 the chunking.
 
-Library evaluation (recorded for the design): ``sdeint`` 0.3 installs offline but its
-``itoEuler`` loop at ``n = 1000`` runs ~8.6 ms per step (1e5 steps ~ 860 s, dense ``n x n``
-diffusion), ``itoSRI2`` is O(n^2) per step in the repeated integrals; ``diffrax`` needs JAX
-(jaxlib, ~85 MB wheel) and ``torchsde`` needs PyTorch: heavy dependencies for a two-stage
-scheme.  The compiled loop here calls the fused right-hand side
-:func:`twistkit.kernels._numba.rhs_into` directly (``dop853-numba``'s kernel); problems
-without a compiled kernel go through ``problem.rhs`` (NumPy).
+Why not a library: ``sdeint``'s loops take a dense ``n x n`` diffusion (its ``itoSRI2`` is
+O(n^2) per step in the repeated integrals), ``diffrax`` needs JAX and ``torchsde`` needs
+PyTorch: heavy dependencies for a two-stage scheme.  The compiled loop here calls the fused
+right-hand side of ``dop853-numba`` directly; problems without a compiled kernel go through
+``problem.rhs`` (NumPy).  A problem in pieces (frequency offsets, partial control:
+``feedback_split()``) is integrated as its whole model plus the offsets as a forcing when
+every node is controlled, else as the coupling's compiled kernel plus the per-node feedback
+(:func:`sde_form`).
+
+:class:`SDESolver` is the registered solver object (``sde-sra1``, ``sde-heun``,
+``sde-euler``): it reads the noise intensity and the step from the run's
+:class:`~twistkit.models.perturbations.Perturbations`, seeds the noise from the run's seed
+(:func:`noise_seed`) and integrates on the output times of the run.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from twistkit.params import MIN_S_PER_OSC_EVAL, RUNAWAY_S, ParameterError, require_time
-from twistkit.solve.kernels import O_N2_LIMIT
+from twistkit.models.base import KernelSpec
+from twistkit.params import (
+    MIN_S_PER_OSC_EVAL,
+    RUNAWAY_S,
+    ParameterError,
+    RunSettings,
+    require_time,
+)
+from twistkit.solve.forms import FunctionProblem, split_rhs
+from twistkit.solve.kernels.policy import O_N2_LIMIT
+from twistkit.solve.options import BuildPolicy
 from twistkit.solve.solution import Solution, Status
+from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind, equispaced, on_times
 
-__all__ = ["check_sde_cost", "SCHEMES", "SDEOptions", "solve_sde", "sde_steps", "increments",
-           "normals_from_increments", "coarsen_increments"]
+if TYPE_CHECKING:
+    from twistkit.models.perturbations import Perturbations
+
+__all__ = ["check_sde_cost", "SCHEMES", "SDEOptions", "SDESolver", "solve_sde", "sde_steps",
+           "sde_form", "noise_seed", "increments", "normals_from_increments",
+           "coarsen_increments"]
 
 #: Implemented schemes (see the module docstring).
 SCHEMES = ("sra1", "heun", "euler")
@@ -164,12 +185,50 @@ def coarsen_increments(dW: np.ndarray, dZ: np.ndarray, h: float) -> tuple[np.nda
     return w1 + w2, dZ[0:k:2] + dZ[1:k:2] + h * w1
 
 
-def _spec(problem):
+_NOISE_STREAM = 0x6E6F697365  # "noise": keeps the noise apart from the initial condition
+
+
+def noise_seed(seed: int, step0: int = 0) -> int:
+    """Seed of the noise of a run of ``seed`` from step ``step0`` on (a ``SeedSequence`` of
+    both, so it is independent of the initial condition drawn with ``seed``).
+
+    Examples
+    --------
+    >>> noise_seed(1, 0) == noise_seed(1, 0) != noise_seed(1, 100)
+    True
+    """
+    ss = np.random.SeedSequence([int(seed), _NOISE_STREAM, int(step0)])
+    return int(ss.generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def sde_form(problem: Integrable) -> tuple[Integrable, np.ndarray | None]:
+    """The drift the SDE schemes integrate: ``(problem, forcing)`` with ``forcing`` a constant
+    added to the problem's right-hand side (``None``: none).
+
+    A problem in pieces (``feedback_split()``) is its whole model plus the frequency offsets
+    when every node is controlled (the whole model's compiled kernel), else the coupling's
+    compiled kernel plus offsets and per-node feedback (:func:`~twistkit.solve.forms.split_rhs`).
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> prob = tk.KuramotoProblem(tk.Params(n=8, kappa=0.25))
+    >>> sde_form(prob) == (prob, None)
+    True
+    """
+    split = problem.feedback_split()
+    if split is None:
+        return problem, None
+    if split.whole is not None:
+        return split.whole, split.forcing
+    return FunctionProblem(split_rhs(split), problem.n), None
+
+
+def _spec(problem: Integrable) -> KernelSpec | None:
     """The problem's KernelSpec, or None (no compiled kernel, O(n^2) coupling at large n)."""
-    if getattr(problem, "backend", "numba") == "numpy":
+    if problem.backend == "numpy":
         return None
-    fn = getattr(problem, "kernel_spec", None)  # a plain problem (rhs, n) has no kernel
-    spec = fn() if fn is not None else None
+    spec = problem.kernel_spec()
     if spec is None or (spec.quadratic and spec.n > O_N2_LIMIT):
         return None  # the problem's FFT/BLAS rhs is faster than the O(n^2) compiled loop
     return spec
@@ -178,7 +237,7 @@ def _spec(problem):
 class _Stepper:
     """Advances a state over given increments, saving every ``stride`` steps."""
 
-    def __init__(self, problem, n, g, h, scheme, stride, forcing):
+    def __init__(self, problem: Integrable, n, g, h, scheme, stride, forcing):
         self.problem = problem
         self.spec = _spec(problem)
         self.n, self.g, self.h, self.stride = n, g, h, stride
@@ -222,12 +281,21 @@ class _Stepper:
         return iout, True
 
 
-def sde_steps(problem, y0: np.ndarray, h: float, dW: np.ndarray, dZ: np.ndarray, D: float,
-              scheme: str = "sra1", forcing: np.ndarray | None = None) -> np.ndarray:
+def sde_steps(problem: Integrable, y0: np.ndarray, h: float, dW: np.ndarray, dZ: np.ndarray,
+              D: float, scheme: str = "sra1", forcing: np.ndarray | None = None) -> np.ndarray:
     """Advance ``y0`` over the given increments and return the final state.
 
-    The low-level entry used by :func:`solve_sde` and by the convergence tests (Brownian
-    path refinement with :func:`coarsen_increments`).  ``dW, dZ``: shape ``(steps, n)``.
+    The low-level entry used by the convergence tests (Brownian path refinement with
+    :func:`coarsen_increments`).  ``dW, dZ``: shape ``(steps, n)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from twistkit.solve.forms import FunctionProblem
+    >>> y = sde_steps(FunctionProblem(lambda t, y: -y, 2), np.ones(2), 0.1, np.zeros((3, 2)),
+    ...               np.zeros((3, 2)), 0.0, "euler")
+    >>> y.round(3).tolist()
+    [0.729, 0.729]
     """
     if scheme not in SCHEMES:
         raise ParameterError("scheme", scheme, "one of " + ", ".join(SCHEMES), "unknown")
@@ -259,15 +327,17 @@ def check_sde_cost(n: int, t_end: float, dt: float) -> None:
                  f"(t_end / dt) * n <= {RUNAWAY_S / MIN_S_PER_OSC_EVAL:.3g}")
 
 
-def solve_sde(problem, y0: np.ndarray, options: SDEOptions, *,
-              forcing: np.ndarray | None = None, progress=None) -> Solution:
+def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
+              forcing: np.ndarray | None = None, progress: Progress | None = None) -> Solution:
     """Integrate ``dv = (f(v) + forcing) dt + sqrt(2 D) dW`` with a fixed-step scheme.
 
     Parameters
     ----------
-    problem
-        A twistkit problem (:class:`twistkit.KuramotoProblem`, :class:`twistkit.ContinuumProblem`)
-        or any object with ``rhs(t, y)``; its compiled kernel is used when it has one.
+    problem : Integrable
+        A twistkit problem (:class:`twistkit.KuramotoProblem`, :class:`twistkit.ContinuumProblem`,
+        a perturbed model: :func:`sde_form`) or a
+        :class:`~twistkit.solve.forms.FunctionProblem`; its compiled kernel is used when it
+        has one.
     y0 : ndarray, shape (n,)
         Initial deviation.
     options : SDEOptions
@@ -303,6 +373,9 @@ def solve_sde(problem, y0: np.ndarray, options: SDEOptions, *,
         forcing = np.asarray(forcing, dtype=float)
         if forcing.shape != (n,) or not np.all(np.isfinite(forcing)):
             raise ParameterError("forcing", forcing.shape, f"{n} finite values")
+    problem, own = sde_form(problem)
+    if own is not None:
+        forcing = own if forcing is None else own + forcing
     o = options
     t_eval = o.t_eval()
     yout = np.empty((len(t_eval), n))
@@ -339,3 +412,57 @@ def solve_sde(problem, y0: np.ndarray, options: SDEOptions, *,
         wall_s=time.perf_counter() - start, method=f"sde-{o.scheme}",
         extra={"dt": h, "D": o.D, "seed": o.seed, "compiled": st.spec is not None},
     )
+
+
+@dataclass(frozen=True)
+class SDESolver(Solver):
+    """A fixed-step SDE scheme behind the solver contract (see the module docstring).
+
+    Attributes
+    ----------
+    scheme : {"sra1", "heun", "euler"}
+    noise, dt : float
+        Noise intensity ``D`` and step, from the run's perturbations (:meth:`configure`).
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> from twistkit.models.perturbations import Perturbations
+    >>> prob = tk.KuramotoProblem(tk.Params(n=20, kappa=0.2, b1=0.5))
+    >>> solver = SDESolver().configure(Perturbations(noise=1e-4, dt=0.01))
+    >>> sol = solver(prob, np.zeros(20), np.linspace(0.0, 2.0, 3), tk.RunSettings(t_end=2))
+    >>> sol.method, sol.t.tolist()
+    ('sde-sra1', [0.0, 1.0, 2.0])
+    """
+
+    scheme: str = "sra1"
+    noise: float = 0.0
+    dt: float = 0.01
+    kind: ClassVar[SolverKind] = SolverKind.SDE
+
+    def __post_init__(self) -> None:
+        if self.scheme not in SCHEMES:
+            raise ParameterError("scheme", self.scheme, "one of " + ", ".join(SCHEMES), "unknown")
+
+    @property
+    def name(self) -> str:  # type: ignore[override]
+        """``sde-<scheme>``."""
+        return f"sde-{self.scheme}"
+
+    def configure(self, perturbations: Perturbations | None = None,
+                  build: BuildPolicy | None = None) -> Solver:
+        """This scheme with the noise intensity and step of ``perturbations``."""
+        if perturbations is None:
+            return self
+        return dataclasses.replace(self, noise=perturbations.noise, dt=perturbations.dt)
+
+    def solve(self, problem: Integrable, y0: np.ndarray, t_eval: np.ndarray,
+              settings: RunSettings, progress: Progress | None = None) -> Solution:
+        """:func:`solve_sde` on the grid of ``t_eval`` (multiples of ``dt``), the noise seeded
+        by :func:`noise_seed` from ``settings.seed`` and the first step."""
+        t0, span, every = equispaced(t_eval)
+        step0 = int(round(t0 / self.dt))
+        opts = SDEOptions(t_end=span, dt=self.dt, D=self.noise, scheme=self.scheme,
+                          seed=noise_seed(settings.seed, step0), save_every=every)
+        sol = solve_sde(problem, np.asarray(y0, dtype=float), opts, progress=progress)
+        return on_times(sol, t0, t_eval, "dt", self.dt)

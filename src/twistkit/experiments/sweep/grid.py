@@ -32,10 +32,6 @@ ALL_NAMES = PARAM_NAMES + RUN_NAMES + tuple(KERNEL_NAMES) + PERTURBATION_NAMES
 MAX_POINTS = 1_000_000
 
 
-def _allowed_names() -> str:
-    return ", ".join(ALL_NAMES)
-
-
 def parse_values(name: str, text: str) -> np.ndarray:
     """Values of one grid axis: ``START:STOP:COUNT`` (inclusive linspace) or ``V1,V2,...``.
 
@@ -113,8 +109,9 @@ def exact_ints(name: str, values: list[Any], text: Any) -> np.ndarray:
     return np.array(out, dtype=np.int64)
 
 
-def parse_grid(spec: str) -> tuple[str, np.ndarray]:
-    """Parse ``NAME=START:STOP:COUNT`` or ``NAME=V1,V2,...`` (the CLI's ``--grid``).
+def parse_grid(spec: str, names: Sequence[str] = ALL_NAMES) -> tuple[str, np.ndarray]:
+    """Parse ``NAME=START:STOP:COUNT`` or ``NAME=V1,V2,...`` (the CLI's ``--grid``) with
+    ``NAME`` one of ``names``.
 
     Returns
     -------
@@ -123,19 +120,20 @@ def parse_grid(spec: str) -> tuple[str, np.ndarray]:
     if "=" not in spec:
         raise ParameterError("grid", spec, "NAME=START:STOP:COUNT or NAME=V1,V2,...", "malformed")
     name, text = (s.strip() for s in spec.split("=", 1))
-    if name not in ALL_NAMES:
-        raise ParameterError("grid", name, "one of " + _allowed_names(), "an unknown parameter")
+    if name not in names:
+        raise ParameterError("grid", name, "one of " + ", ".join(names), "an unknown parameter")
     return name, parse_values(name, text)
 
 
-def normalise_grid(grid: Mapping[str, Any] | Sequence[str]) -> dict[str, np.ndarray]:
+def normalise_grid(grid: Mapping[str, Any] | Sequence[str],
+                   names: Sequence[str] = ALL_NAMES) -> dict[str, np.ndarray]:
     if isinstance(grid, str):
         grid = [grid]
     out: dict[str, np.ndarray] = {}
     items = (
-        [parse_grid(s) for s in grid]
+        [parse_grid(s, names) for s in grid]
         if not isinstance(grid, Mapping)
-        else [(k, axis_values(k, v)) for k, v in grid.items()]
+        else [(k, axis_values(k, v, names)) for k, v in grid.items()]
     )
     for name, values in items:
         if name in out:
@@ -146,9 +144,9 @@ def normalise_grid(grid: Mapping[str, Any] | Sequence[str]) -> dict[str, np.ndar
     return out
 
 
-def axis_values(name: str, values: Any) -> np.ndarray:
-    if name not in ALL_NAMES:
-        raise ParameterError("grid", name, "one of " + _allowed_names(), "an unknown parameter")
+def axis_values(name: str, values: Any, names: Sequence[str] = ALL_NAMES) -> np.ndarray:
+    if name not in names:
+        raise ParameterError("grid", name, "one of " + ", ".join(names), "an unknown parameter")
     if isinstance(values, str):
         return parse_values(name, values)
     arr = np.atleast_1d(np.asarray(values))

@@ -33,11 +33,12 @@ from numba import njit, prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from twistkit.solve.kernels._cache import drop_stale_indexes
-from twistkit.solve.kernels._numba import specialise, stage_rhs, stage_rhs_par, wide_vectors
+from twistkit.solve.kernels._codegen import specialise, wide_vectors
+from twistkit.solve.kernels._numba import stage_rhs, stage_rhs_par
 
-# the integrators are compiled with _numba's right-hand side inlined (and _layout's
-# constants): a cache older than either file is stale
-drop_stale_indexes(__file__, ("_numba.py", "_layout.py"))
+# the integrators are compiled with _numba's right-hand side inlined (with its sin/cos and
+# _layout's constants): a cache older than any of these files is stale
+drop_stale_indexes(__file__, ("_numba.py", "_sincos.py", "_codegen.py", "_layout.py"))
 
 N_STAGES = _dc.N_STAGES  # 12
 N_EXT = _dc.N_STAGES_EXTENDED  # 16

@@ -1,8 +1,8 @@
 """Ahead-of-time copies of the serial integrator, loaded with ctypes (no numba at run time).
 
-A process that calls a numba function for the first time spends 0.2-0.3 s in numba itself
-(importing it, building its typing and target registries, loading the cache) before any
-kernel runs, whatever the size of the run.  :func:`build` compiles one C-callable entry
+A process that calls a numba function for the first time spends tenths of a second in numba
+itself (importing it, building its typing and target registries, loading the cache) before
+any kernel runs, whatever the size of the run.  :func:`build` compiles one C-callable entry
 point around the serial :func:`~twistkit.solve.kernels._dop853.advance` and
 :func:`~twistkit.solve.kernels._dop853.advance_lean` (the same numba-compiled code: a
 ``cfunc`` whose arguments are raw pointers, turned into arrays by ``numba.carray``), emits
@@ -43,7 +43,8 @@ __all__ = ["build", "load", "library_path", "library_name", "available", "ensure
            "cache_dirs", "sources_mtime"]
 
 _HERE = Path(__file__).resolve().parent
-_SOURCES = ("_layout.py", "_numba.py", "_dop853.py", "_native.py")
+_SOURCES = ("_layout.py", "_codegen.py", "_sincos.py", "_numba.py", "_dop853.py",
+            "_native.py")
 
 #: C definitions of the numba run-time helpers the object code refers to.
 _STUBS = r"""

@@ -5,7 +5,7 @@ nodes, without temporaries of size ``n`` beyond two work rows ``cw, sw``:
 
 pass 1 (block by block, :data:`BLOCK` nodes, L1-resident)
     ``v_i = y_i + h sum_j a_j K_j,i`` (the stage state, never stored), ``u_i = theta_i + v_i``,
-    ``cw_i = cos u_i``, ``sw_i = sin u_i`` (:func:`_sincos_range`, SIMD-vectorised),
+    ``cw_i = cos u_i``, ``sw_i = sin u_i`` (SIMD-vectorised, in ``_sincos``),
     ``out_i = drift - b1 v_i - b3 v_i^3``, and the block sums of ``cw, sw``;
 pass 2
     the coupling ``scale * Im(exp(-i (u_i - sigma)) S_i)`` with ``S_i = sum_j w_ij z_j``
@@ -35,30 +35,13 @@ row, flattened dense matrix, or empty).
 from __future__ import annotations
 
 import math
-import os
-import types
 
-# The threaded kernels start a parallel region several times per evaluation.  GNU OpenMP's
-# default wait (threads spin some 300000 times between regions) is ruinous when the cores
-# are shared: measured on a loaded 2-core machine, n = 2e5, 134 ns per oscillator and
-# evaluation against 17 with passive waiting.  A short spin (GOMP_SPINCOUNT = 10000) keeps
-# the quick hand-over between the back-to-back regions of one evaluation (measured, n = 1e5:
-# 2.7 ns/oscillator against 3.2 passive) without the collapse.  Only when the user set
-# neither; it must be set before numba starts its threading layer (first threaded call).
-if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
-    os.environ["GOMP_SPINCOUNT"] = "10000"
+import numpy as np
+from numba import njit, prange
 
-import numpy as np  # noqa: E402
-from numba import njit, prange  # noqa: E402
-from numba.core import types as _nbtypes  # noqa: E402
-from numba.extending import intrinsic  # noqa: E402
-
-from twistkit.solve.kernels._cache import drop_stale_indexes  # noqa: E402
-
-# the kernels freeze _layout's constants: a cache older than _layout.py is stale
-drop_stale_indexes(__file__, ("_layout.py",))
-
-from twistkit.solve.kernels._layout import (  # noqa: E402, F401
+from twistkit.solve.kernels._cache import drop_stale_indexes
+from twistkit.solve.kernels._codegen import FASTMATH, wide_vectors
+from twistkit.solve.kernels._layout import (  # noqa: F401
     BLOCK,
     DIFF_RUN,
     RESUM,
@@ -66,50 +49,19 @@ from twistkit.solve.kernels._layout import (  # noqa: E402, F401
     par_run,
     work_len,
 )
+from twistkit.solve.kernels._sincos import SINCOS_FAST_MAX, sincos_inrange, sincos_libm
+
+# the kernels freeze the constants of these files: a cache older than any of them is stale
+drop_stale_indexes(__file__, ("_layout.py", "_codegen.py", "_sincos.py"))
 
 #: :func:`~twistkit.solve.kernels._layout.par_run` compiled (one formula, used in the kernels)
 _par_run = njit(cache=True, nogil=True)(par_run)
-
-#: Vector width (bits) the kernels ask LLVM's vectoriser and code generator to use
-#: (:func:`wide_vectors`).
-VECTOR_WIDTH = 512
-
-
-@intrinsic
-def wide_vectors(typingctx):
-    """Mark the compiled function that calls it ``"prefer-vector-width"="512"``.
-
-    LLVM tunes Intel's AVX-512 cores (Skylake-SP to Sapphire Rapids) to prefer 256-bit
-    vectors, so on those machines numba's code uses half the width the hardware has.  This
-    function attribute lifts that for the one function that carries it, instead of
-    ``NUMBA_CPU_FEATURES`` for the whole process (every numba function a user compiles).
-    Each kernel calls it first: a function inlined into another is then compiled with the
-    same width, so no 512-bit code is split at a boundary.  On a CPU without AVX-512 the
-    attribute changes nothing (the widest vectors are 256-bit).  It alters no result: the
-    kernels' arithmetic is element-wise or in explicit chains, never reassociated.
-    Measured on a 2-core Xeon with AVX-512 (docs/performance.md, *Ninth stop*): the ring
-    rhs at n = 1e5 on one core 5.36-5.40 ns per oscillator without it, 5.05-5.20 with it.
-    Should llvmlite ever refuse the attribute, the kernel compiles without it.
-    """
-
-    def codegen(context, builder, signature, args):
-        try:  # FunctionAttributes admits only its own names: a string attribute goes around it
-            set.add(builder.function.attributes, f'"prefer-vector-width"="{VECTOR_WIDTH}"')
-        except Exception:  # pragma: no cover - a future llvmlite: the default width
-            pass
-        return context.get_dummy_value()
-
-    return _nbtypes.none(), codegen
 
 
 RING = 0
 COMPLETE = 1
 CIRCULANT = 2
 DENSE = 3
-
-#: numba options of the kernels: floating-point contraction (FMA) only; no reassociation,
-#: no finite-math assumptions.
-_FM = {"contract"}
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -120,8 +72,7 @@ def _window(x, y, bx, by, i, p, n):
 
     Each partial block is summed in order (one chain per row and prefix, the bits of three
     separate sums); the six chains run in one loop, so their additions overlap instead of
-    each waiting for the latency of the one before (n = 1000, kappa = 0.4: 317 ns per
-    window pair against 610 ns as six loops, about 5 % of an evaluation).
+    each waiting for the latency of the one before.
     """
     wide_vectors()
     lo = i - p
@@ -163,147 +114,13 @@ def _window(x, y, bx, by, i, p, n):
     return x1 - x2, y1 - y2
 
 
-# fdlibm's Cody-Waite split of pi/2 (pio2_1, pio2_2, pio2_3 and the tail pio2_3t of
-# e_rem_pio2.c) and its minimax polynomials (k_sin.c, k_cos.c)
-_TWO_OVER_PI = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e00
-_PIO2_2 = 6.07710050630396597660e-11
-_PIO2_3 = 2.02226624871116645580e-21
-_PIO2_3T = 8.47842766036889956997e-32
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-#: Above this |u| the kernel falls back to libm's sin/cos (``k pi/2`` with ``|k| < 2**20``
-#: keeps the products ``k * pio2_1``, ``k * pio2_2`` exact).
-SINCOS_FAST_MAX = 1.0e5
+
 #: ``1, 2, ..., BLOCK`` (a compile-time constant): node numbers within a block, from which
 #: pass 1 generates the q-twisted target's offsets.
 _BASE = np.arange(1.0, BLOCK + 1.0)
-#: Largest difference from NumPy's (correctly rounded in practice) ``np.cos``/``np.sin``, in
-#: units of the last place of NumPy's value, that ``tests/test_kernels_fast.py`` allows.
-SINCOS_ULP = 2
 
 
-#: Whether the sin/cos loop tests the range (a compile-time constant, bound per compiled
-#: copy by :func:`_bind_check`).
-_CHECK = True
-
-
-def _sincos_py(cw, sw, i0, i1):
-    """``cw[i], sw[i] = cos(cw[i]), sin(cw[i])`` for ``i0 <= i < i1``; False if out of range.
-
-    fdlibm's ``__ieee754_rem_pio2`` medium-size reduction ``r = u - k pi/2`` with ``pi/2`` in
-    four parts (``r`` is then accurate to about ``2**-100 |k|`` absolutely, which keeps the
-    relative error small even next to the zeros of sin/cos) and the ``__kernel_sin`` /
-    ``__kernel_cos`` polynomials on ``|r| <= pi/4`` (absolute error below ``2**-58``), the
-    quadrant ``k mod 4`` applied by selects, no branches: LLVM vectorises the loop (AVX-512
-    or AVX2 with FMA on x86-64).  The result differs from NumPy by at most
-    :data:`SINCOS_ULP` units in the last place (tested).  Valid for
-    ``|u| <= SINCOS_FAST_MAX``: :func:`_sincos_range` returns False (and leaves garbage) if
-    an entry is larger or not finite, and the caller recomputes the range with libm;
-    :func:`_sincos_inrange` is for a range already checked (pass 1 checks the phases as it
-    forms them), and does not test.
-    """
-    wide_vectors()
-    ok = True
-    cb = cw[i0:i1]  # slices: indices from 0 need no wrap-around test, the loop vectorises
-    sb = sw[i0:i1]
-    for i in range(cb.shape[0]):
-        x = cb[i]
-        if _CHECK:
-            inr = abs(x) <= SINCOS_FAST_MAX
-            ok &= inr
-        k = np.floor(x * _TWO_OVER_PI + 0.5)
-        r = (((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3) - k * _PIO2_3T
-        z = r * r
-        sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-        hz = 0.5 * z
-        w = 1.0 - hz
-        cr = w + (((1.0 - w) - hz)
-                  + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
-        if _CHECK:
-            ki = np.int64(k) if inr else np.int64(0)
-        else:
-            ki = np.int64(k)
-        odd = (ki & 1) != 0
-        a = cr if odd else sr
-        b = sr if odd else cr
-        sb[i] = -a if (ki & 2) != 0 else a
-        cb[i] = -b if ((ki + 1) & 2) != 0 else b
-    return ok
-
-
-def specialise(fn, name, **bound):
-    """A copy of the plain function ``fn`` named ``name`` whose globals ``bound`` are fixed.
-
-    Each copy is its own numba dispatcher with its own cache file (named after
-    ``__qualname__``); numba freezes the bound globals at compile time.  Here it makes the
-    checked and unchecked sin/cos; :mod:`~twistkit.solve.kernels._dop853` makes its serial,
-    threaded, full and lean integrators with it, so a serial run never compiles or loads
-    the threaded code.
-
-    Examples
-    --------
-    >>> def f():
-    ...     return K
-    >>> specialise(f, "f_two", K=2)(), specialise(f, "f_two", K=2).__qualname__
-    (2, 'f_two')
-    """
-    glob = dict(fn.__globals__)
-    glob.update(bound)
-    f = types.FunctionType(fn.__code__, glob, name, fn.__defaults__, fn.__closure__)
-    f.__qualname__ = name
-    f.__module__ = fn.__module__
-    f.__doc__ = fn.__doc__
-    return f
-
-
-def _bind_check(check):
-    """A compiled copy of :func:`_sincos_py` with ``_CHECK = check`` (:func:`specialise`)."""
-    fn = specialise(_sincos_py, "_sincos_range" if check else "_sincos_inrange", _CHECK=check)
-    return njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)(fn)
-
-
-_sincos_range = _bind_check(True)
-_sincos_inrange = _bind_check(False)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _sincos_libm(cw, sw, i0, i1):
-    """``cw[i], sw[i] = cos(cw[i]), sin(cw[i])`` by libm (huge or non-finite phases)."""
-    wide_vectors()
-    for i in range(i0, i1):
-        u = cw[i]
-        cw[i] = math.cos(u)
-        sw[i] = math.sin(u)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def sincos(u):
-    """``(cos u, sin u)`` by the kernel's routine, with its libm fallback (for tests).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> c, s = sincos(np.array([0.0, 1.0]))
-    >>> bool(abs(c[1] - np.cos(1.0)) < 1e-15 and s[0] == 0.0)
-    True
-    """
-    wide_vectors()
-    c = np.ascontiguousarray(u).copy()
-    s = np.empty_like(c)
-    n = c.shape[0]
-    for i0 in range(0, n, BLOCK):
-        i1 = min(n, i0 + BLOCK)
-        if not _sincos_range(c, s, i0, i1):
-            for i in range(i0, i1):
-                c[i] = u[i]
-            _sincos_libm(c, s, i0, i1)
-    return c, s
-
-
-@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)
 def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
     """Pass 1 on block ``b``: stage state, phases, local terms, cos/sin; block sums into
     ``bc[b + 1], bs[b + 1]`` (not yet accumulated).
@@ -386,9 +203,9 @@ def _pass1_block(b, fpar, theta, y, K, a, ns, h, out, cw, sw, bc, bs, keep):
             cb[i] = ph
             ob[i] = drift - b1 * v - b3 * v * v * v
     if ok:
-        _sincos_inrange(cw, sw, i0, i1)
+        sincos_inrange(cw, sw, i0, i1)
     else:  # huge or non-finite phases: libm (cw's block holds the phases)
-        _sincos_libm(cw, sw, i0, i1)
+        sincos_libm(cw, sw, i0, i1)
     sb = sw[i0:i1]
     s0 = 0.0
     s1 = 0.0
@@ -529,15 +346,14 @@ def _scan(bx, by, L):
         y3[j] = ay3
 
 
-@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)
 def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
     """Pass 2 of the ring for nodes ``i0 <= i < i1``; ``i0`` is a multiple of :data:`RESUM`.
 
     ``bufc, bufs`` are scratch rows of length ``L >= SEG``.  The window differences are
     formed over runs of ``L`` nodes (rounded down to a multiple of :data:`SEG`): long runs
     of the four far-apart streams (``z_{i+p+1}``, ``z_{i-p}``) let the hardware prefetchers
-    keep up (n = 1e7, one core: 3.4-3.9 ns per node against 4.8 with runs of ``SEG``).  The
-    running sums and the coupling then go piece by piece, :data:`SEG` nodes at a time,
+    keep up.  The running sums and the coupling then go piece by piece, :data:`SEG` nodes at a time,
     exactly as with runs of ``SEG``: the result does not depend on ``L``.
     """
     wide_vectors()
@@ -575,7 +391,7 @@ def _ring_couple(fpar, p, n, cw, sw, bc, bs, out, i0, i1, bufc, bufs):
             yy = by[L - 1]
 
 
-@njit(cache=True, nogil=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)
 def _total_couple(fpar, x, yy, cw, sw, out, i0, i1):
     """Pass 2 of the complete graph: ``S_i = sum_j z_j = x + i yy``."""
     wide_vectors()

@@ -1,17 +1,18 @@
 """The first run on an empty cache: run on the reference path, compile in the background.
 
 numba compiles the integrator the first time a process needs it and keeps the result in its
-disk cache.  On a fresh checkout that first compile takes about 10-12 s (the serial
-integrator with its inlined right-hand side, and the ahead-of-time library of
-:mod:`twistkit.solve.kernels._native`), while a small run itself takes a fraction of a
-second.  ``twistkit simulate`` therefore does not wait for it when
+disk cache.  On a fresh checkout that first compile (the serial integrator with its inlined
+right-hand side, and the ahead-of-time library of :mod:`twistkit.solve.kernels._native`)
+takes many seconds, while a small run itself takes a fraction of a second.  ``twistkit
+simulate`` therefore does not wait for it when
 
 * the user chose neither ``--method`` nor ``--backend``,
 * the run is small (:func:`small_enough`: fewer than
-  :data:`~twistkit.solve.kernels.PARALLEL_MIN_N` unknowns and ``n t_end`` at most
-  :data:`MAX_WORK`, where SciPy's DOP853 on the NumPy right-hand side finishes in 0.2-5 s,
-  less than the compile),
-* and the compiled code for such a run is not in the cache (:func:`serial_ready`).
+  :data:`~twistkit.solve.kernels.policy.PARALLEL_MIN_N` unknowns and ``n t_end`` at most
+  :data:`MAX_WORK`, where SciPy's DOP853 on the NumPy right-hand side finishes in less
+  time than the compile),
+* and the compiled code for such a run is not in the cache
+  (:func:`~twistkit.solve.kernels.build.serial_ready`).
 
 Such a run uses SciPy's ``DOP853`` with the ``numpy`` backend (the reference
 implementation, the same scheme and step control: its results agree with the compiled
@@ -41,13 +42,10 @@ import sys
 from pathlib import Path
 from typing import IO, Any
 
-from twistkit.solve.kernels._cache import numba_cache_dirs
-from twistkit.solve.kernels._native import (
-    cache_dirs,
-    library_name,
-    library_path,
-    sources_mtime,
-)
+from twistkit.solve.kernels import build
+from twistkit.solve.kernels._native import cache_dirs, library_name
+from twistkit.solve.kernels.build import serial_ready
+from twistkit.solve.kernels.policy import PARALLEL_MIN_N
 
 __all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_running",
            "background_state", "start_background_warmup", "run_background",
@@ -55,17 +53,12 @@ __all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_ru
 
 #: Environment variable choosing the behaviour: ``background`` (default) or ``compile``.
 ENV = "TWISTKIT_COLD_START"
-#: Largest ``n * t_end`` run on the reference path while the cache is cold.  The default
-#: ``twistkit simulate`` (n = 1000, t = 1000) is 1e6 and takes 0.2-0.8 s on that path on a
-#: 2-core machine (sigma = 0 and pi/3); at 4e6 the oscillating case (sigma = pi/3, rtol
-#: 1e-10) took 3.0 s (n = 4000, t = 1000) and 4.4 s (n = 1000, t = 4000), below the
-#: 10-15 s of the compile.
+#: Largest ``n * t_end`` run on the reference path while the cache is cold: up to it the
+#: reference path (the default ``twistkit simulate`` is 1e6) finishes well before the
+#: compile would.
 MAX_WORK = 4.0e6
 #: Lock file held by the background warm-up (in the first writable cache folder).
 LOCK_NAME = "twistkit_warmup.lock"
-
-#: The serial entry points a small run uses, by numba's cache-file prefix.
-_ENTRIES = ("_dop853.advance-", "_dop853.advance_lean-")
 
 
 def mode() -> str:
@@ -77,40 +70,7 @@ def mode() -> str:
 def small_enough(n: int, t_end: float) -> bool:
     """Whether a run of ``n`` unknowns to ``t_end`` is cheaper on the reference path than
     compiling (serial size and ``n t_end <= MAX_WORK``)."""
-    from twistkit.solve.kernels import PARALLEL_MIN_N
-
     return n < PARALLEL_MIN_N and n * float(t_end) <= MAX_WORK
-
-
-def _numba_cache_dirs() -> list[Path]:
-    """Where numba keeps the cache of this package's kernels
-    (:func:`~twistkit.solve.kernels._cache.numba_cache_dirs`)."""
-    return numba_cache_dirs(Path(__file__).resolve().parent)
-
-
-def serial_ready() -> bool:
-    """Whether a small serial run finds its compiled code: the native library of the
-    current sources, or numba's index of both serial entry points, newer than the sources.
-
-    A stale or foreign cache can still make numba compile; that only costs the time this
-    module tries to save, never a wrong result.
-    """
-    if os.environ.get("TWISTKIT_NATIVE", "1") != "0" and library_path() is not None:
-        return True
-    newest = sources_mtime()
-    for d in _numba_cache_dirs():
-        try:
-            names = os.listdir(d)
-        except OSError:
-            continue
-        ok = True
-        for prefix in _ENTRIES:
-            hits = [f for f in names if f.startswith(prefix) and f.endswith(".nbi")]
-            if not any((d / f).stat().st_mtime >= newest for f in hits):
-                ok = False
-        if ok:
-            return True
-    return False
 
 
 def _lock_path() -> Path | None:
@@ -229,9 +189,7 @@ def run_background() -> int:
             os.nice(10)
         except OSError:  # pragma: no cover
             pass
-        from twistkit.solve.kernels import warm_up
-
-        warm_up(parallel=False, native=True, split=True)
+        build.warm_up(parallel=False, native=True, split=True)
     except Exception as exc:  # recorded, so that later runs stop starting warm-ups
         try:
             _marker(path).write_text(f"{type(exc).__name__}: {exc}\n")

@@ -6,7 +6,6 @@ import numpy as np
 import scipy.fft as sfft
 
 from twistkit.models.base import KernelSpec
-from twistkit.solve.kernels import use_parallel
 from twistkit.solve.kernels._numba import (
     NO_STAGES,
     cl_exp,
@@ -15,6 +14,7 @@ from twistkit.solve.kernels._numba import (
     stage_rhs_par,
     work_len,
 )
+from twistkit.solve.kernels.policy import prepare_threads, use_parallel
 
 __all__ = ["NumbaRHS", "NumbaFourierRHS", "make_numba_rhs", "Workspace"]
 
@@ -30,6 +30,7 @@ class Workspace:
         self.bs = np.empty(nb)
 
     def args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The rows in the kernels' argument order ``(cw, sw, bc, bs)``."""
         return self.cw, self.sw, self.bc, self.bs
 
 
@@ -54,6 +55,8 @@ class NumbaRHS:
             out[...] = self.into(v, np.empty(self.n))
             return out
         par = use_parallel(self.n) if self.parallel is None else self.parallel
+        if par:
+            prepare_threads()
         # the stage kernel itself (the integrators' signature: nothing more to compile)
         (stage_rhs_par if par else stage_rhs)(*self.spec.args(), v, out.reshape(1, self.n),
                                               NO_STAGES, 0, 0.0, out, *self.work.args(),

@@ -2,9 +2,8 @@
 
 numba compiles a function's callees while it types the function, one after the other, in
 one process: with an empty cache the serial DOP853 integrator with dense output
-(:func:`~twistkit.solve.kernels._dop853.advance`) took 9.5-10.7 s on a 2-core machine, on one
-core, while the other waited.  Its callees fall into two independent parts of about the
-same compile time:
+(:func:`~twistkit.solve.kernels._dop853.advance`) compiles on one core while the others
+wait.  Its callees fall into two independent parts of about the same compile time:
 
 ``"pass1"``
     pass 1 of the right-hand side (:func:`~twistkit.solve.kernels._numba._pass1_block`,
@@ -19,11 +18,10 @@ same compile time:
 Python on tiny arrays of the types the integrator passes, so that the compiled signatures
 are the ones :func:`~twistkit.solve.kernels._numba.stage_rhs` asks for.  Two processes that
 compile one part each, followed by one that compiles ``advance`` (loading both parts from
-the cache), reach a warm cache sooner than one process alone: in the reproduction, which
-does that on its first two workers (:func:`twistkit.reproduce.runner.submit_warm_up`), the
-simulations started 8.3-9.3 s after the cluster instead of 10.8 s (2 cores, empty cache),
-and ``twistkit warmup`` took 19.4-20.5 s instead of 28.5-30.2 s.  With
-a warm cache each part only loads (a few tenths of a second).
+the cache), reach a warm cache sooner than one process alone; the reproduction does that on
+its first two workers (:func:`twistkit.reproduce.runner.submit_warm_up`), and ``twistkit
+warmup`` in two processes.  With a warm cache each part only loads (a few tenths of a
+second).
 
 Examples
 --------
@@ -107,6 +105,7 @@ def compile_entries(parallel: bool) -> dict[str, float]:
     from twistkit.models.network import KuramotoProblem
     from twistkit.params import Params
     from twistkit.solve.kernels.integrator import integrate_spec
+    from twistkit.solve.options import BuildPolicy, ComputeOptions
 
     prob = KuramotoProblem(Params(n=64, q=1, kappa=0.25, b1=0.5, b3=0.5), backend="numpy")
     spec = prob.kernel_spec()
@@ -116,7 +115,8 @@ def compile_entries(parallel: bool) -> dict[str, float]:
     for name, t_eval in (("advance", np.array([0.0, 0.5, 1.0])),
                          ("advance_lean", np.array([0.0, 1.0]))):
         t0 = time.perf_counter()
-        integrate_spec(spec, y0, t_eval, parallel=parallel, native=False)
+        integrate_spec(spec, y0, t_eval, compute=ComputeOptions(parallel=parallel),
+                       build=BuildPolicy(native=False))
         out[name + ("_par" if parallel else "")] = time.perf_counter() - t0
     return out
 

@@ -1,8 +1,8 @@
 """``python -m twistkit.solve.kernels.warmup``: compile the kernels once after installing.
 
-Runs :func:`twistkit.solve.kernels.warm_up` and prints the seconds per entry point as JSON.
-With ``--background`` it is the detached warm-up that ``twistkit simulate`` starts on an
-empty cache (:func:`twistkit.solve.kernels.coldstart.run_background`: serial kernels and
+Runs :func:`twistkit.solve.kernels.build.warm_up` and prints the seconds per entry point as
+JSON.  With ``--background`` it is the detached warm-up that ``twistkit simulate`` starts on
+an empty cache (:func:`twistkit.solve.kernels.coldstart.run_background`: serial kernels and
 the native library, under a lock, printing nothing).
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import sys
 
-from twistkit.solve.kernels import warm_up
+from twistkit.solve.kernels.build import warm_up
 
 
 def main(argv: list[str] | None = None) -> int:
