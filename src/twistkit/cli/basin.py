@@ -99,9 +99,14 @@ def _options(args: argparse.Namespace):
 def _execution(args: argparse.Namespace):
     from twistkit.experiments.cluster import Execution
 
-    return Execution(scheduler=args.scheduler,
-                     workers=None if args.workers is None else _int(args.workers, "workers"),
-                     threads=_int(args.task_threads, "task_threads"))
+    workers = None if args.workers is None else _int(args.workers, "workers")
+    threads = _int(args.task_threads, "task_threads")
+    try:
+        return Execution(scheduler=args.scheduler, workers=workers, threads=threads)
+    except ParameterError as err:
+        if err.name != "threads":
+            raise
+        raise ParameterError("task_threads", err.value, err.allowed, err.reason) from None
 
 
 def run(args: argparse.Namespace) -> int:

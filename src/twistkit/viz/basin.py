@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from twistkit.experiments.basin import BasinGridResult, BasinResult
+from twistkit.graphs import ring_radius
 from twistkit.viz.common import pyplot, save_figure
 
 __all__ = ["plot_winding_distribution", "plot_target_fraction"]
@@ -33,7 +34,7 @@ def plot_winding_distribution(result: BasinResult,
     p = result.params
     ax.set_xlabel("winding number of the final state")
     ax.set_ylabel("fraction of samples")
-    ax.set_title(f"n={p.n}, p={int(p.n * p.kappa * (1 + 1e-12))}, sigma={p.sigma:.3g}, "
+    ax.set_title(f"n={p.n}, p={ring_radius(p.n, p.kappa)}, sigma={p.sigma:.3g}, "
                  f"b1={p.b1:g}, b3={p.b3:g}; {result.samples} samples, "
                  f"{result.unclassified} unsettled", fontsize=8)
     fig.tight_layout()
