@@ -13,10 +13,16 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "twistkit"
 
 def _module_cycles() -> list[list[str]]:
     """Strongly connected components (size > 1) of twistkit's module import graph, imports
-    inside functions included (grimp reads every import statement)."""
+    inside functions included (grimp reads every import statement); a package's
+    ``__init__`` is a node of its own."""
     grimp = pytest.importorskip("grimp")
     graph = grimp.build_graph("twistkit")
-    mods = sorted(graph.modules)
+    return _cycles({m: set(graph.find_modules_directly_imported_by(m)) for m in graph.modules})
+
+
+def _cycles(imports: dict[str, set[str]]) -> list[list[str]]:
+    """Tarjan's strongly connected components of size > 1 of the graph ``imports``."""
+    mods = sorted(imports)
     index: dict[str, int] = {}
     low: dict[str, int] = {}
     stack: list[str] = []
@@ -29,7 +35,7 @@ def _module_cycles() -> list[list[str]]:
         counter[0] += 1
         stack.append(v)
         on.add(v)
-        for w in sorted(graph.find_modules_directly_imported_by(v)):
+        for w in sorted(imports.get(v, ())):
             if w not in index:
                 visit(w)
                 low[v] = min(low[v], low[w])
@@ -53,20 +59,77 @@ def _module_cycles() -> list[list[str]]:
 
 
 def test_no_import_cycles_between_modules():
-    # a package imports its own submodules in __init__; a cycle through a package and one of
-    # its submodules is only the package re-exporting, so compare modules, not packages
-    cycles = [c for c in _module_cycles()
-              if not all(any(o.startswith(m + ".") or m.startswith(o + ".") for o in c if o != m)
-                         for m in c)]
-    assert cycles == []
+    """No strongly connected component of more than one module in twistkit's import graph,
+    package ``__init__`` modules included as nodes of their own."""
+    assert _module_cycles() == []
 
 
-@pytest.mark.parametrize("name", ["run_sweep", "bifurcation_diagram", "simulate_ensemble",
-                                  "run_to_steady_state", "convergence_study"])
-def test_entry_points_take_option_objects(name):
-    import twistkit as tk
+def _public_callables():
+    """Every public function and method defined in twistkit, with its qualified name."""
+    import importlib
+    import pkgutil
 
-    assert len(inspect.signature(getattr(tk, name)).parameters) <= 8
+    import twistkit
+
+    seen = set()
+    for info in pkgutil.walk_packages(twistkit.__path__, "twistkit."):
+        module = importlib.import_module(info.name)
+        for name, obj in vars(module).items():
+            if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:
+                continue
+            if inspect.isfunction(obj):
+                items = [(name, obj)]
+            elif inspect.isclass(obj):
+                items = [(f"{name}.{k}", v) for k, v in vars(obj).items()
+                         if inspect.isfunction(v) and not k.startswith("_")]
+            else:
+                continue
+            for qual, fn in items:
+                key = f"{module.__name__}.{qual}"
+                if key not in seen:
+                    seen.add(key)
+                    yield key, fn
+
+
+def test_public_functions_take_at_most_eight_parameters():
+    """Algorithms take a problem plus option objects: no public function or method of the
+    package takes more than 8 parameters (``self`` and ``cls`` not counted)."""
+    wide = []
+    for key, fn in _public_callables():
+        params = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls")]
+        if len(params) > 8:
+            wide.append(f"{key} ({len(params)})")
+    assert wide == []
+
+
+def test_option_objects_have_at_most_ten_fields():
+    """Option objects of more than about 10 fields are split into sub-objects."""
+    import dataclasses
+    import importlib
+    import pkgutil
+
+    import twistkit
+
+    wide = []
+    for info in pkgutil.walk_packages(twistkit.__path__, "twistkit."):
+        module = importlib.import_module(info.name)
+        for name, obj in vars(module).items():
+            if (inspect.isclass(obj) and dataclasses.is_dataclass(obj)
+                    and getattr(obj, "__module__", None) == module.__name__
+                    and (name.endswith(("Options", "Settings", "Control"))
+                         or name in ("Params", "ModelSpec", "Execution", "Perturbations"))):
+                n = len(dataclasses.fields(obj))
+                if n > 10:
+                    wide.append(f"{module.__name__}.{name} ({n})")
+    assert wide == []
+
+
+def test_the_cycle_check_counts_a_package_init_as_a_module():
+    """A package whose ``__init__`` imports a submodule that imports the package back is a
+    cycle; a package that only re-exports its submodules is not."""
+    back = {"pkg": {"pkg.sub"}, "pkg.sub": {"pkg"}}
+    assert _cycles(back) == [["pkg", "pkg.sub"]]
+    assert _cycles({"pkg": {"pkg.sub"}, "pkg.sub": set()}) == []
 
 
 def test_no_model_name_switches_outside_the_models():

@@ -64,6 +64,7 @@ __all__ = [
     "feedback_field",
     "feedback_jvp",
     "build_kernel_spec",
+    "CouplingLayout",
     "twisted_factor",
     "RING",
     "COMPLETE",
@@ -155,25 +156,44 @@ def twisted_factor(q: float) -> float:
     return 2 * np.pi * q
 
 
-def build_kernel_spec(
-    kind: int,
-    n: int,
-    scale: float,
-    drift: float,
-    params: Params,
-    theta: np.ndarray,
-    w: np.ndarray | None = None,
-    *,
-    p: int = 0,
-    fourier: np.ndarray | None = None,
-) -> KernelSpec:
-    """Assemble a :class:`KernelSpec` (used by the models' ``kernel_spec``)."""
+@dataclass(frozen=True)
+class CouplingLayout:
+    """How a coupling is laid out for the compiled kernels: its ``kind`` (``RING``,
+    ``COMPLETE``, ``CIRCULANT``, ``DENSE``), the number of unknowns ``n``, the ring's
+    neighbour count ``p``, the circulant row or flattened dense matrix ``w`` (``None`` for
+    ring and complete) and the Fourier multipliers ``fourier`` of a coupling applied by FFT.
+
+    Examples
+    --------
+    >>> CouplingLayout(RING, 10, p=4).n
+    10
+    """
+
+    kind: int
+    n: int
+    p: int = 0
+    w: np.ndarray | None = None
+    fourier: np.ndarray | None = None
+
+
+def build_kernel_spec(layout: CouplingLayout, scale: float, drift: float, params: Params,
+                      theta: np.ndarray) -> KernelSpec:
+    """Assemble a :class:`KernelSpec` (used by the models' ``kernel_spec``).
+
+    Examples
+    --------
+    >>> spec = build_kernel_spec(CouplingLayout(RING, 10, p=4), 0.1, 0.0, Params(n=10),
+    ...                          np.array([2 * np.pi]))
+    >>> spec.kind, spec.n
+    ('ring', 10)
+    """
     fpar = np.array(
         [scale, drift, params.b1, params.b3, np.cos(params.sigma), np.sin(params.sigma)],
         dtype=float,
     )
+    w, fourier = layout.w, layout.fourier
     return KernelSpec(
-        ipar=np.array([kind, p, n], dtype=np.int64),
+        ipar=np.array([layout.kind, layout.p, layout.n], dtype=np.int64),
         fpar=fpar,
         theta=np.ascontiguousarray(theta, dtype=float),
         w=np.ascontiguousarray(np.zeros(0) if w is None else w, dtype=float).ravel(),

@@ -25,6 +25,7 @@ from twistkit.errors import ParameterError
 from twistkit.graphs.coupling_kernels import CouplingKernel, box_multiplier, parse_kernel
 from twistkit.models.base import (
     CIRCULANT,
+    CouplingLayout,
     FeedbackSplit,
     KernelSpec,
     Symmetry,
@@ -218,8 +219,8 @@ class ContinuumProblem(TargetFrame):
         row = np.real(np.fft.ifft(self.kernel))
         m = self.modes
         w = row[(-np.arange(m)) % m]
-        return build_kernel_spec(CIRCULANT, m, 1.0, self.drift, self.params, self.theta, w,
-                                 fourier=self.kernel)
+        return build_kernel_spec(CouplingLayout(CIRCULANT, m, w=w, fourier=self.kernel), 1.0,
+                                 self.drift, self.params, self.theta)
 
     def coords(self) -> dict:
         """Dataset coordinates of the unknowns: the grid ``x = m / M``."""

@@ -27,6 +27,7 @@ from twistkit.errors import ParameterError
 from twistkit.graphs import Coupling, GraphSpec, make_graph
 from twistkit.graphs.coupling_kernels import CouplingKernel
 from twistkit.models.base import (
+    CouplingLayout,
     FeedbackSplit,
     KernelSpec,
     Symmetry,
@@ -236,8 +237,9 @@ class KuramotoProblem(TargetFrame):
         kind, p, w = form
         # the one-value form: the kernels generate theta (8 bytes per node less to keep and
         # to read at every evaluation)
-        return build_kernel_spec(kind, self.n, 1.0 / self.n, self.drift, self.params,
-                                 np.array([twisted_factor(self.params.q)]), w, p=p)
+        return build_kernel_spec(CouplingLayout(kind, self.n, p=p, w=w), 1.0 / self.n,
+                                 self.drift, self.params,
+                                 np.array([twisted_factor(self.params.q)]))
 
     def coords(self) -> dict:
         """Dataset coordinates of the unknowns: ``node = 1..n`` and ``x = node / n``."""
