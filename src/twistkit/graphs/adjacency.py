@@ -5,8 +5,12 @@ Matrix Market ``.mtx`` file, or an edge list in the format of NetworkX's
 ``write_edgelist``: one edge per line ``i j [w]`` (or ``i j {'weight': w}``), ``#``
 comments, 0-based integer node labels, undirected unless ``directed=True`` (then ``i j``
 is the edge ``i -> j``, i.e. ``w_ji``).  Matrices are read as ``W[k, j] = w_kj``.  Every
-reader validates: square, size ``n``, finite, real, non-negative, indices in range; the size
-an ``.npz`` or ``.mtx`` header declares is checked before the matrix is read.
+reader validates: square, size ``n``, finite, real, non-negative, indices in range, mean
+coupling ``(1/n) sum_j w_kj`` at most :data:`~twistkit.graphs.couplings.MAX_COUPLING`; the size
+an ``.npz`` or ``.mtx`` header declares is checked before the matrix is read.  Files are
+read once, by :func:`twistkit.inputs.read_input_file` (a regular file, at most
+:data:`MAX_ADJACENCY_BYTES`), and parsed from those bytes; the couplings of files record the
+bytes' SHA-256.
 """
 
 from __future__ import annotations
@@ -18,10 +22,17 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.graphs.couplings import Coupling, DenseCoupling, SparseCoupling
+from twistkit.graphs.couplings import MAX_COUPLING, Coupling, DenseCoupling, SparseCoupling
+from twistkit.inputs import read_input_file
 from twistkit.params import ParameterError, require_memory
 
-__all__ = ["read_adjacency", "validate_adjacency", "adjacency_coupling", "coupling_from_matrix"]
+__all__ = ["read_adjacency", "read_adjacency_file", "adjacency_file_digest",
+           "validate_adjacency", "adjacency_coupling", "coupling_from_matrix",
+           "MAX_ADJACENCY_BYTES"]
+
+#: Largest adjacency file read (bytes); larger files are refused before they are read.  An
+#: edge list of 10^8 edges is a few GB; the matrix must also fit in memory (checked).
+MAX_ADJACENCY_BYTES = 1 << 34
 
 
 # --------------------------------------------------------------------------- adjacency
@@ -56,6 +67,14 @@ def validate_adjacency(w: Any, n: int | None = None, source: Any = "matrix"):
         raise _bad(source, "not finite (NaN or inf weights)")
     if m.data.size and m.data.min() < 0:
         raise _bad(source, f"negative (min weight {m.data.min():g})")
+    if m.shape[0]:
+        with np.errstate(over="ignore", invalid="ignore"):
+            mean = np.asarray(m.sum(axis=1), dtype=float).ravel() / m.shape[0]
+        top = float(np.max(mean))
+        if not top <= MAX_COUPLING:
+            raise _bad(source, f"too strong (largest mean coupling (1/n) sum_j w_kj = {top:.3g}"
+                       f", above {MAX_COUPLING:.0e}: the phases would turn faster than double "
+                       "precision resolves)")
     m.sum_duplicates()
     m.eliminate_zeros()
     return m
@@ -63,15 +82,14 @@ def validate_adjacency(w: Any, n: int | None = None, source: Any = "matrix"):
 
 _SPLIT = re.compile(r"[\s,]+")
 
+#: What ``adjacency`` accepts (the ``allowed`` part of its errors).
+_ALLOWED = "an existing .npz, .mtx or edge-list file"
 
-def _read_edge_list(path: Path, n: int | None, directed: bool):
+
+def _read_edge_list(text: str, path: Any, n: int | None, directed: bool):
     import scipy.sparse as sp
 
     rows, cols, vals = [], [], []
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise _bad(path, "not a text edge list (binary data)") from None
     for lineno, raw in enumerate(text.splitlines(), 1):
         line = raw.split("#", 1)[0].strip()
         if not line:
@@ -131,12 +149,13 @@ def _read_edge_list(path: Path, n: int | None, directed: bool):
     return sp.csr_matrix((v, (r, c)), shape=(size, size))
 
 
-def _npz_headers(path: Path) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
-    """Shapes and dtypes of the arrays of an ``.npz`` file, read from the headers only."""
+def _npz_headers(source: Any) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
+    """Shapes and dtypes of the arrays of an ``.npz`` file (a path or a binary file object),
+    read from the headers only."""
     import zipfile
 
     out = {}
-    with zipfile.ZipFile(path) as zf:
+    with zipfile.ZipFile(source) as zf:
         for name in zf.namelist():
             with zf.open(name) as fh:
                 version = np.lib.format.read_magic(fh)
@@ -148,19 +167,23 @@ def _npz_headers(path: Path) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
     return out
 
 
-def check_header(path: Path, suffix: str, n: int | None) -> None:
+def check_header(source: Any, suffix: str, n: int | None, path: Any = None) -> None:
     """Check the size a ``.npz`` / ``.mtx`` file declares before anything is allocated.
 
-    The declared size must be ``n`` (when given) and the arrays must fit in memory
-    (:func:`twistkit.params.require_memory`): a header claiming 10^9 nodes is refused
+    ``source`` is the file (a path or a binary file object of its bytes; ``path`` names it
+    in messages).  The declared size must be ``n`` (when given) and the arrays must fit in
+    memory (:func:`twistkit.params.require_memory`): a header claiming 10^9 nodes is refused
     without reading the matrix.  Edge lists are sized by their contents, read line by line.
     """
     import scipy.io
 
+    path = source if path is None else path
     if suffix == ".npz":
         try:
-            heads = _npz_headers(path)
-            with np.load(path, allow_pickle=False) as z:
+            heads = _npz_headers(source)
+            if hasattr(source, "seek"):
+                source.seek(0)
+            with np.load(source, allow_pickle=False) as z:
                 shape = tuple(int(v) for v in z["shape"]) if "shape" in heads else None
         except Exception:  # noqa: BLE001 - any reader failure means a bad file
             raise _bad(path, "not a SciPy sparse .npz file (scipy.sparse.save_npz)") from None
@@ -172,7 +195,7 @@ def check_header(path: Path, suffix: str, n: int | None) -> None:
                 raise _bad(path, "complex (weights must be real)")
     elif suffix == ".mtx":
         try:
-            rows, cols, entries, _fmt, field, _sym = scipy.io.mminfo(path)
+            rows, cols, entries, _fmt, field, _sym = scipy.io.mminfo(source)
         except Exception:  # noqa: BLE001
             raise _bad(path, "not a valid Matrix Market file") from None
         if field == "complex":
@@ -181,17 +204,62 @@ def check_header(path: Path, suffix: str, n: int | None) -> None:
         nbytes = 24.0 * (int(entries) if _fmt == "coordinate" else rows * cols)
     else:
         return
+    if hasattr(source, "seek"):
+        source.seek(0)
     if shape[0] != shape[1]:
         raise _bad(path, f"not square (shape {shape[0]} x {shape[1]})")
     if n is not None and shape[0] != n:
         raise _bad(path, f"of size {shape[0]} but n = {n}")
     # the CSR form: row pointers and, per entry, value and column index (twice while built)
     require_memory("adjacency", str(path), 2.0 * nbytes + 16.0 * (shape[0] + 1),
-                   f"the {shape[0]} x {shape[0]} matrix of {path.name}")
+                   f"the {shape[0]} x {shape[0]} matrix of {Path(str(path)).name}")
+
+
+def adjacency_file_digest(path: Any) -> str:
+    """SHA-256 of an adjacency file's contents, read by :func:`twistkit.inputs.read_input_file`
+    (what :class:`~twistkit.graphs.GraphSpec` records and its builds check)."""
+    return read_input_file(path, "adjacency", allowed=_ALLOWED,
+                           max_bytes=MAX_ADJACENCY_BYTES).sha256
+
+
+def read_adjacency_file(path: Any, n: int | None = None, *, directed: bool = False,
+                        sha256: str | None = None):
+    """:func:`read_adjacency` and the SHA-256 of the bytes it parsed: ``(matrix, sha256)``.
+
+    ``sha256``: the digest the contents must have (a configuration's), else refused.
+    """
+    import scipy.io
+    import scipy.sparse as sp
+
+    f = read_input_file(path, "adjacency", allowed=_ALLOWED, max_bytes=MAX_ADJACENCY_BYTES,
+                        sha256=sha256)
+    suffix = Path(f.path).suffix.lower()
+    buf = f.buffer()
+    check_header(buf, suffix, n, f.path)
+    if suffix == ".npz":
+        try:
+            w = sp.load_npz(buf)
+        except Exception:  # noqa: BLE001 - any reader failure means a bad file
+            raise _bad(f.path, "not a SciPy sparse .npz file (scipy.sparse.save_npz)") from None
+    elif suffix == ".mtx":
+        try:
+            w = scipy.io.mmread(buf)
+        except Exception:  # noqa: BLE001
+            raise _bad(f.path, "not a valid Matrix Market file") from None
+    else:
+        try:
+            text = f.data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise _bad(f.path, "not a text edge list (binary data)") from None
+        w = _read_edge_list(text, f.path, n, directed)
+    return validate_adjacency(w, n, f.path), f.sha256
 
 
 def read_adjacency(path: Any, n: int | None = None, *, directed: bool = False):
     """Read and validate a weight matrix from ``path`` (see the module docstring).
+
+    The file is read once by :func:`twistkit.inputs.read_input_file` (a regular file of at
+    most :data:`MAX_ADJACENCY_BYTES`).
 
     Parameters
     ----------
@@ -210,8 +278,8 @@ def read_adjacency(path: Any, n: int | None = None, *, directed: bool = False):
     Raises
     ------
     ParameterError
-        If the file is missing, unreadable, not square, not of size ``n``, or has non-finite
-        or negative weights.
+        If the file is missing, not a regular file, too large, unreadable, not square, not
+        of size ``n``, or has non-finite or negative weights.
 
     Examples
     --------
@@ -223,28 +291,7 @@ def read_adjacency(path: Any, n: int | None = None, *, directed: bool = False):
     >>> w.toarray().tolist()
     [[0.0, 1.0, 1.0], [1.0, 0.0, 2.5], [1.0, 2.5, 0.0]]
     """
-    import scipy.io
-    import scipy.sparse as sp
-
-    path = Path(path)
-    if not path.is_file():
-        raise ParameterError("adjacency", str(path), "an existing .npz, .mtx or edge-list file",
-                             "not found")
-    suffix = path.suffix.lower()
-    check_header(path, suffix, n)
-    if suffix == ".npz":
-        try:
-            w = sp.load_npz(path)
-        except Exception:  # noqa: BLE001 - any reader failure means a bad file
-            raise _bad(path, "not a SciPy sparse .npz file (scipy.sparse.save_npz)") from None
-    elif suffix == ".mtx":
-        try:
-            w = scipy.io.mmread(path)
-        except Exception:  # noqa: BLE001
-            raise _bad(path, "not a valid Matrix Market file") from None
-    else:
-        w = _read_edge_list(path, n, directed)
-    return validate_adjacency(w, n, path)
+    return read_adjacency_file(path, n, directed=directed)[0]
 
 
 def coupling_from_matrix(w: Any, *, kind: str = "adjacency", info: dict | None = None) -> Coupling:
@@ -264,11 +311,15 @@ def coupling_from_matrix(w: Any, *, kind: str = "adjacency", info: dict | None =
     return SparseCoupling(m, kind=kind, info=info)
 
 
-def adjacency_coupling(adjacency: Any, n: int) -> Coupling:
-    """Coupling for ``--adjacency``: a file path, an array or a SciPy sparse matrix."""
+def adjacency_coupling(adjacency: Any, n: int, *, sha256: str | None = None) -> Coupling:
+    """Coupling for ``--adjacency``: a file path, an array or a SciPy sparse matrix.
+
+    A file's ``describe()`` holds its path and the SHA-256 of the bytes read; ``sha256``: the
+    digest its contents must have (:class:`~twistkit.graphs.GraphSpec` records it).
+    """
     if isinstance(adjacency, str | Path):
-        m = read_adjacency(adjacency, n)
-        info = {"source": str(adjacency)}
+        m, digest = read_adjacency_file(adjacency, n, sha256=sha256)
+        info = {"source": str(adjacency), "sha256": digest}
     else:
         m = validate_adjacency(adjacency, n)
         info = {"source": "matrix"}

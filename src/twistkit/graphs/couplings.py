@@ -36,6 +36,7 @@ import numpy as np
 from twistkit.params import ParameterError
 
 __all__ = [
+    "MAX_COUPLING",
     "RING",
     "COMPLETE",
     "CIRCULANT",
@@ -53,6 +54,13 @@ __all__ = [
     "low_rank_factors",
     "ring_radius",
 ]
+
+#: Largest mean coupling ``(1/n) sum_j w_kj`` of a graph (``int W`` of a kernel): a coupling
+#: of strength ``c`` turns the phases at rates up to ``c``, and a phase beyond ``1e12`` is
+#: not resolved in double precision even over one unit of time (the bound of
+#: :func:`twistkit.params.check_phase_range`).  Adjacency files and kernels beyond it are
+#: refused, naming the option that gave them.
+MAX_COUPLING = 1e12
 
 
 #: Structures a compiled kernel applies directly (:meth:`Coupling.compiled_form`): a sliding

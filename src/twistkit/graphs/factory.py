@@ -7,6 +7,7 @@ The factory over :mod:`~twistkit.graphs.couplings` (deterministic operators),
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -39,6 +40,10 @@ class GraphSpec:
         Path of an adjacency file for ``adjacency``.
     graphon : Graphon or callable, optional
         The graphon of the random graphs (default: the paper's nearest-neighbour one).
+    adjacency_sha256 : str, optional
+        SHA-256 of the adjacency file's contents; default: the file's, read once when the
+        spec is made.  Every :meth:`build` reads the file again and refuses contents with
+        another digest, so the graphs of one spec (the points of a sweep) are one graph.
 
     Examples
     --------
@@ -53,8 +58,16 @@ class GraphSpec:
     sparsity: float | None = None
     adjacency: str | None = None
     graphon: Any = None
+    adjacency_sha256: str | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.adjacency, str | os.PathLike) and self.adjacency_sha256 is None:
+            object.__setattr__(self, "adjacency_sha256",
+                               _adjacency.adjacency_file_digest(self.adjacency))
 
     def build(self, n: int, kappa: float) -> Coupling:
+        if self.kind == "adjacency" and self.adjacency is not None:
+            return _adjacency.adjacency_coupling(self.adjacency, n, sha256=self.adjacency_sha256)
         return make_graph(
             self.kind,
             n,
@@ -73,6 +86,8 @@ class GraphSpec:
             d["sparsity"] = self.sparsity
         if self.adjacency is not None:
             d["adjacency"] = str(self.adjacency)
+        if self.adjacency_sha256 is not None:
+            d["adjacency_sha256"] = self.adjacency_sha256
         if self.graphon is not None:
             d["graphon"] = getattr(self.graphon, "name", "callable")
         return d

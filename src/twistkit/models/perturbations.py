@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from twistkit.inputs import pinned, read_input_file, split_pinned
 from twistkit.models.base import KernelSpec, Symmetry, jacobian_operator
 from twistkit.params import ParameterError, Params
 
@@ -104,8 +105,11 @@ def control_mask(spec: str | np.ndarray | None, n: int, seed: int = 0) -> np.nda
     (array positions ``i = 0, m, 2m, ...``), ``1 <= m <= n``.  ``"fraction:p"``:
     ``max(1, round(p n))`` nodes drawn without replacement with
     ``numpy.random.default_rng(seed)``, ``0 < p <= 1``.  ``"file:PATH"``: a text file
-    (whitespace or comma separated) or ``.npy`` file of node labels ``k`` in ``1..n``,
-    no duplicates.  A boolean array of length ``n`` is returned as it is.
+    (whitespace or comma separated) or ``.npy`` file (1-D, integer or float) of node labels
+    ``k`` in ``1..n``, no duplicates, read by :func:`twistkit.inputs.read_input_file`;
+    ``"file:PATH#sha256=HEX"`` (what :class:`Perturbations` stores): the same, and the
+    file's contents must still have that SHA-256.  A boolean array of length ``n`` is
+    returned as it is.
 
     Examples
     --------
@@ -154,53 +158,100 @@ def control_mask(spec: str | np.ndarray | None, n: int, seed: int = 0) -> np.nda
         mask = np.zeros(n, dtype=bool)
         mask[idx] = True
         return mask
-    path = Path(arg)
-    try:
-        if path.suffix == ".npy":
-            raw = np.load(path, allow_pickle=False)
-        else:
-            raw = np.array(path.read_text().replace(",", " ").split(), dtype=object)
-    except (OSError, ValueError) as err:
-        raise ParameterError("controlled", spec, "a readable file of node labels",
-                             f"unreadable ({type(err).__name__})") from None
-    try:
-        vals = np.array([float(x) for x in np.ravel(raw)])
-    except (TypeError, ValueError):
-        raise ParameterError("controlled", spec, "integer node labels 1..n",
-                             "not integers") from None
-    if vals.size == 0:
-        raise ParameterError("controlled", spec, "at least one node label", "empty")
-    if not np.all(np.isfinite(vals)) or np.any(vals != np.round(vals)):
-        raise ParameterError("controlled", spec, "integer node labels 1..n", "not integers")
-    labels = vals.astype(np.int64)
-    if labels.min() < 1 or labels.max() > n:
-        raise ParameterError("controlled", spec, f"node labels 1 <= k <= n = {n}",
-                             "a node out of range")
-    if np.unique(labels).size != labels.size:
-        raise ParameterError("controlled", spec, "distinct node labels", "duplicate nodes")
+    labels = _control_labels(arg)
+    if labels.max() > n:
+        raise ParameterError("controlled", "file:" + split_pinned(arg)[0],
+                             f"node labels 1 <= k <= n = {n}", "a node out of range")
     mask = np.zeros(n, dtype=bool)
     mask[labels - 1] = True
     return mask
 
 
-def load_offsets(path: str | Path) -> np.ndarray:
-    """Frequency offsets from a ``.npy`` or text file (one ``delta_omega_k`` per node,
-    whitespace or comma separated); finite values only."""
-    p = Path(path)
-    try:
-        if p.suffix == ".npy":
-            raw = np.load(p, allow_pickle=False)
-        else:
-            raw = np.array(p.read_text().replace(",", " ").split(), dtype=float)
-        vals = np.asarray(raw, dtype=float).ravel()
-    except (OSError, ValueError, TypeError) as err:
-        raise ParameterError("omegas", str(path), "a readable .npy or text file of numbers",
-                             f"unreadable ({type(err).__name__})") from None
+#: What ``omegas`` accepts (the ``allowed`` part of its errors).
+_OMEGAS_ALLOWED = "a .npy (1-D, real) or text file of one finite offset per node"
+#: What ``controlled`` accepts as a file.
+_LABELS_ALLOWED = "a .npy (1-D, integer) or text file of distinct node labels 1..n"
+
+
+def _read_node_values(name: str, path: str, allowed: str, sha256: str | None = None,
+                      shown: Any = None) -> tuple[np.ndarray, str]:
+    """The one reader of per-node value files (``omegas``, ``controlled``): the values as a
+    1-D float array and the SHA-256 of the bytes they were parsed from.
+
+    The file is read once by :func:`twistkit.inputs.read_input_file` (``sha256``: the
+    digest it must have); a ``.npy`` file must hold a 1-D array of real numbers (not
+    boolean, complex, text or objects), a text file numbers separated by whitespace or
+    commas; the values must be finite and there must be at least one.  Every fault is one
+    ``ParameterError`` naming ``name`` (showing ``shown``, default the path).
+    """
+    shown = path if shown is None else shown
+    f = read_input_file(path, name, allowed=allowed, sha256=sha256)
+    if Path(path).suffix == ".npy":
+        try:
+            arr = np.load(f.buffer(), allow_pickle=False)
+        except (OSError, ValueError, EOFError) as err:
+            raise ParameterError(name, shown, allowed,
+                                 f"unreadable ({type(err).__name__})") from None
+        kind = arr.dtype.kind
+        if kind == "b":
+            raise ParameterError(name, shown, allowed, "boolean, not numbers")
+        if kind == "c":
+            raise ParameterError(name, shown, allowed, "complex (values must be real)")
+        if kind not in "iuf":
+            raise ParameterError(name, shown, allowed, f"not numbers (dtype {arr.dtype})")
+        if arr.ndim != 1:
+            raise ParameterError(name, shown, allowed,
+                                 f"an array of shape {arr.shape}, not one value per node "
+                                 "(1-D)")
+        vals = arr.astype(float)
+    else:
+        tokens = f.text(allowed).replace(",", " ").split()
+        try:
+            vals = np.array([float(t) for t in tokens], dtype=float)
+        except ValueError:
+            bad = next(t for t in tokens if not _is_number(t))
+            raise ParameterError(name, shown, allowed,
+                                 f"not numbers ({bad[:20]!r})") from None
     if vals.size == 0:
-        raise ParameterError("omegas", str(path), "one offset per node", "empty")
+        raise ParameterError(name, shown, allowed, "empty")
     if not np.all(np.isfinite(vals)):
-        raise ParameterError("omegas", str(path), "finite offsets", "not finite")
-    return vals
+        raise ParameterError(name, shown, allowed, "not finite")
+    return vals, f.sha256
+
+
+def _is_number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+def _control_labels(arg: str) -> np.ndarray:
+    """The node labels of ``file:PATH`` (``arg`` is ``PATH`` or ``PATH#sha256=HEX``):
+    distinct integers ``>= 1``; the range ``<= n`` is checked by :func:`control_mask`."""
+    path, sha256 = split_pinned(arg)
+    shown = f"file:{path}"
+    vals, _ = _read_node_values("controlled", path, _LABELS_ALLOWED, sha256, shown=shown)
+    return _control_labels_check(shown, vals)
+
+
+def _control_labels_check(spec: Any, vals: np.ndarray) -> np.ndarray:
+    if np.any(vals != np.round(vals)):
+        raise ParameterError("controlled", spec, "integer node labels 1..n", "not integers")
+    if vals.min() < 1 or vals.max() > 2.0**53:
+        raise ParameterError("controlled", spec, "node labels 1 <= k <= n",
+                             "a node out of range")
+    labels = vals.astype(np.int64)
+    if np.unique(labels).size != labels.size:
+        raise ParameterError("controlled", spec, "distinct node labels", "duplicate nodes")
+    return labels
+
+
+def load_offsets(path: str | Path) -> np.ndarray:
+    """Frequency offsets from a ``.npy`` (1-D, real) or text file (one ``delta_omega_k`` per
+    node, whitespace or comma separated); finite values only (:func:`_read_node_values`)."""
+    return _read_node_values("omegas", str(path), _OMEGAS_ALLOWED)[0]
 
 
 def _check_controlled(spec: Any) -> Any:
@@ -214,11 +265,15 @@ def _check_controlled(spec: Any) -> Any:
         return tuple(bool(x) for x in mask)
     text = spec.strip()
     if text.startswith("file:"):
-        path = Path(text[5:].strip())
-        if not path.is_file():
-            raise ParameterError("controlled", spec, "file:PATH of an existing file of node "
-                                 "labels", "not a file")
-        return text
+        # read (once) and checked here; stored with the SHA-256 of its contents, so that
+        # configurations and provenance name the contents, and every later read (each
+        # mask, on any worker) must find the same bytes
+        path, sha256 = split_pinned(text[5:].strip())
+        shown = f"file:{path}"
+        vals, digest = _read_node_values("controlled", path, _LABELS_ALLOWED, sha256,
+                                         shown=shown)
+        _control_labels_check(shown, vals)
+        return "file:" + pinned(path, digest)
     if text.startswith("every:"):
         try:
             m = int(text[6:].strip())
