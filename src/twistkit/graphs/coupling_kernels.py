@@ -21,9 +21,16 @@ Samples (:func:`read_kernel_file`)
     ``x W`` with ``0 = x_0 < ... < x_{m-1} = 1/2``; the kernel is their piecewise-linear
     interpolant.
 
-Validation (:class:`~twistkit.params.ParameterError`): negative somewhere, not finite, or
-identically zero; an expression with another variable.  Checked on a grid of 4097 points
-and on every quadrature node.
+Validation (:class:`~twistkit.params.ParameterError` naming ``kernel``, or ``kernel_file``
+for samples): negative somewhere, not finite, identically zero, or too strong (its mean
+coupling ``int W``, or ``(1/n) sum_d w(d)`` of a network, not finite or above
+:data:`~twistkit.graphs.couplings.MAX_COUPLING`: sums and products of such values overflow,
+and the phases would turn faster than double precision resolves); an expression with
+another variable.  Checked on a grid of 4097 points when the kernel is made, and on the
+values each computation uses: the node weights ``W(d/n)`` of a network
+(:meth:`CouplingKernel.weights`) and every quadrature node of the Fourier coefficients (the
+continuum limit and the theory), so a kernel that is negative only between the grid points
+is refused wherever it would enter a result.
 
 Fourier coefficients
 --------------------
@@ -54,13 +61,15 @@ rotation speed ``Omega_D^n`` of the target and nothing else (it drops out of the
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from twistkit.graphs.couplings import CirculantCoupling, Coupling
+from twistkit.graphs.couplings import MAX_COUPLING, CirculantCoupling, Coupling
 from twistkit.graphs.factory import make_graph
+from twistkit.inputs import read_input_file
 from twistkit.params import ParameterError, parse_expr
 
 
@@ -130,6 +139,10 @@ class CouplingKernel:
         ``W`` on arrays of ``x in [0, 1/2]`` (expressions, samples).
     knots : ndarray, optional
         Sample positions (panel breakpoints of the quadrature).
+    sha256 : str, optional
+        SHA-256 of the file the samples were read from (:func:`read_kernel_file`).
+    name : str, optional
+        The parameter its faults name (default ``kernel``; ``kernel_file`` for samples).
 
     Examples
     --------
@@ -139,8 +152,13 @@ class CouplingKernel:
     """
 
     def __init__(self, kind: str, value: float | None, text: str, func: Any = None,
-                 knots: np.ndarray | None = None):
+                 knots: np.ndarray | None = None, sha256: str | None = None,
+                 name: str | None = None):
         self.kind = kind
+        #: The parameter a fault of the kernel names (the option that gave it).
+        self.name = name or ("kernel_file" if kind == "samples" else "kernel")
+        #: SHA-256 of the sample file (``None`` for presets and expressions).
+        self.sha256 = sha256
         #: The preset's parameter (nan for expressions and sample files).
         self.value: float = math.nan if value is None else float(value)
         self.text = text
@@ -180,19 +198,50 @@ class CouplingKernel:
         x = np.linspace(0.0, 0.5, _CHECK_POINTS)
         if self.singular:
             x = x[1:]
-        vals = self(x)
-        self._check_values(vals)
+        with np.errstate(over="ignore", invalid="ignore"):
+            vals = self(x)
+        self._check_values(vals, x)
+        with np.errstate(over="ignore", invalid="ignore"):
+            mean = 2.0 * float(np.sum((vals[1:] + vals[:-1]) * np.diff(x)) / 2.0)
+        self._check_strength(mean, "int W on the check grid")
 
-    def _check_values(self, vals: np.ndarray) -> None:
+    def _check_values(self, vals: np.ndarray, x: np.ndarray | None = None,
+                      where: str = "", require_positive: bool = True) -> None:
+        """Refuse values ``W(x)`` that are not finite, negative or (``require_positive``) all
+        zero; ``where`` says which points ``x`` are."""
         allowed = "a kernel W(x) >= 0, finite and not identically zero on [0, 1/2]"
-        if not np.all(np.isfinite(vals)):
-            raise ParameterError("kernel", self.text, allowed, "not finite")
-        if vals.min() < 0:
+        vals = np.asarray(vals, dtype=float)
+
+        def detail(head: str, i: int) -> str:
+            parts = [head]
+            if x is not None:
+                parts.append(f"at x = {float(x[i]):.6g}")
+            if where:
+                parts.append(where)
+            return ", ".join(parts)
+
+        bad = ~np.isfinite(vals)
+        if np.any(bad):
+            i = int(np.argmax(bad))
+            raise ParameterError(self.name, self.text, allowed,
+                                 f"not finite ({detail(f'W = {vals[i]}', i)})")
+        if vals.size and vals.min() < 0:
             i = int(np.argmin(vals))
-            raise ParameterError("kernel", self.text, allowed,
-                                 f"negative somewhere (min {vals[i]:.3g})")
-        if not np.any(vals > 0):
-            raise ParameterError("kernel", self.text, allowed, "identically zero")
+            raise ParameterError(self.name, self.text, allowed,
+                                 f"negative somewhere ({detail(f'min {vals[i]:.3g}', i)})")
+        if require_positive and not np.any(vals > 0):
+            raise ParameterError(self.name, self.text, allowed,
+                                 "identically zero" + (f" ({where})" if where else ""))
+
+    def _check_strength(self, mean: float, what: str) -> None:
+        """Refuse a mean coupling (``what``) that is not finite or above
+        :data:`~twistkit.graphs.couplings.MAX_COUPLING`."""
+        if mean <= MAX_COUPLING:
+            return
+        shown = "overflows" if not math.isfinite(mean) else f"= {mean:.3g}"
+        raise ParameterError(self.name, self.text, f"a kernel of mean coupling at most "
+                             f"{MAX_COUPLING:.0e}", f"too strong ({what} {shown}: the phases "
+                             "would turn faster than double precision resolves)")
 
     # ------------------------------------------------------------------ Fourier
     def fourier(self, m: Any) -> Any:
@@ -237,7 +286,8 @@ class CouplingKernel:
             lo, hi = lo[1:], hi[1:]
         x = (lo[:, None] + (hi - lo)[:, None] * s[None, :]).ravel()
         wt = ((hi - lo)[:, None] * w[None, :]).ravel()
-        fx = self(x)
+        with np.errstate(over="ignore", invalid="ignore"):
+            fx = self(x)
         if self.kind == "power":
             # int_0^h x^-alpha f(x) dx = (h^s / s) int_0^1 f(h t^(1/s)) dt, s = 1 - alpha;
             # t-panels graded geometrically towards 0 (f(h t^(1/s)) is bounded).
@@ -252,8 +302,13 @@ class CouplingKernel:
             x = np.concatenate([x0, x])
             wt = np.concatenate([tw * h**sexp / sexp, wt * fx])
             return x, wt
-        self._check_values(fx)
-        return x, wt * fx
+        self._check_values(fx, x, "a quadrature node of the Fourier coefficients",
+                           require_positive=False)
+        with np.errstate(over="ignore", invalid="ignore"):
+            wf = wt * fx
+            mean = 2.0 * float(np.sum(wf))
+        self._check_strength(mean, "int W on the quadrature nodes")
+        return x, wf
 
     def _quad_table(self, lo: int, size: int, g: int) -> np.ndarray:
         """``W_hat(m)`` for ``lo <= m < size`` on the panels resolving ``size`` modes."""
@@ -336,7 +391,11 @@ class CouplingKernel:
     def weights(self, n: int) -> np.ndarray:
         """Offset weights ``w(d) = W(min(d, n - d)/n)``, ``d = 0..n-1`` (module docstring).
 
-        The box returns the ring's weights (``floor(n kappa)`` neighbours per side).
+        The box returns the ring's weights (``floor(n kappa)`` neighbours per side).  These
+        are the values a network uses, so they are checked here (finite, ``>= 0``, not all
+        zero, mean coupling ``(1/n) sum_d w(d)`` at most
+        :data:`~twistkit.graphs.couplings.MAX_COUPLING`): a kernel negative at a node is
+        refused even if it is not negative on the check grid.
         """
         n = int(n)
         if self.kind == "box":
@@ -344,11 +403,16 @@ class CouplingKernel:
         d = np.arange(n)
         x = np.minimum(d, n - d) / n
         w = np.empty(n)
-        w[1:] = self(x[1:])
-        if self.singular:
-            w[0] = (2.0 * n) ** self.value / (1.0 - self.value)
-        else:
-            w[0] = float(self(0.0))
+        with np.errstate(over="ignore", invalid="ignore"):
+            w[1:] = self(x[1:])
+            if self.singular:
+                w[0] = (2.0 * n) ** self.value / (1.0 - self.value)
+            else:
+                w[0] = float(self(0.0))
+        self._check_values(w, x, f"one of the node weights W(d/n) of n = {n}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            mean = float(np.sum(w)) / n
+        self._check_strength(mean, f"(1/n) sum_d W(d/n) of n = {n}")
         return w
 
     def describe(self) -> dict:
@@ -357,6 +421,8 @@ class CouplingKernel:
         d: dict[str, Any] = {"kernel": self.text, "family": self.kind}
         if not math.isnan(self.value):
             d["value"] = self.value
+        if self.sha256 is not None:
+            d["sha256"] = self.sha256
         if self._table.size:
             d["fourier_error"] = self.fourier_error
         return d
@@ -385,7 +451,7 @@ def parse_kernel(text: Any) -> CouplingKernel:
         raise ParameterError("kernel", text, allowed, "not a kernel")
     t = text.strip()
     if t.startswith("file:"):  # the description of a sampled kernel (read_kernel_file)
-        return read_kernel_file(t[len("file:"):])
+        return read_kernel_file(t[len("file:"):], name="kernel")
     if ":" in t:
         name, _, val = t.partition(":")
         name = name.strip().lower()
@@ -409,31 +475,41 @@ def parse_kernel(text: Any) -> CouplingKernel:
     return CouplingKernel("expr", None, t, func)
 
 
-def read_kernel_file(path: Any) -> CouplingKernel:
+def read_kernel_file(path: Any, name: str = "kernel_file") -> CouplingKernel:
     """A sampled kernel from a text file (module docstring), its piecewise-linear interpolant.
 
     ``#`` starts a comment; one column ``W(x_i)`` on the equispaced grid of ``[0, 1/2]``,
-    or two columns ``x W``.  At least two samples.
+    or two columns ``x W``.  At least two samples.  The file is read once by
+    :func:`twistkit.inputs.read_input_file`; the kernel records the SHA-256 of its bytes
+    (:attr:`CouplingKernel.sha256`, in :meth:`~CouplingKernel.describe`).  ``name``: the
+    parameter every fault names (``kernel`` for ``--kernel file:PATH``).
     """
-    p = Path(path)
+    import io
+
     allowed = "a text file of samples W(x_i) (one column) or 'x W' rows on [0, 1/2]"
+    f = read_input_file(path, name, allowed=allowed)
+    text = f.text(allowed)
     try:
-        data = np.loadtxt(p, comments="#", ndmin=2, dtype=float)
-    except (OSError, ValueError) as err:
-        raise ParameterError("kernel_file", str(path), allowed,
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # an empty file: refused below
+            data = np.loadtxt(io.StringIO(text), comments="#", ndmin=2, dtype=float)
+    except ValueError as err:
+        raise ParameterError(name, str(path), allowed,
                              f"not readable ({type(err).__name__})") from None
+    if data.size == 0:
+        raise ParameterError(name, str(path), allowed, "empty")
     if data.shape[1] == 1:
         w = data[:, 0]
         x = np.linspace(0.0, 0.5, w.size)
     elif data.shape[1] == 2:
         x, w = data[:, 0], data[:, 1]
     else:
-        raise ParameterError("kernel_file", str(path), allowed, "not one or two columns")
+        raise ParameterError(name, str(path), allowed, "not one or two columns")
     if w.size < 2:
-        raise ParameterError("kernel_file", str(path), allowed, "fewer than two samples")
+        raise ParameterError(name, str(path), allowed, "fewer than two samples")
     if (not np.all(np.isfinite(x)) or abs(x[0]) > 1e-12 or abs(x[-1] - 0.5) > 1e-12
             or np.any(np.diff(x) <= 0)):
-        raise ParameterError("kernel_file", str(path), "increasing x from 0 to 1/2",
+        raise ParameterError(name, str(path), "increasing x from 0 to 1/2",
                              "bad sample positions")
     x = x.copy()
     x[0], x[-1] = 0.0, 0.5
@@ -442,7 +518,9 @@ def read_kernel_file(path: Any) -> CouplingKernel:
     def func(xx: np.ndarray) -> np.ndarray:
         return np.interp(xx, x, wv)
 
-    return CouplingKernel("samples", None, f"file:{p}", func, knots=x)
+    p = Path(path)
+    return CouplingKernel("samples", None, f"file:{p}", func, knots=x, sha256=f.sha256,
+                          name=name)
 
 
 def kernel_from_args(kernel: str | None, kernel_file: str | None) -> CouplingKernel | None:

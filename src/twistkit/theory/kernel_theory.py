@@ -264,7 +264,8 @@ def analyse_kernel(
 
     Keys ``q, kernel, sigma, b3, b1q, critical_b1, critical_mode, critical_b1_upper, beta1,
     ..., beta, beta_numerical, beta_rel_diff, bifurcation, supercritical, hypotheses_hold,
-    mu_max, mu_max_mode, hopf_period, fourier_error``; with ``n`` also
+    mu_max, mu_max_mode, hopf_period, fourier_error`` (and ``kernel_sha256``, the SHA-256 of a
+    kernel file's contents); with ``n`` also
     ``finite_n_critical_b1, finite_n_critical_mode``; with ``b1`` ``stable, predicted_r``
     (and ``stable_finite_n, predicted_r_finite_n`` with both).
     """
@@ -293,6 +294,8 @@ def analyse_kernel(
         hypotheses_hold=nf.hypotheses_hold, mu_max=nf.mu_max, mu_max_mode=nf.mu_max_mode,
         hopf_period=kernel_hopf_period(q, k, sigma), fourier_error=k.fourier_error,
     )
+    if k.sha256 is not None:  # a kernel read from a file: the contents the values come from
+        out["kernel_sha256"] = k.sha256
     if mode != q:
         out["note"] = (f"the first mode to lose stability is l = {mode}, not q: the twisted "
                        f"state is already unstable at b1 = b1q")
