@@ -21,6 +21,7 @@ reached.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -32,18 +33,22 @@ from twistkit import estimators as est
 from twistkit.experiments.perturbed import integrate_perturbed
 from twistkit.models.spec import ModelSpec
 from twistkit.params import (
+    MAX_PHASE,
     ParameterError,
     Params,
     RunSettings,
     check_phase_range,
     require_memory,
 )
+from twistkit.solve.dde import DDEOptions
 from twistkit.solve.integrate import integrate
+from twistkit.solve.sde import SDEOptions
 from twistkit.solve.solution import Status
 from twistkit.theory.robustness import rms_deviation
 
 __all__ = [
-    "check_steady_memory", "SteadyState", "SteadyOptions", "run_to_steady_state", "SUMMARY_FIELDS"]
+    "check_steady_memory", "check_steady_run", "SteadyState", "SteadyOptions",
+    "run_to_steady_state", "SUMMARY_FIELDS"]
 
 #: Scalar fields of :class:`SteadyState` (the per-point variables of a sweep).
 SUMMARY_FIELDS = (
@@ -290,6 +295,97 @@ def check_steady_memory(params: Params, settings: RunSettings, model: ModelSpec,
                    f"storing {nout} states of {model.size(params)} unknowns per segment")
 
 
+#: Segments traced one by one by :func:`_segments` (beyond, the rest in closed form).
+_TRACED_SEGMENTS = 10_000
+
+
+@functools.lru_cache(maxsize=256)
+def _segments(t_end: float, chunk: float, t_max: float) -> tuple[tuple[float, float], ...]:
+    """``(t0, t1)`` of one segment of each length that :func:`run_to_steady_state` can
+    integrate: ``[0, t_end]``, then chunks up to ``t_max`` (``t`` advances exactly as there)."""
+    seen: dict[float, tuple[float, float]] = {t_end: (0.0, t_end)}
+    t = t_end
+    for _ in range(_TRACED_SEGMENTS):
+        if t >= t_max:
+            break
+        t_next = min(t + chunk, t_max)
+        seen.setdefault(t_next - t, (t, t_next))
+        t = t_next
+    else:
+        last = t + math.floor((t_max - t) / chunk) * chunk
+        seen.setdefault(chunk, (t, t + chunk))
+        if last < t_max:
+            seen.setdefault(t_max - last, (last, t_max))
+    return tuple(seen.values())
+
+
+def _check_segments(settings: RunSettings, model: ModelSpec, chunk: float,
+                    t_max: float) -> None:
+    """The options the noise and delay integrators take for every segment of a run, made and
+    checked before the run (:func:`twistkit.experiments.perturbed.integrate_perturbed` makes
+    the same ones from each segment's output times): with noise, ``dt`` must divide every
+    segment and ``save_every`` and the output times must lie on the step grid."""
+    pert = model.perturbations
+    if pert is None or (pert.noise == 0 and pert.delay == 0):
+        return
+    for t0, t1 in _segments(settings.t_end, chunk, t_max):
+        times = _segment_times(t0, t1, settings.save_every)
+        if times.size < 2:
+            raise ParameterError("chunk", chunk, "a chunk that leaves no segment shorter than "
+                                 f"the step (t_max = {t_max:g})", "inconsistent")
+        span, every = float(times[-1] - times[0]), float(times[1] - times[0])
+        if pert.noise > 0:
+            opts = SDEOptions(t_end=span, dt=pert.dt, D=pert.noise, save_every=every)
+            grid = opts.t_eval() + t0
+            if grid.size != times.size or (np.max(np.abs(grid - times))
+                                           > 1e-9 * max(1.0, abs(float(times[-1])))):
+                raise ParameterError("dt", pert.dt, "output times on the step grid "
+                                     "(save_every, t_end and chunk multiples of dt)",
+                                     "inconsistent")
+        else:
+            DDEOptions(tau=pert.delay, t_end=span, save_every=every, rtol=settings.rtol,
+                       atol=settings.atol, max_step=settings.max_step)
+
+
+def check_steady_run(params: Params, settings: RunSettings, model: ModelSpec,
+                     options: SteadyOptions, rotation: float | None = None) -> None:
+    """Every check a steady-state run makes before and while it integrates, made up front.
+
+    :meth:`SteadyOptions.resolve` (``t_max``, ``chunk``), the memory of the stored states
+    (:func:`check_steady_memory`), the options of the noise and delay integrators on every
+    segment (``dt`` dividing each segment, the DDE's tolerances), and, with ``rotation``
+    (the target's ``Omega_D``), the phase range over ``t_max``
+    (:func:`twistkit.params.check_phase_range`), and that of the frequency offsets.
+    :func:`run_to_steady_state` calls it, and a sweep's plan calls it for every point, so
+    that a bad point is refused before the store is created.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> from twistkit.models.perturbations import Perturbations
+    >>> noisy = tk.ModelSpec(perturbations=Perturbations(noise=1e-4, dt=0.03))
+    >>> check_steady_run(tk.Params(n=50), tk.RunSettings(t_end=20), noisy,
+    ...                  SteadyOptions())  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: dt = 0.03 is out of range; allowed: t_end/dt an integer (t_end = 20)
+    """
+    t_max, chunk = options.resolve(settings)
+    check_steady_memory(params, settings, model, options)
+    _check_segments(settings, model, chunk, t_max)
+    if rotation is not None:
+        check_phase_range(params.omega, float(rotation), t_max)
+    pert = model.perturbations
+    if pert is not None and pert.heterogeneous and model.is_network:
+        offsets = pert.offsets(params.n)
+        top = 0.0 if offsets is None else float(np.max(np.abs(offsets)))
+        if not top * t_max <= MAX_PHASE:
+            name = "omegas" if pert.omegas is not None else "omega_spread"
+            raise ParameterError(name, pert.omega_spread if name == "omega_spread" else
+                                 f"max {top:.3g}", f"offsets with max |delta_omega| t_max <= "
+                                 f"{MAX_PHASE:.0e} (the phases resolvable in double precision; "
+                                 f"t_max = {t_max:g})", "too large for t_max")
+
+
 def run_to_steady_state(
     params: Params,
     settings: RunSettings | None = None,
@@ -337,7 +433,7 @@ def run_to_steady_state(
     t_min = settings.t_end
     t_max, chunk = options.resolve(settings)
     rtol_r, atol_r = options.rtol_r, options.atol_r
-    check_steady_memory(params, settings, model, options)
+    check_steady_run(params, settings, model, options)
     problem = model.build(params)
     offset = problem.node_offset
     check_phase_range(params.omega, float(problem.Omega_D), t_max)

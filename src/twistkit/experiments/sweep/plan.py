@@ -7,14 +7,13 @@ import hashlib
 import itertools
 import json
 import math
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from twistkit.experiments.steady import SteadyOptions, check_steady_memory
+from twistkit.experiments.steady import SteadyOptions, check_steady_run
 from twistkit.experiments.sweep.grid import (
     INT_NAMES,
     KERNEL_NAMES,
@@ -25,13 +24,16 @@ from twistkit.experiments.sweep.grid import (
     normalise_grid,
 )
 from twistkit.graphs import GraphSpec
-from twistkit.io import file_digest, to_json
+from twistkit.graphs.coupling_kernels import read_kernel_file
+from twistkit.inputs import split_pinned
+from twistkit.io import to_json
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import ParameterError, Params, RunSettings
 from twistkit.solve.sde import check_sde_cost
 
-__all__ = ["SweepPlan", "plan_sweep", "plan_from_config", "input_digests", "STORE_FORMAT"]
+__all__ = ["SweepPlan", "plan_sweep", "plan_from_config", "input_digests", "read_inputs",
+           "STORE_FORMAT"]
 
 STORE_FORMAT = "twistkit-sweep/1"
 
@@ -60,6 +62,27 @@ class SweepPlan:
     def size(self) -> int:
         return len(self.params)
 
+    def point(self, index: int) -> dict[str, int | float]:
+        """The grid values of point ``index`` (``{name: value}``, the first name slowest).
+
+        Examples
+        --------
+        >>> import twistkit as tk
+        >>> plan = plan_sweep(tk.Params(n=50, kappa=0.3), tk.RunSettings(t_end=20),
+        ...                   {"b1": [0.1, 0.2], "seed": [0, 1]})
+        >>> plan.point(1)
+        {'b1': 0.1, 'seed': 1}
+        """
+        where = np.unravel_index(int(index), self.shape)
+        return {k: (int(self.values[k][j]) if k in INT_NAMES else float(self.values[k][j]))
+                for k, j in zip(self.names, where, strict=True)}
+
+    def identity(self, index: int) -> dict[str, Any]:
+        """What a stored record of point ``index`` must hold to be this plan's: the point's
+        grid values and the configuration hash (:func:`twistkit.experiments.sweep.store.
+        read_point` compares them)."""
+        return {"point": self.point(index), "config_hash": self.config_hash}
+
 
 def _graph_config(graph: Any) -> str | dict[str, Any]:
     """JSON form of a sweep's graph: a kind name, or the options of a ``GraphSpec``."""
@@ -84,32 +107,60 @@ def _graph_config(graph: Any) -> str | dict[str, Any]:
 
 
 def input_digests(model: ModelSpec) -> dict[str, dict[str, str]]:
-    """SHA-256 of every file the model refers to by name (adjacency file, kernel file).
+    """SHA-256 of every file the model names: the adjacency file, the kernel file and the
+    control set's file (``--omegas`` enters by its values, in ``perturbations``).
 
-    A configuration naming a file only by its path would silently accept a file overwritten
-    under the same name (or the same relative path reached from another directory); with
-    the contents' digest in the configuration, such a store is refused.  Arrays given in
-    place of an adjacency file are hashed by their values.
+    The digests are those of the bytes the model's parts read when they were made
+    (:func:`twistkit.inputs.read_input_file`); nothing is read again here.  A configuration
+    naming a file only by its path would silently accept a file overwritten under the same
+    name (or the same relative path reached from another directory); with the contents'
+    digest in the configuration, such a store is refused, and every build of a point checks
+    the same digest.  Arrays given in place of an adjacency file are hashed by their values.
     """
     out: dict[str, dict[str, str]] = {}
     graph = model.graph
-    adjacency = getattr(graph, "adjacency", None) if isinstance(graph, GraphSpec) else None
-    if adjacency is not None:
-        out["adjacency"] = _digest_of("adjacency", adjacency)
+    if isinstance(graph, GraphSpec) and graph.adjacency is not None:
+        if graph.adjacency_sha256 is not None:
+            out["adjacency"] = {"sha256": graph.adjacency_sha256}
+        else:
+            out["adjacency"] = _matrix_digest(graph.adjacency)
     kernel = model.kernel
-    text = getattr(kernel, "text", None)
-    if isinstance(text, str) and text.startswith("file:"):
-        out["kernel_file"] = _digest_of("kernel_file", text[len("file:"):])
+    if kernel is not None and kernel.sha256 is not None:
+        out["kernel_file"] = {"sha256": kernel.sha256}
+    pert = model.perturbations
+    controlled = None if pert is None else pert.controlled
+    if isinstance(controlled, str) and controlled.startswith("file:"):
+        digest = split_pinned(controlled[len("file:"):])[1]
+        if digest is not None:
+            out["controlled"] = {"sha256": digest}
     return out
 
 
-def _digest_of(name: str, source: Any) -> dict[str, str]:
-    if isinstance(source, str | os.PathLike):
-        try:
-            return {"sha256": file_digest(source)}
-        except OSError as err:
-            raise ParameterError(name, str(source), "a readable file",
-                                 f"not readable ({type(err).__name__})") from None
+def read_inputs(model: ModelSpec) -> ModelSpec:
+    """``model`` with every input file it names read again, now, once: the plan's points
+    use these contents and the configuration records their digests.
+
+    An adjacency file is hashed again (its :class:`~twistkit.graphs.GraphSpec` records the
+    digest, and every point's build checks it), a kernel file is parsed again (the kernel
+    holds its samples) and a control set's file is read and pinned again.  A model made
+    before its file was overwritten therefore plans the new contents, consistently.
+    """
+    changes: dict[str, Any] = {}
+    graph = model.graph
+    if isinstance(graph, GraphSpec) and graph.adjacency_sha256 is not None:
+        changes["graph"] = dataclasses.replace(graph, adjacency_sha256=None)
+    kernel = model.kernel
+    if kernel is not None and kernel.sha256 is not None:
+        changes["kernel"] = read_kernel_file(kernel.text[len("file:"):], kernel.name)
+    pert = model.perturbations
+    controlled = None if pert is None else pert.controlled
+    if pert is not None and isinstance(controlled, str) and controlled.startswith("file:"):
+        path = split_pinned(controlled[len("file:"):])[0]
+        changes["perturbations"] = pert.replace(controlled=f"file:{path}")
+    return dataclasses.replace(model, **changes) if changes else model
+
+
+def _matrix_digest(source: Any) -> dict[str, str]:
     import scipy.sparse as sp
 
     m = sp.csr_matrix(source, dtype=float) if not sp.issparse(source) else source.tocsr()
@@ -117,6 +168,25 @@ def _digest_of(name: str, source: Any) -> dict[str, str]:
     for part in (np.asarray(m.shape), m.indptr, m.indices, np.asarray(m.data, float)):
         h.update(np.ascontiguousarray(part).tobytes())
     return {"sha256": h.hexdigest()}
+
+
+class _Rotations:
+    """``Omega_D`` of the target at a point, built once per model and parameters apart from
+    the gains (which do not change it)."""
+
+    def __init__(self) -> None:
+        self._cache: dict[Any, float] = {}
+
+    def __call__(self, model: ModelSpec, params: Params) -> float:
+        base = params.replace(b1=0.0, b3=0.0)
+        try:
+            key: Any = (model, base)
+            hash(key)
+        except TypeError:  # e.g. an adjacency given as an array
+            return float(model.build(base).Omega_D)
+        if key not in self._cache:
+            self._cache[key] = float(model.build(base).Omega_D)
+        return self._cache[key]
 
 
 def _graph_from_config(cfg: str | dict[str, Any]) -> str | GraphSpec:
@@ -146,7 +216,7 @@ def plan_sweep(
     ((2, 2), 4)
     """
     settings = settings or RunSettings()
-    model = model or ModelSpec()
+    model = read_inputs(model or ModelSpec())
     steady = steady or SteadyOptions()
     values = normalise_grid(grid)
     names = tuple(values)
@@ -156,6 +226,7 @@ def plan_sweep(
     graph_cfg = _graph_config(model.graph)
     if save_final and ("n" in names and model.is_network):
         raise ParameterError("save_final", True, "save_final only when n is not swept")
+    rotation = _Rotations()
     plist: list[Params] = []
     slist: list[RunSettings] = []
     olist: list[SteadyOptions] = []
@@ -189,11 +260,12 @@ def plan_sweep(
         m.check(p)
         if m.perturbations is not None and m.perturbations.noise > 0:
             check_sde_cost(m.size(p), s.t_end, m.perturbations.dt)  # at least t_end
+        so = SteadyOptions(t_max=tm, chunk=ch, rtol_r=steady.rtol_r, atol_r=steady.atol_r)
+        # the point's whole run, as run_to_steady_state will check it: nothing fails later
+        check_steady_run(p, s, m, so, rotation=rotation(m, p))
         mlist.append(m)
         plist.append(p)
         slist.append(s)
-        so = SteadyOptions(t_max=tm, chunk=ch, rtol_r=steady.rtol_r, atol_r=steady.atol_r)
-        check_steady_memory(p, s, m, so)
         olist.append(so)
     config = {
         "format": STORE_FORMAT,

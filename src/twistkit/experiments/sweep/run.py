@@ -20,6 +20,7 @@ import math
 import os
 import shutil
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,6 +43,7 @@ from twistkit.experiments.sweep.store import (
     assemble,
     empty_record,
     open_store,
+    point_json,
     read_final,
     read_point,
     validate_sweep_record,
@@ -78,8 +80,10 @@ class SweepResult:
     dataset : xarray.Dataset
         The assembled dataset (dimensions: the swept names).
     stats : dict
-        ``points, computed, batch, in_process, in_process_threads, point_s, reused, failed,
-        failed_now, converged, path, dataset, config_hash, wall_s`` (``batch``: points per
+        ``points, computed, batch, in_process, in_process_threads, point_s, reused, rejected,
+        failed, failed_now, converged, path, dataset, config_hash, wall_s`` (``rejected``:
+        stored records that failed their checks, :func:`_reusable_records`, and were
+        recomputed; ``batch``: points per
         task; ``in_process``: points computed in this process, see :func:`auto_execution`;
         ``in_process_threads``: the threads that ran the points after the timed ones there
         (:func:`in_process_threads`; 0 if none did); ``point_s``: its timing of a point,
@@ -335,16 +339,10 @@ def run_sweep(
     plan = plan_sweep(base_params, settings, grid, model, steady, save_final)
     created = not store.exists()
     open_store(store, plan)
-    records: dict[int, dict[str, Any]] = {}
-    npts = plan.model.size(plan.params[0]) if save_final else 0
-    for i in range(plan.size):
-        rec = read_point(store, i, validate_sweep_record)
-        if rec is None or (execution.retry_failed and rec.get("status") != Status.SUCCESS):
-            continue
-        if (save_final and rec.get("status") == Status.SUCCESS
-                and read_final(store, i, npts) is None):
-            continue
-        records[i] = rec
+    records, rejected = _reusable_records(store, plan, save_final, execution.retry_failed)
+    if rejected:
+        warnings.warn(f"{rejected} stored point record(s) of {store} failed their checks "
+                      "and are recomputed", stacklevel=2)
     reused = len(records)
     todo = [i for i in range(plan.size) if i not in records]
     failed = 0
@@ -360,7 +358,7 @@ def run_sweep(
             nonlocal done, failed
             for rec, v in results:
                 i = int(rec["index"])
-                write_point(store, rec, v)
+                rec = write_point(store, {**rec, **plan.identity(i)}, v)
                 records[i] = rec
                 done += 1
                 failed += rec["status"] != Status.SUCCESS
@@ -412,6 +410,7 @@ def run_sweep(
         in_process_threads=threads_here,
         point_s=None if choice is None else round(choice.point_s, 4),
         reused=reused,
+        rejected=rejected,
         failed=sum(1 for r in records.values() if r["status"] != Status.SUCCESS),
         failed_now=failed,
         converged=int(ds["converged"].sum()),
@@ -421,6 +420,35 @@ def run_sweep(
         wall_s=round(time.perf_counter() - t_start, 3),
     )
     return SweepResult(ds, stats)
+
+
+def _reusable_records(store: Path, plan, save_final: bool,
+                      retry_failed: bool) -> tuple[dict[int, dict[str, Any]], int]:
+    """The stored records a run reuses, and how many stored records were rejected.
+
+    A record is reused only if it proves itself (:func:`~twistkit.experiments.sweep.store.
+    read_point`): its checksum, its identity (index, the point's grid values, the
+    configuration hash), its schema and values (:func:`~twistkit.experiments.sweep.store.
+    validate_sweep_record`) and, with ``save_final``, its final state's checksum and shape.
+    Every rejected record was reported by a warning naming its file and fault; records of
+    failed points are left out (not counted) with ``retry_failed``.
+    """
+    records: dict[int, dict[str, Any]] = {}
+    rejected = 0
+    npts = plan.model.size(plan.params[0]) if save_final else 0
+    for i in range(plan.size):
+        rec = read_point(store, i, validate_sweep_record, expect=plan.identity(i))
+        if rec is None:
+            rejected += os.path.lexists(point_json(store, i))
+            continue
+        if retry_failed and rec.get("status") != Status.SUCCESS:
+            continue
+        if (save_final and rec.get("status") == Status.SUCCESS
+                and read_final(store, i, npts, rec.get("final_sha256")) is None):
+            rejected += 1
+            continue
+        records[i] = rec
+    return records, int(rejected)
 
 
 def _run_on_dask(plan, todo: list[int], batch: int, execution: Execution, save_final: bool,

@@ -4,15 +4,23 @@ Layout of a store (a directory): ``sweep.json`` (the configuration, including th
 of the input files it names, and the configuration's SHA-256; a store of another
 configuration is refused), ``points/p<index>.json`` (and ``.npy`` with ``save_final``), one
 per finished point, written atomically with a checksum, and ``dataset.zarr``, written to a
-temporary directory and renamed into place.  A point record that does not validate (bytes,
-JSON, index, checksum, schema) or a damaged final state is reported and recomputed, never
+temporary directory and renamed into place.
+
+A stored record is used only when it proves itself: its checksum (a record without one is
+not used), its identity (the index, the point's grid values and the configuration hash of
+the plan), its schema and its values (:func:`validate_sweep_record`: finite where a
+successful run gives finite values, within each variable's range), and, with
+``save_final``, the SHA-256 of its final state's ``.npy`` bytes, which the record holds.
+Anything else is reported (a warning naming the file and the fault) and recomputed, never
 used (docs/reliability.md).
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -46,7 +54,7 @@ class StoreIdentity(Protocol):
 
 __all__ = ["SweepStoreError", "STORE_FORMAT", "open_sweep", "open_store", "read_point",
            "write_point", "assemble", "write_dataset", "empty_record", "point_npy",
-           "read_final", "validate_sweep_record", "record_checksum"]
+           "read_final", "validate_sweep_record", "record_checksum", "point_json"]
 
 STORE_FORMAT = "twistkit-sweep/1"
 
@@ -98,46 +106,94 @@ def record_checksum(rec: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(body, sort_keys=True, allow_nan=True).encode()).hexdigest()
 
 
-def write_point(store: Path, rec: dict[str, Any], v: np.ndarray | None) -> None:
-    """Write one point's record (with its checksum) and, optionally, its final state."""
+def write_point(store: Path, rec: dict[str, Any], v: np.ndarray | None) -> dict[str, Any]:
+    """Write one point's record (with its checksum) and, optionally, its final state (whose
+    SHA-256 the record holds as ``final_sha256``); return the record as written."""
     index = int(rec["index"])
-    if v is not None:
-        with atomic_path(point_npy(store, index), suffix=".npy.tmp") as tmp:
-            with open(tmp, "wb") as fh:
-                np.save(fh, np.asarray(v, dtype=float))
     body = {k: val for k, val in rec.items() if k != "checksum"}
+    if v is not None:
+        buf = io.BytesIO()
+        np.save(buf, np.asarray(v, dtype=float))
+        data = buf.getvalue()
+        with atomic_path(point_npy(store, index), suffix=".npy.tmp") as tmp:
+            tmp.write_bytes(data)
+        body["final_sha256"] = hashlib.sha256(data).hexdigest()
     body = json.loads(json.dumps(body, allow_nan=True))
     body["checksum"] = record_checksum(body)
     # The JSON record is written last: it is what marks the point as done.
     write_text_atomic(point_json(store, index), json.dumps(body, allow_nan=True))
+    return body
+
+
+#: Ranges of the float variables of a sweep record (where not NaN): ``(low, high)``.
+_RANGES: dict[str, tuple[float, float]] = {
+    "r": (0.0, math.inf),  # the leading-term amplitude 2 |(c, s)|, not an order parameter
+    "psi": (-math.pi, math.pi),  # atan2
+    "max_deviation": (0.0, math.inf),
+    "rms_deviation": (0.0, math.inf),
+    "rotation_period": (0.0, math.inf),
+    "t_reached": (0.0, math.inf),
+    "wall_s": (0.0, math.inf),
+}
+#: Variables a successful run gives as finite numbers (``rotation_period`` is NaN unless the
+#: state oscillates).
+_FINITE_ON_SUCCESS = ("r", "psi", "Omega_t", "max_deviation", "rms_deviation",
+                      "rotation_rate", "t_reached", "wall_s")
 
 
 def validate_sweep_record(rec: dict[str, Any]) -> None:
-    """Check a sweep point record against its schema; raise ``ValueError`` naming the fault."""
+    """Check a sweep point record's schema and values; raise ``ValueError`` naming the fault.
+
+    Schema: the float variables are numbers (``NaN`` allowed), ``oscillating`` and
+    ``converged`` booleans, ``nfev`` an integer ``>= -1``, a known ``status`` and a string
+    ``message``.  Values: each variable within its range (``r >= 0``, ``|psi| <= pi``, the
+    deviations, times and the rotation period ``>= 0``); a successful point has finite
+    values (and a finite positive rotation period when it oscillates); and
+    ``r <= 2 max_deviation`` up to rounding (``r/2`` is the size of the deviation's
+    projection on mode ``q``, at most its largest entry).
+    """
     for k in _FLOAT_FIELDS:
         v = rec.get(k, "absent")
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int | float)):
+        if v is None or isinstance(v, bool) or not isinstance(v, int | float):
             raise ValueError(f"{k} is {str(v)[:40]!r}, not a number")
     for k in ("oscillating", "converged"):
         if not isinstance(rec.get(k), bool):
             raise ValueError(f"{k} is not true/false")
     nfev = rec.get("nfev")
-    if isinstance(nfev, bool) or not isinstance(nfev, int):
-        raise ValueError("nfev is not an integer")
+    if isinstance(nfev, bool) or not isinstance(nfev, int) or nfev < -1:
+        raise ValueError("nfev is not an integer >= -1")
     if rec.get("status") not in {s.value for s in Status}:
         raise ValueError(f"status {str(rec.get('status'))[:40]!r} is unknown")
     if not isinstance(rec.get("message"), str):
         raise ValueError("message is not a string")
+    for k, (lo, hi) in _RANGES.items():
+        v = float(rec[k])
+        if not math.isnan(v) and not lo <= v <= hi:
+            raise ValueError(f"{k} = {v!r} is outside [{lo:g}, {hi:g}]")
+    if rec["status"] != Status.SUCCESS.value:
+        return
+    for k in _FINITE_ON_SUCCESS:
+        if not math.isfinite(float(rec[k])):
+            raise ValueError(f"{k} = {rec[k]!r} is not finite in a successful point")
+    if rec["oscillating"] and not math.isfinite(float(rec["rotation_period"])):
+        raise ValueError("an oscillating point without a finite rotation period")
+    if nfev < 0:
+        raise ValueError("a successful point without evaluations")
+    r, dev = float(rec["r"]), float(rec["max_deviation"])
+    if r > 2.0 * dev + 1e-9 * (1.0 + dev + abs(float(rec["Omega_t"]))):
+        raise ValueError(f"r = {r!r} exceeds twice max_deviation = {dev!r}")
 
 
 def read_point(store: Path, index: int,
-               validate: Callable[[dict[str, Any]], Any] | None = None) -> dict[str, Any] | None:
+               validate: Callable[[dict[str, Any]], Any] | None = None, *,
+               expect: dict[str, Any] | None = None) -> dict[str, Any] | None:
     """The record of point ``index``, or ``None`` if there is none or it is damaged.
 
-    A record is used only if it is a JSON object of this index whose checksum (when it has
-    one) matches and which passes ``validate`` (a
-    callable raising ``KeyError``, ``TypeError`` or ``ValueError`` on a bad record).  A
-    damaged record is reported by a warning and treated as missing, so it is recomputed.
+    A record is used only if it is a JSON object of this index with a matching checksum,
+    whose entries equal those of ``expect`` (e.g. the point's grid values and the
+    configuration hash) and which passes ``validate`` (a callable raising ``KeyError``,
+    ``TypeError`` or ``ValueError`` on a bad record).  A damaged record is reported by a
+    warning and treated as missing, so it is recomputed.
     """
     path = point_json(store, index)
     try:
@@ -150,8 +206,14 @@ def read_point(store: Path, index: int,
         return _damaged(path, f"a JSON {type(rec).__name__}, not an object")
     if rec.get("index") != index or isinstance(rec.get("index"), bool):
         return _damaged(path, f"index {str(rec.get('index'))[:20]!r}, not {index}")
-    if "checksum" in rec and rec["checksum"] != record_checksum(rec):
+    if "checksum" not in rec:
+        return _damaged(path, "no checksum")
+    if rec["checksum"] != record_checksum(rec):
         return _damaged(path, "checksum mismatch (altered)")
+    for key, want in (expect or {}).items():
+        if rec.get(key) != want:
+            return _damaged(path, f"{key} {str(rec.get(key))[:60]!r}, not the plan's "
+                            f"{str(want)[:60]!r}")
     if validate is not None:
         try:
             validate(rec)
@@ -167,20 +229,39 @@ def _damaged(path: Path, reason: str) -> dict[str, Any] | None:
     return None
 
 
-def read_final(store: Path, index: int, size: int) -> np.ndarray | None:
+def read_final(store: Path, index: int, size: int,
+               sha256: str | None = None) -> np.ndarray | None:
     """The stored final state of point ``index`` (``size`` floats), or ``None`` if it is
-    missing or damaged (truncated, another shape, not a float array)."""
+    missing or damaged: its bytes must have the SHA-256 ``sha256`` its record holds (a
+    record without one is not trusted) and hold a float array of shape ``(size,)``."""
     path = point_npy(store, index)
     if not path.exists():
         return None
+    if sha256 is None:
+        _damaged(path, "final state without a checksum in its record")
+        return None
     try:
-        v = np.load(path, allow_pickle=False)
+        if path.stat().st_size > 4096 + 8 * size:  # the header and size floats
+            _damaged(path, "final state larger than its shape")
+            return None
+        data = path.read_bytes()
+    except OSError as err:
+        _damaged(path, f"unreadable final state ({type(err).__name__})")
+        return None
+    if hashlib.sha256(data).hexdigest() != sha256:
+        _damaged(path, "final state checksum mismatch (altered)")
+        return None
+    try:
+        v = np.load(io.BytesIO(data), allow_pickle=False)
     except (OSError, ValueError, EOFError) as err:
         _damaged(path, f"unreadable final state ({type(err).__name__})")
         return None
     if v.shape != (size,) or v.dtype.kind != "f":
         _damaged(path, f"final state of shape {v.shape} and dtype {v.dtype}, not ({size},) "
                  "floats")
+        return None
+    if not np.all(np.isfinite(v)):
+        _damaged(path, "final state not finite")
         return None
     return v
 
@@ -249,7 +330,7 @@ def assemble(store: Path, plan: SweepPlan, records: dict[int, dict[str, Any]]):
         vf = np.full((size, npts), np.nan)
         for i, rec in records.items():
             if rec.get("status") != Status.MISSING:
-                v = read_final(store, i, npts)
+                v = read_final(store, i, npts, rec.get("final_sha256"))
                 if v is not None:
                     vf[i] = v
         data["v_final"] = (dims + (space,), vf.reshape(shape + (npts,)),
@@ -350,5 +431,6 @@ def open_sweep(path: str | os.PathLike):
         return load_zarr(final)
     plan = plan_from_config(meta["config"])
     records = {i: r for i in range(plan.size)
-               if (r := read_point(store, i, validate_sweep_record)) is not None}
+               if (r := read_point(store, i, validate_sweep_record,
+                                   expect=plan.identity(i))) is not None}
     return assemble(store, plan, records)
