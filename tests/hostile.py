@@ -7,12 +7,18 @@ bad input, 1 for a run that fails with a clear status), exactly one line on stde
 traceback, nothing on stdout, and no file left behind (the folder is compared before and
 after).  :func:`run_cases` runs a table of cases on a small thread pool.
 
-``{tmp}`` in an argument is replaced by the case's folder and ``{huge}`` by a
-5000-character number.
+``{tmp}`` in an argument is replaced by the case's folder, ``{huge}`` by a 5000-character
+number and ``{big}`` by a sparse file just over the input-file bound
+(:data:`twistkit.inputs.MAX_INPUT_BYTES`), made once next to the case folders.
+
+A case that runs to completion on purpose (a sweep over a store holding forged records)
+sets ``stdout_ok`` and ``writes_ok``; with ``extra_lines_ok`` its warnings may take several
+lines, and ``contains`` is then looked for in all of them.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -42,10 +48,14 @@ class HostileCase:
     absent: tuple[str, ...] = ()
     timeout: float = 60.0
     extra_lines_ok: bool = False
+    stdout_ok: bool = False
+    writes_ok: bool = False
 
     def argv(self, tmp: Path) -> list[str]:
         huge = "1" * 5000
-        return [a.replace("{tmp}", str(tmp)).replace("{huge}", huge) for a in self.args]
+        big = str(big_file(tmp.parent))
+        return [a.replace("{tmp}", str(tmp)).replace("{huge}", huge).replace("{big}", big)
+                for a in self.args]
 
 
 @dataclass
@@ -58,8 +68,58 @@ class Outcome:
     wall_s: float = 0.0
 
 
+def big_file(root: Path) -> Path:
+    """A sparse file of ``MAX_INPUT_BYTES + 1`` bytes in ``root`` (no disk is used)."""
+    from twistkit.inputs import MAX_INPUT_BYTES
+
+    path = root / "big-input.txt"
+    if not path.exists():
+        root.mkdir(parents=True, exist_ok=True)
+        with open(path, "wb") as fh:
+            fh.truncate(MAX_INPUT_BYTES + 1)
+    return path
+
+
+#: The sweep of the forged-store cases (``--out`` is added).
+FORGED_SWEEP = ("sweep", "--n", "24", "--kappa", "0.3", "--b3", "0.5", "--t-end", "10",
+                "--grid", "b1=0.3,0.5", "--threads", "--workers", "1")
+
+
+def _forged_store(store: Path, fault: str) -> None:
+    """A store of :data:`FORGED_SWEEP` whose first point's record is forged: ``unsigned``
+    (no checksum; any values), ``negative`` (r < 0, a valid checksum), ``elsewhere`` (the
+    record of another point, a valid checksum) or ``final`` (a final state whose bytes are
+    not those its record names; the sweep then has ``--save-final``)."""
+    from twistkit.cli import build_parser
+    from twistkit.cli.common import model_spec_from_args, params_from_args, settings_from_args
+    from twistkit.cli.sweep import steady_from_args
+    from twistkit.experiments.sweep import parse_grid, plan_sweep
+    from twistkit.experiments.sweep.store import open_store, point_npy, write_point
+
+    argv = [*FORGED_SWEEP, "--out", str(store)] + (["--save-final"] if fault == "final" else [])
+    args = build_parser().parse_args(argv)
+    grid = dict(parse_grid(spec) for spec in args.grid)
+    plan = plan_sweep(params_from_args(args), settings_from_args(args), grid,
+                      model_spec_from_args(args), steady_from_args(args), args.save_final)
+    open_store(store, plan)
+    rec = {"r": 0.2, "psi": 0.1, "Omega_t": 0.0, "max_deviation": 0.5, "rms_deviation": 0.3,
+           "oscillating": False, "rotation_rate": 0.0, "rotation_period": float("nan"),
+           "converged": True, "t_reached": 10.0, "nfev": 100, "wall_s": 0.1,
+           "status": "success", "message": "stationary", "index": 0, **plan.identity(0)}
+    if fault == "unsigned":
+        (store / "points" / "p0000000.json").write_text(json.dumps({**rec, "r": 0.999},
+                                                                   allow_nan=True))
+    elif fault == "negative":
+        write_point(store, {**rec, "r": -3.0}, None)
+    elif fault == "elsewhere":
+        write_point(store, {**rec, **plan.identity(1), "index": 0}, None)
+    else:
+        write_point(store, rec, np.zeros(24))
+        np.save(point_npy(store, 0), np.ones(24))  # same shape and dtype, other bytes
+
+
 def make_fixtures(tmp: Path) -> None:
-    """Foreign and damaged input files used by the cases."""
+    """Foreign, damaged and hostile input files and stores used by the cases."""
     import scipy.io
     import scipy.sparse as sp
     import xarray as xr
@@ -89,6 +149,21 @@ def make_fixtures(tmp: Path) -> None:
     (store / "points").mkdir(parents=True)
     (store / "sweep.json").write_text('{"config_hash": "x", "config": {}}')
     (tmp / "kernel.txt").write_text("abc def\n")
+    # node-value files that must be refused, not coerced
+    np.save(tmp / "complex.npy", np.full(50, 0.01 + 0.02j))
+    np.save(tmp / "table.npy", np.zeros((5, 10)))
+    np.save(tmp / "mask.npy", np.ones(50, bool))
+    (tmp / "cplx.txt").write_text(" ".join(["1+2j"] * 50) + "\n")
+    (tmp / "ctl.txt").write_text("1 3 5 40\n")
+    (tmp / "k308.txt").write_text("1e308\n1e308\n")
+    (tmp / "offsets.txt").write_text(" ".join(["0.01"] * 50) + "\n")
+    ring = np.zeros((12, 12))
+    for k in range(12):
+        ring[k, (k + 1) % 12] = ring[k, (k - 1) % 12] = 1e308
+    sp.save_npz(tmp / "strong.npz", sp.csr_matrix(ring))
+    (tmp / "adjdir.npz").mkdir()
+    for fault in ("unsigned", "negative", "elsewhere", "final"):
+        _forged_store(tmp / f"forged-{fault}", fault)
 
 
 def _listing(tmp: Path) -> set[str]:
@@ -120,16 +195,17 @@ def run_case(case: HostileCase, tmp: Path, fixtures: Path | None = None) -> Outc
     out = Outcome(case, proc.returncode, proc.stdout, proc.stderr,
                   wall_s=time.perf_counter() - start)
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    search = "\n".join(lines) if case.extra_lines_ok else (lines[-1] if lines else "")
     if proc.returncode != case.rc:
         out.problems.append(f"exit status {proc.returncode}, expected {case.rc}")
     if "Traceback" in proc.stderr:
         out.problems.append("traceback on stderr")
     if len(lines) != 1 and not (case.extra_lines_ok and lines):
         out.problems.append(f"{len(lines)} stderr lines, expected 1")
-    if proc.stdout.strip():
+    if proc.stdout.strip() and not case.stdout_ok:
         out.problems.append("output on stdout")
     last = lines[-1] if lines else ""
-    if case.contains and case.contains not in last:
+    if case.contains and case.contains not in search:
         out.problems.append(f"stderr lacks {case.contains!r}")
     for word in case.absent:
         if word in proc.stderr:
@@ -138,7 +214,7 @@ def run_case(case: HostileCase, tmp: Path, fixtures: Path | None = None) -> Outc
         out.problems.append(f"stderr line of {len(last)} characters")
     stray = _listing(tmp) - before
     stray = {s for s in stray if "__pycache__" not in s}
-    if stray:
+    if stray and not case.writes_ok:
         out.problems.append(f"stray files: {sorted(stray)[:5]}")
     return out
 

@@ -156,3 +156,16 @@ def test_cli_bad_file_subprocess(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert "--adjacency" in proc.stderr and "line 2" in proc.stderr
+
+
+def test_adjacency_too_strong_is_refused_naming_it(tmp_path):
+    """Weights whose mean coupling (1/n) sum_j w_kj overflows or exceeds MAX_COUPLING."""
+    from twistkit.graphs.couplings import MAX_COUPLING
+
+    ring = make_graph("ring", 12, 1 / 12).dense()
+    for scale in (1e308, 1e200, 10 * MAX_COUPLING):
+        sp.save_npz(tmp_path / "w.npz", sp.csr_matrix(ring * scale))
+        with pytest.raises(ParameterError, match="too strong") as err:
+            read_adjacency(tmp_path / "w.npz", 12)
+        assert err.value.name == "adjacency"
+    assert validate_adjacency(ring * MAX_COUPLING).nnz == 36  # mean 3/12 of the bound

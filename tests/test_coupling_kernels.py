@@ -199,3 +199,53 @@ def test_convergence_study_with_a_kernel():
     assert res.graph_info["kernel"]["kernel"] == "exp:0.2"
     with pytest.raises(ParameterError):
         convergence_study(p, "w-random", tk.ConvergenceOptions(ns=(16, 32)), kernel="exp:0.2")
+
+
+# ----------------------------------------------------------------------------- checked where used
+DIP = "1 - 2*exp(-((x-0.3)*1e5)**2)"  # negative only within about 1e-5 of x = 0.3
+
+
+def test_kernel_negative_between_check_points_is_refused_where_it_is_used():
+    """The 4097-point check misses the dip; the node weights W(d/n) of a network hit it at
+    n = 10 (x = 3/10), and the refusal names the kernel, not the graph's weights."""
+    k = parse_kernel(DIP)  # the check grid does not see the dip
+    with pytest.raises(ParameterError, match=r"negative somewhere.*x = 0\.3.*n = 10") as err:
+        k.weights(10)
+    assert err.value.name == "kernel"
+    with pytest.raises(ParameterError) as err:
+        kernel_graph(k, 10)
+    assert err.value.name == "kernel"
+    assert np.all(k.weights(11) >= 0)  # no node of n = 11 is in the dip: the network is fine
+
+
+@pytest.mark.parametrize("spec", ["1e308", "1e200", "1e13", "exp(700*x)", "1e300*x"])
+def test_kernel_too_strong_or_overflowing_is_refused_naming_it(spec):
+    with pytest.raises(ParameterError, match="too strong") as err:
+        parse_kernel(spec)
+    assert err.value.name == "kernel"
+
+
+def test_kernel_strength_checked_on_nodes_and_quadrature_and_files(tmp_path):
+    # a spike of 1e200 between the check points: its node weight and its quadrature node
+    spike = "1 + 1e200*exp(-((x-0.3)*1e6)**2)"
+    k = parse_kernel(spike)
+    with pytest.raises(ParameterError, match="too strong") as err:
+        k.weights(10)
+    assert err.value.name == "kernel"
+    f = tmp_path / "k308.txt"
+    f.write_text("1e308\n1e308\n")
+    with pytest.raises(ParameterError, match="too strong") as err:
+        read_kernel_file(f)
+    assert err.value.name == "kernel_file"
+    assert parse_kernel("1e12").weights(10)[0] == 1e12  # the bound itself is accepted
+
+
+@pytest.mark.parametrize("cmd", [["simulate", "--n", "50", "--t-end", "2"],
+                                 ["continue", "--to", "0.3"],
+                                 ["ensemble", "--n", "50", "--t-end", "2", "--seeds", "0:2"],
+                                 ["convergence"], ["theory"]])
+@pytest.mark.parametrize("kernel", ["1e308", "1e200"])
+def test_cli_kernel_overflow_is_one_line_naming_the_kernel(cmd, kernel, capsys):
+    assert main([*cmd, "--kernel", kernel]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "error: --kernel:" in err[0] and "too strong" in err[0], err

@@ -1,4 +1,5 @@
-"""The hostile command-line table of issue 16 (tests/hostile.py): every subcommand."""
+"""The hostile command-line table (tests/hostile.py): every subcommand, every class of
+defect that docs/reliability.md lists."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import sys
 
 import pytest
 
-from hostile import SRC, HostileCase, report, run_cases
+from hostile import FORGED_SWEEP, SRC, HostileCase, report, run_cases
 
 C = HostileCase
 SMALL = ("--n", "50", "--t-end", "5")
@@ -138,6 +139,97 @@ CASES = [
       contains="noise"),
     C("ensemble bad control file", ("ensemble", *SMALL, "--controlled",
                                     "file:{tmp}/nothing.txt"), contains="--controlled"),
+    # ---- input files: one reader (a regular file of bounded size, read once, hashed)
+    C("omegas /dev/zero", ("simulate", *SMALL, "--omegas", "/dev/zero"),
+      contains="--omegas: '/dev/zero' is not a regular file"),
+    C("kernel file /dev/zero", ("simulate", *SMALL, "--kernel-file", "/dev/zero"),
+      contains="--kernel-file: '/dev/zero' is not a regular file"),
+    C("adjacency /dev/zero", ("simulate", *SMALL, "--adjacency", "/dev/zero"),
+      contains="--adjacency: '/dev/zero' is not a regular file"),
+    C("control file /dev/zero", ("sweep", *SMALL, "--controlled", "file:/dev/zero", "--grid",
+                                 "b1=0.1", "--out", "{tmp}/s"), contains="--controlled"),
+    C("kernel file: /dev/zero", ("theory", "--kernel", "file:/dev/zero"),
+      contains="--kernel: '/dev/zero' is not a regular file"),
+    C("omegas too large", ("simulate", *SMALL, "--omegas", "{big}"), contains="larger than"),
+    C("kernel file too large", ("theory", "--kernel-file", "{big}"), contains="larger than"),
+    C("control file too large", ("ensemble", *SMALL, "--controlled", "file:{big}"),
+      contains="larger than"),
+    C("adjacency a directory", ("simulate", "--n", "12", "--adjacency", "{tmp}/adjdir.npz"),
+      contains="a directory"),
+    C("omegas a directory", ("theory", "--omegas", "{tmp}"), contains="a directory"),
+    # ---- stored records are reused only when they prove themselves (the run says so)
+    C("sweep unsigned record", (*FORGED_SWEEP, "--out", "{tmp}/forged-unsigned"), rc=0,
+      contains="no checksum", extra_lines_ok=True, stdout_ok=True, writes_ok=True),
+    C("sweep forged r < 0", (*FORGED_SWEEP, "--out", "{tmp}/forged-negative"), rc=0,
+      contains="outside", extra_lines_ok=True, stdout_ok=True, writes_ok=True),
+    C("sweep record of another point", (*FORGED_SWEEP, "--out", "{tmp}/forged-elsewhere"),
+      rc=0, contains="not the plan's", extra_lines_ok=True, stdout_ok=True, writes_ok=True),
+    C("sweep altered final state", (*FORGED_SWEEP, "--save-final", "--out",
+                                    "{tmp}/forged-final"), rc=0,
+      contains="final state checksum mismatch", extra_lines_ok=True, stdout_ok=True,
+      writes_ok=True),
+    # ---- kernels checked where they are used (the nodes of a network)
+    C("theory kernel negative at a node", ("theory", "--n", "10", "--kernel",
+                                           "1 - 2*exp(-((x-0.3)*1e5)**2)"),
+      contains="--kernel:", absent=("--weights",)),
+    C("simulate kernel negative at a node", ("simulate", "--n", "10", "--t-end", "5",
+                                             "--kernel", "1 - 2*exp(-((x-0.3)*1e5)**2)"),
+      contains="--kernel:", absent=("--weights",)),
+    C("continue kernel negative at a node", ("continue", "--n", "10", "--to", "0.3",
+                                             "--kernel", "1 - 2*exp(-((x-0.3)*1e5)**2)"),
+      contains="--kernel:", absent=("--weights",)),
+    C("ensemble kernel negative at a node", ("ensemble", *SMALL, "--kernel",
+                                             "1 - 2*exp(-((x-0.3)*1e5)**2)"),
+      contains="node weights W(d/n) of n = 50", absent=("--weights",)),
+    # ---- kernels and weights too strong: one line naming the option, never an overflow
+    C("simulate kernel 1e308", ("simulate", *SMALL, "--kernel", "1e308"), contains="--kernel"),
+    C("continue kernel 1e308", ("continue", "--to", "0.3", "--kernel", "1e308"),
+      contains="--kernel"),
+    C("ensemble kernel 1e308", ("ensemble", *SMALL, "--kernel", "1e308"), contains="--kernel"),
+    C("convergence kernel 1e308", ("convergence", "--kernel", "1e308"), contains="--kernel"),
+    C("theory kernel 1e308", ("theory", "--kernel", "1e308"), contains="--kernel"),
+    C("simulate kernel 1e200", ("simulate", *SMALL, "--kernel", "1e200"),
+      contains="--kernel", absent=("--omega",)),
+    C("kernel file of 1e308", ("simulate", *SMALL, "--kernel-file", "{tmp}/k308.txt"),
+      contains="--kernel-file"),
+    C("kernel exp overflow", ("theory", "--kernel", "exp(700*x)"), contains="--kernel"),
+    C("adjacency weights 1e308", ("simulate", "--n", "12", "--kappa", "1/12", "--t-end", "5",
+                                  "--adjacency", "{tmp}/strong.npz"),
+      contains="--adjacency", absent=("--omega",)),
+    # ---- node-value files refused, not coerced (complex, 2-D, boolean)
+    C("omegas complex", ("simulate", *SMALL, "--omegas", "{tmp}/complex.npy"),
+      contains="complex"),
+    C("omegas 2-d", ("simulate", *SMALL, "--omegas", "{tmp}/table.npy"), contains="(5, 10)"),
+    C("omegas boolean", ("simulate", *SMALL, "--omegas", "{tmp}/mask.npy"),
+      contains="boolean"),
+    C("omegas complex text", ("ensemble", *SMALL, "--omegas", "{tmp}/cplx.txt"),
+      contains="not numbers"),
+    C("control file complex", ("simulate", *SMALL, "--controlled", "file:{tmp}/complex.npy"),
+      contains="complex"),
+    C("control file boolean", ("theory", "--n", "50", "--controlled", "file:{tmp}/mask.npy"),
+      contains="boolean"),
+    C("control file 2-d", ("sweep", *SMALL, "--controlled", "file:{tmp}/table.npy", "--grid",
+                           "b1=0.1", "--out", "{tmp}/s"), contains="(5, 10)"),
+    # ---- every grid point checked before the store is made (nothing written)
+    C("sweep noise step", ("sweep", "--n", "50", "--grid", "noise=0,1e-4", "--dt", "0.03",
+                           "--t-end", "20", "--out", "{tmp}/s"), contains="--dt"),
+    C("sweep noise chunk", ("sweep", "--n", "50", "--grid", "noise=0,1e-4", "--chunk",
+                            "5.005", "--t-end", "20", "--out", "{tmp}/s"), contains="--dt"),
+    C("sweep noise save-every", ("sweep", "--n", "50", "--grid", "noise=0,1e-4", "--dt", "0.1",
+                                 "--save-every", "0.25", "--t-end", "20", "--out", "{tmp}/s"),
+      contains="--save-every"),
+    C("sweep delay with noise", ("sweep", "--n", "50", "--noise", "1e-4", "--grid",
+                                 "delay=0,0.5", "--t-end", "20", "--out", "{tmp}/s"),
+      contains="--delay"),
+    C("sweep huge spread", ("sweep", "--n", "50", "--grid", "omega_spread=0,1e300", "--t-end",
+                            "20", "--out", "{tmp}/s"), contains="--omega-spread"),
+    C("sweep phase range", ("sweep", "--n", "50", "--omega", "1e11", "--t-end", "20", "--grid",
+                            "b1=0.1,0.2", "--out", "{tmp}/s"), contains="--omega"),
+    C("sweep control set beyond n", ("sweep", "--controlled", "file:{tmp}/ctl.txt", "--t-end",
+                                     "20", "--grid", "n=50,30", "--out", "{tmp}/s"),
+      contains="--controlled"),
+    C("sweep offsets beyond n", ("sweep", "--omegas", "{tmp}/offsets.txt", "--t-end", "20",
+                                 "--grid", "n=50,60", "--out", "{tmp}/s"), contains="--omegas"),
 ]
 
 

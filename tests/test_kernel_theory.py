@@ -3,6 +3,7 @@ against the dense Jacobian and the CL, normal form against Galerkin and network 
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 
@@ -11,6 +12,7 @@ import pytest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.params import ParameterError
 from twistkit.theory import analyse, normal_form, spectrum
 from twistkit.theory import kernel_theory as kt
 from twistkit.theory.table1 import PUBLISHED_TABLE1, QUANTITIES, _ours
@@ -174,3 +176,30 @@ def test_cli_theory_kernel(capsys, tmp_path):
         assert main(["theory", *bad]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_finite_n_theory_refuses_a_kernel_negative_at_its_nodes(capsys):
+    """The dip of W near x = 0.3 is between the 4097 check points but is the node d = 3 of
+    n = 10: the finite-n critical gain is not computed from a negative weight."""
+    dip = "1 - 2*exp(-((x-0.3)*1e5)**2)"
+    with pytest.raises(ParameterError, match="negative") as err:
+        kt.kernel_finite_n_critical_b1(10, 1, dip, 0.0)
+    assert err.value.name == "kernel"
+    assert main(["theory", "--n", "10", "--kernel", dip]) == 2
+    line = capsys.readouterr().err.strip().splitlines()
+    assert len(line) == 1 and "error: --kernel:" in line[0] and "n = 10" in line[0]
+
+
+@pytest.mark.parametrize("kernel", ["1e308", "1e200"])
+def test_theory_of_an_overflowing_kernel_is_refused(kernel):
+    with pytest.raises(ParameterError, match="too strong") as err:
+        kt.analyse_kernel(1, kernel, 0.0, 0.0)
+    assert err.value.name == "kernel"
+
+
+def test_theory_of_a_kernel_file_reports_its_digest(tmp_path, capsys):
+    f = tmp_path / "k.txt"
+    np.savetxt(f, np.exp(-np.linspace(0, 0.5, 101) / 0.2))
+    assert main(["theory", "--kernel-file", str(f), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["kernel_sha256"] == hashlib.sha256(f.read_bytes()).hexdigest()

@@ -1,4 +1,4 @@
-"""Robustness options reachable from the model, the experiments and the CLI (issue 12, phase 2).
+"""Robustness options reachable from the model, the experiments and the CLI.
 
 Simulations through :func:`twistkit.simulate` with each option against the linear theory of
 :mod:`twistkit.theory.robustness` (small ``n``; the ``n = 1000`` acceptance runs are in
@@ -281,6 +281,56 @@ def test_ensemble_with_noise_seeds():
 
 # ----------------------------------------------------------------------------- CLI
 SIM = ["simulate", "--n", "50", "--kappa", "0.3", "--b1", "0.5", "--t-end", "2", "--json"]
+
+
+# ----------------------------------------------------------------------------- node-value files
+NODE_FILES = {
+    "complex.npy": (np.full(12, 1 + 2j), "complex"),
+    "table.npy": (np.ones((3, 4)), r"shape \(3, 4\)"),
+    "mask.npy": (np.ones(12, bool), "boolean"),
+    "text.npy": (np.array(["1", "2"]), "not numbers"),
+    "words.txt": ("1 2 x", "not numbers"),
+    "cplx.txt": ("1+2j 3", "not numbers"),
+    "empty.txt": ("", "empty"),
+    "inf.txt": ("1 1e999", "not finite"),
+    "binary.txt": (b"\xff\xfe", "binary data"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(NODE_FILES))
+@pytest.mark.parametrize("option", ["omegas", "controlled"])
+def test_node_value_files_are_refused_not_coerced(name, option, tmp_path):
+    """One reader for --omegas and --controlled file:: a complex, 2-D, boolean or textual
+    array is refused naming the option (never cut to its real part or flattened)."""
+    data, reason = NODE_FILES[name]
+    path = tmp_path / name
+    if isinstance(data, np.ndarray):
+        np.save(path, data)
+    else:
+        path.write_bytes(data if isinstance(data, bytes) else data.encode())
+    value = str(path) if option == "omegas" else f"file:{path}"
+    with pytest.raises(ParameterError, match=reason) as err:
+        Perturbations(**{option: value})
+    assert err.value.name == option
+
+
+def test_control_file_enters_by_its_contents(tmp_path):
+    """The control set's file is read when the options are made; they hold its SHA-256, and
+    every later read (each mask, any process) must find the same contents."""
+    f = tmp_path / "ctl.txt"
+    f.write_text("1 3 5\n")
+    pert = Perturbations(controlled=f"file:{f}")
+    assert pert.controlled.startswith(f"file:{f}#sha256=")
+    assert pert.mask(6).astype(int).tolist() == [1, 0, 1, 0, 1, 0]
+    assert Perturbations.from_dict(pert.to_dict()) == pert
+    plan = plan_sweep(tk.Params(n=6, q=1, kappa=0.4), tk.RunSettings(t_end=20),
+                      {"b1": [0.2]}, ModelSpec(perturbations=pert))
+    assert plan.config["inputs"]["controlled"]["sha256"] == pert.controlled[-64:]
+    f.write_text("2 4\n")
+    with pytest.raises(ParameterError, match="changed since it was read"):
+        pert.mask(6)
+    again = Perturbations(controlled=f"file:{f}")
+    assert again != pert and again.mask(6).astype(int).tolist() == [0, 1, 0, 1, 0, 0]
 
 
 @pytest.fixture

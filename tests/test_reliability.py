@@ -26,7 +26,7 @@ def _ring_npz(path: Path, n: int, complete: bool = False) -> Path:
     return path
 
 
-# ---------------------------------------------------------------- 1: inputs keyed by contents
+# ---------------------------------------------------------------- inputs keyed by contents
 def test_store_keys_adjacency_by_contents(tmp_path):
     adj = _ring_npz(tmp_path / "w.npz", 12)
     model = ModelSpec("km", GraphSpec("adjacency", adjacency=str(adj)))
@@ -62,7 +62,158 @@ def test_store_without_input_files_keeps_its_hash():
     assert "inputs" not in plan.config
 
 
-# ---------------------------------------------------------------- 6: damaged point files
+# ---------------------------------------------------------------- input files: one reader
+def test_input_reader_refuses_what_is_not_a_regular_file_of_bounded_size(tmp_path):
+    from twistkit.inputs import read_input_file
+    from twistkit.params import ParameterError
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    big = tmp_path / "big.txt"
+    with open(big, "wb") as fh:  # sparse: no disk is used
+        fh.truncate(1025)
+    for path, reason in [("/dev/zero", "character device"), (tmp_path, "a directory"),
+                         (fifo, "a FIFO"), (tmp_path / "none.txt", "not found"),
+                         (big, "larger than the 1024 bytes")]:
+        with pytest.raises(ParameterError, match=reason) as err:
+            read_input_file(path, "omegas", max_bytes=1024)
+        assert err.value.name == "omegas"
+    ok = tmp_path / "a.txt"
+    ok.write_bytes(b"0.1 0.2")
+    f = read_input_file(ok, "omegas")
+    assert f.data == b"0.1 0.2" and read_input_file(ok, "omegas", sha256=f.sha256) == f
+    ok.write_bytes(b"0.1 0.3")
+    with pytest.raises(ParameterError, match="changed since it was read"):
+        read_input_file(ok, "omegas", sha256=f.sha256)
+
+
+def _parsers():
+    import argparse
+
+    from twistkit.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices
+
+
+def _input_file_options() -> dict[str, set[str]]:
+    """Every option (of every subcommand) whose value is a path that is read, from the
+    parsers: a FILE, PATH or DIR metavar, ``file:PATH`` in the help, or a positional file,
+    less the declared outputs and the options that say they write."""
+    found: dict[str, set[str]] = {}
+    for cmd, p in _parsers().items():
+        outputs = p.get_default("_outputs") or {}
+        for act in p._actions:
+            if act.dest in outputs or act.dest == "help":
+                continue
+            meta, text = str(act.metavar or act.dest).upper(), act.help or ""
+            if not (any(w in meta for w in ("FILE", "PATH", "DIR")) or "file:PATH" in text):
+                continue
+            if text.startswith("write"):
+                continue
+            flag = act.option_strings[0] if act.option_strings else act.dest
+            found.setdefault(flag, set()).add(cmd)
+    return found
+
+
+#: Options that give a model input files, and (value, old contents, new contents).  Each
+#: enters the configuration by its contents.  ``--kernel file:PATH`` is the kernel-file
+#: form of ``--kernel`` (the description a store keeps).
+_RING = "ring"
+CONFIG_INPUTS = {
+    "--adjacency": ("{path}.npz", _RING, "complete"),
+    "--kernel-file": ("{path}.txt", "1\n0.5\n0.2\n", "1\n0.9\n0.2\n"),
+    "--kernel": ("file:{path}.txt", "1\n0.5\n0.2\n", "1\n0.9\n0.2\n"),
+    "--omegas": ("{path}.txt", " ".join(["0.01"] * 12), " ".join(["0.02"] * 12)),
+    "--controlled": ("file:{path}.txt", "1 3 5", "2 4"),
+}
+#: Options that read a path but give no model input: a figure's data (a trajectory, a
+#: sweep store to overlay) and the address of a Dask scheduler.
+OTHER_INPUTS = {"file", "--overlay-sweep", "--scheduler"}
+
+
+def _write_input(path: Path, contents: str) -> None:
+    if path.suffix == ".npz":
+        _ring_npz(path, 12, complete=contents == "complete")
+    else:
+        path.write_text(contents)
+
+
+def _sweep_plan(argv: list[str]):
+    """The plan ``twistkit sweep ARGV`` would run (its configuration hash), without running."""
+    from twistkit.cli.common import model_spec_from_args, params_from_args, settings_from_args
+    from twistkit.cli.sweep import steady_from_args
+    from twistkit.experiments.sweep import parse_grid
+
+    args = _parsers()["sweep"].parse_args(argv)
+    grid = dict(parse_grid(spec) for spec in args.grid)
+    return plan_sweep(params_from_args(args), settings_from_args(args), grid,
+                      model_spec_from_args(args), steady_from_args(args))
+
+
+def test_every_input_file_option_is_known():
+    found = _input_file_options()
+    assert set(found) - OTHER_INPUTS <= set(CONFIG_INPUTS), found
+    assert {"--adjacency", "--kernel-file", "--omegas", "--controlled"} <= set(found)
+
+
+@pytest.mark.parametrize("flag", sorted(CONFIG_INPUTS))
+def test_input_file_contents_key_the_sweep_configuration(flag, tmp_path):
+    """Changing an input file's contents changes the configuration hash; the same contents
+    give the same hash; a plan made before the change refuses the changed file."""
+    form, old, new = CONFIG_INPUTS[flag]
+    value = form.format(path=tmp_path / "input")
+    path = Path(value.removeprefix("file:"))
+    argv = ["--n", "12", "--kappa", "1/12", "--t-end", "20", "--grid", "b1=0.2,0.4",
+            "--out", str(tmp_path / "s"), flag, value]
+    _write_input(path, old)
+    first = _sweep_plan(argv)
+    assert _sweep_plan(argv).config_hash == first.config_hash
+    _write_input(path, new)
+    assert _sweep_plan(argv).config_hash != first.config_hash
+    from twistkit.params import ParameterError
+
+    if flag in ("--adjacency", "--controlled"):  # read again at each build: checked
+        with pytest.raises(ParameterError, match="changed since it was read"):
+            first.models[0].build(first.params[0])
+
+
+_REQUIRED = {"sweep": ["--grid", "b1=0.1,0.2"], "bifurcation": ["--b1", "0.1:0.2:2"],
+             "continue": ["--to", "0.3"]}
+
+
+def _cases():
+    found = _input_file_options()
+    for flag in sorted(CONFIG_INPUTS):
+        for cmd in sorted(found.get(flag, found.get("--kernel-file", set()))
+                          if flag == "--kernel" else found.get(flag, ())):
+            yield cmd, flag
+
+
+@pytest.mark.parametrize("cmd, flag", list(_cases()))
+def test_input_file_options_refuse_devices_and_huge_files(cmd, flag, tmp_path, capsys):
+    """Every input-file option of every subcommand: /dev/zero and a file over the bound are
+    refused with one line naming the option, and nothing is written."""
+    from twistkit.cli import main
+    from twistkit.inputs import MAX_INPUT_BYTES
+
+    form = CONFIG_INPUTS[flag][0]
+    big = tmp_path / "big.txt"
+    with open(big, "wb") as fh:  # sparse: no disk is used
+        fh.truncate((1 << 34) + 1 if flag == "--adjacency" else MAX_INPUT_BYTES + 1)
+    out = ["--out", str(tmp_path / "o")] if cmd in ("sweep", "bifurcation") else []
+    for target, reason in (("/dev/zero", "not a regular file"), (str(big), "larger than")):
+        value = form.replace("{path}.npz", target).replace("{path}.txt", target)
+        rc = main([cmd, *_REQUIRED.get(cmd, []), *out, flag, value])
+        err = capsys.readouterr().err.strip().splitlines()
+        shown = "--kernel-file" if flag == "--kernel-file" else flag
+        assert rc == 2 and len(err) == 1 and reason in err[0], (cmd, flag, err)
+        assert f"error: {shown}:" in err[0] or f"error: {flag}:" in err[0], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.txt"]
+
+
+# ---------------------------------------------------------------- damaged point files
 def _small_sweep(out: Path, save_final: bool = False):
     from twistkit import run_sweep
     from twistkit.experiments.cluster import Execution
@@ -123,7 +274,7 @@ def test_truncated_final_state_is_recomputed(tmp_path):
     assert np.all(np.isfinite(again.dataset["v_final"].values))
 
 
-# ---------------------------------------------------------------- 8: tiny kappa
+# ---------------------------------------------------------------- tiny kappa
 @pytest.mark.parametrize("kappa", [1e-9, 1e-300])
 def test_theory_refuses_unresolvable_kappa(kappa):
     from twistkit.params import ParameterError
@@ -142,7 +293,7 @@ def test_theory_kappa_threshold_keeps_digits():
     assert out["beta_rel_diff"] < 1e-2
 
 
-# ---------------------------------------------------------------- 5: output locations
+# ---------------------------------------------------------------- output locations
 @pytest.mark.parametrize("kind, path, reason", [
     ("file", "/proc/x.nc", "not writable"),
     ("dir", "/proc/rep", "not writable"),
@@ -164,7 +315,7 @@ def test_output_path_check_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-# ---------------------------------------------------------------- 11: exact integer grids
+# ---------------------------------------------------------------- exact integer grids
 @pytest.mark.parametrize("spec", ["seed=9223372036854775807,0", "seed=0:1e19:3",
                                   "n=50.7,60", "q=1.9"])
 def test_integer_grid_values_exact_or_refused(spec):
@@ -183,7 +334,7 @@ def test_integer_grid_values_kept_exactly():
     assert axis_values("seed", [INT_LIMIT - 1, 3]).tolist() == [INT_LIMIT - 1, 3]
 
 
-# ---------------------------------------------------------------- 12: stale temporaries
+# ---------------------------------------------------------------- stale temporaries
 def _dead_pid(start: int = 2**22 + 12345) -> int:
     """A process id with no process (above pid_max on default kernels)."""
     dead = start
@@ -214,7 +365,7 @@ def test_next_write_removes_temporaries_of_killed_writers(tmp_path):
     assert (tmp_path / "x.txt").read_text() == "done"
 
 
-# ---------------------------------------------------------------- 4: runaway integrations
+# ---------------------------------------------------------------- runaway integrations
 def _ring_problem(n, **kw):
     from twistkit.models.spec import ModelSpec
 
@@ -271,7 +422,7 @@ def test_step_size_bound_refused_up_front():
     assert RunSettings(max_steps=10).to_dict()["max_steps"] == 10
 
 
-# ---------------------------------------------------------------- 7: memory estimates
+# ---------------------------------------------------------------- memory estimates
 def test_memory_refusal_names_need_and_availability():
     from twistkit.params import ParameterError, available_memory, require_memory
 
@@ -301,7 +452,7 @@ def test_huge_spectrum_refused():
         finite_n_critical_b1(10**12, 1, 0.4, 0.0)
 
 
-# ---------------------------------------------------------------- 10: adjacency files
+# ---------------------------------------------------------------- adjacency files
 def test_adjacency_header_checked_before_reading(tmp_path):
     from twistkit.graphs.adjacency import read_adjacency
     from twistkit.params import ParameterError

@@ -341,3 +341,117 @@ def test_an_unreachable_scheduler_leaves_no_new_store(tmp_path, monkeypatch):
     ds = sweep(BASE, SET, grid, out=mine, t_max=200, processes=False, workers=1, batch=1,
                progress=False)
     assert ds.sizes["b1"] == 2
+
+
+# ------------------------------------------------------------------ stored records prove themselves
+SMALL = Params(n=24, q=1, kappa=0.3, b1=0.3, b3=0.5)
+
+
+def _three(out, save_final=False):
+    return run_sweep(SMALL, RunSettings(t_end=20), {"b1": [0.3, 0.5, 0.7]}, out,
+                     save_final=save_final,
+                     execution=Execution(processes=False, workers=1, progress=False))
+
+
+def _resign(path: Path, drop: tuple[str, ...] = (), **changes) -> None:
+    """Alter a stored record and give it a valid checksum again (a forged record)."""
+    from twistkit.experiments.sweep.store import record_checksum
+
+    rec = json.loads(path.read_text())
+    rec.update(changes)
+    for k in drop:
+        rec.pop(k, None)
+    rec["checksum"] = record_checksum(rec)
+    path.write_text(json.dumps(rec, allow_nan=True))
+
+
+def test_stored_records_are_reused_only_when_they_prove_themselves(tmp_path):
+    """A record without a checksum (whatever its values), a forged one of another point or
+    another store, and forged values are recomputed, counted and reported; the recomputed
+    values equal the first ones."""
+    out = tmp_path / "s"
+    first = _three(out)
+    good = first.dataset["max_deviation"].values.copy()
+    pts = out / "points"
+    rec = json.loads((pts / "p0000000.json").read_text())
+    del rec["checksum"]
+    rec["r"] = 0.999  # an unsigned record: its values prove nothing
+    (pts / "p0000000.json").write_text(json.dumps(rec, allow_nan=True))
+    _resign(pts / "p0000001.json", point={"b1": 0.9})
+    _resign(pts / "p0000002.json", config_hash="0" * 64)
+    with pytest.warns(UserWarning) as caught:
+        again = _three(out)
+    text = " ".join(str(w.message) for w in caught)
+    for fault in ("no checksum", "point", "config_hash", "3 stored point record(s)"):
+        assert fault in text, fault
+    assert (again.stats["rejected"], again.stats["reused"], again.stats["computed"]) == (3, 0, 3)
+    np.testing.assert_allclose(again.dataset["max_deviation"].values, good, rtol=1e-6, atol=0)
+    third = _three(out)
+    assert (third.stats["rejected"], third.stats["reused"]) == (0, 3)
+
+
+@pytest.mark.parametrize("changes, fault", [
+    ({"r": float("nan")}, "not finite"), ({"r": -3.0}, "outside"), ({"psi": 4.0}, "outside"),
+    ({"max_deviation": -1.0}, "outside"), ({"r": 5.0, "max_deviation": 1.0}, "twice"),
+    ({"nfev": -5}, "nfev"), ({"wall_s": float("inf")}, "not finite"),
+    ({"rotation_period": -1.0}, "outside"), ({"oscillating": True}, "rotation period"),
+    ({"r": None}, "not a number"),
+])
+def test_sweep_record_values_are_checked(changes, fault):
+    from twistkit.experiments.sweep.store import validate_sweep_record
+
+    good = {"r": 0.2, "psi": 0.1, "Omega_t": 1.0, "max_deviation": 0.5, "rms_deviation": 0.3,
+            "oscillating": False, "rotation_rate": 0.0, "rotation_period": float("nan"),
+            "converged": True, "t_reached": 40.0, "nfev": 500, "wall_s": 0.1,
+            "status": "success", "message": "stationary"}
+    validate_sweep_record(good)
+    failed = {**good, "status": "stiff", "r": float("nan"), "max_deviation": float("nan")}
+    validate_sweep_record(failed)  # a failed point may lack values
+    with pytest.raises(ValueError, match=fault):
+        validate_sweep_record({**good, **changes})
+
+
+def test_final_states_carry_their_checksum(tmp_path):
+    out = tmp_path / "s"
+    first = _three(out, save_final=True)
+    pts = out / "points"
+    rec = json.loads((pts / "p0000001.json").read_text())
+    assert len(rec["final_sha256"]) == 64
+    v = np.load(pts / "p0000001.npy")
+    np.save(pts / "p0000001.npy", v + 1.0)  # same shape and dtype, other values
+    _resign(pts / "p0000002.json", drop=("final_sha256",))
+    with pytest.warns(UserWarning, match="checksum"):
+        again = _three(out, save_final=True)
+    assert (again.stats["rejected"], again.stats["computed"]) == (2, 2)
+    np.testing.assert_allclose(again.dataset["v_final"].values, first.dataset["v_final"].values,
+                               rtol=1e-6, atol=1e-12)
+
+
+# ------------------------------------------------------------------ every point checked in the plan
+@pytest.mark.parametrize("grid, pert, settings, steady, name", [
+    ({"noise": [0.0, 1e-4]}, {"dt": 0.03}, {}, {}, "dt"),
+    ({"noise": [0.0, 1e-4]}, {}, {}, {"chunk": 5.005}, "dt"),
+    ({"noise": [0.0, 1e-4]}, {"dt": 0.1}, {"save_every": 0.25}, {}, "save_every"),
+    ({"delay": [0.0, 0.5]}, {"noise": 1e-4}, {}, {}, "delay"),
+    ({"omega_spread": [0.0, 1e300]}, {}, {}, {}, "omega_spread"),
+    ({"b1": [0.1, 0.2]}, {}, {"omega": 1e11}, {}, "omega"),
+])
+def test_every_point_is_checked_before_the_store_is_made(grid, pert, settings, steady, name,
+                                                          tmp_path):
+    """A point that would fail inside its run (the noise's step not dividing a segment,
+    unresolvable phases, ...) is refused by the plan: nothing is written."""
+    from twistkit.models.perturbations import Perturbations
+
+    omega = settings.pop("omega", None)
+    base = Params(n=24, q=1, kappa=0.3, b3=0.5, omega=omega)
+    model = ModelSpec(perturbations=Perturbations(**pert)) if pert else None
+    with pytest.raises(ParameterError) as err:
+        plan_sweep(base, RunSettings(t_end=20, **settings), grid, model,
+                   SteadyOptions(**steady))
+    assert err.value.name == name
+    out = tmp_path / "s"
+    with pytest.raises(ParameterError):
+        run_sweep(base, RunSettings(t_end=20, **settings), grid, out, model=model,
+                  steady=SteadyOptions(**steady),
+                  execution=Execution(processes=False, workers=1, progress=False))
+    assert not out.exists()
