@@ -1,6 +1,6 @@
 """Option objects of the solvers: step control, outputs, compute and build policy.
 
-Frozen dataclasses validated in their constructors (:class:`~twistkit.params.ParameterError`
+Frozen dataclasses validated in their constructors (:class:`~twistkit.errors.ParameterError`
 naming the field).  :class:`StepControl` is what every adaptive ODE solver reads;
 :class:`OutputOptions` and :class:`ComputeOptions` shape a compiled run's memory and
 threads; :class:`BuildPolicy` says which compiled code a run may use and whether its first
@@ -51,7 +51,7 @@ class StepControl:
     max_step : float
         Largest step, ``> 0`` (``inf``: no limit).
     max_steps : int, optional
-        Most steps of one integration (default :data:`~twistkit.params.DEFAULT_MAX_STEPS`);
+        Most steps of one integration (default :data:`~twistkit.guards.DEFAULT_MAX_STEPS`);
         a run that reaches it stops with ``Status.MAX_STEPS``.
 
     Examples
@@ -77,7 +77,7 @@ class StepControl:
 
     @property
     def limit(self) -> int:
-        """``max_steps``, or :data:`~twistkit.params.DEFAULT_MAX_STEPS` when not given."""
+        """``max_steps``, or :data:`~twistkit.guards.DEFAULT_MAX_STEPS` when not given."""
         return DEFAULT_MAX_STEPS if self.max_steps is None else int(self.max_steps)
 
     @classmethod

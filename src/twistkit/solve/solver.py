@@ -25,7 +25,7 @@ reached, a :class:`~twistkit.solve.solution.Status` with a readable message, and
 A failed integration (step size underflow, step limit, non-finite state, stiffness) never
 raises: it is returned with its status, and batched callers record it.  Malformed input
 (an initial state of the wrong shape, output times off a fixed-step grid) raises
-:class:`~twistkit.params.ParameterError` or ``ValueError`` before anything runs.
+:class:`~twistkit.errors.ParameterError` or ``ValueError`` before anything runs.
 
 A solver's :attr:`Solver.kind` says which equation it integrates (:class:`SolverKind`):
 ``ode``, ``sde`` (additive noise, fixed step) or ``dde`` (delayed feedback).  SDE and DDE

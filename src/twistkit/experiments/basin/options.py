@@ -4,7 +4,7 @@
 :class:`Schedule` (how long and in which segments each sample is integrated),
 :class:`Classification` (the tolerances of :func:`~twistkit.experiments.basin.classify_state`)
 and the integrator's :class:`~twistkit.solve.options.StepControl`.  Each is a frozen
-dataclass validated in its constructor (:class:`~twistkit.params.ParameterError` naming the
+dataclass validated in its constructor (:class:`~twistkit.errors.ParameterError` naming the
 field).  The flat form (``BasinOptions(samples=100, t_max=5000)``, :meth:`BasinOptions.to_dict`)
 is what stores and records hold.
 """

@@ -67,7 +67,7 @@ def check_ring(params: Params) -> None:
 def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None:
     """Refuse a basin run that cannot fit in memory or whose time is out of all proportion.
 
-    Raises :class:`~twistkit.params.ParameterError` (one line naming ``kappa`` or
+    Raises :class:`~twistkit.errors.ParameterError` (one line naming ``kappa`` or
     ``samples``): a ring without neighbours (``kappa < 1/n``), records of all samples
     beyond the memory (:data:`SAMPLE_BYTES` each), or a run that would take more than
     :data:`~twistkit.params.RUNAWAY_S` even if every sample settled after its first segment
