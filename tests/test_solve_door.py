@@ -183,3 +183,22 @@ def test_importing_the_kernels_changes_no_environment_variable(module):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=ROOT, timeout=300).stdout
     assert json.loads(out) == []
+
+
+def test_the_chosen_solver_checks_output_times_before_a_run():
+    """SDE output times off the step grid are refused by the solver itself, before any run;
+    the DDE solver validates its options; the adaptive ODE solvers accept any times."""
+    import twistkit as tk
+    from twistkit.errors import ParameterError
+    from twistkit.models.perturbations import Perturbations
+    from twistkit.solve.integrate import solver_for
+
+    st = tk.RunSettings(t_end=1.0, save_every=0.1)
+    sde = solver_for(st, Perturbations(noise=1e-4, dt=0.03))
+    with pytest.raises(ParameterError) as err:
+        sde.check(np.linspace(0.0, 1.0, 11), st)
+    assert err.value.name == "dt"
+    solver_for(st, Perturbations(noise=1e-4, dt=0.05)).check(np.linspace(0.0, 1.0, 11), st)
+    with pytest.raises(ParameterError):
+        solver_for(st, Perturbations(delay=0.5)).check(np.array([0.0, 0.0]), st)
+    solver_for(st).check(np.array([0.0, 0.3, 1.0]), st)

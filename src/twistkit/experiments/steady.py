@@ -35,9 +35,7 @@ from twistkit.experiments.perturbed import integrate_perturbed
 from twistkit.guards import MAX_PHASE, check_phase_range, require_memory
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
-from twistkit.solve.dde import DDEOptions
-from twistkit.solve.integrate import integrate
-from twistkit.solve.sde import SDEOptions
+from twistkit.solve.integrate import integrate, solver_for
 from twistkit.solve.solution import Status
 from twistkit.theory.robustness import rms_deviation
 
@@ -316,30 +314,19 @@ def _segments(t_end: float, chunk: float, t_max: float) -> tuple[tuple[float, fl
 
 def _check_segments(settings: RunSettings, model: ModelSpec, chunk: float,
                     t_max: float) -> None:
-    """The options the noise and delay integrators take for every segment of a run, made and
-    checked before the run (:func:`twistkit.experiments.perturbed.integrate_perturbed` makes
-    the same ones from each segment's output times): with noise, ``dt`` must divide every
-    segment and ``save_every`` and the output times must lie on the step grid."""
+    """The solver of the run checks the output times of every segment before the run
+    (:meth:`twistkit.solve.solver.Solver.check`: with noise, ``dt`` must divide every
+    segment and ``save_every``, and the output times must lie on the step grid)."""
     pert = model.perturbations
     if pert is None or (pert.noise == 0 and pert.delay == 0):
         return
+    solver = solver_for(settings, pert)
     for t0, t1 in _segments(settings.t_end, chunk, t_max):
         times = _segment_times(t0, t1, settings.save_every)
         if times.size < 2:
             raise ParameterError("chunk", chunk, "a chunk that leaves no segment shorter than "
                                  f"the step (t_max = {t_max:g})", "inconsistent")
-        span, every = float(times[-1] - times[0]), float(times[1] - times[0])
-        if pert.noise > 0:
-            opts = SDEOptions(t_end=span, dt=pert.dt, D=pert.noise, save_every=every)
-            grid = opts.t_eval() + t0
-            if grid.size != times.size or (np.max(np.abs(grid - times))
-                                           > 1e-9 * max(1.0, abs(float(times[-1])))):
-                raise ParameterError("dt", pert.dt, "output times on the step grid "
-                                     "(save_every, t_end and chunk multiples of dt)",
-                                     "inconsistent")
-        else:
-            DDEOptions(tau=pert.delay, t_end=span, save_every=every, rtol=settings.rtol,
-                       atol=settings.atol, max_step=settings.max_step)
+        solver.check(times, settings)
 
 
 def check_steady_run(params: Params, settings: RunSettings, model: ModelSpec,

@@ -477,14 +477,23 @@ class DDESolver(Solver):
             return self
         return dataclasses.replace(self, delay=perturbations.delay)
 
+    def options(self, t_eval: np.ndarray, settings: RunSettings) -> tuple[float, DDEOptions]:
+        """The start time and the :class:`DDEOptions` of a run on the output times ``t_eval``
+        with the run's tolerances and largest step."""
+        t0, span, every = equispaced(t_eval)
+        return t0, DDEOptions(tau=self.delay, t_end=span, save_every=every, rtol=settings.rtol,
+                              atol=settings.atol, max_step=settings.max_step)
+
+    def check(self, t_eval: np.ndarray, settings: RunSettings) -> None:
+        """The options of :meth:`options` are valid."""
+        self.options(t_eval, settings)
+
     def solve(self, problem: Integrable, y0: np.ndarray, t_eval: np.ndarray,
               settings: RunSettings, progress: Progress | None = None) -> Solution:
         """:func:`solve_dde` on the output times ``t_eval`` with the run's tolerances and
         largest step; the history is ``y0`` held constant."""
         if not isinstance(problem, Problem):
             raise TypeError("the DDE solver integrates a twistkit problem")
-        t0, span, every = equispaced(t_eval)
-        opts = DDEOptions(tau=self.delay, t_end=span, save_every=every, rtol=settings.rtol,
-                          atol=settings.atol, max_step=settings.max_step)
+        t0, opts = self.options(t_eval, settings)
         sol = solve_dde(problem, np.asarray(y0, dtype=float), opts, progress=progress)
         return on_times(sol, t0, t_eval, "delay", self.delay)

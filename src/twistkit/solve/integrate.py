@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from twistkit.models.perturbations import Perturbations
 
 __all__ = ["Status", "Solution", "Solver", "integrate", "METHODS", "DEFAULTS",
-           "register_method", "select_solver", "FunctionProblem"]
+           "register_method", "select_solver", "solver_for", "FunctionProblem"]
 
 #: Solvers by name.
 METHODS: dict[str, Solver] = {}
@@ -154,13 +154,29 @@ def select_solver(problem: Integrable, settings: RunSettings,
     >>> select_solver(prob, st.replace(method="RK45")).name
     'RK45'
     """
+    return solver_for(settings, perturbations, build=build).resolve(problem)
+
+
+def solver_for(settings: RunSettings, perturbations: Perturbations | None = None, *,
+               build: BuildPolicy | None = None) -> Solver:
+    """The configured solver of a run with ``settings`` and ``perturbations``, before any
+    problem is built (:func:`select_solver` without :meth:`Solver.resolve`): what callers
+    use to check a run's options up front (:meth:`Solver.check`).
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> from twistkit.models.perturbations import Perturbations
+    >>> solver_for(tk.RunSettings(t_end=10), Perturbations(delay=0.5)).name
+    'dde-rk45'
+    """
     kind = _kind(perturbations)
     name = settings.method if kind is SolverKind.ODE else DEFAULTS[kind]
     solver = METHODS.get(name)
     if solver is None or solver.kind is not kind:
         odes = sorted(k for k, s in METHODS.items() if s.kind is SolverKind.ODE)
         raise ParameterError("method", name, "one of " + ", ".join(odes), "unknown")
-    return solver.configure(perturbations, build).resolve(problem)
+    return solver.configure(perturbations, build)
 
 
 def integrate(

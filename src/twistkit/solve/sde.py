@@ -452,13 +452,30 @@ class SDESolver(Solver):
             return self
         return dataclasses.replace(self, noise=perturbations.noise, dt=perturbations.dt)
 
-    def solve(self, problem: Integrable, y0: np.ndarray, t_eval: np.ndarray,
-              settings: RunSettings, progress: Progress | None = None) -> Solution:
-        """:func:`solve_sde` on the grid of ``t_eval`` (multiples of ``dt``), the noise seeded
-        by :func:`noise_seed` from ``settings.seed`` and the first step."""
+    def options(self, t_eval: np.ndarray, settings: RunSettings) -> tuple[float, SDEOptions]:
+        """The start time and the :class:`SDEOptions` of a run on the output times ``t_eval``
+        (multiples of ``dt``), the noise seeded by :func:`noise_seed` from ``settings.seed``
+        and the first step."""
         t0, span, every = equispaced(t_eval)
         step0 = int(round(t0 / self.dt))
-        opts = SDEOptions(t_end=span, dt=self.dt, D=self.noise, scheme=self.scheme,
-                          seed=noise_seed(settings.seed, step0), save_every=every)
+        return t0, SDEOptions(t_end=span, dt=self.dt, D=self.noise, scheme=self.scheme,
+                              seed=noise_seed(settings.seed, step0), save_every=every)
+
+    def check(self, t_eval: np.ndarray, settings: RunSettings) -> None:
+        """The options of :meth:`options` are valid and the output times lie on the step
+        grid (``save_every``, ``t_end`` and segment lengths multiples of ``dt``)."""
+        t_eval = np.asarray(t_eval, dtype=float)
+        t0, opts = self.options(t_eval, settings)
+        grid = opts.t_eval() + t0
+        if grid.size != t_eval.size or (np.max(np.abs(grid - t_eval))
+                                        > 1e-9 * max(1.0, abs(float(t_eval[-1])))):
+            raise ParameterError("dt", self.dt, "output times on the step grid "
+                                 "(save_every, t_end and chunk multiples of dt)",
+                                 "inconsistent")
+
+    def solve(self, problem: Integrable, y0: np.ndarray, t_eval: np.ndarray,
+              settings: RunSettings, progress: Progress | None = None) -> Solution:
+        """:func:`solve_sde` with the options of :meth:`options`."""
+        t0, opts = self.options(t_eval, settings)
         sol = solve_sde(problem, np.asarray(y0, dtype=float), opts, progress=progress)
         return on_times(sol, t0, t_eval, "dt", self.dt)

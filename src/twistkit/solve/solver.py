@@ -129,6 +129,13 @@ class Solver(abc.ABC):
         problem to another, as the compiled DOP853 does for a problem without a kernel)."""
         return self
 
+    def check(self, t_eval: np.ndarray, settings: RunSettings) -> None:
+        """Refuse (:class:`~twistkit.errors.ParameterError`) output times and settings this
+        solver could not honour, before anything runs: the options :meth:`solve` would build
+        for ``t_eval`` are built and validated.  Adaptive ODE solvers accept any increasing
+        times."""
+        return None
+
     @abc.abstractmethod
     def solve(self, problem: Integrable, y0: np.ndarray, t_eval: np.ndarray,
               settings: RunSettings, progress: Progress | None = None) -> Solution:
