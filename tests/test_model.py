@@ -113,3 +113,27 @@ def test_problem_keeps_one_row_of_size_n_and_the_same_bits(n, q, kappa, sigma, o
     assert prob.Omega_network == float(omega + np.mean(sums))
     assert prob.target_residual == float(np.max(np.abs(omega + sums - prob.Omega_D)))
     assert prob.coords()["node"] is prob.k
+
+
+def test_ring_without_neighbours_is_refused_by_the_model_check(capsys):
+    """floor(n kappa) < 1 leaves the ring uncoupled: the network model's parameter check
+    (ModelSpec.check and .build) refuses it, so every command prints the same line."""
+    from twistkit.cli import main
+    from twistkit.models.spec import ModelSpec
+    from twistkit.params import ParameterError
+
+    p = Params(n=50, q=1, kappa=0.01)
+    for call in (ModelSpec().check, ModelSpec().build):
+        with pytest.raises(ParameterError) as err:
+            call(p)
+        assert err.value.name == "kappa" and "at least one neighbour" in str(err.value)
+    ModelSpec().check(p.replace(kappa=0.02))  # one neighbour per side
+    lines = set()
+    for argv in (["simulate", "--n", "50", "--kappa", "0.01", "--t-end", "5"],
+                 ["continue", "--n", "50", "--kappa", "0.01", "--to", "0.3"],
+                 ["ensemble", "--n", "50", "--kappa", "0.01", "--t-end", "5", "--seeds", "0:2"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        lines.add(err.split(": error: ", 1)[1])
+    assert lines == {"--kappa: 0.01 is out of range; allowed: kappa >= 1/n (at least one "
+                     "neighbour per side; n = 50)"}

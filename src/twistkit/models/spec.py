@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.graphs import GRAPH_KINDS, Coupling, GraphSpec, make_graph
+from twistkit.graphs import GRAPH_KINDS, Coupling, GraphSpec, RingCoupling, make_graph
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel
 from twistkit.models.base import Problem
 from twistkit.models.continuum import ContinuumProblem
@@ -129,9 +129,11 @@ class ModelSpec:
                                      "than the box", "not supported")
         elif self.model == "km":
             if not isinstance(self.graph, Coupling):
-                make_graph(self.graph, params.n, params.kappa)
+                check_neighbours(make_graph(self.graph, params.n, params.kappa))
             elif self.graph.n != params.n:
                 raise ParameterError("n", params.n, f"n = {self.graph.n} (the graph's size)")
+            else:
+                check_neighbours(self.graph)
         elif self.modes <= 2 * params.q:
             raise ParameterError("modes", self.modes, f"modes > 2 q (q = {params.q})")
         if self.perturbations is not None and self.model == "km":
@@ -184,7 +186,11 @@ class ModelSpec:
     def _build(self, params: Params) -> Problem:
         if self.model == "km":
             if self.kernel is None:
-                return KuramotoProblem(params, self.graph, self.backend)
+                graph = self.graph
+                if not isinstance(graph, Coupling):
+                    graph = make_graph(graph, params.n, params.kappa)
+                check_neighbours(graph)
+                return KuramotoProblem(params, graph, self.backend)
             self.check(params)
             return KuramotoProblem(params, kernel_graph(self.kernel, params.n), self.backend,
                                    kernel=self.kernel)
@@ -207,6 +213,24 @@ class ModelSpec:
         if self.perturbations is not None:  # absent by default: stored hashes keep their value
             out["perturbations"] = self.perturbations.describe()
         return out
+
+
+def check_neighbours(graph: Coupling) -> None:
+    """Refuse a ring without neighbours (``floor(n kappa) < 1``: uncoupled oscillators), the
+    one line every command prints for it (:meth:`ModelSpec.check` and
+    :meth:`ModelSpec.build`; a :class:`KuramotoProblem` built directly may be uncoupled).
+
+    Examples
+    --------
+    >>> check_neighbours(make_graph("ring", 50, 0.01))
+    Traceback (most recent call last):
+    ...
+    twistkit.params.ParameterError: kappa = 0.01 is out of range; allowed: kappa >= 1/n (at \
+least one neighbour per side; n = 50)
+    """
+    if isinstance(graph, RingCoupling) and graph.p < 1:
+        raise ParameterError("kappa", graph.kappa,
+                             f"kappa >= 1/n (at least one neighbour per side; n = {graph.n})")
 
 
 def make_problem(params: Params, spec: ModelSpec | None = None) -> Problem:
