@@ -38,7 +38,7 @@ from twistkit.continuation import (
     open_branches,
     pseudo_arclength,
 )
-from twistkit.continuation.branches import stored_status
+from twistkit.continuation.branches import BranchesFileError, stored_status
 from twistkit.models.base import Problem, Symmetry
 from twistkit.models.graphon import GraphonContinuumProblem
 from twistkit.models.perturbations import PerturbedProblem
@@ -265,16 +265,22 @@ def test_results_are_typed_with_status(tmp_path):
     assert back.to_dict() == res.to_dict()
 
 
-def test_files_storing_done_and_failed_still_read(tmp_path):
+def test_files_written_before_checksums_are_refused(tmp_path):
+    """Files of the earlier format (no checksums; statuses stored as done / failed) cannot
+    be trusted: refused with a message saying so, and how to get a sound file again."""
     b = Branch("twisted", None, np.array([0.6, 0.5]), np.zeros((2, 4)), np.zeros(2),
                np.array([True, True]), np.array([-0.1, -0.05]))
     ds = Branches("b1", "cl", [b, dataclasses.replace(b, kind="modulated")]).to_xarray()
     meta = json.loads(ds.attrs["branches_meta"])
     meta[0]["status"], meta[1]["status"] = "done", "failed"
     ds.attrs["branches_meta"] = json.dumps(meta)
+    for k in ("checksums", "format"):
+        del ds.attrs[k]
     tk.write_netcdf(ds, tmp_path / "branches.nc")
-    back = open_branches(tmp_path)
-    assert [br.status for br in back.branches] == [Status.SUCCESS, Status.SOLVER_FAILED]
+    with pytest.raises(BranchesFileError) as err:
+        open_branches(tmp_path)
+    assert "without checksums" in str(err.value) and "re-run" in str(err.value)
+    assert err.value.name == "path" and "\n" not in str(err.value)
     assert stored_status("success") is Status.SUCCESS
 
 

@@ -26,8 +26,9 @@ if TYPE_CHECKING:
     from twistkit.continuation import ContinuationOptions
 
 #: Library option names reported under another CLI flag (``start`` is the value given to
-#: the flag of the continuation parameter, e.g. ``--b1``).
-_FLAGS = {"stop": "to"}
+#: the flag of the continuation parameter, e.g. ``--b1``; ``path`` is the output directory,
+#: ``sweep`` the store of --overlay-sweep).
+_FLAGS = {"stop": "to", "path": "out", "sweep": "overlay_sweep"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -46,13 +47,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--modes", default="64", help="CL collocation points (default %(default)s)")
     p.add_argument("--param", default="b1", help="b1 (default), b3, sigma or kappa (CL only)")
     p.add_argument("--to", required=True, metavar="STOP", help="end of the parameter range")
-    p.add_argument("--ds", default="0.01", help="initial arclength step > 0 (default 0.01)")
-    p.add_argument("--max-steps", default="400", help="steps per branch (default 400)")
-    p.add_argument("--r-max", default="1.5", help="end a branch once r exceeds this (1.5)")
+    p.add_argument("--ds", default="0.01", help="initial arclength step, from 1e-12 to "
+                   "|STOP - START| (or 0.05 for a shorter range; default 0.01)")
+    p.add_argument("--max-steps", default="400", help="steps per branch (default 400; the "
+                   "points must fit in memory)")
+    p.add_argument("--r-max", default="1.5", help="end a branch once r exceeds this, above "
+                   "the first point's r = 0.02 (default 1.5)")
     p.add_argument("--at", default=None, metavar="VALUES",
                    help="user points V1,V2,...: every branch is solved exactly there")
     p.add_argument("--out", default=None, metavar="DIR",
-                   help="save the branches (every point's state) to DIR/branches.nc")
+                   help="save the branches (every point's state, with checksums) to "
+                   "DIR/branches.nc; DIR is a directory (created if missing), never a .nc "
+                   "file name")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="draw r against the "
                    "parameter (stable solid, unstable dashed, events, leading-order theory)")
     p.add_argument("--secondary", action="store_true",
@@ -65,7 +71,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "both: the node family as branch 1, the midpoint family as branch 2")
     p.add_argument("--overlay-sweep", default=None, metavar="DIR",
                    help="with --plot: overlay the r of a sweep store (twistkit sweep / "
-                   "bifurcation --out DIR)")
+                   "bifurcation --out DIR) along the continued parameter, with the same "
+                   "model and fixed parameters (checked before the run)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     output_args(p, out="dir", plot="file")
     p.set_defaults(func=run)
@@ -93,9 +100,13 @@ def options_from_args(args: argparse.Namespace, start: float) -> ContinuationOpt
     )
 
 
-def _under_flag(err: ParameterError, param: str) -> ParameterError:
-    """``err`` named after its command-line flag."""
-    flags = {**_FLAGS, "start": param}
+def _under_flag(err: ParameterError, args: argparse.Namespace) -> ParameterError:
+    """``err`` named after its command-line flag.  ``amplitude0`` (no flag: the first point's
+    amplitude) is reported on ``--r-max``, the value the command line gave."""
+    if err.name == "amplitude0":
+        return ParameterError("r_max", args.r_max, f"r_max > {err.value:g} (the amplitude "
+                              "r of a bifurcating branch's first point)", "too small")
+    flags = {**_FLAGS, "start": args.param}
     if err.name not in flags:
         return err
     return ParameterError(flags[err.name], err.value, err.allowed, err.reason)
@@ -105,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         return _run(args)
     except ParameterError as err:
-        raise _under_flag(err, args.param) from None
+        raise _under_flag(err, args) from None
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -115,27 +126,28 @@ def _run(args: argparse.Namespace) -> int:
         continuation_model,
         parameter_value,
     )
+    from twistkit.continuation.branches import save_location
     from twistkit.io import atomic_path
-    from twistkit.viz.continuation import plot_branches
+    from twistkit.viz.continuation import open_overlay_sweep, plot_branches
 
     params = params_from_args(args)
     opts = options_from_args(args, parameter_value(params, args.param))
+    if args.out is not None:
+        save_location(args.out)
     plot = None
     if args.plot is not None:
         plot = Path(args.plot)
         if plot.suffix.lower() not in (".png", ".pdf", ".svg"):
             raise CliError(f"--plot: {args.plot!r} must end with .png, .pdf or .svg")
+    model = continuation_model(model_spec_from_args(args))
     sweep = None
     if args.overlay_sweep is not None:
         if plot is None:
             raise CliError("--overlay-sweep: needs --plot FILE")
-        from twistkit.experiments.sweep import SweepStoreError, open_sweep
-
-        try:
-            sweep = open_sweep(args.overlay_sweep)
-        except (SweepStoreError, OSError) as err:
-            raise CliError(f"--overlay-sweep: {err}") from None
-    model = continuation_model(model_spec_from_args(args))
+        spec = model.describe()
+        sweep = open_overlay_sweep(args.overlay_sweep, parameter=args.param,
+                                   params=params.to_dict(), model=model.model,
+                                   graph=spec["graph"], kernel=spec.get("kernel"))
     result = continuation(model.build(params), PseudoArclength(), opts)
     saved = None
     if args.out is not None:

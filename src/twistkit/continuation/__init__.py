@@ -22,6 +22,7 @@ from twistkit.continuation.base import (
 from twistkit.continuation.branches import (
     Branch,
     Branches,
+    BranchesFileError,
     Event,
     UserPoint,
     open_branches,
@@ -83,6 +84,7 @@ __all__ = [
     "Event",
     "UserPoint",
     "open_branches",
+    "BranchesFileError",
     "Spectrum",
     "PointData",
     "StartPoint",

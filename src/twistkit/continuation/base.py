@@ -25,12 +25,18 @@ from twistkit.solve.solution import Status
 
 __all__ = ["BranchEquations", "StopCriterion", "StepControl", "NewtonOptions", "StartPoint",
            "TracePoint", "Trace", "ContinuationAlgorithm", "finite_option", "integer_option",
-           "DS_MIN", "DS_MAX"]
+           "DS_MIN", "DS_MAX", "DS_FLOOR", "PARAMETERS"]
 
+#: Parameters a branch can be continued in (``kappa`` only for the CL).
+PARAMETERS = ("b1", "b3", "sigma", "kappa")
 #: Default bounds of the adapted arclength step (each moved to ``ds`` when ``ds`` lies
 #: outside them, :class:`StepControl`).
 DS_MIN = 1e-5
 DS_MAX = 0.05
+#: Smallest ``ds`` and ``ds_min``: the parameters and amplitudes followed are of order one,
+#: and from this step a branch's step grows to ``DS_MAX`` in about 60 fast steps (a step of
+#: 1e-300 would never move the parameter in floating point).
+DS_FLOOR = 1e-12
 
 
 def finite_option(name: str, value: Any, allowed: str) -> float:
@@ -109,9 +115,11 @@ class StepControl:
     Parameters
     ----------
     ds : float
-        Initial arclength step, ``> 0`` (in the norm of :attr:`BranchEquations.weights`).
+        Initial arclength step, ``>= DS_FLOOR`` (1e-12; in the norm of
+        :attr:`BranchEquations.weights`).  :class:`~.options.ContinuationOptions` bounds it
+        (and ``ds_max``) above by the length of the parameter range.
     ds_min, ds_max : float, optional
-        Bounds of the adapted step, ``0 < ds_min <= ds <= ds_max``.  Default
+        Bounds of the adapted step, ``DS_FLOOR <= ds_min <= ds <= ds_max``.  Default
         ``min(DS_MIN, ds)`` and ``max(DS_MAX, ds)``: the default bounds widen to hold ``ds``.
     max_steps : int
         Largest number of steps per branch, ``>= 1``.
@@ -129,14 +137,18 @@ class StepControl:
     max_steps: int = 400
 
     def __post_init__(self) -> None:
-        ds = finite_option("ds", self.ds, "ds > 0")
+        ds = finite_option("ds", self.ds, f"ds >= {DS_FLOOR:g}")
         if ds <= 0:
-            raise ParameterError("ds", self.ds, "ds > 0")
+            raise ParameterError("ds", self.ds, f"ds >= {DS_FLOOR:g}")
+        if ds < DS_FLOOR:
+            raise ParameterError("ds", self.ds, f"ds >= {DS_FLOOR:g}", "too small: the "
+                                 "steps would not move the parameter")
         lo = min(DS_MIN, ds) if self.ds_min is None else self.ds_min
         hi = max(DS_MAX, ds) if self.ds_max is None else self.ds_max
-        ds_min = finite_option("ds_min", lo, f"0 < ds_min <= ds ({ds:g})")
-        if not 0 < ds_min <= ds:
-            raise ParameterError("ds_min", lo, f"0 < ds_min <= ds ({ds:g})")
+        allowed = f"{DS_FLOOR:g} <= ds_min <= ds ({ds:g})"
+        ds_min = finite_option("ds_min", lo, allowed)
+        if not DS_FLOOR <= ds_min <= ds:
+            raise ParameterError("ds_min", lo, allowed)
         ds_max = finite_option("ds_max", hi, f"ds_max >= ds ({ds:g})")
         if ds_max < ds:
             raise ParameterError("ds_max", hi, f"ds_max >= ds ({ds:g})")

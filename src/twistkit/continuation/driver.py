@@ -1,8 +1,9 @@
 """``continuation(problem, algorithm, options)``: twisted branch, switching, events, user points.
 
-The run: the twisted branch ``v = 0`` from ``start`` to ``stop`` with its exact stability
-(:mod:`.twisted`); at its first instability (mode ``l``, possibly ``!= q``) a switch onto the
-bifurcating branch of :class:`.problem.RelativeEquilibriumProblem` (:mod:`.switching`),
+The run: the twisted branch (``v = 0``, or the uniform lag behind a target that is not the
+network's own) from ``start`` to ``stop`` with its exact stability (:mod:`.twisted`); at its
+first instability (mode ``l``, possibly ``!= q``) a switch onto the bifurcating branch of
+:class:`.problem.RelativeEquilibriumProblem` (:mod:`.switching`),
 followed by the algorithm (pseudo-arclength, :mod:`.palc`) until ``r > r_max``, the
 parameter leaves the range, the branch returns to the twisted state or ``max_steps``; then
 the event detectors (:mod:`.detectors`) run along it, and with ``secondary`` the branch
@@ -33,10 +34,15 @@ from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.points import SPEED_TOL, PointAnalysis, PointData
 from twistkit.continuation.problem import NEUTRAL_TOL, RelativeEquilibriumProblem, with_parameter
 from twistkit.continuation.switching import BranchStart, switch_branch, switch_secondary
-from twistkit.continuation.twisted import first_instability, twisted_branch, twisted_spectrum
+from twistkit.continuation.twisted import (
+    check_twisted_range,
+    first_instability,
+    twisted_branch,
+    twisted_spectrum,
+)
 from twistkit.models.base import Problem
 from twistkit.models.spec import ModelSpec
-from twistkit.params import ParameterError
+from twistkit.params import ParameterError, require_memory
 
 __all__ = ["continuation", "continuation_model", "km_orbit_defect", "FollowedBranch",
            "MAX_DENSE_N", "BACKEND"]
@@ -65,7 +71,9 @@ def continuation_model(spec: ModelSpec) -> ModelSpec:
 
 
 def _check_problem(problem: Problem, opts: ContinuationOptions) -> Problem:
-    """The problem at ``start``; refuses sizes whose dense linear algebra would run away."""
+    """The problem at ``start``; refuses sizes whose dense linear algebra would run away,
+    step limits whose points would not fit in memory and ranges where the twisted state is
+    no equilibrium."""
     n = int(problem.n)
     if opts.switching.switch and n > MAX_DENSE_N:
         # the size parameter the problem was built with: collocation points or nodes
@@ -75,7 +83,16 @@ def _check_problem(problem: Problem, opts: ContinuationOptions) -> Problem:
             name, n, f"{name} <= {MAX_DENSE_N} for the continuation of a bifurcating branch",
             f"too large: its dense Jacobians would need about {gib:.1f} GiB and each LU / "
             f"eigenvalue problem O({name}^3) work")
-    return with_parameter(problem, opts.param, opts.start)
+    if opts.switching.switch:
+        # every traced point keeps its state, tangent and a copy in the branch (8 B each),
+        # on up to three branches (two lattice families and a secondary one)
+        branches = len(opts.switching.families) + int(opts.switching.secondary)
+        nbytes = 3 * 8.0 * (n + 2) * opts.step.max_steps * branches
+        require_memory("max_steps", opts.step.max_steps, nbytes,
+                       "storing the points of the branches")
+    problem = with_parameter(problem, opts.param, opts.start)
+    check_twisted_range(problem, opts)
+    return problem
 
 
 def km_orbit_defect(problem: Problem, v: np.ndarray, c: float, *, rtol: float = 1e-11
@@ -114,10 +131,13 @@ class _BranchEnd:
         lo, hi = opts.bounds
         span = hi - lo
         self.analysis.at(x, p)
-        if self.equations.r(x) > opts.r_max:
-            return f"r > r_max = {opts.r_max:g}"
+        # the range first: a point outside it is replaced by the one on its edge
+        # (_traced_points), and the message describes the branch's actual last point
         if not lo - 1e-12 * span <= p <= hi + 1e-12 * span:
             return f"{opts.param} left [{lo:g}, {hi:g}]"
+        r = self.equations.r(x)
+        if r > opts.r_max:
+            return f"r = {r:.4g} > r_max = {opts.r_max:g} at {opts.param} = {p:.6g}"
         if self.equations.amplitude(x) < 0.5 * opts.switching.amplitude0:
             return "returned to the twisted state"
         return None
@@ -245,7 +265,7 @@ def _twisted_points(problem: Problem, opts: ContinuationOptions) -> list[UserPoi
     """The twisted branch at the user values, from its exact spectrum."""
     out = []
     for a in opts.events.user_values:
-        lam, _ = twisted_spectrum(problem, opts.param, a)
+        lam, _ = twisted_spectrum(problem, opts.param, a, opts.newton.tol)
         mr = float(np.max(lam.real))
         out.append(UserPoint(0, float(a), 0.0, mr < 0, None, None, mr))
     return out

@@ -15,7 +15,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from twistkit.continuation.base import NewtonOptions, StepControl, finite_option
+from twistkit.continuation.base import (
+    DS_MAX,
+    PARAMETERS,
+    NewtonOptions,
+    StepControl,
+    finite_option,
+)
 from twistkit.continuation.detectors import (
     DEFAULT_DETECTORS,
     Detector,
@@ -24,12 +30,15 @@ from twistkit.continuation.detectors import (
 from twistkit.params import ParameterError, Params
 
 __all__ = ["ContinuationOptions", "EventOptions", "SwitchOptions", "StepControl",
-           "NewtonOptions", "PARAMETERS", "LATTICE_CHOICES", "parameter_value"]
+           "NewtonOptions", "PARAMETERS", "LATTICE_CHOICES", "MAX_GAIN", "parameter_value"]
 
-#: Parameters a branch can be continued in (``kappa`` only for the CL).
-PARAMETERS = ("b1", "b3", "sigma", "kappa")
 #: Choices of :attr:`SwitchOptions.lattice`.
 LATTICE_CHOICES = ("node", "midpoint", "both")
+#: Largest gain ``b1`` / ``b3`` of a range.  Every crossing of the twisted state lies below
+#: the coupling's norm (at most 2), and a bifurcating branch is evaluated as
+#: ``F(v; start) - (p - start) v``, whose rounding ``eps |p - start| |v|^3`` stays below
+#: Newton's tolerance (1e-10) over such a span; far beyond it the branches are rounding.
+MAX_GAIN = 1e4
 
 
 def _check_parameter_name(param: str) -> None:
@@ -165,7 +174,9 @@ class ContinuationOptions:
     param : {"b1", "b3", "sigma", "kappa"}
         Continuation parameter.
     start, stop : float
-        Range of the parameter; ``start`` is where the twisted branch starts.
+        Range of the parameter; ``start`` is where the twisted branch starts.  Gains
+        ``b1``, ``b3`` in ``[0, MAX_GAIN]`` (1e4), ``kappa`` in ``(0, 1/2]``, ``sigma`` in
+        ``(-pi/2, pi/2)``.
     r_max : float
         A bifurcating branch ends when the mode-q amplitude ``r`` exceeds this, ``> 0``.
     blas_threads : int or None
@@ -173,14 +184,16 @@ class ContinuationOptions:
         eigenvalue problems here are small (N <= a few thousand), where threaded BLAS costs
         more in synchronisation than it gains; ``None`` leaves BLAS alone.
     step : StepControl
-        Arclength step control.
+        Arclength step control; ``step.ds`` and ``step.ds_max`` at most ``|stop - start|``
+        (or ``DS_MAX`` = 0.05 when the range is shorter).
     newton : NewtonOptions
         Newton's tolerance and iterations at every point.
     events : EventOptions
         User points and event detectors; ``events.at`` must lie in ``[min(start, stop),
         max(start, stop)]``.
     switching : SwitchOptions
-        Branch switching; ``switching.amplitude0`` must be below ``r_max``.
+        Branch switching; ``switching.amplitude0`` must be below ``r_max`` (the error names
+        ``amplitude0`` and says the ``r_max`` it must stay below).
 
     Examples
     --------
@@ -210,6 +223,9 @@ class ContinuationOptions:
         if self.param in ("b1", "b3") and min(start, stop) < 0:
             bad = ("start", start) if start < 0 else ("stop", stop)
             raise ParameterError(bad[0], bad[1], f"a value of {self.param} >= 0")
+        if self.param in ("b1", "b3") and max(start, stop) > MAX_GAIN:
+            bad = ("start", start) if start > MAX_GAIN else ("stop", stop)
+            raise ParameterError(bad[0], bad[1], f"values of {self.param} in [0, {MAX_GAIN:g}]")
         if self.param == "kappa" and not (0 < min(start, stop) and max(start, stop) <= 0.5):
             raise ParameterError("stop", stop, "values of kappa in (0, 1/2]")
         if self.param == "sigma" and max(abs(start), abs(stop)) >= math.pi / 2:
@@ -225,8 +241,11 @@ class ContinuationOptions:
         if r_max <= 0:
             raise ParameterError("r_max", self.r_max, "r_max > 0")
         if not self.switching.amplitude0 < r_max:
+            # both are named: the message says which r_max the amplitude must stay below
             raise ParameterError("amplitude0", self.switching.amplitude0,
-                                 f"0 < amplitude0 < r_max ({r_max:g})")
+                                 f"0 < amplitude0 < r_max ({r_max:g})",
+                                 f"not below r_max = {r_max:g}")
+        self._check_steps(stop - start)
         bt = self.blas_threads
         if bt is not None and (isinstance(bt, bool) or not isinstance(bt, int) or bt < 1):
             raise ParameterError("blas_threads", bt, "an integer >= 1 or None")
@@ -236,6 +255,17 @@ class ContinuationOptions:
                 raise ParameterError("at", a, f"values in [{lo:g}, {hi:g}]")
         for k, v in dict(start=start, stop=stop, r_max=r_max).items():
             object.__setattr__(self, k, v)
+
+    def _check_steps(self, length: float) -> None:
+        """``ds`` and ``ds_max`` at most the range's length (or ``DS_MAX`` if the range is
+        shorter): a longer step leaves the range at once, and an unbounded one overflows."""
+        bound = max(abs(length), DS_MAX)
+        allowed = (f"at most |stop - start| = {abs(length):g}"
+                   if abs(length) >= DS_MAX else f"at most {DS_MAX:g}")
+        for name, value in (("ds", self.step.ds), ("ds_max", self.step.ds_max)):
+            if value > bound:
+                raise ParameterError(name, value, f"{name} {allowed} (the parameter's range)",
+                                     "too large: one step would leave the range")
 
     @property
     def bounds(self) -> tuple[float, float]:

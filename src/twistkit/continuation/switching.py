@@ -28,7 +28,7 @@ from twistkit.continuation.branches import Event
 from twistkit.continuation.newton import Border, bordered_newton, periodic_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.problem import RelativeEquilibriumProblem
-from twistkit.continuation.twisted import twisted_spectrum
+from twistkit.continuation.twisted import twisted_offset, twisted_spectrum
 from twistkit.models.base import Problem
 
 __all__ = ["BranchStart", "switch_branch", "switch_secondary"]
@@ -69,16 +69,22 @@ def switch_branch(problem: Problem, opts: ContinuationOptions, event: Event
     sw = opts.switching
     rep = RelativeEquilibriumProblem(problem, opts.param, event.mode, lattice=sw.lattice)
     amp0 = float(sw.amplitude0)
-    lam, modes = twisted_spectrum(problem, opts.param, event.value)
+    tol = opts.newton.tol
+    lam, modes = twisted_spectrum(problem, opts.param, event.value, tol)
     i = int(np.flatnonzero(modes == event.mode)[0])
     c0 = -float(lam[i].imag) / (2 * np.pi * event.mode)
     ang = 2 * np.pi * event.mode * (rep.x_nodes - rep.center)
+    # the twisted state there (v = 0, or its uniform lag behind the target)
+    lag = twisted_offset(problem, opts.param, event.value, tol)
     pts = []
-    guess = np.append(np.append(amp0 * np.sin(ang), c0), event.value)
+    guess = np.append(np.append(lag + amp0 * np.sin(ang), c0), event.value)
     row = np.append(np.append(rep.amp_row, 0.0), 0.0)
     newton = dataclasses.replace(opts.newton, maxiter=3 * opts.newton.maxiter)
     for a in (amp0, 2 * amp0):
+        # scale the mode-l part only and add the lag (the amplitude does not see it)
+        guess[:-2] -= lag
         guess[:-2] *= a / max(rep.amplitude(guess[:-1]), 1e-300)
+        guess[:-2] += lag
         got = bordered_newton(rep, guess, newton, Border(row, a),
                               fold=periodic_fold(guess, rep.n, rep.fold_period(guess)))
         if not got.converged:

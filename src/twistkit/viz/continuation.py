@@ -1,12 +1,179 @@
-"""Bifurcation diagram of continued branches: r against the parameter."""
+"""Bifurcation diagram of continued branches: r against the parameter, with an optional
+sweep overlaid (checked to be a sweep of the same model along the same parameter)."""
 
 from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from twistkit.continuation.branches import Branches
+from twistkit.params import ParameterError
 
-__all__ = ["plot_branches"]
+__all__ = ["plot_branches", "open_overlay_sweep", "check_sweep_overlay", "SWEEP_FORMAT"]
+
+#: The ``format`` of a sweep store's configuration (``twistkit sweep`` / ``bifurcation``).
+SWEEP_FORMAT = "twistkit-sweep/1"
+#: Store formats of other commands, named in the refusal.
+_OTHER_STORES = {"twistkit-basin/1": "a basin store (twistkit basin), not a sweep store"}
+_SWEEP_ALLOWED = "a sweep store (twistkit sweep / bifurcation --out DIR)"
+#: Model parameters compared between a sweep and the branches drawn over (``n`` and
+#: ``target`` only between two networks: the continuum has neither).
+_FIXED = ("q", "kappa", "sigma", "omega", "b1", "b3")
+
+
+def _store_format(path: Path) -> str | None:
+    """The configuration's ``format`` of the store at ``path`` (``None`` if it has none)."""
+    meta = path / "sweep.json"
+    if not meta.is_file():
+        return None
+    try:
+        cfg = json.loads(meta.read_text()).get("config", {})
+    except (OSError, ValueError, AttributeError):
+        return None
+    return cfg.get("format") if isinstance(cfg, dict) else None
+
+
+def _not_a_sweep(name: str, path: str, reason: str) -> ParameterError:
+    return ParameterError(name, path, _SWEEP_ALLOWED, reason)
+
+
+def open_overlay_sweep(path: str | os.PathLike, *, name: str = "sweep", **expected: Any):
+    """Open the sweep store at ``path`` to be drawn over branches, after checking it.
+
+    The store must be a sweep store (a basin store or any other folder is refused), and
+    :func:`check_sweep_overlay` with ``expected`` (``parameter``, ``params``, ``model``,
+    ``graph``, ``kernel``) must accept it.
+
+    Raises
+    ------
+    ParameterError
+        One line naming ``name``: not a sweep store, unreadable, or not a sweep of the same
+        model along the same parameter.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> open_overlay_sweep(tempfile.mkdtemp(), parameter="b1", params={}, model="km")
+    Traceback (most recent call last):
+    ...
+    twistkit.params.ParameterError: sweep = '...' is not a sweep store (no sweep.json...
+    """
+    from twistkit.experiments.sweep import SweepStoreError, open_sweep
+
+    given = str(path)
+    store = Path(path)
+    if not store.is_dir():
+        raise _not_a_sweep(name, given, "missing" if not store.exists() else "not a folder")
+    fmt = _store_format(store)
+    if fmt in _OTHER_STORES:
+        raise _not_a_sweep(name, given, _OTHER_STORES[fmt])
+    if fmt != SWEEP_FORMAT and not (store / "zarr.json").exists():
+        if not (store / "sweep.json").exists():
+            why = "not a sweep store (no sweep.json)"
+        elif fmt is None:
+            why = "not a sweep store (its sweep.json names no format)"
+        else:
+            why = f"not a sweep store (its format is {str(fmt)[:40]!r}, not {SWEEP_FORMAT})"
+        raise _not_a_sweep(name, given, why)
+    try:
+        ds = open_sweep(store)
+    except (SweepStoreError, OSError) as err:
+        raise _not_a_sweep(name, given, f"unreadable ({err})") from None
+    except Exception as err:  # noqa: BLE001 - a damaged store raises anything
+        raise _not_a_sweep(name, given, f"a damaged sweep store ({type(err).__name__}: "
+                           f"{str(err)[:80]})") from None
+    problem = check_sweep_overlay(ds, **expected)
+    if problem is not None:
+        raise ParameterError(name, given, "a sweep of the branches' model along their "
+                             "parameter", problem)
+    return ds
+
+
+def _config(ds) -> dict[str, Any] | None:
+    try:
+        cfg = json.loads(ds.attrs.get("config", ""))
+    except (TypeError, ValueError):
+        return None
+    return cfg if isinstance(cfg, dict) else None
+
+
+def _graph_kind(graph: Any) -> str | None:
+    if isinstance(graph, dict):
+        return graph.get("kind")
+    return None if graph is None else str(graph)
+
+
+def _differs(a: Any, b: Any) -> bool:
+    if isinstance(a, int | float) and isinstance(b, int | float):
+        return not math.isclose(float(a), float(b), rel_tol=1e-12, abs_tol=1e-15)
+    return a != b
+
+
+def check_sweep_overlay(ds, *, parameter: str, params: dict[str, Any], model: str,
+                        graph: Any = None, kernel: str | None = None) -> str | None:
+    """What makes the sweep dataset ``ds`` unfit to be drawn over branches continued in
+    ``parameter`` at ``params`` (``None`` if nothing).
+
+    The sweep must be a sweep (its configuration's format), vary ``parameter``, vary
+    nothing else but run settings (``seed``, ``t_end``, ... of
+    :data:`twistkit.experiments.sweep.RUN_NAMES`), hold every other model parameter
+    (``q``, ``kappa``, ``sigma``, ``omega``, ``b1``, ``b3``; ``n``, ``target`` and the graph
+    when both are networks) at the branches' values, have the same coupling kernel, and no
+    perturbation (the branches are those of the deterministic model).  A network sweep may
+    be drawn over continuum branches (the network against its continuum limit).
+    ``omega`` is not compared when ``parameter`` is ``sigma`` or ``kappa``, where its
+    default (eq. (omega)) follows the parameter.
+
+    Examples
+    --------
+    >>> import json, xarray as xr
+    >>> cfg = {"format": SWEEP_FORMAT, "grid": {"b1": [0.1, 0.2]}, "model": "km",
+    ...        "graph": "ring", "base_params": {"n": 50, "q": 2, "kappa": 0.4,
+    ...        "sigma": 0.0, "omega": 0.0, "b1": 0.0, "b3": 0.5, "target": "network"}}
+    >>> ds = xr.Dataset(attrs={"config": json.dumps(cfg)})
+    >>> base = dict(n=50, q=1, kappa=0.4, sigma=0.0, omega=0.0, b1=0.3, b3=0.5,
+    ...             target="network")
+    >>> print(check_sweep_overlay(ds, parameter="b1", params=base, model="km"))
+    a sweep at q = 2, not the branches' q = 1
+    """
+    from twistkit.experiments.sweep import RUN_NAMES
+
+    cfg = _config(ds)
+    if cfg is None or cfg.get("format") != SWEEP_FORMAT:
+        fmt = None if cfg is None else cfg.get("format")
+        return _OTHER_STORES.get(str(fmt), "not a sweep (no sweep configuration)")
+    grid = cfg.get("grid") or {}
+    if parameter not in grid:
+        axes = ", ".join(grid) or "none"
+        return f"a sweep along {axes}, not along the continuation parameter {parameter}"
+    others = [k for k in grid if k != parameter and k not in RUN_NAMES]
+    if others:
+        return (f"a sweep that also varies {', '.join(others)}, which the branches hold "
+                f"fixed (only run settings such as seed may vary besides {parameter})")
+    base = cfg.get("base_params") or {}
+    names = [k for k in _FIXED if k != parameter
+             and not (k == "omega" and parameter in ("sigma", "kappa"))]
+    networks = model == "km" and cfg.get("model") == "km"
+    if networks:
+        names += ["n", "target"]
+    for k in names:
+        if k in params and _differs(base.get(k), params[k]):
+            return f"a sweep at {k} = {base.get(k)!r}, not the branches' {k} = {params[k]!r}"
+    if networks and graph is not None and _graph_kind(cfg.get("graph")) != _graph_kind(graph):
+        return (f"a sweep on the graph {_graph_kind(cfg.get('graph'))!r}, not the "
+                f"branches' {_graph_kind(graph)!r}")
+    if cfg.get("kernel") != kernel:
+        return (f"a sweep with the coupling kernel {cfg.get('kernel')!r}, not the "
+                f"branches' {kernel!r}")
+    if cfg.get("perturbations") is not None:
+        return ("a sweep of a perturbed model (noise, delay, frequency spread or partial "
+                "control), not the deterministic one of the branches")
+    return None
 
 _MARKERS = {"pitchfork": "o", "hopf": "s", "fold": "^", "branch-point": "D", "torus": "v",
             "period-doubling": "x"}
@@ -24,8 +191,11 @@ def _runs(mask: np.ndarray):
 def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None):
     """r against the parameter: stable solid, unstable dashed, events marked.
 
-    ``sweep`` is an optional sweep dataset (:func:`twistkit.open_sweep`) with the variable
-    ``r`` over the continuation parameter: its successful points are overlaid as dots.
+    ``sweep`` is an optional sweep dataset (:func:`twistkit.open_sweep`, or
+    :func:`open_overlay_sweep`) along the continuation parameter: its successful points are
+    overlaid as dots.  A sweep of another model, another parameter or other fixed
+    parameters is refused (:func:`check_sweep_overlay`, a ``ParameterError`` naming
+    ``sweep``).
 
     With ``theory`` and ``parameter == "b1"`` the leading-order curve
     ``r = sqrt(-(b1 - b1c)/beta)`` of :func:`twistkit.theory.normal_form.predicted_r` is
@@ -42,6 +212,12 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
     """
     import matplotlib
 
+    if sweep is not None:
+        problem = check_sweep_overlay(sweep, parameter=result.parameter, params=result.params,
+                                      model=result.model)
+        if problem is not None:
+            raise ParameterError("sweep", "<Dataset>", "a sweep of the branches' model along "
+                                 "their parameter", problem)
     if ax is None:
         matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
@@ -61,8 +237,7 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
     for ev in result.events:
         ax.plot(ev.value, ev.r or 0.0, _MARKERS.get(ev.kind, "*"), color="tab:purple",
                 mfc="none", ms=8, label=ev.kind)
-    if sweep is not None and result.parameter in sweep.coords or (
-            sweep is not None and result.parameter in sweep):
+    if sweep is not None:
         x = np.broadcast_to(sweep[result.parameter], sweep["r"].shape).ravel()
         r = sweep["r"].values.ravel()
         ok = sweep["status"].values.ravel() == "success" if "status" in sweep else \
