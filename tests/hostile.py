@@ -89,6 +89,61 @@ def make_fixtures(tmp: Path) -> None:
     (store / "points").mkdir(parents=True)
     (store / "sweep.json").write_text('{"config_hash": "x", "config": {}}')
     (tmp / "kernel.txt").write_text("abc def\n")
+    _continuation_fixtures(tmp)
+
+
+# ---- continuation: branches files (sound, damaged, forged, old) and overlay sweep stores
+def _continuation_fixtures(tmp: Path) -> None:
+    import json
+
+    import twistkit as tk
+    from twistkit.continuation import Branch, Branches
+    from twistkit.continuation.branches import _checksums
+    from twistkit.experiments.sweep import plan_sweep
+
+    values = np.array([0.3, 0.2, 0.1])
+    states = np.outer([0.0, 0.25, 0.5], np.sin(2 * np.pi * np.arange(8) / 8)) + 0.125
+    tw = Branch("twisted", None, values, np.zeros((3, 8)), np.zeros(3), np.ones(3, bool),
+                -values)
+    mod = Branch("modulated", 1, values, states, np.array([0.0, 0.25, 0.5]),
+                 np.zeros(3, bool), values)
+    good = Branches("b1", "km", [tw, mod], params={"n": 8, "q": 1}).save(tmp / "branches")
+    data = bytearray(good.read_bytes())
+    at = data.find(np.float64(states[2, 2]).tobytes())
+    data[at + 7] ^= 0x7F
+    (tmp / "flipped.nc").write_bytes(bytes(data))
+
+    def variant(name, edit, reseal=False):
+        ds = tk.open_dataset(good)
+        edit(ds)
+        if reseal:
+            ds.attrs["checksums"] = _checksums(ds)
+        tk.write_netcdf(ds, tmp / name)
+
+    def phantom(ds):
+        meta = json.loads(ds.attrs["branches_meta"])
+        ds.attrs["branches_meta"] = json.dumps(meta + meta[-1:])
+
+    def old(ds):
+        del ds.attrs["checksums"], ds.attrs["format"]
+
+    variant("phantom.nc", phantom)
+    variant("forged_r.nc", lambda ds: ds["r"].values.__setitem__(1, -0.25), reseal=True)
+    variant("old_branches.nc", old)
+
+    def store(name, grid, **params):
+        base = tk.Params(**{"n": 50, "q": 1, "kappa": 0.4, "b3": 0.5, **params})
+        plan = plan_sweep(base, tk.RunSettings(t_end=20), grid)
+        (tmp / name / "points").mkdir(parents=True)
+        (tmp / name / "sweep.json").write_text(
+            json.dumps({"config_hash": plan.config_hash, "config": plan.config}))
+
+    store("sweep_q2", {"b1": [0.1, 0.2]}, q=2)
+    store("sweep_n60", {"b1": [0.1, 0.2]}, n=60)
+    store("sweep_b3", {"b3": [0.1, 0.2]})
+    (tmp / "basin_store").mkdir()
+    (tmp / "basin_store" / "sweep.json").write_text(
+        json.dumps({"config_hash": "x", "config": {"format": "twistkit-basin/1"}}))
 
 
 def _listing(tmp: Path) -> set[str]:

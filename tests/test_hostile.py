@@ -11,6 +11,7 @@ from hostile import SRC, HostileCase, report, run_cases
 
 C = HostileCase
 SMALL = ("--n", "50", "--t-end", "5")
+CONT = ("--n", "50", "--q", "1", "--b1", "0.3", "--to", "0.1")
 
 CASES = [
     # ---- simulate: bad values, huge sizes, unwritable paths, foreign files, runaways
@@ -138,6 +139,50 @@ CASES = [
       contains="noise"),
     C("ensemble bad control file", ("ensemble", *SMALL, "--controlled",
                                     "file:{tmp}/nothing.txt"), contains="--controlled"),
+    # ---- continuation: branches files, the twisted target, overlays, steps, --out, flags
+    C("plot flipped branches", ("plot", "{tmp}/flipped.nc", "--out", "{tmp}/figs"),
+      contains="damaged"),
+    C("plot phantom branch", ("plot", "{tmp}/phantom.nc", "--out", "{tmp}/figs"),
+      contains="damaged"),
+    C("plot forged negative r", ("plot", "{tmp}/forged_r.nc", "--out", "{tmp}/figs"),
+      contains="r is negative"),
+    C("plot branches without checksums", ("plot", "{tmp}/old_branches.nc", "--out",
+                                          "{tmp}/figs"), contains="re-run"),
+    C("continue target drifts at zero gain", ("continue", *CONT, "--sigma", "0.5", "--b3",
+                                              "0", "--to", "0", "--target", "continuum"),
+      contains="--to"),
+    C("continue target drifts, sigma", ("continue", *CONT, "--param", "sigma", "--to",
+                                        "0.6", "--b1", "0", "--b3", "0", "--target",
+                                        "continuum"), contains="--target"),
+    C("continue overlay other q", ("continue", *CONT, "--plot", "{tmp}/d.png",
+                                   "--overlay-sweep", "{tmp}/sweep_q2"), contains="at q = 2"),
+    C("continue overlay other n", ("continue", *CONT, "--plot", "{tmp}/d.png",
+                                   "--overlay-sweep", "{tmp}/sweep_n60"), contains="at n = 60"),
+    C("continue overlay other axis", ("continue", *CONT, "--plot", "{tmp}/d.png",
+                                      "--overlay-sweep", "{tmp}/sweep_b3"),
+      contains="not along"),
+    C("continue overlay basin store", ("continue", *CONT, "--plot", "{tmp}/d.png",
+                                       "--overlay-sweep", "{tmp}/basin_store"),
+      contains="basin store"),
+    C("continue overlay broken store", ("continue", *CONT, "--plot", "{tmp}/d.png",
+                                        "--overlay-sweep", "{tmp}/store"),
+      contains="not a sweep store"),
+    C("continue ds huge", ("continue", *CONT, "--ds", "1e300"), contains="--ds"),
+    C("continue ds tiny", ("continue", *CONT, "--ds", "1e-300"), contains="--ds"),
+    C("continue to huge", ("continue", *CONT, "--to", "1e300"), contains="--to"),
+    C("continue max steps huge", ("continue", *CONT, "--max-steps", "1000000000000"),
+      contains="--max-steps"),
+    C("continue ds-max flag", ("continue", *CONT, "--ds-max", "1e300"),
+      contains="unrecognized"),
+    C("continue out is a .nc name", ("continue", *CONT, "--out", "X.nc"), contains="--out"),
+    C("continue out is a file", ("continue", *CONT, "--out", "{tmp}/foreign.nc"),
+      contains="--out"),
+    C("continue r-max below the first point", ("continue", *CONT, "--r-max", "0.01"),
+      contains="--r-max", absent=("amplitude0",)),
+    C("continue no neighbours", ("continue", *CONT, "--kappa", "0.01"), contains="--kappa"),
+    C("simulate no neighbours", ("simulate", *SMALL, "--kappa", "0.01"), contains="--kappa"),
+    C("ensemble no neighbours", ("ensemble", *SMALL, "--kappa", "0.01", "--seeds", "0:2"),
+      contains="--kappa"),
 ]
 
 
