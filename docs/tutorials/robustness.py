@@ -27,6 +27,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import twistkit as tk
+from twistkit.solve import FunctionProblem
 from twistkit.solve.dde import DDEOptions, solve_dde
 from twistkit.solve.sde import SDEOptions, solve_sde
 from twistkit.theory import robustness as R
@@ -69,8 +70,7 @@ sim_rms, pred_rms = [], []
 st = tk.RunSettings(t_end=100, save_every=1)
 for g in spreads:
     dw = R.frequency_offsets(p.n, g, "gaussian", seed=3)
-    sol = tk.integrate(tk.solve.integrate.FunctionProblem(lambda t, v, dw=dw: prob.rhs(t, v)
-                                                          + dw, p.n),
+    sol = tk.integrate(FunctionProblem(lambda t, v, dw=dw: prob.rhs(t, v) + dw, p.n),
                        np.zeros(p.n), st.t_eval(), st)
     sim_rms.append(float(np.sqrt(np.mean(sol.y[-1] ** 2))))
     pred_rms.append(R.response_rms(lam, dw))
@@ -126,7 +126,7 @@ for factor in (0.8, 1.25):
     b1 = factor * b1c_m
     rate = float(R.partial_control_eigenvalues(row, mask, b1).real.max())
     base = tk.KuramotoProblem(p.replace(b1=0.0))
-    problem = tk.solve.integrate.FunctionProblem(
+    problem = FunctionProblem(
         lambda t, v, b1=b1, base=base: base.rhs(t, v) - b1 * mask * v - p.b3 * mask * v**3,
         p.n)
     st = tk.RunSettings(t_end=600, save_every=300, rtol=1e-8, atol=1e-16)
