@@ -12,7 +12,7 @@ Sections (``--only`` picks some):
   Jacobian, the bordered (phase-condition) system and the reflection-odd restriction, the
   multiplier ``c`` at sigma = 0, the oddness of the solution, a half-node shift's residual;
 * ``speed``: one fig:5a4 panel (q = 2, b3 = 0.5, 21 gains) by continuation and by
-  ``twistkit.bifurcation.bifurcation_diagram`` in the same process;
+  ``twistkit.experiments.bifurcation.bifurcation_diagram`` in the same process;
 * ``floquet``: period doubling and torus events of oscillating branches (q = 2, kappa = 0.4,
   b3 = 0; sigma = pi/3 and 0.5) against the resolution (CL M, KM n), with the orbit defect
   (``km_orbit_defect``) of the co-moving state at each event.

@@ -9,7 +9,7 @@ Items (each a function returning a JSON-serialisable ``dict``):
     :mod:`twistkit.bench.baselines`;
 (c) :func:`bench_kuramoto` -- the uncontrolled problem against the PyPI ``kuramoto`` package;
 (d) :func:`bench_reproduce` -- ``twistkit reproduce`` wall times (when available and asked for);
-(e) :func:`bench_sweep` -- sweep throughput against workers (when ``twistkit.sweep`` exists);
+(e) :func:`bench_sweep` -- sweep throughput against workers;
 (f) :func:`bench_memory` -- peak memory per oscillator of a large ring run (in a subprocess,
     so the peak RSS is that run's alone);
 (g) :func:`bench_hard_case` -- the hard case (sigma = pi/3), warm and as one CLI call;

@@ -445,7 +445,7 @@ GRAPHON_NETWORKS = ("weighted", "w-random", "sparse-random")
 
 
 def parse_graphon(text: Any) -> Graphon:
-    """A :class:`~twistkit.graphons.Graphon` from an expression in ``x`` and ``y``.
+    """A :class:`~twistkit.graphs.graphons.Graphon` from an expression in ``x`` and ``y``.
 
     ``x`` is the receiving node's position; the expression goes through the safe parser
     (:func:`twistkit.expressions.parse_expr`, no ``eval``) and is validated on a 257 x 257 grid:

@@ -527,7 +527,7 @@ def _figure_job(e: Experiment, figs: _Figures, client, runs: dict, mode: Mode,
         return figs.make(e, key, client, fig_4a)
     if e.kind == "theory":
         if theory is None:
-            return {"missing": "needs twistkit.theory.figures"}
+            return {"missing": "needs twistkit.viz.theory"}
         fn = getattr(theory.figures, e.id.replace("fig:", "fig_"))
         key = _hash([FIGURE_SCHEMA, e.id, _theory_version(theory)])
         return figs.make(e, key, client, fn)

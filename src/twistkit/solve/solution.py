@@ -25,7 +25,7 @@ class Status(enum.StrEnum):
 
     Attributes
     ----------
-    SUCCESS, SOLVER_FAILED, NONFINITE, ERROR, MISSING
+    SUCCESS, SOLVER_FAILED, NONFINITE, ERROR, MISSING, MAX_STEPS, STIFF
         The members; ``Status("nonfinite")`` looks one up by value.
     message : str
         Readable explanation of the outcome.

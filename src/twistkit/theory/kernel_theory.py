@@ -13,13 +13,13 @@ replaced by ``W_hat``, :mod:`twistkit.theory.spectrum`)::
 
 which is ``chi_1, chi_2`` of section 3 for the box.  By Riemann-Lebesgue
 ``chi_1^W(l, q) -> -W_hat(q)`` and ``|chi_1^W(l, q) + W_hat(q)| <= T(l - q)`` with ``T`` the
-kernel's tail bound (:meth:`~twistkit.coupling_kernels.CouplingKernel.tail_bound`, ``V/(pi m)``
+kernel's tail bound (:meth:`~twistkit.graphs.coupling_kernels.CouplingKernel.tail_bound`, ``V/(pi m)``
 for a kernel of total variation ``V``); that bound truncates the supremum of the critical gain
 exactly as for the box.
 
 Finite n
 --------
-The weighted circulant graph ``w(d) = W(d/n)`` (:func:`twistkit.coupling_kernels.
+The weighted circulant graph ``w(d) = W(d/n)`` (:func:`twistkit.graphs.coupling_kernels.
 kernel_graph`) has the exact Jacobian spectrum of
 :func:`twistkit.theory.spectrum.circulant_eigenvalues` (an FFT).  Each ``lambda_m(n)`` is a
 Riemann sum of the CL integral, so it converges to ``lambda_m`` at the rate of that rule

@@ -88,7 +88,7 @@ class GalerkinCL:
         Collocation points ``M``; must exceed ``2 (3 K + 2 q)`` so the cubic terms do not
         alias (default: the smallest power of two that does).
     kernel : CouplingKernel, optional
-        A translation-invariant kernel (:mod:`twistkit.coupling_kernels`) whose multipliers
+        A translation-invariant kernel (:mod:`twistkit.graphs.coupling_kernels`) whose multipliers
         replace the box's (``kappa`` is then not used).
     """
 

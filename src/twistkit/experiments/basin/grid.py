@@ -165,7 +165,7 @@ def run_basin_grid(
         ``"NAME=SPEC"`` strings (:func:`twistkit.experiments.sweep.grid.parse_grid`).
     out : path
         The store: ``sweep.json`` (configuration and its SHA-256; a store of another
-        configuration is refused with :class:`twistkit.sweep.SweepStoreError`) and
+        configuration is refused with :class:`twistkit.experiments.sweep.SweepStoreError`) and
         ``points/p<index>.json``, one per finished point, written atomically.  A rerun of
         the same grid computes only the missing points.
     execution : Execution, optional
