@@ -17,8 +17,8 @@ import numpy as np
 
 import twistkit as tk
 from twistkit.experiments.basin import BasinOptions, run_basin, run_basin_grid
-from twistkit.viz.basin import plot_target_fraction, plot_winding_distribution
 from twistkit.io import write_text_atomic
+from twistkit.viz.basin import plot_target_fraction, plot_winding_distribution
 
 IMG = Path(__file__).resolve().parents[1] / "docs" / "img"
 WORKERS = 2
