@@ -14,7 +14,8 @@ replaced by ``W_hat``, :mod:`twistkit.theory.spectrum`)::
 which is ``chi_1, chi_2`` of section 3 for the box.  By Riemann-Lebesgue
 ``chi_1^W(l, q) -> -W_hat(q)`` and ``|chi_1^W(l, q) + W_hat(q)| <= T(l - q)`` with ``T`` the
 kernel's tail bound
-(:meth:`~twistkit.graphs.coupling_kernels.CouplingKernel.tail_bound`, ``V/(pi m)`` for a kernel of total variation ``V``); that bound truncates the supremum of the critical gain
+(:meth:`~twistkit.graphs.coupling_kernels.CouplingKernel.tail_bound`, ``V/(pi m)`` for a
+kernel of total variation ``V``); that bound truncates the supremum of the critical gain
 exactly as for the box.
 
 Finite n
