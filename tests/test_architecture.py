@@ -190,3 +190,43 @@ def test_no_subcommand_imports_the_cli_package():
                                            and any(a.name == "cli" for a in node.names)):
                 offenders.append(f"cli/{path.name}:{node.lineno}")
     assert offenders == []
+
+
+#: Subcommand modules that still turn a library error into a CliError to prefix the flag
+#: it came from (``continue --overlay-sweep``), which the library's message cannot know.
+CONVERTING_MODULES = ("continue_.py",)
+
+
+def _conversions(source: str) -> list[int]:
+    """Lines of ``except`` handlers whose body raises ``CliError`` (the library's own
+    error converted, where :func:`twistkit.cli.main` would print it as it is)."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.ExceptHandler):
+            continue
+        for stmt in node.body:
+            for sub in ast.walk(stmt):
+                exc = sub.exc if isinstance(sub, ast.Raise) else None
+                target = exc.func if isinstance(exc, ast.Call) else exc
+                name = (target.id if isinstance(target, ast.Name)
+                        else target.attr if isinstance(target, ast.Attribute) else None)
+                if name == "CliError":
+                    lines.append(node.lineno)
+    return lines
+
+
+def test_no_subcommand_converts_a_library_error_to_a_cli_error():
+    """The library's input errors derive from ``twistkit.errors.InputError``, which
+    :func:`twistkit.cli.main` prints (exit status 2): a subcommand lets them through."""
+    offenders = [f"cli/{path.name}:{line}" for path in sorted((SRC / "cli").glob("*.py"))
+                 if path.name not in CONVERTING_MODULES
+                 for line in _conversions(path.read_text())]
+    assert offenders == [], offenders
+
+
+def test_the_conversion_check_finds_a_handler_raising_cli_error():
+    caught = ("try:\n    run()\nexcept (StoreError, OSError) as err:\n"
+              "    if err.errno:\n        raise base.CliError(str(err)) from None\n")
+    assert _conversions(caught) == [3]
+    assert _conversions("try:\n    run()\nexcept KeyError:\n    raise\n") == []
+    assert _conversions("if bad:\n    raise CliError('--out: must end with .nc')\n") == []

@@ -1,18 +1,37 @@
-"""The error every validation in twistkit raises: :class:`ParameterError`.
+"""The errors of bad input: :class:`InputError` and its :class:`ParameterError`.
 
 Every option object, model and algorithm refuses a malformed or out-of-range value with one
-``ParameterError(name, value, allowed, reason)``; the CLI prints its single line and exits
-with status 2.
+``ParameterError(name, value, allowed, reason)``; input that is well formed but cannot be
+used (a store of another configuration, a scheduler that cannot be reached) raises another
+:class:`InputError` of the module that finds it.  The CLI prints the single line of either
+and exits with status 2.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["ParameterError"]
+__all__ = ["InputError", "ParameterError"]
 
 
-class ParameterError(ValueError):
+class InputError(Exception):
+    """Input the caller gave that cannot be used; ``str(err)`` is one line saying why.
+
+    The base class of :class:`ParameterError` and of the errors that refuse a given file,
+    store or address (:class:`twistkit.experiments.sweep.SweepStoreError`,
+    :class:`twistkit.experiments.cluster.ClusterError`): the CLI maps every one to exit
+    status 2, whatever module raised it.
+
+    Examples
+    --------
+    >>> issubclass(ParameterError, InputError)
+    True
+    >>> str(InputError("out: 'store' holds a sweep of another configuration"))
+    "out: 'store' holds a sweep of another configuration"
+    """
+
+
+class ParameterError(InputError, ValueError):
     """A parameter is malformed or outside its allowed range.
 
     ``str(err)`` is a single line naming the parameter and the allowed range; the CLI prints

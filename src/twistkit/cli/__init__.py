@@ -16,7 +16,7 @@ import warnings
 from typing import NoReturn
 
 from twistkit.cli.base import CliError, check_outputs, clip, format_parameter_error
-from twistkit.errors import ParameterError
+from twistkit.errors import InputError, ParameterError
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 
@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
         line = format_parameter_error(err, getattr(args, "_flag_names", None))
         print(f"{prog}: error: {clip(line, 400)}", file=sys.stderr)
         return 2
-    except CliError as err:
+    except (CliError, InputError) as err:
         print(f"{prog}: error: {clip(str(err), 400)}", file=sys.stderr)
         return 2
     except SimulationError as err:

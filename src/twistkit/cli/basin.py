@@ -7,7 +7,7 @@ import json
 import time
 from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, flag_names, output_args
 from twistkit.cli.common import print_json
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
@@ -65,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     x.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
     output_args(p, out="dir", plot="file")
+    flag_names(p, threads="--task-threads")
 
 
 def _int(text: str, name: str) -> int:
@@ -103,18 +104,12 @@ def _execution(args: argparse.Namespace):
 
     workers = None if args.workers is None else _int(args.workers, "workers")
     threads = _int(args.task_threads, "task_threads")
-    try:
-        return Execution(scheduler=args.scheduler, workers=workers, threads=threads)
-    except ParameterError as err:
-        if err.name != "threads":
-            raise
-        raise ParameterError("task_threads", err.value, err.allowed, err.reason) from None
+    return Execution(scheduler=args.scheduler, workers=workers, threads=threads)
 
 
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments import basin as bs
-    from twistkit.experiments.cluster import ClusterError, default_workers
-    from twistkit.experiments.sweep import SweepStoreError
+    from twistkit.experiments.cluster import default_workers
     from twistkit.viz import basin as viz_basin
 
     params = _params(args)
@@ -147,10 +142,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if out is None:
         raise ParameterError("out", None, "a directory (the store) with --grid", "missing")
-    try:
-        gres = bs.run_basin_grid(params, options, args.grid, out=out, execution=execution)
-    except (SweepStoreError, ClusterError) as err:
-        raise CliError(str(err)) from None
+    gres = bs.run_basin_grid(params, options, args.grid, out=out, execution=execution)
     from twistkit.io import write_netcdf, write_text_atomic
 
     write_netcdf(gres.to_dataset(), out / "basin.nc")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from twistkit.cli.base import CliError, figure_path, output_args
+from twistkit.cli.base import figure_path, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -39,8 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.bifurcation import bifurcation_diagram
-    from twistkit.experiments.cluster import ClusterError
-    from twistkit.experiments.sweep import SweepStoreError, parse_values
+    from twistkit.experiments.sweep import parse_values
     from twistkit.viz.bifurcation import plot_bifurcation
     from twistkit.viz.common import save_figure
 
@@ -51,11 +50,8 @@ def run(args: argparse.Namespace) -> int:
     plot = figure_path(args.plot)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
-    try:
-        res = bifurcation_diagram(base, b1, settings, args.out, model=model, steady=steady,
-                                  execution=execution, save_final=args.save_final)
-    except (SweepStoreError, ClusterError) as err:
-        raise CliError(str(err)) from None
+    res = bifurcation_diagram(base, b1, settings, args.out, model=model, steady=steady,
+                              execution=execution, save_final=args.save_final)
     stats, ds = res.stats, res.dataset
     if plot is not None:
         save_figure(plot_bifurcation(ds), plot, dpi=150, config_hash=stats.get("config_hash"))

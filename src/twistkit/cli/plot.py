@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import output_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,24 +23,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.io import open_dataset
     from twistkit.viz import simulation as plots
 
-    path = Path(args.file)
-    if path.is_dir():
-        if (path / "sweep.json").exists() or (path / "zarr.json").exists():
-            raise CliError(f"file: {args.file!r} is a sweep store, not a trajectory file; "
-                           "plot a sweep with twistkit bifurcation --plot")
-        raise CliError(f"file: {args.file!r} is a directory, not a trajectory file")
-    if not path.is_file():
-        raise CliError(f"file: {args.file!r} does not exist")
-    try:
-        ds = open_dataset(path)
-    except Exception as err:  # noqa: BLE001 - any reader failure is bad input here
-        raise CliError(f"file: {args.file!r} is not a twistkit NetCDF file ({err})") from None
-    problem = plots.trajectory_problem(ds)
-    if problem is not None:
-        raise CliError(f"file: {args.file!r} cannot be plotted: {problem}")
+    ds = plots.open_trajectory_file(args.file)
+    plots.check_trajectory(ds, args.file)
     written = plots.save_trajectory_figures(ds, Path(args.out), fmt=args.format)
     for w in written:
         print(w)

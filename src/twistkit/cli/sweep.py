@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from twistkit.cli.base import CliError, flag_names, output_args
+from twistkit.cli.base import flag_names, output_args
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -127,8 +127,7 @@ def print_stats(stats: dict, ds) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.experiments.cluster import ClusterError
-    from twistkit.experiments.sweep import SweepStoreError, run_sweep
+    from twistkit.experiments.sweep import run_sweep
     from twistkit.experiments.sweep.grid import normalise_grid
 
     model = model_spec_from_args(args)
@@ -137,11 +136,8 @@ def run(args: argparse.Namespace) -> int:
     grid = normalise_grid(args.grid)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
-    try:
-        res = run_sweep(params, settings, grid, args.out, model=model, steady=steady,
-                        execution=execution, save_final=args.save_final)
-    except (SweepStoreError, ClusterError) as err:
-        raise CliError(str(err)) from None
+    res = run_sweep(params, settings, grid, args.out, model=model, steady=steady,
+                    execution=execution, save_final=args.save_final)
     stats, ds = res.stats, res.dataset
     if args.json:
         print_json({**stats, "dims": {k: int(ds.sizes[k]) for k in grid}})

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.errors import ParameterError
+from twistkit.errors import InputError, ParameterError
 from twistkit.guards import MAX_WORKERS
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
@@ -42,7 +42,7 @@ MALLOC_ENV = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20),
 _ADDRESS_SCHEMES = ("tcp://", "tls://", "inproc://", "ws://", "wss://", "ucx://")
 
 
-class ClusterError(RuntimeError):
+class ClusterError(InputError, RuntimeError):
     """The Dask scheduler cannot be reached."""
 
 

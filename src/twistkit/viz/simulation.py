@@ -9,6 +9,7 @@ fitted leading term eq. (eqn:ss) (fig:5a2) and the deviation from the twisted st
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import matplotlib
@@ -18,9 +19,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from twistkit.errors import InputError  # noqa: E402
 from twistkit.estimators import leading_term, leading_term_profile  # noqa: E402
+from twistkit.io import open_dataset  # noqa: E402
 
 __all__ = [
+    "TrajectoryFileError",
+    "open_trajectory_file",
+    "check_trajectory",
     "trajectory_problem",
     "sample_nodes",
     "time_history",
@@ -188,6 +194,75 @@ def trajectory_problem(ds) -> str | None:
     except (TypeError, ValueError):
         return "unreadable parameter attributes"
     return None
+
+
+class TrajectoryFileError(InputError):
+    """A path given as a trajectory file that is not one: a folder, a missing file, a file
+    twistkit cannot read, or a dataset :func:`trajectory_problem` refuses.  The message names
+    the parameter and the path."""
+
+
+def open_trajectory_file(path: str | os.PathLike, name: str = "file"):
+    """The dataset of the NetCDF file ``path``, in memory (:func:`twistkit.io.open_dataset`).
+
+    Parameters
+    ----------
+    path : str or path
+        The file, as given (the messages show it so).
+    name : str
+        The parameter the path was given as (default ``"file"``).
+
+    Returns
+    -------
+    xarray.Dataset
+        The file's contents; :func:`check_trajectory` says whether it is a trajectory.
+
+    Raises
+    ------
+    TrajectoryFileError
+        ``path`` is a folder (a sweep store is named as one), does not exist, or is not a
+        NetCDF file twistkit reads.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     open_trajectory_file(tmp + "/none.nc")
+    Traceback (most recent call last):
+    ...
+    twistkit.viz.simulation.TrajectoryFileError: file: '.../none.nc' does not exist
+    """
+    shown = os.fspath(path)
+    p = Path(path)
+    if p.is_dir():
+        if (p / "sweep.json").exists() or (p / "zarr.json").exists():
+            raise TrajectoryFileError(f"{name}: {shown!r} is a sweep store, not a trajectory "
+                                      "file; plot a sweep with twistkit bifurcation --plot")
+        raise TrajectoryFileError(f"{name}: {shown!r} is a directory, not a trajectory file")
+    if not p.is_file():
+        raise TrajectoryFileError(f"{name}: {shown!r} does not exist")
+    try:
+        return open_dataset(p)
+    except Exception as err:  # noqa: BLE001 - any reader failure: not a file twistkit wrote
+        raise TrajectoryFileError(f"{name}: {shown!r} is not a twistkit NetCDF file "
+                                  f"({err})") from None
+
+
+def check_trajectory(ds, path: str | os.PathLike, name: str = "file") -> None:
+    """Refuse (:class:`TrajectoryFileError`) a dataset read from ``path`` that cannot be
+    plotted as a trajectory (:func:`trajectory_problem`).
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> check_trajectory(xr.Dataset(), "empty.nc")
+    Traceback (most recent call last):
+    ...
+    twistkit.viz.simulation.TrajectoryFileError: file: 'empty.nc' cannot be plotted: no variable u
+    """
+    problem = trajectory_problem(ds)
+    if problem is not None:
+        raise TrajectoryFileError(f"{name}: {os.fspath(path)!r} cannot be plotted: {problem}")
 
 
 def save_trajectory_figures(ds, outdir: Path, fmt: str = "png") -> list[Path]:

@@ -31,6 +31,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from twistkit.errors import InputError
 from twistkit.experiments.steady import SUMMARY_FIELDS
 from twistkit.experiments.sweep.plan import SweepPlan, plan_from_config
 from twistkit.io import (
@@ -80,7 +81,7 @@ _LONG_NAMES = {
 }
 
 
-class SweepStoreError(ValueError):
+class SweepStoreError(InputError, ValueError):
     """The output store cannot be used (another configuration, not a sweep store, ...)."""
 
 
