@@ -112,9 +112,6 @@ def test_a_held_lock_means_no_second_warmup(empty_cache):
 
 @pytest.mark.skipif(os.name != "posix", reason="flock")
 def test_a_failed_background_warmup_is_recorded_and_not_retried(empty_cache, monkeypatch):
-    import argparse
-
-    from twistkit.cli.simulate import _cold_start
     from twistkit.models.spec import ModelSpec
 
     def broken(**kwargs):
@@ -128,21 +125,16 @@ def test_a_failed_background_warmup_is_recorded_and_not_retried(empty_cache, mon
     assert coldstart.background_state() == "failed"
     assert coldstart.start_background_warmup() is None
     # nothing would warm the cache: the run compiles in the foreground (where errors show)
-    ns = argparse.Namespace(method=None, backend=None)
-    assert _cold_start(ns, 1000, 100.0, ModelSpec("km")) is None
+    assert coldstart.plan_cold_start(1000, 100.0, ModelSpec("km")) is None
 
 
 def test_no_writable_cache_folder_means_no_fallback(empty_cache, monkeypatch):
-    import argparse
-
-    from twistkit.cli.simulate import _cold_start
     from twistkit.models.spec import ModelSpec
 
     monkeypatch.setattr(coldstart, "_lock_path", lambda: None)
     assert coldstart.background_state() == "unavailable"
     assert coldstart.start_background_warmup() is None
-    assert _cold_start(argparse.Namespace(method=None, backend=None), 1000, 100.0,
-                       ModelSpec("km")) is None
+    assert coldstart.plan_cold_start(1000, 100.0, ModelSpec("km")) is None
 
 
 def test_explicit_choices_never_fall_back(empty_cache):
@@ -158,25 +150,21 @@ def test_explicit_choices_never_fall_back(empty_cache):
 
 
 def test_cold_start_decision_in_process(empty_cache, monkeypatch):
-    import argparse
-
-    from twistkit.cli.simulate import _cold_start
     from twistkit.models.perturbations import Perturbations
     from twistkit.models.spec import ModelSpec
 
     started = []
     monkeypatch.setattr(coldstart, "start_background_warmup", lambda: started.append(1) or 7)
     monkeypatch.setattr(coldstart, "background_state", lambda: "start")
-    ns = argparse.Namespace(method=None, backend=None)
+    plan = coldstart.plan_cold_start
     plain = ModelSpec("km")
-    assert _cold_start(ns, 1000, 1000.0, plain)["background_warmup_pid"] == 7
-    assert _cold_start(ns, 1000, 1e5, plain) is None  # long: compile
+    assert plan(1000, 1000.0, plain).report()["background_warmup_pid"] == 7
+    assert plan(1000, 1e5, plain) is None  # long: compile
     noisy = ModelSpec("km", perturbations=Perturbations(noise=1e-4))
-    assert _cold_start(ns, 1000, 100.0, noisy) is None  # the SDE integrator, not DOP853
-    assert _cold_start(argparse.Namespace(method="dop853-numba", backend=None), 1000, 10.0,
-                       plain) is None
+    assert plan(1000, 100.0, noisy) is None  # the SDE integrator, not DOP853
+    assert plan(1000, 10.0, plain, method="dop853-numba") is None
     monkeypatch.setenv(coldstart.ENV, "compile")
-    assert _cold_start(ns, 1000, 10.0, plain) is None
+    assert plan(1000, 10.0, plain) is None
     assert started == [1]
 
 

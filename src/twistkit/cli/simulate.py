@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
 
 from twistkit.cli.base import CliError, output_args
 from twistkit.cli.common import (
@@ -55,72 +54,27 @@ def check_out(out: str | None, suffixes: tuple[str, ...] = (".nc",)) -> Path | N
     return path
 
 
-def _cold_start(args: argparse.Namespace, n: int, t_end: float,
-                model: Any) -> dict[str, Any] | None:
-    """Whether this run takes the reference path because the numba cache is cold
-    (:mod:`twistkit.solve.kernels.coldstart`); if so, what the JSON reports about it.
-
-    Only when the user chose neither ``--method`` nor ``--backend``, the run is an ODE run
-    (no noise, no delay), small (``coldstart.small_enough``) and ``TWISTKIT_COLD_START`` is
-    not ``compile``.
-    """
-    from twistkit.registry import default_method
-
-    if args.method is not None or args.backend is not None:
-        return None
-    if default_method() != "dop853-numba":
-        return None
-    pert = model.perturbations
-    if pert is not None and (pert.noise > 0 or pert.delay > 0):
-        return None
-    from twistkit.solve.kernels import coldstart
-
-    if coldstart.mode() != "background" or not coldstart.small_enough(n, t_end):
-        return None
-    if coldstart.serial_ready():
-        return None
-    state = coldstart.background_state()
-    if state not in ("start", "running"):
-        return None  # nothing would warm the cache: compile now, as a warm-up would
-    pid = coldstart.start_background_warmup() if state == "start" else None
-    if state == "start" and pid is None:
-        return None  # the warm-up could not be started
-    return {"reason": "the numba cache has no compiled integrator yet",
-            "used": {"method": "DOP853", "backend": "numpy"},
-            "background_warmup_pid": pid,
-            "switch_off": f"{coldstart.ENV}=compile"}
-
-
-def _cold_note(cold: dict[str, Any]) -> str:
-    pid = cold["background_warmup_pid"]
-    where = (f"compiling them in the background (pid {pid}, once, about 15 s)"
-             if pid is not None else "a background warm-up started earlier compiles them")
-    return ("twistkit: the compiled kernels are not in the cache yet; this run uses SciPy's "
-            f"DOP853 on the NumPy rhs (same scheme, results within the tolerance), {where}. "
-            f"{cold['switch_off']} compiles now instead.")
-
-
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.simulate import simulate
     from twistkit.io import write_netcdf
+    from twistkit.solve.kernels.coldstart import plan_cold_start
 
     params = params_from_args(args)
     settings = settings_from_args(args)
     model = model_spec_from_args(args)
     out = check_out(args.out)
-    cold = _cold_start(args, params.n, settings.t_end, model)
+    cold = plan_cold_start(params.n, settings.t_end, model, method=args.method,
+                           backend=args.backend)
     if cold is not None:
-        args.method, args.backend = "DOP853", "numpy"
-        settings = settings_from_args(args)
-        model = model_spec_from_args(args)
-        sys.stderr.write(_cold_note(cold) + "\n")
+        settings, model = cold.apply(settings, model)
+        sys.stderr.write(cold.note() + "\n")
     with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
         res = simulate(params, settings, model, progress=bar)
     summary = res.summary()
     summary["method"] = res.settings.method
-    summary["backend"] = getattr(res.problem, "backend", None)
+    summary["backend"] = res.problem.backend
     if cold is not None:
-        summary["cold_start"] = cold
+        summary["cold_start"] = cold.report()
     if out is not None:
         write_netcdf(res.dataset, out)
         summary["path"] = str(out)

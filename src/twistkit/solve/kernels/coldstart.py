@@ -23,8 +23,9 @@ integrator and builds the native library, as ``twistkit warmup --serial-only`` d
 next run finds the cache warm and is compiled end to end.
 
 ``TWISTKIT_COLD_START=compile`` switches this off: every run compiles what it needs (the
-behaviour of the API, :func:`twistkit.simulate`, which never falls back).  Nothing here
-imports numba.
+behaviour of the API, :func:`twistkit.simulate`, which never falls back).
+:func:`plan_cold_start` makes the decision for one run and returns a :class:`ColdStart`
+(what the run uses instead, what to report) or ``None``.  Nothing here imports numba.
 
 Examples
 --------
@@ -36,20 +37,26 @@ False
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 from twistkit.solve.kernels import build
 from twistkit.solve.kernels._native import cache_dirs, library_name
 from twistkit.solve.kernels.build import serial_ready
 from twistkit.solve.kernels.policy import PARALLEL_MIN_N
 
+if TYPE_CHECKING:
+    from twistkit.models.spec import ModelSpec
+    from twistkit.params import RunSettings
+
 __all__ = ["ENV", "MAX_WORK", "mode", "small_enough", "serial_ready", "warmup_running",
            "background_state", "start_background_warmup", "run_background",
-           "wait_for_warmup", "LOCK_NAME"]
+           "wait_for_warmup", "LOCK_NAME", "ColdStart", "plan_cold_start"]
 
 #: Environment variable choosing the behaviour: ``background`` (default) or ``compile``.
 ENV = "TWISTKIT_COLD_START"
@@ -199,3 +206,105 @@ def run_background() -> int:
     finally:
         fh.close()
     return 0
+
+
+@dataclass(frozen=True)
+class ColdStart:
+    """A run that takes the reference path because the numba cache is cold.
+
+    Attributes
+    ----------
+    background_warmup_pid : int or None
+        The warm-up process this run started; ``None`` when one started earlier is running.
+    method, backend : str
+        What the run uses instead of the compiled integrator: SciPy's ``DOP853`` on the
+        ``numpy`` right-hand side.
+
+    Examples
+    --------
+    >>> cold = ColdStart(background_warmup_pid=None)
+    >>> cold.report()["used"], cold.report()["switch_off"]
+    ({'method': 'DOP853', 'backend': 'numpy'}, 'TWISTKIT_COLD_START=compile')
+    >>> "a background warm-up started earlier compiles them" in cold.note()
+    True
+    """
+
+    background_warmup_pid: int | None
+    method: str = "DOP853"
+    backend: str = "numpy"
+
+    def apply(self, settings: RunSettings, model: ModelSpec) -> tuple[RunSettings, ModelSpec]:
+        """``settings`` and ``model`` with the reference method and backend."""
+        return settings.replace(method=self.method), dataclasses.replace(model,
+                                                                         backend=self.backend)
+
+    def report(self) -> dict[str, Any]:
+        """What the run's JSON reports about it (``cold_start``)."""
+        return {"reason": "the numba cache has no compiled integrator yet",
+                "used": {"method": self.method, "backend": self.backend},
+                "background_warmup_pid": self.background_warmup_pid,
+                "switch_off": f"{ENV}=compile"}
+
+    def note(self) -> str:
+        """The one line the run prints on stderr about it."""
+        pid = self.background_warmup_pid
+        where = (f"compiling them in the background (pid {pid}, once, about 15 s)"
+                 if pid is not None else "a background warm-up started earlier compiles them")
+        return ("twistkit: the compiled kernels are not in the cache yet; this run uses "
+                f"SciPy's DOP853 on the NumPy rhs (same scheme, results within the tolerance), "
+                f"{where}. {ENV}=compile compiles now instead.")
+
+
+def plan_cold_start(n: int, t_end: float, model: ModelSpec, *, method: str | None = None,
+                    backend: str | None = None) -> ColdStart | None:
+    """Whether a run of ``n`` unknowns to ``t_end`` takes the reference path because the
+    numba cache is cold; if so, the :class:`ColdStart` (a background warm-up started).
+
+    Only when the caller chose neither ``method`` nor ``backend``, the default method is the
+    compiled DOP853, the run is an ODE run (``model`` without noise or delay), it is small
+    (:func:`small_enough`), :data:`ENV` is not ``compile``, the compiled integrator is not
+    in the cache and a background warm-up runs or can be started (otherwise nothing would
+    warm the cache, and the run compiles now, as a warm-up would).
+
+    Parameters
+    ----------
+    n : int
+        Unknowns of the run.
+    t_end : float
+        Its final time.
+    model : ModelSpec
+        Its model (noise and delay choose other integrators).
+    method, backend : str, optional
+        The method and backend the caller chose; either one means no fallback.
+
+    Returns
+    -------
+    ColdStart or None
+        What the run uses and reports instead, or ``None``: run as asked.
+
+    Examples
+    --------
+    >>> from twistkit.models.spec import ModelSpec
+    >>> plan_cold_start(1000, 100.0, ModelSpec(), method="DOP853") is None
+    True
+    """
+    from twistkit.registry import default_method
+
+    if method is not None or backend is not None:
+        return None
+    if default_method() != "dop853-numba":
+        return None
+    pert = model.perturbations
+    if pert is not None and (pert.noise > 0 or pert.delay > 0):
+        return None
+    if mode() != "background" or not small_enough(n, t_end):
+        return None
+    if serial_ready():
+        return None
+    state = background_state()
+    if state not in ("start", "running"):
+        return None
+    pid = start_background_warmup() if state == "start" else None
+    if state == "start" and pid is None:
+        return None  # the warm-up could not be started
+    return ColdStart(background_warmup_pid=pid)
