@@ -7,7 +7,6 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
-from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 from twistkit.params import Params, RunSettings
 
@@ -137,25 +136,20 @@ def perturbation_values(args: argparse.Namespace) -> dict[str, Any]:
 
 def perturbations_from_args(args: argparse.Namespace):
     """The robustness flags as a :class:`~twistkit.models.perturbations.Perturbations`, or
-    ``None`` when none is given (or the command has none, or all are at their defaults)."""
+    ``None`` when none is given (or the command has none); the model drops one that has
+    only defaults (:class:`~twistkit.models.spec.ModelSpec`)."""
     from twistkit.models.perturbations import Perturbations
 
     values = perturbation_values(args)
-    if not values:
-        return None
-    pert = Perturbations(**values)
-    return None if pert.trivial else pert
+    return Perturbations(**values) if values else None
 
 
 def kernel_from_cli(args: argparse.Namespace):
-    """The kernel of ``--kernel`` / ``--kernel-file``, or ``None``; checks ``--graph``."""
+    """The kernel of ``--kernel`` / ``--kernel-file``, or ``None`` (its graph is checked by
+    the model, the study or the theory that takes it)."""
     from twistkit.graphs.coupling_kernels import kernel_from_args
 
-    kernel = kernel_from_args(getattr(args, "kernel", None), getattr(args, "kernel_file", None))
-    if kernel is not None and getattr(args, "graph", None) not in (None, "ring"):
-        raise ParameterError("graph", args.graph, "ring (the kernel's weighted ring) or none "
-                             "with a kernel", "inconsistent")
-    return kernel
+    return kernel_from_args(getattr(args, "kernel", None), getattr(args, "kernel_file", None))
 
 
 def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
@@ -174,45 +168,18 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
                    "max_steps")
 
 
-def check_model_kind(args: argparse.Namespace) -> None:
-    if args.model not in ("km", "cl"):
-        raise ParameterError("model", args.model, "km or cl", "unknown")
-    from twistkit.graphs import GRAPH_KINDS
+def graph_from_args(args: argparse.Namespace):
+    """The graph flags (``--graph --graph-seed --sparsity --adjacency``; ``--adjacency``
+    implies ``--graph adjacency``) as :func:`twistkit.graphs.graph_spec` validates them:
+    ``"ring"`` and ``"complete"`` as plain names, the others as a
+    :class:`~twistkit.graphs.GraphSpec` (built per ``n`` later)."""
+    from twistkit.graphs import graph_spec
 
     adjacency = getattr(args, "adjacency", None)
-    if getattr(args, "graph", None) is None:
-        args.graph = "adjacency" if adjacency is not None else "ring"
-    if args.graph not in GRAPH_KINDS:
-        raise ParameterError("graph", args.graph, "one of " + ", ".join(GRAPH_KINDS), "unknown")
-    if args.graph == "adjacency" and adjacency is None:
-        raise ParameterError("adjacency", None, "a FILE with --graph adjacency", "missing")
-    if adjacency is not None and args.graph != "adjacency":
-        raise ParameterError("graph", args.graph, "adjacency (or no --graph) with --adjacency",
-                             "inconsistent")
-    if getattr(args, "sparsity", None) is not None and args.graph != "sparse-random":
-        raise ParameterError("sparsity", args.sparsity, "only with --graph sparse-random",
-                             "not applicable")
-    if args.model == "cl" and args.graph == "adjacency":
-        raise ParameterError("graph", args.graph, "the paper's graphon (ring, complete, "
-                             "w-random, sparse-random) with --model cl", "not applicable")
-
-
-def graph_from_args(args: argparse.Namespace):
-    """The graph flags as a :class:`twistkit.graphs.GraphSpec` (built per ``n`` later).
-
-    ``ring`` and ``complete`` are returned as plain names.
-    """
-    from twistkit.graphs import GraphSpec, check_seed, check_sparsity
-
-    check_model_kind(args)
-    if args.graph in ("ring", "complete"):
-        return args.graph
-    seed = check_seed(getattr(args, "graph_seed", "0"))
-    sparsity = None
-    if args.graph == "sparse-random":
-        raw = args.sparsity
-        sparsity = check_sparsity(None if raw is None else parse_expr(raw, "sparsity"))
-    return GraphSpec(args.graph, graph_seed=seed, sparsity=sparsity, adjacency=args.adjacency)
+    kind = args.graph or ("adjacency" if adjacency is not None else "ring")
+    raw = getattr(args, "sparsity", None)
+    return graph_spec(kind, graph_seed=getattr(args, "graph_seed", 0), adjacency=adjacency,
+                      sparsity=None if raw is None else parse_expr(raw, "sparsity"))
 
 
 def model_spec_from_args(args: argparse.Namespace) -> ModelSpec:
@@ -227,8 +194,8 @@ def model_spec_from_args(args: argparse.Namespace) -> ModelSpec:
 
 
 def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
-    """Build :class:`Params` from the model flags (values may be expressions)."""
-    check_model_kind(args)
+    """Build :class:`Params` from the model flags (values may be expressions); ``--kappa``
+    defaults to 1/2 with ``--graph complete``."""
     kappa = args.kappa
     if kappa is None:
         kappa = "0.5" if args.graph == "complete" else args._kappa_default
@@ -246,8 +213,6 @@ def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
         modes = modes_from_args(args)
         values["n"] = max(modes, 2 * int(parse_expr(args.q, "q")) + 1)
     values.update(override)
-    if args.graph == "complete" and values["kappa"] != 0.5:
-        raise ParameterError("kappa", kappa, "kappa = 1/2 with --graph complete")
     return Params(**values)
 
 

@@ -105,9 +105,8 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args, n=max(ns))
     figure_path(args.plot)
     options = _options(args, ns, modes=modes)
-    random = (spec if isinstance(spec, str) else spec.kind) in ("w-random", "sparse-random")
-    total = len(ns) * (options.networks.seeds if random else 1)
-    with Progress(total, desc="convergence") as bar:
+    kind = spec if isinstance(spec, str) else spec.kind
+    with Progress(options.networks.runs_for(kind), desc="convergence") as bar:
         res = convergence_study(params, spec, options, kernel=kernel, progress=bar)
     return _report(args, res)
 
@@ -128,8 +127,7 @@ def _run_graphon(args: argparse.Namespace, ns: list[int], modes: int | None) -> 
     params = params_from_args(args, n=max(ns))
     figure_path(args.plot)
     options = _options(args, ns, sparsity=sparsity, modes=modes)
-    total = len(ns) * (options.networks.seeds if network != "weighted" else 1)
-    with Progress(total, desc="convergence") as bar:
+    with Progress(options.networks.runs_for(network), desc="convergence") as bar:
         res = graphon_convergence_study(params, graphon, options, network=network,
                                         progress=bar)
     return _report(args, res)

@@ -276,8 +276,8 @@ def convergence_study(
         Model parameters; ``params.n`` is replaced by each size of ``options.networks.ns``.
     graph : {"ring", "complete", "w-random", "sparse-random"} or GraphSpec
         Graph family (its CL is eq. (eqn:csys) with the paper's nearest-neighbour ``W``).  A
-        name takes ``graph_seed`` and ``sparsity`` of ``options.networks``; a ``GraphSpec``
-        carries its own.
+        name takes ``graph_seed`` of ``options.networks`` (and ``sparsity`` for
+        ``sparse-random``); a ``GraphSpec`` carries its own.
     options : ConvergenceOptions, optional
         The numerics: sizes (default :data:`DEFAULT_NS`), ``T``, graph seeds, the CL's
         resolution (initial ``modes``, default 256, doubled up to ``max_modes``),
@@ -318,8 +318,8 @@ def convergence_study(
         if graph not in CONVERGENCE_GRAPHS:
             raise ParameterError("graph", graph, "one of " + ", ".join(CONVERGENCE_GRAPHS),
                                  "unsupported by the convergence study")
-        spec = GraphSpec(graph, graph_seed=options.networks.graph_seed,
-                         sparsity=options.networks.sparsity)
+        sparsity = options.networks.sparsity if graph == "sparse-random" else None
+        spec = GraphSpec(graph, graph_seed=options.networks.graph_seed, sparsity=sparsity)
     if spec.kind not in CONVERGENCE_GRAPHS or spec.graphon is not None:
         raise ParameterError("graph", spec.kind, "ring, complete, w-random or sparse-random "
                              "with the paper's graphon (the CL solver's kernel)", "unsupported")
@@ -329,8 +329,7 @@ def convergence_study(
             raise ParameterError("graph", spec.kind, "ring (the kernel's weighted ring) with a "
                                  "kernel", "inconsistent")
     ns = options.sizes(DEFAULT_NS, params)
-    random = spec.kind in ("w-random", "sparse-random")
-    seeds = options.networks.seeds if random else 1
+    seeds = options.networks.seeds_for(spec.kind)
     quad_points = options.resolution.quad_points
     max_modes = options.resolution.max_modes
     settings = options.settings()

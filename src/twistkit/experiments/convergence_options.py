@@ -25,6 +25,7 @@ from twistkit.params import Params, RunSettings
 from twistkit.theory.spectrum import graph_critical_b1
 
 __all__ = [
+    "RANDOM_NETWORKS",
     "ConvergenceOptions",
     "StudyNetworks",
     "StudyRuns",
@@ -39,6 +40,10 @@ __all__ = [
     "check_options",
     "finite_n_critical_gain",
 ]
+
+#: The random networks of the studies: each size is averaged over ``StudyNetworks.seeds``
+#: graphs.
+RANDOM_NETWORKS = ("w-random", "sparse-random")
 
 
 def default_profile(x: np.ndarray) -> np.ndarray:
@@ -244,6 +249,30 @@ class StudyNetworks:
         object.__setattr__(self, "graph_seed", _int("graph_seed", self.graph_seed, 0))
         if self.sparsity is not None:
             object.__setattr__(self, "sparsity", check_sparsity(self.sparsity))
+
+    def seeds_for(self, network: str) -> int:
+        """Graphs per size of a study on ``network`` graphs: ``seeds`` on the random ones
+        (``w-random``, ``sparse-random``), one on the others.
+
+        Examples
+        --------
+        >>> StudyNetworks(seeds=3).seeds_for("w-random"), StudyNetworks(seeds=3).seeds_for("ring")
+        (3, 1)
+        """
+        return self.seeds if network in RANDOM_NETWORKS else 1
+
+    def runs_for(self, network: str) -> int:
+        """Network runs of a study on ``network`` graphs over ``ns`` (one per size and graph,
+        what its progress counts); ``ns`` must be given.
+
+        Examples
+        --------
+        >>> StudyNetworks(ns=[64, 128], seeds=3).runs_for("sparse-random")
+        6
+        """
+        if self.ns is None:
+            raise ParameterError("ns", None, "the sizes of the study", "missing")
+        return len(self.ns) * self.seeds_for(network)
 
 
 @dataclass(frozen=True)

@@ -117,7 +117,7 @@ def graphon_convergence_study(
         raise ParameterError("sparsity", options.networks.sparsity,
                              "only with the sparse-random network", "not applicable")
     ns = options.sizes(GRAPHON_NS, params)
-    seeds = options.networks.seeds if network != "weighted" else 1
+    seeds = options.networks.seeds_for(network)
     graph_seed, sparsity = options.networks.graph_seed, options.networks.sparsity
     modes = options.resolution.modes
     lcm = math.lcm(*ns)

@@ -34,7 +34,7 @@ from twistkit.graphs.couplings import (
     low_rank_factors,
     ring_radius,
 )
-from twistkit.graphs.factory import GRAPH_KINDS, GraphSpec, make_graph
+from twistkit.graphs.factory import GRAPH_KINDS, GraphSpec, graph_spec, make_graph
 from twistkit.graphs.graphons import (
     Graphon,
     NearestNeighbourGraphon,
@@ -70,6 +70,7 @@ __all__ = [
     "ring_radius",
     "GRAPH_KINDS",
     "GraphSpec",
+    "graph_spec",
     "make_graph",
     "Graphon",
     "NearestNeighbourGraphon",

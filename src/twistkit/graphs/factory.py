@@ -1,4 +1,5 @@
-"""Graphs by name: :data:`GRAPH_KINDS`, :class:`GraphSpec` and :func:`make_graph`.
+"""Graphs by name: :data:`GRAPH_KINDS`, :class:`GraphSpec`, :func:`graph_spec` and
+:func:`make_graph`.
 
 The factory over :mod:`~twistkit.graphs.couplings` (deterministic operators),
 :mod:`~twistkit.graphs.graphons` (random graphs drawn from graphons) and
@@ -16,7 +17,7 @@ from twistkit.graphs import adjacency as _adjacency
 from twistkit.graphs import graphons as _graphons
 from twistkit.graphs.couplings import CompleteCoupling, Coupling, RingCoupling, ring_radius
 
-__all__ = ["GRAPH_KINDS", "GraphSpec", "make_graph"]
+__all__ = ["GRAPH_KINDS", "GraphSpec", "graph_spec", "make_graph"]
 
 GRAPH_KINDS = ("ring", "complete", "w-random", "sparse-random", "adjacency")
 
@@ -27,6 +28,10 @@ class GraphSpec:
 
     Sweeps over ``n`` (the convergence study, the CLI) carry a spec and build the graph for
     each size.  ``kind`` is one of :data:`GRAPH_KINDS`; see :func:`make_graph` for the rest.
+    The options are validated together when the spec is made: ``sparsity`` belongs to
+    ``sparse-random`` (and is required there), ``adjacency`` to ``adjacency`` (required
+    there); a :class:`~twistkit.errors.ParameterError` names the option (``graph`` for the
+    kind).
 
     Parameters
     ----------
@@ -51,6 +56,9 @@ class GraphSpec:
     >>> g = spec.build(200, 0.4)
     >>> g.n, g.describe()["kind"]
     (200, 'w-random')
+    >>> GraphSpec("ring", sparsity=0.3)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: sparsity = 0.3 is not applicable; allowed: only with a sparse-random graph
     """
 
     kind: str = "ring"
@@ -61,6 +69,20 @@ class GraphSpec:
     adjacency_sha256: str | None = None
 
     def __post_init__(self) -> None:
+        if self.kind not in GRAPH_KINDS:
+            raise ParameterError("graph", self.kind, "one of " + ", ".join(GRAPH_KINDS),
+                                 "unknown")
+        object.__setattr__(self, "graph_seed", _graphons.check_seed(self.graph_seed))
+        if self.kind == "adjacency" and self.adjacency is None:
+            raise ParameterError("adjacency", None, "a file for an adjacency graph", "missing")
+        if self.adjacency is not None and self.kind != "adjacency":
+            raise ParameterError("graph", self.kind, "adjacency with an adjacency file",
+                                 "inconsistent")
+        if self.kind == "sparse-random":
+            object.__setattr__(self, "sparsity", _graphons.check_sparsity(self.sparsity))
+        elif self.sparsity is not None:
+            raise ParameterError("sparsity", self.sparsity, "only with a sparse-random graph",
+                                 "not applicable")
         if isinstance(self.adjacency, str | os.PathLike) and self.adjacency_sha256 is None:
             object.__setattr__(self, "adjacency_sha256",
                                _adjacency.adjacency_file_digest(self.adjacency))
@@ -91,6 +113,41 @@ class GraphSpec:
         if self.graphon is not None:
             d["graphon"] = getattr(self.graphon, "name", "callable")
         return d
+
+
+def graph_spec(kind: str = "ring", *, graph_seed: Any = 0, sparsity: float | None = None,
+               adjacency: Any = None) -> str | GraphSpec:
+    """The graph ``kind`` with its options, validated by :class:`GraphSpec`: the plain name
+    for ``ring`` and ``complete`` (their graphs have no options), the spec otherwise.
+
+    Parameters
+    ----------
+    kind : str
+        One of :data:`GRAPH_KINDS`.
+    graph_seed : int
+        Seed of the random graphs (``>= 0``).
+    sparsity : float, optional
+        ``gamma`` of ``sparse-random`` (required there, refused elsewhere).
+    adjacency : str or path, optional
+        The file of ``adjacency`` (required there, refused elsewhere).
+
+    Returns
+    -------
+    str or GraphSpec
+        What :class:`~twistkit.models.spec.ModelSpec` takes as its ``graph``.
+
+    Examples
+    --------
+    >>> graph_spec("ring")
+    'ring'
+    >>> graph_spec("sparse-random", sparsity=0.3).describe()
+    {'kind': 'sparse-random', 'graph_seed': 0, 'sparsity': 0.3}
+    >>> graph_spec("adjacency")  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: adjacency = None is missing; allowed: a file for an adjacency graph
+    """
+    spec = GraphSpec(kind, graph_seed=graph_seed, sparsity=sparsity, adjacency=adjacency)
+    return spec.kind if spec.kind in ("ring", "complete") else spec
 
 
 def make_graph(
@@ -174,7 +231,7 @@ def make_graph(
     if kind == "complete":
         if kappa != 0.5:
             raise ParameterError(
-                "kappa", kappa, "kappa = 1/2 for --graph complete (use --graph ring otherwise)"
+                "kappa", kappa, "kappa = 1/2 on the complete graph (the ring otherwise)"
             )
         return CompleteCoupling(n)
     raise ParameterError("graph", kind, "one of " + ", ".join(GRAPH_KINDS), "unknown")

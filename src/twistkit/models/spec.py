@@ -28,6 +28,11 @@ __all__ = ["MODELS", "ModelSpec", "make_problem"]
 MODELS = ("km", "cl")
 
 
+def _graph_name(graph: Any) -> Any:
+    """The kind of ``graph`` as the messages show it (a built coupling as itself)."""
+    return graph.kind if isinstance(graph, GraphSpec) else graph
+
+
 def _check_graph(graph: Any) -> str | GraphSpec | Coupling:
     if isinstance(graph, Coupling | GraphSpec):
         return graph
@@ -53,6 +58,8 @@ class ModelSpec:
         KM graph: a kind of :data:`twistkit.graphs.GRAPH_KINDS` (``"ring"``, the default,
         is the ``floor(n kappa)``-nearest-neighbour ring), a
         :class:`~twistkit.graphs.GraphSpec`, or a built :class:`~twistkit.graphs.Coupling`.
+        The CL takes the paper's graphon of any kind but ``"adjacency"``; on the complete
+        graph ``kappa = 1/2`` (:meth:`check`, :meth:`build`).
     modes : int
         CL collocation points, ``>= 8`` (and ``> 2 q``, checked by :meth:`check`).
     backend : str, optional
@@ -60,8 +67,8 @@ class ModelSpec:
     kernel : CouplingKernel or str, optional
         A translation-invariant coupling kernel W(x) (:mod:`twistkit.graphs.coupling_kernels`:
         ``box:K``, ``exp:L``, ``cos:A``, ``power:A`` or an expression in ``x``) instead of the
-        paper's box of half-width ``kappa``: the KM runs on its weighted ring
-        (``graph`` must be ``"ring"``), the CL with its Fourier multipliers.
+        paper's box of half-width ``kappa``: the KM runs on its weighted ring, the CL with
+        its Fourier multipliers (``graph`` must be ``"ring"``).
     perturbations : Perturbations, optional
         Heterogeneous frequencies, noise, delay, partial control
         (:mod:`twistkit.models.perturbations`); ``None`` or the defaults: the paper's model.
@@ -88,6 +95,9 @@ class ModelSpec:
     def __post_init__(self) -> None:
         if self.model not in MODELS:
             raise ParameterError("model", self.model, " or ".join(MODELS), "unknown")
+        if self.model == "cl" and _graph_name(self.graph) == "adjacency":
+            raise ParameterError("graph", "adjacency", "the paper's graphon (ring, complete, "
+                                 "w-random, sparse-random) with model cl", "not applicable")
         object.__setattr__(self, "graph", _check_graph(self.graph))
         m = self.modes
         if isinstance(m, bool) or not isinstance(m, int | np.integer) or m < 8:
@@ -96,9 +106,9 @@ class ModelSpec:
         object.__setattr__(self, "backend", check_backend(self.backend))
         if self.kernel is not None:
             object.__setattr__(self, "kernel", parse_kernel(self.kernel))
-            if self.model == "km" and self.graph != "ring":
-                raise ParameterError("graph", self.graph, "ring (the kernel's weighted ring) "
-                                     "with a kernel", "inconsistent")
+            if self.graph != "ring":
+                raise ParameterError("graph", _graph_name(self.graph), "ring (the kernel's "
+                                     "weighted ring) with a kernel", "inconsistent")
         pert = self.perturbations
         if pert is not None:
             if not isinstance(pert, Perturbations):
@@ -121,8 +131,10 @@ class ModelSpec:
         """Validate the combination with ``params`` without building the problem.
 
         KM: the graph must be buildable for ``(n, kappa)`` (built and discarded); CL:
-        ``modes > 2 q``.  Both: the problem must fit in memory (:meth:`memory_bytes`).
+        ``modes > 2 q``.  Both: the problem must fit in memory (:meth:`memory_bytes`), and
+        the complete graph has ``kappa = 1/2``.
         """
+        self._check_complete(params)
         size_name = "n" if self.model == "km" else "modes"
         require_memory(size_name, self.size(params), self.memory_bytes(params),
                        "the problem")
@@ -140,6 +152,11 @@ class ModelSpec:
         if self.perturbations is not None and self.model == "km":
             self.perturbations.offsets(params.n)  # length of given offsets
             self.perturbations.mask(params.n)  # the control set at n
+
+    def _check_complete(self, params: Params) -> None:
+        """The complete graph (also the continuum limit's, W = 1) has ``kappa = 1/2``."""
+        if _graph_name(self.graph) == "complete" and params.kappa != 0.5:
+            raise ParameterError("kappa", params.kappa, "kappa = 1/2 on the complete graph")
 
     def memory_bytes(self, params: Params, outputs: int = 0) -> float:
         """Estimated bytes of the problem and one integration with ``outputs`` stored states.
@@ -171,6 +188,7 @@ class ModelSpec:
         """The problem at ``params`` (:class:`KuramotoProblem` or :class:`ContinuumProblem`;
         a :class:`PerturbedProblem` around it with frequency offsets or a partial control
         set)."""
+        self._check_complete(params)
         size_name = "n" if self.model == "km" else "modes"
         require_memory(size_name, self.size(params), self.memory_bytes(params),
                        "the problem")

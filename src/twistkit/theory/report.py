@@ -80,7 +80,8 @@ def theory_report(point: TheoryPoint, *, kernel: Any = None,
         The parameter set.
     kernel : CouplingKernel, optional
         A translation-invariant coupling kernel instead of the box of ``kappa``
-        (:func:`~twistkit.theory.kernel_theory.analyse_kernel`); not with ``perturbations``.
+        (:func:`~twistkit.theory.kernel_theory.analyse_kernel`) on its weighted ring
+        (``point.graph`` must be ``"ring"``); not with ``perturbations``.
     perturbations : mapping, optional
         The perturbation options given (fields of
         :class:`~twistkit.models.perturbations.Perturbations` and their values); each one
@@ -102,6 +103,9 @@ def theory_report(point: TheoryPoint, *, kernel: Any = None,
     """
     from twistkit.theory.predictions import analyse
 
+    if kernel is not None and point.graph != "ring":
+        raise ParameterError("graph", point.graph, "ring (the kernel's weighted ring) with a "
+                             "kernel", "inconsistent")
     given = dict(perturbations or {})
     pert = _perturbations(point, kernel, given) if given else None
     if kernel is not None:
