@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import output_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,28 +27,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.io import open_dataset
     from twistkit.viz import simulation as plots
 
-    path = Path(args.file)
-    if path.is_dir():
-        if (path / "sweep.json").exists() or (path / "zarr.json").exists():
-            raise CliError(f"file: {args.file!r} is a sweep store, not a trajectory file; "
-                           "plot a sweep with twistkit bifurcation --plot")
-        raise CliError(f"file: {args.file!r} is a directory, not a trajectory file")
-    if not path.is_file():
-        raise CliError(f"file: {args.file!r} does not exist")
-    try:
-        ds = open_dataset(path)
-    except Exception as err:  # noqa: BLE001 - any reader failure is bad input here
-        raise CliError(f"file: {args.file!r} is not a twistkit NetCDF file ({err})") from None
+    ds = plots.open_trajectory_file(args.file)
     from twistkit.continuation.branches import is_branches_dataset
 
     if is_branches_dataset(ds):
-        return _plot_branches(args, path)
-    problem = plots.trajectory_problem(ds)
-    if problem is not None:
-        raise CliError(f"file: {args.file!r} cannot be plotted: {problem}")
+        return _plot_branches(args, Path(args.file))
+    plots.check_trajectory(ds, args.file)
     written = plots.save_trajectory_figures(ds, Path(args.out), fmt=args.format)
     for w in written:
         print(w)
@@ -57,14 +43,11 @@ def run(args: argparse.Namespace) -> int:
 
 def _plot_branches(args: argparse.Namespace, path: Path) -> int:
     """The bifurcation diagram of a branches file, read by the one checked reader."""
-    from twistkit.continuation import BranchesFileError, open_branches
+    from twistkit.continuation import open_branches
     from twistkit.io import atomic_path
     from twistkit.viz.continuation import plot_branches
 
-    try:
-        result = open_branches(path, name="file")
-    except BranchesFileError as err:
-        raise CliError(f"file: {args.file!r} is {err.reason}") from None
+    result = open_branches(path, name="file")  # a BranchesFileError is one line, exit 2
     fig = plot_branches(result, theory=False)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
