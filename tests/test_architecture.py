@@ -192,11 +192,6 @@ def test_no_subcommand_imports_the_cli_package():
     assert offenders == []
 
 
-#: Subcommand modules that still turn a library error into a CliError to prefix the flag
-#: it came from (``continue --overlay-sweep``), which the library's message cannot know.
-CONVERTING_MODULES = ("continue_.py",)
-
-
 def _conversions(source: str) -> list[int]:
     """Lines of ``except`` handlers whose body raises ``CliError`` (the library's own
     error converted, where :func:`twistkit.cli.main` would print it as it is)."""
@@ -219,7 +214,6 @@ def test_no_subcommand_converts_a_library_error_to_a_cli_error():
     """The library's input errors derive from ``twistkit.errors.InputError``, which
     :func:`twistkit.cli.main` prints (exit status 2): a subcommand lets them through."""
     offenders = [f"cli/{path.name}:{line}" for path in sorted((SRC / "cli").glob("*.py"))
-                 if path.name not in CONVERTING_MODULES
                  for line in _conversions(path.read_text())]
     assert offenders == [], offenders
 
