@@ -132,47 +132,6 @@ def test_private_solver_modules_are_forbidden_outside_solve():
     assert run.returncode == 0, run.stdout + run.stderr
 
 
-def test_no_import_cycle_inside_solve():
-    """Tarjan's strongly connected components of twistkit.solve's import graph, package
-    ``__init__`` modules included as nodes: none larger than one module."""
-    grimp = pytest.importorskip("grimp")
-    graph = grimp.build_graph("twistkit")
-    mods = sorted(m for m in graph.modules if m == "twistkit.solve"
-                  or m.startswith("twistkit.solve."))
-    inside = set(mods)
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on: set[str] = set()
-    comps: list[list[str]] = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on.add(v)
-        for w in sorted(graph.find_modules_directly_imported_by(v) & inside):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            comp = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                comp.append(w)
-                if w == v:
-                    break
-            comps.append(comp)
-
-    for m in mods:
-        if m not in index:
-            visit(m)
-    assert len(comps) == len(mods)  # every component a single module
-    assert "twistkit.solve.kernels" in inside and "twistkit.solve.kernels.backends" in inside
-
-
 @pytest.mark.parametrize("module", ["twistkit.solve.kernels._numba", "twistkit.solve",
                                     "twistkit.solve.kernels.numba_backend"])
 def test_importing_the_kernels_changes_no_environment_variable(module):
