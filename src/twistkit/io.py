@@ -1,10 +1,13 @@
-"""Self-describing output: provenance attributes and atomic NetCDF writing.
+"""Self-describing output: provenance attributes and atomic NetCDF and Zarr writing.
 
 Every file twistkit writes carries ``twistkit_version``, ``git_commit``, ``created``,
 ``python``, ``numpy``, ``scipy`` and the full parameter set as attributes (nested values as
 JSON strings).  Files are written to a temporary name in the destination folder and renamed
 into place, so a failed or killed write never leaves a half-written file where a good one
-was expected.
+was expected.  A write that fails (a full disk, a file size limit) raises one ``OSError``
+naming the destination (``No space left on device: PATH``), and leaves neither the
+temporary nor a folder it created (:func:`atomic_path`, :func:`write_netcdf`,
+:func:`write_zarr`).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import datetime as _dt
 import functools
+import io
 import json
 import os
 import platform
@@ -29,6 +33,7 @@ __all__ = [
     "git_commit",
     "atomic_path",
     "write_netcdf",
+    "write_zarr",
     "open_dataset",
     "json_default",
     "to_json",
@@ -230,26 +235,89 @@ def _dot_names(folder: Path) -> list[str]:
     return hit[1]
 
 
+def _missing_folders(folder: Path) -> list[Path]:
+    """The folders of ``folder`` and above that do not exist yet, deepest first."""
+    missing: list[Path] = []
+    while not folder.exists() and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    return missing
+
+
+def _remove_folders(folders: list[Path]) -> None:
+    """Remove the (empty) ``folders``, deepest first; a folder that gained entries stays."""
+    for folder in folders:
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
+def write_error(err: BaseException, path: Path, temporary: Path | None = None
+                ) -> BaseException:
+    """The error a failed write of ``path`` raises: an ``OSError`` naming ``path``.
+
+    An ``OSError`` without a file name, or naming the ``temporary`` (or a file inside it),
+    becomes the same error naming ``path``; anything else is returned as it is.
+
+    Examples
+    --------
+    >>> e = write_error(OSError(28, "No space left on device"), Path("run.nc"))
+    >>> e.strerror, e.filename
+    ('No space left on device', 'run.nc')
+    """
+    import errno as _errno
+
+    if not isinstance(err, OSError):
+        return err
+    named = err.filename
+    inside = named is not None and temporary is not None and (
+        str(named) == str(temporary) or str(named).startswith(str(temporary) + os.sep))
+    if named is not None and not inside:
+        return err
+    code = err.errno if err.errno is not None else _errno.EIO
+    return OSError(code, os.strerror(code), str(path))
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
 
-    On any exception the temporary file is removed and ``path`` is left untouched.  The
-    temporary is named ``.NAME.PID-XXXX.SUFFIX``; temporaries of killed writers (the process
-    is gone) are removed by the next write to the same path
-    (:func:`remove_stale_temporaries`).
+    On any exception the temporary is removed, so are the folders this call created for
+    ``path``, and ``path`` is left untouched; an ``OSError`` of the write (a full disk,
+    ``EFBIG``) is raised naming ``path`` (:func:`write_error`).  The temporary is named
+    ``.NAME.PID-XXXX.SUFFIX``; temporaries of killed writers (the process is gone) are
+    removed by the next write to the same path (:func:`remove_stale_temporaries`).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with atomic_path(d / "new" / "a.txt") as tmp:
+    ...     _ = tmp.write_text("x")
+    >>> (d / "new" / "a.txt").read_text()
+    'x'
+    >>> try:
+    ...     with atomic_path(d / "other" / "b.txt") as tmp:
+    ...         raise OSError(28, "No space left on device")
+    ... except OSError as err:
+    ...     print(err.strerror, Path(err.filename).name, (d / "other").exists())
+    No space left on device b.txt False
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    suffix = suffix or ".tmp"
-    names = _dot_names(path.parent)
-    for gone in remove_stale_temporaries(path.parent, f".{path.name}.", suffix, names):
-        with contextlib.suppress(ValueError):
-            names.remove(gone.name)
-    fd, tmp = tempfile.mkstemp(
-        prefix=temporary_prefix(path.name), suffix=suffix, dir=path.parent
-    )
-    os.close(fd)
+    created = _missing_folders(path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        suffix = suffix or ".tmp"
+        names = _dot_names(path.parent)
+        for gone in remove_stale_temporaries(path.parent, f".{path.name}.", suffix, names):
+            with contextlib.suppress(ValueError):
+                names.remove(gone.name)
+        fd, tmp = tempfile.mkstemp(
+            prefix=temporary_prefix(path.name), suffix=suffix, dir=path.parent
+        )
+        os.close(fd)
+    except OSError as err:
+        _remove_folders(created)
+        raise write_error(err, path) from None
     tmp_path = Path(tmp)
     try:
         yield tmp_path
@@ -257,10 +325,24 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
             os.fsync(fh.fileno())
         os.chmod(tmp_path, _file_mode())
         os.replace(tmp_path, path)
-    except BaseException:
+    except BaseException as err:
+        _remove_temporary(tmp_path)
+        _remove_folders(created)
+        failure = write_error(err, path, tmp_path)
+        if failure is err:
+            raise
+        raise failure from None
+
+
+def _remove_temporary(tmp: Path) -> None:
+    """Remove a temporary file or folder (it may be gone already)."""
+    import shutil
+
+    if tmp.is_dir() and not tmp.is_symlink():
+        shutil.rmtree(tmp, ignore_errors=True)
+    else:
         with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise
+            tmp.unlink()
 
 
 def file_digest(path: str | os.PathLike) -> str:
@@ -360,8 +442,132 @@ def write_netcdf(ds, path: str | os.PathLike) -> Path:
     """
     path = Path(path)
     with atomic_path(path, suffix=".nc.tmp") as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        with _CheckedFile(tmp) as fh:
+            ds.to_netcdf(fh, engine="h5netcdf")
+        fh.raise_failure()
     return path
+
+
+class _CheckedFile(io.RawIOBase):
+    """The file HDF5 writes a NetCDF file through: a write error is kept, not passed on.
+
+    HDF5 does not survive a failed write: its close fails, the file stays open, and a later
+    attempt to close it crashes the process (SIGSEGV).  So the first ``OSError`` of a write
+    (a full disk, ``EFBIG``) is recorded, that write and all later ones are dropped while
+    reporting success, HDF5 finishes and closes normally, and :meth:`raise_failure` raises
+    the recorded error afterwards (the temporary is then removed by :func:`atomic_path`).
+    Reads past the end give zeros, as HDF5's own POSIX driver does.
+    """
+
+    def __init__(self, path: Path) -> None:
+        super().__init__()
+        self._fh = open(path, "r+b", buffering=0)  # noqa: SIM115 - closed in close()
+        self.failure: OSError | None = None
+
+    def readable(self) -> bool:
+        return True
+
+    def writable(self) -> bool:
+        return True
+
+    def seekable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: Any) -> int:
+        view = memoryview(buffer).cast("B")
+        n = self._fh.readinto(view) or 0
+        view[n:] = bytes(len(view) - n)
+        return len(view)
+
+    def write(self, data: Any) -> int:
+        view = memoryview(data).cast("B")
+        done = 0
+        while self.failure is None and done < len(view):
+            try:
+                done += self._fh.write(view[done:]) or 0
+            except OSError as err:
+                self.failure = err
+        return len(view)
+
+    def seek(self, offset: int, whence: int = 0) -> int:
+        return self._fh.seek(offset, whence)
+
+    def tell(self) -> int:
+        return self._fh.tell()
+
+    def truncate(self, size: int | None = None) -> int:
+        if self.failure is None:
+            try:
+                return self._fh.truncate(size)
+            except OSError as err:
+                self.failure = err
+        return self.tell() if size is None else size
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        if not self.closed:
+            self._fh.close()
+        super().close()
+
+    def raise_failure(self) -> None:
+        if self.failure is not None:
+            raise self.failure
+
+
+def write_zarr(ds, path: str | os.PathLike) -> Path:
+    """Write an xarray Dataset to a Zarr store (a folder) atomically.
+
+    The store is written to a temporary folder ``.NAME.PID-XXXX`` next to ``path`` and
+    renamed into place; an existing store at ``path`` is moved aside first and removed
+    after the rename.  On failure the temporary is removed and an existing store is left
+    as it was; a write error is raised naming ``path`` (:func:`write_error`).  Temporaries
+    of killed writers are removed by the next write (:func:`remove_stale_temporaries`).
+
+    Examples
+    --------
+    >>> import tempfile, xarray as xr
+    >>> d = Path(tempfile.mkdtemp())
+    >>> p = write_zarr(xr.Dataset({"x": ("i", [1, 2])}), d / "a.zarr")
+    >>> back = xr.open_zarr(p, consolidated=False)
+    >>> back["x"].values.tolist(), sorted(q.name for q in d.iterdir())
+    ([1, 2], ['a.zarr'])
+    """
+    import shutil
+
+    final = Path(path)
+    folder = final.parent
+    created = _missing_folders(folder)
+    tmp: Path | None = None
+    old: Path | None = None
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(folder, f".{final.name}.", "")
+        remove_stale_temporaries(folder, f".old.{final.name}.", "")
+        tmp = Path(tempfile.mkdtemp(prefix=temporary_prefix(final.name), dir=folder))
+        shutil.rmtree(tmp)
+        ds.to_zarr(tmp, mode="w", consolidated=False)
+        if final.exists():
+            old = Path(tempfile.mkdtemp(prefix=temporary_prefix(f"old.{final.name}"),
+                                        dir=folder))
+            os.rmdir(old)
+            os.replace(final, old)
+        os.replace(tmp, final)
+    except BaseException as err:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None and old.exists() and not final.exists():
+            with contextlib.suppress(OSError):
+                os.replace(old, final)  # the store that was there stays
+        _remove_folders(created)
+        failure = write_error(err, final, tmp)
+        if failure is err:
+            raise
+        raise failure from None
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+    return final
 
 
 def open_dataset(path: str | os.PathLike):

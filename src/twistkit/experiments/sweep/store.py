@@ -14,8 +14,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import shutil
-import tempfile
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -28,10 +26,9 @@ from twistkit.experiments.sweep.plan import SweepPlan, plan_from_config
 from twistkit.io import (
     atomic_path,
     provenance,
-    remove_stale_temporaries,
-    temporary_prefix,
     to_json,
     write_text_atomic,
+    write_zarr,
 )
 from twistkit.solve.solution import Status
 
@@ -274,25 +271,7 @@ def assemble(store: Path, plan: SweepPlan, records: dict[int, dict[str, Any]]):
 
 
 def write_dataset(ds, store: Path) -> Path:
-    final = store / "dataset.zarr"
-    remove_stale_temporaries(store, ".dataset.zarr.", "")
-    remove_stale_temporaries(store, ".old.dataset.zarr.", "")
-    tmp = Path(tempfile.mkdtemp(prefix=temporary_prefix("dataset.zarr"), dir=store))
-    try:
-        shutil.rmtree(tmp)
-        ds.to_zarr(tmp, mode="w", consolidated=False)
-        old = None
-        if final.exists():
-            old = Path(tempfile.mkdtemp(prefix=temporary_prefix("old.dataset.zarr"), dir=store))
-            os.rmdir(old)
-            os.replace(final, old)
-        os.replace(tmp, final)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return final
+    return write_zarr(ds, store / "dataset.zarr")
 
 
 def load_zarr(path: Path):
