@@ -174,3 +174,108 @@ def test_a_closed_pipe_ends_the_command_quietly(python, subprocess_env):
                            capture_output=True, text=True, env=subprocess_env, timeout=120)
     assert shell.returncode == 0, shell.stderr
     assert shell.stderr == "" and len(shell.stdout.splitlines()) == 1
+
+
+# ------------------------------------------------------------------ interruption
+def _interrupt_sweep(python, env, out, sig, group):
+    """Start a sweep on worker processes, wait for its first point, send ``sig`` (to the
+    whole process group, as a terminal's Ctrl-C does, or to the command only)."""
+    import os
+    import time
+
+    args = ["sweep", "--n", "40", "--t-end", "200", "--grid", "b1=0.1:0.5:16", "--workers",
+            "2", "--batch", "1", "--out", str(out)]
+    proc = subprocess.Popen([python, "-m", "twistkit", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env={**env, "TWISTKIT_NO_PROGRESS": "1"})
+    start = time.monotonic()
+    while not list((out / "points").glob("p*.json")):
+        assert proc.poll() is None and time.monotonic() - start < 240, proc.stderr.read()
+        time.sleep(0.1)
+    if group:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+@pytest.mark.parametrize("sig, group, status", [("SIGINT", True, 130), ("SIGTERM", False, 143),
+                                                ("SIGTERM", True, 143)])
+def test_interrupted_sweep_says_one_line_and_resumes(sig, group, status, tmp_path, python,
+                                                     subprocess_env):
+    """Ctrl-C (SIGINT to the process group: the workers get it too) or SIGTERM: exit status
+    130 or 143, exactly ``twistkit sweep: interrupted`` on stderr (no worker traceback, no
+    leaked-semaphore warning); the rerun reuses the finished points and gives the results of
+    an uninterrupted sweep."""
+    import signal
+
+    import xarray as xr
+
+    from twistkit.experiments.sweep import open_sweep
+
+    out = tmp_path / "s"
+    code, err = _interrupt_sweep(python, subprocess_env, out, getattr(signal, sig), group)
+    assert code == status, err
+    assert err.splitlines() == ["twistkit sweep: interrupted"], err
+    done = len(list((out / "points").glob("p*.json")))
+    assert 1 <= done
+    again = subprocess.run([python, "-m", "twistkit", "sweep", "--n", "40", "--t-end", "200",
+                            "--grid", "b1=0.1:0.5:16", "--threads", "--out", str(out),
+                            "--json"], capture_output=True, text=True, timeout=600,
+                           env={**subprocess_env, "TWISTKIT_NO_PROGRESS": "1"})
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout)["reused"] >= done
+    ref = subprocess.run([python, "-m", "twistkit", "sweep", "--n", "40", "--t-end", "200",
+                          "--grid", "b1=0.1:0.5:16", "--threads", "--out",
+                          str(tmp_path / "ref")], capture_output=True, text=True, timeout=600,
+                         env={**subprocess_env, "TWISTKIT_NO_PROGRESS": "1"})
+    assert ref.returncode == 0, ref.stderr
+    xr.testing.assert_equal(open_sweep(out).drop_vars("wall_s"),
+                            open_sweep(tmp_path / "ref").drop_vars("wall_s"))
+
+
+# ------------------------------------------------------------------ warnings
+def test_a_failing_command_prints_only_its_error_line(tmp_path, capsys):
+    """NumPy's warnings while a command fails (an empty kernel file) are not printed."""
+    empty = tmp_path / "empty.txt"
+    empty.write_text("")
+    code, out, err = run_cli(["simulate", *SMALL, "--kernel-file", str(empty)], capsys)
+    assert code == 2
+    assert len(err.splitlines()) == 1 and "error: --kernel-file:" in err, err
+
+
+def test_held_warnings_are_printed_once_when_the_command_succeeds(capsys):
+    """A parameter-range RuntimeWarning is printed after a command that succeeds, once, as
+    one ``twistkit: warning:`` line."""
+    code, out, err = run_cli(["simulate", *SMALL, "--sigma", "1.6"], capsys)
+    assert code == 0, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("twistkit: warning: sigma = 1.6"), err
+
+
+def test_warnings_are_held_or_printed_by_origin(capsys):
+    """Held until the command ends: RuntimeWarnings and other libraries' warnings; printed
+    at once: the other warnings twistkit itself issues (a damaged store record)."""
+    import io
+    import warnings
+
+    import numpy as np
+
+    from twistkit.cli import _Warnings
+    from twistkit.experiments.sweep import store
+
+    shown = _Warnings()
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = shown.show
+        with np.errstate(over="warn"):
+            np.exp(np.array([1000.0]))
+        np.loadtxt(io.StringIO(""))
+        store._damaged(__import__("pathlib").Path("p0000001.json"), "not JSON")
+    assert len(shown.held) == 2
+    assert shown.held[0] == "twistkit: warning: overflow encountered in exp"
+    assert "loadtxt: input contained no data" in shown.held[1]
+    assert capsys.readouterr().err.startswith("twistkit: warning: p0000001.json: damaged")
+    shown.release()
+    assert len(capsys.readouterr().err.splitlines()) == 2 and shown.held == []

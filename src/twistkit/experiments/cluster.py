@@ -21,7 +21,8 @@ from twistkit.errors import ParameterError
 from twistkit.guards import MAX_WORKERS
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
-           "MALLOC_ENV", "thread_env", "limit_threads", "thread_report"]
+           "MALLOC_ENV", "thread_env", "limit_threads", "thread_report", "dask_setup",
+           "CLUSTER_LOGGERS"]
 
 #: Environment variables that size the thread pools of numba, OpenMP and the BLAS
 #: libraries; a worker process of the embedded cluster gets each set to ``Execution.threads``
@@ -255,27 +256,85 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
         # has its own back at once
         os.environ.update(spawn_env)
         try:
-            cluster = LocalCluster(
-                n_workers=execution.worker_count(tasks or default_workers()),
-                threads_per_worker=1,
-                processes=execution.processes,
-                # The scheduler's HTTP server (health/metrics; a dashboard only if bokeh is
-                # installed) listens on a free port of 127.0.0.1, never on every interface.
-                dashboard_address="127.0.0.1:0",
-                worker_dashboard_address="127.0.0.1:0",
-                silence_logs=logging.ERROR,
-                **net,
-                **({"env": {**env, **spawn_env}} if execution.processes else {}),
-            )
+            # the worker processes ignore SIGINT (_interrupts_ignored, dask_setup): a
+            # Ctrl-C, which the terminal sends to every process of the group, interrupts
+            # this process only, and it shuts the cluster down in order
+            with _interrupts_ignored():
+                cluster = LocalCluster(
+                    n_workers=execution.worker_count(tasks or default_workers()),
+                    threads_per_worker=1,
+                    processes=execution.processes,
+                    # The scheduler's HTTP server (health/metrics; a dashboard only if bokeh
+                    # is installed) listens on a free port of 127.0.0.1, never on every
+                    # interface.
+                    dashboard_address="127.0.0.1:0",
+                    worker_dashboard_address="127.0.0.1:0",
+                    silence_logs=logging.ERROR,
+                    **net,
+                    **({"env": {**env, **spawn_env}, "preload": [__name__]}
+                       if execution.processes else {}),
+                )
         finally:
             _restore(old_env, spawn_env)
         try:
             with Client(cluster) as client:
-                yield client
+                try:
+                    yield client
+                except BaseException:
+                    _quiet_shutdown()
+                    raise
         finally:
             cluster.close()
     finally:
         _restore(old_env, env)
+
+
+#: The loggers of the embedded cluster: silenced while it is shut down after an
+#: interruption or an error (the workers' and the nanny's complaints about the closing
+#: connections say nothing to the user).
+CLUSTER_LOGGERS = ("distributed", "tornado", "asyncio")
+
+
+def _quiet_shutdown() -> None:
+    """Silence :data:`CLUSTER_LOGGERS` for the rest of this process's cluster shutdown."""
+    for name in CLUSTER_LOGGERS:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+@contextlib.contextmanager
+def _interrupts_ignored() -> Iterator[None]:
+    """Ignore SIGINT in this process while the block runs (in the main thread only).
+
+    Processes started in the block inherit the ignored signal: the embedded cluster's
+    worker processes, which then never see the SIGINT that a terminal's Ctrl-C sends to
+    every process of its group; this process gets it (``KeyboardInterrupt``) and shuts the
+    cluster down in order.  A Ctrl-C during the block (the seconds the workers take to
+    start) is dropped.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def dask_setup(worker: Any) -> None:
+    """Preload of the embedded cluster's worker processes: they ignore SIGINT.
+
+    A worker the nanny starts again (after it died) does not inherit the ignored signal
+    of :func:`_interrupts_ignored`; this sets it when the worker starts.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _restore(old: dict[str, str | None], names) -> None:
