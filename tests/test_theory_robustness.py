@@ -377,3 +377,67 @@ def test_robustness_predictions_cl():
     assert d["critical_delay"] == R.critical_delay(R.cl_twisted_spectrum(1, 0.3, 0.2), 0.4).tau_c
     with pytest.raises(ParameterError, match="model"):
         R.robustness_predictions(p, controlled=np.ones(40, bool), model="cl")
+
+
+# ------------------------------------------------------------------ sizes out of proportion
+def test_dense_partial_control_refused_before_any_work():
+    """A control set without period at n = 10^7 (a dense n x n spectrum, petabytes) is
+    refused at once, naming n and the largest n allowed; a periodic one is block-circulant."""
+    import time
+
+    from twistkit.theory.report import TheoryPoint, theory_report
+
+    for spec in ("fraction:0.5", "every:3"):  # every:3 does not divide 10^7: dense
+        start = time.perf_counter()
+        with pytest.raises(ParameterError) as err:
+            theory_report(TheoryPoint(q=1, kappa=0.4, b1=0.6, n=10**7),
+                          perturbations={"controlled": spec})
+        assert time.perf_counter() - start < 30  # the mask only, no spectrum
+        assert err.value.name == "n" and "dense spectrum" in err.value.reason
+        n_max = int(err.value.allowed.split("n <= ")[1].split()[0])
+        assert 100 <= n_max < 10**6
+    # at n = 10^10 the mask itself (10 GB) is not drawn: the set says the route
+    for spec, what in (("fraction:0.5", "dense"), ("every:64", "blocks of 64"),
+                       ("every:3", "dense")):
+        start = time.perf_counter()
+        with pytest.raises(ParameterError, match=what):
+            theory_report(TheoryPoint(q=1, kappa=0.4, b1=0.6, n=10**10),
+                          perturbations={"controlled": spec})
+        assert time.perf_counter() - start < 5
+    R.check_control_request("every:2", 10**7)
+    R.check_control_request("fraction:1", 10**7)  # every node: blocks of one
+    R.check_partial_size(10**7, 2)  # every:2: blocks of two, fits
+    assert R.block_period(R.control_mask("every:2", 12)) == 2
+    assert R.block_period(R.control_mask("every:5", 12)) is None
+    with pytest.raises(ParameterError, match="blocks of 64"):
+        R.check_partial_size(10**12, 64)
+
+
+def test_partial_control_functions_refuse_a_huge_dense_mask():
+    row = np.zeros(200_000)
+    row[1] = row[-1] = 1.0
+    mask = np.zeros(row.size, bool)
+    mask[[0, 7, 100]] = True  # no period: dense
+    for call in (lambda: R.partial_control(row, mask),
+                 lambda: R.pinned_eigenvalues(row, mask),
+                 lambda: R.partial_control_eigenvalues(row, mask, 0.5)):
+        with pytest.raises(ParameterError) as err:
+            call()
+        assert err.value.name == "n"
+
+
+def test_delay_too_large_for_the_roots_is_refused():
+    """``exp(-a tau)`` of the Lambert W argument would overflow: refused with the largest
+    delay, which itself still gives finite roots without a warning."""
+    import warnings
+
+    a = R.twisted_spectrum(tk.Params(n=40, q=1, kappa=0.4), b1=0.0)
+    with pytest.raises(ParameterError) as err:
+        R.delay_abscissa(a, 0.6, 1e300)
+    assert err.value.name == "delay"
+    t_max = float(err.value.allowed.split("delay <= ")[1].split()[0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isfinite(R.delay_roots(a, 0.6, 0.999 * t_max)).all()
+    with pytest.raises(ParameterError):
+        R.delay_roots(a, 0.6, 1.01 * t_max)

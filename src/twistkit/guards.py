@@ -64,13 +64,15 @@ def format_bytes(nbytes: float) -> str:
     return f"{nbytes:.3g} PiB"  # pragma: no cover
 
 
-def require_memory(name: str, value: Any, nbytes: float, what: str) -> None:
+def require_memory(name: str, value: Any, nbytes: float, what: str,
+                   allowed: str | None = None) -> None:
     """Refuse a request whose estimated memory ``nbytes`` cannot fit.
 
     Raises :class:`ParameterError` naming ``name`` (the size parameter), how much ``what``
     needs and how much memory is available, when ``nbytes`` exceeds
     :data:`MEMORY_FRACTION` of :func:`available_memory`.  Called before allocating, so a huge
-    size gives one line instead of a ``MemoryError``.
+    size gives one line instead of a ``MemoryError``.  ``allowed`` (default: a request that
+    fits in the memory available) says what is accepted, e.g. the largest size.
 
     Examples
     --------
@@ -83,8 +85,8 @@ def require_memory(name: str, value: Any, nbytes: float, what: str) -> None:
     if avail is None or not nbytes > MEMORY_FRACTION * avail:
         return
     raise ParameterError(
-        name, value, f"a request that fits in memory ({format_bytes(avail)} available)",
-        f"too large: {what} needs about {format_bytes(nbytes)}",
+        name, value, allowed or f"a request that fits in memory ({format_bytes(avail)} "
+        "available)", f"too large: {what} needs about {format_bytes(nbytes)}",
     )
 
 

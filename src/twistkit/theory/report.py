@@ -130,6 +130,11 @@ def _perturbations(point: TheoryPoint, kernel: Any, given: dict[str, Any]) -> An
     if ("noise" in given or "delay" in given) and point.b1 is None:
         raise ParameterError("b1", None, "a gain b1 > 0 for the noise and delay predictions",
                              "missing")
+    if "controlled" in given and point.n is not None:
+        from twistkit.theory.robustness import check_control_request
+
+        n = int(point.n)  # a spectrum out of proportion is refused before any mask is drawn
+        check_control_request(pert.controlled, n, lambda: pert.mask(n))
     return pert
 
 

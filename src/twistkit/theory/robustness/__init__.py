@@ -68,6 +68,9 @@ from twistkit.theory.robustness.noise import (
 )
 from twistkit.theory.robustness.partial import (
     PartialControl,
+    block_period,
+    check_control_request,
+    check_partial_size,
     mask_period,
     partial_control,
     partial_control_eigenvalues,
@@ -108,6 +111,9 @@ __all__ = [
     "dde_generator_eigenvalues",
     "control_mask",
     "mask_period",
+    "block_period",
+    "check_control_request",
+    "check_partial_size",
     "partial_control_jacobian",
     "partial_control_eigenvalues",
     "pinned_eigenvalues",

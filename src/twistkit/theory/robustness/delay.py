@@ -10,11 +10,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import lambertw
 
+from twistkit.errors import ParameterError
 from twistkit.theory.robustness.spectra import nonneg
 
 __all__ = [
     "delay_roots",
     "delay_abscissa",
+    "check_delay_range",
+    "MAX_LOG_ARGUMENT",
     "DelayThreshold",
     "critical_delay",
     "DelayChart",
@@ -36,9 +39,47 @@ def delay_roots(a, b1: float, tau: float, branches: int = 3) -> np.ndarray:
     t = nonneg(tau, "delay")
     if t == 0 or b == 0:
         return (a - b)[None, :]
+    check_delay_range(a, b, t)
     z = -b * t * np.exp(-a * t)
     ks = np.arange(-int(branches), int(branches) + 1)
     return np.array([a + lambertw(z, k) / t for k in ks])
+
+
+#: Largest ``log |b1 tau exp(-a tau)|`` of the Lambert W argument (``exp(709)`` is the
+#: largest double): beyond it the roots of :func:`delay_roots` overflow.
+MAX_LOG_ARGUMENT = 700.0
+
+
+def check_delay_range(a, b1: float, tau: float) -> None:
+    """Refuse a delay ``tau`` for which the Lambert W argument ``-b1 tau exp(-a tau)`` of
+    :func:`delay_roots` overflows (``log`` of its size above :data:`MAX_LOG_ARGUMENT`): one
+    ``ParameterError`` naming ``delay`` and the largest delay allowed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> check_delay_range(np.array([-1.0 + 0j]), 0.5, 10.0)
+    >>> check_delay_range(np.array([-1.0 + 0j]), 0.5, 1e300)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: delay = 1e+300 is too large for the roots; allowed: delay <= 694.15 ...
+    """
+    a = np.atleast_1d(np.asarray(a, dtype=complex))
+    m = max(0.0, float(np.max(-a.real))) if a.size else 0.0
+
+    def size(t: float) -> float:
+        return math.log(b1 * t) + m * t
+
+    if size(tau) <= MAX_LOG_ARGUMENT:
+        return
+    if m > 0:
+        t_max = MAX_LOG_ARGUMENT / m
+        for _ in range(8):  # the fixed point of size(t) = MAX_LOG_ARGUMENT
+            t_max = (MAX_LOG_ARGUMENT - math.log(b1 * t_max)) / m
+    else:
+        t_max = math.exp(MAX_LOG_ARGUMENT) / b1
+    raise ParameterError(
+        "delay", tau, f"delay <= {t_max:.6g} (beyond it exp(|Re a| tau) of the characteristic "
+        "roots overflows)", "too large for the roots")
 
 
 def delay_abscissa(a, b1: float, tau: float, branches: int = 3) -> float:

@@ -5,12 +5,21 @@ mask is periodic, and the smallest gain that stabilises the twisted state.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
 
 from twistkit.errors import ParameterError
+from twistkit.guards import (
+    MEMORY_FRACTION,
+    RUNAWAY_S,
+    available_memory,
+    require_memory,
+    require_time,
+)
 from twistkit.theory.robustness.spectra import nonneg
 
 __all__ = [
@@ -20,7 +29,66 @@ __all__ = [
     "pinned_eigenvalues",
     "PartialControl",
     "partial_control",
+    "check_partial_size",
+    "block_period",
+    "check_control_request",
+    "DENSE_BYTES_PER_N2",
+    "DENSE_EIG_S_PER_N3",
+    "DENSE_SOLVES",
+    "BLOCK_BYTES_PER_NM",
 ]
+
+#: Bytes per ``n^2`` of the dense route: ``J_P``, the index array it is gathered with, and
+#: LAPACK's copy and work space.
+DENSE_BYTES_PER_N2 = 32.0
+#: A lower bound of the seconds per ``n^3`` of one dense eigenvalue solve (about ``10 n^3``
+#: operations at 10^12 per second).
+DENSE_EIG_S_PER_N3 = 1e-11
+#: Eigenvalue solves of :func:`partial_control` at least: the pinned limit, the doubling of
+#: ``b1`` and Brent's bisection to ``xtol = 1e-13`` (about 40 in practice).
+DENSE_SOLVES = 10
+#: Bytes per ``n m`` of the block-circulant route (the gathered blocks, their FFT and the
+#: stacked eigenvalue problems).
+BLOCK_BYTES_PER_NM = 64.0
+
+
+def check_partial_size(n: int, period: int | None, max_block: int = 64) -> None:
+    """Refuse a partial-control spectrum of ``n`` nodes whose memory or time is out of all
+    proportion, before any of it is computed: one ``ParameterError`` naming ``n`` and the
+    largest ``n`` allowed (:func:`twistkit.guards.require_memory`,
+    :func:`twistkit.guards.require_time`).
+
+    ``period``: the block size ``m`` of the block-circulant route, ``None`` for the dense
+    one (a control set without period ``m <= max_block``: ``fraction:p``, ``file:``,
+    ``every:m`` with ``m`` not dividing ``n``).  The dense route needs
+    :data:`DENSE_BYTES_PER_N2` ``n^2`` bytes and at least :data:`DENSE_SOLVES` eigenvalue
+    solves of :data:`DENSE_EIG_S_PER_N3` ``n^3`` seconds; the block route
+    :data:`BLOCK_BYTES_PER_NM` ``n m`` bytes.
+
+    Examples
+    --------
+    >>> check_partial_size(100, None)
+    >>> check_partial_size(10**7, None)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: n = 10000000 is too large: the dense spectrum of partial control ...
+    """
+    avail = available_memory()
+    budget = math.inf if avail is None else MEMORY_FRACTION * avail
+    if period is None:
+        n_time = int((RUNAWAY_S / (DENSE_SOLVES * DENSE_EIG_S_PER_N3)) ** (1 / 3))
+        n_mem = int(math.sqrt(budget / DENSE_BYTES_PER_N2)) if avail is not None else n_time
+        allowed = (f"n <= {min(n_mem, n_time)} with this control set (its spectrum is dense; "
+                   f"every:m with m dividing n, m <= {max_block}, is block-circulant)")
+        require_memory("n", n, DENSE_BYTES_PER_N2 * float(n) ** 2,
+                       "the dense spectrum of partial control", allowed)
+        require_time("n", n, DENSE_SOLVES * DENSE_EIG_S_PER_N3 * float(n) ** 3,
+                     "the dense eigenvalue solves of partial control", allowed)
+        return
+    if avail is not None:
+        n_mem = int(budget / (BLOCK_BYTES_PER_NM * period))
+        require_memory("n", n, BLOCK_BYTES_PER_NM * float(n) * period,
+                       f"the block-circulant spectrum of partial control (blocks of {period})",
+                       f"n <= {n_mem} with this control set")
 
 
 def mask_period(mask: np.ndarray) -> int:
@@ -53,9 +121,63 @@ def _blocks(row: np.ndarray, m: int) -> np.ndarray:
     return N * np.fft.ifft(row[idx], axis=0)
 
 
-def _use_blocks(mask, max_block):
+def check_control_request(controlled: Any, n: int,
+                          mask: Callable[[], np.ndarray] | None = None,
+                          max_block: int = 64) -> None:
+    """Refuse partial control of ``n`` nodes out of proportion before its mask is drawn.
+
+    The route follows from the control set itself: ``all`` is block-circulant with blocks
+    of one, ``every:m`` with blocks of ``m`` when ``m`` divides ``n`` (``m <= max_block``),
+    ``fraction:p`` is dense (unless it takes every node); for a file or a given mask, whose
+    period only the mask tells, ``mask()`` is drawn (after checking that the mask itself
+    fits) when the dense route would be refused (:func:`check_partial_size`).
+
+    Examples
+    --------
+    >>> check_control_request("every:2", 10**7)
+    >>> check_control_request("fraction:0.5", 10**7)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: n = 10000000 is too large: the dense spectrum of partial control ...
+    """
+    spec = controlled.strip() if isinstance(controlled, str) else controlled
+    if isinstance(spec, str) and (spec == "all" or spec.startswith(("every:", "fraction:"))):
+        period: int | None = None
+        if spec == "all":
+            period = 1
+        elif spec.startswith("every:"):
+            m = int(spec[6:])
+            period = m if (n % m == 0 and m <= max_block and (m < n or m == 1)) else None
+        elif max(1, round(float(spec[9:]) * n)) >= n:  # fraction:p taking every node
+            period = 1
+        check_partial_size(n, period, max_block)
+        return
+    try:
+        check_partial_size(n, None, max_block)
+    except ParameterError:
+        if mask is None:
+            raise
+        require_memory("n", n, 16.0 * n, "the control mask")
+        block_period(mask(), max_block)
+
+
+def block_period(mask: np.ndarray, max_block: int = 64) -> int | None:
+    """The block size ``m`` of the block-circulant route for ``mask``, or ``None`` for the
+    dense one, after refusing sizes out of proportion (:func:`check_partial_size`).
+
+    Examples
+    --------
+    >>> from twistkit.theory.robustness import control_mask
+    >>> block_period(control_mask("every:2", 12)), block_period(control_mask("every:5", 12))
+    (2, None)
+    """
+    mask = np.asarray(mask, dtype=bool)
     m = mask_period(mask)
-    return m if (m <= max_block and (m < mask.size or m == 1)) else None
+    period = m if (m <= max_block and (m < mask.size or m == 1)) else None
+    check_partial_size(mask.size, period, max_block)
+    return period
+
+
+_use_blocks = block_period
 
 
 def partial_control_eigenvalues(row: np.ndarray, mask: np.ndarray, b1: float, *,
