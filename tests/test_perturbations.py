@@ -402,3 +402,86 @@ def test_continuum_noise_and_delay():
         final.append(tk.simulate(p, tk.RunSettings(t_end=200), model, v0=v0)
                      .summary()["max_deviation"])
     assert final[0] < 1e-7 < 1e-3 < final[1]
+
+
+# ------------------------------------------------------------------ options that act on nothing
+@pytest.mark.parametrize("kw, name", [
+    ({"dt": 0.005}, "dt"), ({"dt": 0.005, "delay": 0.5}, "dt"),
+    ({"omega_dist": "lorentzian"}, "omega_dist"), ({"omega_seed": 3}, "omega_seed"),
+    ({"omega_dist": "uniform", "omegas": [0.1, 0.2]}, "omega_dist"),
+    ({"control_seed": 2}, "control_seed"), ({"control_seed": 2, "controlled": "every:2"},
+                                            "control_seed"),
+])
+def test_options_that_act_on_nothing_are_refused(kw, name):
+    with pytest.raises(ParameterError) as err:
+        Perturbations(**kw)
+    assert err.value.name == name and err.value.reason == "not applicable"
+
+
+def test_options_that_act_are_accepted():
+    Perturbations(noise=0.1, dt=0.005)
+    Perturbations(omega_spread=0.1, omega_dist="uniform", omega_seed=3)
+    Perturbations(controlled="fraction:0.5", control_seed=2)
+    Perturbations(dt=0.01, omega_dist="gaussian", omega_seed=0, control_seed=0)  # defaults
+    # a sweep's template: the field they depend on is set point by point
+    t = Perturbations(dt=0.005, omega_dist="uniform", swept=("noise", "omega_spread"))
+    assert t.replace(noise=0.0).dt == 0.005 and "swept" not in t.to_dict()
+    assert Perturbations.from_dict({"dt": 0.005}).dt == 0.005  # a stored configuration
+    with pytest.raises(ParameterError, match="swept"):
+        Perturbations(swept=("b1",))
+
+
+def test_settings_that_act_on_nothing_are_refused():
+    for pert in (Perturbations(noise=0.1), Perturbations(delay=0.5)):
+        with pytest.raises(ParameterError) as err:
+            pert.check_settings(tk.RunSettings(t_end=10, method="Radau"))
+        assert err.value.name == "method"
+        pert.check_settings(tk.RunSettings(t_end=10))  # the default method
+        with pytest.raises(ParameterError, match="save_from"):
+            pert.check_settings(tk.RunSettings(t_end=10, save_from=5))
+    Perturbations(controlled="every:2").check_settings(tk.RunSettings(t_end=10, method="Radau"))
+    Perturbations(noise=0.1, swept=("noise",)).check_settings(
+        tk.RunSettings(t_end=10, method="Radau"))  # the points without noise use it
+    with pytest.raises(ParameterError, match="method"):  # the library refuses too
+        tk.simulate(tk.Params(n=20, kappa=0.3), tk.RunSettings(t_end=2, method="RK45"),
+                    spec(delay=0.5))
+    with pytest.raises(ParameterError, match="method"):
+        tk.simulate_ensemble(tk.Params(n=20, kappa=0.3), tk.RunSettings(t_end=2, method="RK45"),
+                             seeds=[0, 1], model=spec(noise=0.01))
+
+
+IGNORED = [(["--dt", "0.005"], "--dt"), (["--noise", "1e-3", "--method", "Radau"], "--method"),
+           (["--delay", "0.5", "--method", "RK45"], "--method"),
+           (["--omega-dist", "lorentzian"], "--omega-dist"), (["--omega-seed", "3"],
+                                                             "--omega-seed"),
+           (["--control-seed", "2"], "--control-seed")]
+
+
+@pytest.mark.parametrize("cmd", [
+    ["simulate", "--n", "50", "--kappa", "0.3", "--b1", "0.5", "--t-end", "2"],
+    ["ensemble", "--n", "50", "--kappa", "0.3", "--b1", "0.5", "--t-end", "2"],
+    ["sweep", "--n", "50", "--kappa", "0.3", "--t-end", "20", "--grid", "b1=0.1,0.2",
+     "--out", "OUT"],
+    ["theory", "--q", "1", "--kappa", "0.3", "--b1", "0.5", "--n", "50"],
+])
+def test_cli_refuses_flags_that_act_on_nothing(cmd, capsys, tmp_path):
+    cmd = [str(tmp_path / "s") if c == "OUT" else c for c in cmd]
+    for extra, flag in IGNORED:
+        if cmd[0] == "theory" and ("--dt" in extra or "--method" in extra):
+            continue  # theory has neither flag
+        assert main([*cmd, *extra]) == 2, extra
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"error: {flag}:" in err[0] and "not applicable" in err[0]
+    assert not (tmp_path / "s").exists()
+
+
+def test_sweep_over_the_governing_field_accepts_them(tmp_path, capsys):
+    """dt with a noise axis, omega_dist with an omega_spread axis, a method with a noise
+    axis: the points where the field is non-zero use them."""
+    base = ["sweep", "--n", "30", "--kappa", "0.3", "--b1", "0.5", "--t-end", "20",
+            "--threads", "--json"]
+    assert main([*base, "--grid", "noise=0,1e-4", "--dt", "0.005", "--method", "RK45",
+                 "--out", str(tmp_path / "a")]) == 0, capsys.readouterr().err
+    assert main([*base, "--grid", "omega_spread=0,1e-3", "--omega-dist", "uniform",
+                 "--omega-seed", "2", "--out", str(tmp_path / "b")]) == 0
+    capsys.readouterr()

@@ -135,15 +135,16 @@ def perturbation_values(args: argparse.Namespace) -> dict[str, Any]:
     return values
 
 
-def perturbations_from_args(args: argparse.Namespace):
+def perturbations_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()):
     """The robustness flags as a :class:`~twistkit.models.perturbations.Perturbations`, or
-    ``None`` when none is given (or the command has none, or all are at their defaults)."""
+    ``None`` when none is given (or the command has none, or all are at their defaults);
+    ``swept``: the perturbation fields a sweep's grid sets point by point."""
     from twistkit.models.perturbations import Perturbations
 
     values = perturbation_values(args)
     if not values:
         return None
-    pert = Perturbations(**values)
+    pert = Perturbations(**values, swept=swept)
     return None if pert.trivial else pert
 
 
@@ -215,15 +216,16 @@ def graph_from_args(args: argparse.Namespace):
     return GraphSpec(args.graph, graph_seed=seed, sparsity=sparsity, adjacency=args.adjacency)
 
 
-def model_spec_from_args(args: argparse.Namespace) -> ModelSpec:
+def model_spec_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()) -> ModelSpec:
     """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes`` and
-    ``--backend`` where the command has it) as one :class:`~twistkit.models.spec.ModelSpec`."""
+    ``--backend`` where the command has it) as one :class:`~twistkit.models.spec.ModelSpec`;
+    ``swept``: as for :func:`perturbations_from_args`."""
     from twistkit.models.spec import ModelSpec
 
     kernel = kernel_from_cli(args)
     graph = graph_from_args(args)
     return ModelSpec(args.model, graph, modes_from_args(args), getattr(args, "backend", None),
-                     kernel, perturbations_from_args(args))
+                     kernel, perturbations_from_args(args, swept))
 
 
 def params_from_args(args: argparse.Namespace, **override: Any) -> Params:

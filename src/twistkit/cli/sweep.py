@@ -130,11 +130,12 @@ def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.cluster import ClusterError
     from twistkit.experiments.sweep import SweepStoreError, run_sweep
     from twistkit.experiments.sweep.grid import normalise_grid
+    from twistkit.models.perturbations import PERTURBATION_NAMES
 
-    model = model_spec_from_args(args)
+    grid = normalise_grid(args.grid)
+    model = model_spec_from_args(args, swept=tuple(k for k in grid if k in PERTURBATION_NAMES))
     params = params_from_args(args)
     settings = settings_from_args(args)
-    grid = normalise_grid(args.grid)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
     try:

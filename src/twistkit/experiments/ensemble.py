@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -193,6 +194,7 @@ def run_member(
     v0: np.ndarray | None = None,
     keep: Keep = "summary",
     window: float | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> tuple[dict[str, Any], SimulationResult | None]:
     """One ensemble member: run, summarise, and keep what was asked for.
 
@@ -200,7 +202,8 @@ def run_member(
     O(n^2) kernels in the compiled loop, larger ones through SciPy with the backend's
     FFT/BLAS rhs, :func:`twistkit.solve.kernels.integrator.dop853_numba`); other methods go
     through SciPy with the model's kernel backend.  Failures are recorded in the summary's
-    ``status`` and ``message`` (never raised).
+    ``status`` and ``message`` (never raised).  ``progress`` is called with the time reached
+    between chunks of steps (an exception it raises ends the member).
     """
     settings = settings or RunSettings()
     seed = settings.seed if seed is None else int(seed)
@@ -210,9 +213,10 @@ def run_member(
     problem = spec.build(params)
     y0 = initial_state(problem, st, v0)
     if spec.perturbations is None:
-        sol = integrate(problem, y0, st.t_eval(), st)
+        sol = integrate(problem, y0, st.t_eval(), st, progress=progress)
     else:
-        sol = integrate_perturbed(problem, y0, st.t_eval(), st, spec.perturbations)
+        sol = integrate_perturbed(problem, y0, st.t_eval(), st, spec.perturbations,
+                                  progress=progress)
     res = SimulationResult(problem, params, st, sol, time.perf_counter() - t0,
                            spec.perturbations)
     summary = res.summary(window)
@@ -275,6 +279,8 @@ def simulate_ensemble(
     """
     settings = settings or RunSettings()
     model = as_model_spec(model)
+    if model.perturbations is not None:
+        model.perturbations.check_settings(settings)
     if isinstance(params, Params):
         if seeds is None or isinstance(seeds, int | np.integer):
             plist = [params]
@@ -307,9 +313,15 @@ def simulate_ensemble(
     workers = min(int(workers), len(plist))
     t0 = time.perf_counter()
 
+    stop = threading.Event()
+
+    def halt(t: float) -> None:  # between chunks of steps: a member stops when asked
+        if stop.is_set():
+            raise _Stopped
+
     def one(i: int):
         return run_member(plist[i], settings, seed=slist[i], model=model, keep=keep,
-                          window=window)
+                          window=window, progress=halt)
 
     if workers == 1:
         outs = []
@@ -321,10 +333,16 @@ def simulate_ensemble(
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futs = [pool.submit(one, i) for i in range(len(plist))]
             outs = []
-            for i, f in enumerate(futs):
-                outs.append(f.result())
-                if progress is not None:
-                    progress(i + 1)
+            try:
+                for i, f in enumerate(futs):
+                    outs.append(f.result())
+                    if progress is not None:
+                        progress(i + 1)
+            except BaseException:  # Ctrl-C: the running members stop at their next chunk
+                stop.set()
+                for f in futs:
+                    f.cancel()
+                raise
     summaries = []
     results = []
     for i, (summ, res) in enumerate(outs):
@@ -333,6 +351,10 @@ def simulate_ensemble(
         if res is not None:
             results.append(res)
     return EnsembleResult(plist, slist, summaries, results, time.perf_counter() - t0, workers)
+
+
+class _Stopped(Exception):
+    """Raised in a member's thread to end it when the ensemble was interrupted."""
 
 
 #: One member of :func:`steady_ensemble`: its parameters, run settings, stationarity

@@ -384,6 +384,8 @@ def simulate(
     """
     settings = settings or RunSettings()
     spec = as_model_spec(model)
+    if spec.perturbations is not None:
+        spec.perturbations.check_settings(settings)
     problem = spec.build(params)  # refuses a problem that does not fit in memory
     check_phase_range(params.omega, float(problem.Omega_D), settings.t_end)
     nout = int(settings.t_end / settings.save_every) + 2
@@ -393,9 +395,6 @@ def simulate(
     v0 = initial_state(problem, settings, v0, u0)
     t0 = time.perf_counter()
     pert = spec.perturbations
-    if pert is not None and settings.save_from > 0 and (pert.noise > 0 or pert.delay > 0):
-        raise ParameterError("save_from", settings.save_from,
-                             "save_from = 0 with noise or delay (equispaced outputs)")
     if pert is None:
         sol = integrate(problem, v0, settings.t_eval(), settings, progress=progress)
     else:

@@ -27,7 +27,7 @@ noise and delay choose the integrator
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -257,6 +257,15 @@ class Perturbations:
         ``all``, ``every:m``, ``fraction:p`` or ``file:PATH`` (:func:`control_mask`).
     control_seed : int
         Seed of ``fraction:p``.
+    swept : tuple of str
+        The fields a sweep sets point by point (its grid axes among
+        :data:`PERTURBATION_NAMES`): a template for those points.  Not part of the
+        configuration (:meth:`to_dict`).
+
+    An option that differs from its default but acts on nothing is refused, not ignored:
+    ``dt`` without ``noise``, ``omega_dist`` or ``omega_seed`` without ``omega_spread``,
+    ``control_seed`` without ``controlled = "fraction:p"`` (unless the field they depend on
+    is ``swept``); :meth:`check_settings` does the same for a run's settings.
 
     Examples
     --------
@@ -264,6 +273,10 @@ class Perturbations:
     (True, {'delay': 0.5})
     >>> Perturbations(controlled="every:2").mask(6).astype(int).tolist()
     [1, 0, 1, 0, 1, 0]
+    >>> Perturbations(dt=0.005)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    twistkit.errors.ParameterError: dt = 0.005 is not applicable; allowed: dt only with noise ...
     """
 
     omega_spread: float = 0.0
@@ -275,6 +288,7 @@ class Perturbations:
     delay: float = 0.0
     controlled: Any = "all"
     control_seed: int = 0
+    swept: tuple[str, ...] = field(default=(), compare=False, repr=False)
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -304,6 +318,64 @@ class Perturbations:
         s(self, "delay", _nonneg(self.delay, "delay"))
         s(self, "control_seed", _seed(self.control_seed, "control_seed"))
         s(self, "controlled", _check_controlled(self.controlled))
+        swept = tuple(str(k) for k in (self.swept or ()))
+        unknown = [k for k in swept if k not in PERTURBATION_NAMES]
+        if unknown:
+            raise ParameterError("swept", unknown[0], "fields among "
+                                 + ", ".join(PERTURBATION_NAMES), "unknown")
+        s(self, "swept", swept)
+        self._refuse_unused()
+
+    def _refuse_unused(self) -> None:
+        """Refuse an option that differs from its default but acts on nothing."""
+        default = Perturbations.__dataclass_fields__
+        spread = self.omega_spread > 0 or "omega_spread" in self.swept
+        unused = [
+            ("dt", self.dt != default["dt"].default and self.noise == 0
+             and "noise" not in self.swept,
+             "dt only with noise > 0 (the fixed step of the SDE integrator)"),
+            ("omega_dist", self.omega_dist != default["omega_dist"].default and not spread,
+             "omega_dist only with omega_spread > 0 (the distribution of the drawn offsets)"),
+            ("omega_seed", self.omega_seed != default["omega_seed"].default and not spread,
+             "omega_seed only with omega_spread > 0 (the seed of the drawn offsets)"),
+            ("control_seed", self.control_seed != default["control_seed"].default
+             and not (isinstance(self.controlled, str)
+                      and self.controlled.startswith("fraction:")),
+             "control_seed only with controlled = fraction:p (the seed of the drawn nodes)"),
+        ]
+        for name, bad, allowed in unused:
+            if bad:
+                raise ParameterError(name, getattr(self, name), allowed, "not applicable")
+
+    def check_settings(self, settings: Any) -> None:
+        """Refuse run settings that these perturbations leave without effect (or cannot
+        honour): a ``method`` other than the default with noise or delay, whose own
+        integrators (SRA1 with the fixed step ``dt``; the method of steps) do not use it, and
+        ``save_from > 0`` with noise or delay (their outputs are equispaced).  A ``swept``
+        noise or delay is not held against the method (the points without it use it).
+
+        Examples
+        --------
+        >>> import twistkit as tk
+        >>> Perturbations(noise=0.1).check_settings(tk.RunSettings(t_end=10))
+        >>> Perturbations(noise=0.1).check_settings(tk.RunSettings(t_end=10, method="Radau"))
+        ... # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        twistkit.errors.ParameterError: method = 'Radau' is not applicable; ...
+        """
+        from twistkit.registry import default_method
+
+        noise = self.noise > 0 and "noise" not in self.swept
+        delay = self.delay > 0 and "delay" not in self.swept
+        if (noise or delay) and settings.method != default_method():
+            how = ("noise: it runs with SRA1 at the fixed step dt" if noise else
+                   "delay: it runs with the method of steps, with rtol, atol and max_step")
+            raise ParameterError("method", settings.method, f"the default method "
+                                 f"({default_method()}) with {how}", "not applicable")
+        if (self.noise > 0 or self.delay > 0) and settings.save_from > 0:
+            raise ParameterError("save_from", settings.save_from,
+                                 "save_from = 0 with noise or delay (equispaced outputs)")
 
     # ------------------------------------------------------------------ what is on
     @property
@@ -349,8 +421,9 @@ class Perturbations:
         return replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """All fields (``omegas`` as a list; a boolean mask as a list)."""
+        """All fields but ``swept`` (``omegas`` as a list; a boolean mask as a list)."""
         d = asdict(self)
+        del d["swept"]
         for k in ("omegas", "controlled"):
             if isinstance(d[k], tuple):
                 d[k] = list(d[k])
@@ -363,7 +436,9 @@ class Perturbations:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> Perturbations:
-        return cls(**(d or {}))
+        """The perturbations of a stored configuration (:meth:`to_dict`), which may be a
+        sweep's template: every field of :data:`PERTURBATION_NAMES` counts as ``swept``."""
+        return cls(**(d or {}), swept=PERTURBATION_NAMES)
 
 
 class PerturbedProblem:

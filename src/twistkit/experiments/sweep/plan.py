@@ -186,8 +186,11 @@ def plan_sweep(
         pert_changes = {k: v for k, v in point.items() if k in PERTURBATION_NAMES}
         if pert_changes:
             base_pert = m.perturbations or Perturbations()
-            m = dataclasses.replace(m, perturbations=base_pert.replace(**pert_changes))
+            m = dataclasses.replace(m, perturbations=base_pert.replace(**pert_changes,
+                                                                       swept=tuple(pert_changes)))
         m.check(p)
+        if m.perturbations is not None:
+            m.perturbations.check_settings(s)
         if m.perturbations is not None and m.perturbations.noise > 0:
             check_sde_cost(m.size(p), s.t_end, m.perturbations.dt)  # at least t_end
         mlist.append(m)
