@@ -32,7 +32,10 @@ class HostileCase:
 
     ``rc`` is the exit status expected (2: refused input; 1: a run failed with a clear
     status); ``contains`` must appear in the stderr line and ``absent`` must not;
-    ``timeout`` is the per-case limit in seconds.
+    ``timeout`` is the per-case limit in seconds.  ``file_size_limit``: the command runs
+    under ``RLIMIT_FSIZE`` of that many bytes (writes beyond fail with ``EFBIG``, as on a
+    full disk); ``interrupt_after``: SIGINT is sent to its process group (a terminal's
+    Ctrl-C) after that many seconds.
     """
 
     name: str
@@ -42,6 +45,8 @@ class HostileCase:
     absent: tuple[str, ...] = ()
     timeout: float = 60.0
     extra_lines_ok: bool = False
+    file_size_limit: int | None = None
+    interrupt_after: float | None = None
 
     def argv(self, tmp: Path) -> list[str]:
         huge = "1" * 5000
@@ -109,9 +114,7 @@ def run_case(case: HostileCase, tmp: Path, fixtures: Path | None = None) -> Outc
     start = time.perf_counter()
     env = dict(os.environ, PYTHONPATH=str(SRC), TWISTKIT_NO_PROGRESS="1")
     try:
-        proc = subprocess.run([sys.executable, "-m", "twistkit", *case.argv(tmp)], cwd=tmp,
-                              capture_output=True, text=True, timeout=case.timeout, env=env,
-                              stdin=subprocess.DEVNULL)
+        proc = _invoke(case, tmp, env)
     except subprocess.TimeoutExpired as err:
         out = Outcome(case, None, str(err.stdout or ""), str(err.stderr or ""),
                       wall_s=time.perf_counter() - start)
@@ -161,3 +164,99 @@ def report(outcomes: list[Outcome]) -> str:
         f"{o.case.name}: {'; '.join(o.problems)} | rc={o.rc} | stderr: "
         f"{o.stderr.strip()[-300:]!r}" for o in bad
     )
+
+
+# ---- disk full, interruption: how a case is started (file_size_limit, interrupt_after)
+def _invoke(case: HostileCase, tmp: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
+    """Run ``case`` in ``tmp``: under its file size limit, interrupted after its delay."""
+    import resource
+    import signal
+    import time
+
+    def limit() -> None:
+        if case.file_size_limit is not None:
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # EFBIG instead of a core dump
+            resource.setrlimit(resource.RLIMIT_FSIZE, (case.file_size_limit,) * 2)
+
+    argv = [sys.executable, "-m", "twistkit", *case.argv(tmp)]
+    if case.interrupt_after is None:
+        return subprocess.run(argv, cwd=tmp, capture_output=True, text=True,
+                              timeout=case.timeout, env=env, stdin=subprocess.DEVNULL,
+                              preexec_fn=limit)
+    proc = subprocess.Popen(argv, cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=env, stdin=subprocess.DEVNULL, preexec_fn=limit,
+                            start_new_session=True)
+    time.sleep(case.interrupt_after)
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=case.timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, err = proc.communicate()
+        raise subprocess.TimeoutExpired(argv, case.timeout, out, err) from None
+    return subprocess.CompletedProcess(argv, proc.returncode, out, err)
+
+
+#: Cases of docs/reliability.md section "Full disks, interruptions, dense spectra, warnings
+#: and options without effect": each class with its neighbours.
+RELIABILITY_CASES = [
+    # ---- a write that fails (file size limit: EFBIG, as ENOSPC on a full disk)
+    HostileCase("simulate file too large", ("simulate", "--n", "200", "--t-end", "40",
+                                            "--out", "{tmp}/new/x.nc"), rc=1,
+                contains="File too large: ", file_size_limit=4000),
+    HostileCase("continue file too large", ("continue", "--to", "0.3", "--out", "{tmp}/br"),
+                rc=1, contains="File too large: ", file_size_limit=4000),
+    HostileCase("basin file too large", ("basin", "--samples", "8", "--n", "30", "--out",
+                                         "{tmp}/b"), rc=1, contains="File too large: ",
+                file_size_limit=4000),
+    HostileCase("ensemble file too large", ("ensemble", "--n", "50", "--t-end", "20",
+                                            "--seeds", "0:4", "--out", "{tmp}/e.nc"),
+                rc=1, contains="File too large: ", file_size_limit=2000),
+    # ---- Ctrl-C: exit 130, one line
+    HostileCase("simulate interrupted", ("simulate", "--n", "20000", "--t-end", "1e5",
+                                         "--save-every", "1e3"), rc=130,
+                contains="simulate: interrupted", interrupt_after=6.0, timeout=90),
+    HostileCase("ensemble interrupted", ("ensemble", "--n", "5000", "--t-end", "1e5",
+                                         "--save-every", "1e3", "--seeds", "0:8"), rc=130,
+                contains="ensemble: interrupted", interrupt_after=6.0, timeout=90),
+    # ---- dense spectra out of proportion: refused up front, naming --n
+    HostileCase("theory dense partial control", ("theory", "--n", "1e7", "--b1", "0.6",
+                                                 "--controlled", "fraction:0.5"),
+                contains="--n: ", timeout=40),
+    HostileCase("theory dense every:3", ("theory", "--n", "1e7", "--b1", "0.6",
+                                         "--controlled", "every:3"), contains="n <= ",
+                timeout=40),
+    HostileCase("theory huge block-circulant", ("theory", "--n", "1e10", "--b1", "0.6",
+                                                "--controlled", "every:64"),
+                contains="--n: ", timeout=40),
+    # ---- warnings beside the error line; delays beyond the roots
+    HostileCase("theory delay 1e300", ("theory", "--b1", "0.6", "--delay", "1e300"),
+                contains="--delay: "),
+    HostileCase("simulate empty kernel file", ("simulate", "--n", "50", "--t-end", "5",
+                                               "--kernel-file", "/dev/null"),
+                contains="--kernel-file"),
+    HostileCase("simulate empty omegas", ("simulate", "--n", "50", "--t-end", "5",
+                                          "--omegas", "/dev/null"), contains="--omegas"),
+    # ---- options that act on nothing
+    HostileCase("simulate dt without noise", ("simulate", "--n", "50", "--t-end", "5",
+                                              "--dt", "0.005"), contains="--dt: "),
+    HostileCase("simulate Radau with noise", ("simulate", "--n", "50", "--t-end", "5",
+                                              "--noise", "1e-3", "--method", "Radau"),
+                contains="--method: "),
+    HostileCase("simulate RK45 with delay", ("simulate", "--n", "50", "--t-end", "5",
+                                             "--delay", "0.5", "--method", "RK45"),
+                contains="--method: "),
+    HostileCase("simulate omega-dist without spread", ("simulate", "--n", "50", "--t-end",
+                                                       "5", "--omega-dist", "lorentzian"),
+                contains="--omega-dist: "),
+    HostileCase("ensemble omega-seed without spread", ("ensemble", "--n", "50", "--t-end",
+                                                       "5", "--omega-seed", "4"),
+                contains="--omega-seed: "),
+    HostileCase("sweep dt without noise", ("sweep", "--grid", "b1=0.1,0.2", "--t-end", "20",
+                                           "--dt", "0.005", "--out", "{tmp}/s"),
+                contains="--dt: "),
+    HostileCase("theory control-seed without fraction", ("theory", "--n", "50", "--b1", "0.6",
+                                                         "--control-seed", "3"),
+                contains="--control-seed: "),
+]

@@ -1,4 +1,4 @@
-"""The hostile command-line table of issue 16 (tests/hostile.py): every subcommand."""
+"""The hostile command-line table (tests/hostile.py): every subcommand."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from hostile import SRC, HostileCase, report, run_cases
+from hostile import RELIABILITY_CASES, SRC, HostileCase, report, run_cases
 
 C = HostileCase
 SMALL = ("--n", "50", "--t-end", "5")
@@ -173,3 +173,10 @@ def test_help_lists_subcommands(flag):
                           text=True, env={"PYTHONPATH": str(SRC)}, check=True).stdout
     for name in _subcommands():
         assert name in text
+
+
+def test_reliability_cases(tmp_path):
+    """Full disks, interruptions, dense spectra, warnings and options without effect."""
+    outcomes = run_cases(RELIABILITY_CASES, tmp_path, workers=2)
+    problems = report(outcomes)
+    assert not problems, "\n" + problems
