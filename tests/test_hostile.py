@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from hostile import FORGED_SWEEP, SRC, HostileCase, report, run_cases
+from hostile import FORGED_SWEEP, RELIABILITY_CASES, SRC, HostileCase, report, run_cases
 
 C = HostileCase
 SMALL = ("--n", "50", "--t-end", "5")
@@ -310,3 +310,10 @@ def test_help_lists_subcommands(flag):
                           text=True, env={"PYTHONPATH": str(SRC)}, check=True).stdout
     for name in _subcommands():
         assert name in text
+
+
+def test_reliability_cases(tmp_path):
+    """Full disks, interruptions, dense spectra, warnings and options without effect."""
+    outcomes = run_cases(RELIABILITY_CASES, tmp_path, workers=2)
+    problems = report(outcomes)
+    assert not problems, "\n" + problems

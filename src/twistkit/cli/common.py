@@ -134,14 +134,17 @@ def perturbation_values(args: argparse.Namespace) -> dict[str, Any]:
     return values
 
 
-def perturbations_from_args(args: argparse.Namespace):
+def perturbations_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()):
     """The robustness flags as a :class:`~twistkit.models.perturbations.Perturbations`, or
-    ``None`` when none is given (or the command has none); the model drops one that has
-    only defaults (:class:`~twistkit.models.spec.ModelSpec`)."""
+    ``None`` when none is given (or the command has none, or all are at their defaults);
+    ``swept``: the perturbation fields a sweep's grid sets point by point."""
     from twistkit.models.perturbations import Perturbations
 
     values = perturbation_values(args)
-    return Perturbations(**values) if values else None
+    if not values:
+        return None
+    pert = Perturbations(**values, swept=swept)
+    return None if pert.trivial else pert
 
 
 def kernel_from_cli(args: argparse.Namespace):
@@ -182,15 +185,16 @@ def graph_from_args(args: argparse.Namespace):
                       sparsity=None if raw is None else parse_expr(raw, "sparsity"))
 
 
-def model_spec_from_args(args: argparse.Namespace) -> ModelSpec:
+def model_spec_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()) -> ModelSpec:
     """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes`` and
-    ``--backend`` where the command has it) as one :class:`~twistkit.models.spec.ModelSpec`."""
+    ``--backend`` where the command has it) as one :class:`~twistkit.models.spec.ModelSpec`;
+    ``swept``: as for :func:`perturbations_from_args`."""
     from twistkit.models.spec import ModelSpec
 
     kernel = kernel_from_cli(args)
     graph = graph_from_args(args)
     return ModelSpec(args.model, graph, modes_from_args(args), getattr(args, "backend", None),
-                     kernel, perturbations_from_args(args))
+                     kernel, perturbations_from_args(args, swept))
 
 
 def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
