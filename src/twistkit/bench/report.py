@@ -41,7 +41,7 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                  if kin.get("parallel_threshold") else "")
               + ".  Times are the best of several repeats; the machine may be shared.", ""]
     if res.get("goals"):
-        lines += ["### Goals of round two", "", "| goal | target | measured | met |",
+        lines += ["### Goals", "", "| goal | target | measured | met |",
                   "|---|---:|---:|:---:|"]
         for g in res["goals"]:
             x = g["measured"]
@@ -254,7 +254,7 @@ def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike,
         ax2.xaxis.set_major_formatter(FormatStrFormatter("%g"))
         ax2.xaxis.set_minor_formatter(NullFormatter())
         ax2.set_xlabel("figure relative to the goal (>= 1: met)")
-        ax2.set_title("goals of round two (green: met)")
+        ax2.set_title("goals (green: met)")
         ax2.grid(True, axis="x", which="both", alpha=0.3)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)

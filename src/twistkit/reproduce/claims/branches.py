@@ -20,7 +20,7 @@ def _c_cont_sim(ctx, fig):
     """Continued branch (CL) against the simulated ``r`` at the converged, stable points."""
     cid = f"bif-cont-{fig[4:]}"
     st = (f"{fig}: the continued branch predicts the simulated r at t_end at every converged "
-          "point where it is stable (issue 11; not a statement of the paper)")
+          "point where it is stable (not a statement of the paper)")
     if ctx.theory is None:
         return theory_missing(cid, st, fig, "agreement with the continued branch")
     ds = ctx.bif(fig)
@@ -64,7 +64,7 @@ def _c_cont_onset(ctx, fig):
     """The continuation's bifurcation point against the network's finite-n critical gain."""
     cid = f"bif-cont-onset-{fig[4:]}"
     st = (f"{fig}: the bifurcation point located by continuation (CL) is within O(1/n) of "
-          "the network's finite-n critical gain b1c_n (issue 11)")
+          "the network's finite-n critical gain b1c_n")
     if ctx.theory is None:
         return theory_missing(cid, st, fig, "|b1_cont - b1c_n| = O(1/n)")
     ds = ctx.bif(fig)
