@@ -22,7 +22,7 @@ from twistkit.guards import MAX_WORKERS
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
            "MALLOC_ENV", "thread_env", "limit_threads", "thread_report", "dask_setup",
-           "CLUSTER_LOGGERS"]
+           "CLUSTER_LOGGERS", "cancelled_on_exit"]
 
 #: Environment variables that size the thread pools of numba, OpenMP and the BLAS
 #: libraries; a worker process of the embedded cluster gets each set to ``Execution.threads``
@@ -277,7 +277,7 @@ def dask_client(execution: Execution | None = None, tasks: int | None = None) ->
         finally:
             _restore(old_env, spawn_env)
         try:
-            with Client(cluster) as client:
+            with Client(cluster) as client, _quiet_on_signals():
                 try:
                     yield client
                 except BaseException:
@@ -297,8 +297,72 @@ CLUSTER_LOGGERS = ("distributed", "tornado", "asyncio")
 
 def _quiet_shutdown() -> None:
     """Silence :data:`CLUSTER_LOGGERS` for the rest of this process's cluster shutdown."""
-    for name in CLUSTER_LOGGERS:
+    # the child loggers too: Dask's logging configuration gives some of them a level of
+    # their own (``tornado.application``, ``distributed.scheduler``), which a parent's
+    # level does not override
+    names = [n for n in logging.root.manager.loggerDict
+             if any(n == p or n.startswith(p + ".") for p in CLUSTER_LOGGERS)]
+    for name in {*CLUSTER_LOGGERS, *names}:
         logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+@contextlib.contextmanager
+def _quiet_on_signals() -> Iterator[None]:
+    """While the block runs (in the main thread), SIGINT and SIGTERM first silence
+    :data:`CLUSTER_LOGGERS`, then act as before (``KeyboardInterrupt``, or the handler that
+    was installed): the Dask client's own reaction to the interruption, in its event loop's
+    thread, can log errors before any handler of this process runs."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous: dict[int, Any] = {sig: signal.getsignal(sig)
+                                for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def quiet_then_previous(signum: int, frame: Any) -> None:
+        _quiet_shutdown()
+        before = previous[signum]
+        if callable(before):
+            before(signum, frame)
+        elif signum == signal.SIGINT or before == signal.SIG_DFL:
+            raise KeyboardInterrupt
+
+    installed = []
+    for sig, before in previous.items():
+        if before != signal.SIG_IGN and (sig == signal.SIGINT or callable(before)):
+            signal.signal(sig, quiet_then_previous)
+            installed.append(sig)
+    try:
+        yield
+    finally:
+        for sig in installed:
+            signal.signal(sig, previous[sig])
+
+
+@contextlib.contextmanager
+def cancelled_on_exit(futures: list) -> Iterator[list]:
+    """Cancel the Dask ``futures`` still pending when the block ends.
+
+    When the block ends by an exception (an interruption, an error), the cluster's loggers
+    are silenced first: the scheduler's complaints about the cancelled tasks ("Couldn't
+    gather keys") say nothing to the user, whose one line comes from the exception.
+
+    Examples
+    --------
+    >>> with cancelled_on_exit([]) as futures:
+    ...     len(futures)
+    0
+    """
+    try:
+        yield futures
+    except BaseException:
+        _quiet_shutdown()
+        raise
+    finally:
+        for f in futures:
+            f.cancel()
 
 
 @contextlib.contextmanager

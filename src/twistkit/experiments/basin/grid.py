@@ -22,7 +22,7 @@ import numpy as np
 from twistkit.experiments.basin.options import BasinOptions
 from twistkit.experiments.basin.result import BasinResult
 from twistkit.experiments.basin.run import check_basin, check_ring, run_basin
-from twistkit.experiments.cluster import Execution, dask_client
+from twistkit.experiments.cluster import Execution, cancelled_on_exit, dask_client
 from twistkit.experiments.sweep.grid import normalise_grid
 from twistkit.experiments.sweep.store import (
     SweepStoreError,
@@ -221,7 +221,7 @@ def run_basin_grid(
                               retries=execution.retries, pure=False)
                 for i in todo
             ]
-            try:
+            with cancelled_on_exit(futures):
                 for done, fut in enumerate(as_completed(futures), start=1):
                     rec = fut.result()
                     write_point(store, rec, None)
@@ -229,9 +229,6 @@ def run_basin_grid(
                     fut.release()
                     if progress is not None:
                         progress({"done": done, "total": len(todo)})
-            finally:
-                for f in futures:
-                    f.cancel()
     results = [BasinResult.from_record(records[i]) for i in range(len(points))]
     stats = {"points": len(points), "computed": len(todo), "reused": reused,
              "path": str(store), "config_hash": digest,

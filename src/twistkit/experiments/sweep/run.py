@@ -31,6 +31,7 @@ import numpy as np
 from twistkit.experiments.cluster import (
     ClusterError,
     Execution,
+    cancelled_on_exit,
     dask_client,
     default_workers,
     limit_threads,
@@ -471,7 +472,7 @@ def _run_on_dask(plan, todo: list[int], batch: int, execution: Execution, save_f
             for b in batches
         ]
         batch_of = {f.key: b for f, b in zip(futures, batches, strict=True)}
-        try:
+        with cancelled_on_exit(futures):
             for fut in as_completed(futures):
                 b = batch_of[fut.key]
                 try:
@@ -487,6 +488,3 @@ def _run_on_dask(plan, todo: list[int], batch: int, execution: Execution, save_f
                         results.append((rec, None))
                 record(results)
                 fut.release()
-        finally:
-            for f in futures:
-                f.cancel()
