@@ -446,7 +446,8 @@ def test_every_point_is_checked_before_the_store_is_made(grid, pert, settings, s
 
     omega = settings.pop("omega", None)
     base = Params(n=24, q=1, kappa=0.3, b3=0.5, omega=omega)
-    model = ModelSpec(perturbations=Perturbations(**pert)) if pert else None
+    # a template whose fields the grid sets point by point (as the CLI builds it)
+    model = ModelSpec(perturbations=Perturbations(**pert, swept=tuple(grid))) if pert else None
     with pytest.raises(ParameterError) as err:
         plan_sweep(base, RunSettings(t_end=20, **settings), grid, model,
                    SteadyOptions(**steady))
