@@ -391,3 +391,24 @@ RELIABILITY_CASES = [
                                                          "--control-seed", "3"),
                 contains="--control-seed: "),
 ]
+
+#: Step limits, stability regions, tolerances and failed basins (the solvers' own refusals).
+SOLVER_CASES = [
+    # ---- delays: the step limit holds, and too small a delay is refused up front
+    HostileCase("simulate tiny delay", ("simulate", "--n", "50", "--t-end", "1e6",
+                                        "--save-every", "1e5", "--b1", "0.6", "--b3", "0.5",
+                                        "--delay", "1e-6", "--max-steps", "1000"),
+                contains="--delay: ", timeout=40),
+    HostileCase("ensemble tiny delay", ("ensemble", "--n", "50", "--t-end", "1e6",
+                                        "--save-every", "1e5", "--b1", "0.6", "--delay",
+                                        "1e-6", "--max-steps", "1000"),
+                contains="--delay: ", timeout=40),
+    HostileCase("sweep tiny delay", ("sweep", "--n", "50", "--t-end", "1e6", "--save-every",
+                                     "1e5", "--delay", "1e-6", "--max-steps", "1000",
+                                     "--grid", "b1=0.5,0.6", "--out", "{tmp}/s"),
+                contains="--delay: ", timeout=40),
+    HostileCase("simulate delay step limit", ("simulate", "--n", "50", "--t-end", "100",
+                                              "--save-every", "10", "--b1", "0.6", "--b3",
+                                              "0.5", "--delay", "0.5", "--max-steps", "250"),
+                rc=1, contains="max_steps = 250", timeout=60),
+]

@@ -184,3 +184,26 @@ def test_output_times_and_steps_never_exceed_the_delay():
     assert np.allclose(sol.t, [0.0, 0.7, 1.4, 2.0])
     # at least t_end / tau steps: a step is never longer than the delay
     assert sol.nsteps >= math.ceil(2.0 / 0.3)
+
+
+def test_step_limit_stops_with_max_steps_status():
+    prob = DelayedFeedback(lambda t, y: -y, 0.5, 0.0)
+    sol = solve_dde(prob, np.ones(1), DDEOptions(tau=0.5, t_end=100.0, rtol=1e-12, atol=1e-14,
+                                                max_steps=250))
+    assert sol.status is tk.Status.MAX_STEPS
+    assert "max_steps = 250" in sol.message
+    assert sol.nsteps < 250 and sol.t[-1] < 100.0
+
+
+def test_delay_needing_more_steps_than_the_limit_is_refused():
+    with pytest.raises(ParameterError) as e:
+        DDEOptions(tau=1e-6, t_end=1e6, max_steps=1000)
+    assert e.value.name == "tau"
+    from twistkit.models.perturbations import Perturbations
+    from twistkit.solve.dde import DDESolver
+
+    solver = DDESolver().configure(Perturbations(delay=1e-6))
+    settings = tk.RunSettings(t_end=1e6, save_every=1e5, max_steps=1000)
+    with pytest.raises(ParameterError) as e:
+        solver.check(settings.t_eval(), settings)
+    assert e.value.name == "delay" and "1e+12 steps" in str(e.value)

@@ -317,3 +317,12 @@ def test_reliability_cases(tmp_path):
     outcomes = run_cases(RELIABILITY_CASES, tmp_path, workers=2)
     problems = report(outcomes)
     assert not problems, "\n" + problems
+
+
+def test_solver_cases(tmp_path):
+    """Step limits, stability regions, tolerances and failed basins."""
+    from hostile import SOLVER_CASES
+
+    outcomes = run_cases(SOLVER_CASES, tmp_path, workers=2)
+    problems = report(outcomes)
+    assert not problems, "\n" + problems

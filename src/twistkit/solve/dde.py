@@ -42,6 +42,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from twistkit.errors import ParameterError
+from twistkit.guards import DEFAULT_MAX_STEPS
 from twistkit.models.base import Problem
 from twistkit.params import RunSettings
 from twistkit.solve.kernels.backends import make_rhs
@@ -53,7 +54,7 @@ if TYPE_CHECKING:
     from twistkit.models.perturbations import Perturbations
 
 __all__ = ["DDEOptions", "DDESolver", "solve_dde", "coupling_part", "dde_form",
-           "DelayedFeedback"]
+           "DelayedFeedback", "check_delay_steps"]
 
 # Dormand-Prince 5(4), as in scipy.integrate.RK45
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -117,6 +118,12 @@ class DDEOptions:
         exceeding it stops the run with ``Status.SOLVER_FAILED`` (the step size collapsed,
         typically because the solution blows up, e.g. delayed cubic feedback from large
         deviations).
+    max_steps : int, optional
+        Most step attempts (accepted and rejected) of the run (default
+        :data:`~twistkit.guards.DEFAULT_MAX_STEPS`); reaching it stops the run with
+        ``Status.MAX_STEPS``.  Steps are at most ``tau`` long, so a run needs at least
+        ``t_end / min(tau, max_step)`` of them: a delay for which that exceeds ``max_steps``
+        is refused.
 
     Examples
     --------
@@ -132,6 +139,7 @@ class DDEOptions:
     max_step: float = math.inf
     breakpoints: int = 6
     max_history_mb: float = 256.0
+    max_steps: int | None = None
 
     def __post_init__(self) -> None:
         _num(self, "tau", True)
@@ -147,6 +155,17 @@ class DDEOptions:
         b = self.breakpoints
         if isinstance(b, bool) or not isinstance(b, int | np.integer) or b < 0:
             raise ParameterError("breakpoints", b, "an integer >= 0")
+        m = self.max_steps
+        if m is not None:
+            if isinstance(m, bool) or not isinstance(m, int | np.integer) or m < 1:
+                raise ParameterError("max_steps", m, "an integer max_steps >= 1")
+            object.__setattr__(self, "max_steps", int(m))
+        check_delay_steps("tau", self.tau, self.t_end, self.max_step, self.step_limit)
+
+    @property
+    def step_limit(self) -> int:
+        """``max_steps``, or :data:`~twistkit.guards.DEFAULT_MAX_STEPS` when not given."""
+        return DEFAULT_MAX_STEPS if self.max_steps is None else int(self.max_steps)
 
     def t_eval(self) -> np.ndarray:
         """Output times ``0, save_every, ...`` and ``t_end``."""
@@ -162,7 +181,34 @@ class DDEOptions:
         d = asdict(self)
         if math.isinf(d["max_step"]):
             d["max_step"] = "inf"
+        if d["max_steps"] is None:
+            del d["max_steps"]
         return d
+
+
+def check_delay_steps(name: str, tau: float, t_end: float, max_step: float,
+                      max_steps: int) -> None:
+    """Refuse a delay whose fewest steps ``t_end / min(tau, max_step)`` exceed ``max_steps``
+    (the steps of :func:`solve_dde` are at most ``tau`` long).
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name`` (``tau``, or ``delay`` for a run's perturbations).
+
+    Examples
+    --------
+    >>> check_delay_steps("delay", 0.5, 100.0, math.inf, 1000)  # 200 steps: fine
+    >>> check_delay_steps("delay", 1e-6, 1e6, math.inf, 1000)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: delay = 1e-06 is out of range: ...
+    """
+    least = float(t_end) / min(float(tau), float(max_step))
+    if least > max_steps:
+        raise ParameterError(
+            name, tau, f"{name} >= t_end / max_steps = {t_end / max_steps:.3g} (t_end = "
+            f"{t_end:g} needs at least {least:.3g} steps of at most {name}; max_steps = "
+            f"{max_steps})", "too small for the step limit")
 
 
 @dataclass
@@ -377,6 +423,7 @@ def solve_dde(problem: Problem | DelayedFeedback, y0: np.ndarray, options: DDEOp
     K = np.empty((7, n))
     K[0] = f0
     nsteps = nrej = 0
+    limit = o.step_limit
     status, msg = Status.SUCCESS, Status.SUCCESS.message
     last_progress = time.monotonic()
     with np.errstate(over="ignore", invalid="ignore"):
@@ -392,6 +439,11 @@ def solve_dde(problem: Problem | DelayedFeedback, y0: np.ndarray, options: DDEOp
             if h <= 10 * np.spacing(max(abs(t), 1.0)):
                 status = Status.SOLVER_FAILED
                 msg = f"dde-rk45 stopped at t = {t:g} of {t_end:g}: step size too small"
+                break
+            if nsteps + nrej >= limit:
+                status = Status.MAX_STEPS
+                msg = (f"dde-rk45 stopped at t = {t:g} of {t_end:g}: the step limit "
+                       f"max_steps = {limit} was reached")
                 break
             for i in range(1, 6):
                 yi = y + h * (np.asarray(_A[i]) @ K[:i])
@@ -481,8 +533,11 @@ class DDESolver(Solver):
         """The start time and the :class:`DDEOptions` of a run on the output times ``t_eval``
         with the run's tolerances and largest step."""
         t0, span, every = equispaced(t_eval)
+        if self.delay > 0:
+            check_delay_steps("delay", self.delay, span, settings.max_step, settings.step_limit)
         return t0, DDEOptions(tau=self.delay, t_end=span, save_every=every, rtol=settings.rtol,
-                              atol=settings.atol, max_step=settings.max_step)
+                              atol=settings.atol, max_step=settings.max_step,
+                              max_steps=settings.max_steps)
 
     def check(self, t_eval: np.ndarray, settings: RunSettings) -> None:
         """The options of :meth:`options` are valid."""
