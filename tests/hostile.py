@@ -411,4 +411,17 @@ SOLVER_CASES = [
                                               "--save-every", "10", "--b1", "0.6", "--b3",
                                               "0.5", "--delay", "0.5", "--max-steps", "250"),
                 rc=1, contains="max_steps = 250", timeout=60),
+    # ---- fixed steps (noise): more than max_steps refused up front, naming --dt
+    HostileCase("simulate noise step limit", ("simulate", "--n", "50", "--t-end", "100",
+                                              "--b1", "0.6", "--noise", "1e-3", "--dt",
+                                              "0.01", "--max-steps", "1000"),
+                contains="--dt: ", timeout=40),
+    HostileCase("ensemble noise step limit", ("ensemble", "--n", "50", "--t-end", "100",
+                                              "--b1", "0.6", "--noise", "1e-3", "--dt",
+                                              "0.01", "--max-steps", "1000"),
+                contains="--dt: ", timeout=40),
+    HostileCase("sweep noise step limit", ("sweep", "--n", "50", "--t-end", "100", "--noise",
+                                           "1e-3", "--dt", "0.01", "--max-steps", "1000",
+                                           "--grid", "b1=0.5,0.6", "--out", "{tmp}/s"),
+                contains="--dt: ", timeout=40),
 ]

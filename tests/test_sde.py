@@ -268,3 +268,16 @@ def test_runs_out_of_all_proportion_are_refused_before_they_start(tmp_path, caps
                  "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "--dt" in err and len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_max_steps_refuses_more_fixed_steps_up_front():
+    from twistkit.models.perturbations import Perturbations
+    from twistkit.solve.sde import SDESolver
+
+    solver = SDESolver().configure(Perturbations(noise=1e-3, dt=0.01))
+    settings = tk.RunSettings(t_end=100, save_every=10, max_steps=1000)
+    with pytest.raises(ParameterError) as e:
+        solver.check(settings.t_eval(), settings)
+    assert e.value.name == "dt" and "1e+04 fixed steps" in str(e.value)
+    ok = settings.replace(max_steps=10_000)
+    solver.check(ok.t_eval(), ok)

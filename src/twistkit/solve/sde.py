@@ -455,8 +455,15 @@ class SDESolver(Solver):
     def options(self, t_eval: np.ndarray, settings: RunSettings) -> tuple[float, SDEOptions]:
         """The start time and the :class:`SDEOptions` of a run on the output times ``t_eval``
         (multiples of ``dt``), the noise seeded by :func:`noise_seed` from ``settings.seed``
-        and the first step."""
+        and the first step.  With ``settings.max_steps`` given, a run of more fixed steps
+        (``t_end / dt``, known in advance) is refused (:class:`ParameterError` naming
+        ``dt``); without it the step count is bounded by :func:`check_sde_cost`."""
         t0, span, every = equispaced(t_eval)
+        if settings.max_steps is not None and span / self.dt > settings.max_steps * (1 + 1e-9):
+            raise ParameterError(
+                "dt", self.dt, f"dt >= t_end / max_steps = {span / settings.max_steps:.3g} "
+                f"(t_end = {span:g} takes {span / self.dt:.3g} fixed steps; max_steps = "
+                f"{settings.max_steps})", "too small for the step limit")
         step0 = int(round(t0 / self.dt))
         return t0, SDEOptions(t_end=span, dt=self.dt, D=self.noise, scheme=self.scheme,
                               seed=noise_seed(settings.seed, step0), save_every=every)
