@@ -424,4 +424,18 @@ SOLVER_CASES = [
                                            "1e-3", "--dt", "0.01", "--max-steps", "1000",
                                            "--grid", "b1=0.5,0.6", "--out", "{tmp}/s"),
                 contains="--dt: ", timeout=40),
+    # ---- fixed steps outside the scheme's stability region: refused, never garbage
+    HostileCase("simulate noise unstable dt", ("simulate", "--n", "50", "--t-end", "5",
+                                               "--b1", "0.6", "--b3", "0.5", "--noise",
+                                               "1e-12", "--dt", "2.5", "--save-every", "2.5",
+                                               "--json"),
+                contains="stability region", timeout=60),
+    HostileCase("simulate noise strong feedback", ("simulate", "--n", "50", "--t-end", "10",
+                                                   "--b1", "2.0", "--noise", "1e-6", "--dt",
+                                                   "1", "--save-every", "1"),
+                contains="stability region", timeout=60),
+    HostileCase("ensemble noise unstable dt", ("ensemble", "--n", "50", "--t-end", "5",
+                                               "--b1", "0.6", "--noise", "1e-12", "--dt",
+                                               "2.5", "--save-every", "2.5", "--seeds", "0:2"),
+                contains="stability region", timeout=60),
 ]

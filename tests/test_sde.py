@@ -11,6 +11,7 @@ import twistkit as tk
 from _ode import ode
 from twistkit.errors import ParameterError
 from twistkit.solve import sde
+from twistkit.solve.forms import FunctionProblem
 from twistkit.solve.integrate import Status
 from twistkit.solve.sde import (
     SDEOptions,
@@ -281,3 +282,24 @@ def test_max_steps_refuses_more_fixed_steps_up_front():
     assert e.value.name == "dt" and "1e+04 fixed steps" in str(e.value)
     ok = settings.replace(max_steps=10_000)
     solver.check(ok.t_eval(), ok)
+
+
+def test_step_outside_the_stability_region_is_refused():
+    prob = tk.KuramotoProblem(tk.Params(n=50, kappa=0.4, b1=0.6, b3=0.5))
+    rate = -float(np.linalg.eigvals(prob.jacobian(np.zeros(50))).real.min())
+    assert sde.decay_rate(prob, 50) == pytest.approx(rate, rel=1e-2)
+    assert sde.decay_rate(prob, 50) <= rate * (1 + 1e-9)
+    with pytest.raises(ParameterError) as e:
+        solve_sde(prob, np.zeros(50), SDEOptions(t_end=5.0, dt=2.5, D=1e-12, save_every=2.5))
+    assert e.value.name == "dt" and "stability region" in str(e.value)
+    for scheme in sde.SCHEMES:  # just inside: runs
+        ok = SDEOptions(t_end=2.0, dt=1.0, D=0.0, save_every=1.0, scheme=scheme)
+        assert solve_sde(prob, np.zeros(50), ok).success
+
+
+def test_diverging_run_is_not_a_success():
+    prob = FunctionProblem(lambda t, y: -0.1 * y - y**3, 3)
+    sol = solve_sde(prob, np.full(3, 30.0), SDEOptions(t_end=2.0, dt=1.0, save_every=1.0,
+                                                        scheme="euler"))
+    assert sol.status is Status.SOLVER_FAILED and "diverged" in sol.message
+    assert np.all(np.abs(sol.y) <= sde.DIVERGED_BOUND)

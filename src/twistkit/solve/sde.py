@@ -60,11 +60,23 @@ if TYPE_CHECKING:
 
 __all__ = ["check_sde_cost", "SCHEMES", "SDEOptions", "SDESolver", "solve_sde", "sde_steps",
            "sde_form", "noise_seed", "increments", "normals_from_increments",
-           "coarsen_increments"]
+           "coarsen_increments", "STABILITY_LIMIT", "DIVERGED_BOUND", "decay_rate",
+           "check_stability"]
 
 #: Implemented schemes (see the module docstring).
 SCHEMES = ("sra1", "heun", "euler")
 _SCHEME_ID = {"euler": 0, "heun": 1, "sra1": 2}
+#: ``h |Re lambda|`` beyond which the drift part of a scheme amplifies the mode ``lambda``:
+#: Euler's ``1 + z`` and the ``1 + z + z^2/2`` of Heun and SRA1 (``H = y + 3/4 h f``,
+#: ``y+ = y + h (f(y)/3 + 2 f(H)/3)``) both have the real stability interval ``[-2, 0]``,
+#: and their stability regions lie in ``Re z >= -2``.
+STABILITY_LIMIT = {"euler": 2.0, "heun": 2.0, "sra1": 2.0}
+#: A deviation beyond this many radians ends a fixed-step run with ``Status.SOLVER_FAILED``:
+#: the bounded coupling and the restoring feedback keep a resolved run far below it, an
+#: unstable explicit step grows geometrically through it.
+DIVERGED_BOUND = 1e6
+#: Power iterations of :func:`decay_rate`.
+_RATE_ITERATIONS = 40
 #: Standard normals drawn per chunk (memory bound of the noise buffer, 2 x 8 bytes each).
 CHUNK_NUMBERS = 1 << 20
 
@@ -323,6 +335,63 @@ def check_sde_cost(n: int, t_end: float, dt: float) -> None:
                  f"(t_end / dt) * n <= {RUNAWAY_S / MIN_S_PER_OSC_EVAL:.3g}")
 
 
+def decay_rate(problem: Integrable, n: int) -> float:
+    """The fastest linear decay rate ``-Re lambda`` of the target (``v = 0``, ``n`` unknowns),
+    ``0`` if none.
+
+    Power iteration on the Jacobian of the drift at ``v = 0`` (central differences of
+    ``rhs``; a constant forcing cancels), from a fixed start: the Rayleigh quotient of the
+    dominant mode.  For a normal Jacobian (circulant couplings, the q-twisted states of the
+    ring and the continuum, symmetric graphs without phase lag) every Rayleigh quotient is
+    a mean of the ``Re lambda``, so the estimate never exceeds the true rate and a refusal by
+    :func:`check_stability` is never spurious.  For the KM ring it is at most
+    ``b1 + 2 * coupling`` (Gershgorin).
+
+    Examples
+    --------
+    >>> from twistkit.solve.forms import FunctionProblem
+    >>> round(decay_rate(FunctionProblem(lambda t, y: -3.0 * y, 4), 4), 6)
+    3.0
+    """
+    x = np.random.default_rng(0).standard_normal(n)
+    eps = 1e-6
+    rate = 0.0
+    with np.errstate(all="ignore"):
+        for _ in range(_RATE_ITERATIONS):
+            nx = float(np.linalg.norm(x))
+            if not nx > 0 or not math.isfinite(nx):
+                return 0.0
+            x /= nx
+            jx = (np.asarray(problem.rhs(0.0, eps * x)) - np.asarray(problem.rhs(0.0, -eps * x)))
+            jx = jx / (2 * eps)
+            rate = -float(x @ jx)
+            x = jx
+    return rate if math.isfinite(rate) and rate > 0 else 0.0
+
+
+def check_stability(problem: Integrable, n: int, dt: float, scheme: str) -> None:
+    """Refuse a step ``dt`` whose ``dt * decay_rate`` exceeds the scheme's
+    :data:`STABILITY_LIMIT` (the scheme amplifies the fastest decaying mode of the target:
+    the run would return garbage).
+
+    Examples
+    --------
+    >>> from twistkit.solve.forms import FunctionProblem
+    >>> check_stability(FunctionProblem(lambda t, y: -y, 3), 3, 0.5, "sra1")
+    >>> check_stability(FunctionProblem(lambda t, y: -y, 3), 3, 2.5, "sra1")
+    ... # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: dt = 2.5 is outside the stability region: ...
+    """
+    rate = decay_rate(problem, n)
+    limit = STABILITY_LIMIT[scheme]
+    if dt * rate > limit:
+        raise ParameterError(
+            "dt", dt, f"dt <= {limit:g} / {rate:.3g} = {limit / rate:.3g} (the fastest linear "
+            f"decay rate of the target is {rate:.3g}; {scheme} is stable for dt * rate <= "
+            f"{limit:g})", "outside the stability region")
+
+
 def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
               forcing: np.ndarray | None = None, progress: Progress | None = None) -> Solution:
     """Integrate ``dv = (f(v) + forcing) dt + sqrt(2 D) dW`` with a fixed-step scheme.
@@ -347,7 +416,14 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
     Solution
         States at :meth:`SDEOptions.t_eval`; ``method = "sde-<scheme>"``; ``extra`` holds
         ``dt``, ``D``, ``seed`` and ``compiled``.  A non-finite state stops the run with
-        ``Status.NONFINITE``.
+        ``Status.NONFINITE``; a deviation beyond :data:`DIVERGED_BOUND` ends it with
+        ``Status.SOLVER_FAILED`` (the outputs before it are kept).
+
+    Raises
+    ------
+    ParameterError
+        Naming ``dt``: a step outside the scheme's stability region
+        (:func:`check_stability`) or out of proportion (:func:`check_sde_cost`).
 
     Examples
     --------
@@ -373,6 +449,7 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
     if own is not None:
         forcing = own if forcing is None else own + forcing
     o = options
+    check_stability(problem, n, o.dt, o.scheme)
     t_eval = o.t_eval()
     yout = np.empty((len(t_eval), n))
     yout[0] = y
@@ -397,7 +474,14 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
         iout += 1
     nev = 1 if o.scheme == "euler" else 2
     t_out, y_out = t_eval[:iout], yout[:iout]
-    if ok and np.all(np.isfinite(y)):
+    big = float(np.max(np.abs(y_out))) if ok and np.all(np.isfinite(y_out)) else 0.0
+    if ok and np.all(np.isfinite(y)) and big > DIVERGED_BOUND:
+        first = int(np.argmax(np.max(np.abs(y_out), axis=1) > DIVERGED_BOUND))
+        status = Status.SOLVER_FAILED
+        msg = (f"sde-{o.scheme} diverged: |v| = {big:.3g} > {DIVERGED_BOUND:g} by t = "
+               f"{float(t_out[first]):g} (dt = {h:g} is too large for the scheme)")
+        t_out, y_out = t_out[:first], y_out[:first]
+    elif ok and np.all(np.isfinite(y)):
         status, msg = Status.SUCCESS, Status.SUCCESS.message
     else:
         status = Status.NONFINITE
