@@ -438,4 +438,12 @@ SOLVER_CASES = [
                                                "--b1", "0.6", "--noise", "1e-12", "--dt",
                                                "2.5", "--save-every", "2.5", "--seeds", "0:2"),
                 contains="stability region", timeout=60),
+    # ---- tolerances below double precision: refused, naming --rtol
+    HostileCase("basin rtol 1e-300", ("basin", "--n", "30", "--kappa", "1/30", "--samples",
+                                      "5", "--rtol", "1e-300", "--atol", "1e-300"),
+                contains="--rtol: "),
+    HostileCase("simulate rtol 1e-15", ("simulate", "--n", "30", "--t-end", "5", "--rtol",
+                                        "1e-15"), contains="--rtol: "),
+    HostileCase("ensemble rtol 1e-20", ("ensemble", "--n", "30", "--t-end", "5", "--rtol",
+                                        "1e-20"), contains="--rtol: "),
 ]

@@ -335,3 +335,25 @@ def test_check_basin_bounds_memory_and_time_from_below():
     bs.check_basin(big, opts.replace(samples=40_000), workers=4)
     with pytest.raises(ParameterError, match="kappa"):
         bs.check_basin(tk.Params(n=10, kappa=0.05), opts)
+
+
+def test_tolerance_below_double_precision_is_refused():
+    with pytest.raises(ParameterError) as e:
+        BasinOptions(rtol=1e-300, atol=1e-300)
+    assert e.value.name == "rtol"
+    with pytest.raises(ParameterError) as e:
+        tk.RunSettings(t_end=10, rtol=1e-15)
+    assert e.value.name == "rtol"
+    assert BasinOptions(rtol=1e-14).step.rtol == 1e-14
+
+
+def test_basin_whose_every_sample_failed_exits_1(monkeypatch, capsys):
+    def failed(problem, stepper, options, index, certify):
+        return (0, "other", False, False, 1.0, 1.0, 0.0, 1.0, "solver_failed")
+
+    monkeypatch.setattr(basin_run, "_run_sample", failed)
+    rc = main(["basin", "--n", "30", "--kappa", "1/30", "--samples", "3", "--workers", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and len(err) == 1
+    assert "every one of the 3 samples failed" in err[0]
+    assert tk.Status.SOLVER_FAILED.message in err[0]

@@ -27,11 +27,33 @@ __all__ = [
     "MAX_PHASE",
     "check_phase_range",
     "DEFAULT_MAX_STEPS",
+    "MIN_RTOL",
+    "check_rtol",
 ]
 
 #: Default step limit of one integration (:attr:`twistkit.params.RunSettings.max_steps`);
 #: steady-state runs are split into chunks, each its own integration with this limit.
 DEFAULT_MAX_STEPS = 1_000_000
+
+#: Smallest relative tolerance an integration may ask for: about 45 ulps of double precision
+#: (SciPy's ``solve_ivp`` raises anything below ``100 eps`` to it); below it no step passes.
+MIN_RTOL = 1e-14
+
+
+def check_rtol(rtol: float) -> None:
+    """Refuse ``rtol < MIN_RTOL`` (one :class:`ParameterError` line naming ``rtol``).
+
+    Examples
+    --------
+    >>> check_rtol(1e-8)
+    >>> check_rtol(1e-300)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ParameterError: rtol = 1e-300 is below double precision: ...
+    """
+    if rtol < MIN_RTOL:
+        raise ParameterError("rtol", rtol, f"rtol >= {MIN_RTOL:g} (double precision cannot "
+                             "honour a smaller relative tolerance)", "below double precision")
+
 
 #: Fraction of the available memory a single request may plan to use.
 MEMORY_FRACTION = 0.8

@@ -178,9 +178,10 @@ class RunSettings:
         kept outputs (``rms_deviation`` averages those in ``[t_end/2, t_end]``).  Not with
         noise or delay.
     rtol, atol : float
-        Relative and absolute tolerances of the integrator, ``> 0``.  The state integrated is
-        the deviation from the target orbit, so ``atol`` bounds the resolvable deviation; the
-        defaults resolve deviations of ``1e-10``.
+        Relative and absolute tolerances of the integrator, ``> 0`` (``rtol >=``
+        :data:`twistkit.guards.MIN_RTOL`, what double precision can honour).  The state
+        integrated is the deviation from the target orbit, so ``atol`` bounds the resolvable
+        deviation; the defaults resolve deviations of ``1e-10``.
     seed : int
         Seed of the paper's random initial condition, ``>= 0``.
     method : str
@@ -236,6 +237,7 @@ class RunSettings:
             if not (0 < val < 1):
                 raise errors.ParameterError(name, getattr(self, name), f"0 < {name} < 1")
             object.__setattr__(self, name, val)
+        guards.check_rtol(self.rtol)
         seed = expressions.as_int(self.seed, "seed", "an integer seed >= 0")
         if seed < 0:
             raise errors.ParameterError("seed", self.seed, "an integer seed >= 0")

@@ -124,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
             raise CliError("--scheduler applies to --grid runs only")
         # run_basin refuses bad input (check_basin) before it computes anything
         res = bs.run_basin(params, options, workers=execution.workers or default_workers())
+        _refuse_all_failed(res)
         summary = res.summary()
         if out is not None:
             if out.exists() and any(out.iterdir()) and not (out / "basin.nc").exists():
@@ -161,6 +162,22 @@ def run(args: argparse.Namespace) -> int:
         print(f"points {gres.stats['points']} (computed {gres.stats['computed']}, reused "
               f"{gres.stats['reused']}), {summary['wall_s']} s, store {out}")
     return 0
+
+
+def _refuse_all_failed(res) -> None:
+    """A basin whose every sample failed to integrate is a failed run (exit status 1), with
+    the integrator's status message."""
+    from collections import Counter
+
+    from twistkit.experiments.simulate import SimulationError
+    from twistkit.solve.solution import Status
+
+    failed = [str(s) for s in res.status if str(s) != Status.SUCCESS]
+    if res.samples and len(failed) == res.samples:
+        status = Counter(failed).most_common(1)[0][0]
+        why = Status(status).message if status in Status._value2member_map_ else status
+        raise SimulationError(f"every one of the {res.samples} samples failed to integrate "
+                              f"(status {status}: {why})")
 
 
 def _print(summary: dict) -> None:

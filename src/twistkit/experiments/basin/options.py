@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from twistkit.errors import ParameterError
+from twistkit.guards import check_rtol
 from twistkit.solve.options import StepControl
 
 __all__ = ["INIT_KINDS", "KINDS", "Sampling", "Schedule", "Classification", "BasinOptions"]
@@ -180,7 +181,8 @@ class BasinOptions:
     schedule : Schedule, optional
     classification : Classification, optional
     step : StepControl, optional
-        Tolerances of the integrator (DOP853; default ``rtol = 1e-8``, ``atol = 1e-10``).
+        Tolerances of the integrator (DOP853; default ``rtol = 1e-8``, ``atol = 1e-10``;
+        ``rtol >=`` :data:`twistkit.guards.MIN_RTOL`).
     **fields
         Any field of the groups by its own name (``samples=100``, ``t_max=5000``,
         ``rtol=1e-9``), applied on top of the groups given: the flat form of
@@ -223,6 +225,7 @@ class BasinOptions:
             changes.setdefault(_FIELD_GROUP[key], {})[key] = value
         for name, change in changes.items():
             groups[name] = replace(groups[name], **change)
+        check_rtol(groups["step"].rtol)
         for name, group in groups.items():
             object.__setattr__(self, name, group)
 
