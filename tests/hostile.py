@@ -446,4 +446,13 @@ SOLVER_CASES = [
                                         "1e-15"), contains="--rtol: "),
     HostileCase("ensemble rtol 1e-20", ("ensemble", "--n", "30", "--t-end", "5", "--rtol",
                                         "1e-20"), contains="--rtol: "),
+    # ---- basin output folders checked before any sample runs
+    HostileCase("basin out non-empty dir", ("basin", "--samples", "3000", "--out",
+                                            "{tmp}/store"), contains="non-empty directory",
+                timeout=30),
+    HostileCase("basin out another store", ("basin", "--samples", "3000", "--n", "200",
+                                            "--out", "{tmp}/forged-final"),
+                contains="non-empty directory", timeout=30),
+    HostileCase("basin out a file", ("basin", "--samples", "3000", "--out",
+                                     "{tmp}/kernel.txt"), contains="--out", timeout=30),
 ]

@@ -357,3 +357,13 @@ def test_basin_whose_every_sample_failed_exits_1(monkeypatch, capsys):
     assert rc == 1 and len(err) == 1
     assert "every one of the 3 samples failed" in err[0]
     assert tk.Status.SOLVER_FAILED.message in err[0]
+
+
+def test_non_empty_out_refused_before_any_sample(monkeypatch, tmp_path, capsys):
+    def never(*args):
+        raise AssertionError("a sample ran")
+
+    monkeypatch.setattr(basin_run, "_run_sample", never)
+    (tmp_path / "other.txt").write_text("x")
+    rc = main(["basin", "--samples", "3000", "--out", str(tmp_path)])
+    assert rc == 2 and "non-empty directory" in capsys.readouterr().err

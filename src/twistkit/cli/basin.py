@@ -122,14 +122,15 @@ def run(args: argparse.Namespace) -> int:
     if not args.grid:
         if args.scheduler is not None:
             raise CliError("--scheduler applies to --grid runs only")
+        if out is not None and out.is_dir() and any(out.iterdir()) \
+                and not (out / "basin.nc").exists():  # before any sample runs
+            raise CliError(f"--out {str(out)!r} is a non-empty directory that is not a "
+                           "basin output")
         # run_basin refuses bad input (check_basin) before it computes anything
         res = bs.run_basin(params, options, workers=execution.workers or default_workers())
         _refuse_all_failed(res)
         summary = res.summary()
         if out is not None:
-            if out.exists() and any(out.iterdir()) and not (out / "basin.nc").exists():
-                raise CliError(f"--out {str(out)!r} is a non-empty directory that is not a "
-                               "basin output")
             res.save(out / "basin.nc")
             from twistkit.io import write_text_atomic
 
