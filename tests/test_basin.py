@@ -367,3 +367,23 @@ def test_non_empty_out_refused_before_any_sample(monkeypatch, tmp_path, capsys):
     (tmp_path / "other.txt").write_text("x")
     rc = main(["basin", "--samples", "3000", "--out", str(tmp_path)])
     assert rc == 2 and "non-empty directory" in capsys.readouterr().err
+
+
+def test_an_unreachable_scheduler_leaves_no_new_basin_store(tmp_path, monkeypatch):
+    from twistkit.experiments.basin import grid as basin_grid
+    from twistkit.experiments.cluster import ClusterError
+
+    def unreachable(*args, **kwargs):
+        raise ClusterError("scheduler 'tcp://127.0.0.1:1': cannot connect (test)")
+
+    monkeypatch.setattr(basin_grid, "dask_client", unreachable)
+    ex = Execution(scheduler="tcp://127.0.0.1:1")
+    out = tmp_path / "bs"
+    with pytest.raises(ClusterError, match="cannot connect"):
+        run_basin_grid(GP, GO, {"spread": [0.5, 1.5]}, out=out, execution=ex)
+    assert not out.exists()
+    mine = tmp_path / "mine"  # a folder that was there before is the user's: kept
+    mine.mkdir()
+    with pytest.raises(ClusterError):
+        run_basin_grid(GP, GO, {"spread": [0.5, 1.5]}, out=mine, execution=ex)
+    assert (mine / "sweep.json").exists()

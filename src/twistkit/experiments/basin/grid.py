@@ -22,10 +22,11 @@ import numpy as np
 from twistkit.experiments.basin.options import BasinOptions
 from twistkit.experiments.basin.result import BasinResult
 from twistkit.experiments.basin.run import check_basin, check_ring, run_basin
-from twistkit.experiments.cluster import Execution, dask_client
+from twistkit.experiments.cluster import ClusterError, Execution, dask_client
 from twistkit.experiments.sweep.grid import normalise_grid
 from twistkit.experiments.sweep.store import (
     SweepStoreError,
+    discard_unused_store,
     open_store,
     read_point,
     read_store_config,
@@ -146,6 +147,32 @@ def open_basin_store(path: str | os.PathLike) -> BasinGridResult:
     return BasinGridResult(names, values, done_points, results, meta["config_hash"])
 
 
+def _run_points(store: Path, todo: list[int], plist: Sequence[Params],
+                olist: Sequence[BasinOptions], digest: str, execution: Execution,
+                records: dict[int, dict[str, Any]], progress: Any) -> None:
+    """Run the points ``todo`` on Dask, writing each finished one to ``store``."""
+    with dask_client(execution, len(todo)) as client:
+        from distributed import as_completed
+
+        futures = [
+            client.submit(_basin_task, i, plist[i], olist[i], execution.threads,
+                          key=f"twistkit-basin-{digest[:16]}-{i}",
+                          retries=execution.retries, pure=False)
+            for i in todo
+        ]
+        try:
+            for done, fut in enumerate(as_completed(futures), start=1):
+                rec = fut.result()
+                write_point(store, rec, None)
+                records[int(rec["index"])] = rec
+                fut.release()
+                if progress is not None:
+                    progress({"done": done, "total": len(todo)})
+        finally:
+            for f in futures:
+                f.cancel()
+
+
 def run_basin_grid(
     params: Params,
     options: BasinOptions,
@@ -203,6 +230,7 @@ def run_basin_grid(
     config = json.loads(to_json(config))
     digest = hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()
     store = Path(out)
+    created = not store.exists()
     open_store(store, _Plan(config, digest))
     records: dict[int, dict[str, Any]] = {}
     for i in range(len(points)):
@@ -212,26 +240,11 @@ def run_basin_grid(
     reused = len(records)
     todo = [i for i in range(len(points)) if i not in records]
     if todo:
-        with dask_client(execution, len(todo)) as client:
-            from distributed import as_completed
-
-            futures = [
-                client.submit(_basin_task, i, plist[i], olist[i], execution.threads,
-                              key=f"twistkit-basin-{digest[:16]}-{i}",
-                              retries=execution.retries, pure=False)
-                for i in todo
-            ]
-            try:
-                for done, fut in enumerate(as_completed(futures), start=1):
-                    rec = fut.result()
-                    write_point(store, rec, None)
-                    records[int(rec["index"])] = rec
-                    fut.release()
-                    if progress is not None:
-                        progress({"done": done, "total": len(todo)})
-            finally:
-                for f in futures:
-                    f.cancel()
+        try:
+            _run_points(store, todo, plist, olist, digest, execution, records, progress)
+        except ClusterError:
+            discard_unused_store(store, created, len(records) - reused)
+            raise
     results = [BasinResult.from_record(records[i]) for i in range(len(points))]
     stats = {"points": len(points), "computed": len(todo), "reused": reused,
              "path": str(store), "config_hash": digest,

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -41,6 +40,7 @@ from twistkit.experiments.sweep.grid import normalise_grid
 from twistkit.experiments.sweep.plan import plan_sweep
 from twistkit.experiments.sweep.store import (
     assemble,
+    discard_unused_store,
     empty_record,
     open_store,
     point_json,
@@ -393,10 +393,7 @@ def run_sweep(
             elif rest:
                 _run_on_dask(plan, rest, batch, execution, save_final, record)
         except ClusterError:
-            # the scheduler cannot be reached: a store this call created and nothing was
-            # computed into is removed, so that a mistyped address leaves nothing behind
-            if created and done == 0:
-                shutil.rmtree(store, ignore_errors=True)
+            discard_unused_store(store, created, done)
             raise
         finally:
             bar.close()

@@ -52,7 +52,8 @@ class StoreIdentity(Protocol):
 
 __all__ = ["SweepStoreError", "STORE_FORMAT", "open_sweep", "open_store", "read_point",
            "write_point", "assemble", "write_dataset", "empty_record", "point_npy",
-           "read_final", "validate_sweep_record", "record_checksum", "point_json"]
+           "read_final", "validate_sweep_record", "record_checksum", "point_json",
+           "discard_unused_store"]
 
 STORE_FORMAT = "twistkit-sweep/1"
 
@@ -272,6 +273,25 @@ def read_store_config(store: Path) -> dict[str, Any] | None:
         return json.loads(path.read_text())
     except json.JSONDecodeError as err:
         raise SweepStoreError(f"{store}: unreadable sweep.json ({err})") from None
+
+
+def discard_unused_store(store: Path, created: bool, computed: int) -> None:
+    """Remove ``store`` if this call ``created`` it and ``computed`` nothing into it (the
+    scheduler could not be reached: a mistyped address leaves nothing behind).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp()) / "s"
+    >>> (d / "points").mkdir(parents=True)
+    >>> discard_unused_store(d, created=True, computed=0)
+    >>> d.exists()
+    False
+    """
+    if created and computed == 0:
+        import shutil
+
+        shutil.rmtree(store, ignore_errors=True)
 
 
 def open_store(store: Path, plan: StoreIdentity) -> None:
