@@ -387,3 +387,16 @@ def test_an_unreachable_scheduler_leaves_no_new_basin_store(tmp_path, monkeypatc
     with pytest.raises(ClusterError):
         run_basin_grid(GP, GO, {"spread": [0.5, 1.5]}, out=mine, execution=ex)
     assert (mine / "sweep.json").exists()
+
+
+def test_a_first_segment_longer_than_the_default_longest_is_named_as_such(capsys):
+    """The longest segment has no flag: a too long first segment names ``t_segment``."""
+    from twistkit.experiments.basin import Schedule
+
+    with pytest.raises(ParameterError) as err:
+        Schedule(t_segment=2000.0)
+    assert err.value.name == "t_segment"
+    assert main(["basin", "--n", "30", "--kappa", "0.2", "--samples", "2",
+                 "--t-segment", "2000"]) == 2
+    line = capsys.readouterr().err.strip().splitlines()
+    assert len(line) == 1 and "--t-segment:" in line[0] and "--segment-max" not in line[0]

@@ -86,6 +86,10 @@ class Sampling:
         object.__setattr__(self, "seed", int(self.seed))
 
 
+#: The default longest segment between two classifications.
+SEGMENT_MAX = 1000.0
+
+
 @dataclass(frozen=True)
 class Schedule:
     """How long, and in which segments, each sample is integrated.
@@ -111,7 +115,7 @@ class Schedule:
     t_max: float = 1e5
     t_segment: float = 50.0
     growth: float = 2.0
-    segment_max: float = 1000.0
+    segment_max: float = SEGMENT_MAX
 
     def __post_init__(self) -> None:
         _positive(self, "t_max", "t_max > 0")
@@ -119,6 +123,9 @@ class Schedule:
         if _positive(self, "growth", "growth >= 1") < 1:
             raise ParameterError("growth", self.growth, "growth >= 1")
         if _positive(self, "segment_max", "segment_max >= t_segment") < self.t_segment:
+            if self.segment_max == SEGMENT_MAX:  # the default: the first segment is too long
+                raise ParameterError("t_segment", self.t_segment,
+                                     f"t_segment <= segment_max = {self.segment_max:g}")
             raise ParameterError("segment_max", self.segment_max,
                                  f"segment_max >= t_segment = {self.t_segment:g}")
 
