@@ -60,3 +60,20 @@ def test_method_registry():
         del METHODS["DOP853-alias"]
     with pytest.raises(ParameterError, match="method"):
         ode(lambda t, y: -y, np.ones(2), np.array([0.0, 1.0]), method="nope")
+
+
+def test_implicit_method_refused_when_its_dense_jacobian_cannot_fit() -> None:
+    """Radau, BDF and LSODA hold a dense n x n Jacobian: a size whose matrices exceed the
+    memory is refused before the run, naming n; a small size runs."""
+    import twistkit as tk
+    from twistkit.solve.integrate import integrate as run
+
+    big = tk.KuramotoProblem(tk.Params(n=200_000, q=1, kappa=0.2, b1=0.3))
+    for method in ("Radau", "BDF", "LSODA"):
+        with pytest.raises(ParameterError, match=r"n = 200000 .*dense Jacobian"):
+            run(big, np.zeros(200_000), np.array([0.0, 1.0]), tk.RunSettings(t_end=1,
+                                                                             method=method))
+    small = tk.KuramotoProblem(tk.Params(n=20, q=1, kappa=0.2, b1=0.5))
+    sol = run(small, np.full(20, 0.1), np.array([0.0, 2.0]), tk.RunSettings(t_end=2,
+                                                                            method="Radau"))
+    assert sol.success

@@ -26,12 +26,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from twistkit.errors import ParameterError
+from twistkit.guards import require_memory
 from twistkit.params import RunSettings
 from twistkit.registry import SCIPY_METHODS, register_method_name
 from twistkit.solve.dde import DDESolver
 from twistkit.solve.forms import FunctionProblem
 from twistkit.solve.ode import CallableSolver, Dop853Solver, ScipySolver
 from twistkit.solve.options import BuildPolicy
+from twistkit.solve.scipy_methods import implicit_memory_bytes
 from twistkit.solve.sde import SCHEMES, SDESolver
 from twistkit.solve.solution import Solution, Status
 from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind
@@ -220,6 +222,12 @@ def integrate(
     (<Status.SUCCESS: 'success'>, True)
     """
     settings = settings or RunSettings()
+    y0 = np.asarray(y0, dtype=float)
+    nbytes = implicit_memory_bytes(settings.method, y0.size)
+    if nbytes:  # SciPy's implicit methods: a dense n x n Jacobian and its LU factors
+        require_memory("n", y0.size, nbytes, f"the method {settings.method} (a dense "
+                       "Jacobian and its LU factors)", "a size whose dense Jacobian fits in "
+                       "memory, or an explicit method (DOP853)")
     solver = select_solver(problem, settings, build=build)
     t_eval = np.asarray(t_eval, dtype=float)
     return solver.solve(problem, np.asarray(y0, dtype=float), t_eval, settings, progress)

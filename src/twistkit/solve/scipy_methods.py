@@ -15,13 +15,31 @@ from scipy.integrate import solve_ivp
 from twistkit.params import RunSettings
 from twistkit.solve.solution import Solution, Status
 
-__all__ = ["scipy_method", "EVALS_PER_STEP"]
+__all__ = ["scipy_method", "EVALS_PER_STEP", "JACOBIAN_BYTES", "implicit_memory_bytes"]
 
 #: Right-hand-side evaluations per step that count against ``max_steps`` for SciPy's
 #: methods (the step limit is enforced by counting evaluations in the rhs wrapper): the
 #: stages of the explicit methods; implicit methods also pay ``n`` evaluations per
 #: finite-difference Jacobian, added per step as an upper bound.
 EVALS_PER_STEP = {"DOP853": 13, "RK45": 7, "RK23": 4}
+
+
+#: Bytes per squared unknown that SciPy's implicit methods hold: the dense finite-difference
+#: Jacobian (8 n^2) and its LU factors (Radau: a real and a complex factorisation, 8 + 16 n^2;
+#: BDF and LSODA: one real factorisation, 8 n^2).
+JACOBIAN_BYTES = {"Radau": 32.0, "BDF": 16.0, "LSODA": 16.0}
+
+
+def implicit_memory_bytes(name: str, size: int) -> float:
+    """Memory of method ``name``'s dense Jacobian and factors for ``size`` unknowns (0 for an
+    explicit method).
+
+    Examples
+    --------
+    >>> implicit_memory_bytes("Radau", 1000), implicit_memory_bytes("DOP853", 10**6)
+    (32000000.0, 0.0)
+    """
+    return JACOBIAN_BYTES.get(name, 0.0) * float(size) ** 2
 
 
 #: Stability boundary ``h |lambda|`` of the explicit methods on the negative real axis for
