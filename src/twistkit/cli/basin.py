@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from twistkit.cli.base import CliError, flag_names, output_args
-from twistkit.cli.common import print_json
+from twistkit.cli.common import add_init_arg, print_json
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 from twistkit.params import Params
@@ -36,10 +36,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--b3", default="0", help="cubic feedback gain (default 0)")
     s = p.add_argument_group("sampling and classification")
     s.add_argument("--samples", default="1000", help="initial states (default %(default)s)")
-    s.add_argument("--init", default="uniform", help="uniform (phases uniform on the torus; "
-                   "default), paper (deviation uniform on [-s pi, s pi]) or gaussian "
-                   "(deviation N(0, s^2))")
-    s.add_argument("--spread", default="1", help="s of --init paper/gaussian (default 1)")
+    add_init_arg(s, default="uniform", extra=": a basin samples the whole torus of phases; "
+                 "bare gaussian is gaussian:1")
+    s.add_argument("--spread", default="1", help="factor s on the deviations of --init paper "
+                   "and gaussian (default 1)")
     s.add_argument("--seed", default="0", help="seed; sample i uses default_rng([seed, i])")
     s.add_argument("--t-max", default="1e5", help="longest integration (default %(default)s)")
     s.add_argument("--t-segment", default="50",

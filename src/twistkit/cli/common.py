@@ -30,6 +30,17 @@ __all__ = [
     "MODEL_FLAGS",
 ]
 
+#: The ``--help`` of ``--init`` (:mod:`twistkit.models.initial` defines each kind; the text
+#: is here so that building the parser loads no model).
+INIT_HELP = ("initial condition (default paper): paper = the paper's random start, "
+             "deviations from the q-twisted target i.i.d. uniform on [-pi, pi], drawn with "
+             "--seed; uniform = phases i.i.d. uniform on the circle (deviations taken in "
+             "[-pi, pi)); gaussian:EPS = the q-twisted target plus i.i.d. N(0, EPS^2) "
+             "deviations (EPS > 0; gaussian:1e-3 starts near the target); twisted:Q = the "
+             "exact Q-twisted state u_k = 2 pi Q k/n (integer |Q| < n/2); file:PATH = the n "
+             "phases u_k(0) of a .npy or text file (its SHA-256 is recorded); profile:EXPR = "
+             "the target plus the smooth deviation g(x), an expression in x")
+
 #: Names of the model parameters settable by flags.
 MODEL_FLAGS = ("n", "q", "kappa", "sigma", "omega", "b1", "b3")
 
@@ -161,6 +172,7 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
     g.add_argument("--t-end", default=t_end, help="final time (default %(default)s)")
     g.add_argument("--save-every", default="1", help="output interval (default %(default)s)")
     g.add_argument("--seed", default="0", help="seed of the random initial condition")
+    add_init_arg(g)
     g.add_argument("--rtol", default="1e-10", help="relative tolerance (default %(default)s)")
     g.add_argument("--atol", default="1e-12", help="absolute tolerance (default %(default)s)")
     g.add_argument("--method", default=None, help="integrator: dop853-numba (compiled DOP853, "
@@ -169,6 +181,14 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
     g.add_argument("--max-steps", default=None, metavar="N", help="step limit of one "
                    "integration (default 1000000); a run needing more stops with status "
                    "max_steps")
+
+
+def add_init_arg(g: Any, *, default: str | None = None, extra: str = "") -> None:
+    """``--init KIND`` (:mod:`twistkit.models.initial`), the same text in every command;
+    ``default`` and ``extra``: a command whose default differs says so and why."""
+    text = INIT_HELP if default is None else INIT_HELP.replace(
+        "(default paper)", f"(default {default}{extra})")
+    g.add_argument("--init", default=default, metavar="KIND", help=text.replace("%", "%%"))
 
 
 def graph_from_args(args: argparse.Namespace):
@@ -186,15 +206,16 @@ def graph_from_args(args: argparse.Namespace):
 
 
 def model_spec_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()) -> ModelSpec:
-    """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes`` and
-    ``--backend`` where the command has it) as one :class:`~twistkit.models.spec.ModelSpec`;
+    """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes``,
+    ``--init`` and ``--backend`` where the command has them) as one :class:`~twistkit.models.spec.ModelSpec`;
     ``swept``: as for :func:`perturbations_from_args`."""
     from twistkit.models.spec import ModelSpec
 
     kernel = kernel_from_cli(args)
     graph = graph_from_args(args)
     return ModelSpec(args.model, graph, modes_from_args(args), getattr(args, "backend", None),
-                     kernel, perturbations_from_args(args, swept))
+                     kernel, perturbations_from_args(args, swept),
+                     init=getattr(args, "init", None))
 
 
 def params_from_args(args: argparse.Namespace, **override: Any) -> Params:

@@ -21,6 +21,7 @@ import numpy as np
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr
 from twistkit.graphs import check_sparsity
+from twistkit.models.initial import InitialCondition, InitialProfile, default_profile
 from twistkit.params import Params, RunSettings
 from twistkit.theory.spectrum import graph_critical_b1
 
@@ -44,18 +45,6 @@ __all__ = [
 #: The random networks of the studies: each size is averaged over ``StudyNetworks.seeds``
 #: graphs.
 RANDOM_NETWORKS = ("w-random", "sparse-random")
-
-
-def default_profile(x: np.ndarray) -> np.ndarray:
-    """The default smooth periodic initial deviation ``0.8 sin(2 pi x) + 0.5 cos(4 pi x + 1)``.
-
-    Examples
-    --------
-    >>> float(default_profile(0.0)) == 0.5 * float(np.cos(1.0))
-    True
-    """
-    x = np.asarray(x, dtype=float)
-    return 0.8 * np.sin(2 * np.pi * x) + 0.5 * np.cos(4 * np.pi * x + 1.0)
 
 
 #: Most Gauss-Legendre points per cell (:class:`ConvergenceOptions`): the rule with k points
@@ -123,79 +112,6 @@ def check_ns(ns: Any, q: int) -> list[int]:
     return list(check_sizes(ns, q))
 
 
-@dataclass(frozen=True)
-class InitialProfile:
-    """The smooth periodic initial deviation ``g(x)`` of a convergence study.
-
-    The network starts at ``u_k(0) = 2 pi q k/n + g(x_k)`` (``x_k = k/n``) and the continuum
-    limit at ``u(0, x) = 2 pi q x + g(x)`` on its own grid, so ``g`` is a function of
-    ``x in [0, 1)``, not an array of samples: each size needs its own points.  The name is
-    recorded in the result (``ConvergenceResult.initial``) for provenance.
-
-    Parameters
-    ----------
-    func : callable
-        ``g(x)``: maps an array of positions in ``[0, 1)`` to finite values of the same shape;
-        it should be smooth and 1-periodic (the rate measured is that of the network, not of
-        a kink in ``g``).  Default :func:`default_profile`.
-    name : str
-        A short description of ``g`` (an expression, or a name), non-empty.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> g = InitialProfile.from_expr("0.3*sin(2*pi*x)")
-    >>> g.name, bool(np.allclose(g(np.array([0.25])), 0.3))
-    ('0.3*sin(2*pi*x)', True)
-    >>> InitialProfile().name
-    'default: 0.8 sin(2 pi x) + 0.5 cos(4 pi x + 1)'
-    """
-
-    func: Callable[[np.ndarray], Any] = default_profile
-    name: str = "default: 0.8 sin(2 pi x) + 0.5 cos(4 pi x + 1)"
-
-    def __post_init__(self) -> None:
-        if not callable(self.func):
-            raise ParameterError("initial", self.func, "a function g(x) of positions in [0, 1)",
-                                 "not callable")
-        if not isinstance(self.name, str) or not self.name.strip():
-            raise ParameterError("initial", self.name, "a non-empty name of the profile",
-                                 "no name")
-
-    @classmethod
-    def from_expr(cls, text: str) -> InitialProfile:
-        """``g(x)`` from an expression in ``x`` (:func:`twistkit.expressions.parse_expr`, no eval).
-
-        Examples
-        --------
-        >>> float(InitialProfile.from_expr("cos(2*pi*x)")(np.array([0.5]))[0])
-        -1.0
-        """
-        x0 = np.linspace(0.0, 1.0, 5)
-        parse_expr(text, "initial", variables={"x": x0})  # validate once, at construction
-        return cls(lambda x: parse_expr(text, "initial", variables={"x": x}), str(text))
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        """``g(x)`` as a float array of the shape of ``x`` (``ParameterError`` otherwise)."""
-        x = np.asarray(x, dtype=float)
-        v = np.asarray(self.func(x), dtype=float)
-        if v.shape != x.shape:
-            if v.ndim == 0:
-                v = np.full(x.shape, float(v))
-            else:
-                raise ParameterError("initial", self.name, f"a profile of shape {x.shape}",
-                                     f"returned shape {v.shape}")
-        if not np.all(np.isfinite(v)):
-            raise ParameterError("initial", self.name, "a finite profile g(x)", "not finite")
-        return v
-
-    def describe(self) -> dict[str, str]:
-        """The profile's name and function, for provenance."""
-        func = getattr(self.func, "__qualname__", type(self.func).__name__)
-        module = getattr(self.func, "__module__", None)
-        return {"name": self.name, "function": f"{module}.{func}" if module else func}
-
-
 def check_initial(initial: Any) -> InitialProfile:
     """``None`` -> the default profile; anything but an :class:`InitialProfile` is refused.
 
@@ -206,9 +122,11 @@ def check_initial(initial: Any) -> InitialProfile:
     """
     if initial is None:
         return InitialProfile()
+    if isinstance(initial, InitialCondition):
+        return initial.profile  # profile:EXPR; any other kind is refused naming init
     if not isinstance(initial, InitialProfile):
         raise ParameterError("initial", initial, "an InitialProfile (wrap a function g(x) as "
-                             "InitialProfile(g, name)) or None", "not an InitialProfile")
+                             "InitialProfile(g, name)), a profile:EXPR InitialCondition or None", "not an InitialProfile")
     return initial
 
 

@@ -211,14 +211,14 @@ def run_member(
     t0 = time.perf_counter()
     spec = as_model_spec(model)
     problem = spec.build(params)
-    y0 = initial_state(problem, st, v0)
+    y0 = initial_state(problem, st, v0, init=spec.init)
     if spec.perturbations is None:
         sol = integrate(problem, y0, st.t_eval(), st, progress=progress)
     else:
         sol = integrate_perturbed(problem, y0, st.t_eval(), st, spec.perturbations,
                                   progress=progress)
     res = SimulationResult(problem, params, st, sol, time.perf_counter() - t0,
-                           spec.perturbations)
+                           spec.perturbations, spec.init if v0 is None else None)
     summary = res.summary(window)
     summary["seed"] = seed
     summary["method"] = st.method

@@ -22,6 +22,7 @@ from twistkit.experiments.perturbed import integrate_perturbed
 from twistkit.guards import check_phase_range, require_memory
 from twistkit.io import provenance, to_json
 from twistkit.models.base import Problem
+from twistkit.models.initial import InitialCondition, parse_initial
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
@@ -88,15 +89,16 @@ def as_model_spec(model: ModelSpec | str | None) -> ModelSpec:
 
 
 def initial_state(problem: Problem, settings: RunSettings, v0: Any = None,
-                  u0: Any = None) -> np.ndarray:
-    """The initial deviation of a run: ``v0``, ``u0`` (phases) or the model's random state of
-    ``settings.seed``; validated (length ``problem.n``, finite)."""
+                  u0: Any = None, init: InitialCondition | None = None) -> np.ndarray:
+    """The initial deviation of a run: ``v0``, ``u0`` (phases) or the initial condition
+    ``init`` (default ``paper``: the model's random state) of ``settings.seed``; validated
+    (length ``problem.n``, finite)."""
     if v0 is not None and u0 is not None:
         raise ParameterError("u0", "both", "give v0 or u0, not both", "ambiguous")
     if u0 is not None:
         v0 = problem.from_phase(0.0, u0)
     if v0 is None:
-        v0 = problem.initial_deviation(settings.seed)
+        v0 = parse_initial(init).deviation(problem, settings.seed)
     v0 = np.asarray(v0, dtype=float)
     if v0.shape != (problem.n,):
         raise ParameterError(
@@ -134,6 +136,9 @@ class SimulationResult:
         Wall-clock seconds of the integration.
     perturbations : Perturbations or None
         The run's heterogeneity, noise, delay and control set (``None``: the paper's).
+    init : InitialCondition or None
+        Where the run started (``None``: the paper's random start, or the ``v0`` / ``u0``
+        given).
 
     Examples
     --------
@@ -152,6 +157,7 @@ class SimulationResult:
     solution: Solution
     wall_s: float
     perturbations: Perturbations | None = None
+    init: InitialCondition | None = None
     _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
@@ -217,6 +223,7 @@ class SimulationResult:
         }
         if self.perturbations is not None:
             out["perturbations"] = self.perturbations.describe()
+        out["init"] = parse_initial(self.init).describe()
         if not len(t):
             return out
         fit = self.fit()
@@ -325,7 +332,10 @@ class SimulationResult:
             target_residual=prob.target_residual,
             status=self.solution.status.value,
             message=self.solution.message,
+            init=parse_initial(self.init).text,
         )
+        if self.init is not None and self.init.sha256 is not None:
+            attrs["init_sha256"] = self.init.sha256
         if "modes" in desc:
             attrs["modes"] = desc["modes"]
         if "graph" in desc:
@@ -365,7 +375,8 @@ def simulate(
         partial control are in the problem it builds.
     v0, u0 : ndarray, optional
         Initial deviation from the target, or initial phases (one of them).  Default: the
-        paper's random initial condition drawn with ``settings.seed``.
+        model's initial condition (``ModelSpec.init``, default the paper's random one) drawn
+        with ``settings.seed``.
     progress : callable, optional
         Receives the time reached now and then (the CLI passes a progress bar).
     raise_on_failure : bool
@@ -397,7 +408,8 @@ def simulate(
     require_memory("save_every", settings.save_every,  # stored states and their dataset
                    spec.memory_bytes(params, outputs=2 * nout),
                    f"storing {nout} states of {spec.size(params)} unknowns")
-    v0 = initial_state(problem, settings, v0, u0)
+    v0_given = v0 if v0 is not None else u0
+    v0 = initial_state(problem, settings, v0, u0, spec.init)
     t0 = time.perf_counter()
     pert = spec.perturbations
     if pert is None:
@@ -405,7 +417,9 @@ def simulate(
     else:
         sol = integrate_perturbed(problem, v0, settings.t_eval(), settings, pert,
                                   progress=progress, build=build)
-    res = SimulationResult(problem, params, settings, sol, time.perf_counter() - t0, pert)
+    init = spec.init if v0_given is None else None
+    res = SimulationResult(problem, params, settings, sol, time.perf_counter() - t0, pert,
+                           init)
     if not sol.success and raise_on_failure:
         raise SimulationError(f"{run_label(params, problem)} failed: {sol.message}", res)
     return res

@@ -391,7 +391,8 @@ def run_to_steady_state(
     model : ModelSpec, optional
         The model (default: the KM on the ring).
     v0 : ndarray, optional
-        Initial deviation (default: the paper's random initial condition of ``seed``).
+        Initial deviation (default: the model's initial condition ``model.init``, the
+        paper's random one unless given, drawn with ``seed``).
     progress : callable, optional
         Receives the time reached now and then.
 
@@ -419,7 +420,8 @@ def run_to_steady_state(
     problem = model.build(params)
     offset = problem.node_offset
     check_phase_range(params.omega, float(problem.Omega_D), t_max)
-    v = problem.initial_deviation(settings.seed) if v0 is None else np.asarray(v0, float)
+    v = (model.initial.deviation(problem, settings.seed) if v0 is None
+         else np.asarray(v0, float))
     if v.shape != (problem.n,) or not np.all(np.isfinite(v)):
         raise ParameterError(
             "v0", f"shape {v.shape}", f"a finite vector of length {problem.n}", "invalid"

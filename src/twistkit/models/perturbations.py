@@ -220,6 +220,10 @@ def _read_node_values(name: str, path: str, allowed: str, sha256: str | None = N
     return vals, f.sha256
 
 
+#: The reader of per-node value files, for the other model modules (``--init file:PATH``).
+read_node_values = _read_node_values
+
+
 def _is_number(token: str) -> bool:
     try:
         float(token)

@@ -17,6 +17,7 @@ from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel
 from twistkit.guards import require_memory
 from twistkit.models.base import Problem
 from twistkit.models.continuum import ContinuumProblem
+from twistkit.models.initial import InitialCondition, parse_initial
 from twistkit.models.network import KuramotoProblem
 from twistkit.models.perturbations import Perturbations, PerturbedProblem
 from twistkit.params import Params
@@ -75,6 +76,11 @@ class ModelSpec:
         Heterogeneity and partial control are KM-only; :meth:`build` then returns a
         :class:`~twistkit.models.perturbations.PerturbedProblem`.  Noise and delay do not
         change the problem; the experiments choose the integrator from them.
+    init : InitialCondition or str, optional
+        Where every run of the model starts (:mod:`twistkit.models.initial`: ``paper``,
+        ``uniform``, ``gaussian:EPS``, ``twisted:Q``, ``file:PATH``, ``profile:EXPR``;
+        parsed by :func:`~twistkit.models.initial.parse_initial`).  ``None`` or ``paper``:
+        the paper's random initial condition of the run's seed (held as ``None``).
 
     Examples
     --------
@@ -91,8 +97,11 @@ class ModelSpec:
     backend: str | None = None
     kernel: Any = None
     perturbations: Perturbations | None = None
+    init: InitialCondition | None = None
 
     def __post_init__(self) -> None:
+        init = parse_initial(self.init)
+        object.__setattr__(self, "init", None if init.kind == "paper" else init)
         if self.model not in MODELS:
             raise ParameterError("model", self.model, " or ".join(MODELS), "unknown")
         if self.model == "cl" and _graph_name(self.graph) == "adjacency":
@@ -127,12 +136,17 @@ class ModelSpec:
     def is_network(self) -> bool:
         return self.model == "km"
 
+    @property
+    def initial(self) -> InitialCondition:
+        """The initial condition (``paper`` when none was given)."""
+        return parse_initial(self.init)
+
     def check(self, params: Params) -> None:
         """Validate the combination with ``params`` without building the problem.
 
         KM: the graph must be buildable for ``(n, kappa)`` (built and discarded); CL:
-        ``modes > 2 q``.  Both: the problem must fit in memory (:meth:`memory_bytes`), and
-        the complete graph has ``kappa = 1/2``.
+        ``modes > 2 q``.  Both: the problem must fit in memory (:meth:`memory_bytes`), the
+        complete graph has ``kappa = 1/2`` and the initial condition fits the size.
         """
         self._check_complete(params)
         size_name = "n" if self.model == "km" else "modes"
@@ -154,6 +168,8 @@ class ModelSpec:
         if self.perturbations is not None and self.model == "km":
             self.perturbations.offsets(params.n)  # length of given offsets
             self.perturbations.mask(params.n)  # the control set at n
+        if self.init is not None:  # twisted:Q and file:PATH fit the size of the run
+            self.init.check_size(self.size(params))
 
     def _check_complete(self, params: Params) -> None:
         """The complete graph (also the continuum limit's, W = 1) has ``kappa = 1/2``."""

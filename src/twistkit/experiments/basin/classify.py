@@ -31,7 +31,7 @@ def initial_deviation(options: BasinOptions, theta: np.ndarray, index: int) -> n
     ----------
     options : BasinOptions
     theta : ndarray, shape (n,)
-        The target's phases ``2 pi q k / n`` (used by ``uniform``).
+        The target's phases ``2 pi q k / n``, ``k = 1..n``.
     index : int
         Sample index ``>= 0``.
 
@@ -45,12 +45,11 @@ def initial_deviation(options: BasinOptions, theta: np.ndarray, index: int) -> n
     s = options.sampling
     rng = np.random.default_rng([s.seed, int(index)])
     n = len(theta)
-    if s.init == "uniform":
-        u = rng.uniform(0.0, 2 * np.pi, n)
-        return np.mod(u - theta + np.pi, 2 * np.pi) - np.pi
-    if s.init == "paper":
-        return s.spread * rng.uniform(-np.pi, np.pi, n)
-    return s.spread * rng.standard_normal(n)
+    initial = s.initial
+    v = initial.draw(theta, np.arange(1, n + 1) / n, rng)
+    if initial.kind in ("paper", "gaussian"):
+        v = s.spread * v
+    return v
 
 
 # --------------------------------------------------------------------------- classification

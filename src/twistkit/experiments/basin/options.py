@@ -19,11 +19,13 @@ import numpy as np
 
 from twistkit.errors import ParameterError
 from twistkit.guards import check_rtol
+from twistkit.models.initial import InitialCondition, parse_initial
 from twistkit.solve.options import StepControl
 
 __all__ = ["INIT_KINDS", "KINDS", "Sampling", "Schedule", "Classification", "BasinOptions"]
 
-#: Initial-state distributions.
+#: The basin's names of its initial-state distributions (each also an ``--init`` value, bare
+#: ``gaussian`` meaning ``N(0, spread^2)``); every other ``--init`` value is accepted too.
 INIT_KINDS = ("uniform", "paper", "gaussian")
 #: Kinds of final states.
 KINDS = ("twisted", "modulated", "oscillating", "other")
@@ -56,11 +58,15 @@ class Sampling:
     ----------
     samples : int
         Number of initial states (>= 1).
-    init : {"uniform", "paper", "gaussian"}
-        Initial-state distribution (:func:`~twistkit.experiments.basin.initial_deviation`).
+    init : str or InitialCondition
+        Initial-state distribution (:func:`~twistkit.experiments.basin.initial_deviation`):
+        an ``--init`` value of :mod:`twistkit.models.initial` (``uniform``, the default,
+        ``paper``, ``gaussian:EPS``, ``twisted:Q``, ``file:PATH``, ``profile:EXPR``), or bare
+        ``gaussian`` for ``gaussian:1``.  Held as its text (a file's with its SHA-256).
     spread : float
-        Half-width scale of ``paper`` (``v in [-spread pi, spread pi]``) or the standard
-        deviation of ``gaussian``; must be ``> 0`` (ignored by ``uniform``).
+        Factor on the deviations of ``paper`` (``v in [-spread pi, spread pi]``) and
+        ``gaussian`` (standard deviation ``spread EPS``); must be ``> 0`` (ignored by the
+        other kinds).
     seed : int
         Seed; sample ``i`` uses ``numpy.random.default_rng([seed, i])``.
 
@@ -77,13 +83,22 @@ class Sampling:
 
     def __post_init__(self) -> None:
         _count(self, "samples", 1)
-        if self.init not in INIT_KINDS:
-            raise ParameterError("init", self.init, "one of " + ", ".join(INIT_KINDS), "unknown")
+        if self.init == "gaussian":
+            initial = InitialCondition("gaussian", eps=1.0)
+        else:
+            initial = parse_initial(self.init)
+            object.__setattr__(self, "init", initial.pinned_text)
+        object.__setattr__(self, "_initial", initial)
         _positive(self, "spread", "spread > 0")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer) or (
                 self.seed < 0):
             raise ParameterError("seed", self.seed, "an integer seed >= 0")
         object.__setattr__(self, "seed", int(self.seed))
+
+    @property
+    def initial(self) -> InitialCondition:
+        """The initial condition of :attr:`init` (bare ``gaussian``: ``gaussian:1``)."""
+        return object.__getattribute__(self, "_initial")
 
 
 #: The default longest segment between two classifications.

@@ -84,6 +84,7 @@ def check_basin(params: Params, options: BasinOptions, workers: int = 1) -> None
     ParameterError: samples = 1000000 is too large: ...
     """
     check_ring(params)
+    options.sampling.initial.check_size(int(params.n))
     w = max(1, int(workers))
     n, s = int(params.n), int(options.sampling.samples)
     t_segment = options.schedule.t_segment

@@ -28,6 +28,7 @@ from twistkit.graphs import GraphSpec
 from twistkit.graphs.coupling_kernels import read_kernel_file
 from twistkit.inputs import split_pinned
 from twistkit.io import to_json
+from twistkit.models.initial import from_description, read_initial_file
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
@@ -143,7 +144,8 @@ def read_inputs(model: ModelSpec) -> ModelSpec:
 
     An adjacency file is hashed again (its :class:`~twistkit.graphs.GraphSpec` records the
     digest, and every point's build checks it), a kernel file is parsed again (the kernel
-    holds its samples) and a control set's file is read and pinned again.  A model made
+    holds its samples), a control set's file is read and pinned again, and so is the file of
+    ``--init file:PATH``.  A model made
     before its file was overwritten therefore plans the new contents, consistently.
     """
     changes: dict[str, Any] = {}
@@ -158,6 +160,9 @@ def read_inputs(model: ModelSpec) -> ModelSpec:
     if pert is not None and isinstance(controlled, str) and controlled.startswith("file:"):
         path = split_pinned(controlled[len("file:"):])[0]
         changes["perturbations"] = pert.replace(controlled=f"file:{path}")
+    init = model.init
+    if init is not None and init.kind == "file":
+        changes["init"] = read_initial_file(str(init.path))
     return dataclasses.replace(model, **changes) if changes else model
 
 
@@ -289,6 +294,8 @@ def plan_sweep(
         config["kernel"] = model.kernel.text
     if model.perturbations is not None:  # absent by default, as the kernel
         config["perturbations"] = model.perturbations.to_dict()
+    if model.init is not None:  # absent for the paper's start: older stores keep their hash
+        config["init"] = model.init.describe()
     inputs = input_digests(model)
     if inputs:  # absent without input files: older stores keep their hash
         config["inputs"] = inputs
@@ -306,7 +313,8 @@ def plan_from_config(config: dict[str, Any]) -> SweepPlan:
     pert = config.get("perturbations")
     model = ModelSpec(config["model"], _graph_from_config(config["graph"]),
                       config["modes"] or 256, kernel=config.get("kernel"),
-                      perturbations=None if pert is None else Perturbations.from_dict(pert))
+                      perturbations=None if pert is None else Perturbations.from_dict(pert),
+                      init=from_description(config.get("init")))
     steady = SteadyOptions(config["t_max"], config["chunk"], config["rtol_r"], config["atol_r"])
     return plan_sweep(Params(**base), RunSettings(**settings), config["grid"], model, steady,
                       config["save_final"])
