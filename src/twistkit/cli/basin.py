@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from twistkit.cli.base import CliError, flag_names, output_args
-from twistkit.cli.common import add_init_arg, print_json
+from twistkit.cli.common import add_init_arg, add_strict_arg, finish_statuses, print_json
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 from twistkit.params import Params
@@ -63,6 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     x.add_argument("--plot", default=None, metavar="FILE", help="figure: winding "
                    "distribution (no grid) or the target's fraction against the grid")
     x.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_strict_arg(x)
     p.set_defaults(func=run)
     output_args(p, out="dir", plot="file")
     flag_names(p, threads="--task-threads")
@@ -162,7 +163,16 @@ def run(args: argparse.Namespace) -> int:
                   f"[{tg['ci'][0]:.3f}, {tg['ci'][1]:.3f}], unsettled {pt['unclassified']}")
         print(f"points {gres.stats['points']} (computed {gres.stats['computed']}, reused "
               f"{gres.stats['reused']}), {summary['wall_s']} s, store {out}")
-    return 0
+    return finish_statuses(args, [_point_status(r) for r in gres.results])
+
+
+def _point_status(res) -> str:
+    """A grid point's status: ``success`` when every sample integrated, else its samples'
+    most common other status."""
+    from collections import Counter
+
+    failed = [str(s) for s in res.status if str(s) != "success"]
+    return Counter(failed).most_common(1)[0][0] if failed else "success"
 
 
 def _refuse_all_failed(res) -> None:

@@ -9,6 +9,8 @@ from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
     add_run_args,
+    add_strict_arg,
+    finish_statuses,
     model_spec_from_args,
     params_from_args,
     print_json,
@@ -31,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--b1", required=True, metavar="START:STOP:COUNT",
                    help="b1 axis: START:STOP:COUNT (inclusive) or V1,V2,...")
     add_run_args(p)
+    add_strict_arg(p)
     add_sweep_args(p)
     p.add_argument("--plot", default=None, metavar="FILE.png", help="write the diagram")
     p.set_defaults(func=run)
@@ -66,4 +69,4 @@ def run(args: argparse.Namespace) -> int:
             print(f"{k:>16}: {v:.6g}" if isinstance(v, float) else f"{k:>16}: {v}")
         if plot is not None:
             print(f"{'plot':>16}: {plot}")
-    return 0
+    return finish_statuses(args, ds["status"].values.ravel())

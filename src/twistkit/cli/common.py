@@ -28,6 +28,10 @@ __all__ = [
     "perturbation_values",
     "PERTURBATION_FLAGS",
     "MODEL_FLAGS",
+    "add_init_arg",
+    "add_strict_arg",
+    "status_summary",
+    "finish_statuses",
 ]
 
 #: The ``--help`` of ``--init`` (:mod:`twistkit.models.initial` defines each kind; the text
@@ -261,6 +265,43 @@ def settings_from_args(args: argparse.Namespace, **override: Any) -> RunSettings
         values["max_steps"] = args.max_steps
     values.update(override)
     return RunSettings(**values)
+
+
+def add_strict_arg(p: Any) -> None:
+    """``--strict``: exit 1 when any point of a multi-point command did not succeed."""
+    p.add_argument("--strict", action="store_true", help="exit with status 1 when any point "
+                   "did not succeed (the status summary on stderr says which statuses)")
+
+
+def status_summary(statuses: Any, noun: str = "points") -> str:
+    """``"21 points: 4 success, 17 diverged"``: the count of each status, in the order of
+    :class:`twistkit.solve.Status` (statuses it does not know last).
+
+    Examples
+    --------
+    >>> status_summary(["diverged", "success", "diverged"])
+    '3 points: 1 success, 2 diverged'
+    """
+    from collections import Counter
+
+    from twistkit.solve.solution import Status
+
+    counts = Counter(str(s) for s in statuses)
+    order = [s.value for s in Status if s.value in counts]
+    order += sorted(k for k in counts if k not in order)
+    total = sum(counts.values())
+    parts = ", ".join(f"{counts[k]} {k}" for k in order)
+    return f"{total} {noun}: {parts}" if parts else f"0 {noun}"
+
+
+def finish_statuses(args: argparse.Namespace, statuses: Any, noun: str = "points") -> int:
+    """Print :func:`status_summary` on stderr; the exit status: 1 with ``--strict`` when any
+    status is not ``success``, else 0."""
+    statuses = [str(s) for s in statuses]
+    sys.stderr.write(status_summary(statuses, noun) + "\n")
+    sys.stderr.flush()
+    failed = any(s != "success" for s in statuses)
+    return 1 if failed and getattr(args, "strict", False) else 0
 
 
 def print_json(obj: Any) -> None:

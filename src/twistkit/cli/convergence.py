@@ -46,6 +46,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "quadrature on --modes nodes (default: enough for the sizes) against "
                    "--graph weighted (w_kj = <W>_kj, default), w-random or sparse-random "
                    "networks")
+    p.add_argument("--init", default=None, metavar="KIND", help="initial condition: "
+                   "profile:EXPR = the q-twisted target plus the smooth deviation g(x), an "
+                   "expression in x, given to every n and to the continuum limit (default: "
+                   "0.8 sin(2 pi x) + 0.5 cos(4 pi x + 1)); the other --init kinds (paper, "
+                   "uniform, gaussian:EPS, twisted:Q, file:PATH) are per-node starts without "
+                   "a continuum limit and are refused")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--plot", default=None, metavar="FILE", help="write the log-log figure "
                    "(.png, .pdf or .svg)")
@@ -88,6 +94,16 @@ def _options(args: argparse.Namespace, ns: list[int], *, sparsity: float | None 
     )
 
 
+def _initial(args: argparse.Namespace):
+    """``--init``: the profile of ``profile:EXPR`` (``None``: the default profile); any other
+    kind is refused naming ``init``."""
+    if args.init is None:
+        return None
+    from twistkit.models.initial import parse_initial
+
+    return parse_initial(args.init).profile
+
+
 def run(args: argparse.Namespace) -> int:
     from twistkit.experiments.convergence import convergence_study
 
@@ -106,8 +122,10 @@ def run(args: argparse.Namespace) -> int:
     figure_path(args.plot)
     options = _options(args, ns, modes=modes)
     kind = spec if isinstance(spec, str) else spec.kind
+    initial = _initial(args)
     with Progress(options.networks.runs_for(kind), desc="convergence") as bar:
-        res = convergence_study(params, spec, options, kernel=kernel, progress=bar)
+        res = convergence_study(params, spec, options, kernel=kernel, progress=bar,
+                                initial=initial)
     return _report(args, res)
 
 
@@ -127,9 +145,10 @@ def _run_graphon(args: argparse.Namespace, ns: list[int], modes: int | None) -> 
     params = params_from_args(args, n=max(ns))
     figure_path(args.plot)
     options = _options(args, ns, sparsity=sparsity, modes=modes)
+    initial = _initial(args)
     with Progress(options.networks.runs_for(network), desc="convergence") as bar:
         res = graphon_convergence_study(params, graphon, options, network=network,
-                                        progress=bar)
+                                        progress=bar, initial=initial)
     return _report(args, res)
 
 

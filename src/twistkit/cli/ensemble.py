@@ -12,6 +12,8 @@ from twistkit.cli.common import (
     add_model_args,
     add_perturbation_args,
     add_run_args,
+    add_strict_arg,
+    finish_statuses,
     model_spec_from_args,
     params_from_args,
     print_json,
@@ -31,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_kernel_args(p)
     add_model_args(p)
     add_run_args(p)
+    add_strict_arg(p)
     add_perturbation_args(p)
     p.add_argument("--vary", action="append", default=[], metavar="NAME=V1,V2,...",
                    help="a model parameter and its values (repeatable; cartesian product)")
@@ -105,4 +108,4 @@ def run(args: argparse.Namespace) -> int:
             print(" ".join(f"{r.get(c):>14.6g}" if isinstance(r.get(c), float)
                            else f"{str(r.get(c)):>14}" for c in cols))
         print(f"{len(rows)} members in {ens.wall_s:.3f} s on {ens.workers} threads")
-    return 0
+    return finish_statuses(args, [r["status"] for r in rows], "members")

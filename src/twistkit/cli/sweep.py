@@ -11,6 +11,8 @@ from twistkit.cli.common import (
     add_model_args,
     add_perturbation_args,
     add_run_args,
+    add_strict_arg,
+    finish_statuses,
     model_spec_from_args,
     params_from_args,
     print_json,
@@ -69,6 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_kernel_args(p)
     add_model_args(p)
     add_run_args(p)
+    add_strict_arg(p)
     add_perturbation_args(p)
     p.add_argument("--grid", action="append", required=True, metavar="NAME=SPEC",
                    help="NAME=START:STOP:COUNT or NAME=V1,V2,... (repeatable; NAME one of "
@@ -144,4 +147,4 @@ def run(args: argparse.Namespace) -> int:
         print_json({**stats, "dims": {k: int(ds.sizes[k]) for k in grid}})
     else:
         print_stats(stats, ds)
-    return 0
+    return finish_statuses(args, ds["status"].values.ravel())

@@ -32,7 +32,7 @@ from twistkit.params import RunSettings
 from twistkit.solve.integrate import select_solver
 from twistkit.solve.options import BuildPolicy
 from twistkit.solve.sde import noise_seed
-from twistkit.solve.solution import Solution
+from twistkit.solve.solution import Solution, mark_divergence
 
 __all__ = ["integrate_perturbed", "noise_seed"]
 
@@ -85,5 +85,6 @@ def integrate_perturbed(
     ('dde-rk45', True)
     """
     solver = select_solver(problem, settings, perturbations, build=build)
-    return solver.solve(problem, np.asarray(v0, dtype=float), np.asarray(t_eval, dtype=float),
-                        settings, progress)
+    v0 = np.asarray(v0, dtype=float)
+    return mark_divergence(solver.solve(problem, v0, np.asarray(t_eval, dtype=float),
+                                        settings, progress), v0)

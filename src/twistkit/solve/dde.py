@@ -47,7 +47,7 @@ from twistkit.models.base import Problem
 from twistkit.params import RunSettings
 from twistkit.solve.kernels.backends import make_rhs
 from twistkit.solve.options import BuildPolicy
-from twistkit.solve.solution import Solution, Status
+from twistkit.solve.solution import DIVERGED_BOUND, Solution, Status, diverged_message, grew
 from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind, equispaced, on_times
 
 if TYPE_CHECKING:
@@ -95,6 +95,22 @@ def _num(obj, name: str, positive: bool, allow_inf: bool = False) -> float:
     return x
 
 
+#: An accepted step shorter than this fraction of the longest step (``min(max_step, tau)``),
+#: taken while the deviation has grown (:func:`~twistkit.solve.solution.grew`), ends the run
+#: as ``diverged``: the step-size control is chasing a blow-up.
+COLLAPSED = 1e-3
+
+
+def _collapse(y: np.ndarray, v0max: float, t: float, what: str) -> tuple[Status, str]:
+    """The status of a collapsed step size at state ``y``: ``diverged`` when the deviation
+    had grown (:func:`~twistkit.solve.solution.grew`), else ``solver_failed``."""
+    vmax = float(np.abs(y).max())
+    if np.isfinite(vmax) and grew(vmax, v0max):
+        return Status.DIVERGED, diverged_message("dde-rk45", vmax, t,
+                                                 f"{what}; up from {v0max:.3g} at the start")
+    return Status.SOLVER_FAILED, what
+
+
 @dataclass(frozen=True)
 class DDEOptions:
     """Settings of :func:`solve_dde`.
@@ -115,9 +131,12 @@ class DDEOptions:
         Number of propagated discontinuities ``k tau`` hit exactly (``>= 0``).
     max_history_mb : float
         Memory bound of the stored history (the steps within one delay, ``5 n`` floats each);
-        exceeding it stops the run with ``Status.SOLVER_FAILED`` (the step size collapsed,
-        typically because the solution blows up, e.g. delayed cubic feedback from large
-        deviations).
+        exceeding it stops the run: the step size collapsed, with ``Status.DIVERGED`` when
+        the deviation had grown (delayed cubic feedback overshooting from large deviations,
+        :func:`~twistkit.solve.solution.grew`), else ``Status.SOLVER_FAILED``.  A deviation
+        past :data:`~twistkit.solve.solution.DIVERGED_BOUND`, or an accepted step shorter than
+        :data:`COLLAPSED` ``min(max_step, tau)`` while the deviation has grown, stops it as
+        ``DIVERGED`` at once.
     max_steps : int, optional
         Most step attempts (accepted and rejected) of the run (default
         :data:`~twistkit.guards.DEFAULT_MAX_STEPS`); reaching it stops the run with
@@ -407,6 +426,7 @@ def solve_dde(problem: Problem | DelayedFeedback, y0: np.ndarray, options: DDEOp
             return fc(t, yy) - feedback(lag)
 
     t = 0.0
+    v0max = float(np.abs(y).max()) if n else 0.0
     f0 = f(t, y, y)
     nfev = 1
     hist = _History(0.0, y, keep=tau + 2 * hmax,
@@ -437,8 +457,8 @@ def solve_dde(problem: Problem | DelayedFeedback, y0: np.ndarray, options: DDEOp
             if t + h >= t_stop or (t + 1.01 * h > t_stop and t_stop - t <= hmax):
                 h = t_stop - t
             if h <= 10 * np.spacing(max(abs(t), 1.0)):
-                status = Status.SOLVER_FAILED
-                msg = f"dde-rk45 stopped at t = {t:g} of {t_end:g}: step size too small"
+                status, msg = _collapse(y, v0max, t, f"dde-rk45 stopped at t = {t:g} of "
+                                        f"{t_end:g}: step size too small")
                 break
             if nsteps + nrej >= limit:
                 status = Status.MAX_STEPS
@@ -469,12 +489,20 @@ def solve_dde(problem: Problem | DelayedFeedback, y0: np.ndarray, options: DDEOp
                     yout[iout] = _dense(y, h, Q, (t_eval[iout] - t) / h)
                     iout += 1
                 if not hist.append(t, h, y, Q):
-                    status = Status.SOLVER_FAILED
-                    msg = (f"dde-rk45 stopped at t = {t:g} of {t_end:g}: more than "
-                           f"{hist.cap} steps within one delay (step size collapsed; "
-                           f"max |v| = {float(np.abs(y).max()):.3g})")
+                    status, msg = _collapse(y, v0max, t, f"dde-rk45 stopped at t = {t:g} of "
+                                            f"{t_end:g}: more than {hist.cap} steps within "
+                                            "one delay (step size collapsed; max |v| = "
+                                            f"{float(np.abs(y).max()):.3g})")
                     break
                 t, y = t_new, y_new
+                vmax = float(np.abs(y).max())
+                if vmax > DIVERGED_BOUND or (h < COLLAPSED * hmax and grew(vmax, v0max)):
+                    status = Status.DIVERGED
+                    how = (f"past the bound {DIVERGED_BOUND:g}" if vmax > DIVERGED_BOUND else
+                           f"the step size collapsed to {h:.2g} while max |v| grew from "
+                           f"{v0max:.3g}")
+                    msg = diverged_message("dde-rk45", vmax, t, how)
+                    break
                 K[0] = K[6]
                 nsteps += 1
                 h *= fac

@@ -33,7 +33,7 @@ from twistkit.solve.forms import FunctionProblem
 from twistkit.solve.ode import CallableSolver, Dop853Solver, ScipySolver
 from twistkit.solve.options import BuildPolicy
 from twistkit.solve.sde import SCHEMES, SDESolver
-from twistkit.solve.solution import Solution, Status
+from twistkit.solve.solution import Solution, Status, mark_divergence
 from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind
 
 if TYPE_CHECKING:
@@ -222,4 +222,5 @@ def integrate(
     settings = settings or RunSettings()
     solver = select_solver(problem, settings, build=build)
     t_eval = np.asarray(t_eval, dtype=float)
-    return solver.solve(problem, np.asarray(y0, dtype=float), t_eval, settings, progress)
+    y0 = np.asarray(y0, dtype=float)
+    return mark_divergence(solver.solve(problem, y0, t_eval, settings, progress), y0)

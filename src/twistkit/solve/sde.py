@@ -52,7 +52,8 @@ from twistkit.params import RunSettings
 from twistkit.solve.forms import FunctionProblem, split_rhs
 from twistkit.solve.kernels.policy import O_N2_LIMIT
 from twistkit.solve.options import BuildPolicy
-from twistkit.solve.solution import Solution, Status
+from twistkit.solve.solution import DIVERGED_BOUND as _DIVERGED_BOUND
+from twistkit.solve.solution import Solution, Status, diverged_message
 from twistkit.solve.solver import Integrable, Progress, Solver, SolverKind, equispaced, on_times
 
 if TYPE_CHECKING:
@@ -71,10 +72,11 @@ _SCHEME_ID = {"euler": 0, "heun": 1, "sra1": 2}
 #: ``y+ = y + h (f(y)/3 + 2 f(H)/3)``) both have the real stability interval ``[-2, 0]``,
 #: and their stability regions lie in ``Re z >= -2``.
 STABILITY_LIMIT = {"euler": 2.0, "heun": 2.0, "sra1": 2.0}
-#: A deviation beyond this many radians ends a fixed-step run with ``Status.SOLVER_FAILED``:
-#: the bounded coupling and the restoring feedback keep a resolved run far below it, an
-#: unstable explicit step grows geometrically through it.
-DIVERGED_BOUND = 1e6
+#: A deviation beyond this many radians ends a fixed-step run with ``Status.DIVERGED``
+#: (:data:`twistkit.solve.solution.DIVERGED_BOUND`, the one bound of every solver): the
+#: bounded coupling and the restoring feedback keep a resolved run far below it, an unstable
+#: explicit step grows geometrically through it.
+DIVERGED_BOUND = _DIVERGED_BOUND
 #: Power iterations of :func:`decay_rate`.
 _RATE_ITERATIONS = 40
 #: Standard normals drawn per chunk (memory bound of the noise buffer, 2 x 8 bytes each).
@@ -417,7 +419,7 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
         States at :meth:`SDEOptions.t_eval`; ``method = "sde-<scheme>"``; ``extra`` holds
         ``dt``, ``D``, ``seed`` and ``compiled``.  A non-finite state stops the run with
         ``Status.NONFINITE``; a deviation beyond :data:`DIVERGED_BOUND` ends it with
-        ``Status.SOLVER_FAILED`` (the outputs before it are kept).
+        ``Status.DIVERGED`` (the outputs before it are kept).
 
     Raises
     ------
@@ -477,9 +479,10 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
     big = float(np.max(np.abs(y_out))) if ok and np.all(np.isfinite(y_out)) else 0.0
     if ok and np.all(np.isfinite(y)) and big > DIVERGED_BOUND:
         first = int(np.argmax(np.max(np.abs(y_out), axis=1) > DIVERGED_BOUND))
-        status = Status.SOLVER_FAILED
-        msg = (f"sde-{o.scheme} diverged: |v| = {big:.3g} > {DIVERGED_BOUND:g} by t = "
-               f"{float(t_out[first]):g} (dt = {h:g} is too large for the scheme)")
+        status = Status.DIVERGED
+        msg = diverged_message(f"sde-{o.scheme}", big, float(t_out[first]),
+                               f"past the bound {DIVERGED_BOUND:g}; or dt = {h:g} is too "
+                               "large for the scheme")
         t_out, y_out = t_out[:first], y_out[:first]
     elif ok and np.all(np.isfinite(y)):
         status, msg = Status.SUCCESS, Status.SUCCESS.message

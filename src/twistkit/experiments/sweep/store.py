@@ -73,7 +73,8 @@ _LONG_NAMES = {
     "t_reached": "final time of the run",
     "nfev": "right-hand-side evaluations (-1: no record)",
     "wall_s": "wall-clock seconds of the point (the only non-deterministic variable)",
-    "status": "success, solver_failed, nonfinite, max_steps, stiff, error, or missing",
+    "status": "success, solver_failed, diverged, nonfinite, max_steps, stiff, error, or "
+              "missing",
     "message": "readable outcome of the point",
     "v_final": "final deviation from the target orbit u - hat u",
 }
