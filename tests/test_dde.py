@@ -156,13 +156,13 @@ def test_coupling_part_keeps_the_target_and_backend():
 
 
 def test_blow_up_stops_with_a_status_not_memory():
-    """Delayed cubic feedback from deviations ~ pi blows up: bounded history, SOLVER_FAILED."""
+    """Delayed cubic feedback from deviations ~ pi blows up: bounded history, DIVERGED."""
     p = tk.Params(n=20, q=2, kappa=0.4, b1=0.55, b3=0.5)
     prob = tk.KuramotoProblem(p)
     o = DDEOptions(tau=0.92, t_end=50.0, max_history_mb=1.0)
     sol = solve_dde(prob, prob.initial_deviation(0), o)
     assert not sol.success
-    assert sol.status.name in ("SOLVER_FAILED", "NONFINITE")
+    assert sol.status.name == "DIVERGED"
     assert "\n" not in sol.message
 
 

@@ -301,5 +301,5 @@ def test_diverging_run_is_not_a_success():
     prob = FunctionProblem(lambda t, y: -0.1 * y - y**3, 3)
     sol = solve_sde(prob, np.full(3, 30.0), SDEOptions(t_end=2.0, dt=1.0, save_every=1.0,
                                                         scheme="euler"))
-    assert sol.status is Status.SOLVER_FAILED and "diverged" in sol.message
+    assert sol.status is Status.DIVERGED and "dt = 1 is too large" in sol.message
     assert np.all(np.abs(sol.y) <= sde.DIVERGED_BOUND)

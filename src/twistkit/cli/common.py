@@ -211,7 +211,8 @@ def graph_from_args(args: argparse.Namespace):
 
 def model_spec_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()) -> ModelSpec:
     """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes``,
-    ``--init`` and ``--backend`` where the command has them) as one :class:`~twistkit.models.spec.ModelSpec`;
+    ``--init`` and ``--backend`` where the command has them) as one
+    :class:`~twistkit.models.spec.ModelSpec`;
     ``swept``: as for :func:`perturbations_from_args`."""
     from twistkit.models.spec import ModelSpec
 

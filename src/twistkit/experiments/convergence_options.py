@@ -12,7 +12,7 @@ is the finite-``n`` critical ``b1`` that both report per size.
 from __future__ import annotations
 
 import numbers
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -126,7 +126,8 @@ def check_initial(initial: Any) -> InitialProfile:
         return initial.profile  # profile:EXPR; any other kind is refused naming init
     if not isinstance(initial, InitialProfile):
         raise ParameterError("initial", initial, "an InitialProfile (wrap a function g(x) as "
-                             "InitialProfile(g, name)), a profile:EXPR InitialCondition or None", "not an InitialProfile")
+                             "InitialProfile(g, name)), a profile:EXPR InitialCondition or "
+                             "None", "not an InitialProfile")
     return initial
 
 

@@ -337,10 +337,11 @@ def parse_initial(text: Any) -> InitialCondition:
     (0.001, 2)
     >>> parse_initial(None).kind
     'paper'
-    >>> parse_initial("gaussian:-1")
-    Traceback (most recent call last):
-    ...
-    twistkit.errors.ParameterError: init = 'gaussian:-1' is out of range; allowed: gaussian:EPS with a finite EPS > 0
+    >>> try:
+    ...     parse_initial("gaussian:-1")
+    ... except ValueError as err:
+    ...     print(err.allowed)
+    gaussian:EPS with a finite EPS > 0
     """
     if text is None:
         return PAPER
