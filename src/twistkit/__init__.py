@@ -68,6 +68,8 @@ _EXPORTS = {
     "ContinuumResolution": "twistkit.experiments.convergence_options",
     "CriticalGain": "twistkit.experiments.convergence_options",
     "InitialProfile": "twistkit.experiments.convergence_options",
+    "InitialCondition": "twistkit.models.initial",
+    "parse_initial": "twistkit.models.initial",
 }
 
 __all__ = ["__version__", *_EXPORTS]
