@@ -28,7 +28,22 @@ __all__ = [
     "perturbation_values",
     "PERTURBATION_FLAGS",
     "MODEL_FLAGS",
+    "add_init_arg",
+    "add_strict_arg",
+    "status_summary",
+    "finish_statuses",
 ]
+
+#: The ``--help`` of ``--init`` (:mod:`twistkit.models.initial` defines each kind; the text
+#: is here so that building the parser loads no model).
+INIT_HELP = ("initial condition (default paper): paper = the paper's random start, "
+             "deviations from the q-twisted target i.i.d. uniform on [-pi, pi], drawn with "
+             "--seed; uniform = phases i.i.d. uniform on the circle (deviations taken in "
+             "[-pi, pi)); gaussian:EPS = the q-twisted target plus i.i.d. N(0, EPS^2) "
+             "deviations (EPS > 0; gaussian:1e-3 starts near the target); twisted:Q = the "
+             "exact Q-twisted state u_k = 2 pi Q k/n (integer |Q| < n/2); file:PATH = the n "
+             "phases u_k(0) of a .npy or text file (its SHA-256 is recorded); profile:EXPR = "
+             "the target plus the smooth deviation g(x), an expression in x")
 
 #: Names of the model parameters settable by flags.
 MODEL_FLAGS = ("n", "q", "kappa", "sigma", "omega", "b1", "b3")
@@ -161,6 +176,7 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
     g.add_argument("--t-end", default=t_end, help="final time (default %(default)s)")
     g.add_argument("--save-every", default="1", help="output interval (default %(default)s)")
     g.add_argument("--seed", default="0", help="seed of the random initial condition")
+    add_init_arg(g)
     g.add_argument("--rtol", default="1e-10", help="relative tolerance (default %(default)s)")
     g.add_argument("--atol", default="1e-12", help="absolute tolerance (default %(default)s)")
     g.add_argument("--method", default=None, help="integrator: dop853-numba (compiled DOP853, "
@@ -169,6 +185,14 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
     g.add_argument("--max-steps", default=None, metavar="N", help="step limit of one "
                    "integration (default 1000000); a run needing more stops with status "
                    "max_steps")
+
+
+def add_init_arg(g: Any, *, default: str | None = None, extra: str = "") -> None:
+    """``--init KIND`` (:mod:`twistkit.models.initial`), the same text in every command;
+    ``default`` and ``extra``: a command whose default differs says so and why."""
+    text = INIT_HELP if default is None else INIT_HELP.replace(
+        "(default paper)", f"(default {default}{extra})")
+    g.add_argument("--init", default=default, metavar="KIND", help=text.replace("%", "%%"))
 
 
 def graph_from_args(args: argparse.Namespace):
@@ -186,15 +210,17 @@ def graph_from_args(args: argparse.Namespace):
 
 
 def model_spec_from_args(args: argparse.Namespace, swept: tuple[str, ...] = ()) -> ModelSpec:
-    """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes`` and
-    ``--backend`` where the command has it) as one :class:`~twistkit.models.spec.ModelSpec`;
+    """The model flags (``--model --graph --graph-seed --sparsity --adjacency --modes``,
+    ``--init`` and ``--backend`` where the command has them) as one
+    :class:`~twistkit.models.spec.ModelSpec`;
     ``swept``: as for :func:`perturbations_from_args`."""
     from twistkit.models.spec import ModelSpec
 
     kernel = kernel_from_cli(args)
     graph = graph_from_args(args)
     return ModelSpec(args.model, graph, modes_from_args(args), getattr(args, "backend", None),
-                     kernel, perturbations_from_args(args, swept))
+                     kernel, perturbations_from_args(args, swept),
+                     init=getattr(args, "init", None))
 
 
 def params_from_args(args: argparse.Namespace, **override: Any) -> Params:
@@ -240,6 +266,43 @@ def settings_from_args(args: argparse.Namespace, **override: Any) -> RunSettings
         values["max_steps"] = args.max_steps
     values.update(override)
     return RunSettings(**values)
+
+
+def add_strict_arg(p: Any) -> None:
+    """``--strict``: exit 1 when any point of a multi-point command did not succeed."""
+    p.add_argument("--strict", action="store_true", help="exit with status 1 when any point "
+                   "did not succeed (the status summary on stderr says which statuses)")
+
+
+def status_summary(statuses: Any, noun: str = "points") -> str:
+    """``"21 points: 4 success, 17 diverged"``: the count of each status, in the order of
+    :class:`twistkit.solve.Status` (statuses it does not know last).
+
+    Examples
+    --------
+    >>> status_summary(["diverged", "success", "diverged"])
+    '3 points: 1 success, 2 diverged'
+    """
+    from collections import Counter
+
+    from twistkit.solve.solution import Status
+
+    counts = Counter(str(s) for s in statuses)
+    order = [s.value for s in Status if s.value in counts]
+    order += sorted(k for k in counts if k not in order)
+    total = sum(counts.values())
+    parts = ", ".join(f"{counts[k]} {k}" for k in order)
+    return f"{total} {noun}: {parts}" if parts else f"0 {noun}"
+
+
+def finish_statuses(args: argparse.Namespace, statuses: Any, noun: str = "points") -> int:
+    """Print :func:`status_summary` on stderr; the exit status: 1 with ``--strict`` when any
+    status is not ``success``, else 0."""
+    statuses = [str(s) for s in statuses]
+    sys.stderr.write(status_summary(statuses, noun) + "\n")
+    sys.stderr.flush()
+    failed = any(s != "success" for s in statuses)
+    return 1 if failed and getattr(args, "strict", False) else 0
 
 
 def print_json(obj: Any) -> None:
