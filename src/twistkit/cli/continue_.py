@@ -161,22 +161,23 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result.to_dict())
         return 0
-    for i, br in enumerate(result.branches):
-        lo, hi = br.values.min(), br.values.max()
-        print(f"branch {i}: {br.kind:<11} {len(br):4d} points, {args.param} in "
-              f"[{lo:.6g}, {hi:.6g}], r <= {br.r.max():.4g}  {br.message}")
-    for ev in result.events:
-        mode = "" if ev.mode is None else f" (mode {ev.mode})"
-        print(f"event: {ev.kind:<12} at {args.param} = {ev.value:.8g} on branch {ev.branch}"
-              f"{mode}")
-    for pt in result.points:
-        extra = "" if pt.period is None else f" speed {pt.speed:.6g} period {pt.period:.6g}"
-        print(f"point: branch {pt.branch} {args.param} = {pt.value:.6g}: r = {pt.r:.8g} "
-              f"{'stable' if pt.stable else 'unstable'} max_re = {pt.max_re:.3g}{extra}")
-    for m in result.messages:
-        print(f"note: {m}")
+    _print_text(result, args.param)
     if saved is not None:
         print(f"saved: {saved}")
     if plot is not None:
         print(f"plot: {plot}")
     return 0
+
+
+def _print_text(result, param: str) -> None:
+    """One line per branch, the table of special points, then the notes (each once)."""
+    from twistkit.continuation.table import branch_ends, format_special_points
+
+    for i, (br, end) in enumerate(zip(result.branches, branch_ends(result), strict=True)):
+        how = "failed" if br.status != "success" else "ended"
+        print(f"branch {i}: {br.kind}, {len(br)} points, {param} in [{br.values.min():.6g}, "
+              f"{br.values.max():.6g}], r <= {br.r.max():.4g}"
+              + (f"; {how}: {end}" if end else ""))
+    print(format_special_points(result.special_points(), param))
+    for m in result.diagnostics():
+        print(f"note: {m}")

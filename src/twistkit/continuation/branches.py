@@ -217,8 +217,23 @@ class Branches:
         return next((b.status for b in self.branches if b.status != Status.SUCCESS),
                     Status.SUCCESS)
 
+    def special_points(self) -> list[Any]:
+        """The events and user points as labelled rows (BP, LP, HB, PD, TR, UZ), sorted
+        by branch and parameter: :func:`twistkit.continuation.table.special_points`."""
+        from twistkit.continuation.table import special_points
+
+        return special_points(self)
+
+    def diagnostics(self) -> list[str]:
+        """The run's notes in words, each once
+        (:func:`twistkit.continuation.table.diagnostics`)."""
+        from twistkit.continuation.table import diagnostics
+
+        return diagnostics(self)
+
     def to_dict(self) -> dict[str, Any]:
-        """The JSON object of ``twistkit continue --json``."""
+        """The JSON object of ``twistkit continue --json``; ``special_points`` holds the
+        rows of :meth:`special_points` (the table of the text output)."""
         def lst(a):
             return None if a is None else [float(x) for x in a]
 
@@ -234,6 +249,7 @@ class Branches:
             "events": [{"kind": e.kind, "value": float(e.value), "branch": e.branch,
                         "mode": e.mode} for e in self.events],
             "points": [asdict(p) for p in self.points],
+            "special_points": [p.to_dict() for p in self.special_points()],
         }
 
     # ------------------------------------------------------------------ xarray

@@ -32,7 +32,12 @@ from twistkit.continuation.detectors import (
 from twistkit.continuation.newton import solve_at
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.points import SPEED_TOL, PointAnalysis, PointData
-from twistkit.continuation.problem import NEUTRAL_TOL, RelativeEquilibriumProblem, with_parameter
+from twistkit.continuation.problem import (
+    NEUTRAL_ALIGN,
+    NEUTRAL_TOL,
+    RelativeEquilibriumProblem,
+    with_parameter,
+)
 from twistkit.continuation.switching import BranchStart, switch_branch, switch_secondary
 from twistkit.continuation.twisted import (
     check_twisted_range,
@@ -234,31 +239,34 @@ def _translation_pins(traced: TracedPoints) -> list[float]:
 
 
 def _translation_notes(traced: TracedPoints, param: str) -> str:
-    """What the branch's message says about the translation eigenvalue at its points."""
+    """What the branch's message says about the translation eigenvalue at its points, in
+    words (each note after ``"; "``; the thresholds are given by their values)."""
     data = traced.data
     out = ""
     missing = sum(not d.neutral_found and d.aligned_re is None for d in data)
     if missing:
-        out += (f"; at {missing} of {len(data)} points no eigenvalue is the translation "
-                "mode (no eigenvector's cosine with D V exceeds NEUTRAL_ALIGN: an "
-                "under-resolved profile, or the translation mixed with other modes by "
-                "strong pinning): the full spectrum of the discretisation is used there")
+        out += (f"; at {missing} of {len(data)} points no eigenvector is the translation of "
+                f"the profile (none has a cosine above {NEUTRAL_ALIGN:g} with the shifted "
+                "profile: the profile is under-resolved, or strong pinning mixes the "
+                "translation with other modes), so the stability there counts every "
+                "eigenvalue")
     pin = max(d.neutral_re for d in data)
     if pin > 1e-8:
-        out += (f"; translation eigenvalue removed, up to |Re| = {pin:.2g} (broken by "
-                "the discreteness of the ring or the grid)")
+        out += (f"; the translation eigenvalue (zero on a continuous ring) is up to "
+                f"{pin:.2g} in size, because the nodes or grid points break the symmetry, "
+                "and is left out of the stability")
     pins = _translation_pins(traced)
     kept = [d.aligned_re for d in data if not d.neutral_found and d.aligned_re is not None]
     up = sum(a > 0 for a in kept)
     if up:
         where = (" from " + ", ".join(f"{param} = {pv:.4g}" for pv in pins)) if pins else ""
-        out += (f"; at {up} of {len(data)} points the translation eigenvalue (pinned by "
-                "the discreteness of the ring or grid) is above NEUTRAL_TOL" + where +
-                ": those points are unstable by it (the state slides along the lattice "
-                "to the other lattice family), which is not a bifurcation of the branch")
+        out += (f"; at {up} of {len(data)} points{where} the translation eigenvalue is "
+                f"positive and larger than {NEUTRAL_TOL:g}: the state is pinned to the "
+                "lattice unstably and slides along it to the other lattice family, so "
+                "those points are unstable, which is not a bifurcation of the branch")
     if len(kept) > up:
         out += (f"; at {len(kept) - up} of {len(data)} points the translation eigenvalue "
-                "is below -NEUTRAL_TOL: the lattice pins the state")
+                f"is below {-NEUTRAL_TOL:g}: the lattice pins the state stably")
     return out
 
 
