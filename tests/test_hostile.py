@@ -58,7 +58,7 @@ CASES = [
     C("plot all-NaN u", ("plot", "{tmp}/nan.nc", "--out", "{tmp}/figs"), contains="finite"),
     C("plot text file", ("plot", "{tmp}/text.nc", "--out", "{tmp}/figs"),
       contains="not a twistkit NetCDF"),
-    C("plot sweep store", ("plot", "{tmp}/store"), contains="bifurcation --plot"),
+    C("plot store without a format", ("plot", "{tmp}/store"), contains="names no format"),
     C("plot missing", ("plot", "{tmp}/nothing.nc"), contains="does not exist"),
     C("plot out is a file", ("plot", "{tmp}/foreign.nc", "--out", "/etc/hostname"),
       contains="--out"),

@@ -1,5 +1,5 @@
-"""``twistkit plot``: figures of a trajectory file written by ``twistkit simulate``, or the
-bifurcation diagram of a branches file written by ``twistkit continue --out``."""
+"""``twistkit plot``: the figures of a trajectory file, a sweep store, a basin store or a
+branches file, recognised by its format (:func:`twistkit.viz.files.save_file_figures`)."""
 
 from __future__ import annotations
 
@@ -12,14 +12,23 @@ from twistkit.cli.base import output_args
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "plot",
-        help="time history, space-time plot and final state of a trajectory file",
-        description="Render the time history (every 100th node from the 50th, mod 2 pi), a "
-        "space-time plot (cyclic colour map) and the final state with its fitted leading term; "
-        "for a branches file (twistkit continue --out), its bifurcation diagram "
-        "(bifurcation.FORMAT; the file is checked against its checksums first).",
+        help="figures of a trajectory file, a sweep store, a basin store or a branches file",
+        description="Recognise the file by its format and draw what fits it.  A trajectory "
+        "(twistkit simulate --out): the time history (every 100th node from the 50th, mod "
+        "2 pi), a space-time plot (cyclic colour map), the final state with its fitted "
+        "leading term and the deviation.  A sweep store (twistkit sweep / bifurcation "
+        "--out): the bifurcation diagram for a grid along b1 (bifurcation.FORMAT, with the "
+        "critical gains of theory), r against the swept parameter for another 1-d grid (a "
+        "delay grid marked at the critical delay) or a heat map of r over a 2-d grid "
+        "(sweep.FORMAT).  A basin store (twistkit basin --grid --out): the target's basin "
+        "fraction against the grid (basin.FORMAT).  A branches file (twistkit continue "
+        "--out; the file is checked against its checksums first): its bifurcation diagram "
+        "with the special points labelled (bifurcation.FORMAT).  Any other file or folder "
+        "is refused (exit status 2).",
     )
-    p.add_argument("file", help="a NetCDF file written by twistkit simulate, or the "
-                   "branches.nc of twistkit continue --out")
+    p.add_argument("file", help="a NetCDF file written by twistkit simulate, a sweep or "
+                   "basin store (folder), or the branches.nc of twistkit continue --out "
+                   "(or its folder)")
     p.add_argument("--out", default=".", help="output folder (default: current folder)")
     p.add_argument("--format", default="png", choices=["png", "pdf", "svg"])
     p.set_defaults(func=run)
@@ -27,32 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from twistkit.viz import simulation as plots
+    from twistkit.viz.files import save_file_figures
 
-    ds = plots.open_trajectory_file(args.file)
-    from twistkit.continuation.branches import is_branches_dataset
-
-    if is_branches_dataset(ds):
-        return _plot_branches(args, Path(args.file))
-    plots.check_trajectory(ds, args.file)
-    written = plots.save_trajectory_figures(ds, Path(args.out), fmt=args.format)
-    for w in written:
-        print(w)
-    return 0
-
-
-def _plot_branches(args: argparse.Namespace, path: Path) -> int:
-    """The bifurcation diagram of a branches file, read by the one checked reader."""
-    from twistkit.continuation import open_branches
-    from twistkit.io import atomic_path
-    from twistkit.viz.continuation import plot_branches
-
-    result = open_branches(path, name="file")  # a BranchesFileError is one line, exit 2
-    fig = plot_branches(result, theory=False)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    target = out / f"bifurcation.{args.format}"
-    with atomic_path(target, suffix=target.suffix) as tmp:
-        fig.savefig(tmp, dpi=150, format=args.format)
-    print(target)
+    for path in save_file_figures(args.file, Path(args.out), fmt=args.format):
+        print(path)
     return 0

@@ -21,6 +21,7 @@ import xarray as xr  # noqa: E402
 
 from twistkit.reproduce.experiments import Experiment, Mode, RunSpec, replace_b1, run_spec  # noqa: E402
 from twistkit.viz import simulation as plots  # noqa: E402
+from twistkit.viz.common import LEGEND_FONTSIZE, styled  # noqa: E402
 
 __all__ = ["trajectory_figure", "bifurcation_figure", "bifurcation_branches", "fig_4a",
            "panel_grid"]
@@ -60,6 +61,7 @@ _DRAW = {
 }
 
 
+@styled
 def trajectory_figure(exp: Experiment, runs: dict, mode: Mode):
     """The figure ``exp`` (a trajectory kind) from the cached runs ``{key: Dataset}``."""
     fig, axes = panel_grid(len(exp.panels))
@@ -134,6 +136,7 @@ def bifurcation_branches(exp: Experiment, mode: Mode) -> list[dict]:
                            modes=modes) for p in exp.panels]
 
 
+@styled
 def bifurcation_figure(exp: Experiment, runs: dict, mode: Mode,
                        branches: list[dict] | None = None):
     """4-panel bifurcation diagram: red disks (simulation), black line (eq. (eqn:rth)) and
@@ -166,7 +169,7 @@ def bifurcation_figure(exp: Experiment, runs: dict, mode: Mode,
         ax.set_ylabel("r")
         ax.set_title(f"({p.label}) q={p.q}, κ={p.kappa:g}, σ={p.sigma:.4g}, b3={p.b3:g}",
                      fontsize=9)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=LEGEND_FONTSIZE)
         rows_b1.append(b1)
         rows_r.append(r)
         rows_fine.append(fine)
@@ -223,6 +226,7 @@ def _draw_branch(ax, x, r, stable, color, label):
                 label=f"{label} ({'stable' if st else 'unstable'})")
 
 
+@styled
 def fig_4a(modes: int | None = None):
     """fig:4a from computed branches: r against ``mu = b1 - b1q``, stable solid, unstable
     dashed, with the cubic normal form of eq. (eqn:r) (``r = sqrt(-mu / beta0)``, dotted).
@@ -259,7 +263,7 @@ def fig_4a(modes: int | None = None):
                      f"σ={case['sigma']:g}, b3={case['b3']:g} (CL, M={modes})", fontsize=9)
         handles, labels = ax.get_legend_handles_labels()
         uniq = dict(zip(labels, handles, strict=True))
-        ax.legend(uniq.values(), uniq.keys(), fontsize=7)
+        ax.legend(uniq.values(), uniq.keys(), fontsize=LEGEND_FONTSIZE)
         arrays[f"mu_twisted_{lab}"] = (f"tpoint_{lab}", d["mu_twisted"])
         arrays[f"stable_twisted_{lab}"] = (f"tpoint_{lab}", d["stable_twisted"].astype(np.int8))
         arrays[f"mu_{lab}"] = (f"cpoint_{lab}", d["mu"])

@@ -11,11 +11,12 @@ import numpy as np
 
 from twistkit.experiments.basin import BasinGridResult, BasinResult
 from twistkit.graphs import ring_radius
-from twistkit.viz.common import pyplot, save_figure
+from twistkit.viz.common import mark_critical, param_title, pyplot, save_figure, styled
 
 __all__ = ["plot_winding_distribution", "plot_target_fraction"]
 
 
+@styled
 def plot_winding_distribution(result: BasinResult,
                               path: str | os.PathLike[str] | None = None) -> Any:
     """Bar chart of the fraction of samples per winding number (all settled kinds) with
@@ -34,22 +35,61 @@ def plot_winding_distribution(result: BasinResult,
     p = result.params
     ax.set_xlabel("winding number of the final state")
     ax.set_ylabel("fraction of samples")
-    ax.set_title(f"n={p.n}, p={ring_radius(p.n, p.kappa)}, sigma={p.sigma:.3g}, "
-                 f"b1={p.b1:g}, b3={p.b3:g}; {result.samples} samples, "
-                 f"{result.unclassified} unsettled", fontsize=8)
+    ax.set_title(param_title(p.to_dict(), extra=f" (p={ring_radius(p.n, p.kappa)})\n"
+                             f"{result.samples} samples, {result.unclassified} unsettled"))
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path)
     return fig
 
 
+def _critical_b1(params: Any) -> float | None:
+    """The finite-n critical gain of the twisted state (``None`` where theory has none)."""
+    try:
+        from twistkit.theory.spectrum import finite_n_critical_b1
+
+        b1c, _ = finite_n_critical_b1(params.n, params.q, params.kappa, params.sigma)
+    except Exception:  # noqa: BLE001 - no marker where the theory does not apply
+        return None
+    return None if b1c is None else float(b1c)
+
+
+def _full_grid(grid: BasinGridResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The target's fraction and interval at every grid point (C order), NaN where a point
+    of an unfinished store has no result."""
+    combos = list(itertools.product(*(grid.values[k] for k in grid.names)))
+    out = np.full((3, len(combos)), np.nan)
+    if grid.results:
+        f, lo, hi = grid.target_fraction()
+        where = {tuple(float(v) for v in c): i for i, c in enumerate(combos)}
+        for j, pt in enumerate(grid.points):
+            i = where.get(tuple(float(pt[k]) for k in grid.names))
+            if i is not None:
+                out[:, i] = f[j], lo[j], hi[j]
+    return out[0], out[1], out[2]
+
+
+@styled
 def plot_target_fraction(grid: BasinGridResult, path: str | os.PathLike[str] | None = None,
                          *, reference: float | None = None, xlabel: str | None = None) -> Any:
     """The target's basin fraction against the first swept parameter (one line per value
-    of the others) with Wilson 95 % bands; ``reference`` draws a vertical line (e.g. b1q)."""
+    of the others) with Wilson 95 % bands.
+
+    ``reference`` draws a vertical line (e.g. b1q); without it, a grid along ``b1`` is
+    marked at the twisted state's finite-n critical gain ``b1c`` of theory.  The title
+    names the parameters held fixed.
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> from twistkit.experiments.basin import BasinGridResult
+    >>> g = BasinGridResult(("b1",), {"b1": np.array([0.1, 0.2])}, [], [])
+    >>> plot_target_fraction(g).axes[0].get_xlabel()
+    'b1'
+    """
     plt = pyplot()
 
-    f, lo, hi = grid.target_fraction()
+    f, lo, hi = _full_grid(grid)
     shape = tuple(len(grid.values[k]) for k in grid.names)
     x = grid.values[grid.names[0]]
     f, lo, hi = (a.reshape(shape[0], -1) for a in (f, lo, hi))
@@ -59,13 +99,21 @@ def plot_target_fraction(grid: BasinGridResult, path: str | os.PathLike[str] | N
         label = ", ".join(f"{k}={v:.4g}" for k, v in zip(grid.names[1:], rest[j], strict=True))
         ax.plot(x, f[:, j], "o-", ms=3, label=label or None)
         ax.fill_between(x, lo[:, j], hi[:, j], alpha=0.2)
+    base = grid.results[0].params.to_dict() if grid.results else {}
     if reference is not None:
-        ax.axvline(reference, color="k", ls="--", lw=0.8)
+        mark_critical(ax, reference, "reference")
+    elif grid.names[0] == "b1" and grid.results:
+        p0 = grid.results[0].params
+        b1c = _critical_b1(p0) if set(grid.names[1:]) <= {"b3", "spread"} else None
+        mark_critical(ax, b1c, "b1c", label=None if b1c is None else
+                      f"critical gain b1c = {b1c:.5g} (theory)")
     ax.set_xlabel(xlabel or grid.names[0])
     ax.set_ylabel("target's basin fraction")
     ax.set_ylim(-0.02, 1.02)
-    if f.shape[1] > 1:
-        ax.legend(fontsize=7)
+    ax.set_title(param_title(base, skip=grid.names, prefix="basin of the target: ",
+                             extra=f"; swept: {', '.join(grid.names)}"))
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path)

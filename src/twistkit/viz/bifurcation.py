@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
-import math
 from typing import Any
 
 import numpy as np
 
 from twistkit.experiments.bifurcation import theory
 from twistkit.solve.solution import Status
+from twistkit.viz.common import mark_critical, param_title, pyplot, styled
 
 __all__ = ["plot_bifurcation"]
 
@@ -20,24 +20,22 @@ def _base(ds: Any, name: str) -> Any:
     return json.loads(ds.attrs["config"])["base_params"][name]
 
 
+@styled
 def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
     """Draw ``r`` against ``b1`` (red dots) with eq. (eqn:rth) (black lines).
 
-    Solid: the CL bifurcation point ``b1q``; dashed: the critical ``b1`` of ``n`` nodes.
-    Open red circles mark points that did not become stationary before ``t_max``; crosses
-    mark failed points (at ``r = 0``).
+    Solid: the prediction of the CL with its bifurcation point ``b1q``; dashed: that of
+    ``n`` nodes with their critical ``b1c``; both critical gains are marked by vertical
+    dash-dotted lines (:func:`~twistkit.viz.common.mark_critical`).  Open red circles mark
+    points that did not become stationary before ``t_max``; crosses mark failed points (at
+    ``r = 0``).  The title names the model and its parameters.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
     if ax is None:
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(5.0, 3.8), constrained_layout=True)
+        fig, ax = pyplot().subplots(figsize=(6.0, 4.2), constrained_layout=True)
     else:
         fig = ax.figure
     q, kappa, sigma, b3 = (_base(ds, k) for k in ("q", "kappa", "sigma", "b3"))
@@ -49,12 +47,20 @@ def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
     ok = ds["status"].values.ravel() == Status.SUCCESS.value
     conv = ds["converged"].values.ravel() & ok
     lo, hi = float(np.min(b1)), float(np.max(b1))
+    span = hi - lo or 1.0
+    crit = [th.b1q] + ([th.b1c_n] if finite_n and n is not None else [])
+    # the critical gains are shown when they lie within one span of the data
+    near = [c for c in crit if c is not None and np.isfinite(c) and lo - span <= c <= hi + span]
+    lo, hi = min([lo, *near]), max([hi, *near])
     pad = 0.02 * (hi - lo or 1.0)
     grid = np.linspace(lo - pad, hi + pad, 400)
-    ax.plot(grid, th.r(grid), "k-", lw=1.2, label=f"theory, CL $b_{{1q}}$ = {th.b1q:.5f}")
+    ax.plot(grid, th.r(grid), "k-", lw=1.2, label="theory eq. (eqn:rth), CL")
+    mark_critical(ax, th.b1q, "b1q", label=f"CL critical gain b1q = {th.b1q:.5g}")
     if finite_n and n is not None:
         ax.plot(grid, th.r(grid, finite_n=True), "k--", lw=1.0,
-                label=f"theory, n = {n}: $b_{{1c}}$ = {th.b1c_n:.5f}")
+                label=f"theory eq. (eqn:rth), n = {n}")
+        mark_critical(ax, th.b1c_n, "b1c", label=f"n = {n} critical gain b1c = {th.b1c_n:.5g}",
+                      color="tab:red")
     ax.plot(b1[conv], r[conv], "o", color="red", ms=3.5, label="simulation")
     unconv = ok & ~conv
     if unconv.any():
@@ -62,15 +68,12 @@ def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
                 label="not stationary at $t_{max}$")
     if (~ok).any():
         ax.plot(b1[~ok], np.zeros((~ok).sum()), "x", color="gray", label="failed")
-    sig = "0" if sigma == 0 else (r"\pi/3" if abs(sigma - math.pi / 3) < 1e-12 else f"{sigma:g}")
-    ax.set_title(
-        rf"{'KM, n = ' + str(n) if n else 'CL'}, $\kappa$ = {kappa:g}, "
-        rf"$\sigma = {sig}$, q = {q}, $b_3$ = {b3:g}",
-        fontsize=9,
-    )
+    base = {"n": n, "q": int(q), "kappa": float(kappa), "sigma": float(sigma),
+            "b3": float(b3)}
+    ax.set_title(param_title(base, prefix="KM: " if n else "CL: "))
     ax.set_xlabel("$b_1$")
     ax.set_ylabel("$r$")
     ax.set_xlim(lo - pad, hi + pad)
     ax.set_ylim(bottom=0)
-    ax.legend(fontsize=7, frameon=False)
+    ax.legend(frameon=False)
     return fig

@@ -13,6 +13,7 @@ import numpy as np
 
 from twistkit.continuation.branches import Branches
 from twistkit.errors import ParameterError
+from twistkit.viz.common import pyplot, styled
 
 __all__ = ["plot_branches", "open_overlay_sweep", "check_sweep_overlay", "SWEEP_FORMAT"]
 
@@ -175,8 +176,9 @@ def check_sweep_overlay(ds, *, parameter: str, params: dict[str, Any], model: st
                 "control), not the deterministic one of the branches")
     return None
 
-_MARKERS = {"pitchfork": "o", "hopf": "s", "fold": "^", "branch-point": "D", "torus": "v",
-            "period-doubling": "x"}
+#: Marker of each label of the table of special points
+#: (:func:`twistkit.continuation.table.special_points`).
+_MARKERS = {"BP": "o", "LP": "^", "HB": "s", "PD": "x", "TR": "v", "UZ": "*"}
 
 
 def _runs(mask: np.ndarray):
@@ -188,8 +190,50 @@ def _runs(mask: np.ndarray):
         yield max(a - 1, 0), b, bool(mask[a])
 
 
+def _draw_special_points(ax: Any, result: Branches) -> None:
+    """The special points (BP, LP, HB, PD, TR, UZ) marked and labelled with their label
+    and number (``LP5``); the critical values of the twisted state (its BP / HB) as
+    vertical lines (:func:`~twistkit.viz.common.mark_critical`)."""
+    from twistkit.continuation.table import LABEL_WORDS
+    from twistkit.viz.common import mark_critical
+
+    for row in result.special_points():
+        user = row.label == "UZ"
+        ax.plot(row.value, row.r, _MARKERS.get(row.label, "o"),
+                color="tab:orange" if user else "tab:purple", mfc="none" if not user else None,
+                ms=9 if user else 8, label=f"{row.label}: {LABEL_WORDS[row.label]}",
+                gid=f"special:{row.label}{row.lab}")
+        ax.annotate(f"{row.label}{row.lab}", (row.value, row.r), xytext=(4, 4),
+                    textcoords="offset points", fontsize=9,
+                    color="tab:orange" if user else "tab:purple")
+    name = result.parameter
+    for ev in result.events:
+        if ev.branch == 0 and ev.kind in ("pitchfork", "hopf"):
+            mark_critical(ax, ev.value, f"{name}c", label=f"critical {name} = {ev.value:.5g} "
+                          f"({ev.kind}{'' if ev.mode is None else f', mode {ev.mode}'})")
+            break
+
+
+def _title(result: Branches) -> str:
+    from twistkit.viz.common import param_title
+
+    p = result.params
+    size = p.get("modes_or_n")
+    model = result.model.upper() if result.model else "continuation"
+    where = f"{model}, {'n' if result.model == 'km' else 'modes'}={size}: " if size else \
+        f"{model}: "
+    return param_title({k: v for k, v in p.items() if k != "n"}, skip=(result.parameter,),
+                       prefix=f"continuation in {result.parameter}, {where}")
+
+
+@styled
 def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None):
-    """r against the parameter: stable solid, unstable dashed, events marked.
+    """r against the parameter: stable solid, unstable dashed, special points marked.
+
+    The events and user points (:meth:`~twistkit.continuation.Branches.special_points`)
+    are marked and labelled as in the table of ``twistkit continue`` (``BP3``, ``LP5``,
+    ``UZ2``, ...), the first instability of the twisted state by a vertical line at its
+    critical value; the title names the model and the fixed parameters.
 
     ``sweep`` is an optional sweep dataset (:func:`twistkit.open_sweep`, or
     :func:`open_overlay_sweep`) along the continuation parameter: its successful points are
@@ -210,8 +254,6 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
     ...            np.array([True, False]), np.array([-0.1, 0.05]))
     >>> fig = plot_branches(Branches("b1", "cl", [b]), theory=False)
     """
-    import matplotlib
-
     if sweep is not None:
         problem = check_sweep_overlay(sweep, parameter=result.parameter, params=result.params,
                                       model=result.model)
@@ -219,10 +261,7 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
             raise ParameterError("sweep", "<Dataset>", "a sweep of the branches' model along "
                                  "their parameter", problem)
     if ax is None:
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = pyplot().subplots(figsize=(9.5, 4.8), layout="constrained")
     else:
         fig = ax.figure
     colours = ["k", "tab:red", "tab:blue", "tab:green"]
@@ -234,9 +273,7 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
         for a, b, st in _runs(np.asarray(br.stable)):
             ax.plot(br.values[a:b], br.r[a:b], "-" if st else "--", color=col, lw=lw,
                     label=f"{br.kind} ({'stable' if st else 'unstable'})")
-    for ev in result.events:
-        ax.plot(ev.value, ev.r or 0.0, _MARKERS.get(ev.kind, "*"), color="tab:purple",
-                mfc="none", ms=8, label=ev.kind)
+    _draw_special_points(ax, result)
     if sweep is not None:
         x = np.broadcast_to(sweep[result.parameter], sweep["r"].shape).ravel()
         r = sweep["r"].values.ravel()
@@ -265,9 +302,8 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
                     label="leading order (eq. rth)")
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles, strict=True))
-    ax.legend(uniq.values(), uniq.keys(), fontsize=7)
+    ax.legend(uniq.values(), uniq.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_xlabel(result.parameter)
     ax.set_ylabel("r (mode-q amplitude)")
-    ax.set_title(f"continuation ({result.model})", fontsize=9)
-    fig.tight_layout()
+    ax.set_title(_title(result))
     return fig

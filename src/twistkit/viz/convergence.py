@@ -6,11 +6,12 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.viz.common import pyplot, save_figure
+from twistkit.viz.common import param_title, pyplot, save_figure, styled
 
 __all__ = ["plot_convergence"]
 
 
+@styled
 def plot_convergence(res: Any, path: Any = None, ax: Any = None) -> Any:
     """Log-log error against ``n`` (and critical ``b1`` against ``n``) of a
     :class:`~twistkit.experiments.convergence.ConvergenceResult`.
@@ -43,18 +44,18 @@ def plot_convergence(res: Any, path: Any = None, ax: Any = None) -> Any:
     ax.set_ylabel(f"max over t in [0, {res.t_end:g}]")
     p = res.params
     extra = f", {res.seeds} seeds" if res.seeds > 1 else ""
-    ax.set_title(f"{res.graph}: q={p.q}, kappa={p.kappa:g}, sigma={p.sigma:.3g}, "
-                 f"b1={p.b1:g}, b3={p.b3:g}{extra}", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.set_title(param_title(p.to_dict(), skip=("n",), prefix=f"{res.graph}: ", extra=extra))
+    ax.legend()
     ax.grid(True, which="both", alpha=0.3)
     if ax2 is not None:
         cb = [np.nan if c is None else c for c in res.critical_b1]
         ax2.plot(n, cb, "o-", label="finite-n critical b1")
-        ax2.axhline(res.critical_b1_cl, color="k", lw=0.8,
-                    label=f"CL: {res.critical_b1_cl:.4g} (l={res.critical_mode_cl})")
+        ax2.axhline(res.critical_b1_cl, color="k", lw=0.8, gid="critical:b1q",
+                    label=f"CL: b1q = {res.critical_b1_cl:.4g} (l={res.critical_mode_cl})")
         _n_axis(ax2, n)
         ax2.set_ylabel("critical b1")
-        ax2.legend(fontsize=8)
+        ax2.set_title("critical gain against n")
+        ax2.legend()
         ax2.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     if path is not None:
@@ -69,5 +70,5 @@ def _n_axis(ax: Any, n: np.ndarray) -> None:
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(FixedLocator(list(n)))
     ax.xaxis.set_minor_locator(NullLocator())
-    ax.set_xticklabels([str(int(v)) for v in n], rotation=45 if len(n) > 5 else 0, fontsize=8)
+    ax.set_xticklabels([str(int(v)) for v in n], rotation=45 if len(n) > 5 else 0)
     ax.set_xlabel("n")

@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from twistkit.errors import InputError  # noqa: E402
 from twistkit.estimators import leading_term, leading_term_profile  # noqa: E402
 from twistkit.io import open_dataset  # noqa: E402
+from twistkit.viz.common import param_title, style, styled  # noqa: E402
 
 __all__ = [
     "TrajectoryFileError",
@@ -53,11 +54,12 @@ def _offset(ds) -> int:
 
 def _title(ds, extra: str = "") -> str:
     a = ds.attrs
-    size = f"n={a['n']}" if _space(ds) == "node" else f"CL, {a.get('modes', '?')} modes"
-    return (
-        f"{size}, q={a['q']}, κ={float(a['kappa']):g}, σ={float(a['sigma']):.4g}, "
-        f"b1={float(a['b1']):g}, b3={float(a['b3']):g}{extra}"
-    )
+    values = {k: (int(a[k]) if k in ("n", "q") else float(a[k]))
+              for k in ("n", "q", "kappa", "sigma", "b1", "b3") if k in a}
+    if _space(ds) != "node":
+        values.pop("n", None)
+        return param_title(values, prefix=f"CL, {a.get('modes', '?')} modes, ", extra=extra)
+    return param_title(values, extra=extra)
 
 
 def sample_nodes(n: int) -> np.ndarray:
@@ -67,8 +69,11 @@ def sample_nodes(n: int) -> np.ndarray:
     return np.arange(start, n + 1, step)
 
 
+@styled
 def time_history(ds, ax=None, nodes: np.ndarray | None = None):
-    """``u_k(t) mod 2 pi`` of sampled nodes against time (fig:5a1)."""
+    """``u_k(t) mod 2 pi`` of sampled nodes against time (fig:5a1); the legend below the
+    axes of a figure of its own, inside the panel of a given ``ax``."""
+    own = ax is None
     fig, ax = _fig_ax(ax)
     u = ds["u"].values
     npts = u.shape[1]
@@ -85,11 +90,14 @@ def time_history(ds, ax=None, nodes: np.ndarray | None = None):
     ax.set_xlabel("t")
     ax.set_ylabel(r"$u_k$ mod 2π")
     ax.set_ylim(0, TWO_PI)
-    ax.set_title(_title(ds), fontsize=8)
-    ax.legend(fontsize=5, markerscale=6, ncol=5, loc="upper right")
+    ax.set_title(_title(ds))
+    where = dict(loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False) if own \
+        else dict(loc="upper right")
+    ax.legend(markerscale=6, ncol=5, handletextpad=0.2, columnspacing=0.8, **where)
     return fig
 
 
+@styled
 def space_time(ds, ax=None):
     """Space-time plot of ``u_k(t) mod 2 pi`` with a cyclic colour map (fig:5a1')."""
     fig, ax = _fig_ax(ax)
@@ -108,12 +116,13 @@ def space_time(ds, ax=None):
     )
     ax.set_xlabel("t")
     ax.set_ylabel("node k" if _space(ds) == "node" else "grid point")
-    ax.set_title(_title(ds), fontsize=8)
+    ax.set_title(_title(ds))
     cb = fig.colorbar(im, ax=ax, ticks=[0, np.pi, TWO_PI])
     cb.ax.set_yticklabels(["0", "π", "2π"])
     return fig
 
 
+@styled
 def final_state(ds, ax=None, time_index: int = -1):
     """State at the last output (mod 2 pi, red dots) with the fitted leading term (blue)."""
     fig, ax = _fig_ax(ax)
@@ -131,11 +140,12 @@ def final_state(ds, ax=None, time_index: int = -1):
     ax.set_ylabel(r"$u_k$ mod 2π")
     ax.set_ylim(0, TWO_PI)
     t = float(ds["time"].values[time_index])
-    ax.set_title(_title(ds, f", t={t:g}"), fontsize=8)
-    ax.legend(fontsize=6, markerscale=4, loc="upper right")
+    ax.set_title(_title(ds, f", t={t:g}"))
+    ax.legend(markerscale=4, loc="upper right")
     return fig
 
 
+@styled
 def deviation(ds, ax=None, time_index: int = -1):
     """Deviation ``u_k - 2 pi q k/n`` (red) and its leading-term estimate (blue) (fig:5a3)."""
     fig, ax = _fig_ax(ax)
@@ -151,8 +161,8 @@ def deviation(ds, ax=None, time_index: int = -1):
     ax.set_xlabel("k")
     ax.set_ylabel(r"$u_k - 2\pi q k/n$")
     t = float(ds["time"].values[time_index])
-    ax.set_title(_title(ds, f", t={t:g}"), fontsize=8)
-    ax.legend(fontsize=6, markerscale=4)
+    ax.set_title(_title(ds, f", t={t:g}"))
+    ax.legend(markerscale=4)
     return fig
 
 
@@ -287,7 +297,7 @@ def save_trajectory_figures(ds, outdir: Path, fmt: str = "png") -> list[Path]:
         written = []
         for name, fig in figures:
             path = outdir / f"{name}.{fmt}"
-            with atomic_path(path, suffix=f".{fmt}") as tmp:
+            with atomic_path(path, suffix=f".{fmt}") as tmp, style():
                 fig.savefig(tmp, format=fmt)
             written.append(path)
     finally:

@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from twistkit.io import provenance  # noqa: E402
+from twistkit.viz.common import styled  # noqa: E402
 from twistkit.theory.normal_form import beta1sigma_half_published, coefficients  # noqa: E402
 from twistkit.theory.spectrum import chi1, kappa_q  # noqa: E402
 
@@ -25,6 +26,7 @@ L_COLORS = ("black", "red", "blue", "orange", "green", "purple", "brown")
 Q_COLORS = ("black", "red", "blue", "orange")
 
 
+@styled
 def fig_3a(num: int = 500, l_max: int = 7, q_max: int = 4):
     """fig:3a: ``chi_1(l, q)`` against ``kappa in (0, 1/2]`` for ``l = 1..7``, ``q = 1..4``."""
     kappa = np.linspace(0.5 / num, 0.5, num)
@@ -42,15 +44,18 @@ def fig_3a(num: int = 500, l_max: int = 7, q_max: int = 4):
             ax.plot(kappa, data[q - 1, li], color=L_COLORS[li % len(L_COLORS)], lw=1.2,
                     label=f"l={l}")
         ax.axhline(0, color="0.6", lw=0.6)
-        ax.axvline(kappa_q(int(q)), color="0.4", lw=0.8, ls="--")
+        ax.axvline(kappa_q(int(q)), color="0.4", lw=0.8, ls="--", gid="critical:kappa_q",
+                   label=r"$\kappa_q$" if q == qs[0] else None)
         ax.set_xlim(0, 0.5)
         ax.set_xlabel(r"$\kappa$")
         ax.set_ylabel(r"$\chi_1(l,q)$")
         ax.set_title(f"({tag}) q = {q}")
-    axes.flat[0].legend(fontsize=8, ncol=2)
+    axes.flat[0].legend(ncol=2)
+    fig.suptitle(r"$\chi_1(l, q)$ against $\kappa$ for l = 1..7 (dashed: $\kappa_q$)")
     return fig, ds
 
 
+@styled
 def fig_4b(num: int = 500, q_max: int = 4):
     """fig:4b: ``bar beta_1`` (eq. (eqn:beta1)) against ``kappa``; dashed: ``kappa = kappa_q``."""
     kappa = np.linspace(0.5 / num, 0.5, num)
@@ -68,17 +73,19 @@ def fig_4b(num: int = 500, q_max: int = 4):
     fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
     for i, q in enumerate(qs):
         ax.plot(kappa, data[i], color=Q_COLORS[i % 4], label=f"q={q}")
-        ax.axvline(kq[i], color=Q_COLORS[i % 4], ls="--", lw=0.9)
+        ax.axvline(kq[i], color=Q_COLORS[i % 4], ls="--", lw=0.9, gid="critical:kappa_q")
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlim(0, 0.5)
     lo, hi = np.nanpercentile(data, [1, 99])
     ax.set_ylim(min(lo, -0.1) * 1.1, max(hi, 0.1) * 1.1)
     ax.set_xlabel(r"$\kappa$")
     ax.set_ylabel(r"$\bar\beta_1$")
+    ax.set_title(r"$\bar\beta_1$ against $\kappa$: sigma = 0, b3 = 0 (dashed: $\kappa_q$)")
     ax.legend()
     return fig, ds
 
 
+@styled
 def fig_4c(num: int = 401, q_max: int = 4):
     """fig:4c: ``bar beta_{1 sigma}`` (eq. (eqn:beta1s')) against ``sigma`` at kappa 0.4, 0.5.
 
@@ -116,5 +123,6 @@ def fig_4c(num: int = 401, q_max: int = 4):
     ax.set_xlim(-np.pi / 2, np.pi / 2)
     ax.set_xlabel(r"$\sigma$")
     ax.set_ylabel(r"$\bar\beta_{1\sigma}$")
-    ax.legend(fontsize=8)
+    ax.set_title(r"$\bar\beta_{1\sigma}$ against $\sigma$: kappa = 0.4 and 0.5, b3 = 0")
+    ax.legend()
     return fig, ds
