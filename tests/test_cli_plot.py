@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import twistkit as tk
+from test_viz_figures import _basin_result, _branches, _trajectory
 from twistkit.cli import main
 from twistkit.experiments.basin import STORE_FORMAT as BASIN_FORMAT
 from twistkit.experiments.basin import BasinOptions
@@ -19,7 +20,6 @@ from twistkit.experiments.sweep import plan_sweep
 from twistkit.experiments.sweep.store import open_store, write_point
 from twistkit.io import write_netcdf
 from twistkit.viz.files import file_kind
-from test_viz_figures import _basin_result, _branches, _trajectory
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -70,7 +70,7 @@ def test_fold_case_has_bp_lp_and_uz_rows_sorted_and_numbered(fold_run):
 
 
 def test_stable_column_of_user_points(fold_run, pitchfork_run):
-    for (prob, _, res), q, b3 in ((fold_run, 1, 0.0), (pitchfork_run, 2, 0.5)):
+    for (_, _, res), q, b3 in ((fold_run, 1, 0.0), (pitchfork_run, 2, 0.5)):
         b1q = coefficients(q, 0.4, 0.0, b3).b1q
         for row in (r for r in special_points(res) if r.label == "UZ"):
             if row.branch == 0:  # independent: the twisted state is stable above b1q

@@ -142,7 +142,8 @@ def _basin_result(params: tk.Params, frac: float, samples: int = 10) -> BasinRes
 def test_basin_fraction_against_b1_marks_b1c():
     base = tk.Params(n=40, q=2, kappa=0.4, b3=0.5)
     b1 = np.array([0.3, 0.5, 0.7])
-    results = [_basin_result(base.replace(b1=float(b)), f) for b, f in zip(b1, (0, .5, 1))]
+    results = [_basin_result(base.replace(b1=float(b)), f)
+               for b, f in zip(b1, (0, .5, 1), strict=True)]
     grid = BasinGridResult(("b1",), {"b1": b1}, [{"b1": float(b)} for b in b1], results)
     fig = basin.plot_target_fraction(grid)
     _check(fig, ("n", "q", "kappa", "sigma", "b3"))

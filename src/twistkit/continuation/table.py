@@ -13,12 +13,12 @@ point, ``PD`` period doubling, ``TR`` torus bifurcation, ``UZ`` user point (``--
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from twistkit.continuation.branches import Branch, Branches, Event
+# The results (``Branches``, ``Branch``, ``Event`` of :mod:`twistkit.continuation.branches`,
+# whose methods call this module) are typed ``Any`` here: importing them would be a cycle.
 
 __all__ = ["SpecialPoint", "LABELS", "LABEL_WORDS", "special_points",
            "format_special_points", "diagnostics", "branch_ends"]
@@ -85,7 +85,7 @@ def _word(stable: bool) -> str:
     return "stable" if stable else "unstable"
 
 
-def _position(br: Branch, value: float, r: float) -> float:
+def _position(br: Any, value: float, r: float) -> float:
     """Where the point ``(value, r)`` lies along ``br``: ``k + t`` for the nearest point of
     the segment ``(k, k + 1)`` (distances scaled by the branch's spans)."""
     x = np.asarray(br.values, float)
@@ -109,7 +109,7 @@ def _position(br: Branch, value: float, r: float) -> float:
 _AT = 1e-3
 
 
-def _event_row(ev: Event, br: Branch) -> dict[str, Any]:
+def _event_row(ev: Any, br: Any) -> dict[str, Any]:
     r = 0.0 if ev.r is None else float(ev.r)
     s = _position(br, float(ev.value), r)
     stable = np.asarray(br.stable, bool)
@@ -131,7 +131,7 @@ def _event_row(ev: Event, br: Branch) -> dict[str, Any]:
                 else f"{_word(before)} -> {_word(after)}", mode=ev.mode)
 
 
-def special_points(result: Branches) -> list[SpecialPoint]:
+def special_points(result: Any) -> list[SpecialPoint]:
     """The located events and user points of ``result`` as labelled rows.
 
     Events take the stability of the branch on either side (``stable`` is ``None`` where
@@ -217,7 +217,7 @@ def _split(message: str) -> tuple[str, list[str]]:
     return end, rest[1:]
 
 
-def branch_ends(result: Branches) -> list[str]:
+def branch_ends(result: Any) -> list[str]:
     """How each branch ended, in words (its status message without the notes that
     :func:`diagnostics` gives; ``""`` where nothing is said).
 
@@ -234,7 +234,7 @@ def branch_ends(result: Branches) -> list[str]:
     return [_split(br.message)[0] for br in result.branches]
 
 
-def diagnostics(result: Branches) -> list[str]:
+def diagnostics(result: Any) -> list[str]:
     """The run's notes in words, each once: what the branches' messages say besides how
     they ended (:func:`branch_ends`), as ``branch i: ...``, then the run's own messages
     (a switch that did not converge, ...), without repeating a branch's message.

@@ -45,7 +45,8 @@ def style() -> Iterator[None]:
     """
     import matplotlib
 
-    with matplotlib.rc_context(STYLE):
+    settings: Any = STYLE
+    with matplotlib.rc_context(settings):
         yield
 
 

@@ -14,9 +14,9 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from twistkit.io import provenance  # noqa: E402
-from twistkit.viz.common import styled  # noqa: E402
 from twistkit.theory.normal_form import beta1sigma_half_published, coefficients  # noqa: E402
 from twistkit.theory.spectrum import chi1, kappa_q  # noqa: E402
+from twistkit.viz.common import styled  # noqa: E402
 
 __all__ = ["fig_3a", "fig_4b", "fig_4c", "L_COLORS", "Q_COLORS"]
 
