@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 from twistkit.cli.base import CliError, flag_names, output_args
-from twistkit.cli.common import print_json
+from twistkit.cli.common import json_text, own_default, print_json
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
 from twistkit.params import Params
@@ -26,7 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--grid runs one experiment per grid point on Dask (resumable with --out).",
     )
     g = p.add_argument_group("model")
-    g.add_argument("--n", default="100", help="number of oscillators (default %(default)s)")
+    g.add_argument("--n", default="100", help="number of oscillators (" + own_default(
+        "n", "100", "every one of the --samples states is integrated until it settles") + ")")
     g.add_argument("--q", default="1", help="twist of the target (default %(default)s)")
     g.add_argument("--kappa", default="0.4", help="neighbourhood size, floor(n kappa) "
                    "neighbours per side (default %(default)s; e.g. 1/100)")
@@ -134,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
             res.save(out / "basin.nc")
             from twistkit.io import write_text_atomic
 
-            write_text_atomic(out / "basin.json", json.dumps(summary, indent=2))
+            write_text_atomic(out / "basin.json", json_text(summary, indent=2))
         if args.plot is not None:
             viz_basin.plot_winding_distribution(res, args.plot)
         if args.json:
@@ -149,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
 
     write_netcdf(gres.to_dataset(), out / "basin.nc")
     summary = {"grid": gres.summary(), **gres.stats, "wall_s": round(time.perf_counter() - t0, 3)}
-    write_text_atomic(out / "basin-summary.json", json.dumps(summary, indent=2, default=str))
+    write_text_atomic(out / "basin-summary.json", json_text(summary, indent=2))
     if args.plot is not None:
         viz_basin.plot_target_fraction(gres, args.plot)
     if args.json:

@@ -27,7 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         conflict_handler="resolve",
     )
     add_kernel_args(p)
-    add_model_args(p, defaults={"b3": "0.5"})
+    add_model_args(p, defaults={"b3": "0.5"}, why={
+        "b3": "the cubic gain saturates the bifurcating branch, whose steady states the "
+        "diagram draws (with b3 = 0 it may be subcritical: no stable state beyond b1c)"})
     p.add_argument("--b1", required=True, metavar="START:STOP:COUNT",
                    help="b1 axis: START:STOP:COUNT (inclusive) or V1,V2,...")
     add_run_args(p)

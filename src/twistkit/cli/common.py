@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from typing import TYPE_CHECKING, Any
 
@@ -19,6 +20,8 @@ __all__ = [
     "params_from_args",
     "settings_from_args",
     "print_json",
+    "json_ready",
+    "json_text",
     "graph_from_args",
     "model_spec_from_args",
     "add_kernel_args",
@@ -28,16 +31,50 @@ __all__ = [
     "perturbation_values",
     "PERTURBATION_FLAGS",
     "MODEL_FLAGS",
+    "SHARED_DEFAULTS",
+    "OWN_DEFAULT",
+    "own_default",
 ]
 
 #: Names of the model parameters settable by flags.
 MODEL_FLAGS = ("n", "q", "kappa", "sigma", "omega", "b1", "b3")
 
+#: The defaults of the shared flags, the same in every subcommand that has them; a
+#: subcommand that needs another one says why in its ``--help`` (:func:`own_default`).
+SHARED_DEFAULTS = {"n": "1000", "q": "1", "kappa": "0.4", "sigma": "0", "b1": "0", "b3": "0",
+                   "modes": "256", "seed": "0"}
 
-def add_model_args(p: argparse.ArgumentParser, *, defaults: dict[str, Any] | None = None) -> None:
-    """``--model --graph --n --modes --q --kappa --sigma --omega --b1 --b3``."""
-    d = {"n": "1000", "q": "1", "kappa": "0.4", "sigma": "0", "b1": "0", "b3": "0"}
-    d.update(defaults or {})
+#: The words that introduce a subcommand's own default in its ``--help``.
+OWN_DEFAULT = "not the shared default"
+
+
+def own_default(name: str, value: str, why: str) -> str:
+    """The ``--help`` words of a flag whose default differs from :data:`SHARED_DEFAULTS`.
+
+    Examples
+    --------
+    >>> own_default("n", "200", "each step solves an n x n eigenproblem")
+    'default 200, not the shared default 1000: each step solves an n x n eigenproblem'
+    """
+    return f"default {value}, {OWN_DEFAULT} {SHARED_DEFAULTS[name]}: {why}"
+
+
+def _default_help(name: str, d: dict[str, str], why: dict[str, str]) -> str:
+    if name in why:
+        return own_default(name, d[name], why[name])
+    return f"default {d[name]}"
+
+
+def add_model_args(p: argparse.ArgumentParser, *, defaults: dict[str, str] | None = None,
+                   why: dict[str, str] | None = None) -> None:
+    """``--model --graph --n --modes --q --kappa --sigma --omega --b1 --b3``, with the
+    :data:`SHARED_DEFAULTS`; ``defaults`` overrides some of them, each with its reason in
+    ``why`` (shown in ``--help``)."""
+    d = {**SHARED_DEFAULTS, **(defaults or {})}
+    why = dict(why or {})
+    missing = sorted(k for k in (defaults or {}) if d[k] != SHARED_DEFAULTS[k] and k not in why)
+    if missing:  # a programming error: every own default is explained
+        raise ValueError(f"own defaults without a reason: {missing}")
     g = p.add_argument_group("model")
     g.add_argument("--model", default="km", help="km (network, eq. dsys) or cl (continuum limit)")
     g.add_argument(
@@ -52,19 +89,26 @@ def add_model_args(p: argparse.ArgumentParser, *, defaults: dict[str, Any] | Non
         ".npz, Matrix Market .mtx or edge list 'i j [w]' (0-based, undirected); implies "
         "--graph adjacency; its size must be --n"
     )
-    g.add_argument("--n", default=d["n"], help="number of oscillators (default %(default)s)")
-    g.add_argument("--modes", default="256", help="CL collocation points (default %(default)s)")
-    g.add_argument("--q", default=d["q"], help="twist q of the target (default %(default)s)")
+    g.add_argument("--n", default=d["n"],
+                   help=f"number of oscillators ({_default_help('n', d, why)})")
+    g.add_argument("--modes", default=d["modes"],
+                   help=f"CL collocation points ({_default_help('modes', d, why)})")
+    g.add_argument("--q", default=d["q"],
+                   help=f"twist q of the target ({_default_help('q', d, why)})")
     g.add_argument(
-        "--kappa", default=None, help=f"neighbourhood size, 0 < kappa <= 1/2 (default {d['kappa']};"
-        " 1/2 with --graph complete); expressions such as 2/5 are accepted"
+        "--kappa", default=None, help=f"neighbourhood size, 0 < kappa <= 1/2 "
+        f"({_default_help('kappa', d, why)}; 1/2 with --graph complete); expressions such as "
+        "2/5 are accepted"
     )
-    g.add_argument("--sigma", default=d["sigma"], help="phase lag, e.g. pi/3 (default 0)")
+    g.add_argument("--sigma", default=d["sigma"],
+                   help=f"phase lag, e.g. pi/3 ({_default_help('sigma', d, why)})")
     g.add_argument(
         "--omega", default=None, help="natural frequency (default: eq. (omega), so Omega = 0)"
     )
-    g.add_argument("--b1", default=d["b1"], help="linear feedback gain >= 0 (default %(default)s)")
-    g.add_argument("--b3", default=d["b3"], help="cubic feedback gain >= 0 (default %(default)s)")
+    g.add_argument("--b1", default=d["b1"],
+                   help=f"linear feedback gain >= 0 ({_default_help('b1', d, why)})")
+    g.add_argument("--b3", default=d["b3"],
+                   help=f"cubic feedback gain >= 0 ({_default_help('b3', d, why)})")
     g.add_argument(
         "--target", default="network", help="rotation speed of the target orbit: network "
         "(Omega_D^n of the graph, exact solution; default) or continuum (Omega of eq. Omega)"
@@ -160,7 +204,8 @@ def add_run_args(p: argparse.ArgumentParser, *, t_end: str = "1000") -> None:
     g = p.add_argument_group("integration")
     g.add_argument("--t-end", default=t_end, help="final time (default %(default)s)")
     g.add_argument("--save-every", default="1", help="output interval (default %(default)s)")
-    g.add_argument("--seed", default="0", help="seed of the random initial condition")
+    g.add_argument("--seed", default=SHARED_DEFAULTS["seed"],
+                   help="seed of the random initial condition (default %(default)s)")
     g.add_argument("--rtol", default="1e-10", help="relative tolerance (default %(default)s)")
     g.add_argument("--atol", default="1e-12", help="absolute tolerance (default %(default)s)")
     g.add_argument("--method", default=None, help="integrator: dop853-numba (compiled DOP853, "
@@ -242,13 +287,40 @@ def settings_from_args(args: argparse.Namespace, **override: Any) -> RunSettings
     return RunSettings(**values)
 
 
+def json_ready(obj: Any) -> Any:
+    """``obj`` as plain JSON values, by the one convention of every ``--json`` output:
+    numbers stay numbers, and a non-finite float (an undefined or infinite value: a period
+    of a state that does not rotate, a gain that does not exist) becomes ``None`` (JSON
+    ``null``), never a string such as ``"inf"``; NumPy values, paths and objects with a
+    ``to_dict`` become their JSON counterparts (:func:`twistkit.io.json_default`).
+
+    Examples
+    --------
+    >>> json_ready({"period": float("inf"), "r": [0.5, float("nan")], "n": 3})
+    {'period': None, 'r': [0.5, None], 'n': 3}
+    """
+    from twistkit.io import json_default
+
+    return _finite_or_null(json.loads(json.dumps(obj, default=json_default)))
+
+
+def _finite_or_null(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_null(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite_or_null(v) for v in obj]
+    return obj
+
+
+def json_text(obj: Any, *, indent: int | None = None) -> str:
+    """``obj`` as strict JSON text (:func:`json_ready`; never ``NaN`` or ``Infinity``)."""
+    return json.dumps(json_ready(obj), indent=indent, allow_nan=False)
+
+
 def print_json(obj: Any) -> None:
-    """Print one JSON object on stdout."""
-    from twistkit.io import to_json
-
-    sys.stdout.write(to_json(obj) + "\n")
+    """Print one JSON object on stdout (:func:`json_text`): the ``--json`` output of every
+    subcommand, described by its schema (:mod:`twistkit.cli.schemas`)."""
+    sys.stdout.write(json_text(obj) + "\n")
     sys.stdout.flush()
-
-
-def dumps(obj: Any) -> str:
-    return json.dumps(obj, indent=2, default=str)

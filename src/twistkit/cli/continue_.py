@@ -44,8 +44,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         conflict_handler="resolve",
     )
     add_kernel_args(p)
-    add_model_args(p, defaults={"b1": "0.6", "b3": "0.5", "n": "200"})
-    p.add_argument("--modes", default="64", help="CL collocation points (default %(default)s)")
+    add_model_args(p, defaults={"b1": "0.6", "b3": "0.5", "n": "200", "modes": "64"}, why={
+        "b1": "the start of the continuation (the value of --param b1), a gain where the "
+        "default twisted state is stable",
+        "b3": "the cubic gain makes the default branch bifurcate supercritically",
+        "n": "every step solves a dense n x n linear system and eigenproblem",
+        "modes": "every step solves a dense eigenproblem of this size"})
     p.add_argument("--param", default="b1", help="b1 (default), b3, sigma or kappa (CL only)")
     p.add_argument("--to", required=True, metavar="STOP", help="end of the parameter range")
     p.add_argument("--ds", default="0.01", help="initial arclength step, from 1e-12 to "

@@ -7,6 +7,7 @@ import argparse
 from twistkit.cli.base import figure_path, output_args
 from twistkit.cli.common import (
     add_kernel_args,
+    OWN_DEFAULT,
     add_model_args,
     graph_from_args,
     kernel_from_cli,
@@ -30,10 +31,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_model_args(p)
     add_kernel_args(p)
-    p.set_defaults(n="128,256,512,1024,2048,4096,8192,16384")
     p.add_argument("--modes", default=None, help="CL resolution: initial Fourier modes, "
                    "doubled as needed (default 256), or with --graphon the Nystrom nodes "
-                   "(default: enough for the sizes)")
+                   "(default there: enough for the sizes)")
+    p.add_argument("--n", default="128,256,512,1024,2048,4096,8192,16384",
+                   help="the sizes compared with the CL: N1,N2,... or START:STOP:COUNT "
+                   "(default %(default)s, " + OWN_DEFAULT + " 1000: the study needs a "
+                   "sequence of sizes)")
     p.add_argument("--t-end", default="20", help="T of the maximum over [0, T] (default 20)")
     p.add_argument("--save-every", default=None, help="output interval (default T/40)")
     p.add_argument("--seeds", default="1", help="random graphs per n (default 1)")
@@ -54,9 +58,21 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def parse_ns(text: str) -> list[int]:
-    """``"128,256,512"`` -> ``[128, 256, 512]``."""
+    """``"128,256,512"`` -> ``[128, 256, 512]``; ``"100:400:4"`` -> ``[100, 200, 300, 400]``
+    (``START:STOP:COUNT``, both ends included, as every range of twistkit)."""
+    allowed = ("a comma-separated list of at least two integers n >= 3, e.g. 128,256,512, "
+               "or START:STOP:COUNT")
+    if ":" in str(text):
+        from twistkit.experiments.sweep.grid import parse_values
+
+        try:
+            ns = [int(v) for v in parse_values("n", str(text))]
+        except ParameterError as err:
+            raise ParameterError("n", text, err.allowed, err.reason) from None
+        if len(ns) < 2:
+            raise ParameterError("n", text, allowed, "not a list of sizes")
+        return ns
     parts = [s for s in str(text).replace(" ", "").split(",") if s]
-    allowed = "a comma-separated list of at least two integers n >= 3, e.g. 128,256,512"
     if len(parts) < 2:
         raise ParameterError("n", text, allowed, "not a list of sizes")
     return [parse_int(s, "n", allowed) for s in parts]

@@ -6,6 +6,7 @@ import argparse
 from collections.abc import Sequence
 
 from twistkit.cli.base import CliError, output_args
+from twistkit.errors import ParameterError
 from twistkit.cli.common import (
     MODEL_FLAGS,
     add_kernel_args,
@@ -32,10 +33,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_args(p)
     add_run_args(p)
     add_perturbation_args(p)
-    p.add_argument("--vary", action="append", default=[], metavar="NAME=V1,V2,...",
-                   help="a model parameter and its values (repeatable; cartesian product)")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=SPEC",
+                   help="a model parameter and its values, NAME=V1,V2,... or "
+                   "NAME=START:STOP:COUNT (both ends included; repeatable; cartesian product)")
     p.add_argument("--seeds", default=None,
-                   help="seeds: a list 0,1,5 or a range 0:8 (default: --seed)")
+                   help="seeds: a list 0,1,5 or START:STOP:COUNT with both ends included, "
+                   "as every range of twistkit (0:4:5 is 0,1,2,3,4; default: --seed)")
     p.add_argument("--workers", default=None, help="threads (default: CPU count)")
     p.add_argument("--out", default=None, help="write the summaries to FILE.nc")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -44,25 +47,46 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def parse_seeds(text: str | None) -> Sequence[int] | None:
-    """``"0:4"`` -> ``range(0, 4)``; ``"1,5"`` -> ``[1, 5]`` (checked by the ensemble)."""
+    """``"0:4:5"`` -> ``[0, 1, 2, 3, 4]`` (``START:STOP:COUNT``, both ends included, as the
+    grids of :func:`twistkit.experiments.sweep.grid.parse_values`); ``"1,5"`` -> ``[1, 5]``
+    (checked by the ensemble).
+
+    Examples
+    --------
+    >>> parse_seeds("0:4:5"), parse_seeds("1,5")
+    ([0, 1, 2, 3, 4], [1, 5])
+    """
     if text is None:
         return None
-    allowed = "a list 0,1,5 or a range 0:8 of integers"
     if ":" in text:
-        a, b = (parse_int(x, "seeds", allowed) for x in text.split(":", 1))
-        return range(a, b)
+        from twistkit.experiments.sweep.grid import parse_values
+
+        if text.count(":") != 2:
+            raise ParameterError("seeds", text, "a list 0,1,5 or START:STOP:COUNT with both "
+                                 "ends included (0:4:5 is 0,1,2,3,4)", "malformed")
+        try:
+            return [int(v) for v in parse_values("seed", text)]
+        except ParameterError as err:
+            raise ParameterError("seeds", text, err.allowed, err.reason) from None
+    allowed = "a list 0,1,5 or START:STOP:COUNT of integers"
     return [parse_int(x, "seeds", allowed) for x in text.split(",") if x.strip()]
 
 
 def parse_vary(items: list[str]) -> dict[str, list[float]]:
-    """``["b1=0.1,0.2"]`` -> ``{"b1": [0.1, 0.2]}`` (checked by the ensemble)."""
+    """``["b1=0.1,0.2"]`` -> ``{"b1": [0.1, 0.2]}``; ``"b1=0:0.2:3"`` -> ``[0.0, 0.1, 0.2]``
+    (checked by the ensemble)."""
     out: dict[str, list[float]] = {}
     for item in items:
         if "=" not in item:
             raise CliError(f"--vary: {item!r} must look like NAME=V1,V2,...")
         name, values = item.split("=", 1)
         name = name.strip()
-        vals = [parse_expr(v, name) for v in values.split(",") if v.strip()]
+        if ":" in values:
+            from twistkit.experiments.sweep.grid import parse_values
+
+            vals = [float(v) for v in parse_values(name, values)]
+        else:
+            vals = [parse_expr(v, name) for v in values.split(",") if v.strip()]
         if not vals:
             raise CliError(f"--vary: no values for {name}")
         out[name] = vals

@@ -8,6 +8,7 @@ import math
 from twistkit.cli.common import (
     add_kernel_args,
     add_perturbation_args,
+    OWN_DEFAULT,
     kernel_from_cli,
     perturbation_values,
     print_json,
@@ -27,8 +28,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--kappa", default="0.4", help="0 < kappa <= 1/2, e.g. 2/5 (default 0.4)")
     p.add_argument("--sigma", default="0", help="phase lag |sigma| < pi/2, e.g. pi/3")
     p.add_argument("--b3", default="0", help="cubic gain b3 >= 0 (default %(default)s)")
-    p.add_argument("--b1", default=None, help="evaluate stability and amplitude at this gain")
-    p.add_argument("--n", default=None, help="ring size for the finite-n critical gain")
+    p.add_argument("--b1", default=None, help="evaluate stability and amplitude at this gain ("
+                   "no default, " + OWN_DEFAULT + " 0: without it the report gives the "
+                   "critical gain only)")
+    p.add_argument("--n", default=None, help="ring size for the finite-n critical gain (no "
+                   "default, " + OWN_DEFAULT + " 1000: without it the report is that of the "
+                   "continuum limit)")
     p.add_argument("--graph", default="ring", help="graph for --n: ring or complete")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_kernel_args(p)

@@ -14,7 +14,8 @@ from twistkit.models.perturbations import PERTURBATION_NAMES
 
 __all__ = ["PARAM_NAMES", "RUN_NAMES", "KERNEL_NAMES", "INT_NAMES", "MAX_POINTS",
            "PERTURBATION_NAMES", "ALL_NAMES",
-           "parse_values", "parse_grid", "normalise_grid", "axis_values"]
+           "parse_values", "parse_grid", "normalise_grid", "axis_values", "decimal_linspace",
+           "grid_decimals"]
 
 #: Sweepable model parameters (fields of :class:`~twistkit.params.Params`).
 PARAM_NAMES = ("n", "q", "kappa", "sigma", "omega", "b1", "b3")
@@ -33,8 +34,51 @@ ALL_NAMES = PARAM_NAMES + RUN_NAMES + tuple(KERNEL_NAMES) + PERTURBATION_NAMES
 MAX_POINTS = 1_000_000
 
 
+#: Most decimals a ``START:STOP:COUNT`` grid is rounded to (beyond them the values are kept
+#: as :func:`numpy.linspace` computes them).
+MAX_DECIMALS = 12
+
+
+def grid_decimals(start: float, stop: float, count: int) -> int | None:
+    """The decimals of the grid ``START:STOP:COUNT``: the fewest ``k <= 12`` such that
+    ``start``, ``stop`` and the step ``(stop - start) / (count - 1)`` are multiples of
+    ``10**-k`` (to a relative ``1e-9`` of the step), or ``None`` when there is none (e.g.
+    ``0:1:4``, step 1/3, or ``0:pi:5``).
+
+    Examples
+    --------
+    >>> grid_decimals(0, 1, 11), grid_decimals(0.45, 0.56, 12), grid_decimals(0, 1, 4)
+    (1, 2, None)
+    """
+    step = (stop - start) / (count - 1) if count > 1 else 0.0
+    for k in range(MAX_DECIMALS + 1):
+        f = 10.0**k
+        if all(abs(x * f - round(x * f)) <= 1e-9 * max(abs(step) * f, 1.0)
+               for x in (start, stop, step)):
+            return k
+    return None
+
+
+def decimal_linspace(start: float, stop: float, count: int) -> np.ndarray:
+    """``count`` values from ``start`` to ``stop``, both included, each rounded to the grid's
+    own decimals (:func:`grid_decimals`): ``0:1:11`` gives ``0.3``, not
+    ``0.30000000000000004``, so that a value typed by the user selects its point exactly.
+
+    Examples
+    --------
+    >>> decimal_linspace(0, 1, 11)[3] == 0.3, list(decimal_linspace(0.2, 0.28, 3))
+    (True, [0.2, 0.24, 0.28])
+    """
+    values = np.linspace(start, stop, count)
+    k = grid_decimals(start, stop, count)
+    if k is None:
+        return values
+    return np.array([round(float(v), k) for v in values], dtype=float)
+
+
 def parse_values(name: str, text: str) -> np.ndarray:
-    """Values of one grid axis: ``START:STOP:COUNT`` (inclusive linspace) or ``V1,V2,...``.
+    """Values of one grid axis: ``START:STOP:COUNT`` (``COUNT`` values, both ends included,
+    rounded to the grid's own decimals by :func:`decimal_linspace`) or ``V1,V2,...``.
 
     Every number may be an expression (``pi/3``, see :func:`twistkit.expressions.parse_expr`).
     ``n``, ``q`` and ``seed`` take integers.
@@ -63,7 +107,7 @@ def parse_values(name: str, text: str) -> np.ndarray:
             raise ParameterError(f"grid {name} COUNT", count, f"COUNT <= {MAX_POINTS}")
         if count == 1 and start != stop:
             raise ParameterError(f"grid {name}", text, "COUNT >= 2 when START != STOP")
-        values = np.linspace(start, stop, count)
+        values = decimal_linspace(start, stop, count)
         if name in INT_NAMES:
             values = exact_ints(name, [start, stop], text)  # bounds checked exactly
             values = np.linspace(start, stop, count)
