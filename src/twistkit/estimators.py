@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "STEADY_ROTATION",
     "LeadingTerm",
     "leading_term",
     "leading_term_profile",
@@ -199,8 +200,8 @@ class Rotation:
     """Summary of the phase ``psi(t)`` of the leading term over a window.
 
     ``oscillating`` is true when the amplitude is resolved (``r > r_min``) and ``psi``
-    turns at a steady rate; ``period = 2 pi / |rate|`` then (Theorem thm:4b predicts
-    ``2 pi / nu_q``).
+    turns at a steady rate (:data:`STEADY_ROTATION`); ``period = 2 pi / |rate|`` then
+    (Theorem thm:4b predicts ``2 pi / nu_q``).
     """
 
     oscillating: bool
@@ -211,10 +212,19 @@ class Rotation:
     rate_rel_variation: float
 
 
+#: The criterion of a steady rotation of ``psi`` over a window (:func:`rotation`): the rates
+#: fitted to the two halves of the window agree to this relative difference, and ``psi``
+#: stays within this fraction of the angle turned of its fitted line.  A deterministic
+#: oscillating state turns at a constant rate (both are near 0); the drift of ``psi`` under
+#: noise is a random walk, whose halves' rates differ and whose path strays from a line.
+STEADY_ROTATION = 0.1
+
+
 def rotation(
     t: np.ndarray, fit: LeadingTerm, *, r_min: float = 1e-5, rate_min: float = 1e-3
 ) -> Rotation:
-    """Detect a steadily rotating ``psi(t)`` (an oscillating twisted state).
+    """Detect a steadily rotating ``psi(t)`` (an oscillating twisted state): ``r > r_min``,
+    ``|rate| > rate_min`` and a steady rate (:data:`STEADY_ROTATION`).
 
     Parameters
     ----------
@@ -258,6 +268,9 @@ def rotation(
         np.polyfit(t[half:], psi[half:], 1)[0] if len(t) - half >= 2 else rate,
     ]
     rate_var = float(abs(rates[1] - rates[0]) / abs(rate)) if rate else 0.0
-    osc = abs(rate) > rate_min
+    line = np.polyval(np.polyfit(t, psi, 1), t)
+    turned = abs(rate) * float(t[-1] - t[0])
+    straight = float(np.max(np.abs(psi - line))) <= STEADY_ROTATION * turned
+    osc = abs(rate) > rate_min and rate_var <= STEADY_ROTATION and straight
     period = float(2 * np.pi / abs(rate)) if osc else float("inf")
     return Rotation(bool(osc), rate, period, r_mean, r_var, rate_var)

@@ -71,7 +71,6 @@ def run(args: argparse.Namespace) -> int:
     with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
         res = simulate(params, settings, model, progress=bar)
     summary = res.summary()
-    summary["method"] = res.settings.method
     summary["backend"] = res.problem.backend
     if cold is not None:
         summary["cold_start"] = cold.report()

@@ -221,7 +221,6 @@ def run_member(
                            spec.perturbations)
     summary = res.summary(window)
     summary["seed"] = seed
-    summary["method"] = st.method
     if keep == "summary":
         return summary, None
     if keep == "final" and len(sol.t):

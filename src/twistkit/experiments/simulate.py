@@ -209,6 +209,7 @@ class SimulationResult:
             "status": self.solution.status.value,
             "message": self.solution.message,
             "t_end": float(t[-1]) if len(t) else 0.0,
+            "method": self.solution.method or self.settings.method,
             "nfev": self.solution.nfev,
             "nsteps": self.solution.nsteps,
             "wall_s": round(self.wall_s, 4),

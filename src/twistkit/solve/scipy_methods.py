@@ -87,6 +87,26 @@ class _StiffnessTest:
         return stiff
 
 
+def _counting(name: str, accepted: list[int]) -> type | str:
+    """SciPy's solver class ``name`` counting its accepted steps in ``accepted[0]`` (``name``
+    itself when SciPy has no such class: ``solve_ivp`` then reports the unknown method)."""
+    import scipy.integrate as si
+
+    base = getattr(si, name, None)
+    if not (isinstance(base, type) and issubclass(base, si.OdeSolver)):
+        return name
+
+    class Counted(base):  # type: ignore[misc, valid-type]
+        def _step_impl(self):  # one accepted step (rejected ones retry inside)
+            ok, message = super()._step_impl()
+            if ok:
+                accepted[0] += 1
+            return ok, message
+
+    Counted.__name__ = name
+    return Counted
+
+
 def scipy_method(name: str) -> Callable[..., Solution]:
     """SciPy's ``solve_ivp`` method ``name`` as ``run(rhs, y0, t_eval, settings, progress)``
     over a right-hand-side callable (``settings`` gives ``rtol``, ``atol``, ``max_step``)."""
@@ -104,6 +124,7 @@ def scipy_method(name: str) -> Callable[..., Solution]:
         budget = steps * per_step + 2
         last = [float(t_eval[0]), time.monotonic()]
         count = [0]
+        accepted = [0]
         boundary = STABILITY_BOUNDARY.get(name)
         test = None if boundary is None else _StiffnessTest(boundary, float(t_eval[-1]))
 
@@ -129,7 +150,7 @@ def scipy_method(name: str) -> Callable[..., Solution]:
                     f,
                     (float(t_eval[0]), float(t_eval[-1])),
                     np.asarray(y0, dtype=float),
-                    method=name,
+                    method=_counting(name, accepted),
                     t_eval=t_eval,
                     rtol=rtol,
                     atol=atol,
@@ -182,7 +203,7 @@ def scipy_method(name: str) -> Callable[..., Solution]:
             nfev=int(res.nfev),
             njev=int(res.njev),
             nlu=int(res.nlu),
-            nsteps=int(getattr(res, "nsteps", 0) or 0),
+            nsteps=accepted[0],
             wall_s=wall,
             method=name,
         )
