@@ -15,7 +15,7 @@ from typing import Any
 
 from twistkit.errors import ParameterError
 
-__all__ = ["THEORY_GRAPHS", "TheoryPoint", "theory_report"]
+__all__ = ["THEORY_GRAPHS", "FULL_CONTROL_KEYS", "TheoryPoint", "theory_report"]
 
 #: Graphs of the finite-n theory.
 THEORY_GRAPHS = ("ring", "complete")
@@ -87,9 +87,12 @@ def theory_report(point: TheoryPoint, *, kernel: Any = None,
         :class:`~twistkit.models.perturbations.Perturbations` and their values); each one
         given adds its predictions: ``delay`` and ``noise`` need ``point.b1``, frequency
         offsets (``omega_spread``, ``omegas``) and partial control (``controlled``) need
-        ``point.n``.  With ``controlled``, ``critical_b1`` is that of partial control (the
-        full-control value is kept as ``critical_b1_full_control``) unless every node is
-        controlled, and ``n_controlled`` counts the controlled nodes.
+        ``point.n``.  With ``controlled`` on some of the nodes, ``critical_b1``,
+        ``stabilisable`` and (with ``b1``) ``stable`` describe that partial control, and
+        agree: ``critical_b1`` is ``None`` exactly when no gain stabilises, and ``stable``
+        implies ``stabilisable``; the full-control values of :data:`FULL_CONTROL_KEYS`
+        are kept with the suffix ``_full_control``.  ``n_controlled`` counts the
+        controlled nodes.
 
     Returns
     -------
@@ -172,8 +175,41 @@ def _robustness(point: TheoryPoint, pert: Any, given: dict[str, Any],
     )
     if mask is not None:
         if bool(mask.all()):
-            pred.pop("critical_b1")  # every node controlled: critical_b1 keeps its meaning
-        elif "critical_b1" in out:
-            pred["critical_b1_full_control"] = out["critical_b1"]
+            for key in ("critical_b1", "stabilisable", "pinned_abscissa", "partial_method"):
+                pred.pop(key)  # every node controlled: the keys of full control keep their meaning
+        else:
+            pred.update(_partial_keys(point, params, mask, pred, out))
         pred["n_controlled"] = int(mask.sum())
     return pred
+
+
+#: Keys of full control that partial control replaces (``--controlled`` on some nodes): kept
+#: with the suffix ``_full_control``, while the plain names describe the control requested.
+FULL_CONTROL_KEYS = ("critical_b1", "stable", "stable_finite_n", "predicted_r",
+                     "predicted_r_finite_n", "finite_n_critical_b1", "finite_n_critical_mode",
+                     "hopf_period_corrected")
+
+
+def _partial_keys(point: TheoryPoint, params: Any, mask: Any, pred: dict[str, Any],
+                  out: dict[str, Any]) -> dict[str, Any]:
+    """The report under partial control, consistent in itself: ``critical_b1`` (``None``
+    when no gain stabilises), ``stabilisable`` (some gain stabilises) and, with ``b1``,
+    ``stable`` (every eigenvalue of ``A - b1 diag(mask)`` of the n-node graph has a negative
+    real part) and ``partial_abscissa`` (their largest real part); the full-control values
+    under :data:`FULL_CONTROL_KEYS` with the suffix ``_full_control``."""
+    import numpy as np
+
+    from twistkit.theory.robustness import jacobian_row, partial_control_eigenvalues
+
+    keys: dict[str, Any] = {}
+    for key in FULL_CONTROL_KEYS:
+        if key in out:
+            keys[f"{key}_full_control"] = out.pop(key)
+    if point.b1 is not None:
+        lam = partial_control_eigenvalues(jacobian_row(params, point.graph), mask, point.b1)
+        abscissa = float(np.max(lam.real))
+        keys["partial_abscissa"] = abscissa
+        keys["stable"] = abscissa < 0
+        if keys["stable"]:
+            keys["stabilisable"] = True  # this gain does (the search stops at its first bracket)
+    return keys
