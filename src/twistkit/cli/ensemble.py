@@ -19,6 +19,8 @@ from twistkit.cli.common import (
     settings_from_args,
 )
 from twistkit.expressions import parse_expr, parse_int
+from twistkit.cli.schemas import fields_epilog
+from twistkit.cli.simulate import SUMMARY_FIELDS
 from twistkit.progress import Progress
 
 
@@ -28,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="run many parameter points and seeds in parallel (compiled DOP853)",
         description="Run the cartesian product of the --vary values and the --seeds with the "
         "compiled DOP853, members spread over threads, and report one summary per member.",
+        epilog=fields_epilog("simulate", SUMMARY_FIELDS),
     )
     add_kernel_args(p)
     add_model_args(p)

@@ -17,7 +17,12 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
+from twistkit.cli.schemas import fields_epilog
 from twistkit.progress import Progress
+
+#: Fields of the run summary defined in ``--help`` (from the schema's descriptions).
+SUMMARY_FIELDS = ("method", "nsteps", "max_deviation", "rms_deviation", "oscillating",
+                  "rotation_period")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -30,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "numba kernels to compile: it uses SciPy's DOP853 on the NumPy rhs, says so, and "
         "compiles them in the background for the next run (TWISTKIT_COLD_START=compile: "
         "compile first).",
+        epilog=fields_epilog("simulate", SUMMARY_FIELDS),
     )
     add_model_args(p)
     add_kernel_args(p)

@@ -15,7 +15,7 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
-__all__ = ["SCHEMA_NAMES", "load_schema", "schema_text"]
+__all__ = ["SCHEMA_NAMES", "load_schema", "schema_text", "fields_epilog"]
 
 #: The subcommands with ``--json``, each with its schema.
 SCHEMA_NAMES = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "ensemble",
@@ -50,3 +50,16 @@ def load_schema(name: str) -> dict[str, Any]:
     ('https://json-schema.org/draft/2020-12/schema', 'number')
     """
     return json.loads(_load(name))
+
+
+def fields_epilog(name: str, fields: tuple[str, ...]) -> str:
+    """The ``--help`` words that define ``fields`` of subcommand ``name``'s ``--json``:
+    the descriptions of its schema, so that each field is defined in one place.
+
+    Examples
+    --------
+    >>> fields_epilog("simulate", ("nsteps",))
+    '--json fields: nsteps: accepted steps of the integrator.'
+    """
+    props = load_schema(name)["properties"]
+    return "--json fields: " + " ".join(f"{f}: {props[f]['description']}." for f in fields)

@@ -42,8 +42,9 @@ MAX_DECIMALS = 12
 def grid_decimals(start: float, stop: float, count: int) -> int | None:
     """The decimals of the grid ``START:STOP:COUNT``: the fewest ``k <= 12`` such that
     ``start``, ``stop`` and the step ``(stop - start) / (count - 1)`` are multiples of
-    ``10**-k`` (to a relative ``1e-9`` of the step), or ``None`` when there is none (e.g.
-    ``0:1:4``, step 1/3, or ``0:pi:5``).
+    ``10**-k`` (to a millionth of ``10**-k``, while ``10**k`` times them stays below
+    ``10**9``, where doubles resolve that), or ``None`` when there is none (e.g. ``0:1:4``,
+    step 1/3, or ``0:pi:5``).
 
     Examples
     --------
@@ -51,10 +52,12 @@ def grid_decimals(start: float, stop: float, count: int) -> int | None:
     (1, 2, None)
     """
     step = (stop - start) / (count - 1) if count > 1 else 0.0
+    values = (start, stop, step)
     for k in range(MAX_DECIMALS + 1):
         f = 10.0**k
-        if all(abs(x * f - round(x * f)) <= 1e-9 * max(abs(step) * f, 1.0)
-               for x in (start, stop, step)):
+        if max(abs(x) for x in values) * f >= 1e9:
+            return None
+        if all(abs(x * f - round(x * f)) <= 1e-6 for x in values):
             return k
     return None
 
