@@ -88,4 +88,5 @@ nav:
   - Reliability: reliability.md
   - Architecture and extending: architecture.md
   - CLI reference: reference/cli.md
+  - JSON output: reference/json.md
   - API reference: []    # filled by tools/docs_hooks.py: one page per name in twistkit.__all__

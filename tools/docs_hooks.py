@@ -35,6 +35,7 @@ from typing import Any
 # layer_diagram is tools/layer_diagram.py: MkDocs puts tools/ on sys.path while it loads
 # this hook
 import layer_diagram
+import schema_docs
 from mkdocs.structure.files import File, Files
 
 log = logging.getLogger("mkdocs.hooks.twistkit")
@@ -318,6 +319,7 @@ def on_files(files: Files, config: Any) -> Files:
     for uri, text in _api_pages().items():
         files.append(File.generated(config, uri, content=text))
     files.append(File.generated(config, CLI_PAGE, content=_cli_page()))
+    files.append(File.generated(config, schema_docs.PAGE, content=schema_docs.page()))
     files.append(File.generated(config, LAYERS_FIGURE, content=layer_diagram.render(
         layer_diagram.architecture(ROOT / "pyproject.toml"))))
     docs = Path(config["docs_dir"])
