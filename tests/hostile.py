@@ -342,14 +342,14 @@ RELIABILITY_CASES = [
                                          "{tmp}/b"), rc=1, contains="File too large: ",
                 file_size_limit=4000),
     HostileCase("ensemble file too large", ("ensemble", "--n", "50", "--t-end", "20",
-                                            "--seeds", "0:4", "--out", "{tmp}/e.nc"),
+                                            "--seeds", "0:3:4", "--out", "{tmp}/e.nc"),
                 rc=1, contains="File too large: ", file_size_limit=2000),
     # ---- Ctrl-C: exit 130, one line
     HostileCase("simulate interrupted", ("simulate", "--n", "20000", "--t-end", "1e5",
                                          "--save-every", "1e3"), rc=130,
                 contains="simulate: interrupted", interrupt_after=6.0, timeout=90),
     HostileCase("ensemble interrupted", ("ensemble", "--n", "5000", "--t-end", "1e5",
-                                         "--save-every", "1e3", "--seeds", "0:8"), rc=130,
+                                         "--save-every", "1e3", "--seeds", "0:7:8"), rc=130,
                 contains="ensemble: interrupted", interrupt_after=6.0, timeout=90),
     # ---- dense spectra out of proportion: refused up front, naming --n
     HostileCase("theory dense partial control", ("theory", "--n", "1e7", "--b1", "0.6",
@@ -436,7 +436,7 @@ SOLVER_CASES = [
                 contains="stability region", timeout=60),
     HostileCase("ensemble noise unstable dt", ("ensemble", "--n", "50", "--t-end", "5",
                                                "--b1", "0.6", "--noise", "1e-12", "--dt",
-                                               "2.5", "--save-every", "2.5", "--seeds", "0:2"),
+                                               "2.5", "--save-every", "2.5", "--seeds", "0:1:2"),
                 contains="stability region", timeout=60),
     # ---- tolerances below double precision: refused, naming --rtol
     HostileCase("basin rtol 1e-300", ("basin", "--n", "30", "--kappa", "1/30", "--samples",

@@ -245,7 +245,7 @@ def test_kernel_strength_checked_on_nodes_and_quadrature_and_files(tmp_path):
 
 @pytest.mark.parametrize("cmd", [["simulate", "--n", "50", "--t-end", "2"],
                                  ["continue", "--to", "0.3"],
-                                 ["ensemble", "--n", "50", "--t-end", "2", "--seeds", "0:2"],
+                                 ["ensemble", "--n", "50", "--t-end", "2", "--seeds", "0:1:2"],
                                  ["convergence"], ["theory"]])
 @pytest.mark.parametrize("kernel", ["1e308", "1e200"])
 def test_cli_kernel_overflow_is_one_line_naming_the_kernel(cmd, kernel, capsys):

@@ -74,7 +74,7 @@ def test_cli_ensemble(tmp_path, capsys):
 
     out = tmp_path / "ens.nc"
     rc = main(["ensemble", "--n", "80", "--q", "1", "--kappa", "0.3", "--b1", "0.3",
-               "--t-end", "30", "--vary", "b1=0.2,0.4", "--seeds", "0:2", "--workers", "2",
+               "--t-end", "30", "--vary", "b1=0.2,0.4", "--seeds", "0:1:2", "--workers", "2",
                "--json", "--out", str(out)])
     assert rc == 0
     rows = json.loads(capsys.readouterr().out)["members"]
@@ -84,6 +84,6 @@ def test_cli_ensemble(tmp_path, capsys):
     assert rows[3]["max_deviation"] == alone["max_deviation"]
     with xr.open_dataset(out) as ds:
         assert ds.sizes["member"] == 4
-    assert main(["ensemble", "--seeds=-1:2"]) == 2
+    assert main(["ensemble", "--seeds=-1:0:2"]) == 2
     assert main(["ensemble", "--vary", "zeta=1"]) == 2
     assert main(["ensemble", "--vary", "b1"]) == 2

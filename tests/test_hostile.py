@@ -90,7 +90,7 @@ CASES = [
     # ---- ensemble
     C("ensemble out is a dir", ("ensemble", *SMALL, "--out", "{tmp}"), contains="--out"),
     C("ensemble vary truncation", ("ensemble", *SMALL, "--vary", "n=50.7,60")),
-    C("ensemble huge seeds", ("ensemble", *SMALL, "--seeds", "0:1000000000000"),
+    C("ensemble huge seeds", ("ensemble", *SMALL, "--seeds", "0:1000000000000:1000000000001"),
       contains="--seeds"),
     C("ensemble graph seed", ("ensemble", *SMALL, "--graph", "w-random", "--graph-seed",
                               "abc"), contains="--graph-seed"),
@@ -108,7 +108,7 @@ CASES = [
       contains="--plot"),
     C("reproduce out in /proc", ("reproduce", "--out", "/proc/rep"), contains="--out"),
     C("reproduce bad workers", ("reproduce", "--workers", "0", "--out", "{tmp}/r")),
-    C("ensemble a million threads", ("ensemble", "--seeds", "0:4", "--workers", "1e6"),
+    C("ensemble a million threads", ("ensemble", "--seeds", "0:3:4", "--workers", "1e6"),
       contains="1 <= workers <= 256"),
     C("sweep a million workers", ("sweep", "--grid", "b1=0.1,0.2", "--workers", "1e6", "--out",
                                   "{tmp}/s"), contains="1 <= workers <= 256"),
@@ -273,7 +273,7 @@ CASES = [
       contains="--r-max", absent=("amplitude0",)),
     C("continue no neighbours", ("continue", *CONT, "--kappa", "0.01"), contains="--kappa"),
     C("simulate no neighbours", ("simulate", *SMALL, "--kappa", "0.01"), contains="--kappa"),
-    C("ensemble no neighbours", ("ensemble", *SMALL, "--kappa", "0.01", "--seeds", "0:2"),
+    C("ensemble no neighbours", ("ensemble", *SMALL, "--kappa", "0.01", "--seeds", "0:1:2"),
       contains="--kappa"),
 ]
 

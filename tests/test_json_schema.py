@@ -11,8 +11,8 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from _reproduce_smoke import smoke_report  # noqa: F401  (fixture)
 
+from _reproduce_smoke import smoke_report  # noqa: F401  (fixture)
 from twistkit.cli import build_parser, main
 from twistkit.cli.common import json_ready, json_text
 from twistkit.cli.schemas import SCHEMA_NAMES, load_schema

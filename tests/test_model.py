@@ -131,7 +131,7 @@ def test_ring_without_neighbours_is_refused_by_the_model_check(capsys):
     lines = set()
     for argv in (["simulate", "--n", "50", "--kappa", "0.01", "--t-end", "5"],
                  ["continue", "--n", "50", "--kappa", "0.01", "--to", "0.3"],
-                 ["ensemble", "--n", "50", "--kappa", "0.01", "--t-end", "5", "--seeds", "0:2"]):
+                 ["ensemble", "--n", "50", "--kappa", "0.01", "--t-end", "5", "--seeds", "0:1:2"]):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip()
         lines.add(err.split(": error: ", 1)[1])

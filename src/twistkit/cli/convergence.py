@@ -6,8 +6,8 @@ import argparse
 
 from twistkit.cli.base import figure_path, output_args
 from twistkit.cli.common import (
-    add_kernel_args,
     OWN_DEFAULT,
+    add_kernel_args,
     add_model_args,
     graph_from_args,
     kernel_from_cli,

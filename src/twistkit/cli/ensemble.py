@@ -6,7 +6,6 @@ import argparse
 from collections.abc import Sequence
 
 from twistkit.cli.base import CliError, output_args
-from twistkit.errors import ParameterError
 from twistkit.cli.common import (
     MODEL_FLAGS,
     add_kernel_args,
@@ -18,9 +17,10 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.expressions import parse_expr, parse_int
 from twistkit.cli.schemas import fields_epilog
 from twistkit.cli.simulate import SUMMARY_FIELDS
+from twistkit.errors import ParameterError
+from twistkit.expressions import parse_expr, parse_int
 from twistkit.progress import Progress
 
 

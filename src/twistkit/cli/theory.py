@@ -6,9 +6,9 @@ import argparse
 import math
 
 from twistkit.cli.common import (
+    OWN_DEFAULT,
     add_kernel_args,
     add_perturbation_args,
-    OWN_DEFAULT,
     kernel_from_cli,
     perturbation_values,
     print_json,
