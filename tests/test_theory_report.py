@@ -34,5 +34,5 @@ def test_stable_exactly_above_the_partial_critical_gain(controlled):
 
 def test_every_node_controlled_keeps_the_plain_keys():
     d = _report(0.3, "all")
-    assert "critical_b1_full_control" not in d and "stabilisable" not in d
+    assert "critical_b1_full_control" not in d and "partial_abscissa" not in d
     assert d["n_controlled"] == 40 and isinstance(d["stable"], bool)

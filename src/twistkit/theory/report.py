@@ -175,8 +175,7 @@ def _robustness(point: TheoryPoint, pert: Any, given: dict[str, Any],
     )
     if mask is not None:
         if bool(mask.all()):
-            for key in ("critical_b1", "stabilisable", "pinned_abscissa", "partial_method"):
-                pred.pop(key)  # every node controlled: the keys of full control keep their meaning
+            pred.pop("critical_b1")  # every node controlled: critical_b1 keeps its meaning
         else:
             pred.update(_partial_keys(point, params, mask, pred, out))
         pred["n_controlled"] = int(mask.sum())

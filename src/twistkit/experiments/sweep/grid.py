@@ -69,7 +69,7 @@ def decimal_linspace(start: float, stop: float, count: int) -> np.ndarray:
 
     Examples
     --------
-    >>> decimal_linspace(0, 1, 11)[3] == 0.3, list(decimal_linspace(0.2, 0.28, 3))
+    >>> bool(decimal_linspace(0, 1, 11)[3] == 0.3), decimal_linspace(0.2, 0.28, 3).tolist()
     (True, [0.2, 0.24, 0.28])
     """
     values = np.linspace(start, stop, count)
