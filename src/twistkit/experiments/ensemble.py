@@ -221,7 +221,6 @@ def run_member(
                            spec.perturbations, spec.init if v0 is None else None)
     summary = res.summary(window)
     summary["seed"] = seed
-    summary["method"] = st.method
     if keep == "summary":
         return summary, None
     if keep == "final" and len(sol.t):
