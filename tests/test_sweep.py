@@ -103,8 +103,8 @@ def test_sweep_matches_direct_runs(tmp_path):
 def test_interrupted_sweep_resumes_and_equals_uninterrupted(tmp_path):
     grid = {"b1": [0.05, 0.1, 0.2, 0.3]}
 
-    def stop_after_two(p):
-        if p["done"] == 2:
+    def stop_after_two(done, total):
+        if done == 2:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
@@ -191,8 +191,8 @@ def test_real_cluster_survives_worker_death(tmp_path):
         pid_of = watcher.run(os.getpid)
         killed = {}
 
-        def kill_busy_worker(p):
-            if killed or p["done"] >= p["total"]:
+        def kill_busy_worker(done, total):
+            if killed or not 0 < done < total:  # after a first point, while points remain
                 return
             # points remain, so a worker gets one soon; between two tasks (scheduler-side
             # queuing) no worker may hold one at this very instant: poll briefly

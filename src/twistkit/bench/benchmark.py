@@ -31,7 +31,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import time
-from collections.abc import Callable
 from typing import Any
 
 from twistkit.bench.coldstart import bench_cold_start
@@ -47,6 +46,7 @@ from twistkit.bench.items import (
 from twistkit.bench.scale import bench_memory, best_scale_run, check_scale_run
 from twistkit.bench.timing import kernel_info, machine_info
 from twistkit.errors import ParameterError
+from twistkit.progress import ProgressArg, check_progress, report
 
 __all__ = ["run_benchmarks", "GOALS", "goals"]
 
@@ -55,8 +55,12 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
                    scale_n: int | None = None, scale_t: float | None = None,
                    with_reproduce: bool = False, kuramoto: bool = True,
                    cold_start: bool = True,
-                   log: Callable[[str], None] | None = None) -> dict[str, Any]:
+                   progress: ProgressArg = None) -> dict[str, Any]:
     """Run items (a)-(i) and summarise the goals (:func:`goals`).
+
+    ``progress`` receives ``(done, total)`` items finished, and a
+    :class:`~twistkit.progress.ProgressLike` object also the item now running
+    (:func:`twistkit.progress.report`).
 
     ``quick`` keeps the whole run to a few minutes (smaller n, fewer repeats, a smaller
     memory run).  The full run measures the scale goal itself (``n = 1e7, t = 100``).
@@ -71,7 +75,15 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
             raise ParameterError(name, value, f"an integer {name} >= 1000")
     if scale_t is not None and not scale_t > 0:
         raise ParameterError("scale_t", scale_t, "scale_t > 0")
-    log = log or (lambda s: None)
+    progress = check_progress(progress)
+    items = 7 + int(kuramoto) + int(with_reproduce) + int(cold_start)
+    started = 0
+
+    def log(label: str) -> None:  # the item about to run
+        nonlocal started
+        report(progress, started, items, label)
+        started += 1
+
     sn = scale_n or (200_000 if quick else 10_000_000)
     st = scale_t or (10.0 if quick else 100.0)
     check_scale_run(sn, st)  # before anything runs
@@ -137,6 +149,7 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
     log(f"(f) memory and scale: ring n = {sn:.0e}, t = {st:g}")
     out["memory"] = best_scale_run([bench_memory(sn, st) for _ in range(1 if quick else 2)])
     out["memory_bytes_per_osc"] = out["memory"].get("bytes_per_osc")
+    report(progress, items, items, "goals")
     out["goals"] = goals(out)
     try:
         out["machine"]["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]

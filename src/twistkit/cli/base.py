@@ -1,10 +1,12 @@
 """What every subcommand shares with :func:`twistkit.cli.main`: the one-line errors and the
-declared output locations.
+declared output locations, and the ``--progress`` flag of the long commands.
 
 :class:`CliError` is bad command-line input that is not a
 :class:`~twistkit.errors.ParameterError`; :func:`format_parameter_error` turns a library
 error, which names a parameter, into the flag that set it; :func:`output_args` declares a
-subcommand's output flags and :func:`check_outputs` checks them before the command runs.
+subcommand's output flags and :func:`check_outputs` checks them before the command runs;
+:func:`progress_args` adds ``--progress/--no-progress`` and :func:`progress_bar` builds the
+bar it asks for.
 """
 
 from __future__ import annotations
@@ -12,11 +14,16 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from twistkit.errors import ParameterError
 
+if TYPE_CHECKING:
+    from twistkit.progress import Progress
+
 __all__ = ["CliError", "format_parameter_error", "output_args", "check_outputs", "clip",
-           "flag_name", "flag_names", "figure_path", "FIGURE_SUFFIXES"]
+           "flag_name", "flag_names", "figure_path", "FIGURE_SUFFIXES", "progress_args",
+           "progress_bar"]
 
 #: Formats of the figures the subcommands write.
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
@@ -111,3 +118,31 @@ def figure_path(value: str | None, flag: str = "--plot") -> Path | None:
     if path.is_dir():
         raise CliError(f"{flag}: {value!r} is a directory")
     return path
+
+
+def progress_args(parser: argparse.ArgumentParser) -> None:
+    """``--progress/--no-progress``: a progress bar on stderr (default: only when stderr is
+    a terminal); the same flag on every long command, read by :func:`progress_bar`."""
+    parser.add_argument(
+        "--progress", action=argparse.BooleanOptionalAction, default=None,
+        help="draw a progress bar with counts and time left on stderr (default: when stderr "
+        "is a terminal; stdout is never touched); --no-progress: never")
+
+
+def progress_bar(args: argparse.Namespace, desc: str, unit: str = "",
+                 total: float | None = None, auto_delay: float = 0.0) -> Progress:
+    """The :class:`~twistkit.progress.Progress` that ``--progress`` asks for, on stderr:
+    forced on or off by the flag, else drawn when stderr is a terminal, and then only once
+    the work has taken ``auto_delay`` seconds (a quick run leaves no bar behind).
+
+    Examples
+    --------
+    >>> bar = progress_bar(argparse.Namespace(progress=False), "sweep", "points")
+    >>> bar.enabled, bar.desc, bar.unit
+    (False, 'sweep', 'points')
+    """
+    from twistkit.progress import Progress
+
+    forced = getattr(args, "progress", None)
+    return Progress(total, desc=desc, enabled=forced, unit=unit,
+                    delay=auto_delay if forced is None else 0.0)

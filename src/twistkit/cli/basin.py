@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
-from twistkit.cli.base import CliError, flag_names, output_args
+from twistkit.cli.base import CliError, flag_names, output_args, progress_args, progress_bar
 from twistkit.cli.common import print_json
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
@@ -63,6 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     x.add_argument("--plot", default=None, metavar="FILE", help="figure: winding "
                    "distribution (no grid) or the target's fraction against the grid")
     x.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, out="dir", plot="file")
     flag_names(p, threads="--task-threads")
@@ -127,7 +129,9 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(f"--out {str(out)!r} is a non-empty directory that is not a "
                            "basin output")
         # run_basin refuses bad input (check_basin) before it computes anything
-        res = bs.run_basin(params, options, workers=execution.workers or default_workers())
+        with progress_bar(args, "basin", "samples") as bar:
+            res = bs.run_basin(params, options, workers=execution.workers or default_workers(),
+                               progress=bar)
         _refuse_all_failed(res)
         summary = res.summary()
         if out is not None:
@@ -144,7 +148,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if out is None:
         raise ParameterError("out", None, "a directory (the store) with --grid", "missing")
-    gres = bs.run_basin_grid(params, options, args.grid, out=out, execution=execution)
+    with progress_bar(args, "basin grid", "points") as bar:
+        gres = bs.run_basin_grid(params, options, args.grid, out=out,
+                                 execution=replace(execution, progress=bar))
     from twistkit.io import write_netcdf, write_text_atomic
 
     write_netcdf(gres.to_dataset(), out / "basin.nc")

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, output_args, progress_args, progress_bar
 from twistkit.cli.common import print_json
 from twistkit.expressions import parse_expr, parse_int
 
@@ -36,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="skip item (h), the first simulate with an empty numba cache")
     p.add_argument("--markdown", default=None, help="write the tables to FILE.md")
     p.add_argument("--plot", default=None, help="write the log-log rhs plot to FILE.png")
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, plot="file")
 
@@ -53,13 +53,11 @@ def run(args: argparse.Namespace) -> int:
     scale_n = None if args.scale_n is None else parse_int(
         args.scale_n, "scale_n", "an integer scale_n >= 1000")
     scale_t = None if args.scale_t is None else parse_expr(args.scale_t, "scale_t")
-
-    def log(msg: str) -> None:
-        print(f"twistkit benchmark: {msg}", file=sys.stderr, flush=True)
-
-    res = run_benchmarks(args.quick, rhs_max_n=rhs_max_n, scale_n=scale_n, scale_t=scale_t,
-                         with_reproduce=args.with_reproduce, kuramoto=not args.no_kuramoto,
-                         cold_start=not args.no_cold_start, log=log)
+    with progress_bar(args, "benchmark", "items") as bar:
+        res = run_benchmarks(args.quick, rhs_max_n=rhs_max_n, scale_n=scale_n,
+                             scale_t=scale_t, with_reproduce=args.with_reproduce,
+                             kuramoto=not args.no_kuramoto, cold_start=not args.no_cold_start,
+                             progress=bar)
     text = write_report(res, args.markdown, args.plot)
     if args.json:
         print_json(res)

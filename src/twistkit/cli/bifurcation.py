@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
-from twistkit.cli.base import figure_path, output_args
+from twistkit.cli.base import figure_path, output_args, progress_args, progress_bar
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -33,6 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_run_args(p)
     add_sweep_args(p)
     p.add_argument("--plot", default=None, metavar="FILE.png", help="write the diagram")
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, out="dir", plot="file")
 
@@ -50,8 +52,10 @@ def run(args: argparse.Namespace) -> int:
     plot = figure_path(args.plot)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
-    res = bifurcation_diagram(base, b1, settings, args.out, model=model, steady=steady,
-                              execution=execution, save_final=args.save_final)
+    with progress_bar(args, "bifurcation", "points") as bar:
+        res = bifurcation_diagram(base, b1, settings, args.out, model=model, steady=steady,
+                                  execution=replace(execution, progress=bar),
+                                  save_final=args.save_final)
     stats, ds = res.stats, res.dataset
     if plot is not None:
         save_figure(plot_bifurcation(ds), plot, dpi=150, config_hash=stats.get("config_hash"))

@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, output_args, progress_args, progress_bar
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -75,6 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "bifurcation --out DIR) along the continued parameter, with the same "
                    "model and fixed parameters (checked before the run)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    progress_args(p)
     output_args(p, out="dir", plot="file")
     p.set_defaults(func=run)
 
@@ -149,7 +150,8 @@ def _run(args: argparse.Namespace) -> int:
         sweep = open_overlay_sweep(args.overlay_sweep, parameter=args.param,
                                    params=params.to_dict(), model=model.model,
                                    graph=spec["graph"], kernel=spec.get("kernel"))
-    result = continuation(model.build(params), PseudoArclength(), opts)
+    with progress_bar(args, "continue", "points") as bar:
+        result = continuation(model.build(params), PseudoArclength(), opts, progress=bar)
     saved = None
     if args.out is not None:
         saved = result.save(Path(args.out))

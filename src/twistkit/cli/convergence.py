@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from twistkit.cli.base import figure_path, output_args
+from twistkit.cli.base import figure_path, output_args, progress_args, progress_bar
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -15,7 +15,6 @@ from twistkit.cli.common import (
 )
 from twistkit.errors import ParameterError
 from twistkit.expressions import parse_expr, parse_int
-from twistkit.progress import Progress
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--plot", default=None, metavar="FILE", help="write the log-log figure "
                    "(.png, .pdf or .svg)")
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, plot="file")
 
@@ -105,8 +105,7 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args, n=max(ns))
     figure_path(args.plot)
     options = _options(args, ns, modes=modes)
-    kind = spec if isinstance(spec, str) else spec.kind
-    with Progress(options.networks.runs_for(kind), desc="convergence") as bar:
+    with progress_bar(args, "convergence", "runs") as bar:
         res = convergence_study(params, spec, options, kernel=kernel, progress=bar)
     return _report(args, res)
 
@@ -127,7 +126,7 @@ def _run_graphon(args: argparse.Namespace, ns: list[int], modes: int | None) -> 
     params = params_from_args(args, n=max(ns))
     figure_path(args.plot)
     options = _options(args, ns, sparsity=sparsity, modes=modes)
-    with Progress(options.networks.runs_for(network), desc="convergence") as bar:
+    with progress_bar(args, "convergence", "runs") as bar:
         res = graphon_convergence_study(params, graphon, options, network=network,
                                         progress=bar)
     return _report(args, res)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, output_args, progress_args, progress_bar
 from twistkit.cli.common import (
     MODEL_FLAGS,
     add_kernel_args,
@@ -18,7 +18,6 @@ from twistkit.cli.common import (
     settings_from_args,
 )
 from twistkit.expressions import parse_expr, parse_int
-from twistkit.progress import Progress
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", default=None, help="threads (default: CPU count)")
     p.add_argument("--out", default=None, help="write the summaries to FILE.nc")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, out="file")
 
@@ -88,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
     points, member_seeds = product_members(base, vary, [settings.seed] if seeds is None
                                            else seeds)
     names = list(vary)
-    with Progress(len(points), desc="ensemble") as bar:
+    with progress_bar(args, "ensemble", "members") as bar:
         ens = simulate_ensemble(points, settings, seeds=member_seeds, model=model,
-                                workers=workers, progress=lambda k: bar(k))
+                                workers=workers, progress=bar)
     if args.out is not None:
         write_netcdf(ens.to_dataset(), args.out)
     rows = [{**{k: getattr(p, k) for k in MODEL_FLAGS}, **s}

@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, output_args, progress_args, progress_bar
 from twistkit.cli.common import print_json
 from twistkit.expressions import parse_int
 
@@ -32,6 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     # Testing only: a tiny configuration that still draws every figure.
     p.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, out="dir")
 
@@ -45,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
     workers = None if args.workers is None else parse_int(
         args.workers, "workers", f"1 <= workers <= {MAX_REPRODUCE_WORKERS}")
     mode = "full" if args.full else "smoke" if args.smoke else "default"
-    res = reproduce(Path(args.out), mode=mode, scheduler=args.scheduler, workers=workers)
+    with progress_bar(args, f"reproduce ({mode})", "tasks") as bar:
+        res = reproduce(Path(args.out), mode=mode, scheduler=args.scheduler, workers=workers,
+                        progress=bar)
     summary = {
         "index": str(res["index"]),
         "mode": mode,

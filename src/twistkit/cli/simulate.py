@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from twistkit.cli.base import CliError, output_args
+from twistkit.cli.base import CliError, output_args, progress_args, progress_bar
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -17,7 +17,6 @@ from twistkit.cli.common import (
     print_json,
     settings_from_args,
 )
-from twistkit.progress import Progress
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="rhs kernels: numba (default when installed) or numpy (reference)")
     p.add_argument("--out", default=None, help="write the trajectory to FILE.nc (NetCDF)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, out="file")
 
@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     if cold is not None:
         settings, model = cold.apply(settings, model)
         sys.stderr.write(cold.note() + "\n")
-    with Progress(settings.t_end, desc=f"simulate {args.model}") as bar:
+    # on a terminal only a run longer than two seconds draws a bar (--progress: any run)
+    with progress_bar(args, f"simulate {args.model}", "t", settings.t_end, 2.0) as bar:
         res = simulate(params, settings, model, progress=bar)
     summary = res.summary()
     summary["method"] = res.settings.method

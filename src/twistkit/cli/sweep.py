@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
-from twistkit.cli.base import flag_names, output_args
+from twistkit.cli.base import flag_names, output_args, progress_args, progress_bar
 from twistkit.cli.common import (
     add_kernel_args,
     add_model_args,
@@ -76,6 +77,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "delay noise omega_spread, or kernel.ell, kernel.A, kernel.alpha, "
                    "kernel.kappa with a --kernel preset)")
     add_sweep_args(p)
+    progress_args(p)
     p.set_defaults(func=run)
     output_args(p, out="dir")
 
@@ -137,8 +139,9 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     steady = steady_from_args(args)
     execution = execution_from_args(args)
-    res = run_sweep(params, settings, grid, args.out, model=model, steady=steady,
-                    execution=execution, save_final=args.save_final)
+    with progress_bar(args, "sweep", "points") as bar:
+        res = run_sweep(params, settings, grid, args.out, model=model, steady=steady,
+                        execution=replace(execution, progress=bar), save_final=args.save_final)
     stats, ds = res.stats, res.dataset
     if args.json:
         print_json({**stats, "dims": {k: int(ds.sizes[k]) for k in grid}})

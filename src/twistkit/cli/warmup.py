@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from twistkit.cli.base import progress_args, progress_bar
 from twistkit.cli.common import print_json
 
 
@@ -26,6 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="do not build the ahead-of-time library (numba only)")
     p.add_argument("--json", action="store_true",
                    help="print the seconds per entry point as one JSON object")
+    progress_args(p)
     p.set_defaults(func=run)
 
 
@@ -35,8 +37,9 @@ def run(args: argparse.Namespace) -> int:
     if coldstart.warmup_running():  # started by a first `twistkit simulate`: let it finish
         sys.stderr.write("twistkit: waiting for the background warm-up to finish\n")
         coldstart.wait_for_warmup()
-    times = warm_up(parallel=False if args.serial_only else None,
-                    native=not args.no_native, split=True)
+    with progress_bar(args, "warmup", "steps") as bar:
+        times = warm_up(parallel=False if args.serial_only else None,
+                        native=not args.no_native, split=True, progress=bar)
     if args.json:
         print_json({k: round(v, 3) for k, v in times.items()})
         return 0

@@ -44,6 +44,7 @@ from twistkit.errors import ParameterError
 from twistkit.guards import require_memory
 from twistkit.models.base import Problem
 from twistkit.models.spec import ModelSpec
+from twistkit.progress import ProgressArg, check_progress, report
 
 __all__ = ["continuation", "continuation_model", "km_orbit_defect", "FollowedBranch",
            "MAX_DENSE_N", "BACKEND"]
@@ -126,12 +127,15 @@ class _BranchEnd:
     equations: RelativeEquilibriumProblem
     analysis: PointAnalysis
     opts: ContinuationOptions
+    steps: _Steps | None = None
 
     def check(self, x: np.ndarray, p: float) -> str | None:
         opts = self.opts
         lo, hi = opts.bounds
         span = hi - lo
         self.analysis.at(x, p)
+        if self.steps is not None:
+            self.steps.point(p)
         # the range first: a point outside it is replaced by the one on its edge
         # (_traced_points), and the message describes the branch's actual last point
         if not lo - 1e-12 * span <= p <= hi + 1e-12 * span:
@@ -142,6 +146,40 @@ class _BranchEnd:
         if self.equations.amplitude(x) < 0.5 * opts.switching.amplitude0:
             return "returned to the twisted state"
         return None
+
+
+class _Steps:
+    """The progress of a continuation: the points of each bifurcating branch followed, out
+    of ``max_steps`` per branch it may follow (a branch that ends early counts in full)."""
+
+    def __init__(self, progress: ProgressArg, opts: ContinuationOptions):
+        self.progress = check_progress(progress)
+        self.param = opts.param
+        self.per_branch = opts.step.max_steps
+        sw = opts.switching
+        branches = len(sw.families) + int(sw.secondary) if sw.switch else 0
+        self.total = max(1, branches) * self.per_branch
+        self.base = 0
+        self.done = 0
+        self.branch = 0
+        report(self.progress, 0, self.total)
+
+    def start(self, index: int) -> None:
+        self.branch = index
+
+    def point(self, p: float) -> None:
+        self.done = min(self.done + 1, self.base + self.per_branch)
+        report(self.progress, self.done, self.total,
+               f"branch {self.branch}, {self.param} = {p:.6g}")
+
+    def end_branch(self) -> None:
+        self.base = min(self.base + self.per_branch, self.total)
+        self.done = self.base
+        report(self.progress, self.done, self.total)
+
+    def finish(self) -> None:
+        self.done = self.total
+        report(self.progress, self.total, self.total)
 
 
 @dataclass
@@ -156,14 +194,15 @@ class FollowedBranch:
 
 
 def _traced_points(start: BranchStart, algorithm: ContinuationAlgorithm,
-                   analysis: PointAnalysis, opts: ContinuationOptions
-                   ) -> tuple[Trace, TracedPoints]:
+                   analysis: PointAnalysis, opts: ContinuationOptions,
+                   steps: _Steps | None = None) -> tuple[Trace, TracedPoints]:
     """The trace from ``start``, with its last point outside the range replaced by the
     solution at the boundary; returns the trace's status and message and the points."""
     rep = start.equations
     lo, hi = opts.bounds
     res = algorithm.trace(rep, start.start, opts.step, opts.newton,
-                          _BranchEnd(rep, analysis, opts), targets=opts.events.user_values)
+                          _BranchEnd(rep, analysis, opts, steps),
+                          targets=opts.events.user_values)
     pts = list(start.head) + [(pt.x, pt.p) for pt in res.points]
     taus = [start.start.tangent] * len(start.head) + [pt.tangent for pt in res.points]
     # drop a last point outside the range: solve it exactly at the boundary instead
@@ -180,10 +219,15 @@ def _traced_points(start: BranchStart, algorithm: ContinuationAlgorithm,
 
 
 def _trace(start: BranchStart, algorithm: ContinuationAlgorithm, analysis: PointAnalysis,
-           opts: ContinuationOptions, index: int, secondary: bool = False) -> FollowedBranch:
+           opts: ContinuationOptions, index: int, secondary: bool = False,
+           steps: _Steps | None = None) -> FollowedBranch:
     """Follow the branch from ``start`` as branch ``index`` and run the detectors on it."""
     rep = start.equations
-    res, traced = _traced_points(start, algorithm, analysis, opts)
+    if steps is not None:
+        steps.start(index)
+    res, traced = _traced_points(start, algorithm, analysis, opts, steps)
+    if steps is not None:
+        steps.end_branch()
     pts, data = traced.points, traced.data
     c = np.array([d.speed for d in data])
     oscillating = bool(np.max(np.abs(c)) > SPEED_TOL)
@@ -285,7 +329,8 @@ def _unique_points(points: list[UserPoint]) -> list[UserPoint]:
 
 
 def continuation(problem: Problem, algorithm: ContinuationAlgorithm,
-                 options: ContinuationOptions | None = None) -> Branches:
+                 options: ContinuationOptions | None = None, *,
+                 progress: ProgressArg = None) -> Branches:
     """Continue the twisted state and the branch bifurcating at its first instability.
 
     Parameters
@@ -299,6 +344,10 @@ def continuation(problem: Problem, algorithm: ContinuationAlgorithm,
     options : ContinuationOptions, optional
         Parameter, range, step control, Newton, events and switching (default
         ``ContinuationOptions()``).
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` after every point of a bifurcating branch: ``total`` is
+        ``max_steps`` per branch that may be followed, and a branch that ends early counts
+        in full (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -319,8 +368,11 @@ def continuation(problem: Problem, algorithm: ContinuationAlgorithm,
     """
     opts = options or ContinuationOptions()
     problem = _check_problem(problem, opts)
+    steps = _Steps(progress, opts)
     with _blas_limit(opts.blas_threads):
-        return _continuation(problem, algorithm, opts)
+        result = _continuation(problem, algorithm, opts, steps)
+    steps.finish()
+    return result
 
 
 def _blas_limit(threads: int | None) -> contextlib.AbstractContextManager:
@@ -345,7 +397,8 @@ def _add(result: Branches, points: list[UserPoint], followed: FollowedBranch,
 
 
 def _secondary(result: Branches, points: list[UserPoint], first: FollowedBranch,
-               algorithm: ContinuationAlgorithm, opts: ContinuationOptions) -> None:
+               algorithm: ContinuationAlgorithm, opts: ContinuationOptions,
+               steps: _Steps | None = None) -> None:
     """Switch at the first branch point of ``first`` and trace the secondary branch."""
     bp = first.scan.branch_points[0]
     event = bp.event
@@ -357,7 +410,7 @@ def _secondary(result: Branches, points: list[UserPoint], first: FollowedBranch,
                                f"{opts.param} = {event.value:.6g}")
         return
     followed = _trace(got, algorithm, first.analysis, opts, len(result.branches),
-                      secondary=True)
+                      secondary=True, steps=steps)
     # the branch point switched at is on the new branch too: reported once, on the first
     tol = 10 * opts.events.locate_tol
     events = [e for e in followed.scan.events
@@ -366,7 +419,7 @@ def _secondary(result: Branches, points: list[UserPoint], first: FollowedBranch,
 
 
 def _continuation(problem: Problem, algorithm: ContinuationAlgorithm,
-                  opts: ContinuationOptions) -> Branches:
+                  opts: ContinuationOptions, steps: _Steps | None = None) -> Branches:
     sw = opts.switching
     result = Branches(parameter=opts.param, model=problem.describe().get("model", ""),
                       params={**problem.params.to_dict(), "modes_or_n": problem.n,
@@ -386,7 +439,7 @@ def _continuation(problem: Problem, algorithm: ContinuationAlgorithm,
                                        "did not converge")
                 continue
             followed = _trace(start, algorithm, PointAnalysis(start.equations), fopts,
-                              len(result.branches))
+                              len(result.branches), steps=steps)
             br = followed.branch
             if len(sw.families) > 1:
                 br.message = f"lattice family: {lattice}; " + br.message
@@ -398,6 +451,6 @@ def _continuation(problem: Problem, algorithm: ContinuationAlgorithm,
             if br.kind == "oscillating":
                 break  # a rotating wave: the other centre is the same orbit, phase-shifted
         if sw.secondary and first is not None and first.scan.branch_points:
-            _secondary(result, points, first, algorithm, opts)
+            _secondary(result, points, first, algorithm, opts, steps)
     result.points = _unique_points(points)
     return result

@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ import numpy as np
 
 from twistkit.errors import InputError, ParameterError
 from twistkit.guards import MAX_WORKERS
+from twistkit.progress import ProgressArg, check_progress
 
 __all__ = ["Execution", "ClusterError", "dask_client", "default_workers", "THREAD_ENV",
            "MALLOC_ENV", "thread_env", "limit_threads", "thread_report", "dask_setup",
@@ -91,9 +92,11 @@ class Execution:
         Dask retries of a task that raised (worker deaths are rescheduled regardless).
     retry_failed : bool
         Recompute points a store records as failed instead of reusing them.
-    progress : bool or callable, optional
-        ``None``: a progress bar on a terminal; ``False``: none; a callable receives
-        ``{"done", "failed", "total"}`` after every finished point.
+    progress : callable or ProgressLike, optional
+        ``None`` or ``False``: none; a callable ``progress(done, total)`` or a
+        :class:`~twistkit.progress.ProgressLike` object (such as
+        :class:`~twistkit.progress.Progress`) after every finished point
+        (:func:`twistkit.progress.report`; the object's text counts the failed ones).
 
     Examples
     --------
@@ -112,7 +115,7 @@ class Execution:
     threads: int = 1
     retries: int = 2
     retry_failed: bool = False
-    progress: bool | Callable[[dict[str, int]], None] | None = None
+    progress: ProgressArg = None
 
     def __post_init__(self) -> None:
         if self.workers is not None:
@@ -139,9 +142,7 @@ class Execution:
                 raise ParameterError(
                     "workers", self.workers, "workers and threaded workers only for the "
                     "embedded cluster, not with a scheduler", "not applicable")
-        if not (self.progress is None or isinstance(self.progress, bool)
-                or callable(self.progress)):
-            raise ParameterError("progress", self.progress, "None, a bool or a callable")
+        object.__setattr__(self, "progress", check_progress(self.progress))
 
     def worker_count(self, tasks: int) -> int:
         """Workers of the embedded cluster for ``tasks`` tasks."""

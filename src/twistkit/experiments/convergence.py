@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,6 +56,7 @@ from twistkit.graphs import GraphSpec
 from twistkit.graphs.coupling_kernels import kernel_graph, parse_kernel
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params
+from twistkit.progress import ProgressArg, check_progress, report
 from twistkit.theory import spectrum
 from twistkit.theory.kernel_theory import kernel_critical_b1
 
@@ -266,7 +267,7 @@ def convergence_study(
     *,
     kernel: Any = None,
     initial: InitialProfile | None = None,
-    progress: Callable[[int], Any] | None = None,
+    progress: ProgressArg = None,
 ) -> ConvergenceResult:
     """Measure ``max_t ||u_n(t) - u(t)||_{L2(I)}`` against ``n`` (see the module docstring).
 
@@ -289,9 +290,9 @@ def convergence_study(
         :func:`twistkit.theory.kernel_theory.kernel_critical_b1`.
     initial : InitialProfile, optional
         The smooth periodic initial deviation ``g(x)`` (default :func:`default_profile`).
-    progress : callable, optional
-        Called with the number of network runs finished (e.g. a
-        :class:`twistkit.progress.Progress`).
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` runs finished: the network runs, then the CL runs (two,
+        one more per doubling of its resolution; :func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -336,10 +337,18 @@ def convergence_study(
     m0 = 256 if options.resolution.modes is None else options.resolution.modes
     t = settings.t_eval()
 
+    progress = check_progress(progress)
+    total = len(ns) * seeds + 2  # the network runs and at least two CL runs
+    done = 0
+    report(progress, done, total)
+
     def run_cl(m: int):
+        nonlocal done
         grid = np.arange(m) / m
         res = simulate(params, settings, ModelSpec("cl", modes=m, kernel=kernel),
                        v0=np.asarray(g(grid), float))
+        done += 1
+        report(progress, done, total, f"CL, {m} modes")
         return res.v, res.problem.Omega_D
 
     # ---- network runs
@@ -349,7 +358,6 @@ def convergence_study(
     residuals = []
     crit_b1: list[float | None] = []
     crit_mode: list[int | None] = []
-    done = 0
     for n in ns:
         p_n = params.replace(n=n)
         xk = np.arange(1, n + 1) / n
@@ -367,8 +375,7 @@ def convergence_study(
                 crit_b1.append(b)
                 crit_mode.append(mode)
             done += 1
-            if progress is not None:
-                progress(done)
+            report(progress, done, total, f"n = {n}")
         nodal_v.append(runs)
         residuals.append(float(np.mean(res_n)))
         nodal_err_inputs.append(xk)
@@ -390,6 +397,7 @@ def convergence_study(
             break
         m *= 2
         v_m = v_2m
+        total += 1
     modes_used = 2 * m
 
     err_mean, err_std, err_nodal, err_nodal_std, err_proj = [], [], [], [], []

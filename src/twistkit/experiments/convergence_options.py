@@ -263,7 +263,7 @@ class StudyNetworks:
 
     def runs_for(self, network: str) -> int:
         """Network runs of a study on ``network`` graphs over ``ns`` (one per size and graph,
-        what its progress counts); ``ns`` must be given.
+        the network part of what its progress counts); ``ns`` must be given.
 
         Examples
         --------

@@ -21,7 +21,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -34,6 +34,7 @@ from twistkit.experiments.steady import SteadyOptions, SteadyState, run_to_stead
 from twistkit.guards import MAX_WORKERS
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
+from twistkit.progress import ProgressArg, check_progress, report
 from twistkit.solve.integrate import integrate
 
 __all__ = [
@@ -238,7 +239,7 @@ def simulate_ensemble(
     workers: int | None = None,
     keep: Keep = "summary",
     window: float | None = None,
-    progress: Callable[[int], None] | None = None,
+    progress: ProgressArg = None,
 ) -> EnsembleResult:
     """Run many parameter points and seeds at once, in parallel.
 
@@ -261,8 +262,9 @@ def simulate_ensemble(
         What to keep besides the summaries.
     window : float, optional
         Trailing window of the rotation estimate (see ``SimulationResult.summary``).
-    progress : callable, optional
-        Called with the number of finished members.
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` finished members, counted as they finish
+        (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -323,21 +325,21 @@ def simulate_ensemble(
         return run_member(plist[i], settings, seed=slist[i], model=model, keep=keep,
                           window=window, progress=halt)
 
+    progress = check_progress(progress)
+    report(progress, 0, len(plist))
     if workers == 1:
         outs = []
         for i in range(len(plist)):
             outs.append(one(i))
-            if progress is not None:
-                progress(i + 1)
+            report(progress, i + 1, len(plist))
     else:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futs = [pool.submit(one, i) for i in range(len(plist))]
-            outs = []
             try:
-                for i, f in enumerate(futs):
-                    outs.append(f.result())
-                    if progress is not None:
-                        progress(i + 1)
+                for i, f in enumerate(as_completed(futs), start=1):
+                    f.result()  # a member that raised ends the ensemble at once
+                    report(progress, i, len(plist))
+                outs = [f.result() for f in futs]
             except BaseException:  # Ctrl-C: the running members stop at their next chunk
                 stop.set()
                 for f in futs:

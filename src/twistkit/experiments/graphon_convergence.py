@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -34,6 +33,7 @@ from twistkit.graphs.graphons import (
 from twistkit.models.graphon import GraphonContinuumProblem
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
+from twistkit.progress import ProgressArg, check_progress, report
 from twistkit.solve.integrate import integrate
 from twistkit.theory.spectrum import graph_critical_b1
 
@@ -55,7 +55,7 @@ def graphon_convergence_study(
     *,
     network: str = "weighted",
     initial: InitialProfile | None = None,
-    progress: Callable[[int], Any] | None = None,
+    progress: ProgressArg = None,
 ) -> ConvergenceResult:
     """``max_t ||u_n(t) - u(t)||_{L2(I)}`` of graphon networks against the Nystrom CL.
 
@@ -78,8 +78,9 @@ def graphon_convergence_study(
     initial : InitialProfile, optional
         The smooth periodic initial deviation ``g(x)`` (default
         :func:`~twistkit.experiments.convergence_options.default_profile`).
-    progress : callable, optional
-        Called with the number of network runs finished.
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` runs finished: the two CL runs, then the network runs
+        (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -131,9 +132,17 @@ def graphon_convergence_study(
     settings = options.settings()
     t = settings.t_eval()
 
+    progress = check_progress(progress)
+    total = 2 + len(ns) * seeds  # two CL runs, then the network runs
+    done = 0
+    report(progress, done, total)
+
     def run_cl(mm: int):
+        nonlocal done
         prob = GraphonContinuumProblem(params.replace(n=max(mm, 3)), g, mm)
         res = _integrate(prob, np.asarray(prof(prob.x), float), settings)
+        done += 1
+        report(progress, done, total, f"CL, {mm} nodes")
         return prob, res
 
     prob, v_cl = run_cl(m)
@@ -145,7 +154,6 @@ def graphon_convergence_study(
     errs = np.zeros((len(ns), seeds))
     nod = np.zeros((len(ns), seeds))
     proj, residuals, crit_b1, crit_mode = [], [], [], []
-    done = 0
     for i, n in enumerate(ns):
         cell = _cell_index(m, n)
         counts = np.bincount(cell, minlength=n)
@@ -166,8 +174,7 @@ def graphon_convergence_study(
                 crit_b1.append(b)
                 crit_mode.append(mode)
             done += 1
-            if progress is not None:
-                progress(done)
+            report(progress, done, total, f"n = {n}")
         residuals.append(float(np.mean(res_n)))
     err = errs.mean(axis=1)
     err_nodal = nod.mean(axis=1)

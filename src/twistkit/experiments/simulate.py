@@ -25,6 +25,7 @@ from twistkit.models.base import Problem
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
+from twistkit.progress import ProgressArg, check_progress, time_reporter
 from twistkit.solve.integrate import integrate
 from twistkit.solve.options import BuildPolicy
 from twistkit.solve.solution import Solution
@@ -345,7 +346,7 @@ def simulate(
     *,
     v0: np.ndarray | None = None,
     u0: np.ndarray | None = None,
-    progress: Any = None,
+    progress: ProgressArg = None,
     raise_on_failure: bool = True,
     build: BuildPolicy | None = None,
 ) -> SimulationResult:
@@ -366,8 +367,9 @@ def simulate(
     v0, u0 : ndarray, optional
         Initial deviation from the target, or initial phases (one of them).  Default: the
         paper's random initial condition drawn with ``settings.seed``.
-    progress : callable, optional
-        Receives the time reached now and then (the CLI passes a progress bar).
+    progress : callable or ProgressLike, optional
+        Receives ``(t, t_end)``, the time reached of the final time, now and then
+        (:func:`twistkit.progress.report`; the CLI passes a progress bar).
     raise_on_failure : bool
         Raise :class:`SimulationError` if the integration fails (default), else return the
         failed result with its status.
@@ -400,11 +402,12 @@ def simulate(
     v0 = initial_state(problem, settings, v0, u0)
     t0 = time.perf_counter()
     pert = spec.perturbations
+    tick = time_reporter(check_progress(progress), settings.t_end)
     if pert is None:
-        sol = integrate(problem, v0, settings.t_eval(), settings, progress=progress, build=build)
+        sol = integrate(problem, v0, settings.t_eval(), settings, progress=tick, build=build)
     else:
         sol = integrate_perturbed(problem, v0, settings.t_eval(), settings, pert,
-                                  progress=progress, build=build)
+                                  progress=tick, build=build)
     res = SimulationResult(problem, params, settings, sol, time.perf_counter() - t0, pert)
     if not sol.success and raise_on_failure:
         raise SimulationError(f"{run_label(params, problem)} failed: {sol.message}", res)

@@ -25,7 +25,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, is_dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -33,7 +33,7 @@ from typing import Any
 from twistkit.errors import ParameterError
 from twistkit.experiments.cluster import Execution, dask_client, default_workers
 from twistkit.io import atomic_path, provenance, to_json, write_netcdf, write_text_atomic
-from twistkit.progress import Progress
+from twistkit.progress import ProgressArg, check_progress, report
 from twistkit.reproduce import claims as claims_mod
 from twistkit.reproduce.continued import continuation_version
 from twistkit.reproduce.experiments import (
@@ -137,8 +137,9 @@ class _Figures:
         self.pending.append((exp, key, fut))
         return {"png": png, "nc": nc, "reused": False}
 
-    def finish(self, progress=None) -> None:
-        """Wait for the figures drawn on the workers; write them unless the workers did."""
+    def finish(self, progress: Callable[[int], Any] | None = None) -> None:
+        """Wait for the figures drawn on the workers; write them unless the workers did;
+        ``progress(done)`` after each."""
         from distributed import as_completed
 
         by_fut = {f.key: (e, k) for e, k, f in self.pending}
@@ -156,7 +157,7 @@ class _Figures:
             self.data[exp.id] = ds
             self.drawn += 1
             done += 1
-            if progress:
+            if progress is not None:
                 progress(done)
         self.pending.clear()
 
@@ -178,7 +179,8 @@ def _write_figure(dest: tuple[str, str, str, str], attrs: dict, png_bytes: bytes
 
 
 def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunCache,
-                  stored: bool, progress=None) -> dict[str, Any]:
+                  stored: bool, progress: Callable[[int, int], Any] | None = None
+                  ) -> dict[str, Any]:
     """The runs by key: ``loaded`` and the results of ``futures`` as they arrive.
 
     ``stored``: the workers wrote the cache files (:func:`~.runner.execute_into`); else
@@ -190,7 +192,7 @@ def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunC
     by_key = {s.key(): s for s in specs}
     out = dict(loaded)
     total, done = len(by_key), len(loaded)
-    if progress:
+    if progress is not None:
         progress(done, total)
     cpu = 0.0
     for fut in as_completed(list(futures.values())):
@@ -201,7 +203,7 @@ def _collect_runs(loaded: dict, futures: dict, specs: list[RunSpec], cache: RunC
         out[key] = ds
         cpu += float(ds.attrs.get("wall_s", 0.0))
         done += 1
-        if progress:
+        if progress is not None:
             progress(done, total)
     out["__stats__"] = {"computed": len(futures), "reused": total - len(futures),
                         "run_cpu_s": cpu}
@@ -290,7 +292,7 @@ def reproduce(
     scheduler: str | None = None,
     workers: int | None = None,
     processes: bool = True,
-    progress: bool | None = None,
+    progress: ProgressArg = None,
 ) -> dict[str, Any]:
     """Reproduce the paper's sections 3-6 into the folder ``out``.
 
@@ -309,8 +311,11 @@ def reproduce(
         count, at most 8).
     processes : bool
         Embedded cluster with worker processes (default) or threads.
-    progress : bool, optional
-        Progress bar on stderr (default: when stderr is a terminal).
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` simulations and figures finished (cached ones count as
+        done; the figures join the total once the runs are submitted), with a text naming
+        the stage for a :class:`~twistkit.progress.ProgressLike` object
+        (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -349,7 +354,9 @@ def reproduce(
 
     t0 = time.perf_counter()
     cache = RunCache(out / "cache" / "runs")
-    bar = Progress(len(specs), desc=f"reproduce ({mode.name}): runs", enabled=progress)
+    progress = check_progress(progress)
+    nruns = len({s.key() for s in specs})  # the distinct runs, as _collect_runs counts them
+    report(progress, 0, nruns, "starting the cluster")
     # embedded cluster: single-threaded worker processes, one per core, at most 8
     execution = Execution(scheduler=scheduler, processes=processes,
                           workers=None if scheduler else (workers or min(8, default_workers())))
@@ -367,6 +374,8 @@ def reproduce(
         # (one machine, one numba cache) two workers compile its two halves at once first.
         todo = [s for s in specs if not cache.has(s)]
         warm = submit_warm_up(client, todo[0], split=scheduler is None) if todo else None
+        report(progress, nruns - len({s.key() for s in todo}), nruns,
+               "compiling the kernels" if todo else "runs cached")
         theory_future = (client.submit(_theory_claims, key="twistkit-theory-claims", pure=False)
                          if theory is not None else None)
         figs = _Figures(out, workers_write=scheduler is None)
@@ -406,17 +415,22 @@ def reproduce(
                     entry["missing"] = f"twistkit.theory lacks {err}"
                 entries[e.id] = entry
         entries = {e.id: entries[e.id] for e in exps}  # in the paper's order
+        nfig = len(figs.pending)  # the figures still to draw, counted after the runs
+
+        def runs_done(d: int, t: int) -> None:
+            report(progress, d, t + nfig, f"runs {d}/{t}")
+
         runs = _collect_runs(loaded, futures, specs, cache, scheduler is None,
-                             progress=lambda d, t: bar.update(d, extra=f"{d}/{t} runs"))
-        bar.close()
+                             progress=runs_done)
         timings["simulations_s"] = time.perf_counter() - t1
         stats = runs.pop("__stats__")
 
         # ------------------------------------------------------------- figures and table
         t2 = time.perf_counter()
-        fbar = Progress(max(1, len(figs.pending)), desc="reproduce: figures", enabled=progress)
-        figs.finish(progress=fbar.update)
-        fbar.close()
+        def figures_done(d: int) -> None:
+            report(progress, nruns + d, nruns + nfig, f"figures {d}/{nfig}")
+
+        figs.finish(progress=figures_done)
         precomputed = theory_future.result() if theory_future is not None else None
     if table_rows is None:
         _write_table_csv(out / "table1.csv", [])

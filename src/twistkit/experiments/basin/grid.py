@@ -34,6 +34,7 @@ from twistkit.experiments.sweep.store import (
 )
 from twistkit.io import provenance, to_json
 from twistkit.params import Params
+from twistkit.progress import report
 
 __all__ = ["GRID_NAMES", "STORE_FORMAT", "BasinGridResult", "open_basin_store",
            "run_basin_grid"]
@@ -151,6 +152,7 @@ def _run_points(store: Path, todo: list[int], plist: Sequence[Params],
                 olist: Sequence[BasinOptions], digest: str, execution: Execution,
                 records: dict[int, dict[str, Any]], progress: Any) -> None:
     """Run the points ``todo`` on Dask, writing each finished one to ``store``."""
+    report(progress, 0, len(todo))
     with dask_client(execution, len(todo)) as client:
         from distributed import as_completed
 
@@ -166,8 +168,7 @@ def _run_points(store: Path, todo: list[int], plist: Sequence[Params],
                 write_point(store, rec, None)
                 records[int(rec["index"])] = rec
                 fut.release()
-                if progress is not None:
-                    progress({"done": done, "total": len(todo)})
+                report(progress, done, len(todo))
 
 
 def run_basin_grid(
@@ -194,8 +195,9 @@ def run_basin_grid(
         the same grid computes only the missing points.
     execution : Execution, optional
         As for :func:`twistkit.experiments.sweep.run_sweep` (embedded ``LocalCluster`` by
-        default); ``threads`` are the threads per task sharing the point's samples, and a
-        callable ``progress`` receives ``{"done", "total"}``.
+        default); ``threads`` are the threads per task sharing the point's samples, and
+        ``progress`` receives ``(done, total)`` points computed now, as their Dask tasks
+        finish (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -212,7 +214,7 @@ def run_basin_grid(
     [4, 4]
     """
     execution = execution or Execution()
-    progress = execution.progress if callable(execution.progress) else None
+    progress = execution.progress
     t_start = time.perf_counter()
     names, values, points, plist, olist = _grid_points(params, options, grid)
     for pp, oo in zip(plist, olist, strict=True):  # every point, before anything runs

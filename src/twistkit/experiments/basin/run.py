@@ -17,8 +17,8 @@ the uncontrolled nearest-neighbour ring with ``sigma = 0`` as ``twisted`` at onc
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
 
 import numpy as np
 
@@ -36,6 +36,7 @@ from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S, require_memory, requi
 from twistkit.models.base import Problem
 from twistkit.models.network import KuramotoProblem
 from twistkit.params import Params
+from twistkit.progress import ProgressArg, check_progress, report
 from twistkit.solve.solution import Status
 from twistkit.solve.stepper import BatchStepper
 
@@ -155,7 +156,7 @@ def run_basin(
     *,
     workers: int = 1,
     indices: Sequence[int] | None = None,
-    progress: Callable[[int], None] | None = None,
+    progress: ProgressArg = None,
 ) -> BasinResult:
     """Run a basin experiment on the ``floor(n kappa)``-nearest-neighbour ring.
 
@@ -171,8 +172,8 @@ def run_basin(
     indices : sequence of int, optional
         Sample indices to run (default ``range(options.sampling.samples)``); for splitting a
         run.
-    progress : callable, optional
-        Called with the number of finished samples.
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` finished samples (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -201,17 +202,19 @@ def run_basin(
         return _run_sample(problem, stepper, options, i, certify)
 
     outs = []
+    progress = check_progress(progress)
+    report(progress, 0, len(idx))
     if int(workers) == 1 or len(idx) <= 1:
         for j, i in enumerate(idx):
             outs.append(one(i))
-            if progress is not None:
-                progress(j + 1)
+            report(progress, j + 1, len(idx))
     else:
         with ThreadPoolExecutor(max_workers=min(int(workers), len(idx))) as pool:
-            for j, out in enumerate(pool.map(one, idx)):
-                outs.append(out)
-                if progress is not None:
-                    progress(j + 1)
+            futures = [pool.submit(one, i) for i in idx]
+            for j, f in enumerate(as_completed(futures), start=1):  # counted as they finish
+                f.result()
+                report(progress, j, len(idx))
+            outs = [f.result() for f in futures]
     cols = list(zip(*outs, strict=True))
     res = BasinResult(
         params=params,

@@ -54,7 +54,7 @@ from twistkit.experiments.sweep.store import (
 from twistkit.guards import MIN_S_PER_OSC_EVAL, RUNAWAY_S, require_time
 from twistkit.models.spec import ModelSpec
 from twistkit.params import Params, RunSettings
-from twistkit.progress import Progress
+from twistkit.progress import report
 from twistkit.solve.solution import Status
 
 __all__ = ["SweepResult", "run_sweep", "run_batch", "auto_execution", "point_cost",
@@ -315,7 +315,9 @@ def run_sweep(
     steady : SteadyOptions, optional
         Stationarity options of every point.
     execution : Execution, optional
-        Cluster, workers, batching, retries, progress.
+        Cluster, workers, batching, retries, and ``progress``: the points computed now,
+        reported as ``(done, total)`` as they finish (Dask tasks counted as they
+        complete; :func:`twistkit.progress.report`).
     save_final : bool
         Also store each point's final state (``v_final``).
 
@@ -353,8 +355,7 @@ def run_sweep(
     threads_here = 0
     if todo:
         progress = execution.progress
-        bar = Progress(len(todo), desc="sweep",
-                       enabled=False if (progress is False or callable(progress)) else None)
+        report(progress, 0, len(todo))
 
         def record(results) -> None:
             nonlocal done, failed
@@ -364,9 +365,7 @@ def run_sweep(
                 records[i] = rec
                 done += 1
                 failed += rec["status"] != Status.SUCCESS
-                bar.update(done, extra=f"{done}/{len(todo)} done, {failed} failed")
-                if callable(progress):
-                    progress({"done": done, "failed": failed, "total": len(todo)})
+                report(progress, done, len(todo), f"{failed} failed" if failed else "")
 
         def run_here(i: int) -> None:
             record(run_batch([i], [plan.params[i]], [plan.settings[i]], [plan.options[i]],
@@ -396,8 +395,6 @@ def run_sweep(
         except ClusterError:
             discard_unused_store(store, created, done)
             raise
-        finally:
-            bar.close()
     ds = assemble(store, plan, records)
     write_dataset(ds, store)
     stats = dict(

@@ -15,6 +15,7 @@ import os
 import time
 from pathlib import Path
 
+from twistkit.progress import ProgressArg, check_progress, report
 from twistkit.solve.kernels import parts
 from twistkit.solve.kernels._cache import numba_cache_dirs
 from twistkit.solve.kernels._native import library_path, sources_mtime
@@ -63,7 +64,7 @@ def serial_ready() -> bool:
 
 
 def warm_up(parallel: bool | None = None, native: bool = True,
-            split: bool = False) -> dict[str, float]:
+            split: bool = False, progress: ProgressArg = None) -> dict[str, float]:
     """Compile the integrator's entry points into numba's disk cache, and the native library.
 
     A fresh checkout compiles them on its first run (about ten seconds); running this once
@@ -78,6 +79,10 @@ def warm_up(parallel: bool | None = None, native: bool = True,
     serial kernels are compiled at once, one here and one there (``parts`` in the result),
     and then the threaded variants there while the serial ones and the library are made
     here (``threaded``: the time then waited for them).
+
+    ``progress`` receives ``(done, total)`` steps finished (the serial kernels, the
+    library, the threaded kernels), with the step now running for a
+    :class:`~twistkit.progress.ProgressLike` object (:func:`twistkit.progress.report`).
 
     Returns
     -------
@@ -98,6 +103,9 @@ def warm_up(parallel: bool | None = None, native: bool = True,
         threaded = numba.get_num_threads() > 1
     else:
         threaded = bool(parallel)
+    progress = check_progress(progress)
+    total = 1 + int(native) + int(threaded)
+    report(progress, 0, total, "serial kernels")
     out: dict[str, float] = {}
     other = None
     if split and not serial_ready():
@@ -109,14 +117,19 @@ def warm_up(parallel: bool | None = None, native: bool = True,
         if threaded:
             other = parts.start("threaded")
     out.update(parts.compile_entries(False))
+    done = 1
     if native:
         from twistkit.solve.kernels._native import build
 
+        report(progress, done, total, "native library")
         t0 = time.perf_counter()
         if build() is not None:
             out["native"] = time.perf_counter() - t0
+        done += 1
     if threaded:
+        report(progress, done, total, "threaded kernels")
         if other is not None:
             out["threaded"] = parts.finish(other)
         out.update(parts.compile_entries(True))
+    report(progress, total, total, "ready")
     return out
