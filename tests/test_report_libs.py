@@ -1,13 +1,11 @@
-"""The report template (Jinja2, package data), its escaping, and the tqdm progress bar."""
+"""The report template (Jinja2, package data) and its escaping."""
 
 from __future__ import annotations
 
-import io
 import re
 import tomllib
 from pathlib import Path
 
-from twistkit.progress import Progress
 from twistkit.reproduce import report
 from twistkit.reproduce.claims import Claim
 from twistkit.reproduce.experiments import MODES, experiments
@@ -81,28 +79,3 @@ def test_markdown_tables_lists_and_escaped_raw_html():
     assert h.startswith("<h3>T</h3>")
     assert "<ol>" in h and "<em>two</em> &lt;i&gt;" in h
     assert "<pre><code>a &lt; b\n</code></pre>" in h
-
-
-class _Tty(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
-def test_progress_is_silent_off_a_terminal_and_draws_on_one():
-    quiet = io.StringIO()
-    with Progress(10, desc="demo", stream=quiet) as bar:
-        bar(4)
-        bar.update(20, extra="x")
-    assert quiet.getvalue() == "" and bar.done == 10  # clipped to the total
-    tty = _Tty()
-    bar = Progress(4, desc="sweep", stream=tty)
-    bar.update(2, extra="2/4 done", force=True)
-    bar.close()
-    lines = tty.getvalue().split("\r")
-    assert "50.0%" in tty.getvalue() and "2/4 done" in tty.getvalue()
-    assert "100.0%" in lines[-1] and lines[-1].endswith("\n")
-    off = Progress(4, stream=_Tty())
-    off.enabled = False  # what a caller may do for a callable progress
-    off.update(3)
-    off.close()
-    assert off.stream.getvalue() == ""

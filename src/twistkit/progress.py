@@ -14,6 +14,8 @@ and the command line draws them with :class:`Progress`.
 
 from __future__ import annotations
 
+import io
+import os
 import sys
 from collections.abc import Callable
 from typing import Any, Protocol, TextIO, runtime_checkable
@@ -186,7 +188,7 @@ class Progress:
                 count_text(self.done, self.total, self.unit), total=self.total,
                 initial=self.done, desc=self.desc, file=self.stream, postfix=self.extra or None,
                 bar_format=BAR_FORMAT.format(width=self.width), mininterval=0.1,
-                ascii=" #", leave=True, delay=self.delay, dynamic_ncols=False)
+                ascii=" #", leave=True, delay=self.delay, **_screen(self.stream))
         return self._bar
 
     def __call__(self, done: float, total: float | None = None) -> None:
@@ -229,6 +231,18 @@ def _isatty(stream: Any) -> bool:
         return bool(stream.isatty())
     except (AttributeError, ValueError):  # no isatty, or a closed stream
         return False
+
+
+def _screen(stream: Any) -> dict[str, int]:
+    """tqdm's ``ncols`` and ``nrows``: the terminal's (a line is cut to its width), or no
+    limit where it has none: a file, or a pseudo-terminal of size 0 x 0, on which tqdm's own
+    guess would draw nothing."""
+    try:
+        size = os.get_terminal_size(stream.fileno())
+        columns, lines = size.columns, size.lines
+    except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
+        columns = lines = 0
+    return {"ncols": columns if columns > 0 else 10_000, "nrows": lines if lines > 0 else 24}
 
 
 _BAR: Any = None
