@@ -254,7 +254,7 @@ def _bar_class() -> Any:
     if _BAR is None:
         from tqdm import tqdm
 
-        class _CountedBar(tqdm):  # type: ignore[misc]
+        class _CountedBar(tqdm):
             def __init__(self, count: str, **kwargs: Any) -> None:
                 self.count = count  # before tqdm's first draw
                 super().__init__(**kwargs)
