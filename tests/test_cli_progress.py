@@ -23,6 +23,15 @@ LONG = ("reproduce", "simulate", "sweep", "bifurcation", "basin", "continue", "c
         "ensemble", "benchmark", "warmup")
 
 
+#: The one line a multi-point command prints on stderr when it ends (not a bar).
+SUMMARY = re.compile(r"\d+ (points|members|samples): \d+ \w+(, \d+ \w+)*")
+
+
+def no_bar(err: str) -> bool:
+    """``err`` holds nothing but, for a multi-point command, its status summary line."""
+    return all(SUMMARY.fullmatch(line) for line in err.splitlines())
+
+
 class _Tty(io.StringIO):
     def isatty(self) -> bool:
         return True
@@ -50,7 +59,7 @@ def has_bar(text: str, count: str = "") -> bool:
 # tiny runs of each long subcommand, and the final count their bar shows
 def _cases(tmp) -> dict[str, tuple[list[str], str]]:
     return {
-        "ensemble": (["ensemble", "--n", "40", "--t-end", "10", "--seeds", "0:3"],
+        "ensemble": (["ensemble", "--n", "40", "--t-end", "10", "--seeds", "0:2:3"],
                      "3/3 members"),
         "sweep": (["sweep", "--n", "32", "--t-end", "10", "--grid", "b1=0.3,0.5", "--out",
                    f"{tmp}/s", "--threads", "--workers", "1"], "2/2 points"),
@@ -89,7 +98,7 @@ def test_bar_on_a_terminal_none_when_piped_json_clean(name, tmp_path):
     if name in ("sweep", "bifurcation"):  # a second run would resume the store
         argv = [a.replace(str(tmp_path), str(tmp_path / "again")) for a in argv]
     rc, out, err = run_main([*argv, "--json"], terminal=False)
-    assert rc == 0 and err == "" and json.loads(out)
+    assert rc == 0 and no_bar(err) and json.loads(out)
 
 
 def test_basin_grid_counts_points_as_their_tasks_finish(tmp_path):
@@ -102,17 +111,17 @@ def test_basin_grid_counts_points_as_their_tasks_finish(tmp_path):
 
 
 def test_flags_force_the_bar_either_way():
-    argv = ["ensemble", "--n", "40", "--t-end", "10", "--seeds", "0:2", "--json"]
+    argv = ["ensemble", "--n", "40", "--t-end", "10", "--seeds", "0:1:2", "--json"]
     rc, out, err = run_main([*argv, "--progress"], terminal=False)
     assert rc == 0 and has_bar(err, "2/2 members") and json.loads(out)
     rc, out, err = run_main([*argv, "--no-progress"], terminal=True)
-    assert rc == 0 and err == "" and json.loads(out)
+    assert rc == 0 and no_bar(err) and json.loads(out)
 
 
 def test_simulate_draws_only_runs_longer_than_two_seconds_unless_forced():
     argv = ["simulate", "--n", "50", "--t-end", "20", "--json"]
     rc, out, err = run_main(argv)
-    assert rc == 0 and err == ""  # quick: no bar left behind on the terminal
+    assert rc == 0 and no_bar(err)  # quick: no bar left behind on the terminal
     rc, out, err = run_main([*argv, "--progress"], terminal=False)
     assert rc == 0 and has_bar(err, "t = 20/20") and json.loads(out)["status"] == "success"
 
@@ -143,7 +152,7 @@ def test_benchmark_and_reproduce_pass_the_bar_to_their_api(monkeypatch, tmp_path
     assert rc == 0 and has_bar(err, "5/5 tasks") and json.loads(out)["claims_agree"] == 1
     rc, out, err = run_main(["reproduce", "--smoke", "--out", str(tmp_path), "--json"],
                             terminal=False)
-    assert rc == 0 and err == ""
+    assert rc == 0 and no_bar(err)
 
 
 # ------------------------------------------------------------------ a real terminal
@@ -175,11 +184,11 @@ def _run_on_pty(argv: list[str], env: dict[str, str], timeout: float = 120
 
 def test_a_real_terminal_shows_the_bar_and_a_pipe_does_not(subprocess_env):
     # a fresh pseudo-terminal has size 0 x 0, where tqdm by itself draws nothing
-    argv = ["ensemble", "--n", "40", "--t-end", "10", "--seeds", "0:3", "--json"]
+    argv = ["ensemble", "--n", "40", "--t-end", "10", "--seeds", "0:2:3", "--json"]
     rc, out, err = _run_on_pty(argv, subprocess_env)
     assert rc == 0, err
     assert has_bar(err, "3/3 members") and "ensemble [" in err
     assert len(json.loads(out)["members"]) == 3
     proc = subprocess.run([sys.executable, "-m", "twistkit", *argv], capture_output=True,
                           text=True, env=subprocess_env, timeout=120, check=False)
-    assert proc.returncode == 0 and proc.stderr == "" and json.loads(proc.stdout)
+    assert proc.returncode == 0 and no_bar(proc.stderr) and json.loads(proc.stdout)
