@@ -41,6 +41,13 @@ plugins:
             show_if_no_docstring: false
             heading_level: 1
 
+extra_css:
+  - assets/katex/katex.min.css
+extra_javascript:
+  - assets/katex/katex.min.js
+  - assets/katex/contrib/auto-render.min.js
+  - assets/katex-init.js
+
 markdown_extensions:
   - admonition
   - attr_list
@@ -48,6 +55,8 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - pymdownx.arithmatex:
+      generic: true
   - pymdownx.details
   - pymdownx.highlight
   - pymdownx.inlinehilite
@@ -62,30 +71,41 @@ validation:
 
 nav:
   - Home: index.md
-  - Getting started: getting-started.md
-  - User guide:
-      - Models and graphs: guide/models.md
-      - Simulation: guide/simulation.md
-      - Theory: theory.md
-      - Sweeps and clusters: sweeps.md
-      - Continuation: continuation.md
-      - Robustness: robustness.md
-      - Basins: basins.md
-      - Coupling kernels: kernels.md
-      - Other graphs and the continuum limit: convergence.md
-      - The paper reproduction: reproduce.md
+  - Install: install.md
   - Tutorials:
       - tutorials/index.md
       - Stabilising a twisted state: tutorials/complete_graph.md
       - Bifurcation analysis: tutorials/bifurcation.md
+      - Following branches by continuation: tutorials/continuation.md
       - Basins of twisted states: tutorials/basins.md
       - Bring your own graph: tutorials/own_graph.md
-      - Robustness: tutorials/robustness.md
-  - Errata: errata.md
-  - Performance:
-      - performance.md
-      - Benchmark results: benchmark-results.md
-  - Reliability: reliability.md
-  - Architecture and extending: architecture.md
-  - CLI reference: reference/cli.md
-  - API reference: []    # filled by tools/docs_hooks.py: one page per name in twistkit.__all__
+      - Robustness of the control: tutorials/robustness.md
+  - How-to guides:
+      - howto/index.md
+      - Find the critical gain: howto/critical-gain.md
+      - Draw a bifurcation diagram: howto/bifurcation-diagram.md
+      - Estimate a basin: howto/basin.md
+      - Delayed, noisy or partial control: howto/robust-control.md
+      - Use your own graph or kernel: howto/own-graph.md
+      - Run a sweep on a cluster: howto/cluster-sweep.md
+      - Reproduce the paper: howto/reproduce.md
+  - Explanation:
+      - explanation/index.md
+      - The model and its continuum limit: explanation/model.md
+      - q-twisted states: explanation/twisted-states.md
+      - The linear spectrum: explanation/spectrum.md
+      - Centre manifold and bifurcations: explanation/centre-manifold.md
+      - Finite-n effects: explanation/finite-n.md
+      - Robustness: explanation/robustness.md
+      - Numerical methods and accuracy: explanation/numerics.md
+      - Errata: explanation/errata.md
+      - Architecture: explanation/architecture.md
+      - Reliability: explanation/reliability.md
+  - Reference:
+      - reference/index.md
+      - Command line: reference/cli.md
+      - JSON output: reference/json-output.md
+      - File formats: reference/file-formats.md
+      - Benchmark results: reference/benchmarks.md
+      - Changelog: reference/changelog.md
+      - API: []    # filled by tools/docs_hooks.py: one page per name in twistkit.__all__

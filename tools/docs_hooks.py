@@ -45,6 +45,13 @@ API_DIR = "reference/api"
 CLI_PAGE = "reference/cli.md"
 TUTORIALS = "tutorials"
 LAYERS_FIGURE = "img/generated/layers.svg"
+FIGURES_DIR = "img/figures"
+FIGURES_SCRIPT = ROOT / "tools" / "docs_figures.py"
+BENCHMARK_JSON = "data/benchmark.json"
+BENCHMARK_PAGE = "reference/benchmarks.md"
+JSON_OUTPUT_PAGE = "reference/json-output.md"
+KATEX_DIST = ROOT / ".cache" / "katex" / "node_modules" / "katex" / "dist"
+KATEX_FILES = ("katex.min.js", "katex.min.css", "contrib/auto-render.min.js")
 NOTEBOOK_TIMEOUT_S = 600
 
 # Sections of the API reference: defining-module prefixes -> title, in navigation order.
@@ -55,12 +62,22 @@ API_SECTIONS = [
     (("twistkit.solve",), "Solvers and solutions"),
     (("twistkit.estimators",), "Estimators"),
     (("twistkit.io",), "Input and output"),
+    (("twistkit.theory",), "Theory"),
+    (("twistkit.continuation",), "Continuation"),
+    (("twistkit.experiments.basin",), "Basins of attraction"),
     (("twistkit.experiments",), "Experiments"),
+    (("twistkit.viz",), "Figures"),
 ]
 
 
 def _in_section(module: str, prefixes: tuple[str, ...]) -> bool:
     return any(module == p or module.startswith(p + ".") for p in prefixes)
+
+
+def _section_of(module: str) -> str | None:
+    """The title of the first section of :data:`API_SECTIONS` that holds ``module``."""
+    return next((title for prefixes, title in API_SECTIONS if _in_section(module, prefixes)),
+                None)
 
 
 # ----------------------------------------------------------------------------- API reference
@@ -80,13 +97,11 @@ def _api_pages() -> dict[str, str]:
         "",
         "Every public name of `twistkit` (`twistkit.__all__`), generated from its docstring. "
         "All are importable from the top level (`import twistkit as tk; tk.simulate(...)`); "
-        "each page names the module that defines it. Subpackages such as `twistkit.theory`, "
-        "`twistkit.viz` and `twistkit.experiments.basin` are documented in the user guide.",
-        "",
-        "- [`__version__`](version.md): the package version string.",
+        "each page names the module that defines it. Equations are written as in the "
+        "[explanation pages](../../explanation/model.md).",
     ]
     for prefixes, title in API_SECTIONS:
-        names = [n for n, m in exports.items() if _in_section(m, prefixes)]
+        names = [n for n, m in exports.items() if _section_of(m) == title]
         if not names:
             continue
         index += ["", f"## {title}", ""]
@@ -100,24 +115,15 @@ def _api_pages() -> dict[str, str]:
                 "      heading_level: 1\n\n"
                 f"Importable as `twistkit.{name}`; defined in `{exports[name]}`.\n"
             )
-    from twistkit import __version__
-
-    pages[f"{API_DIR}/version.md"] = (
-        "# `__version__`\n\n"
-        "The version of the installed package, a string (PEP 440), also written into the "
-        "provenance attributes of every output file.\n\n"
-        "```python\n>>> import twistkit\n>>> twistkit.__version__\n"
-        f"'{__version__}'\n```\n"
-    )
     pages[f"{API_DIR}/index.md"] = "\n".join(index) + "\n"
     return pages
 
 
 def _api_nav() -> list[Any]:
     exports = _exports()
-    nav: list[Any] = [{"Overview": f"{API_DIR}/index.md"}, {"__version__": f"{API_DIR}/version.md"}]
+    nav: list[Any] = [{"Overview": f"{API_DIR}/index.md"}]
     for prefixes, title in API_SECTIONS:
-        names = [n for n, m in exports.items() if _in_section(m, prefixes)]
+        names = [n for n, m in exports.items() if _section_of(m) == title]
         if names:
             nav.append({title: [{n: f"{API_DIR}/{n}.md"} for n in names]})
     return nav
@@ -306,11 +312,109 @@ def _tutorial(src: Path, code_hash: str) -> tuple[str, dict[str, bytes], str]:
     return body, outputs, nbformat.writes(nb)
 
 
+# ----------------------------------------------------------------------------- KaTeX
+def _katex_files() -> dict[str, bytes]:
+    """``{site path: bytes}`` of KaTeX (script, style sheet, auto-render, fonts).
+
+    KaTeX comes from the npm registry (``tools/install-katex.sh``, run here when its files are
+    missing and npm is available), so the built site renders equations offline.
+    """
+    import shutil
+    import subprocess
+
+    if not (KATEX_DIST / KATEX_FILES[0]).is_file() and shutil.which("npm"):
+        subprocess.run(["bash", str(ROOT / "tools" / "install-katex.sh")], check=False)
+    if not (KATEX_DIST / KATEX_FILES[0]).is_file():
+        from mkdocs.exceptions import PluginError
+
+        raise PluginError("KaTeX is missing: run tools/install-katex.sh (needs npm) to install "
+                          f"it into {KATEX_DIST.relative_to(ROOT)}")
+    out = {f"assets/katex/{rel}": (KATEX_DIST / rel).read_bytes() for rel in KATEX_FILES}
+    for font in sorted((KATEX_DIST / "fonts").glob("*.woff2")):
+        out[f"assets/katex/fonts/{font.name}"] = font.read_bytes()
+    return out
+
+
+# ----------------------------------------------------------------------------- figures
+def _figures(code_hash: str) -> dict[str, bytes]:
+    """``{name.png: bytes}`` of ``tools/docs_figures.py`` (cached like the tutorials)."""
+    import subprocess
+
+    key = hashlib.sha256(FIGURES_SCRIPT.read_bytes() + code_hash.encode()).hexdigest()[:16]
+    cache = _cache_dir() / f"figures-{key}"
+    if not (cache / "done").is_file():
+        start = time.perf_counter()
+        part = _cache_dir() / f"figures-{key}.part"
+        part.mkdir(parents=True, exist_ok=True)
+        env = {**os.environ, "MPLBACKEND": "Agg"}
+        proc = subprocess.run([sys.executable, str(FIGURES_SCRIPT), str(part)], env=env,
+                              capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            from mkdocs.exceptions import PluginError
+
+            raise PluginError(f"tools/docs_figures.py failed:\n{proc.stderr[-3000:]}")
+        (part / "done").write_text(key)
+        for old in _cache_dir().glob("figures-*"):
+            if old != part and old.is_dir():
+                for f in old.iterdir():
+                    f.unlink()
+                old.rmdir()
+        part.rename(cache)
+        log.info("figures: computed in %.1f s", time.perf_counter() - start)
+    return {f.name: f.read_bytes() for f in sorted(cache.glob("*.png"))}
+
+
+# ----------------------------------------------------------------------------- benchmarks
+def _benchmark_page(docs: Path) -> tuple[str, dict[str, bytes]]:
+    """The benchmark page: the tables and figure of ``docs/data/benchmark.json``
+    (``twistkit benchmark --json`` output), with its machine line and date."""
+    from twistkit.bench.report import plot_rhs, write_report
+
+    src = docs / BENCHMARK_JSON
+    res = json.loads(src.read_text())
+    tables = write_report(res).replace("## Measured results", "## Tables", 1)
+    date = res.get("date") or time.strftime("%Y-%m-%d", time.gmtime(src.stat().st_mtime))
+    images: dict[str, bytes] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        png = Path(tmp) / "rhs.png"
+        plot_rhs(res["rhs"], png, res.get("rhs_single_core"), res.get("goals"))
+        images["img/generated/benchmark_rhs.png"] = png.read_bytes()
+    text = ("# Benchmark results\n\n"
+            f"Generated by the docs build from `{BENCHMARK_JSON}`, the output of "
+            "`twistkit benchmark --json` (regenerate it with `twistkit benchmark --quick --json "
+            f"> docs/{BENCHMARK_JSON}`). Measured on {date}. Figures depend on the machine "
+            "and on its load; compare only figures from one run.\n\n"
+            "![right-hand side cost against n, and the goals](../img/generated/"
+            "benchmark_rhs.png)\n\n" + tables)
+    return text, images
+
+
 # ----------------------------------------------------------------------------- hooks
+def _drop_nav(entries: list[Any], uri: str) -> list[Any]:
+    out: list[Any] = []
+    for entry in entries:
+        if isinstance(entry, dict):
+            entry = {k: (_drop_nav(v, uri) if isinstance(v, list) else v)
+                     for k, v in entry.items() if v != uri}
+            if not entry:
+                continue
+        elif entry == uri:
+            continue
+        out.append(entry)
+    return out
+
+
 def on_config(config: Any) -> Any:
     for entry in config["nav"] or []:
         if isinstance(entry, dict) and "API reference" in entry:
             entry["API reference"] = _api_nav()
+        if isinstance(entry, dict) and "Reference" in entry:
+            for sub in entry["Reference"]:
+                if isinstance(sub, dict) and "API" in sub:
+                    sub["API"] = _api_nav()
+    # the JSON-output reference page is generated by tools/schema_docs.py where it exists
+    if not (ROOT / "tools" / "schema_docs.py").is_file():
+        config["nav"] = _drop_nav(config["nav"] or [], JSON_OUTPUT_PAGE)
     return config
 
 
@@ -322,6 +426,17 @@ def on_files(files: Files, config: Any) -> Files:
         layer_diagram.architecture(ROOT / "pyproject.toml"))))
     docs = Path(config["docs_dir"])
     code_hash = _code_hash()
+    files.append(File.generated(config, "reference/changelog.md",
+                                content=(ROOT / "CHANGELOG.md").read_text()))
+    for uri, data in _katex_files().items():
+        files.append(File.generated(config, uri, content=data))
+    for name, data in _figures(code_hash).items():
+        files.append(File.generated(config, f"{FIGURES_DIR}/{name}", content=data))
+    if (docs / BENCHMARK_JSON).is_file():
+        text, images = _benchmark_page(docs)
+        files.append(File.generated(config, BENCHMARK_PAGE, content=text))
+        for uri, data in images.items():
+            files.append(File.generated(config, uri, content=data))
     for src in sorted((docs / TUTORIALS).glob("*.py")):
         start = time.perf_counter()
         body, outputs, ipynb = _tutorial(src, code_hash)

@@ -18,7 +18,7 @@
 # chance (Wiley, Strogatz and Girvan 2006). With the feedback of the paper the target twisted
 # state becomes the only attractor above the critical gain. This tutorial measures both with
 # `twistkit.experiments.basin` (the `twistkit basin` command) and plots them with
-# `twistkit.viz.basin`. See the [basins guide](../basins.md) for the classifier and the
+# `twistkit.viz.basin`. See the [basins guide](../howto/basin.md) for the classifier and the
 # larger runs.
 #
 # To stay well under a minute on 2 cores it uses n = 100 and a few hundred samples (the
@@ -29,9 +29,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import twistkit as tk
-from twistkit.experiments.basin import BasinOptions, run_basin
-from twistkit.theory import spectrum
-from twistkit.viz.basin import plot_winding_distribution
 
 # %% [markdown]
 # ## Uncontrolled multistability on the 1-nearest-neighbour ring
@@ -44,13 +41,13 @@ from twistkit.viz.basin import plot_winding_distribution
 # %%
 n = 100
 p0 = tk.Params(n=n, q=1, kappa=1 / n, sigma=0.0, b1=0.0, b3=0.0)
-free = run_basin(p0, BasinOptions(samples=600, init="uniform", seed=0), workers=2)
+free = tk.run_basin(p0, tk.BasinOptions(samples=600, init="uniform", seed=0), workers=2)
 print(f"{free.samples} samples, {free.unclassified} unclassified")
 for row in free.fractions():
     lo, hi = row["ci"]
     print(f"winding {row['winding']:+d} ({row['kind']}): {row['count']:4d}  "
           f"fraction {row['fraction']:.3f}  Wilson 95 % [{lo:.3f}, {hi:.3f}]")
-plot_winding_distribution(free)
+tk.plot_winding_distribution(free)
 plt.show()
 
 # %% [markdown]
@@ -72,20 +69,20 @@ for k, g in zip(ks, gauss, strict=True):
 # ## The target's basin under feedback
 #
 # Now a ring with κ = 0.4 and the 2-twisted target, σ = 0, b3 = 0.5. The linear feedback
-# stabilises the target for b1 > b1q = χ1(q, q) cos σ (eq. (eqn:b1q), here the critical
+# stabilises the target for b1 > b1q = χ1(q, q) cos σ (eq. (14) of the paper, here the critical
 # gain). We sample the target's basin on either side of b1q from uniform random phases, i.e.
 # far from the target.
 
 # %%
 q, kappa, sigma = 2, 0.4, 0.0
-b1q = spectrum.b1q(q, kappa, sigma)
-print(f"b1q = {b1q:.6f}, critical gain b1c = {spectrum.critical_b1(q, kappa, sigma)[0]:.6f}")
+b1q = tk.b1q(q, kappa, sigma)
+print(f"b1q = {b1q:.6f}, critical gain b1c = {tk.critical_b1(q, kappa, sigma)[0]:.6f}")
 ratios = np.array([0.5, 0.8, 0.95, 1.05, 1.2, 1.5, 2.0])
-opts = BasinOptions(samples=60, init="uniform", seed=1, t_max=5000)
+opts = tk.BasinOptions(samples=60, init="uniform", seed=1, t_max=5000)
 frac, lo, hi = [], [], []
 for ratio in ratios:
     p = tk.Params(n=n, q=q, kappa=kappa, sigma=sigma, b1=ratio * b1q, b3=0.5)
-    res = run_basin(p, opts, workers=2)
+    res = tk.run_basin(p, opts, workers=2)
     t = res.target()
     frac.append(t["fraction"])
     lo.append(t["ci"][0])

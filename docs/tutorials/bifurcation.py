@@ -16,17 +16,16 @@
 # Below the critical gain b1c the controlled twisted state loses stability and a family of
 # *oscillating* twisted states (a Hopf bifurcation, σ ≠ 0) of amplitude r grows from it. This
 # tutorial computes that family for the case q = 1, κ = 1/2 (the complete graph), σ = π/3,
-# b3 = 0.5 (the paper's fig:6b4 set-up) in independent ways and puts them on one plot:
+# b3 = 0.5 (the paper's Fig. 6b4 set-up) in independent ways and puts them on one plot:
 #
-# 1. the **centre-manifold prediction** r = sqrt((b1c - b1)/β) of section 4 (eq. (eqn:rth));
+# 1. the **centre-manifold prediction** r = sqrt((b1c - b1)/β) of section 4 (eq. (29) of the paper);
 # 2. a **Dask sweep** of simulations run to a steady state, `tk.bifurcation_diagram`, for the
 #    continuum limit (CL) and for a network;
-# 3. the branch traced by **numerical continuation** (`twistkit.continuation`),
+# 3. the branch traced by **numerical continuation** (`tk.continuation`),
 #    stable and unstable parts alike, with its Hopf point located exactly.
 #
-# and explains why the closed form printed in the paper for κ = 1/2 (the ρ2 case of the
-# [errata](../errata.md), E9) is not used. Sizes are small to run in seconds on 2 cores: the CL
-# on 32 modes and a network of n = 200 (the paper: n = 1000).
+# Sizes are small so that it runs in seconds: the CL on 32 modes and a network of n = 200
+# (the paper: n = 1000).
 
 # %%
 import math
@@ -35,13 +34,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import twistkit as tk
-from twistkit.theory import analyse, spectrum
-from twistkit.theory.normal_form import (
-    beta1sigma_half,
-    beta1sigma_half_published,
-    coefficients,
-    predicted_r,
-)
 
 q, kappa, sigma, b3 = 1, 0.5, math.pi / 3, 0.5
 curves = {}      # every method adds its (b1, r) here; the last cell plots them together
@@ -49,48 +41,27 @@ curves = {}      # every method adds its (b1, r) here; the last cell plots them 
 # %% [markdown]
 # ## 1. The centre-manifold prediction
 #
-# `twistkit.theory.normal_form.coefficients` evaluates the coefficients of the reduced
-# equation on the centre manifold: the critical gain b1q (eq. (eqn:b1q)), the first Lyapunov
-# coefficient β (eq. (eqn:beta1s), with the b̄1σ of eq. (eqn:beta1s')) and the kind of
+# `tk.coefficients` evaluates the coefficients of the reduced
+# equation on the centre manifold: the critical gain b1q (eq. (14) of the paper), the first Lyapunov
+# coefficient β (eq. (22) of the paper, with the b̄1σ of eq. (23) of the paper) and the kind of
 # bifurcation. `analyse` collects them with the Hopf period.
 
 # %%
-nf = coefficients(q, kappa, sigma, b3)
-info = analyse(q, kappa, sigma, b3)
+nf = tk.coefficients(q, kappa, sigma, b3)
+info = tk.analyse(q, kappa, sigma, b3)
 print(f"b1c = b1q = {nf.b1q:.6f} (mode {info['critical_mode']}), bifurcation: {nf.bifurcation},"
       f" supercritical: {nf.supercritical}")
 print(f"beta = {nf.beta:.5f}, Hopf period 2π/ν_q = {info['hopf_period']:.3f}")
 b1_fine = np.linspace(0.12, 0.27, 301)
 curves[f"centre manifold (β = {nf.beta:.4f})"] = (
-    b1_fine, predicted_r(b1_fine, q, kappa, sigma, b3))
-
-# %% [markdown]
-# ### The ρ2 case of the errata
-#
-# At κ = 1/2 the paper prints a closed form for b̄1σ, 3 cos σ sin²σ / (2 (4 - 3 cos²σ)), and
-# Table tbl:4a lists ρ2 = -0.25. Evaluating eq. (eqn:beta1s') with the coefficients printed
-# in the paper gives ρ2 = a2(q,0)/4 - a2(q,q)/2 + a2(q,2q)/4 = +1/4 at κ = 1/2, and then
-# b̄1σ = cos σ sin²σ / (2 (4 - 3 cos²σ)): one third of the printed closed form, which is what
-# ρ2 = -0.25 would give. twistkit uses eq. (eqn:beta1s') with the printed coefficients; the
-# simulations below decide between the two.
-
-# %%
-bbar, bbar_pub = beta1sigma_half(sigma), beta1sigma_half_published(sigma)
-beta_pub = nf.beta - nf.beta1sigma + bbar_pub
-print(f"rho2 from the printed coefficients: {nf.rho2:+.4f}")
-print(f"bar beta_1sigma: twistkit {nf.beta1sigma:.5f} (closed form of eq. (eqn:beta1s'): "
-      f"{bbar:.5f}), printed closed form {bbar_pub:.5f}")
-print(f"beta: twistkit {nf.beta:.5f}, with the printed closed form {beta_pub:.5f}")
-curves[f"printed closed form (β = {beta_pub:.4f})"] = (
-    b1_fine, np.where(b1_fine < nf.b1q, np.sqrt(np.clip(nf.b1q - b1_fine, 0, None) / beta_pub),
-                      0.0))
+    b1_fine, tk.predicted_r(b1_fine, q, kappa, sigma, b3))
 
 # %% [markdown]
 # ## 2. A Dask sweep of steady states
 #
 # `tk.bifurcation_diagram` runs one steady-state simulation per value of b1 on Dask (here an
 # embedded local cluster of threads, `Execution(processes=False)`; on a cluster pass
-# `Execution(scheduler=...)`, see [sweeps and clusters](../sweeps.md)), in a resumable store,
+# `Execution(scheduler=...)`, see [sweeps and clusters](../howto/cluster-sweep.md)), in a resumable store,
 # and returns the dataset with the theory in its attributes. First the CL on 32 Fourier
 # modes, then the network on the complete graph with n = 200 oscillators (whose critical gain
 # equals the CL's at κ = 1/2, see the [complete-graph tutorial](complete_graph.md)).
@@ -118,8 +89,7 @@ curves["network sweep (n = 200)"] = (dk["b1"].values, dk["r"].values)
 
 # %% [markdown]
 # Near b1c the normal form predicts μ/r² → β with μ = b1c - b1 (the error is O(μ)). The swept
-# points closest to b1c, and their linear extrapolation to μ = 0, discriminate between the two
-# values of β:
+# points closest to b1c, and their linear extrapolation to μ = 0, measure β:
 
 # %%
 mus, ratios = [], []
@@ -130,36 +100,24 @@ for b1, r in zip(ds["b1"].values, ds["r"].values, strict=True):
         ratios.append(mu / r**2)
         print(f"μ = {mu:.3f}: μ/r² = {mu / r**2:.4f}")
 slope, intercept = np.polyfit(mus[-2:], ratios[-2:], 1)
-print(f"extrapolated to μ = 0: {intercept:.4f}   (twistkit β = {nf.beta:.4f}, "
-      f"printed closed form {beta_pub:.4f})")
-
-# %% [markdown]
-# μ/r² extrapolates to twistkit's β = 0.4327 (the errata reach 0.433 with finer runs), not to
-# 0.548: the printed closed form is three times too large in b̄1σ.
+print(f"extrapolated to μ = 0: {intercept:.4f}   (centre manifold: β = {nf.beta:.4f})")
 
 # %% [markdown]
 # ## 3. Numerical continuation
 #
-# `continuation(problem, PseudoArclength(), ContinuationOptions(...))` follows the twisted
+# `tk.continuation(problem, tk.PseudoArclength(), tk.ContinuationOptions(...))` follows the twisted
 # state from b1 = 0.3 down to 0.12 with its exact spectrum, locates its first instability (a
 # Hopf point: σ ≠ 0), switches onto the bifurcating branch of rotating waves V(x - c t) (the
 # speed c is an extra unknown, fixed by a phase condition) and follows it, reporting
-# stability, the speed and the period. `EventOptions(at=...)` solves the branch exactly at
+# stability, the speed and the period. `tk.EventOptions(at=...)` solves the branch exactly at
 # user values of b1 (AUTO's UZR points). Here on the CL with 32 modes, the resolution of the
 # sweep above, so the two are comparable.
 
 # %%
-from twistkit.continuation import (  # noqa: E402
-    ContinuationOptions,
-    EventOptions,
-    PseudoArclength,
-    continuation,
-)
-
 prob = tk.ModelSpec("cl", modes=32, backend="numpy").build(
     tk.Params(q=q, kappa=kappa, sigma=sigma, b1=0.3, b3=b3))
-opts = ContinuationOptions(start=0.3, stop=0.12, events=EventOptions(at=(0.17, 0.21, 0.235)))
-res = continuation(prob, PseudoArclength(), opts)
+opts = tk.ContinuationOptions(start=0.3, stop=0.12, events=tk.EventOptions(at=(0.17, 0.21, 0.235)))
+res = tk.continuation(prob, tk.PseudoArclength(), opts)
 for ev in res.events:
     print(f"{ev.kind} at b1 = {ev.value:.6f} (mode {ev.mode}) on branch {ev.branch}")
 wave = res.branches[1]
@@ -182,14 +140,14 @@ curves["continuation (CL, 32 modes)"] = (wave.values, wave.r)
 #
 # Left: the amplitude against b1. Far below b1c the simulated amplitudes fall below the
 # leading-order prediction (the higher-order terms of the normal form, as the paper notes for
-# fig:5b4), so their closeness to the dashed curve there is a coincidence. Right: the test
+# Fig. 5b4), so their closeness to the dashed curve there is a coincidence. Right: the test
 # that decides, μ/r² against μ = b1c - b1, which tends to β as μ → 0.
 
 # %%
 # Every entry of `curves` is drawn: a section inserted above (continuation) adds its branch
 # to `curves` and appears here without further changes.
 fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 3.8), width_ratios=[1.6, 1])
-styles = {"centre manifold": "k-", "printed closed form": "k--", "CL sweep": "o",
+styles = {"centre manifold": "k-", "CL sweep": "o",
           "network sweep": "s"}
 for label, (b1, r) in curves.items():
     style = next((s for k, s in styles.items() if label.startswith(k)), "^")
@@ -202,8 +160,7 @@ ax.legend(fontsize=8)
 ax2.plot(mus, ratios, "o", label="CL sweep: μ/r²")
 mu_line = np.linspace(0, max(mus), 20)
 ax2.plot(mu_line, intercept + slope * mu_line, "C0:", lw=1, label="linear extrapolation")
-ax2.axhline(nf.beta, color="k", label=f"twistkit β = {nf.beta:.4f}")
-ax2.axhline(beta_pub, color="k", ls="--", label=f"printed closed form β = {beta_pub:.4f}")
+ax2.axhline(nf.beta, color="k", label=f"centre manifold β = {nf.beta:.4f}")
 ax2.set_xlabel("μ = b1c - b1")
 ax2.set_ylabel("μ / r²")
 ax2.set_xlim(left=0)
@@ -211,4 +168,4 @@ ax2.legend(fontsize=8, loc="center right")
 fig.tight_layout()
 plt.show()
 
-print(f"the CL critical gain from the spectrum: {spectrum.critical_b1(q, kappa, sigma)[0]:.6f}")
+print(f"the CL critical gain from the spectrum: {tk.critical_b1(q, kappa, sigma)[0]:.6f}")

@@ -29,7 +29,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import twistkit as tk
-from twistkit.theory import analyse, spectrum
 
 q, kappa, sigma = 1, 0.5, 0.0      # the 1-twisted state on the complete graph, no phase lag
 
@@ -37,7 +36,7 @@ q, kappa, sigma = 1, 0.5, 0.0      # the 1-twisted state on the complete graph, 
 # ## The spectrum of the twisted state
 #
 # In the continuum limit (CL) the linearisation about the twisted state is diagonal in Fourier
-# modes exp(2πilx); `spectrum.cl_eigenvalues` gives the eigenvalue of mode l (section 3 of the
+# modes exp(2πilx); `tk.cl_eigenvalues` gives the eigenvalue of mode l (section 3 of the
 # paper). Without control (b1 = 0) the mode l = q has a positive real part: the state is
 # unstable. The feedback shifts every eigenvalue but that of the constant mode by -b1.
 
@@ -45,7 +44,7 @@ q, kappa, sigma = 1, 0.5, 0.0      # the 1-twisted state on the complete graph, 
 l = np.arange(0, 11)
 fig, ax = plt.subplots(figsize=(6, 3.2))
 for b1, marker in [(0.0, "o"), (0.3, "s"), (0.6, "^")]:
-    lam = spectrum.cl_eigenvalues(l, q, kappa, sigma, b1)
+    lam = tk.cl_eigenvalues(l, q, kappa, sigma, b1)
     ax.plot(l, lam.real, marker, label=f"b1 = {b1}")
 ax.axhline(0, color="k", lw=0.8)
 ax.set_xlabel("Fourier mode l")
@@ -57,14 +56,14 @@ plt.show()
 # %% [markdown]
 # ## The critical gain
 #
-# The twisted state is linearly stable iff b1 > b1c = sup_l χ1(l, q) cos σ (eq. (eqn:ls)).
-# `spectrum.critical_b1` returns b1c and the mode that attains it.
+# The twisted state is linearly stable iff b1 > b1c = sup_l χ1(l, q) cos σ (eq. (12) of the paper).
+# `tk.critical_b1` returns b1c and the mode that attains it.
 
 # %%
-b1c, mode = spectrum.critical_b1(q, kappa, sigma)
+b1c, mode = tk.critical_b1(q, kappa, sigma)
 print(f"CL critical gain b1c = {b1c:.6f}, attained at mode l = {mode}")
 for b1 in (0.4, 0.6):
-    print(f"b1 = {b1}: linearly stable in the CL? {spectrum.is_stable(q, kappa, sigma, b1)}")
+    print(f"b1 = {b1}: linearly stable in the CL? {tk.is_stable(q, kappa, sigma, b1)}")
 
 # %% [markdown]
 # ## A simulation on either side of b1c
@@ -94,11 +93,11 @@ plt.show()
 # %% [markdown]
 # Below b1c the cubic feedback (b3 = 0.5) keeps the deviation bounded: the network settles on
 # a state near the target, the pitchfork branch of section 4 (σ = 0), whose amplitude r is the
-# leading term of eq. (eqn:ss). Above b1c the target itself is reached, to the integration
+# leading term of eq. (27) of the paper. Above b1c the target itself is reached, to the integration
 # tolerance. The centre-manifold reduction (`twistkit.theory.analyse`) predicts r below b1c:
 
 # %%
-pred = analyse(q, kappa, sigma, 0.5, b1=0.4, n=n)
+pred = tk.analyse(q, kappa, sigma, 0.5, b1=0.4, n=n)
 print(f"bifurcation: {pred['bifurcation']}, supercritical: {pred['supercritical']}")
 print(f"predicted r at b1 = 0.4: {pred['predicted_r']:.4f} (simulated above)")
 
@@ -107,19 +106,19 @@ print(f"predicted r at b1 = 0.4: {pred['predicted_r']:.4f} (simulated above)")
 # ## The finite-n correction
 #
 # For n oscillators the Jacobian at the twisted state is circulant, so its spectrum is exact by
-# FFT (`spectrum.finite_n_eigenvalues`) and the finite-n critical gain is
-# `spectrum.finite_n_critical_b1`. On the complete graph it equals the CL value for every n
+# FFT (`tk.finite_n_eigenvalues`) and the finite-n critical gain is
+# `tk.finite_n_critical_b1`. On the complete graph it equals the CL value for every n
 # (to rounding): the eigenvalue of mode q is (1/2 - 1/n) + 1/n, the 1/n of the missing
 # self-coupling cancelling exactly. On a ⌊nκ⌋-nearest-neighbour ring with κ < 1/2 (here the
 # paper's q = 2, κ = 0.4, σ = π/3) the finite-n gain differs from the CL one by O(1/n):
 
 # %%
 ns = np.array([20, 50, 100, 200, 500, 1000, 2000, 5000])
-complete = [spectrum.finite_n_critical_b1(int(m), q, kappa, sigma, graph="complete")[0] - b1c
+complete = [tk.finite_n_critical_b1(int(m), q, kappa, sigma, graph="complete")[0] - b1c
             for m in ns]
 ring_case = (2, 0.4, math.pi / 3)
-b1c_ring = spectrum.critical_b1(*ring_case)[0]
-ring = np.array([spectrum.finite_n_critical_b1(int(m), *ring_case)[0] - b1c_ring for m in ns])
+b1c_ring = tk.critical_b1(*ring_case)[0]
+ring = np.array([tk.finite_n_critical_b1(int(m), *ring_case)[0] - b1c_ring for m in ns])
 print(f"ring q = 2, κ = 0.4, σ = π/3: CL b1c = {b1c_ring:.6f}")
 for m, c, r in zip(ns, complete, ring, strict=True):
     print(f"n = {m:5d}: complete b1c(n) - b1c = {c:+.1e}   ring b1c(n) - b1c = {r:+.3e}"

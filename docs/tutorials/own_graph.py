@@ -18,7 +18,7 @@
 # networks of a graph family approach their continuum limit (CL). This tutorial writes an
 # adjacency file, reads it back with `tk.read_adjacency`, computes the critical gain of that
 # graph, simulates on it with `ModelSpec(graph=...)`, and runs `tk.convergence_study`.
-# The [guide on other graphs](../convergence.md) has the file formats and larger studies.
+# The [guide on other graphs](../howto/own-graph.md) has the file formats and larger studies.
 #
 # Sizes are small (n = 400 for the user graph, n ≤ 1024 for the convergence) so that it runs
 # in seconds on 2 cores.
@@ -32,8 +32,6 @@ import scipy.io
 import scipy.sparse as sp
 
 import twistkit as tk
-from twistkit.theory import spectrum
-from twistkit.viz.convergence import plot_convergence
 
 # %% [markdown]
 # ## An adjacency file
@@ -63,14 +61,14 @@ print(f"{W.shape[0]} nodes, {W.nnz // 2} edges, degree {degree.min():.0f} … {d
 # ## The critical gain of this graph
 #
 # Without control the 1-twisted state is unstable for κ = 0.4 > κ_1 ≈ 0.340. On a circulant
-# graph the Jacobian's spectrum is an FFT; on this one `spectrum.graph_critical_b1` computes it
+# graph the Jacobian's spectrum is an FFT; on this one `tk.graph_critical_b1` computes it
 # densely (n ≤ 1024), after deflating the neutral direction of the rotation symmetry.
 
 # %%
 coupling = tk.make_graph("adjacency", n, kappa, adjacency="my_graph.mtx")
-b1c_graph, _ = spectrum.graph_critical_b1(coupling, q, sigma)
-b1c_ring, _ = spectrum.finite_n_critical_b1(n, q, kappa, sigma)
-b1c_cl, _ = spectrum.critical_b1(q, kappa, sigma)
+b1c_graph, _ = tk.graph_critical_b1(coupling, q, sigma)
+b1c_ring, _ = tk.finite_n_critical_b1(n, q, kappa, sigma)
+b1c_cl, _ = tk.critical_b1(q, kappa, sigma)
 print(f"critical gain: this graph {b1c_graph:.5f}, full ring (n = {n}) {b1c_ring:.5f}, "
       f"CL {b1c_cl:.5f}")
 
@@ -105,7 +103,7 @@ plt.show()
 # For a graph *family* (ring, complete, W-random, sparse W-random) `tk.convergence_study`
 # integrates networks of growing n and the CL from the same smooth initial profile, and
 # measures max over t in [0, T] of the L2 distance between the step function of the network
-# and the CL solution (Theorem thm:2b of the paper), with the fitted rate.
+# and the CL solution (Theorem Theorem 2b of the paper), with the fitted rate.
 
 # %%
 base = tk.Params(q=1, kappa=0.4, sigma=math.pi / 6, b1=0.3, b3=0.5)
@@ -114,7 +112,7 @@ ring = tk.convergence_study(base, "ring", tk.ConvergenceOptions(
 for m, e in zip(ring.n, ring.error, strict=True):
     print(f"ring n = {m:5d}: max_t ||u_n - u||_L2 = {e:.3e}")
 print(f"fitted rate: error ~ n^-{ring.rate:.2f}")
-plot_convergence(ring)
+tk.plot_convergence(ring)
 plt.show()
 
 # %% [markdown]
@@ -129,5 +127,5 @@ sparse = tk.convergence_study(base, "sparse-random", tk.ConvergenceOptions(
 for m, e, sd in zip(sparse.n, sparse.error, sparse.error_std, strict=True):
     print(f"sparse-random n = {m:5d}: {e:.3e} ± {sd:.1e}")
 print(f"fitted rate: error ~ n^-{sparse.rate:.2f}")
-plot_convergence(sparse)
+tk.plot_convergence(sparse)
 plt.show()

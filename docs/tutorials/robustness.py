@@ -16,7 +16,7 @@
 # The paper's oscillators are identical and noiseless, every node is controlled, and the
 # feedback acts instantly. This tutorial relaxes each assumption in turn for one controlled
 # twisted state, and compares a simulation with the linear prediction of
-# `twistkit.theory.robustness` (see [robustness](../robustness.md) for the formulas).
+# `twistkit.theory.robustness` (see [robustness](../explanation/robustness.md) for the formulas).
 #
 # The case is q = 1 on a κ = 0.3 ring with σ = 0.3, b1 = 0.5 and b3 = 0.5. It uses n = 200
 # oscillators so that it runs in seconds on 2 cores; the acceptance runs in the test suite
@@ -27,14 +27,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import twistkit as tk
-from twistkit.solve import FunctionProblem
-from twistkit.solve.dde import DDEOptions, solve_dde
-from twistkit.solve.sde import SDEOptions, solve_sde
-from twistkit.theory import robustness as R
 
 p = tk.Params(n=200, q=1, kappa=0.3, sigma=0.3, b1=0.5, b3=0.5)
 prob = tk.KuramotoProblem(p)
-lam = R.twisted_spectrum(p)   # the exact spectrum of the twisted state (circulant Jacobian)
+lam = tk.twisted_spectrum(p)   # the exact spectrum of the twisted state (circulant Jacobian)
 print(f"largest real part of the spectrum: {lam.real.max():.4f} (stable)")
 
 # %% [markdown]
@@ -50,10 +46,10 @@ print(f"largest real part of the spectrum: {lam.real.max():.4f} (stable)")
 Ds = [1e-4, 1e-3, 1e-2]
 sim_msd, pred_msd = [], []
 for D in Ds:
-    sol = solve_sde(prob, np.zeros(p.n), SDEOptions(t_end=200.0, dt=0.02, D=D, seed=1,
+    sol = tk.solve_sde(prob, np.zeros(p.n), tk.SDEOptions(t_end=200.0, dt=0.02, D=D, seed=1,
                                                     save_every=0.5))
-    sim_msd.append(R.rms_deviation(sol.t, sol.y) ** 2)
-    pred_msd.append(R.noise_msd(lam, D))
+    sim_msd.append(tk.rms_deviation(sol.t, sol.y) ** 2)
+    pred_msd.append(tk.noise_msd(lam, D))
     print(f"D = {D:g}: simulated msd {sim_msd[-1]:.3e}, OU prediction {pred_msd[-1]:.3e} "
           f"({100 * (sim_msd[-1] / pred_msd[-1] - 1):+.1f} %)")
 
@@ -69,11 +65,11 @@ spreads = [0.005, 0.02, 0.08, 0.2]
 sim_rms, pred_rms = [], []
 st = tk.RunSettings(t_end=100, save_every=1)
 for g in spreads:
-    dw = R.frequency_offsets(p.n, g, "gaussian", seed=3)
-    sol = tk.integrate(FunctionProblem(lambda t, v, dw=dw: prob.rhs(t, v) + dw, p.n),
+    dw = tk.frequency_offsets(p.n, g, "gaussian", seed=3)
+    sol = tk.integrate(tk.FunctionProblem(lambda t, v, dw=dw: prob.rhs(t, v) + dw, p.n),
                        np.zeros(p.n), st.t_eval(), st)
     sim_rms.append(float(np.sqrt(np.mean(sol.y[-1] ** 2))))
-    pred_rms.append(R.response_rms(lam, dw))
+    pred_rms.append(tk.response_rms(lam, dw))
     print(f"spread {g:g}: simulated rms {sim_rms[-1]:.4e}, linear response "
           f"{pred_rms[-1]:.4e} ({100 * (sim_rms[-1] / pred_rms[-1] - 1):+.2f} %)")
 
@@ -87,17 +83,17 @@ for g in spreads:
 # perturbation) sit on either side of τ_c.
 
 # %%
-a = R.twisted_spectrum(p, b1=0.0)          # the spectrum without feedback
-th = R.critical_delay(a, p.b1)
+a = tk.twisted_spectrum(p, b1=0.0)          # the spectrum without feedback
+th = tk.critical_delay(a, p.b1)
 print(f"tau_c = {th.tau_c:.4f}, crossing frequency {th.omega_c:.4f} (mode {th.mode})")
 v0 = 1e-3 * np.random.default_rng(0).standard_normal(p.n)
 for tau in (0.8 * th.tau_c, 1.2 * th.tau_c):
-    sol = solve_dde(prob, v0, DDEOptions(tau=tau, t_end=150.0, save_every=1.0))
+    sol = tk.solve_dde(prob, v0, tk.DDEOptions(tau=tau, t_end=150.0, save_every=1.0))
     print(f"tau = {tau:.3f}: max deviation {np.max(np.abs(sol.y[-1])):.2e} at t = "
           f"{sol.t[-1]:g} (predicted {'stable' if tau < th.tau_c else 'unstable'})")
 b1s = np.linspace(0.05, 1.0, 40)
 taus = np.linspace(0.01, 4.0, 60)
-chart = R.delay_stability_chart(a, b1s, taus)
+chart = tk.delay_stability_chart(a, b1s, taus)
 
 # %% [markdown]
 # ## 4. Partial (pinning) control
@@ -112,21 +108,21 @@ chart = R.delay_stability_chart(a, b1s, taus)
 
 # %%
 p = tk.Params(n=60, q=1, kappa=0.35, sigma=0.3, b1=0.5, b3=0.5)
-row = R.jacobian_row(p)
+row = tk.jacobian_row(p)
 rows = []
 for m in (1, 2, 3, 4, 5, 6):
-    mask = R.control_mask("all" if m == 1 else f"every:{m}", p.n)
-    res = R.partial_control(row, mask)
+    mask = tk.control_mask("all" if m == 1 else f"every:{m}", p.n)
+    res = tk.partial_control(row, mask)
     rows.append((m, res.critical_b1, res.stabilisable))
     print(f"every {m}. node: critical b1 = {res.critical_b1:.4f}, stabilisable "
           f"{res.stabilisable} ({res.method})")
 m, b1c_m, _ = rows[1]
-mask = R.control_mask("every:2", p.n)
+mask = tk.control_mask("every:2", p.n)
 for factor in (0.8, 1.25):
     b1 = factor * b1c_m
-    rate = float(R.partial_control_eigenvalues(row, mask, b1).real.max())
+    rate = float(tk.partial_control_eigenvalues(row, mask, b1).real.max())
     base = tk.KuramotoProblem(p.replace(b1=0.0))
-    problem = FunctionProblem(
+    problem = tk.FunctionProblem(
         lambda t, v, b1=b1, base=base: base.rhs(t, v) - b1 * mask * v - p.b3 * mask * v**3,
         p.n)
     st = tk.RunSettings(t_end=600, save_every=300, rtol=1e-8, atol=1e-16)

@@ -12,6 +12,9 @@ BifurcationKit.jl's split: ``continuation(problem, algorithm, options)`` takes a
 :func:`open_branches`).  See ``docs/continuation.md``.
 """
 
+import sys as _sys
+import types as _types
+
 from twistkit.continuation.base import (
     ContinuationAlgorithm,
     NewtonOptions,
@@ -101,3 +104,14 @@ __all__ = [
     "twisted_branch",
     "twisted_spectrum",
 ]
+
+
+class _CallablePackage(_types.ModuleType):
+    """This package, callable as its driver: ``twistkit.continuation(problem, algorithm,
+    options)`` is :func:`continuation` whichever of the two ``twistkit.continuation`` names."""
+
+    def __call__(self, *args: object, **kwargs: object) -> Branches:
+        return continuation(*args, **kwargs)  # type: ignore[arg-type]
+
+
+_sys.modules[__name__].__class__ = _CallablePackage
