@@ -20,7 +20,7 @@ import pytest
 
 import twistkit
 from twistkit.cli import build_parser
-from twistkit.reproduce.browser import check_report, find_chromium
+from twistkit.reproduce.browser import CHROMIUM_FLAGS, check_report, find_chromium
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIALS = sorted(p.stem for p in (ROOT / "docs" / "tutorials").glob("*.py"))
@@ -50,9 +50,8 @@ def _text(page: Path) -> str:
 @needs_mkdocs
 def test_site_has_an_api_page_per_public_name(site):
     assert (site / "index.html").is_file()
-    missing = [name for name in twistkit.__all__
-               if not (site / "reference" / "api" / (name if name != "__version__" else "version")
-                       / "index.html").is_file()]
+    missing = [name for name in twistkit.__all__ if name != "__version__"
+               and not (site / "reference" / "api" / name / "index.html").is_file()]
     assert not missing, f"no API page for {missing}"
     # each page carries its own docstring's summary line, rendered by mkdocstrings
     for name in ("simulate", "Params", "run_sweep", "Status"):
@@ -106,7 +105,7 @@ def test_tutorial_page_in_chromium(site, stem):
 
 @needs_mkdocs
 def test_architecture_page_shows_the_generated_layer_diagram(site):
-    page = site / "architecture" / "index.html"
+    page = site / "explanation" / "architecture" / "index.html"
     svgs = re.findall(r'<img[^>]+src="([^"]+\.svg)"', page.read_text())
     assert svgs, "the architecture page shows no layer diagram"
     for src in svgs:
@@ -122,8 +121,130 @@ def test_architecture_page_shows_the_generated_layer_diagram(site):
                     "(.ci/install-chromium.sh): the browser check of the architecture page "
                     "was skipped")
 def test_architecture_page_in_chromium(site):
-    res = check_report(site / "architecture" / "index.html", chromium=CHROMIUM,
+    res = check_report(site / "explanation" / "architecture" / "index.html", chromium=CHROMIUM,
                        screenshot=False, root=site)
     broken = [i["src"] for i in res["images"] if i["naturalWidth"] <= 0]
     assert res["images"] and not broken, broken
     assert not res["errors"], res["errors"]
+
+
+# ----------------------------------------------------------------------------- every page
+# Injected into each page before it loads: collects console errors, failed loads, the images
+# and the state of the equations after KaTeX ran, and writes them into the DOM.
+_PAGE_CHECKER = r"""<script>(function(){
+var log=[];
+['error','warn'].forEach(function(k){var o=console[k];console[k]=function(){
+log.push(k+': '+Array.prototype.map.call(arguments,String).join(' '));
+return o.apply(console,arguments);};});
+window.addEventListener('error',function(e){var t=e.target||{};
+log.push((t.tagName?'load failed: ':'exception: ')+(t.src||t.href||e.message));},true);
+window.addEventListener('load',function(){setTimeout(function(){
+var imgs=Array.prototype.map.call(document.images,function(i){
+return {src:i.getAttribute('src'),w:i.naturalWidth};});
+var math=document.querySelectorAll('.arithmatex');
+var rendered=Array.prototype.filter.call(math,function(m){return m.querySelector('.katex');});
+var body=document.querySelector('article')||document.body;
+var clone=body.cloneNode(true);
+clone.querySelectorAll('pre,code,script,.katex').forEach(function(n){n.remove();});
+var raw=(clone.textContent.match(/\\\(|\\\[|\$[^$\s][^$]*\$/g)||[]).slice(0,5);
+var p=document.createElement('pre');p.id='tk-page';
+p.textContent='TK'+'PAGE'+JSON.stringify({images:imgs,errors:log,math:math.length,
+rendered:rendered.length,raw:raw})+'TK'+'END';
+document.body.appendChild(p);},300);});
+})();</script>"""
+
+
+def _check_pages(site: Path, pages: list[Path]) -> dict[str, dict]:
+    """Open each page over HTTP in headless Chromium; what :data:`_PAGE_CHECKER` found."""
+    import contextlib
+    import functools
+    import http.server
+    import json
+    import tempfile
+    import threading
+
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, format, *args):  # noqa: A002 - the base class's signature
+            pass
+
+    probes = []
+    for page in pages:
+        probe = page.with_name(".page-check.html")
+        probe.write_text(page.read_text().replace("<head>", "<head>" + _PAGE_CHECKER, 1))
+        probes.append(probe)
+    server = http.server.ThreadingHTTPServer(
+        ("127.0.0.1", 0), functools.partial(Quiet, directory=str(site)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    base = f"http://127.0.0.1:{server.server_address[1]}/"
+    out: dict[str, dict] = {}
+    try:
+        for page, probe in zip(pages, probes, strict=True):
+            rel = page.relative_to(site).as_posix()
+            with tempfile.TemporaryDirectory() as profile:
+                proc = subprocess.run(
+                    [CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+                     "--virtual-time-budget=5000", "--dump-dom",
+                     base + probe.relative_to(site).as_posix()],
+                    capture_output=True, text=True, timeout=120, check=False)
+            m = re.search(r"TKPAGE(.*?)TKEND", proc.stdout, re.S)
+            out[rel] = json.loads(html.unescape(m.group(1))) if m else {"missing": True}
+    finally:
+        server.shutdown()
+        server.server_close()
+        for probe in probes:
+            with contextlib.suppress(FileNotFoundError):
+                probe.unlink()
+    return out
+
+
+@needs_mkdocs
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed "
+                    "(.ci/install-chromium.sh): the browser check of the site was skipped")
+def test_every_page_in_chromium_loads_its_images_and_renders_its_math(site):
+    pages = sorted(p for p in site.rglob("index.html") if not p.name.startswith("."))
+    assert len(pages) > 40
+    results = _check_pages(site, pages)
+    problems = {}
+    for rel, res in results.items():
+        if res.get("missing"):
+            problems[rel] = "no check result"
+            continue
+        broken = [i["src"] for i in res["images"] if i["w"] <= 0]
+        bad = ([f"images that did not load: {broken}"] if broken else []) + res["errors"]
+        if res["rendered"] < res["math"]:
+            bad.append(f"{res['math'] - res['rendered']} of {res['math']} equations unrendered")
+        if res["raw"]:
+            bad.append(f"raw TeX left: {res['raw']}")
+        if bad:
+            problems[rel] = bad
+    assert not problems, problems
+    # the equations of the explanation pages are rendered by KaTeX
+    assert results["explanation/model/index.html"]["rendered"] >= 3
+
+
+@needs_mkdocs
+def test_every_howto_and_explanation_page_shows_a_generated_figure(site):
+    sections = [p for d in ("howto", "explanation") for p in (site / d).glob("*/index.html")]
+    assert len(sections) >= 14
+    for page in sections:
+        srcs = re.findall(r'<img[^>]+src="([^"]+)"', page.read_text())
+        generated = [s for s in srcs if "img/figures/" in s or "img/generated/" in s
+                     or "tutorials/" in s]
+        assert generated, f"{page.parent.relative_to(site)} shows no generated figure"
+        for src in generated:
+            assert (page.parent / src).resolve().stat().st_size > 2_000, (page, src)
+
+
+@needs_mkdocs
+def test_site_ships_katex_and_no_cdn(site):
+    assert (site / "assets" / "katex" / "katex.min.js").is_file()
+    assert list((site / "assets" / "katex" / "fonts").glob("*.woff2"))
+    index = (site / "index.html").read_text()
+    assert "assets/katex/katex.min.js" in index
+    assert not re.search(r'(src|href)="https?://[^"]*(katex|mathjax|jsdelivr|cdnjs)', index)
+
+
+@needs_mkdocs
+def test_benchmark_page_is_generated_with_machine_and_date(site):
+    text = _text(site / "reference" / "benchmarks" / "index.html")
+    assert "Machine:" in text and "Measured on" in text
