@@ -35,14 +35,14 @@ def _attribute_docstring(module, name: str) -> str:
 
 
 def _docstring(name: str) -> str:
-    obj = getattr(twistkit, name)
+    obj = getattr(importlib.import_module(twistkit._EXPORTS[name]), name)
     if inspect.isclass(obj) or inspect.isfunction(obj):
         return inspect.getdoc(obj) or ""
     return _attribute_docstring(importlib.import_module(twistkit._EXPORTS[name]), name)
 
 
 def _doctests(name: str) -> list[doctest.DocTest]:
-    obj = getattr(twistkit, name)
+    obj = getattr(importlib.import_module(twistkit._EXPORTS[name]), name)
     module = importlib.import_module(twistkit._EXPORTS[name])
     globs = dict(vars(module))
     if inspect.isclass(obj) or inspect.isfunction(obj):
@@ -60,7 +60,7 @@ def test_public_docstring_has_the_sections(name):
     sections = {line.strip() for line, under in zip(doc.splitlines(), doc.splitlines()[1:],
                                                      strict=False)
                 if under.strip() and set(under.strip()) == {"-"}}
-    obj = getattr(twistkit, name)
+    obj = getattr(importlib.import_module(twistkit._EXPORTS[name]), name)
     assert "Examples" in sections, f"{name}: no Examples section"
     if inspect.isfunction(obj):
         assert {"Parameters", "Returns"} <= sections, f"{name}: sections {sorted(sections)}"

@@ -100,7 +100,7 @@ def _api_pages() -> dict[str, str]:
         "each page names the module that defines it. Equations are written as in the "
         "[explanation pages](../../explanation/model.md).",
     ]
-    for prefixes, title in API_SECTIONS:
+    for _prefixes, title in API_SECTIONS:
         names = [n for n, m in exports.items() if _section_of(m) == title]
         if not names:
             continue
@@ -122,7 +122,7 @@ def _api_pages() -> dict[str, str]:
 def _api_nav() -> list[Any]:
     exports = _exports()
     nav: list[Any] = [{"Overview": f"{API_DIR}/index.md"}]
-    for prefixes, title in API_SECTIONS:
+    for _prefixes, title in API_SECTIONS:
         names = [n for n, m in exports.items() if _section_of(m) == title]
         if names:
             nav.append({title: [{n: f"{API_DIR}/{n}.md"} for n in names]})

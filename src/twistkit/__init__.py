@@ -69,6 +69,31 @@ _EXPORTS = {
     "CriticalGain": "twistkit.experiments.convergence_options",
     "InitialProfile": "twistkit.experiments.convergence_options",
     # theory: spectrum, critical gains, centre-manifold coefficients
+    # robustness: delay, noise, heterogeneity, partial control
+    "solve_dde": "twistkit.solve.dde",
+    "DDEOptions": "twistkit.solve.dde",
+    "solve_sde": "twistkit.solve.sde",
+    "SDEOptions": "twistkit.solve.sde",
+    # continuation
+    "continuation": "twistkit.continuation.driver",
+    "ContinuationOptions": "twistkit.continuation.options",
+    "EventOptions": "twistkit.continuation.options",
+    "SwitchOptions": "twistkit.continuation.options",
+    "NewtonOptions": "twistkit.continuation.base",
+    "PseudoArclength": "twistkit.continuation.palc",
+    "open_branches": "twistkit.continuation.branches",
+    # basins of attraction
+    "run_basin": "twistkit.experiments.basin.run",
+    "run_basin_grid": "twistkit.experiments.basin.grid",
+    "BasinOptions": "twistkit.experiments.basin.options",
+    "Sampling": "twistkit.experiments.basin.options",
+    "Schedule": "twistkit.experiments.basin.options",
+    # figures
+}
+
+#: Names importable from the top level as well (``twistkit.critical_b1``, ...), documented in
+#: the modules that define them rather than on pages of their own.
+_ALSO = {
     "analyse": "twistkit.theory.predictions",
     "critical_b1": "twistkit.theory.spectrum",
     "b1q": "twistkit.theory.spectrum",
@@ -82,7 +107,6 @@ _EXPORTS = {
     "predicted_r": "twistkit.theory.normal_form",
     "hopf_period": "twistkit.theory.normal_form",
     "beta1sigma_half": "twistkit.theory.normal_form",
-    # robustness: delay, noise, heterogeneity, partial control
     "twisted_spectrum": "twistkit.theory.robustness.spectra",
     "jacobian_row": "twistkit.theory.robustness.spectra",
     "critical_delay": "twistkit.theory.robustness.delay",
@@ -100,32 +124,13 @@ _EXPORTS = {
     "rms_deviation": "twistkit.theory.robustness.summary",
     "robustness_predictions": "twistkit.theory.robustness.summary",
     "FunctionProblem": "twistkit.solve.forms",
-    "solve_dde": "twistkit.solve.dde",
-    "DDEOptions": "twistkit.solve.dde",
-    "solve_sde": "twistkit.solve.sde",
-    "SDEOptions": "twistkit.solve.sde",
-    # continuation
-    "continuation": "twistkit.continuation.driver",
-    "ContinuationOptions": "twistkit.continuation.options",
-    "EventOptions": "twistkit.continuation.options",
-    "SwitchOptions": "twistkit.continuation.options",
-    "NewtonOptions": "twistkit.continuation.base",
-    "PseudoArclength": "twistkit.continuation.palc",
     "Branches": "twistkit.continuation.branches",
     "Branch": "twistkit.continuation.branches",
     "Event": "twistkit.continuation.branches",
-    "open_branches": "twistkit.continuation.branches",
-    # basins of attraction
-    "run_basin": "twistkit.experiments.basin.run",
-    "run_basin_grid": "twistkit.experiments.basin.grid",
-    "BasinOptions": "twistkit.experiments.basin.options",
-    "Sampling": "twistkit.experiments.basin.options",
-    "Schedule": "twistkit.experiments.basin.options",
     "BasinResult": "twistkit.experiments.basin.result",
     "BasinGridResult": "twistkit.experiments.basin.grid",
     "open_basin_store": "twistkit.experiments.basin.grid",
     "winding_number": "twistkit.experiments.basin.classify",
-    # figures
     "plot_branches": "twistkit.viz.continuation",
     "plot_winding_distribution": "twistkit.viz.basin",
     "plot_target_fraction": "twistkit.viz.basin",
@@ -137,7 +142,7 @@ __all__ = ["__version__", *_EXPORTS]
 
 
 def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
+    module = _EXPORTS.get(name) or _ALSO.get(name)
     if module is None:
         raise AttributeError(f"module 'twistkit' has no attribute {name!r}")
     value = getattr(importlib.import_module(module), name)
@@ -146,4 +151,4 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(__all__)
+    return sorted([*__all__, *_ALSO])
