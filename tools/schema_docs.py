@@ -15,7 +15,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMAS = ROOT / "src" / "twistkit" / "cli" / "schemas"
 #: Where the page is generated in the site.
-PAGE = "reference/json.md"
+PAGE = "reference/json-output.md"
 #: The order of the subcommands on the page (those of the CLI reference).
 ORDER = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "ensemble",
          "basin", "convergence", "benchmark", "warmup", "reproduce")
