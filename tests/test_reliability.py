@@ -127,6 +127,7 @@ CONFIG_INPUTS = {
     "--kernel": ("file:{path}.txt", "1\n0.5\n0.2\n", "1\n0.9\n0.2\n"),
     "--omegas": ("{path}.txt", " ".join(["0.01"] * 12), " ".join(["0.02"] * 12)),
     "--controlled": ("file:{path}.txt", "1 3 5", "2 4"),
+    "--init": ("file:{path}.txt", " ".join(["0.1"] * 12), " ".join(["0.2"] * 12)),
 }
 #: Options that read a path but give no model input: a figure's data (a trajectory, a
 #: sweep store to overlay) and the address of a Dask scheduler.

@@ -326,6 +326,17 @@ def parse_initial(text: Any) -> InitialCondition:
     (its phases and SHA-256 kept; ``file:PATH#sha256=HEX`` also checks the digest); an
     :class:`InitialCondition` is returned as it is.
 
+    Parameters
+    ----------
+    text : str, InitialCondition or None
+        ``paper``, ``uniform``, ``gaussian:EPS``, ``twisted:Q``, ``file:PATH`` (optionally
+        ``file:PATH#sha256=HEX``) or ``profile:EXPR``; ``None`` means ``paper``.
+
+    Returns
+    -------
+    InitialCondition
+        The checked specification (a file's phases read and hashed).
+
     Raises
     ------
     ParameterError
