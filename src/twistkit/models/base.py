@@ -48,13 +48,15 @@ never look at which model it is.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator
 
 from twistkit.graphs.couplings import CIRCULANT, COMPLETE, DENSE, RING
 from twistkit.params import Params
+
+if TYPE_CHECKING:  # SciPy's sparse linear algebra loads only when an operator is built
+    from scipy.sparse.linalg import LinearOperator
 
 __all__ = [
     "Problem",
@@ -303,20 +305,17 @@ class TargetFrame:
         return np.asarray(u) - self.target(t)
 
 
-class _JacobianOperator(LinearOperator):
-    def __init__(self, problem: Any, v: np.ndarray):
-        super().__init__(dtype=float, shape=(problem.n, problem.n))
-        self._jvp = problem.jvp
-        self._v = v
-
-    def _matvec(self, x):
-        return self._jvp(self._v, np.asarray(x, dtype=float).ravel())
-
-
 def jacobian_operator(problem: Any, v: np.ndarray | None = None) -> LinearOperator:
     """``d rhs / d v`` at ``v`` as a matrix-free operator over ``problem.jvp``."""
+    from scipy.sparse.linalg import LinearOperator  # SciPy's linear algebra: only here
+
     v = np.zeros(problem.n) if v is None else np.asarray(v, dtype=float)
-    return _JacobianOperator(problem, v)
+    jvp = problem.jvp
+
+    def matvec(x: np.ndarray) -> np.ndarray:
+        return jvp(v, np.asarray(x, dtype=float).ravel())
+
+    return LinearOperator((problem.n, problem.n), matvec=matvec, dtype=float)
 
 
 @runtime_checkable

@@ -17,9 +17,9 @@ The error is spectrally small in ``M`` for smooth solutions (tests measure it).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.fft as sfft
-from scipy.sparse.linalg import LinearOperator
 
 from twistkit.errors import ParameterError
 from twistkit.graphs.coupling_kernels import CouplingKernel, box_multiplier, parse_kernel
@@ -38,6 +38,9 @@ from twistkit.models.base import (
 from twistkit.params import Params
 from twistkit.registry import check_backend
 
+if TYPE_CHECKING:  # SciPy's sparse linear algebra loads only when an operator is built
+    from scipy.sparse.linalg import LinearOperator
+
 __all__ = ["ContinuumProblem", "box_kernel_multipliers", "convolution_matrix",
            "interpolate_periodic"]
 
@@ -49,6 +52,8 @@ def box_kernel_multipliers(modes: int, kappa: float) -> np.ndarray:
     The Nyquist mode (``k = -M/2`` for even ``M``) is ambiguous in sign; ``K`` is even in
     ``k``, so either sign gives the same multiplier.
     """
+    import scipy.fft as sfft  # loaded with the continuum model's first use
+
     return np.asarray(box_multiplier(sfft.fftfreq(modes, d=1.0 / modes), kappa), dtype=float)
 
 
@@ -62,6 +67,8 @@ def convolution_matrix(kernel: np.ndarray) -> np.ndarray:
     >>> convolution_matrix(np.ones(4)).round(12).tolist() == np.eye(4).tolist()
     True
     """
+    import scipy.fft as sfft  # loaded with the continuum model's first use
+
     kernel = np.asarray(kernel, dtype=float)
     col = np.real(sfft.ifft(kernel))  # first column: C e_0
     m = kernel.size
@@ -76,6 +83,8 @@ def interpolate_periodic(values: np.ndarray, points: int) -> np.ndarray:
     node positions ``j / n``.  The spectrum is zero-padded (or truncated) symmetrically, so
     ``points`` may be any size; values are returned at ``j / points``, ``j = 0..points-1``.
     """
+    import scipy.fft as sfft  # loaded with the continuum model's first use
+
     values = np.asarray(values, dtype=float)
     m = values.shape[-1]
     spec = sfft.rfft(values, axis=-1)
@@ -148,6 +157,8 @@ class ContinuumProblem(TargetFrame):
 
     def convolve(self, z: np.ndarray) -> np.ndarray:
         """``int_{x-kappa}^{x+kappa} z(y) dy`` on the grid (last axis)."""
+        import scipy.fft as sfft  # loaded with the continuum model's first use
+
         return sfft.ifft(sfft.fft(z, axis=-1) * self.kernel, axis=-1)
 
     def rhs(self, t: float, v: np.ndarray) -> np.ndarray:

@@ -22,10 +22,9 @@ graphs.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator
 
 from twistkit.errors import ParameterError
 from twistkit.graphs.couplings import Coupling, DenseCoupling, LowRankCoupling, low_rank_factors
@@ -41,6 +40,9 @@ from twistkit.models.base import (
 )
 from twistkit.params import Params
 from twistkit.registry import check_backend
+
+if TYPE_CHECKING:  # SciPy's sparse linear algebra loads only when an operator is built
+    from scipy.sparse.linalg import LinearOperator
 
 __all__ = ["GraphonContinuumProblem"]
 

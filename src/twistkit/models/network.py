@@ -19,9 +19,9 @@ resolving deviations of ``1e-10`` on phases of size ``2 pi q`` needs.
 from __future__ import annotations
 
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator
 
 from twistkit.errors import ParameterError
 from twistkit.graphs import Coupling, GraphSpec, make_graph
@@ -40,6 +40,9 @@ from twistkit.models.base import (
 )
 from twistkit.params import Params
 from twistkit.registry import check_backend
+
+if TYPE_CHECKING:  # SciPy's sparse linear algebra loads only when an operator is built
+    from scipy.sparse.linalg import LinearOperator
 
 __all__ = ["KuramotoProblem", "paper_initial_deviation"]
 

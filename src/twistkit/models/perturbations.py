@@ -29,15 +29,17 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator
 
 from twistkit.errors import ParameterError
 from twistkit.inputs import pinned, read_input_file, split_pinned
 from twistkit.models.base import FeedbackSplit, KernelSpec, Symmetry, jacobian_operator
 from twistkit.params import Params
+
+if TYPE_CHECKING:  # SciPy's sparse linear algebra loads only when an operator is built
+    from scipy.sparse.linalg import LinearOperator
 
 __all__ = ["OMEGA_DISTRIBUTIONS", "PERTURBATION_NAMES", "frequency_offsets", "control_mask",
            "load_offsets", "Perturbations", "PerturbedProblem"]

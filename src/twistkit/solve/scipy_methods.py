@@ -10,7 +10,6 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from twistkit.params import RunSettings
 from twistkit.solve.solution import Solution, Status
@@ -160,6 +159,8 @@ def scipy_method(name: str) -> Callable[..., Solution]:
             if test is not None and test.check(t, y, out, (budget - count[0]) // per_step):
                 raise _StepLimit(t, stiff=True)
             return out
+
+        from scipy.integrate import solve_ivp  # SciPy's integrators load with the first run
 
         t0 = time.perf_counter()
         try:

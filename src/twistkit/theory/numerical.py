@@ -54,7 +54,6 @@ from dataclasses import asdict, dataclass
 from itertools import product
 
 import numpy as np
-import scipy.fft as sfft
 
 from twistkit.errors import ParameterError
 from twistkit.models.continuum import box_kernel_multipliers
@@ -104,6 +103,8 @@ class GalerkinCL:
         grid: int | None = None,
         kernel=None,
     ):
+        import scipy.fft as sfft  # loaded with the first transform
+
         self.q = check_q(q)
         self.kappa = check_kappa(kappa)
         self.sigma = float(sigma)
@@ -135,11 +136,15 @@ class GalerkinCL:
 
     def project(self, f: np.ndarray) -> np.ndarray:
         """Galerkin projection on modes ``|k| <= K``."""
+        import scipy.fft as sfft  # loaded with the first transform
+
         spec = sfft.fft(f)
         spec[np.abs(self.freq) > self.K] = 0.0
         return sfft.ifft(spec)
 
     def _conv(self, z: np.ndarray) -> np.ndarray:
+        import scipy.fft as sfft  # loaded with the first transform
+
         return sfft.ifft(sfft.fft(z) * self.kernel)
 
     # ------------------------------------------------------------------ Taylor parts
@@ -195,6 +200,8 @@ class GalerkinCL:
 
         Components with ``|shift - lambda_k| < tol`` are required to vanish and are dropped.
         """
+        import scipy.fft as sfft  # loaded with the first transform
+
         spec = sfft.fft(np.asarray(f, complex)) / self.M
         out = np.zeros_like(spec)
         for idx, k in enumerate(self.freq):

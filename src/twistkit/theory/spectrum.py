@@ -34,7 +34,6 @@ import functools
 import math
 
 import numpy as np
-import scipy.optimize as sopt
 
 from twistkit.errors import ParameterError
 from twistkit.graphs.coupling_kernels import box_multiplier
@@ -172,6 +171,8 @@ def zeta0() -> float:
     ``varphi(zeta) - 1 = (sin zeta (2 - cos zeta) - zeta)/zeta``; the numerator ``g`` is
     solved by Brent's method to ``xtol = 4 eps`` and polished with Newton steps.
     """
+    import scipy.optimize as sopt  # SciPy's root finders load with the first use
+
     g = lambda z: math.sin(z) * (2 - math.cos(z)) - z  # noqa: E731
     dg = lambda z: math.cos(z) * (2 - math.cos(z)) + math.sin(z) ** 2 - 1  # noqa: E731
     z = sopt.brentq(g, 1.0, 3.0, xtol=1e-16, rtol=4 * np.finfo(float).eps, maxiter=200)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.fft as sfft
 
 from twistkit.models.base import KernelSpec
 from twistkit.solve.kernels._numba import (
@@ -83,6 +82,8 @@ class NumbaFourierRHS:
         self.kernel = spec.fourier
 
     def into(self, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+        import scipy.fft as sfft  # the FFT loads with the first Fourier evaluation
+
         cl_exp(self.spec.theta, v, self.z)
         conv = sfft.ifft(sfft.fft(self.z) * self.kernel, overwrite_x=True)
         cl_finish(self.spec.fpar, v, self.z, conv, out)

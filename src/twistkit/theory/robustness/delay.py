@@ -8,7 +8,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import lambertw
 
 from twistkit.errors import ParameterError
 from twistkit.theory.robustness.spectra import nonneg
@@ -34,6 +33,8 @@ def delay_roots(a, b1: float, tau: float, branches: int = 3) -> np.ndarray:
     (``tau = 0``: one row ``a - b1``).  The principal branch ``k = 0`` carries the rightmost
     root (Shinozaki & Mori, Automatica 42 (2006) 1791; checked in the tests).
     """
+    from scipy.special import lambertw  # loaded with the first use
+
     a = np.atleast_1d(np.asarray(a, dtype=complex))
     b = nonneg(b1, "b1")
     t = nonneg(tau, "delay")

@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from twistkit.errors import ParameterError
 from twistkit.guards import (
@@ -311,5 +310,7 @@ def partial_control(row: np.ndarray, mask: np.ndarray, *, b1_max: float = 1e4,
             return PartialControl(0.0, True, pin_ab, method, nc)
         lo = tol
     # alpha is continuous (the largest real part of a continuous spectrum): Brent's method
+    from scipy.optimize import brentq  # loaded with the first use
+
     hi = float(brentq(alpha, lo, hi, xtol=tol, rtol=4 * np.finfo(float).eps, maxiter=200))
     return PartialControl(float(hi), True, pin_ab, method, nc)
