@@ -88,7 +88,7 @@ def _compiled_functions(tree):
 
 
 @pytest.mark.parametrize("module", ["kernels/_numba.py", "kernels/_sincos.py", "kernels/_dop853.py",
-                                    "_sde_numba.py"])
+                                    "kernels/_sde.py"])
 def test_every_kernel_and_parallel_body_asks_for_wide_vectors(module):
     import ast
     from pathlib import Path

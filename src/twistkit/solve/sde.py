@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 import time
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -244,6 +245,54 @@ def _spec(problem: Integrable) -> KernelSpec | None:
     return spec
 
 
+class _Noise:
+    """The standard normals of a run, chunk by chunk, from ``default_rng(seed)`` in order.
+
+    With ``ahead`` (the compiled stepper, which runs without the GIL) the next chunk is drawn
+    on a second thread while the current one is stepped (NumPy's generator releases the GIL
+    while it fills an array): two buffers, the same numbers in the same order as drawing
+    each chunk when it is needed, so a run's results do not depend on it.
+    """
+
+    def __init__(self, seed: int, shape: tuple[int, int, int], noisy: bool, ahead: bool):
+        self.rng = np.random.default_rng(seed)
+        self.noisy = noisy
+        self.ahead = ahead and noisy
+        self.bufs = [np.zeros(shape)] + ([np.empty(shape)] if self.ahead else [])
+        self.turn = 0
+        self.pending: threading.Thread | None = None
+        self.pending_k = 0
+
+    def _fill(self, buf: np.ndarray, k: int) -> None:
+        self.rng.standard_normal(out=buf[:k])
+
+    def next(self, k: int, more: bool) -> np.ndarray:
+        """The normals of the next ``k`` steps; ``more``: another chunk follows (at most
+        as long as this one), which ``ahead`` starts drawing now."""
+        if not self.noisy:
+            return self.bufs[0][:k]
+        buf = self.bufs[self.turn]
+        if self.pending is not None:
+            self.pending.join()
+            self.pending = None
+            if self.pending_k < k:  # not expected: chunks only shrink at the end
+                self._fill(buf[self.pending_k:], k - self.pending_k)
+        else:
+            self._fill(buf, k)
+        if self.ahead and more:
+            self.turn ^= 1
+            nxt = self.bufs[self.turn]
+            self.pending_k = k
+            self.pending = threading.Thread(target=self._fill, args=(nxt, k), daemon=True)
+            self.pending.start()
+        return buf[:k]
+
+    def close(self) -> None:
+        if self.pending is not None:
+            self.pending.join()
+            self.pending = None
+
+
 class _Stepper:
     """Advances a state over given increments, saving every ``stride`` steps."""
 
@@ -254,19 +303,21 @@ class _Stepper:
         self.scheme = _SCHEME_ID[scheme]
         self.forcing = np.zeros(n) if forcing is None else np.ascontiguousarray(forcing, float)
         if self.spec is not None:
+            from twistkit.solve.kernels._sde import stage_coefficients
             from twistkit.solve.kernels.numba_backend import Workspace
 
             self.work = Workspace(n).args()
-            self.k1, self.k2, self.yt = np.empty(n), np.empty(n), np.empty(n)
+            self.K = np.zeros((4, n))  # f(y), forcing, noise row, f(stage)
+            self.K[1] = self.forcing
+            self.a = stage_coefficients(self.scheme, g, h)
 
     def run(self, y, U, step0, yout, iout):
         """Steps over the standard normals ``U`` (shape ``(steps, 1 or 2, n)``)."""
         if self.spec is not None:
-            from twistkit.solve._sde_numba import sde_steps_compiled
+            from twistkit.solve.kernels._sde import sde_chunk
 
-            return sde_steps_compiled(*self.spec.args(), y, self.forcing, self.g, self.h, U,
-                                      self.scheme, step0, self.stride, yout, iout, self.k1,
-                                      self.k2, self.yt, *self.work)
+            return sde_chunk(*self.spec.args(), y, U, self.scheme, self.g, self.h, self.a,
+                             step0, self.stride, yout, iout, self.K, *self.work)
         f = self.problem.rhs
         h, g, fo = self.h, self.g, self.forcing
         sh = math.sqrt(h)
@@ -457,20 +508,22 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
     yout[0] = y
     h = o.dt
     st = _Stepper(problem, n, math.sqrt(2.0 * o.D), h, o.scheme, o.stride, forcing)
-    rng = np.random.default_rng(o.seed)
     chunk = max(1, CHUNK_NUMBERS // (2 * n))
     nsteps = o.n_steps
     iout, ok, done = 1, True, 0
     rows = 2 if o.scheme == "sra1" else 1
-    zero = np.zeros((chunk, rows, n))
-    while done < nsteps and ok:
-        k = min(chunk, nsteps - done)
-        U = rng.standard_normal((k, rows, n)) if o.D > 0 else zero[:k]
-        with np.errstate(over="ignore", invalid="ignore"):
-            iout, ok = st.run(y, U, done, yout, iout)
-        done += k
-        if progress is not None:
-            progress(done * h)
+    noise = _Noise(o.seed, (chunk, rows, n), o.D > 0, ahead=st.spec is not None)
+    try:
+        while done < nsteps and ok:
+            k = min(chunk, nsteps - done)
+            U = noise.next(k, more=done + k < nsteps)
+            with np.errstate(over="ignore", invalid="ignore"):
+                iout, ok = st.run(y, U, done, yout, iout)
+            done += k
+            if progress is not None:
+                progress(done * h)
+    finally:
+        noise.close()
     if ok and nsteps % o.stride:  # t_end is not a multiple of save_every
         yout[iout] = y
         iout += 1
