@@ -193,13 +193,13 @@ def test_benchmark_reports_each_item(monkeypatch):
     import twistkit.bench.benchmark as bm
 
     for name in ("bench_rhs", "bench_bandwidth", "bench_paper_run", "bench_hard_case",
-                 "bench_sweep", "bench_memory"):
+                 "bench_sweep", "bench_memory", "bench_cli_cost"):
         monkeypatch.setattr(bm, name, lambda *a, **k: _Everything())
     monkeypatch.setattr(bm, "best_scale_run", lambda runs: {"bytes_per_osc": 1.0})
     monkeypatch.setattr(bm, "goals", lambda out: [])
     rec = _Recorder()
     bm.run_benchmarks(True, kuramoto=False, cold_start=False, progress=rec)
-    assert [c[:2] for c in rec.calls] == [(k, 7) for k in range(8)]
+    assert [c[:2] for c in rec.calls] == [(k, 8) for k in range(9)]
     assert rec.calls[0][2].startswith("(a) rhs cost") and rec.calls[-1][2] == "goals"
 
 

@@ -15,10 +15,15 @@ Items (each a function returning a JSON-serialisable ``dict``):
 (g) :func:`bench_hard_case` -- the hard case (sigma = pi/3), warm and as one CLI call;
 (h) :func:`bench_cold_start` -- the first ``twistkit simulate`` with an empty numba cache;
 (i) :func:`bench_bandwidth` -- this machine's memory bandwidth, and the floor it puts under
-    the ring rhs above the caches (:mod:`twistkit.bench.bandwidth`).
+    the ring rhs above the caches (:mod:`twistkit.bench.bandwidth`);
+(j) :func:`~twistkit.bench.startup.bench_cli_cost` -- the CLI's per-call cost: a tiny
+    ``twistkit simulate`` against ``import numpy, numba``, medians of calls taken in turn;
+(k) :func:`~twistkit.bench.peers.bench_peers` (``peers=True``) -- the ODE, delayed and noisy
+    cases against JiTCODE, JiTCDDE, JiTCSDE and diffrax (the optional extra ``peers``).
 
 Items (a)-(e), (g) and (i) are in :mod:`twistkit.bench.items`, (f) in
-:mod:`twistkit.bench.scale`, (h) in :mod:`twistkit.bench.coldstart`; this module runs them
+:mod:`twistkit.bench.scale`, (h) in :mod:`twistkit.bench.coldstart`, (j) in
+:mod:`twistkit.bench.startup`, (k) in :mod:`twistkit.bench.peers`; this module runs them
 all (:func:`run_benchmarks`) and checks the goals (:data:`GOALS`, :func:`goals`).
 
 Timings are the best of several repeats (the machine may be shared); ratios are measured in
@@ -43,20 +48,28 @@ from twistkit.bench.items import (
     bench_rhs,
     bench_sweep,
 )
+from twistkit.bench.peers import bench_peers
 from twistkit.bench.scale import bench_memory, best_scale_run, check_scale_run
+from twistkit.bench.startup import bench_cli_cost
 from twistkit.bench.timing import kernel_info, machine_info
 from twistkit.errors import ParameterError
 from twistkit.progress import ProgressArg, check_progress, report
 
-__all__ = ["run_benchmarks", "GOALS", "goals"]
+__all__ = ["run_benchmarks", "GOALS", "goals", "EXTRA_ITEMS"]
+
+#: The items :func:`run_benchmarks` runs only when asked (its ``extra``).
+EXTRA_ITEMS = ("reproduce", "peers")
 
 
 def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
                    scale_n: int | None = None, scale_t: float | None = None,
-                   with_reproduce: bool = False, kuramoto: bool = True,
+                   extra: tuple[str, ...] = (), kuramoto: bool = True,
                    cold_start: bool = True,
                    progress: ProgressArg = None) -> dict[str, Any]:
-    """Run items (a)-(i) and summarise the goals (:func:`goals`).
+    """Run items (a)-(j) and the ``extra`` ones, and summarise the goals (:func:`goals`).
+
+    ``extra``: items not run by default, any of :data:`EXTRA_ITEMS`: ``"reproduce"`` (item
+    (d), minutes) and ``"peers"`` (item (k), the optional extra ``peers``).
 
     ``progress`` receives ``(done, total)`` items finished, and a
     :class:`~twistkit.progress.ProgressLike` object also the item now running
@@ -73,10 +86,14 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
         if value is not None and (isinstance(value, bool) or not isinstance(value, int)
                                   or value < 1000):
             raise ParameterError(name, value, f"an integer {name} >= 1000")
+    unknown = [x for x in extra if x not in EXTRA_ITEMS]
+    if unknown:
+        raise ParameterError("extra", unknown[0], "one of " + ", ".join(EXTRA_ITEMS))
+    with_reproduce, peers = "reproduce" in extra, "peers" in extra
     if scale_t is not None and not scale_t > 0:
         raise ParameterError("scale_t", scale_t, "scale_t > 0")
     progress = check_progress(progress)
-    items = 7 + int(kuramoto) + int(with_reproduce) + int(cold_start)
+    items = 8 + int(kuramoto) + int(with_reproduce) + int(cold_start) + int(peers)
     started = 0
 
     def log(label: str) -> None:  # the item about to run
@@ -146,6 +163,13 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
         out["cold_start"] = bench_cold_start()
     else:
         out["cold_start"] = {"available": False, "message": "skipped (--no-cold-start)"}
+    log("(j) the CLI's per-call cost: a tiny simulate against import numpy, numba")
+    out["cli_cost"] = bench_cli_cost(repeats=3 if quick else 5)
+    if peers:
+        log("(k) the ODE, delayed and noisy cases against JiTCODE, JiTCDDE, JiTCSDE, diffrax")
+        out["peers"] = bench_peers(quick=quick, repeats=3)
+    else:
+        out["peers"] = {"available": False, "message": "not run (pass --peers)"}
     log(f"(f) memory and scale: ring n = {sn:.0e}, t = {st:g}")
     out["memory"] = best_scale_run([bench_memory(sn, st) for _ in range(1 if quick else 2)])
     out["memory_bytes_per_osc"] = out["memory"].get("bytes_per_osc")
@@ -177,6 +201,15 @@ GOALS: tuple[tuple[str, str, float, str], ...] = (
     ("reproduce_full", "twistkit reproduce --full, warm (s)", 60.0, "max"),
     ("scale_time", "ring n = 1e7, t = 100: wall (s)", 60.0, "max"),
     ("scale_memory", "ring n = 1e7, t = 100: bytes per oscillator", 100.0, "max"),
+    ("cli_call", "tiny twistkit simulate minus import numpy, numba (s, median)", 0.2, "max"),
+    ("rhs_floor_single", "ring rhs at the largest n over its traffic floor, one core", 1.25,
+     "max"),
+    ("rhs_floor_threads", "the same with the default threads", 1.25, "max"),
+    ("peers_ode", "hard case (n = 1000): best peer's run / twistkit's (medians)", 5.0, "min"),
+    ("peers_ode_1e4", "hard case (n = 1e4): best peer's run / twistkit's (medians)", 5.0,
+     "min"),
+    ("peers_dde", "delayed feedback: best peer's run / twistkit's (medians)", 5.0, "min"),
+    ("peers_sde", "noise: best peer's run / twistkit's (medians)", 5.0, "min"),
 )
 
 
@@ -210,6 +243,18 @@ def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
         "scale_time": mem.get("wall_s") if at_scale else None,
         "scale_memory": mem.get("bytes_per_osc") if at_scale else None,
     }
+    figure["cli_call"] = res.get("cli_cost", {}).get("beyond_imports_s")
+    floor = res.get("rhs_floor_ns_per_osc") or {}
+    if floor:
+        top = str(floor.get("n"))
+        one = res.get("rhs_ns_per_osc_single_core", {}).get(top)
+        par = res.get("rhs_ns_per_osc", {}).get(top)
+        if one and floor.get("one_core"):
+            figure["rhs_floor_single"] = round(one / floor["one_core"], 2)
+        if par and floor.get("threads"):
+            figure["rhs_floor_threads"] = round(par / floor["threads"], 2)
+    for row in (res.get("peers") or {}).get("cases", []):
+        figure[f"peers_{row['case']}"] = row.get("ratio_best")
     out = []
     for key, text, target, sense in GOALS:
         x = figure.get(key)

@@ -55,6 +55,7 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                       f"machine's memory bandwidth (item (i)): {fl['one_core']:.2f} ns per "
                       f"oscillator on one core, {fl['threads']:.2f} ns with "
                       f"{fl['thread_count']} threads.", ""]
+    lines += _peer_lines(res.get("peers")) + _cli_cost_lines(res.get("cli_cost"))
     lines += ["### (a) Right-hand side, ns per oscillator per evaluation", "",
               "| n | ring numpy | ring numba | ring numba, 1 core | complete numpy | "
               "complete numba | complete numba, 1 core |",
@@ -190,6 +191,64 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
     if md_path is not None:
         write_text_atomic(md_path, text)
     return text
+
+
+def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
+    """Item (k): one row per case and tool, setup and run apart, ratios and agreement."""
+    if not peers:
+        return []
+    lines = ["### (k) Against the peers (JiTCODE, JiTCDDE, JiTCSDE, diffrax)", ""]
+    if not peers.get("available"):
+        return lines + [peers.get("message", "not run"), ""]
+    lines += [f"Runs are medians of {peers.get('repeats')} runs taken in turn with "
+              "twistkit's (warm, in this process); setup is code generation and "
+              "compilation (twistkit: the first call, which loads the compiled kernels).  "
+              f"Final states agree when within {peers.get('agree_tol', 1e-6):g} of "
+              "twistkit's; for the noise, when the rms deviation is within three standard "
+              "errors of the Ornstein-Uhlenbeck prediction.", "",
+              "| case | tool (formulation) | setup s | run s | run / twistkit's | agreement |",
+              "|---|---|---:|---:|---:|---|"]
+    for row in peers.get("cases", []):
+        tk = row["twistkit"]
+        what = f"{row['label']}, n = {row['n']}, t = {row['t_end']:g}"
+        lines.append(f"| {what} | twistkit | {tk['setup_s']:.2f} | {tk['run_s']:.3f} | 1 | "
+                     f"{_noise_text(tk.get('noise'))} |")
+        for e in row["peers"]:
+            tool = f"{e['peer']} ({e['formulation']})"
+            if "run_s" not in e:
+                lines.append(f"| | {tool} | - | - | - | {e.get('skipped') or e.get('error')} |")
+                continue
+            agree = (_noise_text(e["noise"]) if "noise" in e else
+                     f"{'yes' if e['agree'] else '**no**'} ({e['max_abs_diff']:.1e})")
+            lines.append(f"| | {tool} | {e['setup_s']:.1f} | {e['run_s']:.3f} | "
+                         f"{e['ratio']:.1f}x | {agree} |")
+    return lines + [""]
+
+
+def _noise_text(noise: dict[str, Any] | None) -> str:
+    if not noise:
+        return ""
+    ok = "yes" if noise["agree"] else "**no**"
+    return (f"{ok}: rms {noise['rms']:.4g} +- {noise['rms_error'] * noise['rms']:.2g}, "
+            f"theory {noise['rms_theory']:.4g}")
+
+
+def _cli_cost_lines(cost: dict[str, Any] | None) -> list[str]:
+    """Item (j): the tiny call against the imports, and its top importers."""
+    if not cost or "tiny_s" not in cost:
+        return []
+    lines = ["### (j) The CLI's per-call cost", "",
+             f"`twistkit {cost['args']}` against `python -c \"{cost['baseline']}\"`, fresh "
+             f"interpreters, {cost['repeats']} of each taken in turn (medians; load average "
+             f"{cost.get('loadavg')}): {cost['tiny_s']:.3f} s against {cost['imports_s']:.3f} s, "
+             f"**{cost['beyond_imports_s']:.3f} s** beyond the imports.", ""]
+    top = cost.get("top_importers") or []
+    if top:
+        lines += ["| import (of the tiny call) | imported by | cumulative ms |", "|---|---|---:|"]
+        lines += [f"| {r['module']} | {r['imported_by'] or '-'} | {r['cumulative_ms']:.1f} |"
+                  for r in top]
+        lines.append("")
+    return lines
 
 
 def plot_rhs(rows: list[dict[str, Any]], path: str | os.PathLike,

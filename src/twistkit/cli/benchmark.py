@@ -20,7 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "throughput (1 against 2 workers, long and short points), (f) peak memory per "
         "oscillator and wall time of a large ring run (n = 1e7, t = 100 unless --quick), (g) "
         "the hard case (sigma = pi/3) warm and as one CLI call against NumPy + SciPy, (h) the "
-        "cold start, (i) the memory bandwidth and the floor it puts under the ring rhs; then "
+        "cold start, (i) the memory bandwidth and the floor it puts under the ring rhs, (j) the "
+        "CLI's per-call cost (a tiny simulate against import numpy, numba), (k) with --peers "
+        "the ODE, delayed and noisy cases against JiTCODE, JiTCDDE, JiTCSDE and diffrax; then "
         "each performance goal with its target and whether it holds.",
     )
     p.add_argument("--quick", action="store_true", help="smaller sizes; about a minute")
@@ -33,6 +35,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-kuramoto", action="store_true", help="skip item (c)")
     p.add_argument("--no-cold-start", action="store_true",
                    help="skip item (h), the first simulate with an empty numba cache")
+    p.add_argument("--peers", action="store_true",
+                   help="also run item (k) against JiTCODE, JiTCDDE, JiTCSDE and diffrax "
+                   "(pip install twistkit[peers]; without them the item says it was skipped)")
     p.add_argument("--markdown", default=None, help="write the tables to FILE.md")
     p.add_argument("--plot", default=None, help="write the log-log rhs plot to FILE.png")
     progress_args(p)
@@ -55,7 +60,9 @@ def run(args: argparse.Namespace) -> int:
     scale_t = None if args.scale_t is None else parse_expr(args.scale_t, "scale_t")
     with progress_bar(args, "benchmark", "items") as bar:
         res = run_benchmarks(args.quick, rhs_max_n=rhs_max_n, scale_n=scale_n,
-                             scale_t=scale_t, with_reproduce=args.with_reproduce,
+                             scale_t=scale_t,
+                             extra=tuple(x for x, on in (("reproduce", args.with_reproduce),
+                                                         ("peers", args.peers)) if on),
                              kuramoto=not args.no_kuramoto, cold_start=not args.no_cold_start,
                              progress=bar)
     text = write_report(res, args.markdown, args.plot)
