@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import math
+import os
 import statistics
 import sys
 import tempfile
@@ -217,7 +218,7 @@ def _run_case(name: str, quick: bool, repeats: int, which: dict[str, bool]) -> d
         entry = peers[peer]
         med = statistics.median(times)
         entry.update(run_s=round(med, 6), runs_s=[round(x, 6) for x in times],
-                     ratio=round(med / tk_med, 2))
+                     ratio=float(f"{med / tk_med:.3g}"))
         if spec["kind"] == "sde":
             entry["noise"] = _noise_stats(outs[peer], params, case.extra["D"])
             entry["agree"] = entry["noise"]["agree"]
@@ -243,7 +244,11 @@ def bench_peers(quick: bool = False, repeats: int = 3,
     which = peers_available()
     if not any(which.values()):
         return {"available": False, "message": SKIP_MESSAGE}
+    from twistkit.bench.timing import machine_info
+
     names = cases or tuple(CASES)
+    machine = machine_info()
     rows = [_run_case(name, quick, repeats, which) for name in names]
+    machine["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]
     return {"available": True, "peers": which, "repeats": repeats, "agree_tol": AGREE,
-            "cases": rows}
+            "machine": machine, "cases": rows}

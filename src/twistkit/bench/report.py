@@ -200,6 +200,10 @@ def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
     lines = ["### (k) Against the peers (JiTCODE, JiTCDDE, JiTCSDE, diffrax)", ""]
     if not peers.get("available"):
         return lines + [peers.get("message", "not run"), ""]
+    m = peers.get("machine")
+    if m:
+        lines += [f"Machine: {m['cpu']}, {m['cores']} cores, load average {m['loadavg']} at "
+                  f"the start and {m.get('loadavg_end')} at the end.", ""]
     lines += [f"Runs are medians of {peers.get('repeats')} runs taken in turn with "
               "twistkit's (warm, in this process); setup is code generation and "
               "compilation (twistkit: the first call, which loads the compiled kernels).  "
