@@ -233,8 +233,8 @@ def _noise_text(noise: dict[str, Any] | None) -> str:
     if not noise:
         return ""
     ok = "yes" if noise["agree"] else "**no**"
-    return (f"{ok}: rms {noise['rms']:.4g} +- {noise['rms_error'] * noise['rms']:.2g}, "
-            f"theory {noise['rms_theory']:.4g}")
+    return (f"{ok}: rms {noise['rms']:.5g} +- {noise['rms_error']:.2g}, "
+            f"theory {noise['rms_theory']:.5g}")
 
 
 def _cli_cost_lines(cost: dict[str, Any] | None) -> list[str]:
