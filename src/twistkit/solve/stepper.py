@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -135,6 +134,8 @@ class BatchStepper:
             t[i] = t_next
 
         if self.threads > 1 and len(todo) > 1:
+            from concurrent.futures import ThreadPoolExecutor  # only for batches of runs
+
             with ThreadPoolExecutor(max_workers=min(self.threads, len(todo))) as pool:
                 list(pool.map(one, todo))
         else:
