@@ -1,7 +1,7 @@
 """twistkit: feedback control of twisted states in Kuramoto oscillator networks.
 
 The public API is re-exported here (loaded on first use, so ``import twistkit`` stays
-cheap); see the README for a tour and ``docs/architecture.md`` for the layers.
+cheap); see the README for a tour and ``docs/explanation/architecture.md`` for the layers.
 """
 
 from __future__ import annotations
@@ -71,31 +71,6 @@ _EXPORTS = {
     "InitialCondition": "twistkit.models.initial",
     "parse_initial": "twistkit.models.initial",
     # theory: spectrum, critical gains, centre-manifold coefficients
-    # robustness: delay, noise, heterogeneity, partial control
-    "solve_dde": "twistkit.solve.dde",
-    "DDEOptions": "twistkit.solve.dde",
-    "solve_sde": "twistkit.solve.sde",
-    "SDEOptions": "twistkit.solve.sde",
-    # continuation
-    "continuation": "twistkit.continuation.driver",
-    "ContinuationOptions": "twistkit.continuation.options",
-    "EventOptions": "twistkit.continuation.options",
-    "SwitchOptions": "twistkit.continuation.options",
-    "NewtonOptions": "twistkit.continuation.base",
-    "PseudoArclength": "twistkit.continuation.palc",
-    "open_branches": "twistkit.continuation.branches",
-    # basins of attraction
-    "run_basin": "twistkit.experiments.basin.run",
-    "run_basin_grid": "twistkit.experiments.basin.grid",
-    "BasinOptions": "twistkit.experiments.basin.options",
-    "Sampling": "twistkit.experiments.basin.options",
-    "Schedule": "twistkit.experiments.basin.options",
-    # figures
-}
-
-#: Names importable from the top level as well (``twistkit.critical_b1``, ...), documented in
-#: the modules that define them rather than on pages of their own.
-_ALSO = {
     "analyse": "twistkit.theory.predictions",
     "critical_b1": "twistkit.theory.spectrum",
     "b1q": "twistkit.theory.spectrum",
@@ -109,6 +84,7 @@ _ALSO = {
     "predicted_r": "twistkit.theory.normal_form",
     "hopf_period": "twistkit.theory.normal_form",
     "beta1sigma_half": "twistkit.theory.normal_form",
+    # robustness: delay, noise, heterogeneity, partial control
     "twisted_spectrum": "twistkit.theory.robustness.spectra",
     "jacobian_row": "twistkit.theory.robustness.spectra",
     "critical_delay": "twistkit.theory.robustness.delay",
@@ -125,20 +101,43 @@ _ALSO = {
     "PartialControl": "twistkit.theory.robustness.partial",
     "rms_deviation": "twistkit.theory.robustness.summary",
     "robustness_predictions": "twistkit.theory.robustness.summary",
+    "solve_dde": "twistkit.solve.dde",
+    "DDEOptions": "twistkit.solve.dde",
+    "solve_sde": "twistkit.solve.sde",
+    "SDEOptions": "twistkit.solve.sde",
+    # continuation
+    "continuation": "twistkit.continuation.driver",
+    "ContinuationOptions": "twistkit.continuation.options",
+    "EventOptions": "twistkit.continuation.options",
+    "SwitchOptions": "twistkit.continuation.options",
+    "NewtonOptions": "twistkit.continuation.base",
+    "PseudoArclength": "twistkit.continuation.palc",
+    "open_branches": "twistkit.continuation.branches",
     "FunctionProblem": "twistkit.solve.forms",
     "Branches": "twistkit.continuation.branches",
     "Branch": "twistkit.continuation.branches",
     "Event": "twistkit.continuation.branches",
+    # basins of attraction
+    "run_basin": "twistkit.experiments.basin.run",
+    "run_basin_grid": "twistkit.experiments.basin.grid",
+    "BasinOptions": "twistkit.experiments.basin.options",
+    "Sampling": "twistkit.experiments.basin.options",
+    "Schedule": "twistkit.experiments.basin.options",
     "BasinResult": "twistkit.experiments.basin.result",
     "BasinGridResult": "twistkit.experiments.basin.grid",
     "open_basin_store": "twistkit.experiments.basin.grid",
     "winding_number": "twistkit.experiments.basin.classify",
+    # figures
     "plot_branches": "twistkit.viz.continuation",
     "plot_winding_distribution": "twistkit.viz.basin",
     "plot_target_fraction": "twistkit.viz.basin",
     "plot_convergence": "twistkit.viz.convergence",
     "plot_bifurcation": "twistkit.viz.bifurcation",
 }
+
+#: Names importable from the top level without an API page of their own (none at present:
+#: every public name is in ``__all__`` and documented).
+_ALSO: dict[str, str] = {}
 
 __all__ = ["__version__", *_EXPORTS]
 

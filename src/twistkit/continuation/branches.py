@@ -134,13 +134,41 @@ def is_branches_dataset(ds) -> bool:
 
 @dataclass
 class Branch:
-    """One branch: per-point parameter values, states and observables.
+    r"""One branch: per-point parameter values, states and observables.
 
-    ``kind`` is ``"twisted"``, ``"modulated"`` (sigma = 0 equilibria) or ``"oscillating"``
-    (rotating waves / periodic orbits).  ``states`` has shape ``(points, N)`` (the deviation
-    ``v``), ``speed`` the co-moving speed ``c`` (``None`` for equilibria), ``period`` the
-    period ``1 / (l |c|)`` of the oscillation (``None`` for equilibria); ``status`` and
-    ``message`` say how the branch ended.
+    Attributes
+    ----------
+    kind : str
+        ``"twisted"``, ``"modulated"`` ($\sigma = 0$ equilibria) or ``"oscillating"``
+        (rotating waves, periodic orbits).
+    mode : int or None
+        The mode the branch bifurcated in (``None`` for the twisted state).
+    values : ndarray, shape (points,)
+        The parameter at each point.
+    states : ndarray, shape (points, N)
+        The deviation $v$ from the target at each point.
+    r : ndarray, shape (points,)
+        The amplitude $r$ of the leading term.
+    stable : bool ndarray, shape (points,)
+        Linear (or Floquet) stability.
+    max_re : ndarray, shape (points,)
+        The largest real part of the spectrum.
+    speed : ndarray or None
+        The co-moving speed $c$ of oscillating states (``None`` for equilibria).
+    period : ndarray or None
+        The period $1/(\ell |c|)$ of the oscillation (``None`` for equilibria).
+    status : Status
+        How the branch ended.
+    message : str
+        Why, in words.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> b = Branch("twisted", None, np.array([0.6, 0.5, 0.4]), np.zeros((3, 4)), np.zeros(3),
+    ...            np.array([True, True, False]), np.array([-0.1, -0.05, 0.02]))
+    >>> len(b), b.status.value
+    (3, 'success')
     """
 
     kind: str
@@ -163,9 +191,27 @@ class Branch:
 class Event:
     """A located event on branch ``branch`` at parameter ``value``.
 
-    ``kind`` is ``pitchfork`` or ``hopf`` for the crossings of the twisted state (with the
-    critical ``mode``), and ``fold``, ``branch-point``, ``hopf``, ``torus`` or
-    ``period-doubling`` on a bifurcating branch; ``r`` is the amplitude there."""
+    Attributes
+    ----------
+    kind : str
+        ``"pitchfork"`` or ``"hopf"`` for the crossings of the twisted state (with the critical
+        ``mode``); ``"fold"``, ``"branch-point"``, ``"hopf"``, ``"torus"`` or
+        ``"period-doubling"`` on a bifurcating branch.
+    value : float
+        The parameter at the event.
+    branch : int
+        Index of the branch in :attr:`Branches.branches`.
+    mode : int or None
+        The critical mode.
+    r : float or None
+        The amplitude there.
+
+    Examples
+    --------
+    >>> ev = Event("hopf", 0.25, 0, mode=1)
+    >>> ev.kind, ev.value, ev.mode
+    ('hopf', 0.25, 1)
+    """
 
     kind: str
     value: float
@@ -193,14 +239,38 @@ class UserPoint:
 class Branches:
     """All branches of one continuation run, with events and user points.
 
+    Returned by :func:`continuation`; ``save`` writes it as NetCDF and :func:`open_branches`
+    reads it back. ``special_points()`` lists the events and user points as the labelled
+    table of ``twistkit continue`` (BP, LP, HB, PD, TR, UZ).
+
+    Attributes
+    ----------
+    parameter : str
+        The continuation parameter (``"b1"``, ``"sigma"``, ...).
+    model : str
+        ``"km"`` (network) or ``"cl"`` (continuum limit).
+    branches : list of Branch
+        The twisted state's branch first, then the branches switched onto.
+    events : list of Event
+        Located bifurcations.
+    points : list of UserPoint
+        Points at user values of the parameter (``UZ``).
+    params : dict
+        The fixed parameters.
+    messages : list of str
+        Notes of the run.
+
     Examples
     --------
     >>> import numpy as np
     >>> b = Branch("twisted", None, np.array([0.6, 0.5]), np.zeros((2, 4)), np.zeros(2),
-    ...            np.array([True, True]), np.array([-0.1, -0.05]))
-    >>> res = Branches(parameter="b1", model="cl", branches=[b])
+    ...            np.array([True, False]), np.array([-0.1, 0.05]))
+    >>> res = Branches(parameter="b1", model="cl", branches=[b],
+    ...                events=[Event("hopf", 0.55, 0, mode=1)])
     >>> res.to_dict()["branches"][0]["kind"]
     'twisted'
+    >>> [(p.label, p.value, p.stability) for p in res.special_points()]
+    [('HB', 0.55, 'stable -> unstable')]
     """
 
     parameter: str

@@ -326,6 +326,16 @@ def parse_initial(text: Any) -> InitialCondition:
     (its phases and SHA-256 kept; ``file:PATH#sha256=HEX`` also checks the digest); an
     :class:`InitialCondition` is returned as it is.
 
+    Parameters
+    ----------
+    text : str, InitialCondition or None
+        ``paper``, ``uniform``, ``gaussian:EPS``, ``twisted:Q``, ``file:PATH`` or
+        ``profile:EXPR``.
+
+    Returns
+    -------
+    InitialCondition
+
     Raises
     ------
     ParameterError

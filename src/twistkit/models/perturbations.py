@@ -71,16 +71,34 @@ def _seed(value: Any, name: str) -> int:
 
 
 def frequency_offsets(n: int, spread: float, dist: str = "gaussian", seed: int = 0) -> np.ndarray:
-    """Draw the frequency offsets ``delta_omega_k``, ``k = 1..n``.
+    r"""Draw the frequency offsets $\delta\omega_k$, $k = 1..n$, of heterogeneous oscillators.
 
+    The natural frequencies become $\omega_k = \omega + \delta\omega_k$ (``--omega-spread``).
     ``gaussian``: normal with standard deviation ``spread``; ``lorentzian``: Cauchy with
-    half-width ``spread``; ``uniform``: uniform on ``[-spread, spread]``.  Drawn with
-    ``numpy.random.default_rng(seed)``; ``spread = 0`` gives zeros.
+    half-width ``spread``; ``uniform``: uniform on $[-\mathrm{spread}, \mathrm{spread}]$.
+
+    Parameters
+    ----------
+    n : int
+        Number of oscillators.
+    spread : float
+        Width of the distribution, ``>= 0`` (``0`` gives zeros).
+    dist : str
+        ``"gaussian"``, ``"lorentzian"`` or ``"uniform"``.
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+
+    Returns
+    -------
+    ndarray, shape (n,)
 
     Examples
     --------
     >>> frequency_offsets(4, 0.0).tolist()
     [0.0, 0.0, 0.0, 0.0]
+    >>> w = frequency_offsets(1000, 0.1, "uniform", seed=1)
+    >>> bool(abs(w).max() <= 0.1)
+    True
     """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
         raise ParameterError("n", n, "an integer n >= 1")
@@ -100,22 +118,40 @@ def frequency_offsets(n: int, spread: float, dist: str = "gaussian", seed: int =
 
 
 def control_mask(spec: str | np.ndarray | None, n: int, seed: int = 0) -> np.ndarray:
-    """The controlled nodes as a boolean mask from a spec string.
+    """The controlled nodes as a boolean mask, from a spec string (``--controlled``).
 
-    ``"all"`` (or ``None``): every node.  ``"every:m"``: nodes ``k = 1, 1 + m, 1 + 2m, ...``
-    (array positions ``i = 0, m, 2m, ...``), ``1 <= m <= n``.  ``"fraction:p"``:
+    ``"all"`` (or ``None``): every node. ``"every:m"``: nodes ``k = 1, 1 + m, 1 + 2m, ...``
+    (array positions ``i = 0, m, 2m, ...``), ``1 <= m <= n``. ``"fraction:p"``:
     ``max(1, round(p n))`` nodes drawn without replacement with
-    ``numpy.random.default_rng(seed)``, ``0 < p <= 1``.  ``"file:PATH"``: a text file
+    ``numpy.random.default_rng(seed)``, ``0 < p <= 1``. ``"file:PATH"``: a text file
     (whitespace or comma separated) or ``.npy`` file (1-D, integer or float) of node labels
-    ``k`` in ``1..n``, no duplicates, read by :func:`twistkit.inputs.read_input_file`;
-    ``"file:PATH#sha256=HEX"`` (what :class:`Perturbations` stores): the same, and the
-    file's contents must still have that SHA-256.  A boolean array of length ``n`` is
-    returned as it is.
+    ``k`` in ``1..n``, no duplicates; ``"file:PATH#sha256=HEX"``: the same, and the file's
+    contents must still have that SHA-256. A boolean array of length ``n`` is returned as it is.
+
+    Parameters
+    ----------
+    spec : str, bool array or None
+        The set of controlled nodes.
+    n : int
+        Number of nodes.
+    seed : int
+        Seed of ``fraction:p``.
+
+    Returns
+    -------
+    bool ndarray, shape (n,)
+
+    Raises
+    ------
+    ParameterError
+        Naming ``controlled``, with the allowed forms.
 
     Examples
     --------
     >>> control_mask("every:3", 7).astype(int).tolist()
     [1, 0, 0, 1, 0, 0, 1]
+    >>> int(control_mask("fraction:0.25", 40, seed=2).sum())
+    10
     """
     allowed = "all, every:m (1 <= m <= n), fraction:p (0 < p <= 1) or file:PATH"
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:

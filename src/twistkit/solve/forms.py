@@ -24,10 +24,19 @@ __all__ = ["FunctionProblem", "split_rhs", "ode_form"]
 
 @dataclass
 class FunctionProblem:
-    """An ODE ``dy/dt = rhs(t, y)`` given by a function, as a minimal problem.
+    r"""An ODE $\dot y = f(t, y)$ given by a function, as a minimal problem.
 
-    For tests and for systems that are not twistkit models (Galerkin truncations, linear
-    test equations); it has no compiled kernel and is evaluated with NumPy.
+    For systems that are not twistkit models (Galerkin truncations, linear test equations);
+    it has no compiled kernel and is evaluated with NumPy.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(t, y)`` returning $\dot y$ as an array of shape ``(n,)``.
+    n : int
+        Dimension of the state.
+    backend : str
+        ``"numpy"`` (the only one).
 
     Examples
     --------

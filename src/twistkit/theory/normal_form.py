@@ -96,12 +96,33 @@ def nu(j, q: int, kappa: float, sigma: float):
 
 
 def beta1sigma_half(sigma: float) -> float:
-    """``bar beta_{1 sigma}`` at kappa = 1/2, any ``q``: ``cos s sin^2 s / (2 (4 - 3 cos^2 s))``.
+    r"""The coefficient $\bar\beta_{1\sigma}$ at $\kappa = 1/2$ (any $q$), in closed form.
 
-    Derived from eq. (eqn:beta1s') with the kappa = 1/2 values ``beta_1 = 1/4``,
-    ``delta_1 = -1/2``, ``delta_2 = 0``, ``rho_1 = -1/4``, ``rho_2 = +1/4``,
-    ``mu_2q = -cos(s)/2``, ``nu_q = sin(s)/2``, ``nu_2q = 0``; confirmed by the Galerkin
-    normal form and CL simulations (``docs/errata.md``).
+    $$\bar\beta_{1\sigma} = \frac{\cos\sigma\,\sin^2\sigma}{2\,(4 - 3\cos^2\sigma)} ,$$
+
+    derived from eq. (23) of the paper with the $\kappa = 1/2$ values $\beta_1 = 1/4$,
+    $\delta_1 = -1/2$, $\delta_2 = 0$, $\rho_1 = -1/4$, $\rho_2 = 1/4$,
+    $\mu_{2q} = -\cos\sigma/2$, $\nu_q = \sin\sigma/2$, $\nu_{2q} = 0$, and confirmed by the
+    Galerkin normal form and by continuum-limit simulations. The closed form printed in the
+    paper is three times larger (errata page, entry E5).
+
+    Parameters
+    ----------
+    sigma : float
+        Phase lag.
+
+    Returns
+    -------
+    float
+        $\bar\beta_{1\sigma}$.
+
+    Examples
+    --------
+    >>> import math
+    >>> round(beta1sigma_half(math.pi / 3), 12) == round(3 / 52, 12)
+    True
+    >>> beta1sigma_half(0.0)
+    0.0
     """
     c, s = math.cos(sigma), math.sin(sigma)
     return c * s * s / (2 * (4 - 3 * c * c))
@@ -115,14 +136,48 @@ def beta1sigma_half_published(sigma: float) -> float:
 
 @dataclass(frozen=True)
 class NormalFormCoefficients:
-    """Coefficients of eqs. (eqn:ifex), prop:4a, (eqn:beta1), (eqn:beta1s), (eqn:beta1s').
+    r"""The centre-manifold coefficients of section 4 of the paper for one parameter set.
 
-    ``beta`` is ``beta_0`` (eq. (eqn:beta1)) for ``sigma = 0`` and ``beta_sigma``
-    (eq. (eqn:beta1s)) otherwise; ``bifurcation`` is ``"pitchfork"`` (sigma = 0, a circle of
-    modulated twisted equilibria by the translation symmetry) or ``"hopf"``.
-    ``supercritical`` is ``beta > 0`` (the bifurcating family exists for ``b1 < b_{1q}``);
-    ``hypotheses_hold`` adds ``mu_j < 0`` for every ``j != q`` (Theorems thm:4a/thm:4b), i.e.
-    the family is stable; ``mu_max``/``mu_max_mode`` give the largest ``mu_j``, ``j != q``.
+    Near $b_1 = b_{1q}$ the amplitude $r$ of mode $q$ obeys, with $\mu = b_1 - b_{1q}$,
+
+    $$\dot r = -\mu r - \beta r^3 + \dots, \qquad \beta = \tfrac34 b_3 + \bar\beta_{1\sigma}$$
+
+    (eqs. (18) and (21) of the paper). ``beta`` is $\beta_0$ for $\sigma = 0$ and
+    $\beta_\sigma$ otherwise. Returned by :func:`coefficients`.
+
+    Attributes
+    ----------
+    q, kappa, sigma, b3 : float
+        The parameters.
+    b1q : float
+        The bifurcation gain $b_{1q} = \chi_1(q, q)\cos\sigma$.
+    beta1, beta2, delta1, delta2, rho1, rho2 : float
+        The coefficients of the quadratic and cubic terms of the reduced system (eq. (16)).
+    mu2q, nuq, nu2q : float
+        Real part of mode $2q$ and imaginary parts of modes $q$, $2q$ at $b_1 = b_{1q}$.
+    c1, c2, c2_published : float
+        The quadratic centre-manifold coefficients (Proposition 4a; ``c2_published`` the sign
+        as printed, errata entry E7).
+    beta1bar, beta1sigma, beta : float
+        $\bar\beta_1$, $\bar\beta_{1\sigma}$ and the cubic coefficient $\beta$.
+    bifurcation : str
+        ``"pitchfork"`` ($\sigma = 0$: a circle of modulated twisted equilibria) or ``"hopf"``.
+    supercritical : bool
+        $\beta > 0$: the bifurcating family exists for $b_1 < b_{1q}$.
+    hypotheses_hold : bool
+        ``supercritical`` and $\mu_j < 0$ for every $j \ne q$ (Theorems 4a and 4b): the
+        family is stable.
+    mu_max, mu_max_mode : float, int
+        The largest $\mu_j$, $j \ne q$, and its mode.
+
+    Examples
+    --------
+    >>> import math
+    >>> c = coefficients(1, 0.5, math.pi / 3, 0.5)
+    >>> c.bifurcation, c.b1q, round(c.beta, 6), c.supercritical
+    ('hopf', 0.25, 0.432692, True)
+    >>> round(c.beta - 0.75 * c.b3, 12) == round(c.beta1sigma, 12)
+    True
     """
 
     q: int
@@ -164,9 +219,30 @@ def _mu_max_other(q: int, kappa: float, sigma: float) -> tuple[float, int]:
 
 
 def coefficients(q: int, kappa: float, sigma: float, b3: float) -> NormalFormCoefficients:
-    """All centre-manifold coefficients of section 4 (cached wrapper of :func:`_coefficients`).
+    r"""All centre-manifold coefficients of section 4 of the paper (cached).
 
-    See :func:`_coefficients` for the parameters.
+    Parameters
+    ----------
+    q : int
+        Winding number, ``q >= 1``.
+    kappa : float
+        Coupling range, ``0 < kappa <= 1/2``.
+    sigma : float
+        Phase lag, ``|sigma| < pi/2``.
+    b3 : float
+        Cubic gain $b_3$.
+
+    Returns
+    -------
+    NormalFormCoefficients
+        $b_{1q}$, the cubic coefficient $\beta = \tfrac34 b_3 + \bar\beta_{1\sigma}$, the kind
+        of bifurcation and the coefficients they are made of.
+
+    Examples
+    --------
+    >>> c = coefficients(1, 0.4, 0.0, 0.5)
+    >>> c.bifurcation, round(c.b1q, 6), round(c.beta, 6)
+    ('pitchfork', 0.137219, -0.122895)
     """
     return _coefficients(check_q(q), check_kappa(kappa), float(sigma), float(b3))
 
@@ -352,13 +428,33 @@ def predicted_r(
     b3: float,
     b1c: float | None = None,
 ) -> float | np.ndarray:
-    """Amplitude ``r = sqrt(-(b1 - b1c)/beta)`` of the bifurcating family, eq. (eqn:rth).
+    r"""Amplitude of the bifurcating family: $r = \sqrt{-(b_1 - b_{1c})/\beta}$ (eq. (29) of the paper).
 
-    ``b1c`` defaults to the CL ``b_{1q}``; pass the finite-n critical gain
-    (:func:`~twistkit.theory.spectrum.finite_n_critical_b1`) to predict a KM run.  Returns
-    ``0.0`` for ``b1 >= b1c`` (the twisted state itself) and ``nan`` when ``beta <= 0`` (no
-    small-amplitude family below ``b1c``: subcritical).  ``b1`` may be an array (the result
-    then has its shape).
+    ``b1c`` defaults to the continuum-limit $b_{1q}$; pass the finite-n critical gain
+    (:func:`finite_n_critical_b1`) to predict a network run.
+
+    Parameters
+    ----------
+    b1 : float or ndarray
+        Linear gain(s).
+    q, kappa, sigma, b3
+        As in :class:`twistkit.Params`.
+    b1c : float, optional
+        The critical gain to expand about.
+
+    Returns
+    -------
+    float or ndarray
+        ``0.0`` for $b_1 \ge b_{1c}$ (the twisted state itself), ``nan`` when $\beta \le 0$
+        (subcritical: no small-amplitude family below $b_{1c}$); an array for an array ``b1``.
+
+    Examples
+    --------
+    >>> import math, numpy as np
+    >>> round(float(predicted_r(0.2, 1, 0.5, math.pi / 3, 0.5)), 6)
+    0.339935
+    >>> np.round(predicted_r(np.array([0.1, 0.3]), 1, 0.5, math.pi / 3, 0.5), 6).tolist()
+    [0.588784, 0.0]
     """
     nf = coefficients(q, kappa, sigma, b3)
     return rth_amplitude(b1, nf.b1q if b1c is None else float(b1c), nf.beta)
@@ -387,9 +483,28 @@ def rth_amplitude(b1: float | np.ndarray, b1c: float, beta: float) -> float | np
 
 
 def hopf_period(q: int, kappa: float, sigma: float) -> float:
-    """Period ``2 pi / |nu_q|`` of the oscillating twisted solutions (Theorem thm:4b).
+    r"""Period $T = 2\pi/|\nu_q|$ of the oscillating twisted states born at the Hopf point.
 
-    ``inf`` for ``sigma = 0`` (pitchfork: equilibria).
+    Theorem 4b of the paper, at leading order; ``inf`` for $\sigma = 0$ (a pitchfork: the
+    bifurcating states are equilibria). ``twistkit theory --json`` writes it as ``null`` then.
+
+    Parameters
+    ----------
+    q, kappa, sigma
+        As in :class:`twistkit.Params`.
+
+    Returns
+    -------
+    float
+        The period, or ``inf``.
+
+    Examples
+    --------
+    >>> import math
+    >>> round(hopf_period(1, 0.5, math.pi / 3), 6)
+    14.510395
+    >>> hopf_period(1, 0.5, 0.0)
+    inf
     """
     n = float(nu(q, q, kappa, sigma))
     return math.inf if n == 0 else 2 * math.pi / abs(n)

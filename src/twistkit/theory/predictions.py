@@ -38,7 +38,13 @@ def analyse(
     n: int | None = None,
     graph: str = "ring",
 ) -> dict[str, Any]:
-    """Linear and weakly nonlinear theory of the q-twisted state.
+    r"""Linear and weakly nonlinear theory of the q-twisted state (``twistkit theory``).
+
+    The critical gain $b_{1c} = \sup_{\ell} \chi_1(\ell, q)\cos\sigma$, the bifurcation gain
+    $b_{1q} = \chi_1(q, q)\cos\sigma$, the centre-manifold coefficients with
+    $\beta = \tfrac34 b_3 + \bar\beta_{1\sigma}$, an independent Galerkin value of $\beta$ and,
+    optionally, the stability and predicted amplitude $r = \sqrt{-(b_1 - b_{1c})/\beta}$ at a
+    given gain, for the continuum limit and for an ``n``-node ring.
 
     Parameters
     ----------
@@ -48,6 +54,8 @@ def analyse(
         A gain at which to evaluate stability and the predicted amplitude.
     n : int, optional
         Number of oscillators of a ring for the finite-n critical gain.
+    graph : str
+        ``"ring"`` or ``"complete"`` (with ``n``).
 
     Returns
     -------
@@ -56,11 +64,19 @@ def analyse(
         delta2, rho1, rho2, mu2q, nuq, nu2q, c1, c2, beta1bar, beta1sigma, beta,
         beta_numerical, beta_rel_diff, bifurcation, supercritical, hypotheses_hold, mu_max,
         mu_max_mode, hopf_period``; with ``b1`` also ``stable``, ``predicted_r`` and (Hopf)
-        ``hopf_period_corrected`` (period including the ``O(r^2)`` frequency shift
-        ``-Im(c_1) r^2/4`` of the Galerkin normal form); with ``n`` also
+        ``hopf_period_corrected`` (the period including the $O(r^2)$ frequency shift
+        $-\operatorname{Im}(c_1) r^2/4$ of the Galerkin normal form); with ``n`` also
         ``finite_n_critical_b1``, ``finite_n_critical_mode``; with both also ``stable_finite_n``
-        and ``predicted_r_finite_n`` (eq. (eqn:rth) with the finite-n critical gain).
-        ``beta`` is ``beta_0`` for ``sigma = 0`` and ``beta_sigma`` otherwise.
+        and ``predicted_r_finite_n`` (the amplitude about the finite-n critical gain).
+        ``beta`` is $\beta_0$ for $\sigma = 0$ and $\beta_\sigma$ otherwise. The reference
+        page *JSON output* describes every key.
+
+    Examples
+    --------
+    >>> import math
+    >>> d = analyse(1, 0.5, math.pi / 3, 0.5, b1=0.2)
+    >>> d["bifurcation"], d["b1q"], d["stable"], round(d["predicted_r"], 6)
+    ('hopf', 0.25, False, 0.339935)
     """
     q = check_galerkin_q(q)  # before any work of size q
     kappa = check_kappa(kappa)

@@ -189,16 +189,63 @@ def kappa_q(q: int) -> float:
 
 
 def b1q(q: int, kappa: float, sigma: float) -> float:
-    """``b_{1q} = chi_1(q, q) cos(sigma)``, eq. (eqn:b1q)."""
+    r"""The gain $b_{1q} = \chi_1(q, q)\cos\sigma$ at which mode $q$ crosses (eq. (14) of the paper).
+
+    The bifurcation of section 4 of the paper occurs at $b_1 = b_{1q}$; it is the critical gain
+    :func:`critical_b1` when mode $q$ is the first to lose stability.
+
+    Parameters
+    ----------
+    q : int
+        Winding number, ``q >= 1``.
+    kappa : float
+        Coupling range, ``0 < kappa <= 1/2``.
+    sigma : float
+        Phase lag, ``|sigma| < pi/2``.
+
+    Returns
+    -------
+    float
+        $b_{1q}$.
+
+    Examples
+    --------
+    >>> round(b1q(1, 0.5, 0.0), 12)          # complete graph: chi_1(q, q) = 1/2
+    0.5
+    >>> round(b1q(1, 0.4, 0.0), 6)
+    0.137219
+    """
     return float(chi1(q, q, kappa)) * math.cos(float(sigma))
 
 
 def cl_eigenvalues(l, q: int, kappa: float, sigma: float, b1: float):
-    """Eigenvalue of ``L`` for ``phi = exp(+2 pi i l x)`` (section 3), vectorised over ``l``.
+    r"""Eigenvalues of the continuum limit linearised at the twisted state, by Fourier mode.
 
-    ``l = 0`` gives ``-b1`` (``phi = 1``); ``l >= 1`` gives
-    ``chi_1(l,q) cos(sigma) - b1 - i chi_2(l,q) sin(sigma)``; the mode ``exp(-2 pi i l x)``
-    has the complex conjugate.
+    For $\phi = e^{2\pi i \ell x}$ (section 3 of the paper) the eigenvalue is
+    $\lambda_0 = -b_1$ and, for $\ell \ge 1$,
+
+    $$\lambda_\ell = \chi_1(\ell, q)\cos\sigma - b_1 - i\,\chi_2(\ell, q)\sin\sigma ;$$
+
+    the mode $e^{-2\pi i \ell x}$ has the complex conjugate. Vectorised over ``l``.
+
+    Parameters
+    ----------
+    l : int or array of int
+        Mode numbers ``>= 0``.
+    q, kappa, sigma, b1
+        As in :class:`twistkit.Params`.
+
+    Returns
+    -------
+    complex or ndarray of complex
+        $\lambda_\ell$, with the shape of ``l``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lam = cl_eigenvalues(np.array([0, 1, 2]), 2, 0.4, 0.0, 0.5)
+    >>> np.round(lam.real, 6).tolist()
+    [-0.5, -0.204631, 0.027978]
     """
     l = np.asarray(l)
     lam = chi1(l, q, kappa) * math.cos(sigma) - b1 - 1j * chi2(l, q, kappa) * math.sin(sigma)
@@ -252,14 +299,38 @@ def sup_mode_eigen_real(
 
 
 def critical_b1(q: int, kappa: float, sigma: float) -> tuple[float, int]:
-    """Smallest ``b1`` above which eq. (eqn:ls) holds for every ``l in N``, and its mode.
+    r"""Critical gain $b_{1c}$ of the q-twisted state in the continuum limit, and its mode.
 
-    Returns ``(b1c, mode)`` with ``b1c = sup_{l >= 1} chi_1(l, q) cos(sigma)`` and ``mode`` the
-    ``l`` attaining it, which need not be ``q`` (e.g. small ``kappa``).  The supremum over
-    ``N`` is reduced to a finite maximum by the tail bound
-    ``|chi_1(l,q) - lim| <= 1/(pi (l - q))`` (:func:`sup_mode_eigen_real`).  Because
-    ``chi_1(q,q) - lim = kappa + sin(4 pi q kappa)/(4 pi q) > 0``, the supremum is always
-    attained.  ``b1c`` may be ``<= 0``: the twisted state is then stable for every ``b1 > 0``.
+    The state is linearly stable when $b_1 > \chi_1(\ell, q)\cos\sigma$ for every
+    $\ell \ge 1$ (eq. (12) of the paper), that is for $b_1 > \max(b_{1c}, 0)$ with
+
+    $$b_{1c} = \sup_{\ell \ge 1} \chi_1(\ell, q)\cos\sigma .$$
+
+    The mode attaining the supremum need not be $q$ (e.g. at small $\kappa$). The supremum
+    over all $\ell$ is reduced to a finite maximum by the tail bound
+    $|\chi_1(\ell, q) - \lim| \le 1/(\pi(\ell - q))$; because
+    $\chi_1(q, q) - \lim = \kappa + \sin(4\pi q\kappa)/(4\pi q) > 0$ it is always attained.
+
+    Parameters
+    ----------
+    q : int
+        Winding number of the target, ``q >= 1``.
+    kappa : float
+        Coupling range, ``0 < kappa <= 1/2``.
+    sigma : float
+        Phase lag, ``|sigma| < pi/2``.
+
+    Returns
+    -------
+    tuple of (float, int)
+        ``(b1c, mode)``; ``b1c <= 0`` means the state is stable for every ``b1 > 0``.
+
+    Examples
+    --------
+    >>> import math
+    >>> b1c, mode = critical_b1(2, 0.4, math.pi / 3)
+    >>> round(b1c, 6), mode
+    (0.263989, 2)
     """
     value, mode, _, _ = sup_mode_eigen_real(q, kappa, sigma)
     return value, mode
@@ -275,19 +346,28 @@ def _offset_weights(n: int, kappa: float, graph: str) -> np.ndarray:
 def finite_n_eigenvalues(
     n: int, q: int, kappa: float, sigma: float, b1: float, graph: str = "ring"
 ) -> np.ndarray:
-    """Exact spectrum of the KM Jacobian at the q-twisted state (circulant), by FFT.
+    r"""Exact spectrum of the network's Jacobian at the q-twisted state (circulant), by FFT.
 
     Parameters
     ----------
     n, q, kappa, sigma, b1
-        As in :class:`twistkit.params.Params`; ``graph`` is ``"ring"`` or ``"complete"``.
+        As in :class:`twistkit.Params`.
+    graph : str
+        ``"ring"`` or ``"complete"``.
 
     Returns
     -------
     ndarray of complex, shape (n,)
-        ``lam[m]`` is the eigenvalue of the eigenvector ``exp(2 pi i m k / n)``, ``m = 0..n-1``
-        (``m`` and ``n - m`` are complex conjugates; ``lam[0] = -b1``).  Mode ``m`` is the
-        finite-n counterpart of the CL mode ``exp(2 pi i m x)`` (``cl_eigenvalues``).
+        ``lam[m]`` is the eigenvalue $\lambda_m$ of the eigenvector $e^{2\pi i m k/n}$,
+        ``m = 0..n-1`` (``m`` and ``n - m`` are complex conjugates; $\lambda_0 = -b_1$). Mode
+        ``m`` is the finite-n counterpart of the continuum mode $e^{2\pi i m x}$
+        (:func:`cl_eigenvalues`).
+
+    Examples
+    --------
+    >>> lam = finite_n_eigenvalues(8, 1, 0.25, 0.0, 0.1)
+    >>> [round(float(x), 6) for x in lam.real[:5]]
+    [-0.1, -0.151777, -0.276777, -0.401777, -0.453553]
     """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
         raise ParameterError("n", n, "an integer n >= 3")
@@ -324,10 +404,31 @@ def circulant_eigenvalues(
 def finite_n_critical_b1(
     n: int, q: int, kappa: float, sigma: float, graph: str = "ring"
 ) -> tuple[float, int]:
-    """Finite-n analogue of :func:`critical_b1`: ``max_{m != 0} Re lambda_m(b1 = 0)``.
+    r"""Critical gain of a network of $n$ nodes: $b_{1c}(n) = \max_{m \ne 0} \operatorname{Re}\lambda_m(b_1 = 0)$.
 
-    Returns ``(b1c, mode)`` with ``mode`` in ``1..n//2`` (``m`` and ``n - m`` share the real
-    part).  The ``n``-node twisted state is linearly stable iff ``b1 > max(b1c, 0)``.
+    The finite-n analogue of :func:`critical_b1`: the $n$-node twisted state is linearly stable
+    if and only if $b_1 > \max(b_{1c}(n), 0)$.
+
+    Parameters
+    ----------
+    n : int
+        Number of oscillators.
+    q, kappa, sigma
+        As in :class:`twistkit.Params`.
+    graph : str
+        ``"ring"`` or ``"complete"``.
+
+    Returns
+    -------
+    tuple of (float, int)
+        ``(b1c, mode)`` with ``mode`` in ``1..n//2`` (``m`` and ``n - m`` share the real part).
+
+    Examples
+    --------
+    >>> import math
+    >>> b1c, mode = finite_n_critical_b1(40, 2, 0.4, math.pi / 3)
+    >>> round(b1c, 6), mode
+    (0.261084, 2)
     """
     lam = finite_n_eigenvalues(n, q, kappa, sigma, 0.0, graph)
     half = np.arange(1, n // 2 + 1)
@@ -339,13 +440,40 @@ def finite_n_critical_b1(
 def graph_critical_b1(
     graph, q: int, sigma: float, *, max_dense_n: int = 1024
 ) -> tuple[float | None, int | None]:
-    """Critical ``b1`` of the twisted state on any graph: FFT if circulant, else dense.
+    r"""Critical gain of the twisted state on any graph: by FFT if circulant, else dense.
 
-    Circulant graphs use :func:`circulant_eigenvalues` and return the mode in ``1..n//2``.
-    For a non-circulant graph the Jacobian ``J`` at the target (``b1 = b3 = 0``) still has
-    ``J 1 = 0`` (its rows sum to zero); that neutral direction is deflated exactly by a
-    Householder reflection and the largest real part of the remaining ``n - 1`` eigenvalues
-    is returned (mode ``None``).  ``(None, None)`` above ``max_dense_n`` nodes.
+    Circulant graphs use the circulant spectrum and return the mode in ``1..n//2``. For a
+    non-circulant graph the Jacobian $J$ at the target ($b_1 = b_3 = 0$) still has
+    $J\mathbf 1 = 0$ (its rows sum to zero); that neutral direction is deflated exactly by a
+    Householder reflection and the largest real part of the remaining $n - 1$ eigenvalues is
+    returned (mode ``None``).
+
+    Parameters
+    ----------
+    graph : Coupling
+        The graph (:func:`twistkit.make_graph`, :func:`twistkit.read_adjacency`).
+    q : int
+        Winding number of the target.
+    sigma : float
+        Phase lag.
+    max_dense_n : int
+        Largest non-circulant graph whose dense spectrum is computed.
+
+    Returns
+    -------
+    tuple of (float or None, int or None)
+        ``(b1c, mode)``; ``(None, None)`` for a non-circulant graph above ``max_dense_n`` nodes.
+
+    Examples
+    --------
+    >>> import math
+    >>> from twistkit.graphs import make_graph
+    >>> b1c, mode = graph_critical_b1(make_graph("ring", 40, 0.4), 2, math.pi / 3)
+    >>> round(b1c, 6), mode
+    (0.261084, 2)
+    >>> g = make_graph("sparse-random", 40, 0.4, graph_seed=1, sparsity=0.3)
+    >>> graph_critical_b1(g, 1, 0.3)[1] is None
+    True
     """
     n = graph.n
     if graph.circulant:
@@ -374,10 +502,32 @@ def graph_critical_b1(
 def is_stable(
     q: int, kappa: float, sigma: float, b1: float, n: int | None = None, graph: str = "ring"
 ) -> bool:
-    """Linear (asymptotic) stability of the twisted state at gain ``b1``.
+    r"""Linear (asymptotic) stability of the twisted state at gain $b_1$.
 
-    CL (``n=None``): eq. (eqn:ls) for every ``l in N`` and ``-b1 < 0``.  Finite ``n``: every
-    eigenvalue of the exact circulant spectrum has negative real part.
+    Continuum limit (``n=None``): $b_1 > \chi_1(\ell, q)\cos\sigma$ for every $\ell \ge 1$
+    (eq. (12) of the paper) and $-b_1 < 0$. Finite ``n``: every eigenvalue of the exact
+    circulant spectrum has a negative real part.
+
+    Parameters
+    ----------
+    q, kappa, sigma, b1
+        As in :class:`twistkit.Params`.
+    n : int, optional
+        Number of nodes of the network; ``None`` for the continuum limit.
+    graph : str
+        ``"ring"`` or ``"complete"`` (with ``n``).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> import math
+    >>> is_stable(2, 0.4, math.pi / 3, 0.3), is_stable(2, 0.4, math.pi / 3, 0.1)
+    (True, False)
+    >>> is_stable(2, 0.4, math.pi / 3, 0.3, n=40)
+    True
     """
     b1 = check_b1(b1)
     if n is None:

@@ -19,9 +19,29 @@ __all__ = ["plot_winding_distribution", "plot_target_fraction"]
 @styled
 def plot_winding_distribution(result: BasinResult,
                               path: str | os.PathLike[str] | None = None) -> Any:
-    """Bar chart of the fraction of samples per winding number (all settled kinds) with
-    Wilson 95 % intervals; unsettled samples are stated in the title.  Returns the figure
-    (saved atomically to ``path`` if given)."""
+    """Bar chart of the fraction of samples per winding number, with Wilson 95 % intervals.
+
+    All settled kinds count; unsettled samples are stated in the title.
+
+    Parameters
+    ----------
+    result : BasinResult
+        The samples (:func:`run_basin`).
+    path : str or os.PathLike, optional
+        Where to save the figure (atomically, with provenance).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> p = tk.Params(n=20, q=1, kappa=1 / 20, sigma=0.0, b1=0.0, b3=0.0)
+    >>> fig = plot_winding_distribution(tk.run_basin(p, tk.BasinOptions(samples=8, seed=1)))
+    >>> fig.axes[0].get_xlabel()
+    'winding number of the final state'
+    """
     plt = pyplot()
 
     ws = np.unique(result.winding[result.settled]) if result.settled.any() else np.array([0])
@@ -72,12 +92,26 @@ def _full_grid(grid: BasinGridResult) -> tuple[np.ndarray, np.ndarray, np.ndarra
 @styled
 def plot_target_fraction(grid: BasinGridResult, path: str | os.PathLike[str] | None = None,
                          *, reference: float | None = None, xlabel: str | None = None) -> Any:
-    """The target's basin fraction against the first swept parameter (one line per value
-    of the others) with Wilson 95 % bands.
+    """The target's basin fraction against the first swept parameter, with Wilson 95 % bands.
 
-    ``reference`` draws a vertical line (e.g. b1q); without it, a grid along ``b1`` is
-    marked at the twisted state's finite-n critical gain ``b1c`` of theory.  The title
-    names the parameters held fixed.
+    One line per value of the other swept parameters. ``reference`` draws a vertical line
+    (e.g. at $b_{1q}$); without it, a grid along ``b1`` is marked at the twisted state's
+    finite-n critical gain $b_{1c}$. The title names the parameters held fixed.
+
+    Parameters
+    ----------
+    grid : BasinGridResult
+        The grid (:func:`run_basin_grid`, :func:`open_basin_store`).
+    path : str or os.PathLike, optional
+        Where to save the figure.
+    reference : float, optional
+        Position of a vertical reference line.
+    xlabel : str, optional
+        Label of the horizontal axis (default: the parameter's name).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Examples
     --------

@@ -22,17 +22,37 @@ def _base(ds: Any, name: str) -> Any:
 
 @styled
 def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
-    """Draw ``r`` against ``b1`` (red dots) with eq. (eqn:rth) (black lines).
+    r"""Draw $r$ against $b_1$ (red dots) with the prediction $r = \sqrt{-(b_1 - b_{1c})/\beta}$ (black lines).
 
-    Solid: the prediction of the CL with its bifurcation point ``b1q``; dashed: that of
-    ``n`` nodes with their critical ``b1c``; both critical gains are marked by vertical
-    dash-dotted lines (:func:`~twistkit.viz.common.mark_critical`).  Open red circles mark
-    points that did not become stationary before ``t_max``; crosses mark failed points (at
-    ``r = 0``).  The title names the model and its parameters.
+    Solid: the prediction of the continuum limit about its bifurcation point $b_{1q}$;
+    dashed: that of $n$ nodes about their critical gain $b_{1c}(n)$; both critical gains are
+    marked by vertical dash-dotted lines. Open red circles mark points that did not become
+    stationary before ``t_max``; crosses mark failed points (at $r = 0$). The title names the
+    model and its parameters.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset of :func:`bifurcation_diagram` (``.dataset``) or of a ``b1`` sweep.
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw on.
+    finite_n : bool
+        Draw the finite-n prediction too.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> from twistkit.experiments.cluster import Execution
+    >>> res = tk.bifurcation_diagram(tk.Params(n=64, q=1, kappa=0.5, b3=0.5), [0.40, 0.46],
+    ...                              tk.RunSettings(t_end=50), model=tk.ModelSpec("cl", modes=16),
+    ...                              execution=Execution(processes=False, workers=1,
+    ...                                                  progress=False))
+    >>> plot_bifurcation(res.dataset).axes[0].get_xlabel()
+    '$b_1$'
     """
     if ax is None:
         fig, ax = pyplot().subplots(figsize=(6.0, 4.2), constrained_layout=True)

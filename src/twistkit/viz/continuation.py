@@ -228,31 +228,41 @@ def _title(result: Branches) -> str:
 
 @styled
 def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None):
-    """r against the parameter: stable solid, unstable dashed, special points marked.
+    r"""The amplitude $r$ against the parameter: stable solid, unstable dashed, special points marked.
 
-    The events and user points (:meth:`~twistkit.continuation.Branches.special_points`)
-    are marked and labelled as in the table of ``twistkit continue`` (``BP3``, ``LP5``,
-    ``UZ2``, ...), the first instability of the twisted state by a vertical line at its
-    critical value; the title names the model and the fixed parameters.
+    The events and user points (:meth:`Branches.special_points`) are marked and labelled as in
+    the table of ``twistkit continue`` (``BP3``, ``LP5``, ``UZ2``, ...), the first instability
+    of the twisted state by a vertical line at its critical value; the title names the model
+    and the fixed parameters. With ``theory`` and ``parameter == "b1"`` the leading-order
+    curve $r = \sqrt{-(b_1 - b_{1c})/\beta}$ (:func:`predicted_r`) is drawn ($b_{1c}$ the
+    continuum-limit $b_{1q}$, or for the network the finite-n critical gain).
 
-    ``sweep`` is an optional sweep dataset (:func:`twistkit.open_sweep`, or
-    :func:`open_overlay_sweep`) along the continuation parameter: its successful points are
-    overlaid as dots.  A sweep of another model, another parameter or other fixed
-    parameters is refused (:func:`check_sweep_overlay`, a ``ParameterError`` naming
-    ``sweep``).
+    Parameters
+    ----------
+    result : Branches
+        The branches (:func:`continuation`, :func:`open_branches`).
+    theory : bool
+        Draw the centre-manifold prediction.
+    sweep : xarray.Dataset, optional
+        A sweep (:func:`open_sweep`) along the continuation parameter: its successful points
+        are overlaid as dots. A sweep of another model, another parameter or other fixed
+        parameters is refused (a ``ParameterError`` naming ``sweep``).
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw on.
 
-    With ``theory`` and ``parameter == "b1"`` the leading-order curve
-    ``r = sqrt(-(b1 - b1c)/beta)`` of :func:`twistkit.theory.normal_form.predicted_r` is
-    drawn (``b1c`` the CL ``b1q``, or for the KM the finite-n critical gain).
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Examples
     --------
     >>> import numpy as np
     >>> from twistkit.continuation import Branch, Branches
-    >>> from twistkit.viz.continuation import plot_branches
     >>> b = Branch("twisted", None, np.array([0.6, 0.5]), np.zeros((2, 4)), np.zeros(2),
     ...            np.array([True, False]), np.array([-0.1, 0.05]))
     >>> fig = plot_branches(Branches("b1", "cl", [b]), theory=False)
+    >>> fig.axes[0].get_xlabel()
+    'b1'
     """
     if sweep is not None:
         problem = check_sweep_overlay(sweep, parameter=result.parameter, params=result.params,

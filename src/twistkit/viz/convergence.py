@@ -13,11 +13,30 @@ __all__ = ["plot_convergence"]
 
 @styled
 def plot_convergence(res: Any, path: Any = None, ax: Any = None) -> Any:
-    """Log-log error against ``n`` (and critical ``b1`` against ``n``) of a
-    :class:`~twistkit.experiments.convergence.ConvergenceResult`.
+    """Log-log error against $n$, and the critical gain against $n$, of a convergence study.
 
-    Returns the figure; with ``path`` it is also written (atomically, provenance in the
-    PNG/PDF metadata).  With ``ax`` only the error panel is drawn on it.
+    Parameters
+    ----------
+    res : ConvergenceResult
+        The study (:func:`convergence_study`).
+    path : str or os.PathLike, optional
+        Where to save the figure (atomically, provenance in the PNG/PDF metadata).
+    ax : matplotlib.axes.Axes, optional
+        Draw only the error panel, on these axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import math, twistkit as tk
+    >>> from twistkit.experiments.convergence_options import StudyNetworks, StudyRuns
+    >>> p = tk.Params(q=1, kappa=0.4, sigma=math.pi / 6, b1=0.3, b3=0.5)
+    >>> opts = tk.ConvergenceOptions(StudyNetworks(ns=[32, 64]), StudyRuns(t_end=2))
+    >>> fig = plot_convergence(tk.convergence_study(p, "ring", opts))
+    >>> len(fig.axes)
+    2
     """
     plt = pyplot()
 

@@ -65,16 +65,27 @@ def wrap_pi(x: np.ndarray) -> np.ndarray:
 
 
 def winding_number(u: np.ndarray) -> int:
-    """Winding number of phases on a ring: ``sum_k wrap(u_{k+1} - u_k) / (2 pi)``.
+    r"""Winding number of phases on a ring: $\frac{1}{2\pi}\sum_k \operatorname{wrap}(u_{k+1} - u_k)$.
 
-    The differences run over consecutive nodes including ``u_1 - u_n`` and are wrapped into
-    ``[-pi, pi)``, so the sum is an integer multiple of ``2 pi`` (rounded).  The q-twisted
-    state ``2 pi q k / n`` has winding ``q`` for ``|q| < n / 2``.
+    The differences run over consecutive nodes including $u_1 - u_n$ and are wrapped into
+    $[-\pi, \pi)$, so the sum is an integer multiple of $2\pi$ (rounded). The q-twisted state
+    $u_k = 2\pi q k/n$ has winding $q$ for $|q| < n/2$.
+
+    Parameters
+    ----------
+    u : ndarray, shape (n,)
+        The phases.
+
+    Returns
+    -------
+    int
 
     Examples
     --------
     >>> winding_number(2 * np.pi * 3 * np.arange(1, 101) / 100)
     3
+    >>> winding_number(np.zeros(10))
+    0
     """
     u = np.asarray(u, dtype=float)
     d = wrap_pi(np.diff(u, append=u[:1]))

@@ -48,8 +48,27 @@ STORE_FORMAT = "twistkit-basin/1"
 class BasinGridResult:
     """Results of :func:`run_basin_grid`: one :class:`BasinResult` per grid point.
 
-    ``names`` are the swept parameters (product grid in this order), ``points`` the
-    parameter values of each point, ``results`` in the same (C) order.
+    Attributes
+    ----------
+    names : tuple of str
+        The swept parameters (product grid in this order).
+    values : dict of str to ndarray
+        The values of each swept parameter.
+    points : list of dict
+        The parameter values of each point.
+    results : list of BasinResult
+        The results, in the same (C) order as ``points``.
+    config_hash : str
+        Digest of the configuration of the store.
+    stats : dict
+        Counts of computed and reused points.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = BasinGridResult(("b1",), {"b1": np.array([0.1, 0.2])}, [], [])
+    >>> g.names, g.results
+    (('b1',), [])
     """
 
     names: tuple[str, ...]
@@ -126,10 +145,31 @@ def _basin_task(index: int, params: Params, options: BasinOptions,
 def open_basin_store(path: str | os.PathLike) -> BasinGridResult:
     """Read a basin grid store (finished points only) as a :class:`BasinGridResult`.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The store written by :func:`run_basin_grid` (``twistkit basin --grid ... --out``).
+
+    Returns
+    -------
+    BasinGridResult
+        The finished points; a point still being computed is left out.
+
     Raises
     ------
     SweepStoreError
         ``path`` is not a basin store.
+
+    Examples
+    --------
+    >>> import tempfile, twistkit as tk
+    >>> out = tempfile.mkdtemp() + "/b.basin"
+    >>> _ = run_basin_grid(tk.Params(n=20, q=1, kappa=0.1, b1=0.5, b3=0.5),
+    ...                    BasinOptions(samples=2, init="paper"), {"spread": [0.5]}, out=out,
+    ...                    execution=Execution(processes=False, workers=1))
+    >>> g = open_basin_store(out)
+    >>> g.names, [r.samples for r in g.results]
+    (('spread',), [2])
     """
     store = Path(path)
     meta = read_store_config(store)

@@ -26,10 +26,13 @@ class BasinResult:
     Attributes
     ----------
     params : Params
+        The parameters of the run.
     options : BasinOptions
+        The sampling and schedule.
     winding, kind, settled, certified : ndarray, shape (samples,)
-        Final class; whether it settled before ``t_max``; whether settled by the certificate
-        of the classical ring (module docstring).
+        Final class (winding number and ``twisted``, ``modulated``, ``oscillating`` or
+        ``other``); whether it settled before ``t_max``; whether settled by the certificate of
+        the classical ring (module docstring).
     t_class : ndarray
         Time at which the final class was first observed (``t_final`` when unsettled).
     t_final, r, deviation : ndarray
@@ -37,7 +40,19 @@ class BasinResult:
     status : ndarray of str
         ``success`` or the integrator's failure (the sample is then ``other``, unsettled).
     wall_s : float
+        Wall time of the run in seconds.
     messages : list of str
+        Notes of the run.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> p = tk.Params(n=20, q=1, kappa=1 / 20, sigma=0.0, b1=0.0, b3=0.0)
+    >>> res = tk.run_basin(p, tk.BasinOptions(samples=8, seed=1))
+    >>> res.winding.tolist()
+    [0, 0, -1, 0, 2, 0, 1, 0]
+    >>> res.fraction(0)["count"], res.unclassified
+    (5, 0)
     """
 
     params: Params

@@ -89,17 +89,26 @@ def delay_abscissa(a, b1: float, tau: float, branches: int = 3) -> float:
 
 @dataclass(frozen=True)
 class DelayThreshold:
-    """First crossing of the imaginary axis as the delay grows (see :func:`critical_delay`).
+    r"""First crossing of the imaginary axis as the delay grows (see :func:`critical_delay`).
 
     Attributes
     ----------
     tau_c : float or None
-        Critical delay; ``None`` if stable for all delays; ``0.0`` if unstable at ``tau = 0``.
+        Critical delay $\tau_c$; ``None`` if stable for all delays; ``0.0`` if unstable at
+        $\tau = 0$.
     omega_c : float or None
-        ``|Im lam|`` of the crossing root (``None`` with ``tau_c``).
+        $|\operatorname{Im}\lambda|$ of the crossing root (``None`` with ``tau_c``).
     mode : int or None
         Index ``m`` of the crossing mode in ``a``.
     stable_without_delay : bool
+        Whether the state is stable at $\tau = 0$.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> th = critical_delay(np.array([0.0, -0.5 + 0.2j]), 0.4)
+    >>> th.stable_without_delay, th.mode, round(th.tau_c, 6)
+    (True, 0, 3.926991)
     """
 
     tau_c: float | None
@@ -109,16 +118,29 @@ class DelayThreshold:
 
 
 def critical_delay(a, b1: float) -> DelayThreshold:
-    """Critical delay ``tau_c(b1)`` of ``lam = a_m - b1 exp(-lam tau)`` over all modes.
+    r"""Critical delay $\tau_c(b_1)$ of the characteristic equation $\lambda = a_m - b_1 e^{-\lambda\tau}$ over all modes.
 
-    A root ``lam = i w`` needs ``|i w - a| = b1``: ``w = Im a +- s``,
-    ``s = sqrt(b1^2 - Re a^2)`` (no crossing for ``b1 < |Re a|``), and
-    ``exp(-i w tau) = (a - i w)/b1``, whence the smallest ``tau > 0``.  At the crossing
-    ``sign Re(d lam/d tau) = sign(w (w - Im a))`` (implicit differentiation), so only those
-    crossings destabilise; the first one over all modes is ``tau_c`` (all roots are in the
-    left half plane for ``tau < tau_c`` when stable at ``tau = 0``, and new roots enter from
-    ``Re lam = -inf``).  With every node controlled the rotation mode ``a_0 = 0`` alone gives
-    ``tau = pi/(2 b1)``, so ``tau_c <= pi/(2 b1)``.
+    With delayed feedback $-b_1 v(t - \tau)$ every mode $m$ of the spectrum $a_m$ without
+    feedback obeys $\lambda = a_m - b_1 e^{-\lambda\tau}$. A root $\lambda = i\omega$ needs
+    $|i\omega - a| = b_1$: $\omega = \operatorname{Im} a \pm s$,
+    $s = \sqrt{b_1^2 - (\operatorname{Re} a)^2}$ (no crossing for $b_1 < |\operatorname{Re} a|$),
+    and $e^{-i\omega\tau} = (a - i\omega)/b_1$, whence the smallest $\tau > 0$. At the
+    crossing $\operatorname{sign}\operatorname{Re}(d\lambda/d\tau) =
+    \operatorname{sign}(\omega(\omega - \operatorname{Im} a))$, so only those crossings
+    destabilise; the first over all modes is $\tau_c$. With every node controlled the rotation
+    mode $a_0 = 0$ alone gives $\tau = \pi/(2 b_1)$, so $\tau_c \le \pi/(2 b_1)$.
+
+    Parameters
+    ----------
+    a : array of complex
+        Spectrum without feedback (:func:`twisted_spectrum` with ``b1=0``).
+    b1 : float
+        Linear gain.
+
+    Returns
+    -------
+    DelayThreshold
+        The critical delay, the frequency of the crossing root and its mode.
 
     Examples
     --------
@@ -157,11 +179,25 @@ def critical_delay(a, b1: float) -> DelayThreshold:
 
 @dataclass(frozen=True)
 class DelayChart:
-    """Stability chart in the ``(b1, tau)`` plane.
+    r"""Stability chart in the $(b_1, \tau)$ plane (:func:`delay_stability_chart`).
 
-    ``abscissa[i, j]`` is the largest real part at ``b1_values[i]``, ``tau_values[j]``
-    (Lambert W); ``tau_c[i]`` the critical delay (``nan``: stable for all delays, ``0``:
-    unstable at ``tau = 0``).
+    Attributes
+    ----------
+    b1_values, tau_values : ndarray
+        The axes of the chart.
+    abscissa : ndarray, shape (len(b1_values), len(tau_values))
+        ``abscissa[i, j]`` is the largest real part at ``b1_values[i]``, ``tau_values[j]``
+        (Lambert W): negative where the delayed feedback stabilises.
+    tau_c : ndarray
+        ``tau_c[i]`` is the critical delay at ``b1_values[i]`` (``nan``: stable for all delays,
+        ``0``: unstable at $\tau = 0$).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> chart = delay_stability_chart(np.zeros(1, complex), np.array([1.0]), np.array([1.0, 2.0]))
+    >>> round(float(chart.tau_c[0]) / np.pi, 12)
+    0.5
     """
 
     b1_values: np.ndarray
@@ -183,7 +219,34 @@ class DelayChart:
 
 
 def delay_stability_chart(a, b1_values, tau_values, branches: int = 3) -> DelayChart:
-    """The ``(b1, tau)`` stability chart of the delayed feedback for the spectrum ``a``."""
+    r"""The $(b_1, \tau)$ stability chart of the delayed feedback for the spectrum ``a``.
+
+    On a grid of gains and delays, the largest real part of the roots of
+    $\lambda = a_m - b_1 e^{-\lambda\tau}$ over all modes, from the branches of the Lambert W
+    function, $\lambda = a_m + W_k(-b_1\tau e^{-a_m\tau})/\tau$, and the critical delay at each
+    gain (:func:`critical_delay`).
+
+    Parameters
+    ----------
+    a : array of complex
+        Spectrum without feedback (:func:`twisted_spectrum` with ``b1=0``).
+    b1_values, tau_values : array
+        The gains and delays of the chart.
+    branches : int
+        Number of Lambert W branches on each side of the principal one.
+
+    Returns
+    -------
+    DelayChart
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> a = tk.twisted_spectrum(tk.Params(n=50, q=1, kappa=0.3, sigma=0.3), b1=0.0)
+    >>> chart = delay_stability_chart(a, np.array([0.3, 0.6]), np.array([0.0, 1.0, 4.0]))
+    >>> chart.abscissa.shape, bool(chart.abscissa[0, 1] < 0 < chart.abscissa[1, 2])
+    ((2, 3), True)
+    """
     b1v = np.asarray(b1_values, dtype=float).ravel()
     tv = np.asarray(tau_values, dtype=float).ravel()
     ab = np.array([[delay_abscissa(a, b, t, branches) for t in tv] for b in b1v])

@@ -74,7 +74,29 @@ def linear_response(lam, delta_omega) -> np.ndarray:
 
 
 def response_rms(lam, delta_omega) -> float:
-    """``sqrt((1/n) sum_k v*_k^2)`` of :func:`linear_response` (no mean removed)."""
+    r"""Root-mean-square size of the linear response $v^* = -J^{-1}\delta\omega$ to frequency offsets.
+
+    $\sqrt{\tfrac1n \sum_k (v^*_k)^2}$ (no mean removed), where $J$ is the circulant Jacobian
+    with feedback of spectrum ``lam``: the distance at which heterogeneous natural frequencies
+    $\omega_k = \omega + \delta\omega_k$ hold the controlled state from its target.
+
+    Parameters
+    ----------
+    lam : array of complex, shape (n,)
+        Spectrum with feedback (:func:`twisted_spectrum`).
+    delta_omega : array, shape (n,)
+        The frequency offsets (:func:`frequency_offsets`).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> float(response_rms(np.full(4, -2.0 + 0j), np.full(4, 0.1)))
+    0.05
+    """
     v = linear_response(lam, delta_omega)
     return float(np.sqrt(np.mean(v * v)))
 
@@ -116,15 +138,22 @@ class HeterogeneityMargin:
 
 
 def heterogeneity_margin(a, delta_omega, distance: float) -> HeterogeneityMargin:
-    """The b1 margin under which the controlled state stays within ``distance`` of the target.
+    r"""The gain $b_1$ under which the controlled state stays within ``distance`` of the target.
 
     Parameters
     ----------
     a : array of complex, shape (n,)
         Spectrum without feedback (:func:`twisted_spectrum` with ``b1=0``).
     delta_omega : array, shape (n,)
+        The frequency offsets $\delta\omega_k$ (:func:`frequency_offsets`).
     distance : float
-        Allowed rms deviation ``> 0``.
+        Allowed root-mean-square deviation, ``> 0``.
+
+    Returns
+    -------
+    HeterogeneityMargin
+        ``b1_required`` (the smallest gain whose linear response :func:`response_rms` stays
+        within ``distance``) and ``b1_bound`` (a closed-form upper bound of it).
 
     Examples
     --------

@@ -18,10 +18,26 @@ __all__ = [
 
 
 def noise_msd(lam, D: float) -> float:
-    """Stationary mean-square deviation of ``dv = J v dt + sqrt(2D) dW``, J circulant.
+    r"""Stationary mean-square deviation of $dv = Jv\,dt + \sqrt{2D}\,dW$, $J$ circulant.
 
-    ``msd = E[(1/n) sum_k v_k^2] = (D/n) sum_m 1/(-Re lam_m)`` (module docstring; no mean
-    removed, the ``m = 0`` mode contributes ``D/(n b1)``).  ``inf`` if some ``Re lam >= 0``.
+    The linearisation about the target is an Ornstein-Uhlenbeck process; with the spectrum
+    $\lambda_m$ of $J$,
+
+    $$\mathrm{msd} = \mathbb E\Big[\frac1n \sum_k v_k^2\Big] = \frac Dn \sum_m \frac{1}{-\operatorname{Re}\lambda_m}$$
+
+    (no mean removed: the mode $m = 0$ contributes $D/(n b_1)$).
+
+    Parameters
+    ----------
+    lam : array of complex
+        Spectrum with feedback (:func:`twisted_spectrum`).
+    D : float
+        Noise intensity.
+
+    Returns
+    -------
+    float
+        The mean-square deviation; ``inf`` if some $\operatorname{Re}\lambda_m \ge 0$.
 
     Examples
     --------

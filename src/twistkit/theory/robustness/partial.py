@@ -182,14 +182,38 @@ _use_blocks = block_period
 
 def partial_control_eigenvalues(row: np.ndarray, mask: np.ndarray, b1: float, *,
                                 max_block: int = 64) -> np.ndarray:
-    """Spectrum of ``J_P = A - b1 diag(mask)`` at the twisted state.
+    r"""Spectrum of $J_P = A - b_1 \operatorname{diag}(\mathrm{mask})$ at the twisted state.
 
-    If the mask has period ``m <= max_block`` (``every:m`` with ``m | n``, ``all``: ``m = 1``)
-    ``J_P`` is block-circulant with ``N = n/m`` blocks of size ``m``: with
-    ``x_{beta m + r} = exp(2 pi i s beta/N) y_r`` it reduces to ``(M_s - b1 diag(mask[:m]))
-    y = lam y`` for ``s = 0..N-1`` (:func:`_blocks`, one FFT per offset), O(n m^2) for the
-    eigenproblems.  Otherwise dense ``numpy.linalg.eigvals``.  ``m = 1`` reproduces
-    :func:`twisted_spectrum` exactly (same order: ``s = m``).
+    If the mask has period $m \le$ ``max_block`` (``every:m`` with $m \mid n$; ``all``:
+    $m = 1$), $J_P$ is block-circulant with $N = n/m$ blocks of size $m$: with
+    $x_{\beta m + r} = e^{2\pi i s\beta/N} y_r$ it reduces to
+    $(M_s - b_1 \operatorname{diag}(\mathrm{mask}_{0..m-1}))\,y = \lambda y$ for
+    $s = 0..N-1$, $O(n m^2)$ for the eigenproblems. Otherwise dense
+    ``numpy.linalg.eigvals``. $m = 1$ reproduces :func:`twisted_spectrum` exactly.
+
+    Parameters
+    ----------
+    row : array, shape (n,)
+        First row of the Jacobian without feedback (:func:`jacobian_row`).
+    mask : bool array, shape (n,)
+        The controlled nodes (:func:`control_mask`).
+    b1 : float
+        Linear gain on the controlled nodes.
+    max_block : int
+        Largest period of the mask handled as block-circulant.
+
+    Returns
+    -------
+    ndarray of complex, shape (n,)
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> from twistkit.theory.robustness import control_mask, jacobian_row
+    >>> p = tk.Params(n=12, q=1, kappa=0.25)
+    >>> lam = partial_control_eigenvalues(jacobian_row(p), control_mask("every:2", 12), 0.5)
+    >>> lam.shape, bool(lam.real.max() < 0)
+    ((12,), True)
     """
     row = np.asarray(row, dtype=float)
     mask = np.asarray(mask, dtype=bool)
@@ -226,19 +250,33 @@ def pinned_eigenvalues(row: np.ndarray, mask: np.ndarray, *, max_block: int = 64
 
 @dataclass(frozen=True)
 class PartialControl:
-    """Stability of the twisted state under feedback on a node subset.
+    r"""Stability of the twisted state under feedback on a node subset (:func:`partial_control`).
 
     Attributes
     ----------
     critical_b1 : float or None
-        ``inf{b1: max Re lam(J_P(b1)) < 0}`` (``None``: no stabilising ``b1`` found).
+        $\inf\{b_1 : \max\operatorname{Re}\lambda(J_P(b_1)) < 0\}$ (``None``: no stabilising
+        gain found).
     stabilisable : bool
+        Whether some gain stabilises the state.
     pinned_abscissa : float
-        Largest real part of :func:`pinned_eigenvalues` (``-inf`` if every node is
-        controlled): ``< 0`` guarantees that large ``b1`` stabilises.
+        Largest real part of the spectrum of the uncontrolled nodes' block (``-inf`` if every
+        node is controlled): ``< 0`` guarantees that a large $b_1$ stabilises.
     method : str
         ``"block-circulant m=..."`` or ``"dense"``.
     n_controlled : int
+        Number of controlled nodes.
+    extra : dict
+        Further diagnostics of the method.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> from twistkit.theory.robustness import control_mask, jacobian_row
+    >>> p = tk.Params(n=12, q=1, kappa=0.25)
+    >>> res = partial_control(jacobian_row(p), control_mask("every:2", 12))
+    >>> res.method, res.stabilisable, res.pinned_abscissa < 0
+    ('block-circulant m=2', True, True)
     """
 
     critical_b1: float | None
@@ -251,23 +289,35 @@ class PartialControl:
 
 def partial_control(row: np.ndarray, mask: np.ndarray, *, b1_max: float = 1e4,
                     xtol: float = 1e-13, max_block: int = 64) -> PartialControl:
-    """Critical gain and stabilisability of partial (pinning) control.
+    r"""Critical gain and stabilisability of partial (pinning) control.
 
-    With at least one node controlled there is no neutral mode: ``J_P 1 = -b1 mask != 0``
-    and the target, fixed in phase, breaks the rotation symmetry (for ``sigma = 0`` and a
-    stable-or-marginal ``A``, ``x^T J_P x < 0`` for ``x != 0``).  So the largest real part
-    ``alpha(b1)`` of the whole spectrum is used, with ``alpha(0) >= 0`` (``A 1 = 0``).  ``b1``
-    doubles from ``max(|b1c|, 1e-3)`` until ``alpha < 0`` (or ``b1_max``), then Brent's
-    method on the continuous ``alpha`` in the last bracket, to ``xtol`` (relative).
-    ``alpha`` is monotone for ``sigma = 0`` (``J_P`` decreases in the Loewner order); for
-    ``sigma != 0`` the first sign change found is returned.
+    Only the nodes of ``mask`` receive the feedback: the Jacobian is
+    $J_P = A - b_1 \operatorname{diag}(\mathrm{mask})$, with $A$ the circulant Jacobian
+    without feedback. With at least one node controlled there is no neutral mode
+    ($J_P\mathbf 1 = -b_1\,\mathrm{mask} \ne 0$: the target, fixed in phase, breaks the
+    rotation symmetry), so the largest real part $\alpha(b_1)$ of the whole spectrum decides,
+    with $\alpha(0) \ge 0$. $b_1$ doubles from $\max(|b_{1c}|, 10^{-3})$ until $\alpha < 0$
+    (or ``b1_max``), then Brent's method finds the sign change in the last bracket, to
+    ``xtol`` (relative). $\alpha$ is monotone for $\sigma = 0$ ($J_P$ decreases in the Loewner
+    order); for $\sigma \ne 0$ the first sign change found is returned.
 
     Parameters
     ----------
     row : array, shape (n,)
-        :func:`jacobian_row`.
+        First row of the Jacobian without feedback (:func:`jacobian_row`).
     mask : bool array, shape (n,)
-        :func:`control_mask`.
+        The controlled nodes (:func:`control_mask`).
+    b1_max : float
+        Largest gain tried.
+    xtol : float
+        Relative tolerance of the critical gain.
+    max_block : int
+        Largest period of the mask handled as block-circulant (else dense).
+
+    Returns
+    -------
+    PartialControl
+        The critical gain under partial control and whether some gain stabilises.
 
     Examples
     --------
@@ -277,6 +327,8 @@ def partial_control(row: np.ndarray, mask: np.ndarray, *, b1_max: float = 1e4,
     >>> res = partial_control(jacobian_row(p), control_mask("all", 12))
     >>> res.method, res.stabilisable
     ('block-circulant m=1', True)
+    >>> partial_control(jacobian_row(p), control_mask("every:2", 12)).n_controlled
+    6
     """
     row = np.asarray(row, dtype=float)
     mask = np.asarray(mask, dtype=bool)

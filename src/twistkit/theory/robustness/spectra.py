@@ -69,10 +69,25 @@ def _circulant_weights(params, graph) -> np.ndarray:
 
 
 def twisted_spectrum(params, graph="ring", *, b1: float | None = None) -> np.ndarray:
-    """Exact spectrum ``lam_m`` of the KM Jacobian at the twisted state, ``m = 0..n-1``.
+    r"""Exact spectrum $\lambda_m$ of the network's Jacobian at the twisted state, $m = 0..n-1$.
 
-    :func:`twistkit.theory.spectrum.circulant_eigenvalues` on the graph of ``params``;
-    ``b1`` defaults to ``params.b1`` (``b1 = 0`` gives ``a_m``, with ``a_0 = 0``).
+    The Jacobian is circulant on a ring or complete graph, so its eigenvalues are the DFT of
+    its first row (:func:`jacobian_row`) shifted by the feedback:
+    $\lambda_m = a_m - b_1$, with $a_0 = 0$.
+
+    Parameters
+    ----------
+    params : Params
+        The parameters (``n``, ``q``, ``kappa``, ``sigma``, ``b1``).
+    graph : str or Coupling
+        A circulant graph: ``"ring"`` or ``"complete"``.
+    b1 : float, optional
+        The gain; defaults to ``params.b1`` (``b1=0`` gives the spectrum $a_m$ without
+        feedback, the input of :func:`critical_delay` and :func:`heterogeneity_margin`).
+
+    Returns
+    -------
+    ndarray of complex, shape (n,)
 
     Examples
     --------
@@ -105,12 +120,34 @@ def cl_twisted_spectrum(q: int, kappa: float, sigma: float, b1: float = 0.0,
 
 
 def jacobian_row(params, graph="ring") -> np.ndarray:
-    """First row ``c(d)`` of the circulant Jacobian at the twisted state, without feedback.
+    r"""First row $c(d)$ of the circulant Jacobian at the twisted state, without feedback.
 
-    ``(J x)_k = sum_d c(d) x_{k+d}`` with ``c(d) = w(d) cos(2 pi q d/n + sigma)/n`` for
-    ``d != 0`` and ``c(0) = -sum_{d != 0} c(d)`` (eq. (eqn:dsys1) linearised; the same row as
-    :meth:`twistkit.model.KuramotoProblem.jacobian`).  Its DFT ``sum_d c(d) e^{2 pi i m d/n}``
-    is :func:`twisted_spectrum` at ``b1 = 0`` (checked in the tests).
+    $(Jx)_k = \sum_d c(d)\, x_{k+d}$ with $c(d) = w(d)\cos(2\pi q d/n + \sigma)/n$ for
+    $d \ne 0$ and $c(0) = -\sum_{d \ne 0} c(d)$ (the network linearised about the target,
+    the same row as :meth:`twistkit.KuramotoProblem.jacobian`). Its DFT
+    $\sum_d c(d)\, e^{2\pi i m d/n}$ is :func:`twisted_spectrum` at ``b1=0``.
+
+    Parameters
+    ----------
+    params : Params
+        The parameters (``n``, ``q``, ``kappa``, ``sigma``).
+    graph : str or Coupling
+        A circulant graph: ``"ring"`` or ``"complete"``.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        $c(0), \dots, c(n-1)$; the row sums to zero.
+
+    Examples
+    --------
+    >>> import numpy as np, twistkit as tk
+    >>> p = tk.Params(n=8, q=1, kappa=0.25, sigma=0.0)
+    >>> row = jacobian_row(p)
+    >>> bool(abs(row.sum()) < 1e-15)
+    True
+    >>> bool(np.allclose(np.fft.fft(row), twisted_spectrum(p, b1=0.0)))
+    True
     """
     w = _circulant_weights(params, graph)
     n = w.size

@@ -36,17 +36,40 @@ def robustness_predictions(
     controlled: np.ndarray | None = None,
     model: str = "km",
 ) -> dict[str, Any]:
-    """The theory keys for each option given (``None``: option absent, key omitted).
+    r"""The theory keys of ``twistkit theory`` for delay, noise, heterogeneity and partial control.
 
-    ``delay``: ``critical_delay`` and ``delay_crossing_frequency`` (``None`` if stable for
-    all delays; ``critical_delay = 0`` if unstable already without delay) and
-    ``delay_stable`` (the abscissa at the given delay is negative); ``noise``:
-    ``msd_predicted`` (:func:`noise_msd`) and ``msd_predicted_cl``; ``delta_omega``:
-    ``rms_deviation_predicted`` (:func:`response_rms`); ``controlled`` (a mask):
-    ``critical_b1``, ``stabilisable``, ``pinned_abscissa``, ``partial_method``.  Circulant
-    graphs only; the options are not combined (each is predicted about the plain state).
-    ``model = "cl"``: the delay from :func:`cl_twisted_spectrum` and the noise from
-    :func:`noise_msd_cl` (``msd_predicted``); heterogeneity and partial control are KM-only.
+    One group of keys per option given (``None``: option absent, keys omitted). ``delay``:
+    ``critical_delay`` and ``delay_crossing_frequency`` (``None`` if stable for all delays;
+    ``critical_delay = 0`` if unstable already without delay) and ``delay_stable`` (the
+    spectral abscissa at the given delay is negative); ``noise``: ``msd_predicted``
+    (:func:`noise_msd`) and ``msd_predicted_cl``; ``delta_omega``: ``rms_deviation_predicted``
+    (:func:`response_rms`); ``controlled`` (a mask): ``critical_b1``, ``stabilisable``,
+    ``pinned_abscissa``, ``partial_method`` under partial control. Circulant graphs only; the
+    options are not combined (each is predicted about the plain state). ``model="cl"``: the
+    delay and the noise from the continuum-limit spectrum; heterogeneity and partial control
+    are network-only.
+
+    Parameters
+    ----------
+    params : Params
+        The parameters.
+    graph : str or Coupling
+        A circulant graph.
+    noise : float, optional
+        Noise intensity $D$.
+    delay : float, optional
+        Feedback delay $\tau$.
+    delta_omega : ndarray, optional
+        Frequency offsets (:func:`frequency_offsets`).
+    controlled : bool ndarray, optional
+        Mask of the controlled nodes (:func:`control_mask`).
+    model : str
+        ``"km"`` (the network) or ``"cl"`` (the continuum limit).
+
+    Returns
+    -------
+    dict
+        The keys named above.
 
     Examples
     --------
@@ -91,12 +114,25 @@ def robustness_predictions(
 
 
 def rms_deviation(t: np.ndarray, v: np.ndarray, t_end: float | None = None) -> float:
-    """Simulated counterpart of the predictions: the root-mean-square deviation.
+    r"""Simulated counterpart of the predictions: the root-mean-square deviation from the target.
 
-    ``sqrt`` of the time average, over the saved times in ``[t_end/2, t_end]``, of
-    ``(1/n) sum_k v_k(t)^2`` (``v`` the deviation from the target orbit, no mean removed);
-    ``t_end`` defaults to ``t[-1]``.  Its square estimates :func:`noise_msd` (noise) and
-    :func:`response_rms` squared (heterogeneity).
+    The square root of the time average, over the saved times in $[t_\mathrm{end}/2,
+    t_\mathrm{end}]$, of $\frac1n \sum_k v_k(t)^2$ ($v$ the deviation from the target orbit,
+    no mean removed). Its square estimates :func:`noise_msd` (noise) and :func:`response_rms`
+    squared (heterogeneity).
+
+    Parameters
+    ----------
+    t : ndarray, shape (T,)
+        Saved times.
+    v : ndarray, shape (T, n)
+        Deviation from the target at those times.
+    t_end : float, optional
+        End of the window; defaults to ``t[-1]``.
+
+    Returns
+    -------
+    float
 
     Examples
     --------
