@@ -296,6 +296,76 @@ def fig3a() -> plt.Figure:
     return fig
 
 
+_STORE: dict[str, Path] = {}
+
+
+def _sweep_store() -> Path:
+    """A small sweep store (continuum limit, 32 modes, b1 x sigma), made once per run."""
+    if "path" not in _STORE:
+        import tempfile
+
+        from twistkit.experiments.cluster import Execution
+
+        out = Path(tempfile.mkdtemp(prefix="twistkit-docs-sweep-")) / "q1.sweep"
+        tk.run_sweep(tk.Params(q=1, kappa=0.5, b3=0.5), tk.RunSettings(t_end=300),
+                     {"b1": np.linspace(0.05, 0.45, 9).tolist(),
+                      "sigma": [0.0, math.pi / 12, math.pi / 6, math.pi / 4, math.pi / 3]},
+                     out, model=tk.ModelSpec("cl", modes=32),
+                     execution=Execution(processes=False, workers=1, progress=False))
+        _STORE["path"] = out
+    return _STORE["path"]
+
+
+@figure("sweep_map")
+def sweep_map() -> plt.Figure:
+    """What ``twistkit plot q1.sweep`` draws for a two-parameter sweep: a heat map of r."""
+    from twistkit.viz.sweep import plot_sweep
+
+    return plot_sweep(tk.open_sweep(_sweep_store()))
+
+
+@figure("store_layout")
+def store_layout() -> plt.Figure:
+    """The files of the sweep store above, listed from the folder itself."""
+    import json
+
+    store = _sweep_store()
+    config = json.loads((store / "sweep.json").read_text())
+    points = sorted((store / "points").glob("p*.json"))
+    arrays = sorted(p.name for p in (store / "dataset.zarr").iterdir() if p.is_dir())
+    record = json.loads(points[0].read_text())
+    rows = [
+        (0, f"{store.name}/", "the store: one folder", "k"),
+        (1, "sweep.json", "configuration and its SHA-256: " + ", ".join(config["config"])[:60]
+         + " ...", "C0"),
+        (1, "points/", f"one record per finished point ({len(points)} here), "
+         "written atomically with a checksum", "C2"),
+        (2, points[0].name, ", ".join(list(record)[:7]) + ", ...", "C2"),
+        (2, "...", "", "C2"),
+        (2, points[-1].name, "", "C2"),
+        (1, "dataset.zarr/", "the assembled dataset (open_sweep): one array per observable",
+         "C1"),
+    ]
+    ds = tk.open_sweep(store)
+    labels = [f"{name}({', '.join(map(str, ds[name].dims))})" if name in ds.variables
+              else name for name in arrays]
+    rows += [(2, "   ".join(labels[i:i + 4]), "", "C1") for i in range(0, len(labels), 4)]
+    fig, ax = plt.subplots(figsize=(8.8, 0.26 * len(rows) + 0.4))
+    for i, (depth, name, note, colour) in enumerate(rows):
+        y = len(rows) - i
+        ax.text(0.02 + 0.05 * depth, y, name, family="monospace", fontsize=9, color=colour,
+                va="center", weight="bold" if name.endswith("/") else "normal")
+        if note:
+            ax.text(0.30, y, note, fontsize=8, color="0.25", va="center")
+        if depth:
+            ax.plot([0.05 * depth - 0.015, 0.05 * depth + 0.012], [y, y], color="0.6", lw=0.7)
+    ax.set_xlim(0, 1.0)
+    ax.set_ylim(0.3, len(rows) + 0.7)
+    ax.axis("off")
+    ax.set_title(f"layout of a sweep store ({len(points)} points over b1 x sigma)", fontsize=9)
+    return fig
+
+
 def main(outdir: str, names: list[str] | None = None) -> None:
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)

@@ -57,7 +57,7 @@ def _twist_angle(q: int, npts: int, offset: int) -> np.ndarray:
 
 
 def leading_term(u: np.ndarray, q: int, *, offset: int = 1) -> LeadingTerm:
-    """Least-squares fit of eq. (eqn:ss) to phases ``u`` (last axis: nodes).
+    """Least-squares fit of eq. (27) of the paper to phases ``u`` (last axis: nodes).
 
     Parameters
     ----------
@@ -74,7 +74,7 @@ def leading_term(u: np.ndarray, q: int, *, offset: int = 1) -> LeadingTerm:
     LeadingTerm
         ``Omega_t`` (mean phase), amplitude ``r``, phase ``psi``, the projections ``c``,
         ``s`` and the ``spread`` ``max_k |v_k - Omega_t|``, each of shape ``u.shape[:-1]``.
-        The fit projects on mode ``q`` (``docs/errata.md``, E1).
+        The fit projects on mode ``q`` (the errata page, E1).
 
     Examples
     --------

@@ -26,9 +26,9 @@ TARGETS = ("network", "continuum")
 
 
 def default_omega(q: int, kappa: float, sigma: float) -> float:
-    """Natural frequency of eq. (omega): ``-sin(2 pi q kappa) sin(sigma) / (pi q)``.
+    r"""Natural frequency $\omega = -\sin(2\pi q\kappa)\sin\sigma/(\pi q)$ (eq. (26) of the paper).
 
-    With it the CL twisted solution rotates with ``Omega = 0`` (eq. (eqn:Omega)).
+    With it the CL twisted solution rotates with $\Omega = 0$ (eq. (8) of the paper).
 
     Parameters
     ----------
@@ -56,7 +56,10 @@ def default_omega(q: int, kappa: float, sigma: float) -> float:
 
 @dataclass(frozen=True)
 class Params:
-    """Model parameters of eq. (eqn:dsys) and its continuum limit eq. (eqn:csys).
+    r"""Model parameters of the Kuramoto model with feedback and of its continuum limit.
+
+    $$\dot u_k = \omega + \frac1n \sum_{j} w_{kj} \sin(u_j - u_k + \sigma)
+      + b_1 (\hat u_k - u_k) + b_3 (\hat u_k - u_k)^3$$
 
     Parameters
     ----------
@@ -71,15 +74,16 @@ class Params:
         Phase lag.  The theory assumes ``|sigma| < pi/2``; other finite values are allowed
         with a warning.
     omega : float or None
-        Natural frequency; ``None`` selects eq. (omega).
+        Natural frequency; ``None`` selects
+        $\omega = -\sin(2\pi q\kappa)\sin\sigma/(\pi q)$ (eq. (26) of the paper).
     b1, b3 : float
         Linear and cubic feedback gains, finite and ``>= 0`` (``0`` is the uncontrolled
         model).
     target : {"network", "continuum"}
-        Rotation speed of the KM target orbit eq. (eqn:ts): ``"network"`` (default) uses
+        Rotation speed of the KM target orbit (eq. (3) of the paper): ``"network"`` (default) uses
         ``Omega_D^n`` of the actual graph, so the target is an exact solution; ``"continuum"``
-        uses the CL's ``Omega`` of eq. (eqn:Omega) (zero with the default ``omega``), which is
-        what the paper's simulations appear to have used (``docs/errata.md``).
+        uses the CL's ``Omega`` of eq. (8) of the paper (zero with the default ``omega``), which is
+        what the paper's simulations appear to have used (errata page, entry E4).
 
     Raises
     ------

@@ -124,7 +124,7 @@ class SwitchOptions:
     secondary : bool
         At the first branch point of the switched branch, switch again and trace the
         secondary branch (Keller's perpendicular switch).  Experimental, off by default:
-        see ``docs/continuation.md`` (the secondary instability of the modulated branch
+        see the continuation tutorial (the secondary instability of the modulated branch
         interacts with the broken translation symmetry of the grid / ring).
     amplitude0 : float
         Amplitude ``r`` of the first point of a bifurcating branch, ``0 < amplitude0 <
@@ -133,7 +133,7 @@ class SwitchOptions:
         The representative of a modulated state (sigma = 0) on a discrete ring or grid:
         odd about a node (default) or about the midpoint between two nodes.  The two are
         distinct families there, pinned oppositely by the lattice (one can be unstable
-        where the other is stable; see ``docs/continuation.md``, *Two lattice families*);
+        where the other is stable; see the continuation tutorial);
         ``"both"`` follows the node family as branch 1 (kind ``"modulated"``) and the
         midpoint family as branch 2 (kind ``"modulated-midpoint"``).  For rotating waves
         (sigma != 0) the choice only fixes the phase of the profile, and ``"both"``

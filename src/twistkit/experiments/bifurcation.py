@@ -96,7 +96,7 @@ def bifurcation_diagram(
     execution: Execution | None = None,
     save_final: bool = False,
 ) -> SweepResult:
-    """Steady-state sweep over ``b1`` for one diagram of the paper (figs. fig:5a4-fig:6b4).
+    """Steady-state sweep over ``b1`` for one diagram of the paper (Figs. 5a4 to 6b4 of the paper).
 
     Parameters
     ----------

@@ -276,7 +276,7 @@ def convergence_study(
     params : Params
         Model parameters; ``params.n`` is replaced by each size of ``options.networks.ns``.
     graph : {"ring", "complete", "w-random", "sparse-random"} or GraphSpec
-        Graph family (its CL is eq. (eqn:csys) with the paper's nearest-neighbour ``W``).  A
+        Graph family (its CL is eq. (6) of the paper with the paper's nearest-neighbour ``W``).  A
         name takes ``graph_seed`` of ``options.networks`` (and ``sparsity`` for
         ``sparse-random``); a ``GraphSpec`` carries its own.
     options : ConvergenceOptions, optional

@@ -199,7 +199,7 @@ class SimulationResult:
         return self.problem.node_offset
 
     def fit(self) -> est.LeadingTerm:
-        """Leading-term fit eq. (eqn:ss) at every output time (computed once; read-only)."""
+        """Leading-term fit (eq. (27) of the paper) at every output time (computed once)."""
         return self._cached("fit", lambda: est.leading_term(self.u, self.params.q,
                                                             offset=self.offset))
 
@@ -361,7 +361,7 @@ def simulate(
     raise_on_failure: bool = True,
     build: BuildPolicy | None = None,
 ) -> SimulationResult:
-    """Simulate the KM eq. (eqn:dsys) or the CL eq. (eqn:csys).
+    """Simulate the KM eq. (1) of the paper or the CL eq. (6) of the paper.
 
     Parameters
     ----------

@@ -69,7 +69,7 @@ class SteadyState:
     Attributes
     ----------
     r, psi, Omega_t : float
-        Leading term eq. (eqn:ss) at ``t_reached`` (fit of eq. (eqn:ss1) on mode ``q``).
+        Leading term (eq. (27) of the paper) at ``t_reached``, fitted on mode ``q``.
     max_deviation : float
         ``max_k |u_k - hat u_k|`` at ``t_reached``.
     rms_deviation : float
@@ -377,7 +377,7 @@ def run_to_steady_state(
     v0: np.ndarray | None = None,
     progress: Any = None,
 ) -> SteadyState:
-    """Integrate the KM (eq. (eqn:dsys)) or the CL (eq. (eqn:csys)) to a steady state.
+    """Integrate the KM (eq. (1) of the paper) or the CL (eq. (6) of the paper) to a steady state.
 
     Parameters
     ----------

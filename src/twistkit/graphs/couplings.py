@@ -129,7 +129,7 @@ class Coupling(ABC):
         """``(1/n) sum_j w_kj sin(2 pi q (j - k)/n + sigma)`` for every node ``k``.
 
         For a circulant graph this is the same for every ``k``, and ``omega`` plus it is
-        ``Omega_D^n`` of eq. (eqn:ts).  It is computed from the actual weights.
+        ``Omega_D^n`` of eq. (3) of the paper.  It is computed from the actual weights.
         """
         k = np.arange(1, self.n + 1)
         theta = 2 * np.pi * q * k / self.n

@@ -325,7 +325,7 @@ class Problem(Protocol):
 
     A structural type: :class:`~twistkit.models.network.KuramotoProblem` and
     :class:`~twistkit.models.continuum.ContinuumProblem` follow it, and so does any new model
-    (``docs/architecture.md``).  Algorithms (integrators, spectra, sweeps) see a model only
+    (the architecture page).  Algorithms (integrators, spectra, sweeps) see a model only
     through these members.
 
     A protocol: models are built by :meth:`twistkit.models.spec.ModelSpec.build`.

@@ -88,7 +88,14 @@ def interpolate_periodic(values: np.ndarray, points: int) -> np.ndarray:
 
 
 class ContinuumProblem(TargetFrame):
-    """The CL eq. (eqn:csys) on ``modes`` collocation points.
+    r"""The continuum limit of the model on ``modes`` collocation points (Fourier modes).
+
+    $$\partial_t u(t, x) = \omega + \int_0^1 W(x, y) \sin(u(t, y) - u(t, x) + \sigma)\,dy
+      + b_1 (\hat u - u) + b_3 (\hat u - u)^3 ,$$
+
+    with the box kernel $W(x, y) = 1$ for $|x - y| \le \kappa$ on the circle (or another
+    kernel) and the target $\hat u(t, x) = 2\pi q x + \Omega t$; integrated as the deviation
+    from the target.
 
     Parameters
     ----------

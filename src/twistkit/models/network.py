@@ -56,7 +56,16 @@ def paper_initial_deviation(n: int, seed: int) -> np.ndarray:
 
 
 class KuramotoProblem(TargetFrame):
-    """Eq. (eqn:dsys) on a graph, with its target orbit and Jacobian.
+    r"""The Kuramoto model with feedback on a graph, with its target orbit and Jacobian.
+
+    $n$ oscillators with phases $u_k$, coupled through the weights $w_{kj}$ of the graph
+    and driven towards the target orbit $\hat u_k(t) = 2\pi q k/n + \Omega t$:
+
+    $$\dot u_k = \omega + \frac1n \sum_{j} w_{kj} \sin(u_j - u_k + \sigma)
+      + b_1 (\hat u_k - u_k) + b_3 (\hat u_k - u_k)^3 ,$$
+
+    integrated as the deviation $v_k = u_k - \hat u_k$ from the target (eq. (4) of the
+    paper).
 
     Parameters
     ----------

@@ -54,7 +54,7 @@ class ModelSpec:
     Parameters
     ----------
     model : {"km", "cl"}
-        The network on a graph (eq. (eqn:dsys)) or the continuum limit (eq. (eqn:csys)).
+        The network on a graph (eq. (1) of the paper) or the continuum limit (eq. (6) of the paper).
     graph : str, GraphSpec or Coupling
         KM graph: a kind of :data:`twistkit.graphs.GRAPH_KINDS` (``"ring"``, the default,
         is the ``floor(n kappa)``-nearest-neighbour ring), a

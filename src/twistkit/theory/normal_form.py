@@ -428,7 +428,7 @@ def predicted_r(
     b3: float,
     b1c: float | None = None,
 ) -> float | np.ndarray:
-    r"""Amplitude of the bifurcating family: $r = \sqrt{-(b_1 - b_{1c})/\beta}$ (eq. (29) of the paper).
+    r"""Amplitude $r = \sqrt{-(b_1 - b_{1c})/\beta}$ of the bifurcating family (eq. (29)).
 
     ``b1c`` defaults to the continuum-limit $b_{1q}$; pass the finite-n critical gain
     (:func:`finite_n_critical_b1`) to predict a network run.

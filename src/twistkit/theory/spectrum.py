@@ -189,7 +189,7 @@ def kappa_q(q: int) -> float:
 
 
 def b1q(q: int, kappa: float, sigma: float) -> float:
-    r"""The gain $b_{1q} = \chi_1(q, q)\cos\sigma$ at which mode $q$ crosses (eq. (14) of the paper).
+    r"""The gain $b_{1q} = \chi_1(q, q)\cos\sigma$ where mode $q$ crosses (eq. (14) of the paper).
 
     The bifurcation of section 4 of the paper occurs at $b_1 = b_{1q}$; it is the critical gain
     :func:`critical_b1` when mode $q$ is the first to lose stability.
@@ -404,7 +404,7 @@ def circulant_eigenvalues(
 def finite_n_critical_b1(
     n: int, q: int, kappa: float, sigma: float, graph: str = "ring"
 ) -> tuple[float, int]:
-    r"""Critical gain of a network of $n$ nodes: $b_{1c}(n) = \max_{m \ne 0} \operatorname{Re}\lambda_m(b_1 = 0)$.
+    r"""Critical gain of n nodes: $b_{1c}(n) = \max_{m \ne 0} \operatorname{Re}\lambda_m(b_1 = 0)$.
 
     The finite-n analogue of :func:`critical_b1`: the $n$-node twisted state is linearly stable
     if and only if $b_1 > \max(b_{1c}(n), 0)$.

@@ -22,7 +22,7 @@ def _base(ds: Any, name: str) -> Any:
 
 @styled
 def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
-    r"""Draw $r$ against $b_1$ (red dots) with the prediction $r = \sqrt{-(b_1 - b_{1c})/\beta}$ (black lines).
+    r"""Draw $r$ against $b_1$ (red dots) with $r = \sqrt{-(b_1 - b_{1c})/\beta}$ (black lines).
 
     Solid: the prediction of the continuum limit about its bifurcation point $b_{1q}$;
     dashed: that of $n$ nodes about their critical gain $b_{1c}(n)$; both critical gains are

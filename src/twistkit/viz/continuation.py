@@ -228,7 +228,7 @@ def _title(result: Branches) -> str:
 
 @styled
 def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None):
-    r"""The amplitude $r$ against the parameter: stable solid, unstable dashed, special points marked.
+    r"""Amplitude $r$ against the parameter: stable solid, unstable dashed, special points marked.
 
     The events and user points (:meth:`Branches.special_points`) are marked and labelled as in
     the table of ``twistkit continue`` (``BP3``, ``LP5``, ``UZ2``, ...), the first instability

@@ -65,7 +65,7 @@ def wrap_pi(x: np.ndarray) -> np.ndarray:
 
 
 def winding_number(u: np.ndarray) -> int:
-    r"""Winding number of phases on a ring: $\frac{1}{2\pi}\sum_k \operatorname{wrap}(u_{k+1} - u_k)$.
+    r"""Winding number of phases on a ring: $\frac{1}{2\pi}\sum_k \mathrm{wrap}(u_{k+1} - u_k)$.
 
     The differences run over consecutive nodes including $u_1 - u_n$ and are wrapped into
     $[-\pi, \pi)$, so the sum is an integer multiple of $2\pi$ (rounded). The q-twisted state

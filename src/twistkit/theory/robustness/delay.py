@@ -118,7 +118,7 @@ class DelayThreshold:
 
 
 def critical_delay(a, b1: float) -> DelayThreshold:
-    r"""Critical delay $\tau_c(b_1)$ of the characteristic equation $\lambda = a_m - b_1 e^{-\lambda\tau}$ over all modes.
+    r"""Critical delay $\tau_c(b_1)$ of $\lambda = a_m - b_1 e^{-\lambda\tau}$ over all modes.
 
     With delayed feedback $-b_1 v(t - \tau)$ every mode $m$ of the spectrum $a_m$ without
     feedback obeys $\lambda = a_m - b_1 e^{-\lambda\tau}$. A root $\lambda = i\omega$ needs

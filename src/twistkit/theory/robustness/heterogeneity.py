@@ -74,7 +74,7 @@ def linear_response(lam, delta_omega) -> np.ndarray:
 
 
 def response_rms(lam, delta_omega) -> float:
-    r"""Root-mean-square size of the linear response $v^* = -J^{-1}\delta\omega$ to frequency offsets.
+    r"""Root-mean-square size of the linear response $v^* = -J^{-1}\delta\omega$ to offsets.
 
     $\sqrt{\tfrac1n \sum_k (v^*_k)^2}$ (no mean removed), where $J$ is the circulant Jacobian
     with feedback of spectrum ``lam``: the distance at which heterogeneous natural frequencies

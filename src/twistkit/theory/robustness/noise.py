@@ -23,7 +23,8 @@ def noise_msd(lam, D: float) -> float:
     The linearisation about the target is an Ornstein-Uhlenbeck process; with the spectrum
     $\lambda_m$ of $J$,
 
-    $$\mathrm{msd} = \mathbb E\Big[\frac1n \sum_k v_k^2\Big] = \frac Dn \sum_m \frac{1}{-\operatorname{Re}\lambda_m}$$
+    $$\mathrm{msd} = \mathbb E\Big[\frac1n \sum_k v_k^2\Big]
+      = \frac Dn \sum_m \frac{1}{-\operatorname{Re}\lambda_m}$$
 
     (no mean removed: the mode $m = 0$ contributes $D/(n b_1)$).
 
