@@ -43,6 +43,7 @@ plugins:
 
 extra_css:
   - assets/katex/katex.min.css
+  - assets/extra.css
 extra_javascript:
   - assets/katex/katex.min.js
   - assets/katex/contrib/auto-render.min.js

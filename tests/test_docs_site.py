@@ -2,8 +2,9 @@
 
 The build executes the tutorials (``docs/tutorials/*.py``, cached in ``.cache/docs-notebooks``
 by ``tools/docs_hooks.py``); the checks are the acceptance criteria of the site: an API page
-per public name, a CLI page with every subcommand's flags, and every tutorial page opened in
-headless Chromium with all its images loaded and no console errors.
+per public name, a CLI page with every subcommand's flags, and every page opened in one
+headless Chromium (a harness page loading them in iframes) with its images loaded, its
+equations rendered by KaTeX, no code line wider than the page and no console errors.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import pytest
 
 import twistkit
 from twistkit.cli import build_parser
-from twistkit.reproduce.browser import CHROMIUM_FLAGS, check_report, find_chromium
+from twistkit.reproduce.browser import CHROMIUM_FLAGS, find_chromium
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIALS = sorted(p.stem for p in (ROOT / "docs" / "tutorials").glob("*.py"))
@@ -91,19 +92,6 @@ def test_every_tutorial_is_built_with_figures_and_sources(site):
 
 
 @needs_mkdocs
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed "
-                    "(.ci/install-chromium.sh): the browser check of the tutorials was skipped")
-@pytest.mark.parametrize("stem", TUTORIALS)
-def test_tutorial_page_in_chromium(site, stem):
-    res = check_report(site / "tutorials" / stem / "index.html", chromium=CHROMIUM,
-                       screenshot=False, root=site)
-    assert res["images"], f"tutorial {stem}: no images"
-    broken = [i["src"] for i in res["images"] if i["naturalWidth"] <= 0]
-    assert not broken, f"tutorial {stem}: images that did not load: {broken}"
-    assert not res["errors"], f"tutorial {stem}: console errors: {res['errors']}"
-
-
-@needs_mkdocs
 def test_architecture_page_shows_the_generated_layer_diagram(site):
     page = site / "explanation" / "architecture" / "index.html"
     svgs = re.findall(r'<img[^>]+src="([^"]+\.svg)"', page.read_text())
@@ -116,21 +104,18 @@ def test_architecture_page_shows_the_generated_layer_diagram(site):
     assert not (ROOT / "docs" / "img" / "generated").exists(), "the diagram is generated"
 
 
-@needs_mkdocs
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed "
-                    "(.ci/install-chromium.sh): the browser check of the architecture page "
-                    "was skipped")
-def test_architecture_page_in_chromium(site):
-    res = check_report(site / "explanation" / "architecture" / "index.html", chromium=CHROMIUM,
-                       screenshot=False, root=site)
-    broken = [i["src"] for i in res["images"] if i["naturalWidth"] <= 0]
-    assert res["images"] and not broken, broken
-    assert not res["errors"], res["errors"]
-
-
 # ----------------------------------------------------------------------------- every page
-# Injected into each page before it loads: collects console errors, failed loads, the images
-# and the state of the equations after KaTeX ran, and writes them into the DOM.
+#: Width of the browser window the pages are checked at: a desktop window at which the site
+#: shows both side bars, so its text column is at its narrowest.
+VIEWPORT = (1280, 900)
+#: Pages loaded at the same time by the harness.
+PARALLEL = 6
+#: Longest wait for one page, in milliseconds of the browser's (virtual) time.
+PAGE_TIMEOUT_MS = 30_000
+
+# Injected into each page before it loads: collects console errors, failed loads, the images,
+# the state of the equations after KaTeX ran and the code blocks wider than their box, and
+# writes them into the DOM.
 _PAGE_CHECKER = r"""<script>(function(){
 var log=[];
 ['error','warn'].forEach(function(k){var o=console[k];console[k]=function(){
@@ -144,18 +129,56 @@ return {src:i.getAttribute('src'),w:i.naturalWidth};});
 var math=document.querySelectorAll('.arithmatex');
 var rendered=Array.prototype.filter.call(math,function(m){return m.querySelector('.katex');});
 var body=document.querySelector('article')||document.body;
+var wide=Array.prototype.filter.call(body.querySelectorAll('pre > code'),function(c){
+return c.scrollWidth>c.clientWidth+1;}).map(function(c){
+var l=c.textContent.split('\n').reduce(function(a,b){return b.length>a.length?b:a;},'');
+return l.slice(0,100);});
 var clone=body.cloneNode(true);
 clone.querySelectorAll('pre,code,script,.katex').forEach(function(n){n.remove();});
 var raw=(clone.textContent.match(/\\\(|\\\[|\$[^$\s][^$]*\$/g)||[]).slice(0,5);
 var p=document.createElement('pre');p.id='tk-page';
-p.textContent='TK'+'PAGE'+JSON.stringify({images:imgs,errors:log,math:math.length,
-rendered:rendered.length,raw:raw})+'TK'+'END';
+p.textContent=JSON.stringify({images:imgs,errors:log,math:math.length,
+rendered:rendered.length,raw:raw,wide:wide});
 document.body.appendChild(p);},300);});
 })();</script>"""
 
+# The one page Chromium opens: it loads the probes in iframes, PARALLEL at a time, reads what
+# each probe's checker wrote, and writes every result into its own DOM (read by --dump-dom).
+_HARNESS = r"""<!doctype html><html><head><meta charset="utf-8"></head><body>
+<pre id="tk-all"></pre><script>
+var pages=%(pages)s, results={}, next=0, running=0;
+function report(){document.getElementById('tk-all').textContent=
+'TKALL'+JSON.stringify(results)+'TKEND';}
+function launch(page){
+  running++;
+  var f=document.createElement('iframe'), done=false, waited=0;
+  f.style.width='%(width)dpx'; f.style.height='%(height)dpx';
+  function finish(res){if(done)return; done=true; results[page]=res; f.remove(); running--;
+    fill();}
+  var poll=setInterval(function(){
+    waited+=50;
+    var el=null;
+    try{el=f.contentDocument&&f.contentDocument.getElementById('tk-page');}
+    catch(e){clearInterval(poll); finish({missing:'not readable: '+e}); return;}
+    if(el){clearInterval(poll); finish(JSON.parse(el.textContent));}
+    else if(waited>%(timeout)d){clearInterval(poll); finish({missing:'no result'});}
+  },50);
+  f.src=page; document.body.appendChild(f);
+}
+function fill(){
+  while(running<%(parallel)d && next<pages.length){launch(pages[next++]);}
+  if(running===0 && next>=pages.length){report();}
+}
+fill();
+</script></body></html>"""
+
 
 def _check_pages(site: Path, pages: list[Path]) -> dict[str, dict]:
-    """Open each page over HTTP in headless Chromium; what :data:`_PAGE_CHECKER` found."""
+    """Open every page in one headless Chromium, over HTTP; what :data:`_PAGE_CHECKER` found.
+
+    One browser process loads a harness page that opens the pages in iframes,
+    :data:`PARALLEL` at a time, each page a copy with the checker injected into its head.
+    """
     import contextlib
     import functools
     import http.server
@@ -172,29 +195,36 @@ def _check_pages(site: Path, pages: list[Path]) -> dict[str, dict]:
         probe = page.with_name(".page-check.html")
         probe.write_text(page.read_text().replace("<head>", "<head>" + _PAGE_CHECKER, 1))
         probes.append(probe)
+    rels = {probe.relative_to(site).as_posix(): page.relative_to(site).as_posix()
+            for page, probe in zip(pages, probes, strict=True)}
+    harness = site / ".page-check-harness.html"
+    harness.write_text(_HARNESS % {
+        "pages": json.dumps(["/" + r for r in rels]), "width": VIEWPORT[0],
+        "height": VIEWPORT[1], "timeout": PAGE_TIMEOUT_MS, "parallel": PARALLEL})
     server = http.server.ThreadingHTTPServer(
         ("127.0.0.1", 0), functools.partial(Quiet, directory=str(site)))
     threading.Thread(target=server.serve_forever, daemon=True).start()
     base = f"http://127.0.0.1:{server.server_address[1]}/"
-    out: dict[str, dict] = {}
+    budget_ms = PAGE_TIMEOUT_MS * (len(pages) // PARALLEL + 2)
     try:
-        for page, probe in zip(pages, probes, strict=True):
-            rel = page.relative_to(site).as_posix()
-            with tempfile.TemporaryDirectory() as profile:
-                proc = subprocess.run(
-                    [CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
-                     "--virtual-time-budget=5000", "--dump-dom",
-                     base + probe.relative_to(site).as_posix()],
-                    capture_output=True, text=True, timeout=120, check=False)
-            m = re.search(r"TKPAGE(.*?)TKEND", proc.stdout, re.S)
-            out[rel] = json.loads(html.unescape(m.group(1))) if m else {"missing": True}
+        with tempfile.TemporaryDirectory() as profile:
+            proc = subprocess.run(
+                [CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+                 f"--window-size={VIEWPORT[0] + 40},{VIEWPORT[1]}",
+                 f"--virtual-time-budget={budget_ms}", "--dump-dom",
+                 base + harness.name],
+                capture_output=True, text=True, timeout=900, check=False)
     finally:
         server.shutdown()
         server.server_close()
-        for probe in probes:
+        for path in [*probes, harness]:
             with contextlib.suppress(FileNotFoundError):
-                probe.unlink()
-    return out
+                path.unlink()
+    m = re.search(r"TKALL(.*?)TKEND", proc.stdout, re.S)
+    assert m, f"the harness reported nothing:\n{proc.stderr[-2000:]}"
+    found = json.loads(html.unescape(m.group(1)))
+    return {page: found.get("/" + probe, {"missing": "not loaded"})
+            for probe, page in rels.items()}
 
 
 @needs_mkdocs
@@ -207,7 +237,7 @@ def test_every_page_in_chromium_loads_its_images_and_renders_its_math(site):
     problems = {}
     for rel, res in results.items():
         if res.get("missing"):
-            problems[rel] = "no check result"
+            problems[rel] = f"no check result ({res['missing']})"
             continue
         broken = [i["src"] for i in res["images"] if i["w"] <= 0]
         bad = ([f"images that did not load: {broken}"] if broken else []) + res["errors"]
@@ -215,11 +245,17 @@ def test_every_page_in_chromium_loads_its_images_and_renders_its_math(site):
             bad.append(f"{res['math'] - res['rendered']} of {res['math']} equations unrendered")
         if res["raw"]:
             bad.append(f"raw TeX left: {res['raw']}")
+        if res["wide"]:
+            bad.append(f"code lines wider than the page at {VIEWPORT[0]} px: {res['wide']}")
         if bad:
             problems[rel] = bad
     assert not problems, problems
-    # the equations of the explanation pages are rendered by KaTeX
+    # the equations of the explanation pages and of the theory's API pages are rendered
     assert results["explanation/model/index.html"]["rendered"] >= 3
+    assert results["reference/api/critical_b1/index.html"]["rendered"] >= 2
+    # every tutorial shows its figures, loaded
+    for stem in TUTORIALS:
+        assert results[f"tutorials/{stem}/index.html"]["images"], stem
 
 
 @needs_mkdocs

@@ -389,8 +389,48 @@ def _benchmark_page(docs: Path) -> tuple[str, dict[str, bytes]]:
     return text, images
 
 
+# ----------------------------------------------------------------------------- navigation
+#: Navigation sections whose pages are found on disk: a page of the folder that the ``nav`` of
+#: ``mkdocs.yml`` does not list is appended to its section, titled by its first heading, so a
+#: page dropped into the folder is published without further edits (list it in ``nav`` to
+#: choose its place and title). Tutorials are the Jupytext notebooks ``tutorials/*.py``.
+NAV_SECTIONS = {"Tutorials": "tutorials", "How-to guides": "howto", "Explanation": "explanation"}
+
+
+def _nav_pages(nav: Any) -> set[str]:
+    if isinstance(nav, str):
+        return {nav}
+    if isinstance(nav, list):
+        return set().union(*(_nav_pages(x) for x in nav)) if nav else set()
+    if isinstance(nav, dict):
+        return set().union(*(_nav_pages(x) for x in nav.values())) if nav else set()
+    return set()
+
+
+def _title(path: Path) -> str:
+    """The first Markdown heading of a page (or of a Jupytext notebook's first cell)."""
+    for line in path.read_text().splitlines():
+        text = line[2:] if path.suffix == ".py" and line.startswith("# ") else line
+        if text.startswith("# "):
+            return text[2:].strip()
+    return path.stem.replace("_", " ").replace("-", " ").capitalize()
+
+
+def _unlisted(docs: Path, folder: str, listed: set[str]) -> list[dict[str, str]]:
+    """``[{title: uri}]`` of the pages of ``folder`` missing from the navigation."""
+    out = []
+    for path in sorted((docs / folder).glob("*.md")) + sorted((docs / folder).glob("*.py")):
+        uri = f"{folder}/{path.stem}.md"
+        if path.stem != "index" and uri not in listed:
+            log.info("page %s is not in the nav of mkdocs.yml: appended to its section", uri)
+            out.append({_title(path): uri})
+    return out
+
+
 # ----------------------------------------------------------------------------- hooks
 def on_config(config: Any) -> Any:
+    docs = Path(config["docs_dir"])
+    listed = _nav_pages(config["nav"] or [])
     for entry in config["nav"] or []:
         if isinstance(entry, dict) and "API reference" in entry:
             entry["API reference"] = _api_nav()
@@ -398,6 +438,9 @@ def on_config(config: Any) -> Any:
             for sub in entry["Reference"]:
                 if isinstance(sub, dict) and "API" in sub:
                     sub["API"] = _api_nav()
+        for title, folder in NAV_SECTIONS.items():
+            if isinstance(entry, dict) and isinstance(entry.get(title), list):
+                entry[title] += _unlisted(docs, folder, listed)
     return config
 
 

@@ -587,7 +587,8 @@ def open_dataset(path: str | os.PathLike):
     --------
     >>> import tempfile, pathlib, xarray as xr
     >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     path = write_netcdf(xr.Dataset({"x": ("i", [1, 2, 3])}), pathlib.Path(tmp) / "a.nc")
+    ...     ds = xr.Dataset({"x": ("i", [1, 2, 3])})
+    ...     path = write_netcdf(ds, pathlib.Path(tmp) / "a.nc")
     ...     ds = open_dataset(path)
     >>> ds["x"].values.tolist()
     [1, 2, 3]

@@ -177,7 +177,8 @@ def bordered_newton(equations: BranchEquations, y0: np.ndarray, newton: NewtonOp
     >>> class Square:
     ...     n, weights = 1, np.ones(2)
     ...     def residual(self, x, p): return np.array([x[0] ** 2 - p])
-    ...     def jacobian(self, x, p, rows=None): return np.array([[2 * x[0]]]), np.array([-1.0])
+    ...     def jacobian(self, x, p, rows=None):
+    ...         return np.array([[2 * x[0]]]), np.array([-1.0])
     ...     def fold_period(self, y): return None
     >>> out = bordered_newton(Square(), np.array([1.0, 2.0]), NewtonOptions(tol=1e-12,
     ...                                                                     maxiter=20))

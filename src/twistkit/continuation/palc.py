@@ -77,7 +77,8 @@ class PseudoArclength(ContinuationAlgorithm):
     >>> class Circle:
     ...     n, weights = 1, np.ones(2)
     ...     def residual(self, x, p): return np.array([x[0] ** 2 + p ** 2 - 1])
-    ...     def jacobian(self, x, p, rows=None): return np.array([[2 * x[0]]]), np.array([2 * p])
+    ...     def jacobian(self, x, p, rows=None):
+    ...         return np.array([[2 * x[0]]]), np.array([2 * p])
     ...     def fold_period(self, y): return None
     >>> class Left:
     ...     def check(self, x, p): return "left" if x[0] < -0.5 else None

@@ -124,8 +124,10 @@ def bifurcation_diagram(
     >>> import twistkit as tk
     >>> from twistkit.experiments.cluster import Execution
     >>> res = bifurcation_diagram(tk.Params(n=64, q=1, kappa=0.5, b3=0.5), [0.40, 0.46],
-    ...                           tk.RunSettings(t_end=100), model=tk.ModelSpec("cl", modes=32),
-    ...                           execution=Execution(processes=False, workers=1, progress=False))
+    ...                           tk.RunSettings(t_end=100),
+    ...                           model=tk.ModelSpec("cl", modes=32),
+    ...                           execution=Execution(processes=False, workers=1,
+    ...                                               progress=False))
     >>> res.dataset.attrs["theory_b1q"] > 0.4
     True
     """

@@ -105,7 +105,8 @@ class Execution:
     >>> Execution(batch=0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    twistkit.errors.ParameterError: batch = 0 is out of range; allowed: an integer batch >= 1 ...
+    twistkit.errors.ParameterError: batch = 0 is out of range;
+    allowed: an integer batch >= 1 ...
     """
 
     scheduler: str | None = None

@@ -357,7 +357,8 @@ class ConvergenceOptions:
     >>> StudyNetworks(ns=[64])
     Traceback (most recent call last):
     ...
-    twistkit.errors.ParameterError: n = [64] is out of range; allowed: at least two distinct sizes
+    twistkit.errors.ParameterError: n = [64] is out of range;
+    allowed: at least two distinct sizes
     """
 
     networks: StudyNetworks = field(default_factory=StudyNetworks)

@@ -103,7 +103,7 @@ class SteadyState:
     >>> p = tk.Params(n=64, q=1, kappa=0.5, b1=0.3, b3=0.5)     # below b1c = 1/2
     >>> ss = tk.run_to_steady_state(p, tk.RunSettings(t_end=100), model=tk.ModelSpec("cl",
     ...                             modes=32))
-    >>> ss.status, ss.converged, round(ss.r, 3)   # leading order sqrt((1/2 - b1)/beta) = 0.730
+    >>> ss.status, ss.converged, round(ss.r, 3)   # leading order: 0.730
     (<Status.SUCCESS: 'success'>, True, 0.716)
     """
 

@@ -217,7 +217,8 @@ def integrate(
     --------
     >>> import numpy as np, twistkit as tk
     >>> prob = tk.KuramotoProblem(tk.Params(n=100, q=1, kappa=0.3, b1=0.5))
-    >>> sol = integrate(prob, 0.1 * np.ones(100), np.array([0.0, 50.0]), tk.RunSettings(t_end=50))
+    >>> sol = integrate(prob, 0.1 * np.ones(100), np.array([0.0, 50.0]),
+    ...                 tk.RunSettings(t_end=50))
     >>> sol.status, bool(np.max(np.abs(sol.y[-1])) < 1e-8)
     (<Status.SUCCESS: 'success'>, True)
     """

@@ -48,7 +48,8 @@ def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
     >>> import twistkit as tk
     >>> from twistkit.experiments.cluster import Execution
     >>> res = tk.bifurcation_diagram(tk.Params(n=64, q=1, kappa=0.5, b3=0.5), [0.40, 0.46],
-    ...                              tk.RunSettings(t_end=50), model=tk.ModelSpec("cl", modes=16),
+    ...                              tk.RunSettings(t_end=50),
+    ...                              model=tk.ModelSpec("cl", modes=16),
     ...                              execution=Execution(processes=False, workers=1,
     ...                                                  progress=False))
     >>> plot_bifurcation(res.dataset).axes[0].get_xlabel()

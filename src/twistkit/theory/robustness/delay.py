@@ -195,7 +195,8 @@ class DelayChart:
     Examples
     --------
     >>> import numpy as np
-    >>> chart = delay_stability_chart(np.zeros(1, complex), np.array([1.0]), np.array([1.0, 2.0]))
+    >>> chart = delay_stability_chart(np.zeros(1, complex), np.array([1.0]),
+    ...                               np.array([1.0, 2.0]))
     >>> round(float(chart.tau_c[0]) / np.pi, 12)
     0.5
     """

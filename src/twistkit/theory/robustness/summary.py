@@ -137,7 +137,8 @@ def rms_deviation(t: np.ndarray, v: np.ndarray, t_end: float | None = None) -> f
     Examples
     --------
     >>> import numpy as np
-    >>> rms_deviation(np.array([0.0, 1.0, 2.0]), np.array([[9.0, 9.0], [1.0, 1.0], [1.0, -1.0]]))
+    >>> v = np.array([[9.0, 9.0], [1.0, 1.0], [1.0, -1.0]])
+    >>> rms_deviation(np.array([0.0, 1.0, 2.0]), v)      # the window [1, 2]
     1.0
     """
     t = np.asarray(t, dtype=float)
