@@ -105,6 +105,7 @@ nav:
   - Reference:
       - reference/index.md
       - Command line: reference/cli.md
+      - Shared options and statuses: reference/conventions.md
       - JSON output: reference/json-output.md
       - File formats: reference/file-formats.md
       - Benchmark results: reference/benchmarks.md

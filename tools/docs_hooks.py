@@ -9,6 +9,9 @@ At every build they generate, so that nothing of it is written by hand:
 * ``img/generated/layers.svg``: the layers of the import-linter contract and the imports
   between twistkit's top-level packages, read from ``pyproject.toml`` and the code by
   ``tools/layer_diagram.py`` (shown on ``architecture.md``);
+* the navigation of the tutorials, how-to guides and explanation: a page of
+  ``docs/tutorials/*.py``, ``docs/howto/*.md`` or ``docs/explanation/*.md`` that the ``nav`` of
+  ``mkdocs.yml`` does not list is appended to its section (:data:`NAV_SECTIONS`);
 * ``tutorials/<name>.md``: each Jupytext notebook ``docs/tutorials/<name>.py`` (py:percent)
   executed by a Jupyter kernel running this interpreter (nbclient), converted to Markdown by
   nbconvert, with its figures as PNG files beside it; the executed ``.ipynb`` is published too.

@@ -87,7 +87,8 @@ for ratio in ratios:
     frac.append(t["fraction"])
     lo.append(t["ci"][0])
     hi.append(t["ci"][1])
-    kinds = ", ".join(f"{r['count']} {r['kind']} w={r['winding']}" for r in res.fractions())
+    kinds = ", ".join(f"{r['count']} {r['kind']} w={r['winding']}"
+                      for r in res.fractions())
     print(f"b1 = {ratio:4.2f} b1q: target {t['count']}/{res.samples}; all: {kinds}; "
           f"{res.unclassified} unclassified")
 fig, ax = plt.subplots(figsize=(6, 3.4))
@@ -96,7 +97,8 @@ ax.fill_between(ratios, lo, hi, alpha=0.25, label="Wilson 95 %")
 ax.axvline(1.0, color="k", lw=0.8, ls="--", label="b1 = b1q")
 ax.set_xlabel("b1 / b1q")
 ax.set_ylabel("fraction reaching the target")
-ax.set_title(f"n = {n}, q = 2, κ = 0.4, σ = 0, b3 = 0.5, {opts.samples} samples per point")
+ax.set_title(f"n = {n}, q = 2, κ = 0.4, σ = 0, b3 = 0.5, "
+             f"{opts.samples} samples per point")
 ax.legend()
 plt.show()
 

@@ -49,8 +49,8 @@ curves = {}      # every method adds its (b1, r) here; the last cell plots them 
 # %%
 nf = tk.coefficients(q, kappa, sigma, b3)
 info = tk.analyse(q, kappa, sigma, b3)
-print(f"b1c = b1q = {nf.b1q:.6f} (mode {info['critical_mode']}), bifurcation: {nf.bifurcation},"
-      f" supercritical: {nf.supercritical}")
+print(f"b1c = b1q = {nf.b1q:.6f} (mode {info['critical_mode']}), "
+      f"bifurcation: {nf.bifurcation}, supercritical: {nf.supercritical}")
 print(f"beta = {nf.beta:.5f}, Hopf period 2π/ν_q = {info['hopf_period']:.3f}")
 b1_fine = np.linspace(0.12, 0.27, 301)
 curves[f"centre manifold (β = {nf.beta:.4f})"] = (
@@ -69,22 +69,24 @@ curves[f"centre manifold (β = {nf.beta:.4f})"] = (
 # %%
 ex = tk.Execution(processes=False, workers=2, progress=False)
 cl = tk.bifurcation_diagram(tk.Params(n=64, q=q, kappa=kappa, sigma=sigma, b3=b3),
-                            [0.15, 0.17, 0.19, 0.21, 0.225, 0.235, 0.24, 0.245, 0.255, 0.27],
+                            [0.15, 0.17, 0.19, 0.21, 0.225, 0.235, 0.24, 0.245,
+                             0.255, 0.27],
                             tk.RunSettings(t_end=200),
                             model=tk.ModelSpec("cl", modes=32), execution=ex)
 ds = cl.dataset
 print(f"CL sweep: {cl.stats['points']} points, {cl.stats['converged']} converged")
 for b1, r, conv, osc in zip(ds["b1"].values, ds["r"].values, ds["converged"].values,
                             ds["oscillating"].values, strict=True):
-    print(f"  b1 = {b1:.3f}: r = {r:.5f}  converged {bool(conv)}  oscillating {bool(osc)}")
+    print(f"  b1 = {b1:.3f}: r = {r:.5f}  converged {bool(conv)}  "
+          f"oscillating {bool(osc)}")
 curves["CL sweep (32 modes)"] = (ds["b1"].values, ds["r"].values)
 
 # %%
 km = tk.bifurcation_diagram(tk.Params(n=200, q=q, kappa=kappa, sigma=sigma, b3=b3),
                             "0.16:0.24:5", tk.RunSettings(t_end=300), execution=ex)
 dk = km.dataset
-print(f"network sweep (n = 200): {km.stats['converged']} of {km.stats['points']} converged, "
-      f"finite-n b1c = {dk.attrs['theory_b1c_n']:.6f}")
+print(f"network sweep (n = 200): {km.stats['converged']} of {km.stats['points']} "
+      f"converged, finite-n b1c = {dk.attrs['theory_b1c_n']:.6f}")
 curves["network sweep (n = 200)"] = (dk["b1"].values, dk["r"].values)
 
 # %% [markdown]
@@ -116,7 +118,8 @@ print(f"extrapolated to μ = 0: {intercept:.4f}   (centre manifold: β = {nf.bet
 # %%
 prob = tk.ModelSpec("cl", modes=32, backend="numpy").build(
     tk.Params(q=q, kappa=kappa, sigma=sigma, b1=0.3, b3=b3))
-opts = tk.ContinuationOptions(start=0.3, stop=0.12, events=tk.EventOptions(at=(0.17, 0.21, 0.235)))
+opts = tk.ContinuationOptions(start=0.3, stop=0.12,
+                              events=tk.EventOptions(at=(0.17, 0.21, 0.235)))
 res = tk.continuation(prob, tk.PseudoArclength(), opts)
 for ev in res.events:
     print(f"{ev.kind} at b1 = {ev.value:.6f} (mode {ev.mode}) on branch {ev.branch}")
@@ -144,8 +147,8 @@ curves["continuation (CL, 32 modes)"] = (wave.values, wave.r)
 # that decides, μ/r² against μ = b1c - b1, which tends to β as μ → 0.
 
 # %%
-# Every entry of `curves` is drawn: a section inserted above (continuation) adds its branch
-# to `curves` and appears here without further changes.
+# Every entry of `curves` is drawn: a section inserted above (continuation) adds its
+# branch to `curves` and appears here without further changes.
 fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 3.8), width_ratios=[1.6, 1])
 styles = {"centre manifold": "k-", "CL sweep": "o",
           "network sweep": "s"}
@@ -159,7 +162,8 @@ ax.set_title("q = 1, κ = 1/2, σ = π/3, b3 = 0.5")
 ax.legend(fontsize=8)
 ax2.plot(mus, ratios, "o", label="CL sweep: μ/r²")
 mu_line = np.linspace(0, max(mus), 20)
-ax2.plot(mu_line, intercept + slope * mu_line, "C0:", lw=1, label="linear extrapolation")
+ax2.plot(mu_line, intercept + slope * mu_line, "C0:", lw=1,
+         label="linear extrapolation")
 ax2.axhline(nf.beta, color="k", label=f"centre manifold β = {nf.beta:.4f}")
 ax2.set_xlabel("μ = b1c - b1")
 ax2.set_ylabel("μ / r²")
@@ -168,4 +172,5 @@ ax2.legend(fontsize=8, loc="center right")
 fig.tight_layout()
 plt.show()
 
-print(f"the CL critical gain from the spectrum: {tk.critical_b1(q, kappa, sigma)[0]:.6f}")
+b1c = tk.critical_b1(q, kappa, sigma)[0]
+print(f"the CL critical gain from the spectrum: {b1c:.6f}")

@@ -30,7 +30,7 @@ import numpy as np
 
 import twistkit as tk
 
-q, kappa, sigma = 1, 0.5, 0.0      # the 1-twisted state on the complete graph, no phase lag
+q, kappa, sigma = 1, 0.5, 0.0   # the 1-twisted state, complete graph, no phase lag
 
 # %% [markdown]
 # ## The spectrum of the twisted state

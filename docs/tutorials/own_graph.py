@@ -48,14 +48,15 @@ k = np.repeat(np.arange(n), p_nb)
 j = (k + np.tile(np.arange(1, p_nb + 1), n)) % n
 upper = sp.coo_matrix((np.ones(k.size), (k, j)), shape=(n, n))
 keep = rng.random(upper.nnz) > 0.05
-upper = sp.coo_matrix((upper.data[keep], (upper.row[keep], upper.col[keep])), shape=(n, n))
+upper = sp.coo_matrix((upper.data[keep], (upper.row[keep], upper.col[keep])),
+                      shape=(n, n))
 w = (upper + upper.T).tocsr()
 scipy.io.mmwrite("my_graph.mtx", w)
 
 W = tk.read_adjacency("my_graph.mtx", n)       # validated: square, size n, finite, >= 0
 degree = np.asarray(W.sum(axis=1)).ravel()
-print(f"{W.shape[0]} nodes, {W.nnz // 2} edges, degree {degree.min():.0f} … {degree.max():.0f}"
-      f" (the full ring: {2 * p_nb})")
+print(f"{W.shape[0]} nodes, {W.nnz // 2} edges, "
+      f"degree {degree.min():.0f} … {degree.max():.0f} (the full ring: {2 * p_nb})")
 
 # %% [markdown]
 # ## The critical gain of this graph
@@ -85,13 +86,13 @@ spec = tk.ModelSpec(graph=tk.GraphSpec("adjacency", adjacency="my_graph.mtx"))
 settings = tk.RunSettings(t_end=300, seed=0, save_every=1.0)
 fig, ax = plt.subplots(figsize=(6, 3.2))
 for b1 in (0.5 * b1c_graph, 1.5 * b1c_graph):
-    res = tk.simulate(tk.Params(n=n, q=q, kappa=kappa, sigma=sigma, b1=b1, b3=0.5), settings,
-                      spec)
+    params = tk.Params(n=n, q=q, kappa=kappa, sigma=sigma, b1=b1, b3=0.5)
+    res = tk.simulate(params, settings, spec)
     s = res.summary()
     dev = np.abs(np.angle(np.exp(1j * res.v))).max(axis=1)
     ax.semilogy(res.t, dev, label=f"b1 = {b1:.3f}")
-    print(f"b1 = {b1:.4f}: max deviation {s['max_deviation']:.3e}, amplitude r = {s['r']:.4f},"
-          f" target residual {s['target_residual']:.3e}")
+    print(f"b1 = {b1:.4f}: max deviation {s['max_deviation']:.3e}, "
+          f"amplitude r = {s['r']:.4f}, target residual {s['target_residual']:.3e}")
 ax.set_xlabel("t")
 ax.set_ylabel("max_k |u_k - target_k| (mod 2π)")
 ax.legend()
@@ -123,7 +124,8 @@ plt.show()
 
 # %%
 sparse = tk.convergence_study(base, "sparse-random", tk.ConvergenceOptions(
-    tk.StudyNetworks(ns=[128, 256, 512, 1024], seeds=2, sparsity=0.3), tk.StudyRuns(t_end=20)))
+    tk.StudyNetworks(ns=[128, 256, 512, 1024], seeds=2, sparsity=0.3),
+    tk.StudyRuns(t_end=20)))
 for m, e, sd in zip(sparse.n, sparse.error, sparse.error_std, strict=True):
     print(f"sparse-random n = {m:5d}: {e:.3e} ± {sd:.1e}")
 print(f"fitted rate: error ~ n^-{sparse.rate:.2f}")

@@ -30,7 +30,7 @@ import twistkit as tk
 
 p = tk.Params(n=200, q=1, kappa=0.3, sigma=0.3, b1=0.5, b3=0.5)
 prob = tk.KuramotoProblem(p)
-lam = tk.twisted_spectrum(p)   # the exact spectrum of the twisted state (circulant Jacobian)
+lam = tk.twisted_spectrum(p)   # the exact spectrum (circulant Jacobian)
 print(f"largest real part of the spectrum: {lam.real.max():.4f} (stable)")
 
 # %% [markdown]
@@ -46,11 +46,12 @@ print(f"largest real part of the spectrum: {lam.real.max():.4f} (stable)")
 Ds = [1e-4, 1e-3, 1e-2]
 sim_msd, pred_msd = [], []
 for D in Ds:
-    sol = tk.solve_sde(prob, np.zeros(p.n), tk.SDEOptions(t_end=200.0, dt=0.02, D=D, seed=1,
-                                                    save_every=0.5))
+    sde = tk.SDEOptions(t_end=200.0, dt=0.02, D=D, seed=1, save_every=0.5)
+    sol = tk.solve_sde(prob, np.zeros(p.n), sde)
     sim_msd.append(tk.rms_deviation(sol.t, sol.y) ** 2)
     pred_msd.append(tk.noise_msd(lam, D))
-    print(f"D = {D:g}: simulated msd {sim_msd[-1]:.3e}, OU prediction {pred_msd[-1]:.3e} "
+    print(f"D = {D:g}: simulated msd {sim_msd[-1]:.3e}, "
+          f"OU prediction {pred_msd[-1]:.3e} "
           f"({100 * (sim_msd[-1] / pred_msd[-1] - 1):+.1f} %)")
 
 # %% [markdown]
@@ -123,13 +124,15 @@ for factor in (0.8, 1.25):
     rate = float(tk.partial_control_eigenvalues(row, mask, b1).real.max())
     base = tk.KuramotoProblem(p.replace(b1=0.0))
     problem = tk.FunctionProblem(
-        lambda t, v, b1=b1, base=base: base.rhs(t, v) - b1 * mask * v - p.b3 * mask * v**3,
+        lambda t, v, b1=b1, base=base: (base.rhs(t, v) - b1 * mask * v
+                                        - p.b3 * mask * v**3),
         p.n)
     st = tk.RunSettings(t_end=600, save_every=300, rtol=1e-8, atol=1e-16)
     w0 = 1e-8 * np.random.default_rng(1).standard_normal(p.n)
     sol = tk.integrate(problem, w0, st.t_eval(), st)
     measured = np.log(np.linalg.norm(sol.y[2]) / np.linalg.norm(sol.y[1])) / 300
-    print(f"b1 = {factor} x critical: growth rate {measured:+.5f}, predicted {rate:+.5f}")
+    print(f"b1 = {factor} x critical: growth rate {measured:+.5f}, "
+          f"predicted {rate:+.5f}")
 
 # %% [markdown]
 # ## On one figure
@@ -149,7 +152,8 @@ ax.set_xlabel("frequency spread")
 ax.set_ylabel("rms deviation")
 ax.legend(fontsize=8)
 ax = axes[2]
-ax.contourf(b1s, taus, chart.stable.T, levels=[-0.5, 0.5, 1.5], colors=["#f4c7c3", "#c6e6c6"])
+ax.contourf(b1s, taus, chart.stable.T, levels=[-0.5, 0.5, 1.5],
+            colors=["#f4c7c3", "#c6e6c6"])
 ax.plot([p.b1, p.b1], [0.8 * th.tau_c, 1.2 * th.tau_c], "o", color="k")
 ax.set_xlabel("b1")
 ax.set_ylabel("delay τ")
