@@ -43,6 +43,7 @@ plugins:
 
 extra_css:
   - assets/katex/katex.min.css
+  - assets/extra.css
 extra_javascript:
   - assets/katex/katex.min.js
   - assets/katex/contrib/auto-render.min.js
@@ -104,6 +105,7 @@ nav:
   - Reference:
       - reference/index.md
       - Command line: reference/cli.md
+      - Shared options and statuses: reference/conventions.md
       - JSON output: reference/json-output.md
       - File formats: reference/file-formats.md
       - Benchmark results: reference/benchmarks.md

@@ -69,7 +69,7 @@ class SteadyState:
     Attributes
     ----------
     r, psi, Omega_t : float
-        Leading term eq. (eqn:ss) at ``t_reached`` (fit of eq. (eqn:ss1) on mode ``q``).
+        Leading term (eq. (27) of the paper) at ``t_reached``, fitted on mode ``q``.
     max_deviation : float
         ``max_k |u_k - hat u_k|`` at ``t_reached``.
     rms_deviation : float
@@ -103,7 +103,7 @@ class SteadyState:
     >>> p = tk.Params(n=64, q=1, kappa=0.5, b1=0.3, b3=0.5)     # below b1c = 1/2
     >>> ss = tk.run_to_steady_state(p, tk.RunSettings(t_end=100), model=tk.ModelSpec("cl",
     ...                             modes=32))
-    >>> ss.status, ss.converged, round(ss.r, 3)   # leading order sqrt((1/2 - b1)/beta) = 0.730
+    >>> ss.status, ss.converged, round(ss.r, 3)   # leading order: 0.730
     (<Status.SUCCESS: 'success'>, True, 0.716)
     """
 
@@ -377,7 +377,7 @@ def run_to_steady_state(
     v0: np.ndarray | None = None,
     progress: Any = None,
 ) -> SteadyState:
-    """Integrate the KM (eq. (eqn:dsys)) or the CL (eq. (eqn:csys)) to a steady state.
+    """Integrate the KM (eq. (1) of the paper) or the CL (eq. (6) of the paper) to a steady state.
 
     Parameters
     ----------
