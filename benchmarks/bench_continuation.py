@@ -3,7 +3,7 @@
 Sections (``--only`` picks some):
 
 * ``onset``: ``r^2 / (-mu / beta)`` at user points ``b1 = b1c -+ mu`` (pitchfork, Hopf,
-  subcritical; CL and KM), eq. (eqn:rth);
+  subcritical; CL and KM), eq. (29);
 * ``sim``: continuation against long simulations (``twistkit.run_to_steady_state`` from the
   paper's random initial condition): ``|r_cont - r_sim|`` and the period;
 * ``stab``: simulations started near unstable branch points (they must leave) and near stable

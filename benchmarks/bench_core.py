@@ -1,6 +1,6 @@
 """Benchmark: the paper's run (t = 1000, DOP853) with the O(n) coupling against a dense one.
 
-Both runs integrate the same equations (eq. (eqn:dsys) in the target's frame) with the same
+Both runs integrate the same equations (eq. (1) in the target's frame) with the same
 integrator and tolerances from the same initial state; the only difference is the coupling
 operator: :class:`twistkit.graphs.RingCoupling` (prefix-sum window, O(n)) against
 :class:`twistkit.graphs.DenseCoupling` (the n x n weight matrix, O(n^2)).  Both are timed in the

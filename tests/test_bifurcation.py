@@ -19,7 +19,7 @@ from twistkit.viz.bifurcation import plot_bifurcation
 
 @pytest.mark.parametrize("sigma", [0.0, math.pi / 3])
 def test_beta_against_cl_simulations(sigma):
-    # Independent route for beta (eq. (eqn:beta1s')): the steady amplitude of the CL at two
+    # Independent route for beta (eq. (23)): the steady amplitude of the CL at two
     # distances mu = b1q - b1, extrapolated linearly in mu to mu = 0, gives 1 / beta.
     q, kappa, b3 = 1, 0.5, 0.5
     co = coefficients(q, kappa, sigma, b3)

@@ -39,7 +39,7 @@ def _km(n=120, **kw):
 
 
 def _ratio(branch, nf, b1c):
-    """r^2 / (-mu / beta) with mu = b1 - b1c (eq. (eqn:rth))."""
+    """r^2 / (-mu / beta) with mu = b1 - b1c (eq. (29))."""
     return branch.r**2 * nf.beta / (b1c - branch.values)
 
 

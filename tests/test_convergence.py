@@ -103,7 +103,7 @@ def test_finite_n_critical_b1(q, kappa, sigma):
     ring = make_graph("ring", n, kappa)
     b2, _ = graph_critical_b1(SparseCoupling(ring.dense(), circulant=False), q, sigma)
     assert b2 == pytest.approx(b, abs=1e-12)
-    # large n: the CL value of eq. (eqn:ls), O(1/n)
+    # large n: the CL value of eq. (12), O(1/n)
     n = 4000
     b_n, mode_n = finite_n_critical_b1(n, q, kappa, sigma)
     b_cl, l_cl = cl_critical_b1(q, kappa, sigma)

@@ -46,7 +46,7 @@ def test_leading_term_is_least_squares_fit():
 
 @pytest.mark.parametrize("q", [2, 3, 4])
 def test_printed_mode_one_projection_misses_q_twisted_modulation(q):
-    """Errata evidence: eqn:ss1 as printed (cos 2 pi k/n) returns ~0 for a mode-q state."""
+    """Errata evidence: eq. (28) as printed (cos 2 pi k/n) returns ~0 for a mode-q state."""
     n = 1000
     k = np.arange(1, n + 1)
     th = 2 * np.pi * q * k / n

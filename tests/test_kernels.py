@@ -80,7 +80,7 @@ def test_numba_vs_numpy_vs_dense(case):
             f = make_rhs(prob)(0.0, v)
             assert np.max(np.abs(f - f_ref)) <= 1e-12
             assert np.max(np.abs(f - f_dense)) <= 1e-12
-        # an independent route: eq. (eqn:dsys) in the phases, dv/dt = du/dt - Omega_D
+        # an independent route: eq. (1) in the phases, dv/dt = du/dt - Omega_D
         u = ref.to_phase(0.0, v)
         f_phase = ref.phase_rhs(0.0, u) - ref.Omega_D
         assert np.max(np.abs(make_rhs(fast)(0.0, v) - f_phase)) <= 1e-12

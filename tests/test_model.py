@@ -20,13 +20,13 @@ def test_twisted_state_is_exact_solution(n, q, kappa, sigma):
     res = prob.rhs(0.0, np.zeros(n))
     assert np.max(np.abs(res)) <= 1e-12
     assert prob.target_residual <= 1e-12
-    # the literal eq. (eqn:dsys) in the phases: d hat u/dt = Omega_D^n
+    # the literal eq. (1) in the phases: d hat u/dt = Omega_D^n
     u = prob.target(3.7)
     assert np.max(np.abs(prob.phase_rhs(3.7, u) - prob.Omega_D)) <= 1e-12
 
 
 def test_deviation_field_equals_literal_equation():
-    """rhs(v) is eq. (eqn:dsys) in the frame of the target: du/dt = dv/dt + Omega_D^n."""
+    """rhs(v) is eq. (1) in the frame of the target: du/dt = dv/dt + Omega_D^n."""
     p = Params(n=300, q=2, kappa=0.37, sigma=0.9, b1=0.4, b3=0.7, omega=0.3)
     prob = KuramotoProblem(p)
     rng = np.random.default_rng(1)
@@ -93,7 +93,7 @@ def test_problem_keeps_one_row_of_size_n_and_the_same_bits(n, q, kappa, sigma, o
     target offsets theta are built on first use, not by the compiled kernels' spec (whose
     kernels generate them), then kept; the node indices and positions are built when asked
     for.  theta, Omega_D^n and the target residual have the bits of the literal formulas
-    (arrays of size n, eq. (eqn:ts))."""
+    (arrays of size n, eq. (3))."""
     prob = KuramotoProblem(Params(n=n, q=q, kappa=kappa, sigma=sigma, b1=0.5, b3=0.5,
                                   omega=omega, target="network"))
 

@@ -59,9 +59,9 @@ def test_default_omega_is_eq_omega():
     expected = -math.sin(2 * math.pi * 2 * 0.4) * math.sin(math.pi / 3) / (2 * math.pi)
     assert p.omega == pytest.approx(expected, rel=1e-15)
     assert p.omega == default_omega(2, 0.4, math.pi / 3)
-    # eq. (eqn:Omega): the CL twisted solution then does not rotate
+    # eq. (8): the CL twisted solution then does not rotate
     assert abs(p.Omega) < 1e-16
-    # eq. (omega): zero for sigma = 0 or kappa = 1/2
+    # eq. (26): zero for sigma = 0 or kappa = 1/2
     assert Params(q=3, kappa=0.5, sigma=1.0).omega == pytest.approx(0.0, abs=1e-15)
     assert Params(q=3, kappa=0.3, sigma=0.0).omega == 0.0
 

@@ -72,7 +72,7 @@ def test_plan_validates_every_point():
         plan_sweep(BASE, SET, {"n": [64, 80]}, save_final=True)
     plan = plan_sweep(BASE, SET, {"b1": [0.1, 0.2], "sigma": [0, 0.5]})
     assert plan.shape == (2, 2) and plan.size == 4
-    # omega follows eq. (omega) along a sigma axis when the base used the default
+    # omega follows eq. (26) along a sigma axis when the base used the default
     assert plan.params[1].omega == pytest.approx(
         -math.sin(2 * math.pi * 0.4) * math.sin(0.5) / math.pi
     )

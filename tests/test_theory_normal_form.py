@@ -1,4 +1,4 @@
-"""Section 4: coefficients of eq. (eqn:ifex), prop:4a, eqs. (eqn:beta1), (eqn:beta1s'),
+"""Section 4: coefficients of eq. (16), prop:4a, eqs. (19), (23),
 predictions, and the figures, checked against the Galerkin field (independent route)."""
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def test_ifex_coefficients_match_galerkin_field(q, kappa):
     fc = field_coefficients(q, kappa)
     for name in NAMES:
         assert getattr(nf, name) == pytest.approx(fc[name], abs=1e-13)
-        # the same coefficient read off another monomial of eq. (eqn:ifex)
+        # the same coefficient read off another monomial of eq. (16)
         assert fc[name + "_alt"] == pytest.approx(fc[name], abs=1e-13)
 
 

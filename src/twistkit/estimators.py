@@ -1,14 +1,14 @@
 """Estimators of the paper's observables from simulated phases.
 
 The leading term of the modulated / oscillating twisted solutions (Theorems thm:4a, thm:4b)
-is eq. (eqn:ss), ``u(x) = 2 pi q x + r sin(2 pi q x + psi) + Omega t``.  Its least-squares fit
-on the nodes ``x_k = k/n`` (eq. (eqn:ss1)) uses the deviation ``v_k = u_k - 2 pi q k/n``::
+is eq. (27), ``u(x) = 2 pi q x + r sin(2 pi q x + psi) + Omega t``.  Its least-squares fit
+on the nodes ``x_k = k/n`` (eq. (28)) uses the deviation ``v_k = u_k - 2 pi q k/n``::
 
     Omega t = mean_k v_k,
     c = mean_k v_k cos(2 pi q k/n),   s = mean_k v_k sin(2 pi q k/n),
     r = 2 sqrt(c^2 + s^2),            psi = atan2(c, s).
 
-Two corrections to the printed eq. (eqn:ss1) are made (``docs/errata.md``): the projection is
+Two corrections to the printed eq. (28) are made (``docs/errata.md``): the projection is
 on mode ``q`` (the printed ``cos(2 pi k / n)`` is mode 1, which carries nothing of a ``q >= 2``
 state), and ``psi = atan2(c, s)`` (since ``r sin(theta + psi) = r sin(psi) cos(theta) +
 r cos(psi) sin(theta)``), not ``arctan(s / c)``.  On ``n > 2q`` equispaced nodes the functions
@@ -40,7 +40,7 @@ class LeadingTerm:
 
     ``spread`` (filled by :func:`leading_term`) is ``max_k |v_k - Omega_t|`` with
     ``v = u - 2 pi q x``: the sup-norm distance from the nearest member of the twisted family
-    eq. (eqn:tsol0) (a twisted state shifted by a constant phase).
+    eq. (10) (a twisted state shifted by a constant phase).
     """
 
     Omega_t: np.ndarray
@@ -128,7 +128,7 @@ _FIT_BLOCK = 1 << 16
 
 
 def leading_term_profile(fit: LeadingTerm, q: int, x: np.ndarray) -> np.ndarray:
-    """Evaluate eq. (eqn:ss) ``2 pi q x + r sin(2 pi q x + psi) + Omega t`` at ``x``."""
+    """Evaluate eq. (27) ``2 pi q x + r sin(2 pi q x + psi) + Omega t`` at ``x``."""
     th = 2 * np.pi * q * np.asarray(x)
     r = np.asarray(fit.r)[..., None]
     psi = np.asarray(fit.psi)[..., None]

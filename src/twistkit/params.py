@@ -3,9 +3,9 @@
 The symbols follow the paper (section 1): ``n`` oscillators, a ``q``-twisted target,
 neighbourhood size ``kappa`` (``kappa = 1/2`` is the complete graph), phase lag ``sigma``,
 natural frequency ``omega`` and the feedback gains ``b1`` (linear) and ``b3`` (cubic) of
-eq. (eqn:dsys).  The default ``omega`` is eq. (omega),
+eq. (1).  The default ``omega`` is eq. (26),
 ``omega = -sin(2 pi q kappa) sin(sigma) / (pi q)``, which makes the rotation speed of the
-continuum-limit twisted solution, eq. (eqn:Omega), vanish.
+continuum-limit twisted solution, eq. (8), vanish.
 """
 
 from __future__ import annotations
@@ -107,7 +107,7 @@ class Params:
     q: int = 1
     kappa: float = 0.4
     sigma: float = 0.0
-    omega: float = None  # type: ignore[assignment]  # None: eq. (omega), set in __post_init__
+    omega: float = None  # type: ignore[assignment]  # None: eq. (26), set in __post_init__
     b1: float = 0.0
     b3: float = 0.0
     target: str = "network"
@@ -156,7 +156,7 @@ class Params:
 
     @property
     def Omega(self) -> float:  # noqa: N802 - the paper's symbol
-        """Rotation speed of the CL twisted solution, eq. (eqn:Omega)."""
+        """Rotation speed of the CL twisted solution, eq. (8)."""
         return self.omega + math.sin(2 * math.pi * self.q * self.kappa) * math.sin(
             self.sigma
         ) / (math.pi * self.q)

@@ -1,7 +1,7 @@
 """Baselines twistkit is measured against (``twistkit benchmark``).
 
 ``numpy_scipy_run``
-    A straightforward NumPy + SciPy implementation of eq. (eqn:dsys) as a user would write it
+    A straightforward NumPy + SciPy implementation of eq. (1) as a user would write it
     from the paper: the state is the phases ``u`` themselves (not the deviation from the
     target), the ring coupling is computed without an ``n x n`` matrix by window sums of
     ``exp(i u)`` with ``np.cumsum``, and the system goes to ``scipy.integrate.solve_ivp``
@@ -26,7 +26,7 @@ __all__ = ["numpy_scipy_rhs", "numpy_scipy_run", "kuramoto_available", "kuramoto
 
 def numpy_scipy_rhs(n: int, q: int, kappa: float, sigma: float, omega: float, b1: float,
                     b3: float, Omega: float):
-    """``du/dt`` of eq. (eqn:dsys) on the ``floor(n kappa)``-ring.
+    """``du/dt`` of eq. (1) on the ``floor(n kappa)``-ring.
 
     The target is ``2 pi q k/n + Omega t``.
     """
@@ -53,7 +53,7 @@ def numpy_scipy_run(params, t_end: float = 1000.0, rtol: float = 1e-10, atol: fl
 
     n = params.n
     if Omega is None:
-        # the exact rotation speed of the twisted state on this ring (eq. (eqn:ts))
+        # the exact rotation speed of the twisted state on this ring (eq. (3))
         p = int(math.floor(n * params.kappa * (1 + 1e-12)))
         d = np.arange(-p, p + 1)
         Omega = params.omega + math.fsum(np.sin(2 * np.pi * params.q * d / n + params.sigma)) / n
@@ -86,7 +86,7 @@ def ring_adjacency(n: int, kappa: float) -> np.ndarray:
 
 def kuramoto_package_run(n: int, kappa: float, u0: np.ndarray, t_end: float, dt: float,
                          omega: float = 0.0) -> dict:
-    """The uncontrolled eq. (eqn:dsys) (``sigma = b1 = b3 = 0``) with the ``kuramoto`` package.
+    """The uncontrolled eq. (1) (``sigma = b1 = b3 = 0``) with the ``kuramoto`` package.
 
     The package integrates ``du_i/dt = natfreq_i + (K / M_i) sum_j A_ij sin(u_j - u_i)``
     with ``M_i`` the degree; ``K = M_i / n = (2p + 1)/n`` gives our ``1/n`` normalisation.

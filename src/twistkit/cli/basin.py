@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--kappa", default="0.4", help="neighbourhood size, floor(n kappa) "
                    "neighbours per side (default %(default)s; e.g. 1/100)")
     g.add_argument("--sigma", default="0", help="phase lag, e.g. pi/3 (default 0)")
-    g.add_argument("--omega", default=None, help="natural frequency (default: eq. (omega))")
+    g.add_argument("--omega", default=None, help="natural frequency (default: eq. (26))")
     g.add_argument("--b1", default="0", help="linear feedback gain (default 0: uncontrolled)")
     g.add_argument("--b3", default="0", help="cubic feedback gain (default 0)")
     s = p.add_argument_group("sampling and classification")

@@ -1,4 +1,4 @@
-"""``twistkit bifurcation``: r against b1 with the theory of eq. (eqn:rth)."""
+"""``twistkit bifurcation``: r against b1 with the theory of eq. (29) of the paper."""
 
 from __future__ import annotations
 
@@ -23,7 +23,8 @@ from twistkit.cli.sweep import add_sweep_args, execution_from_args, print_stats,
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "bifurcation",
-        help="bifurcation diagram: steady-state r against b1 with the theory (eq. rth)",
+        help="bifurcation diagram: steady-state r against b1 with the theory "
+        "(eq. (29) of the paper)",
         description="Sweep b1 (on Dask, resumable), run each point to a steady state and "
         "plot the amplitude r of the leading term (red dots) with the prediction "
         "r = sqrt(-(b1 - b1c)/beta) for the CL b1q and the n-node critical b1 (black lines).",

@@ -91,7 +91,8 @@ def add_model_args(p: argparse.ArgumentParser, *, defaults: dict[str, str] | Non
     if missing:  # a programming error: every own default is explained
         raise ValueError(f"own defaults without a reason: {missing}")
     g = p.add_argument_group("model")
-    g.add_argument("--model", default="km", help="km (network, eq. dsys) or cl (continuum limit)")
+    g.add_argument("--model", default="km",
+                   help="km (network, eq. (1) of the paper) or cl (continuum limit)")
     g.add_argument(
         "--graph", default=None, help="ring (floor(n kappa)-nearest; default), complete, "
         "w-random (edge j->k with probability <W>_kj), sparse-random (probability "
@@ -118,7 +119,7 @@ def add_model_args(p: argparse.ArgumentParser, *, defaults: dict[str, str] | Non
     g.add_argument("--sigma", default=d["sigma"],
                    help=f"phase lag, e.g. pi/3 ({_default_help('sigma', d, why)})")
     g.add_argument(
-        "--omega", default=None, help="natural frequency (default: eq. (omega), so Omega = 0)"
+        "--omega", default=None, help="natural frequency (default: eq. (26), so Omega = 0)"
     )
     g.add_argument("--b1", default=d["b1"],
                    help=f"linear feedback gain >= 0 ({_default_help('b1', d, why)})")

@@ -23,9 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "convergence",
         help="max_t ||u_n - u||_L2 of the network against its continuum limit, vs n",
         description="Run the network for each n from one smooth initial profile and the CL "
-        "(eq. csys) from the same profile, report max over t in [0, T] of the L2(I) distance "
-        "of the step function u_n to the CL solution, its fitted rate, the nodal distance and "
-        "the finite-n critical b1 against n.",
+        "(eq. (6) of the paper) from the same profile, report max over t in [0, T] of the "
+        "L2(I) distance of the step function u_n to the CL solution, its fitted rate, the "
+        "nodal distance and the finite-n critical b1 against n.",
         conflict_handler="resolve",
     )
     add_model_args(p)

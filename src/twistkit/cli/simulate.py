@@ -27,7 +27,7 @@ SUMMARY_FIELDS = ("method", "nsteps", "max_deviation", "rms_deviation", "oscilla
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "simulate",
-        help="simulate the KM (eq. dsys) or its continuum limit (eq. csys)",
+        help="simulate the KM (eq. (1) of the paper) or its continuum limit (eq. (6) of the paper)",
         description="Simulate the feedback-controlled Kuramoto model or its continuum limit "
         "from the paper's random initial condition and report the steady-state observables. "
         "On a fresh install, a small run without --method or --backend does not wait for the "

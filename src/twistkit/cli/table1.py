@@ -12,8 +12,8 @@ from twistkit.expressions import parse_int
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "table1",
-        help="the paper's Table 1 (tbl:4a) recomputed beside the published values",
-        description="Every entry of Table 1 (constants of eq. beta1s' at kappa = 0.4, 0.5) "
+        help="the paper's Table 1 recomputed beside the published values",
+        description="Every entry of Table 1 (the constants of the normal form at kappa = 0.4, 0.5) "
         "as published and as computed by twistkit; entries differing by more than half a unit "
         "of the last printed digit are flagged.",
     )

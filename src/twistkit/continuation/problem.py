@@ -6,7 +6,7 @@ A state is ``x = (v, c)``: the deviation ``v`` from the q-twisted target on the 
     G_v(x, p) = F(v; p) + c D v = 0,         (rotating wave v(x, t) = V(x - c t))
     G_c(x, p) = (1/N) sum_k cos(2 pi l x_k) v_k = 0,   (phase condition)
 
-with ``F`` the model's vector field (eq. (eqn:dsys) or (eqn:csys) in the target frame), ``D``
+with ``F`` the model's vector field (eq. (1) or (6) in the target frame), ``D``
 the spectral derivative (:func:`~.jacobian.spectral_derivative_matrix`) and ``l`` the mode of
 the branch.  A travelling profile ``V(x - c t)`` solves ``v_t = F(v)`` iff ``F(V) + c V' = 0``.
 
@@ -55,7 +55,7 @@ __all__ = ["RelativeEquilibriumProblem", "with_parameter", "check_parameter", "L
 def with_parameter(problem: Problem, name: str, value: float) -> Problem:
     """A copy of ``problem`` with parameter ``name`` set to ``value`` (:meth:`with_params`).
 
-    ``omega`` is re-derived from eq. (omega) if it was the default (``Params.replace``).
+    ``omega`` is re-derived from eq. (26) if it was the default (``Params.replace``).
     ``name`` must be one of the model's ``continuous_parameters``: the network refuses
     ``kappa``, which enters it only through ``floor(n kappa)``.
 
@@ -321,8 +321,8 @@ class RelativeEquilibriumProblem:
         eigenvalue of the other modes crossing, see ``docs/continuation.md``.
 
         At ``sigma = 0`` and ``c = 0`` both models are gradient systems: ``dF/dv`` is
-        symmetric (``cos(u_j - u_k)`` times a symmetric coupling, eq. (eqn:dsys) /
-        (eqn:csys)), checked here to rounding on the matrix itself.  Then the real
+        symmetric (``cos(u_j - u_k)`` times a symmetric coupling, eq. (1) /
+        (6)), checked here to rounding on the matrix itself.  Then the real
         symmetric eigensolver is used (LAPACK ``syevr``; above ``DENSE_EIG_MAX`` only the
         ``LEADING + 1`` rightmost pairs), about 10x cheaper than the nonsymmetric
         eigenproblem; otherwise :func:`_rightmost` (dense, or ARPACK above ``DENSE_EIG_MAX``).

@@ -306,7 +306,7 @@ def twisted_branch(problem: Problem, opts: ContinuationOptions, points: int = 10
         values = values[::-1]
     states = np.zeros((values.size, problem.n))
     if _at_zero(problem, opts):
-        # at v = 0 the gains enter the Jacobian only as -b1 on the diagonal (eq. (eqn:dsys)):
+        # at v = 0 the gains enter the Jacobian only as -b1 on the diagonal (eq. (1)):
         # lambda_l(b1) = lambda_l(b1') - (b1 - b1'), one spectrum for the whole branch
         ref = float(opts.start)
         base = _max_re(problem, opts.param, ref, tol)[0]

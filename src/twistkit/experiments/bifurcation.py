@@ -4,8 +4,8 @@
 :func:`twistkit.experiments.sweep.run_sweep`, resumable) and returns the sweep dataset;
 :func:`twistkit.viz.bifurcation.plot_bifurcation` draws the simulated ``r``
 (red dots, as in the paper's figs. fig:5a4, fig:5b4, fig:6a4, fig:6b4) with the prediction
-eq. (eqn:rth), ``r = sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c`` and ``r = 0`` above, as black
-lines, once with the CL bifurcation point ``b1c = b1q`` of eq. (eqn:b1q) (solid) and once
+eq. (29), ``r = sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c`` and ``r = 0`` above, as black
+lines, once with the CL bifurcation point ``b1c = b1q`` of eq. (14) (solid) and once
 with the critical ``b1`` of the network of ``n`` nodes (dashed).
 
 The coefficients come from :mod:`twistkit.theory` (``normal_form.coefficients``,
@@ -51,7 +51,7 @@ class Theory:
     source: str
 
     def r(self, b1: np.ndarray, finite_n: bool = False) -> np.ndarray:
-        """Eq. (eqn:rth) on the branch ``b1 < b1c``, ``0`` above (nan if ``beta <= 0``)."""
+        """Eq. (29) on the branch ``b1 < b1c``, ``0`` above (nan if ``beta <= 0``)."""
         b1c = self.b1c_n if finite_n else self.b1q
         return np.asarray(
             normal_form.predicted_r(b1, self.q, self.kappa, self.sigma, self.b3, b1c=b1c),
@@ -63,7 +63,7 @@ class Theory:
 
 
 def theory(q: int, kappa: float, sigma: float, b3: float, n: int | None = None) -> Theory:
-    """The coefficients of eq. (eqn:rth) from :mod:`twistkit.theory`."""
+    """The coefficients of eq. (29) from :mod:`twistkit.theory`."""
     co = normal_form.coefficients(q, kappa, sigma, b3)
     b1q, beta = float(co.b1q), float(co.beta)
     b1c, mode = spectrum.finite_n_critical_b1(n, q, kappa, sigma) if n else (b1q, q)
@@ -72,7 +72,7 @@ def theory(q: int, kappa: float, sigma: float, b3: float, n: int | None = None) 
 
 
 def predicted_r(b1, q: int, kappa: float, sigma: float, b3: float, b1c: float | None = None):
-    """Eq. (eqn:rth): ``sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c``, else 0 (``b1c = b1q``)."""
+    """Eq. (29): ``sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c``, else 0 (``b1c = b1q``)."""
     return normal_form.predicted_r(b1, q, kappa, sigma, b3, b1c=b1c)
 
 

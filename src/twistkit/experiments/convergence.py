@@ -1,4 +1,4 @@
-"""Measured convergence of the network eq. (eqn:dsys) to its continuum limit eq. (eqn:csys).
+"""Measured convergence of the network eq. (1) to its continuum limit eq. (6).
 
 Theorem thm:2b says ``max_{t in [0, T]} ||u_n(t) - u(t)||_{L2(I)} -> 0`` when the initial
 data converge, where ``u_n(t) = sum_k u_k(t) 1_{I_k}`` is the step function of the network
@@ -6,7 +6,7 @@ data converge, where ``u_n(t) = sum_k u_k(t) 1_{I_k}`` is the step function of t
 list of ``n`` from one smooth initial profile ``g``:
 
 * network: ``u_k(0) = 2 pi q k/n + g(x_k)`` at the nodes ``x_k = k/n`` (the positions of the
-  target eq. (eqn:ts)); CL: ``u(0, x) = 2 pi q x + g(x)``;
+  target eq. (3)); CL: ``u(0, x) = 2 pi q x + g(x)``;
 * the CL is solved by :mod:`twistkit.models.continuum` on ``M`` points; ``M`` is doubled until the
   distance between the ``M`` and ``2M`` solutions is below ``1e-3`` times the smallest
   network error (``cl_self_error`` is reported; the ``2M`` solution is used);
@@ -25,9 +25,9 @@ list of ``n`` from one smooth initial profile ``g``:
 * ``rate`` is minus the least-squares slope of ``log error`` against ``log n``.
 
 It also reports the finite-``n`` critical ``b1`` of the twisted state against ``n``: the
-value of ``b1`` below which the linearisation of eq. (eqn:dsys) at the target has an
+value of ``b1`` below which the linearisation of eq. (1) at the target has an
 eigenvalue with positive real part (the neutral mode ``1`` excluded), and its CL limit
-``max_l chi_1(l, q) cos(sigma)`` (eq. (eqn:ls)).  On a non-circulant graph the target is not
+``max_l chi_1(l, q) cos(sigma)`` (eq. (12)).  On a non-circulant graph the target is not
 an exact solution, and the number is the one of the linearisation at the target.
 """
 
@@ -75,7 +75,7 @@ __all__ = [
     "DEFAULT_NS",
 ]
 
-#: Graph kinds the study supports (their CL is the paper's eq. (eqn:csys)).
+#: Graph kinds the study supports (their CL is the paper's eq. (6)).
 CONVERGENCE_GRAPHS = ("ring", "complete", "w-random", "sparse-random")
 DEFAULT_NS = (128, 256, 512, 1024, 2048, 4096, 8192, 16384)
 
@@ -166,7 +166,7 @@ def fit_rate(n: Sequence[float], err: Sequence[float]) -> tuple[float, float]:
 # --------------------------------------------------------------------------- critical b1
 # The finite-n gain of each network is finite_n_critical_gain (convergence_options, shared
 # with the graphon study); both come from twistkit.theory.spectrum (graph_critical_b1:
-# FFT for circulant graphs, deflated dense Jacobian otherwise; critical_b1: eq. (eqn:ls)).
+# FFT for circulant graphs, deflated dense Jacobian otherwise; critical_b1: eq. (12)).
 
 
 # --------------------------------------------------------------------------- the study

@@ -447,10 +447,10 @@ def finite_n_critical_gain(
 ) -> tuple[float | None, int | None]:
     """The finite-``n`` critical ``b1`` of the twisted state on one network of a study.
 
-    The value of ``b1`` below which the linearisation of eq. (eqn:dsys) at the target has an
+    The value of ``b1`` below which the linearisation of eq. (1) at the target has an
     eigenvalue with positive real part (the neutral mode ``1`` excluded):
     :func:`twistkit.theory.spectrum.graph_critical_b1` (FFT of the circulant eigenvalues of
-    eq. (eqn:ls) on circulant graphs, deflated dense Jacobian otherwise, up to
+    eq. (12) on circulant graphs, deflated dense Jacobian otherwise, up to
     ``max_dense_n`` nodes).  ``(None, None)`` when ``critical`` is off or the
     network is too large for the dense route.  Both studies call it on the first graph of
     each size.

@@ -300,7 +300,7 @@ class SimulationResult:
         if fit is not None:
             data.update(
                 r=("time", fit.r.copy(),
-                   {"long_name": "leading-term amplitude r, eq. (eqn:ss1)"}),
+                   {"long_name": "leading-term amplitude r, eq. (28)"}),
                 psi=("time", fit.psi.copy(),
                      {"long_name": "leading-term phase psi = atan2(c, s)"}),
                 Omega_t=("time", fit.Omega_t.copy(),

@@ -1,14 +1,14 @@
 """Integrate until the leading-term summary is stationary: the steady states of a sweep.
 
-Near the bifurcation point ``b1q`` of eq. (eqn:b1q) the approach to the steady state slows
-down like ``1 / |b1 - b1q|`` (the rate of eq. (eqn:r) / (eqn:polar) linearised about its
+Near the bifurcation point ``b1q`` of eq. (14) the approach to the steady state slows
+down like ``1 / |b1 - b1q|`` (the rate of eq. (18) / (21) linearised about its
 equilibrium is ``|mu|`` at ``r = 0`` and ``2 |mu|`` at ``r = sqrt(-mu / beta)``), so a fixed
 final time is either wasteful far from ``b1q`` or too short near it.
 :func:`run_to_steady_state` integrates chunk by chunk, each chunk continuing from the last
 state of the previous one (the vector field of the deviation ``v`` is autonomous, so this is
 the same trajectory; nothing restarts from ``t = 0``), and stops when
 
-* the amplitude ``r`` of eq. (eqn:ss) is stationary: from ``r`` at ``T - 2h``, ``T - h`` and
+* the amplitude ``r`` of eq. (27) is stationary: from ``r`` at ``T - 2h``, ``T - h`` and
   ``T`` (``h = chunk / 2``) the remaining change of an exponential approach,
   ``|d2| / (1 - rho)`` with ``d1 = r(T-h) - r(T-2h)``, ``d2 = r(T) - r(T-h)``,
   ``rho = d2 / d1``, is below ``rtol_r * r + atol_r``; and

@@ -1,7 +1,7 @@
 """Translation-invariant coupling kernels ``W(x)`` beyond the paper's box.
 
 A kernel is a function ``W(x) >= 0`` of the circular distance ``x in [0, 1/2]``; the graphon
-is ``W(x, y) = W(dist(x, y))`` and the continuum limit eq. (eqn:csys) becomes
+is ``W(x, y) = W(dist(x, y))`` and the continuum limit eq. (6) becomes
 
     du/dt = omega + int_0^1 W(dist(x, y)) sin(u(y) - u(x) + sigma) dy + feedback.
 
@@ -344,7 +344,7 @@ class CouplingKernel:
         return np.asarray(self.fourier(k), dtype=float)
 
     def omega_shift(self, q: int, sigma: float) -> float:
-        """``W_hat(q) sin(sigma)``: ``Omega = omega + W_hat(q) sin(sigma)`` (eq. (eqn:Omega)).
+        """``W_hat(q) sin(sigma)``: ``Omega = omega + W_hat(q) sin(sigma)`` (eq. (8)).
 
         For the box the expression of :attr:`twistkit.params.Params.Omega` (bit for bit).
         """

@@ -2,7 +2,7 @@
 
 Every graph exposes one operation, :meth:`Coupling.apply`, which returns the normalised
 weighted sums ``(1/n) sum_j w_kj z_j`` for a complex vector ``z``.  With
-``z_j = exp(i u_j)`` the coupling term of eq. (eqn:dsys) is
+``z_j = exp(i u_j)`` the coupling term of eq. (1) is
 
     (1/n) sum_j w_kj sin(u_j - u_k + sigma) = Im( exp(-i (u_k - sigma)) (1/n) sum_j w_kj z_j ),
 

@@ -207,7 +207,7 @@ def feedback_field(
     v: np.ndarray, z: np.ndarray, sums: np.ndarray, eis: complex, drift: float, b1: float,
     b3: float,
 ) -> np.ndarray:
-    """Eqs. (eqn:dsys) and (eqn:csys) in the frame of the target, given the coupling sums.
+    """Eqs. (1) and (6) in the frame of the target, given the coupling sums.
 
     ``dv/dt = drift + Im(conj(z) e^{i sigma} sums) - b1 v - b3 v^3`` with ``z = exp(i u)``
     and ``sums`` the graph's (KM) or the box kernel's (CL) weighted sums of ``z``:
@@ -292,7 +292,7 @@ class TargetFrame:
     Omega_D: float
 
     def target(self, t: float | np.ndarray) -> np.ndarray:
-        """``hat u(t) = theta + Omega_D t``, shape ``(..., n)`` (eqs. (eqn:ts), (eqn:tsol))."""
+        """``hat u(t) = theta + Omega_D t``, shape ``(..., n)`` (eqs. (3), (7))."""
         t = np.asarray(t, dtype=float)
         return self.theta + self.Omega_D * t[..., None]
 

@@ -1,7 +1,7 @@
-"""The continuum limit (CL), eq. (eqn:csys), by a Fourier pseudo-spectral method.
+"""The continuum limit (CL), eq. (6), by a Fourier pseudo-spectral method.
 
 On ``x in [0, 1)`` the state is the periodic part ``v(t, x) = u(t, x) - 2 pi q x - Omega t``
-(eq. (eqn:csys1) with eq. (eqn:tsol)), sampled on ``M`` equispaced points ``x_m = m / M``.
+(eq. (5) with eq. (7)), sampled on ``M`` equispaced points ``x_m = m / M``.
 The coupling integral is a convolution of ``exp(i u)`` with the box kernel of half-width
 ``kappa`` (``W(x, y) = 1`` iff the cyclic distance is at most ``kappa``, section 1.3)::
 
@@ -10,7 +10,7 @@ The coupling integral is a convolution of ``exp(i u)`` with the box kernel of ha
 
 which is diagonal in Fourier space (``exp(i u)`` is periodic because ``q`` is an integer).
 Then ``int W sin(u(y) - u(x) + sigma) dy = Im(exp(-i (u(x) - sigma)) (K * exp(i u))(x))``.
-``Omega`` is eq. (eqn:Omega); with the default ``omega`` of eq. (omega) it is zero.
+``Omega`` is eq. (8); with the default ``omega`` of eq. (26) it is zero.
 
 The error is spectrally small in ``M`` for smooth solutions (tests measure it).
 """
@@ -147,7 +147,7 @@ class ContinuumProblem(TargetFrame):
         self.coupling_kernel: CouplingKernel | None = None
         if kernel is None:
             self.kernel = box_kernel_multipliers(self.modes, params.kappa)
-            #: Omega of eq. (eqn:Omega).
+            #: Omega of eq. (8).
             self.Omega = params.Omega
         else:
             self.coupling_kernel = parse_kernel(kernel)
@@ -219,7 +219,7 @@ class ContinuumProblem(TargetFrame):
         """The Jacobian at ``v`` as a matrix-free operator (O(M log M) per product)."""
         return jacobian_operator(self, v)
 
-    # target(t) = 2 pi q x + Omega t (eq. (eqn:tsol)), to_phase, from_phase: TargetFrame.
+    # target(t) = 2 pi q x + Omega t (eq. (7)), to_phase, from_phase: TargetFrame.
 
     def initial_deviation(self, seed: int) -> np.ndarray:
         """Random initial state, uniform on ``[-pi, pi]`` per grid point (as the KM).

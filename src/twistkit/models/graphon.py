@@ -1,7 +1,7 @@
 """Continuum limit on a general graphon ``W(x, y)`` by Nystrom quadrature, and its networks.
 
 For a graphon that is not translation invariant (e.g. ``1 - max(x, y)`` or a stochastic
-block graphon) the CL eq. (eqn:csys),
+block graphon) the CL eq. (6),
 
     du/dt(x) = omega + int_0^1 W(x, y) sin(u(y) - u(x) + sigma) dy + b1 (hat u - u)
                + b3 (hat u - u)^3,

@@ -1,13 +1,13 @@
-"""The feedback-controlled Kuramoto model, eq. (eqn:dsys), and its q-twisted target.
+"""The feedback-controlled Kuramoto model, eq. (1), and its q-twisted target.
 
-The target orbit is eq. (eqn:ts), ``hat u_k(t) = 2 pi q k / n + Omega_D^n t`` for nodes
+The target orbit is eq. (3), ``hat u_k(t) = 2 pi q k / n + Omega_D^n t`` for nodes
 ``k = 1..n``, with ``Omega_D^n = omega + (1/n) sum_j w_kj sin(2 pi q (j - k)/n + sigma)``
-computed from the actual graph (eq. (eqn:OmegaD*); on the complete graph with even ``n`` the
-printed sum over ``|j| <= n kappa`` would count the node at distance ``n/2`` twice, see
-``docs/errata.md``).
+computed from the actual graph (the unnumbered definition after eq. (3); on the complete
+graph with even ``n`` the printed sum over ``|j| <= n kappa`` would count the node at
+distance ``n/2`` twice, see the errata page).
 
 The integrated state is the deviation ``v_k = u_k - hat u_k(t)`` (the variables of
-eq. (eqn:dsys1)).  Its equation is eq. (eqn:dsys) written in the frame of the target:
+eq. (4)).  Its equation is eq. (1) written in the frame of the target:
 
     dv_k/dt = omega - Omega_D^n + (1/n) sum_j w_kj sin(u_j - u_k + sigma) - b1 v_k - b3 v_k^3,
 
@@ -124,11 +124,11 @@ class KuramotoProblem(TargetFrame):
         # kernels generate theta themselves
         self._theta: np.ndarray | None = None
         sums = graph.twisted_sums(params.q, params.sigma)
-        #: Omega_D^n of eq. (eqn:ts), from the actual graph (node average if not circulant).
+        #: Omega_D^n of eq. (3), from the actual graph (node average if not circulant).
         self.Omega_network = float(params.omega + np.mean(sums))
         #: Rotation speed of the target orbit: Omega_D^n, or the CL's Omega (params.target).
         self.Omega_D = self.Omega_network if params.target == "network" else params.Omega
-        #: Residual of the target orbit in eq. (eqn:dsys): max_k |d hat u_k/dt - f_k(hat u)|;
+        #: Residual of the target orbit in eq. (1): max_k |d hat u_k/dt - f_k(hat u)|;
         #: zero (to rounding) on circulant graphs with the network target.
         if sums.ndim == 1 and sums.strides == (0,):  # one value at every node (circulant)
             sums = sums[:1]
@@ -179,7 +179,7 @@ class KuramotoProblem(TargetFrame):
         return np.imag(np.conj(z) * self.graph.apply(z) * self._eis)
 
     def phase_rhs(self, t: float, u: np.ndarray) -> np.ndarray:
-        """Eq. (eqn:dsys) literally, in the phases ``u`` (used to cross-check :meth:`rhs`)."""
+        """Eq. (1) literally, in the phases ``u`` (used to cross-check :meth:`rhs`)."""
         p = self.params
         e = self.target(t) - u
         return p.omega + self.coupling_sums(u) + p.b1 * e + p.b3 * e**3

@@ -25,7 +25,7 @@ from twistkit.registry import check_backend
 
 __all__ = ["MODELS", "ModelSpec", "make_problem"]
 
-#: Model names: the network eq. (eqn:dsys) on a graph, and its continuum limit eq. (eqn:csys).
+#: Model names: the network eq. (1) on a graph, and its continuum limit eq. (6).
 MODELS = ("km", "cl")
 
 

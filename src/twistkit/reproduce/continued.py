@@ -1,7 +1,7 @@
 """Continued branches for the reproduction: fig:4a and the overlays of fig:5a4-fig:6b4.
 
 The branches are computed by pseudo-arclength continuation
-(:func:`twistkit.continuation.continuation`) of the CL, eq. (eqn:csys), on
+(:func:`twistkit.continuation.continuation`) of the CL, eq. (6), on
 ``modes`` collocation points: the twisted branch with its exact stability, the switch at its
 first instability and the bifurcating (modulated or oscillating) branch, solved exactly at the
 simulated gains (user points).  The CL is used because it costs a fraction of a second per
@@ -128,7 +128,7 @@ def case_branches(case: dict, *, modes: int = CONT_MODES, width: float = 0.25) -
 
     Returns ``mu_twisted``, ``stable_twisted`` (the twisted state ``r = 0``), ``mu``, ``r``,
     ``stable`` (the bifurcating branch, followed through its folds until ``r > 1.5`` or
-    ``mu`` leaves the range), ``b1q``, ``beta`` (the cubic coefficient of eq. (eqn:r),
+    ``mu`` leaves the range), ``b1q``, ``beta`` (the cubic coefficient of eq. (18),
     :func:`twistkit.theory.normal_form.coefficients`) and ``folds`` (``mu`` of the located
     folds).
 

@@ -12,7 +12,7 @@ lists the ``sigma = pi/3`` gains of fig:5b1 for ``sigma = 0``, while the text sa
 The simulations of sections 5 and 6 all use ``n = 1000``, ``t = 1000``, DOP853, the paper's
 random initial condition (one seed for every run, as the text says the same ``u_k(0)`` were
 used in every figure) and the target orbit rotating with the continuum ``Omega`` of
-eq. (eqn:Omega) (``Params(target="continuum")``), which is what the paper's reported
+eq. (8) (``Params(target="continuum")``), which is what the paper's reported
 ``Omega t`` values show it used (``docs/errata.md``).
 """
 
@@ -179,7 +179,7 @@ def _b1_grid(b1q: float, points: int) -> tuple[float, ...]:
 
 
 def _b1q(q: int, kappa: float, sigma: float) -> float:
-    """``b_{1q}`` of eq. (eqn:b1q) from :mod:`twistkit.theory` (needed for the b1 grids)."""
+    """``b_{1q}`` of eq. (14) from :mod:`twistkit.theory` (needed for the b1 grids)."""
     from twistkit.theory import spectrum
 
     return float(spectrum.b1q(q, kappa, sigma))
@@ -247,12 +247,12 @@ def experiments(mode: Mode | str = "default", *, with_b1_grids: bool = True) -> 
                    "(pseudo-arclength continuation of the CL): (a) supercritical, beta0 > 0 "
                    "(Theorem 4.1): q=2, kappa=0.4, sigma=0, b3=0.5; (b) subcritical, "
                    "beta0 < 0 (Remark 4.2(i)): q=1, kappa=0.4, sigma=0, b3=0, followed "
-                   "through its fold; dotted: the cubic normal form eq. (eqn:r)."),
+                   "through its fold; dotted: the cubic normal form eq. (18)."),
         Experiment("fig:4b", 4, "theory",
                    "Dependence of beta1bar on kappa for q = 1-4; dashed: kappa = kappa_q "
                    "(b_1q = 0)."),
         Experiment("tbl:4a", 4, "table",
-                   "Constants appearing in eq. (eqn:beta1s') for kappa = 0.4, 0.5."),
+                   "Constants appearing in eq. (23) for kappa = 0.4, 0.5."),
         Experiment("fig:4c", 4, "theory",
                    "Dependence of beta1sigma-bar on sigma for kappa = 0.4 (q = 1-4) and "
                    "kappa = 0.5 (dashed, independent of q)."),
@@ -270,7 +270,7 @@ def experiments(mode: Mode | str = "default", *, with_b1_grids: bool = True) -> 
                    "b3=0.5.", s5b),
         Experiment("fig:5a2", 5, "steady_state",
                    f"Steady states at t=1000, n={n}, kappa=0.4, sigma=0: simulation (red) and the "
-                   "fitted leading term eq. (eqn:ss) (blue).", s5a),
+                   "fitted leading term eq. (27) (blue).", s5a),
         Experiment("fig:5b2", 5, "steady_state",
                    f"Steady states at t=1000, n={n}, kappa=0.4, sigma=pi/3, b3=0.5: simulation "
                    "(red) and the fitted leading term (blue).", s5b),

@@ -106,7 +106,7 @@ def bifurcation_points(exp: Experiment, runs: dict, mode: Mode):
 
 
 def theory_line(p, b1: np.ndarray) -> tuple[np.ndarray, float, float | None]:
-    """Predicted ``r`` of eq. (eqn:rth) on ``b1``, ``b_{1q}`` and the finite-n ``b1c``."""
+    """Predicted ``r`` of eq. (29) on ``b1``, ``b_{1q}`` and the finite-n ``b1c``."""
     from twistkit.theory import normal_form, spectrum
 
     b1q = float(spectrum.b1q(p.q, p.kappa, p.sigma))
@@ -139,7 +139,7 @@ def bifurcation_branches(exp: Experiment, mode: Mode) -> list[dict]:
 @styled
 def bifurcation_figure(exp: Experiment, runs: dict, mode: Mode,
                        branches: list[dict] | None = None):
-    """4-panel bifurcation diagram: red disks (simulation), black line (eq. (eqn:rth)) and
+    """4-panel bifurcation diagram: red disks (simulation), black line (eq. (29)) and
     the continued branches in blue (CL, stable solid, unstable dashed:
     :func:`twistkit.reproduce.continued.panel_branches`), where the normal form's
     accuracy can be read off.  ``branches``: those of :func:`bifurcation_branches`
@@ -158,7 +158,7 @@ def bifurcation_figure(exp: Experiment, runs: dict, mode: Mode,
     for ax, p, (b1, r), cont in zip(axes, exp.panels, pts, branches, strict=True):
         fine = np.linspace(b1.min(), b1.max(), nfine)
         rth, b1q, _ = theory_line(p, fine)
-        ax.plot(fine, rth, "-", color="black", lw=1.2, label="theory eq. (eqn:rth)")
+        ax.plot(fine, rth, "-", color="black", lw=1.2, label="theory eq. (29)")
         conts.append(cont)
         if cont["b1"].size:
             _draw_branch(ax, cont["b1"], cont["r"], cont["stable"], "tab:blue",
@@ -229,7 +229,7 @@ def _draw_branch(ax, x, r, stable, color, label):
 @styled
 def fig_4a(modes: int | None = None):
     """fig:4a from computed branches: r against ``mu = b1 - b1q``, stable solid, unstable
-    dashed, with the cubic normal form of eq. (eqn:r) (``r = sqrt(-mu / beta0)``, dotted).
+    dashed, with the cubic normal form of eq. (18) (``r = sqrt(-mu / beta0)``, dotted).
 
     Panel (a) is the supercritical case ``q = 2, kappa = 0.4, sigma = 0, b3 = 0.5``
     (``beta0 > 0``, Theorem 4.1), panel (b) the subcritical case ``q = 1, kappa = 0.4,
@@ -252,7 +252,7 @@ def fig_4a(modes: int | None = None):
         beta = d["beta"]
         side = np.linspace(-0.25, 0.0, 100) if beta > 0 else np.linspace(0.0, 0.25, 100)
         rnf = np.sqrt(np.maximum(-side / beta, 0.0))
-        ax.plot(side, rnf, ":", color="0.4", label="cubic normal form eq. (eqn:r)")
+        ax.plot(side, rnf, ":", color="0.4", label="cubic normal form eq. (18)")
         for f in d["folds"]:
             ax.axvline(f, color="tab:purple", lw=0.8, ls="-.", label="fold")
         ax.set_xlabel("μ = b1 − b1q")

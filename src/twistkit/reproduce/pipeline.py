@@ -530,7 +530,7 @@ def _figure_job(e: Experiment, figs: _Figures, client, runs: dict, mode: Mode,
         return figs.make(e, key, client, trajectory_figure, e, sub, mode)
     if e.kind == "bifurcation":
         if theory is None:
-            return {"missing": "needs twistkit.theory (b1q and eq. (eqn:rth))"}
+            return {"missing": "needs twistkit.theory (b1q and eq. (29))"}
         key, keys = _bifurcation_key(e, mode, theory)
         sub = {k: runs[k] for k in keys}
         return figs.make(e, key, client, bifurcation_figure, e, sub, mode, branches)

@@ -41,10 +41,10 @@ def execute(spec: RunSpec):
     Built by the shared converter :meth:`twistkit.simulate.SimulationResult.to_dataset`
     without the full phase history ``u(time, node)`` and without ``order_parameter(time)``
     (no figure or claim reads them; their final values are in the summary): the
-    leading-term fit eq. (eqn:ss1) over time (``r``, ``psi``, ``Omega_t``) and
+    leading-term fit eq. (28) over time (``r``, ``psi``, ``Omega_t``) and
     ``max_deviation`` (from the target orbit); added here are ``u_final(node)`` (float64)
     and ``shape_deviation`` (``max_k |v_k - mean v|``, the distance from the nearest member
-    of the twisted family eq. (eqn:tsol0)) over time; for ``store="trajectory"`` also
+    of the twisted family eq. (10)) over time; for ``store="trajectory"`` also
     ``u_hist(time, hist_node)`` at the sampled nodes and ``u_frames(frame, node)``
     (float32, about ``spec.frames`` times) for the space-time plots.  The run's summary,
     spec and parameters are attributes.

@@ -1,6 +1,6 @@
 """Delayed feedback: ``dv/dt = f_c(v(t)) - b1 v(t - tau) - b3 v(t - tau)^3``.
 
-The controller of eq. (eqn:dsys) sees the phases with a delay: ``b1 e(t - tau) + b3
+The controller of eq. (1) sees the phases with a delay: ``b1 e(t - tau) + b3
 e(t - tau)^3`` with ``e = hat u - u = -v``.  ``f_c`` is the problem's right-hand side without
 feedback (``b1 = b3 = 0``, the same graph, backend and target orbit ``Omega_D``); the
 history is the initial deviation held constant, ``v(t) = v0`` for ``t <= 0``.

@@ -32,8 +32,8 @@ Normal form
 The closed forms of ``a_1, a_2`` of section 4 are, for the box,
 ``a_1(q, j) = (S(q + j) - S(q - j))/2`` and ``a_2(q, j) = -(S(q + j) + S(q - j))/2`` (the
 printed case distinction ``j = q`` is the ``S(0) = 2 kappa`` case); they are the only way the
-kernel enters eq. (eqn:ifex), so ``a_1^W, a_2^W`` with ``W_hat`` in place of ``S`` give
-``beta_1, ..., rho_2``, Proposition prop:4a and eqs. (eqn:beta1), (eqn:beta1s') for any
+kernel enters eq. (16), so ``a_1^W, a_2^W`` with ``W_hat`` in place of ``S`` give
+``beta_1, ..., rho_2``, Proposition prop:4a and eqs. (19), (23) for any
 kernel (:func:`kernel_coefficients`: the one assembly
 :func:`twistkit.theory.normal_form.assemble_coefficients`, also behind
 :func:`~twistkit.theory.normal_form.coefficients`, with which it agrees to rounding for the
@@ -165,7 +165,7 @@ def kernel_sup_mode(
 def kernel_critical_b1(q: int, kernel, sigma: float) -> tuple[float, int]:
     """Critical gain ``sup_{l >= 1} chi_1^W(l, q) cos(sigma)`` and the mode attaining it.
 
-    Above it every mode of the CL twisted state is stable (eq. (eqn:ls) with ``W_hat``).
+    Above it every mode of the CL twisted state is stable (eq. (12) with ``W_hat``).
 
     Examples
     --------
@@ -217,9 +217,9 @@ def kernel_a2(q: int, j: int, kernel) -> float:
 def kernel_coefficients(q: int, kernel, sigma: float, b3: float) -> NormalFormCoefficients:
     """The centre-manifold coefficients of section 4 for any kernel (module docstring).
 
-    Eq. (eqn:ifex) with ``a_1^W, a_2^W``; Proposition prop:4a with the corrected ``c_2``
-    (``docs/errata.md``); ``beta`` is ``beta_0`` (eq. (eqn:beta1)) for ``sigma = 0`` and
-    ``beta_sigma`` (eq. (eqn:beta1s')) otherwise.  The ``kappa`` field holds the box's
+    Eq. (16) with ``a_1^W, a_2^W``; Proposition prop:4a with the corrected ``c_2``
+    (``docs/errata.md``); ``beta`` is ``beta_0`` (eq. (19)) for ``sigma = 0`` and
+    ``beta_sigma`` (eq. (23)) otherwise.  The ``kappa`` field holds the box's
     half-width (``nan`` for other kernels).
     """
     q, k = check_q(q), _k(kernel)

@@ -1,7 +1,7 @@
 """Centre-manifold coefficients of the bifurcation at ``b1 = b_{1q}`` (section 4).
 
-Every formula of eq. (eqn:ifex), Proposition prop:4a, eqs. (eqn:beta1), (eqn:beta1s) and
-(eqn:beta1s') is implemented here once, as printed.  The tests check each against the
+Every formula of eq. (16), Proposition prop:4a, eqs. (19), (22) and
+(23) is implemented here once, as printed.  The tests check each against the
 independent Galerkin computation of :mod:`twistkit.theory.numerical` (which reads the
 coefficients off the CL vector field and computes the cubic normal-form coefficient with
 Kuznetsov's formula); they agree to rounding for q = 1..8 (``docs/theory.md``).
@@ -17,7 +17,7 @@ Three printed statements of section 4 do *not* follow from these formulas and ar
   (``z = xi_q + i eta_q``) gives ``c_2 = (mu_2q rho_1 cos s + (2 nu_q - nu_2q) rho_2 sin s)/D``,
   confirmed by the Galerkin centre manifold.  ``c2`` is the corrected value and
   ``c2_published`` the printed one (they agree at sigma = 0);
-- ``mu_{2q} = -b_{1q} + chi_1(2q, q)`` (the definition in eq. (eqn:ifex)) is not
+- ``mu_{2q} = -b_{1q} + chi_1(2q, q)`` (the definition in eq. (16)) is not
   ``-kappa + sin(2 pi q kappa)/(2 pi q)`` except at kappa = 1/2.
 
 The definition of ``mu_j`` is used for every ``j != q`` (the printed ``j in N \\ {1}`` is a
@@ -82,7 +82,7 @@ def a2(q: int, j: int, kappa: float) -> float:
 
 
 def mu(j, q: int, kappa: float, sigma: float):
-    """``mu_j = -b_{1q} + chi_1(j, q) cos(sigma)`` (eq. (eqn:ifex)), vectorised over ``j``.
+    """``mu_j = -b_{1q} + chi_1(j, q) cos(sigma)`` (eq. (16)), vectorised over ``j``.
 
     The real part of the eigenvalue of mode ``j`` at ``b1 = b_{1q}``; defined for every
     ``j != q`` (``mu_q = 0``).
@@ -91,7 +91,7 @@ def mu(j, q: int, kappa: float, sigma: float):
 
 
 def nu(j, q: int, kappa: float, sigma: float):
-    """``nu_j = chi_2(j, q) sin(sigma)`` (eq. (eqn:ifex)), vectorised over ``j``."""
+    """``nu_j = chi_2(j, q) sin(sigma)`` (eq. (16)), vectorised over ``j``."""
     return chi2(j, q, kappa) * math.sin(sigma)
 
 
@@ -334,7 +334,7 @@ class BoxCoefficients:
 
 
 def assemble_coefficients(source: CouplingCoefficients, b3: float) -> NormalFormCoefficients:
-    """Eqs. (eqn:ifex), prop:4a, (eqn:beta1), (eqn:beta1s') from ``a_1(q, .)``, ``a_2(q, .)``.
+    """Eqs. (16), prop:4a, (19), (23) from ``a_1(q, .)``, ``a_2(q, .)``.
 
     The one implementation of the section-4 assembly, shared by :func:`coefficients` (the
     printed closed forms of the box, :class:`BoxCoefficients`) and
@@ -358,9 +358,9 @@ def assemble_coefficients(source: CouplingCoefficients, b3: float) -> NormalForm
     delta2 = 1 / 2 * A2(0) - 1 / 2 * A2(2 * q)
     rho1 = 1 / 2 * A1(q) - 1 / 4 * A1(2 * q)
     rho2 = 1 / 4 * A2(0) - 1 / 2 * A2(q) + 1 / 4 * A2(2 * q)
-    b1q = chi1(q) * cs  # eq. (eqn:b1q)
-    mu2q = -b1q + chi1(2 * q) * cs  # mu_j of eq. (eqn:ifex)
-    nuq = chi2(q) * sn  # nu_j of eq. (eqn:ifex)
+    b1q = chi1(q) * cs  # eq. (14)
+    mu2q = -b1q + chi1(2 * q) * cs  # mu_j of eq. (16)
+    nuq = chi2(q) * sn  # nu_j of eq. (16)
     nu2q = chi2(2 * q) * sn
     w = 2 * nuq - nu2q
     den = mu2q**2 + w**2
@@ -374,9 +374,9 @@ def assemble_coefficients(source: CouplingCoefficients, b3: float) -> NormalForm
     # centre manifold) give + w rho2 sin (docs/errata.md).  Both are kept.
     c2 = (mu2q * rho1 * cs + w * rho2 * sn) / den
     c2_published = (mu2q * rho1 * cs - w * rho2 * sn) / den
-    # eq. (eqn:beta1): bar beta_1 (the sigma = 0 coefficient; b_{1q}(sigma = 0) = chi_1(q, q))
+    # eq. (19): bar beta_1 (the sigma = 0 coefficient; b_{1q}(sigma = 0) = chi_1(q, q))
     beta1bar = beta1 + delta1 * rho1 / (-chi1(q) + chi1(2 * q))
-    # eq. (eqn:beta1s')
+    # eq. (23)
     beta1sigma = beta1 * cs + (
         mu2q * (delta1 * rho1 + delta2 * rho2)
         + mu2q * (delta1 * rho1 - delta2 * rho2) * math.cos(2 * sigma)
@@ -461,7 +461,7 @@ def predicted_r(
 
 
 def rth_amplitude(b1: float | np.ndarray, b1c: float, beta: float) -> float | np.ndarray:
-    """Eq. (eqn:rth) given the coefficients: ``sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c``,
+    """Eq. (29) given the coefficients: ``sqrt(-(b1 - b1c) / beta)`` for ``b1 < b1c``,
     ``0`` for ``b1 >= b1c``, ``nan`` below ``b1c`` when ``beta <= 0`` (subcritical).
 
     The one implementation behind :func:`predicted_r`, :func:`twistkit.theory.analyse` and

@@ -2,7 +2,7 @@
 
 This is an independent route to them: nothing here uses the closed forms of section 4
 (``a_1``, ``a_2``, ``beta_1``, ...).  It starts from the CL vector field itself,
-eq. (eqn:csys1) in the frame rotating with ``Omega``::
+eq. (5) in the frame rotating with ``Omega``::
 
     F(v) = omega - Omega + Im( exp(-i (theta + v - sigma)) K * exp(i (theta + v)) )
            - b1 v - b3 v^3,            theta = 2 pi q x,
@@ -43,7 +43,7 @@ The mode-0 part of ``h11`` multiplies ``B(q, 1) = 0`` (the coupling sees only di
 
 Only modes ``0, +-q, +-2q`` enter ``c_1``, so any truncation ``K >= 2q`` gives the same value;
 tests vary ``K`` and the grid to show it.  :func:`field_coefficients` extracts, in the same
-way, the individual coefficients of eq. (eqn:ifex) (``beta_1, beta_2, delta_1, delta_2,
+way, the individual coefficients of eq. (16) (``beta_1, beta_2, delta_1, delta_2,
 rho_1, rho_2``) so that a disagreement can be traced to a single printed formula.
 """
 
@@ -335,26 +335,26 @@ def numerical_beta(
 ) -> float:
     """``beta`` of ``r' = -mu r - beta r^3`` from the Galerkin CL (see module docstring).
 
-    Directly comparable with ``beta_0`` (eq. (eqn:beta1)) for ``sigma = 0`` and
-    ``beta_sigma`` (eq. (eqn:beta1s)) otherwise.
+    Directly comparable with ``beta_0`` (eq. (19)) for ``sigma = 0`` and
+    ``beta_sigma`` (eq. (22)) otherwise.
     """
     return numerical_normal_form(q, kappa, sigma, b3, modes=modes).beta
 
 
 def field_coefficients(q: int, kappa: float, *, modes: int | None = None) -> dict[str, float]:
-    """The coefficients of eq. (eqn:ifex), read off the Galerkin field numerically.
+    """The coefficients of eq. (16), read off the Galerkin field numerically.
 
     In the paper's real coordinates ``v = sum_j xi_j cos(2 pi j x) + eta_j sin(2 pi j x)``,
     ``xi_j' = 2 int F cos``, ``eta_j' = 2 int F sin``.  The coupling is
-    ``cos(sigma) X(v) + sin(sigma) Y(v)`` (eq. (eqn:csys2)), so ``X`` is the field at
-    ``sigma = 0`` and ``Y`` at ``sigma = pi/2`` (with ``b1 = b3 = 0``).  Then, by eq. (eqn:ifex):
+    ``cos(sigma) X(v) + sin(sigma) Y(v)`` (eq. (30)), so ``X`` is the field at
+    ``sigma = 0`` and ``Y`` at ``sigma = pi/2`` (with ``b1 = b3 = 0``).  Then, by eq. (16):
 
     - ``beta_1 = -[xi_q^3 in X_q^xi]``,     ``beta_2 = -[eta_q^3 in Y_q^xi]``,
     - ``delta_1 = [xi_q eta_2q in X_q^xi]``, ``delta_2 = [xi_q xi_2q in Y_q^xi]``,
     - ``rho_1 = -[xi_q eta_q in X_2q^xi]/2``, ``rho_2 = [xi_q^2 in Y_2q^xi]``,
 
     plus consistency entries (the same coefficients read from other monomials of
-    eq. (eqn:ifex), which must agree if the printed structure is right), returned with the
+    eq. (16), which must agree if the printed structure is right), returned with the
     suffix ``_alt``.
     """
     out: dict[str, float] = {}
@@ -387,7 +387,7 @@ def field_coefficients(q: int, kappa: float, *, modes: int | None = None) -> dic
     out["delta2"] = proj(Y, bil(Y, cq, c2q), 1, "xi")
     out["rho1"] = -proj(X, bil(X, cq, sq), 2, "xi") / 2
     out["rho2"] = proj(Y, quad(Y, cq), 2, "xi")
-    # consistency: the same coefficients from other monomials of eq. (eqn:ifex)
+    # consistency: the same coefficients from other monomials of eq. (16)
     out["beta1_alt"] = -proj(X, cubic(X, sq), 1, "eta")  # eta_q^3 in eta_q'
     out["beta2_alt"] = proj(Y, cubic(Y, cq), 1, "eta")  # +beta2 xi_q^3 in eta_q'
     out["delta1_alt"] = -proj(X, bil(X, cq, c2q), 1, "eta")  # -delta1 xi_q xi_2q in eta_q'

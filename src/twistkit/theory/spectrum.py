@@ -3,7 +3,7 @@ spectrum of the finite-n Kuramoto Jacobian.
 
 Continuum limit
 ---------------
-Linearising the CL eq. (eqn:csys) about ``u = 2 pi q x + Omega t`` gives the operator ``L`` of
+Linearising the CL eq. (6) about ``u = 2 pi q x + Omega t`` gives the operator ``L`` of
 section 3.  It is diagonal in the Fourier basis: ``phi = 1`` has ``lambda = -b1`` and
 ``phi = exp(+2 pi i l x)``, ``l in N``, has::
 
@@ -18,11 +18,11 @@ section 3.  It is diagonal in the Fourier basis: ``phi = 1`` has ``lambda = -b1`
 which is the printed case distinction of section 3 written once (``l = q`` is the
 ``S(0) = 2 kappa`` case).  Hence ``chi_1(l, q) -> -S(q) = -sin(2 pi q kappa)/(pi q)`` as
 ``l -> inf`` with ``|chi_1(l, q) + S(q)| <= 1 / (pi (l - q))`` for ``l > q``; this bound is
-what justifies truncating the supremum in the stability condition eq. (eqn:ls).
+what justifies truncating the supremum in the stability condition eq. (12).
 
 Finite n
 --------
-At the twisted state ``v = 0`` the Jacobian of eq. (eqn:dsys1) on a circulant graph is the
+At the twisted state ``v = 0`` the Jacobian of eq. (4) on a circulant graph is the
 circulant matrix with first row ``c(d) = w(d) cos(2 pi q d/n + sigma)/n`` (``d != 0``) and
 diagonal ``-sum_{d != 0} c(d) - b1``.  Its eigenvector ``exp(2 pi i m k/n)`` has eigenvalue
 ``lambda_m = sum_d c(d) exp(2 pi i m d/n)`` (an FFT), exactly.

@@ -1,4 +1,4 @@
-"""Table 1 of the paper (tbl:4a): the constants of eq. (eqn:beta1s') at kappa = 0.4 and 0.5.
+"""Table 1 of the paper (tbl:4a): the constants of eq. (23) at kappa = 0.4 and 0.5.
 
 :data:`PUBLISHED_TABLE1` is *data*: the numbers exactly as printed in the paper (strings, so
 that the printed number of digits is kept).  They are never used as truth; :func:`table1`

@@ -1,4 +1,4 @@
-"""Bifurcation diagrams: simulated ``r`` against ``b1`` with the prediction eq. (eqn:rth)."""
+"""Bifurcation diagrams: simulated ``r`` against ``b1`` with the prediction eq. (29)."""
 
 from __future__ import annotations
 
@@ -75,11 +75,11 @@ def plot_bifurcation(ds: Any, ax: Any = None, *, finite_n: bool = True) -> Any:
     lo, hi = min([lo, *near]), max([hi, *near])
     pad = 0.02 * (hi - lo or 1.0)
     grid = np.linspace(lo - pad, hi + pad, 400)
-    ax.plot(grid, th.r(grid), "k-", lw=1.2, label="theory eq. (eqn:rth), CL")
+    ax.plot(grid, th.r(grid), "k-", lw=1.2, label="theory eq. (29), CL")
     mark_critical(ax, th.b1q, "b1q", label=f"CL critical gain b1q = {th.b1q:.5g}")
     if finite_n and n is not None:
         ax.plot(grid, th.r(grid, finite_n=True), "k--", lw=1.0,
-                label=f"theory eq. (eqn:rth), n = {n}")
+                label=f"theory eq. (29), n = {n}")
         mark_critical(ax, th.b1c_n, "b1c", label=f"n = {n} critical gain b1c = {th.b1c_n:.5g}",
                       color="tab:red")
     ax.plot(b1[conv], r[conv], "o", color="red", ms=3.5, label="simulation")

@@ -128,7 +128,7 @@ def check_sweep_overlay(ds, *, parameter: str, params: dict[str, Any], model: st
     perturbation (the branches are those of the deterministic model).  A network sweep may
     be drawn over continuum branches (the network against its continuum limit).
     ``omega`` is not compared when ``parameter`` is ``sigma`` or ``kappa``, where its
-    default (eq. (omega)) follows the parameter.
+    default (eq. (26)) follows the parameter.
 
     Examples
     --------
@@ -304,12 +304,12 @@ def plot_branches(result: Branches, *, theory: bool = True, sweep=None, ax=None)
         grid = np.linspace(min(vals.min(), ref), ref, 200)
         if nf.beta > 0:
             ax.plot(grid, predicted_r(grid, p["q"], p["kappa"], p["sigma"], p["b3"], b1c),
-                    ":", color="0.4", label="leading order (eq. rth)")
+                    ":", color="0.4", label="leading order (eq. (29) of the paper)")
         else:
             hi = max(vals.max(), ref)
             g = np.linspace(ref, hi, 200)
             ax.plot(g, np.sqrt((g - ref) / -nf.beta), ":", color="0.4",
-                    label="leading order (eq. rth)")
+                    label="leading order (eq. (29) of the paper)")
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles, strict=True))
     ax.legend(uniq.values(), uniq.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0))

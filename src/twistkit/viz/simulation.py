@@ -2,7 +2,7 @@
 
 The kinds follow the paper's section 5: time histories of every 100th node from the 50th
 (fig:5a1), space-time plots with a cyclic colour map (fig:5a1'), the final state with the
-fitted leading term eq. (eqn:ss) (fig:5a2) and the deviation from the twisted state
+fitted leading term eq. (27) (fig:5a2) and the deviation from the twisted state
 (fig:5a3).  All functions take the ``xarray.Dataset`` of a run.
 """
 

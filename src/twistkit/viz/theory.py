@@ -57,14 +57,14 @@ def fig_3a(num: int = 500, l_max: int = 7, q_max: int = 4):
 
 @styled
 def fig_4b(num: int = 500, q_max: int = 4):
-    """fig:4b: ``bar beta_1`` (eq. (eqn:beta1)) against ``kappa``; dashed: ``kappa = kappa_q``."""
+    """fig:4b: ``bar beta_1`` (eq. (19)) against ``kappa``; dashed: ``kappa = kappa_q``."""
     kappa = np.linspace(0.5 / num, 0.5, num)
     qs = np.arange(1, q_max + 1)
     data = np.array([[coefficients(int(q), k, 0.0, 0.0).beta1bar for k in kappa] for q in qs])
     kq = np.array([kappa_q(int(q)) for q in qs])
     ds = xr.Dataset(
         {
-            "beta1bar": (("q", "kappa"), data, {"long_name": "bar beta_1", "eq": "eqn:beta1"}),
+            "beta1bar": (("q", "kappa"), data, {"long_name": "bar beta_1", "eq": "eq. (19)"}),
             "kappa_q": ("q", kq, {"long_name": "kappa_q = zeta_0/(2 pi q)"}),
         },
         coords={"q": qs, "kappa": kappa},
@@ -87,7 +87,7 @@ def fig_4b(num: int = 500, q_max: int = 4):
 
 @styled
 def fig_4c(num: int = 401, q_max: int = 4):
-    """fig:4c: ``bar beta_{1 sigma}`` (eq. (eqn:beta1s')) against ``sigma`` at kappa 0.4, 0.5.
+    """fig:4c: ``bar beta_{1 sigma}`` (eq. (23)) against ``sigma`` at kappa 0.4, 0.5.
 
     Solid: kappa = 0.4, q = 1..4; green dashed: kappa = 0.5 (independent of q).  The grey
     dotted line is the kappa = 1/2 closed form as printed in the paper (three times too
@@ -103,7 +103,7 @@ def fig_4c(num: int = 401, q_max: int = 4):
             "beta1sigma": (
                 ("kappa", "q", "sigma"),
                 np.stack([d04, d05]),
-                {"long_name": "bar beta_{1 sigma}", "eq": "eqn:beta1s'"},
+                {"long_name": "bar beta_{1 sigma}", "eq": "eq. (23)"},
             ),
             "beta1sigma_half_published": (
                 "sigma",

@@ -1,6 +1,6 @@
 """Basins of attraction of twisted states: sample initial states, integrate, classify, count.
 
-A basin experiment draws ``samples`` initial states of the KM on a ring (eq. (eqn:dsys), in
+A basin experiment draws ``samples`` initial states of the KM on a ring (eq. (1), in
 the frame of the q-twisted target, :class:`twistkit.KuramotoProblem`), integrates each one in
 segments until its class stops changing (at most up to ``t_max``), classifies the final state
 and reports the fraction of samples in every class with Wilson 95 % intervals.  With
@@ -19,7 +19,7 @@ Sampling (:func:`initial_deviation`)
 Classification (:func:`classify_state`)
     The winding number of the phases ``u`` on the ring (:func:`winding_number`), the
     deviation from the nearest twisted state of that winding, the leading-term amplitude
-    ``r`` (eq. (eqn:ss1), projected on that winding) and its rates of change computed from the
+    ``r`` (eq. (28), projected on that winding) and its rates of change computed from the
     vector field.  Kinds: ``twisted`` (deviation below ``tol_twisted``), ``modulated``
     (stationary in a rotating frame: spread of the phase velocities below ``tol_steady``),
     ``oscillating`` (``r`` steady, ``psi`` rotating), ``other`` (none of these).  A sample is

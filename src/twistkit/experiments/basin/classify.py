@@ -112,7 +112,7 @@ def classify_state(u: np.ndarray, du: np.ndarray, options: BasinOptions) -> Stat
     With ``w`` the winding number (:func:`winding_number`) and ``phi_k = u_k - 2 pi w k/n``:
     the deviation is ``max_k |wrap(phi_k - c)|`` with ``c`` the circular mean of ``phi``;
     ``r = 2 sqrt(cm^2 + sm^2)`` and ``psi = atan2(cm, sm)`` are the leading-term fit of
-    eq. (eqn:ss1) on mode ``m = max(|w|, 1)`` (``cm, sm`` the mean of ``wrap(phi - c)`` times
+    eq. (28) on mode ``m = max(|w|, 1)`` (``cm, sm`` the mean of ``wrap(phi - c)`` times
     ``cos``/``sin`` of ``2 pi m k/n``), and their rates follow from ``du`` by the chain rule.
 
     Kinds (the tolerances of ``options.classification``): ``twisted`` if the deviation is

@@ -60,7 +60,7 @@ STORE_FORMAT = "twistkit-sweep/1"
 _FLOAT_FIELDS = ("r", "psi", "Omega_t", "max_deviation", "rms_deviation", "rotation_rate",
                  "rotation_period", "t_reached", "wall_s")
 _LONG_NAMES = {
-    "r": "leading-term amplitude r of eq. (eqn:ss) at t_reached",
+    "r": "leading-term amplitude r of eq. (27) at t_reached",
     "psi": "leading-term phase psi = atan2(c, s) at t_reached",
     "Omega_t": "mean deviation (Omega t) at t_reached",
     "max_deviation": "max_k |u_k - hat u_k| at t_reached",

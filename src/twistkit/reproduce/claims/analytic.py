@@ -24,7 +24,7 @@ def _c_theory(ctx):
                         ("beta1bar-kappa05", "beta1bar = 0 at kappa = 1/2"),
                         ("beta1sigma-kappa05", "beta1sigma-bar = 3 cos s sin^2 s / (2 (4 - 3 "
                          "cos^2 s)) at kappa = 1/2"),
-                        ("b1q-positive-04", "kappa = 0.4: condition (eqn:ls) fails for l = q "
+                        ("b1q-positive-04", "kappa = 0.4: condition (12) fails for l = q "
                          "at b1 = 0 (b1q > 0, q = 1-4)"),
                         ("beta1sigma-sign", "beta1sigma-bar > 0 on 0 < sigma < pi/2 for q = 2-4 "
                          "(kappa = 0.4) and kappa = 0.5; only in part of it for q = 1")):
@@ -66,7 +66,7 @@ def _c_theory(ctx):
                      "<= 1e-10 on 12 sigma in (0, pi/2), q = 1-4", max(diffs) <= 1e-10))
     pos = [float(sp.b1q(q, 0.4, 0.0)) for q in (1, 2, 3, 4)]
     out.append(Claim("b1q-positive-04", "kappa = 0.4: the q-twisted solution is unstable "
-                     "without control since condition (eqn:ls) fails for l = q at b1 = 0",
+                     "without control since condition (12) fails for l = q at b1 = 0",
                      "section 5", "chi1(q,q) > 0 (Table 1)",
                      f"chi1(q,q) = {[round(x, 5) for x in pos]}", "all > 0",
                      all(x > 0 for x in pos)))
@@ -132,9 +132,9 @@ def _c_theory_text(ctx):
         "fig:4c caption: bar beta_1sigma is independent of q when kappa = 0.5",
         "Section 4.2: bar beta_1 is negative near kappa = 1/2 for q = 1, so b3 > 0 is needed",
         "Section 1.2: Omega = lim_{n -> infinity} Omega_D^n",
-        "Section 1.2: eq. (eqn:ts) is a particular solution of (eqn:dsys) (also on the complete "
+        "Section 1.2: eq. (3) is a particular solution of (1) (also on the complete "
         "graph, kappa = 1/2), whether b1, b3 = 0 or not",
-        "Section 1.2: eq. (eqn:tsol) is a particular solution of the CL (eqn:csys)",
+        "Section 1.2: eq. (7) is a particular solution of the CL (6)",
         "Remark rmk:3a(iii): for b1 = 0 and kappa = 1/2 the q-twisted solution is unstable for "
         "every q",
     )
@@ -170,7 +170,7 @@ def _c_theory_text(ctx):
     add(2, not bad, "critical b1 > 0 below kappa_q for q = " + (", ".join(
         f"{q} (max {w[0]:.2g} at kappa = {w[1]:.4f}, kappa_q = {float(sp.kappa_q(q)):.4f})"
         for q, w in bad.items()) or "none"),
-        "the CL critical b1 (sup_l chi1(l, q), eq. (eqn:ls)) <= 0 on 400 kappa in "
+        "the CL critical b1 (sup_l chi1(l, q), eq. (12)) <= 0 on 400 kappa in "
         "(0, kappa_q), q = 1-4", "section 3, Remark rmk:3a(ii)",
         values={str(q): list(w) for q, w in worst.items()})
     m2 = max(float(nf.coefficients(q, x, 0.0, 0.5).mu2q) for q in qs

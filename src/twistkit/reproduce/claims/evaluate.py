@@ -37,7 +37,7 @@ def evaluate_claims(ctx: ClaimContext, theory_claims: list[Claim] | None = None)
 #: Why a claim may not agree, from the evidence collected for it (docs/errata.md has more).
 EXPLANATIONS = {
     "beta1sigma-kappa05": (
-        "The paper's closed form is three times too large: its own eq. (eqn:beta1s') with the "
+        "The paper's closed form is three times too large: its own eq. (23) with the "
         "kappa = 1/2 coefficients gives cos s sin^2 s / (2 (4 - 3 cos^2 s)), confirmed by the "
         "Galerkin normal form and CL simulations (errata E5, E6)."
     ),

@@ -34,7 +34,7 @@ def _c_deviation(ctx, cid, figs, paper, source, statement):
     return Claim(
         cid, statement, source, f"about {paper:.0e} at most", f"max {fmt(worst)}",
         "about X at most: X/10 <= max <= 10 X; deviation = max_k |v_k - mean_k v_k| "
-        "(distance from the twisted family eq. (eqn:tsol0); the uniform shift is the "
+        "(distance from the twisted family eq. (10); the uniform shift is the "
         "separately reported Omega t)",
         about_at_most(worst, paper), values=vals,
     )
@@ -48,10 +48,10 @@ def _c_omega_t(ctx, cid, fig, paper, statement):
     net = ctx.evidence.get("network_target", {})
     if net:
         nw = max(abs(final_value(ds, "Omega_t")) for ds in net.values())
-        note = (f"with the exact network target Omega_D^n of eq. (eqn:ts) instead: max "
+        note = (f"with the exact network target Omega_D^n of eq. (3) instead: max "
                 f"|Omega t| = {fmt(nw)} (contradicts the paper; see errata)")
     return Claim(
-        cid, statement, "section 5, after eq. (eqn:ss1)", f"about {paper:.0e} at most",
+        cid, statement, "section 5, after eq. (28)", f"about {paper:.0e} at most",
         f"max {fmt(worst)}", "about X at most: X/10 <= max |Omega t(1000)| <= 10 X "
         "(target rotating with the continuum Omega = 0)",
         about_at_most(worst, paper), note=note, values=vals,
@@ -62,7 +62,7 @@ def _c_target_choice(ctx):
     net = ctx.evidence.get("network_target", {})
     if not net:
         return Claim("omega-t-target", "The paper's simulations use a target rotating with the "
-                     "continuum Omega (= 0) rather than Omega_D^n", "eqs. (eqn:ts), (eqn:ss1)",
+                     "continuum Omega (= 0) rather than Omega_D^n", "eqs. (3), (28)",
                      "Omega t about 1e-2 at most (sigma = pi/3)", "not evaluated",
                      "needs the network-target evidence runs", None)
     cont = max(abs(final_value(ctx.panel_run("fig:5b2", p.label), "Omega_t"))
@@ -73,7 +73,7 @@ def _c_target_choice(ctx):
         "omega-t-target",
         "Which target the paper integrated: the reported Omega t (about 1e-2 at most for "
         "sigma = pi/3, kappa = 0.4) is reproduced only by one of the two targets",
-        "section 5 and eq. (eqn:ts)", "about 1e-2 at most",
+        "section 5 and eq. (3)", "about 1e-2 at most",
         f"continuum target {fmt(cont)}; exact Omega_D^n target {fmt(nw)}",
         "the continuum-target value satisfies 'about 1e-2 at most' and the Omega_D^n one does "
         "not", ok,
@@ -165,7 +165,7 @@ def _c_leading_term(ctx, cid, fig, statement):
     worst = max(vals.values())
     return Claim(
         cid, statement, fig, "coincide almost completely", f"max residual {fmt(worst)} rad",
-        "max_k |u_k - leading term eq. (eqn:ss)| <= 1% of 2 pi = 0.0628 rad (the figure's "
+        "max_k |u_k - leading term eq. (27)| <= 1% of 2 pi = 0.0628 rad (the figure's "
         "ordinate range is 2 pi: indistinguishable)", at_most(worst, VISUAL), values=vals,
     )
 
@@ -182,7 +182,7 @@ def _mu_residuals(ctx, fig, labels):
 
 
 _MU_RULE = ("max_k |deviation - leading-term estimate| <= 2 |b1 - b1q|: the terms the leading "
-            "term neglects are O(b1 - b1q) (eqs. (eqn:thm4a), (eqn:thm4b)), so agreement means "
+            "term neglects are O(b1 - b1q) (eqs. (20), (25)), so agreement means "
             "a remainder of that order with a unit-size constant")
 
 
@@ -252,7 +252,7 @@ def _c_b1_straddle(ctx, fig):
     return Claim(cid, st, "sections 5, 6", "left > b1q > right",
                  "; ".join(f"{k}: {v['left']:g} > {v['b1q']:.5f} > {v['right']:g}"
                            for k, v in vals.items()),
-                 "b1q of eq. (eqn:b1q) strictly between the two gains of each row", bool(ok),
+                 "b1q of eq. (14) strictly between the two gains of each row", bool(ok),
                  values=vals)
 
 
@@ -278,7 +278,7 @@ def _c_period(ctx, fig):
 
 
 def _bif_errors(ds, t_end: float, panels: str):
-    """Relative errors of ``r`` against eq. (eqn:rth) below ``b1q`` (converged points)."""
+    """Relative errors of ``r`` against eq. (29) below ``b1q`` (converged points)."""
     from twistkit.theory import normal_form
 
     errs, above = {}, {}
@@ -301,7 +301,7 @@ def _bif_errors(ds, t_end: float, panels: str):
 
 def _c_bif(ctx, fig, panels, tol, statement, cid):
     if ctx.theory is None:
-        return theory_missing(cid, statement, fig, "agreement with eq. (eqn:rth)")
+        return theory_missing(cid, statement, fig, "agreement with eq. (29)")
     ds = ctx.bif(fig)
     if ds is None:
         return Claim(cid, statement, fig, "agreement", "not computed", "", None)
@@ -310,7 +310,7 @@ def _c_bif(ctx, fig, panels, tol, statement, cid):
         return Claim(cid, statement, fig, "agreement", "no converged point below b1q",
                      "needs points with (b1q - b1) t_end >= 10", None)
     worst = max(errs.values())
-    return Claim(cid, statement, fig, "agreement with eq. (eqn:rth)",
+    return Claim(cid, statement, fig, "agreement with eq. (29)",
                  f"max |r - r_th|/r_th = {fmt(worst)} over {len(errs)} points",
                  f"<= {tol:g} at every converged point below b1q "
                  "(points with |b1 - b1q| t_end < 10 are not converged and skipped)",
@@ -385,7 +385,7 @@ def simulation_claims(ctx: ClaimContext) -> list[Claim]:
         c.append(_c_converged(ctx, f"converged-{f[4:]}", f))
     for f in ("fig:5a2", "fig:5b2", "fig:6a2", "fig:6b2"):
         c.append(_c_leading_term(ctx, f"fit-{f[4:]}", f, f"{f}: simulation and fitted leading "
-                                 "term eq. (eqn:ss) coincide almost completely"))
+                                 "term eq. (27) coincide almost completely"))
     c.append(_c_caption_5a1p(ctx))
     c.append(_c_deviation_fit(ctx, "fit-5a3-bcd", "fig:5a3", "bcd",
                               "fig:5a3 (b)-(d): deviation and leading-term estimate agree"))

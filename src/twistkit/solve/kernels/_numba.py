@@ -1,4 +1,4 @@
-"""Compiled (numba) kernels: the fused right-hand side of eq. (eqn:dsys) and its CL analogue.
+"""Compiled (numba) kernels: the fused right-hand side of eq. (1) and its CL analogue.
 
 Everything a stage of an explicit Runge-Kutta method needs is done in two passes over the
 nodes, without temporaries of size ``n`` beyond two work rows ``cw, sw``:

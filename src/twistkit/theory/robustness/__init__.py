@@ -1,7 +1,7 @@
 """Linear theory of the controlled twisted state when the paper's assumptions fail.
 
-Four perturbations of eq. (eqn:dsys) are treated, all about the q-twisted state ``v = 0``
-in the frame of the target (the variables of eq. (eqn:dsys1)), whose Jacobian ``J`` on a
+Four perturbations of eq. (1) are treated, all about the q-twisted state ``v = 0``
+in the frame of the target (the variables of eq. (4)), whose Jacobian ``J`` on a
 circulant graph (ring, complete) is circulant with the exact finite-n spectrum
 ``lam_m = a_m - b1`` of :func:`twistkit.theory.spectrum.finite_n_eigenvalues`
 (``a_m`` the spectrum without feedback, ``a_0 = 0`` the rotation mode):
