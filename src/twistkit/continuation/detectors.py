@@ -8,7 +8,9 @@ A branch is a sequence of points ``(x_i, p_i)`` with unit tangents ``tau_i`` and
 kind an earlier detector already reported on the same segment is not reported again.
 
 * :class:`FoldDetector`: the parameter component of the tangent changes sign; the fold is
-  the vertex of the parabola ``p(s)`` through points ``i - 1, i, i + 1``.
+  located by Newton on the minimally augmented system (:func:`~.locate.locate_fold`) from
+  the traced point nearest it, independent of the step size; should that fail, it is the
+  vertex of the parabola ``p(s)`` through points ``i - 1, i, i + 1``.
 * :class:`BifurcationDetector`: the test function ``unaligned_max`` (the rightmost
   eigenvalue of the modes other than the translation) changes sign; the crossing is located
   by Illinois (regula falsi) at fixed parameter and classified by
@@ -34,6 +36,7 @@ import numpy as np
 from twistkit.continuation.base import NewtonOptions, finite_option
 from twistkit.continuation.branches import Event, UserPoint
 from twistkit.continuation.floquet import crossing_kind
+from twistkit.continuation.locate import FoldSystem, locate_fold
 from twistkit.continuation.newton import solve_at
 from twistkit.continuation.points import (
     LEADING_KEPT,
@@ -114,7 +117,7 @@ class ScanContext:
 
 @dataclass(frozen=True)
 class Located:
-    """A located event with the state there (``None`` for a fold) and, for a branch point,
+    """A located event with the state there (``None`` for a fold the Newton did not reach) and, for a branch point,
     the branch's tangent next to it (the start of a secondary switch)."""
 
     event: Event
@@ -207,6 +210,16 @@ class FoldDetector:
         p3 = np.array([pts[i - 1][1], segment.a[1], segment.b[1]])
         cf = np.polyfit([-1.0, 0.0, 1.0], p3, 2)
         s = -cf[1] / (2 * cf[0]) if cf[0] else 0.0
+        rep = context.problem
+        # Newton on the minimally augmented system from the traced point nearest the fold
+        taus = segment.trace.tangents
+        j = min((i, i + 1), key=lambda k: abs(taus[k][-1]))
+        system = FoldSystem(lambda _p2: rep, taus[j][:-1], taus[j][:-1])
+        got = locate_fold(system, pts[j][0], pts[j][1], context.newton, tangent=taus[j])
+        near = abs(got.p - float(np.polyval(cf, s))) <= 10 * abs(p3[2] - p3[0]) + 1e-12
+        if got.converged and near:
+            ev = Event("fold", got.p, context.branch, None, rep.r(got.x))
+            return [Located(ev, got.x)]
         ev = Event("fold", float(np.polyval(cf, s)), context.branch, None,
                    float(segment.data_a.r))
         return [Located(ev)]
