@@ -98,6 +98,9 @@ class FoldSystem:
         Initial left and right bordering vectors (refreshed by :meth:`refresh`).
     p2 : float
         The second parameter's value used by :func:`locate_fold`.
+    span : callable, optional
+        ``span(p2, h)``: the two values of the difference quotient in ``p2`` (default
+        ``(p2 - h, p2 + h)``; one-sided at the end of a parameter's range).
 
     Examples
     --------
@@ -116,11 +119,14 @@ class FoldSystem:
     """
 
     def __init__(self, at: Callable[[float], BranchEquations], b: np.ndarray, c: np.ndarray,
-                 p2: float = 0.0):
+                 p2: float = 0.0,
+                 span: Callable[[float, float], tuple[float, float]] | None = None):
         self.at = at
         self.b = _unit(np.asarray(b, dtype=float))
         self.c = _unit(np.asarray(c, dtype=float))
         self.p2 = float(p2)
+        #: the two values ``(lo, hi)`` of a difference quotient in ``p2`` with step ``h``
+        self.span = span if span is not None else (lambda p, h: (p - h, p + h))
         self.m = self.b.size
         self.n = self.m + 1
         self.weights = np.append(at(self.p2).weights[:-1], [1.0, 1.0])
@@ -165,8 +171,8 @@ class FoldSystem:
         a[:m, m] = gp
         a[m, :m] = gx_x
         a[m, m] = g_p1
-        h = 1e-6 * max(1.0, abs(p2))
-        d = (self.residual(y, p2 + h) - self.residual(y, p2 - h)) / (2 * h)
+        lo, hi = self.span(p2, 1e-6 * max(1.0, abs(p2)))
+        d = (self.residual(y, hi) - self.residual(y, lo)) / (hi - lo)
         return a, d
 
 

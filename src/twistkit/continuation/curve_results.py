@@ -1,0 +1,144 @@
+"""Results of a curve continuation: curves, codimension-two points, points at given values.
+
+:class:`Curves` is what :func:`~twistkit.continuation.curves.curve_continuation` returns.
+It is saved as a branches file (:meth:`Curves.save`, read back by
+:func:`~twistkit.continuation.branches.open_branches` and :meth:`Curves.from_branches`):
+each curve is a :class:`~.branches.Branch` of kind ``"<kind>-curve"`` whose ``values`` are
+the first parameter and whose one-column ``state`` is the second; the codimension-two
+points are events on their curve (with the second parameter in the run's message
+``"curves: {...}"``), the points at ``--at2`` user points of their curve.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from twistkit.continuation.branches import Branch, Branches, Event, UserPoint
+
+__all__ = ["Curve", "Codim2Point", "CurvePoint", "Curves", "CODIM2_KINDS"]
+
+#: Kinds of codimension-two point.
+CODIM2_KINDS = ("degenerate-pitchfork", "bautin", "mode-interaction", "zero-hopf",
+                "hopf-hopf", "bogdanov-takens", "cusp")
+_PREFIX = "curves: "
+
+
+@dataclass
+class Curve:
+    """One curve of events: first parameter ``values``, second ``values2``, the critical
+    ``mode`` (``None`` where none applies) and, for fold curves, the states along it."""
+
+    kind: str
+    param: str
+    param2: str
+    values: np.ndarray
+    values2: np.ndarray
+    mode: int | None = None
+    states: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+
+@dataclass
+class Codim2Point:
+    """A codimension-two point on curve ``curve`` at ``(value, value2)``; ``modes`` the
+    modes involved (``None`` where none applies)."""
+
+    kind: str
+    curve: int
+    value: float
+    value2: float
+    modes: list[int] | None = None
+
+
+@dataclass
+class CurvePoint:
+    """Curve ``curve`` solved exactly at the second parameter ``value2``."""
+
+    curve: int
+    value: float
+    value2: float
+
+
+@dataclass
+class Curves:
+    """The curves of one run with their codimension-two points and ``--at2`` points.
+
+    Examples
+    --------
+    >>> c = Curve("fold", "b1", "b3", np.array([0.3, 0.31]), np.array([0.0, 0.1]), 1)
+    >>> res = Curves("b1", "b3", "km", curves=[c])
+    >>> res.to_dict()["curves"][0]["values2"]
+    [0.0, 0.1]
+    """
+
+    param: str
+    param2: str
+    model: str
+    curves: list[Curve] = field(default_factory=list)
+    codim2: list[Codim2Point] = field(default_factory=list)
+    points2: list[CurvePoint] = field(default_factory=list)
+    params: dict[str, Any] = field(default_factory=dict)
+    messages: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``curves``, ``codim2`` and ``points2`` fields of ``continue --json``."""
+        return {
+            "curves": [{"kind": c.kind, "param": c.param, "param2": c.param2,
+                        "values": [float(v) for v in c.values],
+                        "values2": [float(v) for v in c.values2], "mode": c.mode}
+                       for c in self.curves],
+            "codim2": [{"kind": p.kind, "curve": p.curve, "value": float(p.value),
+                        "value2": float(p.value2),
+                        "modes": None if p.modes is None else [int(m) for m in p.modes]}
+                       for p in self.codim2],
+            "points2": [{"curve": p.curve, "value": float(p.value), "value2": float(p.value2)}
+                        for p in self.points2],
+        }
+
+    def to_branches(self) -> Branches:
+        """The curves as a :class:`~.branches.Branches` (module docstring)."""
+        branches = []
+        for c in self.curves:
+            k = len(c)
+            branches.append(Branch(f"{c.kind}-curve", c.mode, np.asarray(c.values, float),
+                                   np.asarray(c.values2, float).reshape(k, 1), np.zeros(k),
+                                   np.zeros(k, bool), np.zeros(k)))
+        events = [Event(p.kind, float(p.value), p.curve, (p.modes or [None])[0], None)
+                  for p in self.codim2]
+        points = [UserPoint(p.curve, float(p.value), 0.0, False, None, None, 0.0)
+                  for p in self.points2]
+        extra = {"param2": self.param2,
+                 "codim2": [[p.value2, p.modes] for p in self.codim2],
+                 "points2": [p.value2 for p in self.points2]}
+        return Branches(self.param, self.model, branches, events, points, dict(self.params),
+                        [*self.messages, _PREFIX + json.dumps(extra)])
+
+    @classmethod
+    def from_branches(cls, res: Branches) -> Curves:
+        """Inverse of :meth:`to_branches` (a file saved by :meth:`save`, read back by
+        :func:`~.branches.open_branches`)."""
+        note = next((m for m in res.messages if m.startswith(_PREFIX)), None)
+        if note is None:
+            raise ValueError("not a file of curves (no curves message)")
+        extra = json.loads(note[len(_PREFIX):])
+        curves = [Curve(b.kind[: -len("-curve")], res.parameter, extra["param2"], b.values,
+                        b.states[:, 0], b.mode) for b in res.branches]
+        codim2 = [Codim2Point(e.kind, e.branch, e.value, v2, modes)
+                  for e, (v2, modes) in zip(res.events, extra["codim2"], strict=True)]
+        points = [CurvePoint(u.branch, u.value, v2)
+                  for u, v2 in zip(res.points, extra["points2"], strict=True)]
+        messages = [m for m in res.messages if not m.startswith(_PREFIX)]
+        return cls(res.parameter, extra["param2"], res.model, curves, codim2, points,
+                   dict(res.params), messages)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write ``path / branches.nc`` (:meth:`to_branches`, :meth:`Branches.save`)."""
+        return self.to_branches().save(path)
