@@ -25,11 +25,13 @@ from twistkit.expressions import parse_expr, parse_int
 
 if TYPE_CHECKING:
     from twistkit.continuation import ContinuationOptions
+    from twistkit.continuation.curves import CurveOptions
 
 #: Library option names reported under another CLI flag (``start`` is the value given to
 #: the flag of the continuation parameter, e.g. ``--b1``; ``path`` is the output directory,
 #: ``sweep`` the store of --overlay-sweep).
-_FLAGS = {"stop": "to", "path": "out", "sweep": "overlay_sweep"}
+_FLAGS = {"stop": "to", "path": "out", "sweep": "overlay_sweep", "stop2": "to2",
+          "start2": "param2"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -78,6 +80,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --plot: overlay the r of a sweep store (twistkit sweep / "
                    "bifurcation --out DIR) along the continued parameter, with the same "
                    "model and fixed parameters (checked before the run)")
+    c = p.add_argument_group("curves of events in a second parameter")
+    c.add_argument("--curve", default=None, metavar="KIND",
+                   help="follow the curve of an event of the run in a second parameter: "
+                   "pitchfork or hopf (the twisted state's stability boundary), fold (of the "
+                   "bifurcating branch); needs --param b1, --param2 and --to2")
+    c.add_argument("--param2", default=None, help="the second parameter: b3, sigma, kappa "
+                   "(CL only) or delay (with --curve hopf); it starts at its flag's value")
+    c.add_argument("--to2", default=None, metavar="STOP2", help="end of the second "
+                   "parameter's range")
+    c.add_argument("--at2", default=None, metavar="VALUES", help="second-parameter values "
+                   "V1,V2,... where the curves are solved exactly")
+    c.add_argument("--delay", default="0", metavar="TAU", help="with --param2 delay: the "
+                   "delay the Hopf curve starts at (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     progress_args(p)
     output_args(p, out="dir", plot="file")
@@ -125,6 +140,26 @@ def run(args: argparse.Namespace) -> int:
         raise _under_flag(err, args) from None
 
 
+def curve_options_from_args(args: argparse.Namespace, params) -> CurveOptions:
+    """The :class:`~twistkit.continuation.curves.CurveOptions` of ``--curve``."""
+    from twistkit.continuation.curves import SECOND_PARAMETERS, CurveOptions
+
+    if args.param2 is None or args.to2 is None:
+        raise CliError("--curve: needs --param2 and --to2")
+    if args.param2 == args.param:
+        raise ParameterError("param2", args.param2, f"a parameter other than --param "
+                             f"({args.param})", "equal to --param")
+    if args.param2 not in SECOND_PARAMETERS:
+        raise ParameterError("param2", args.param2, "one of " + ", ".join(SECOND_PARAMETERS))
+    start2 = (parse_expr(args.delay, "delay") if args.param2 == "delay"
+              else float(params.to_dict()[args.param2]))
+    at2 = ()
+    if args.at2 is not None:
+        at2 = tuple(parse_expr(a, "at2") for a in args.at2.split(",") if a.strip())
+    return CurveOptions(kind=args.curve, param2=args.param2, start2=start2,
+                        stop2=parse_expr(args.to2, "to2"), at2=at2, branches=True)
+
+
 def _run(args: argparse.Namespace) -> int:
     from twistkit.continuation import (
         PseudoArclength,
@@ -154,6 +189,8 @@ def _run(args: argparse.Namespace) -> int:
         sweep = open_overlay_sweep(args.overlay_sweep, parameter=args.param,
                                    params=params.to_dict(), model=model.model,
                                    graph=spec["graph"], kernel=spec.get("kernel"))
+    if args.curve is not None:
+        return _run_curves(args, model.build(params), opts, curve_options_from_args(args, params))
     with progress_bar(args, "continue", "points") as bar:
         result = continuation(model.build(params), PseudoArclength(), opts, progress=bar)
     saved = None
@@ -172,6 +209,42 @@ def _run(args: argparse.Namespace) -> int:
         print(f"saved: {saved}")
     if plot is not None:
         print(f"plot: {plot}")
+    return 0
+
+
+def _run_curves(args: argparse.Namespace, problem, opts, curve) -> int:
+    """``--curve``: the curves, the one-parameter run at their start; ``--out DIR`` saves
+    the run to DIR/branches.nc and the curves to DIR/curves/branches.nc."""
+    from twistkit.continuation.curves import EventCurves, curve_continuation
+
+    if args.plot is not None or args.overlay_sweep is not None:
+        raise CliError("--curve: draw curves with twistkit map (--plot draws one-parameter runs)")
+    res = curve_continuation(problem, EventCurves(), opts, curve)
+    saved = []
+    if args.out is not None:
+        if res.base is not None:
+            saved.append(res.base.save(Path(args.out)))
+        saved.append(res.save(Path(args.out) / "curves"))
+    if args.json:
+        doc = res.base.to_dict() if res.base is not None else {}
+        print_json({**doc, **res.to_dict()})
+        return 0
+    if res.base is not None:
+        _print_text(res.base, args.param)
+    for i, cv in enumerate(res.curves):
+        print(f"curve {i}: {cv.kind}, mode {cv.mode}, {len(cv)} points, {cv.param2} in "
+              f"[{min(cv.values2):.6g}, {max(cv.values2):.6g}], {cv.param} in "
+              f"[{min(cv.values):.6g}, {max(cv.values):.6g}]")
+    for pt in res.codim2:
+        print(f"{pt.kind} on curve {pt.curve}: {args.param} = {pt.value:.10g}, "
+              f"{curve.param2} = {pt.value2:.10g}" + (f", modes {pt.modes}" if pt.modes else ""))
+    for u in res.points2:
+        print(f"curve {u.curve} at {curve.param2} = {u.value2:.10g}: {args.param} = "
+              f"{u.value:.12g}")
+    for m in res.messages:
+        print(f"note: {m}")
+    for path in saved:
+        print(f"saved: {path}")
     return 0
 
 

@@ -69,7 +69,8 @@ class CurvePoint:
 
 @dataclass
 class Curves:
-    """The curves of one run with their codimension-two points and ``--at2`` points.
+    """The curves of one run with their codimension-two points and ``--at2`` points, and
+    the one-parameter run at the curves' start (``base``).
 
     Examples
     --------
@@ -87,6 +88,8 @@ class Curves:
     points2: list[CurvePoint] = field(default_factory=list)
     params: dict[str, Any] = field(default_factory=dict)
     messages: list[str] = field(default_factory=list)
+    #: the one-parameter run at the start of the curves (``None`` if not run)
+    base: Branches | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The ``curves``, ``codim2`` and ``points2`` fields of ``continue --json``."""

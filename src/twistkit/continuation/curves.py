@@ -71,6 +71,9 @@ class CurveOptions:
         Second-parameter values where the curve is solved exactly (within the range).
     step : StepControl
         Arclength step along the curve.
+    branches : bool
+        Also run the one-parameter continuation at ``start2`` and keep it as the result's
+        ``base`` (a fold curve needs it to start in any case).
 
     Examples
     --------
@@ -84,6 +87,7 @@ class CurveOptions:
     stop2: float = 0.5
     at2: tuple[float, ...] = ()
     step: StepControl = field(default_factory=lambda: StepControl(ds=0.01, max_steps=300))
+    branches: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in CURVE_KINDS:
@@ -402,12 +406,12 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
     if not got.converged:
         raise ParameterError("curve", curve.kind, "a fold that Newton locates",
                              f"the fold at b1 = {ev.value:.6g} could not be located")
-    return family, system, got.x, got.p, int(br.mode or 1)
+    return res, (family, system, got.x, got.p, int(br.mode or 1))
 
 
 def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: ContinuationOptions,
                 curve: CurveOptions, out: Curves) -> None:
-    family, system, x, b1, mode = _fold_start(problem, opts, curve)
+    out.base, (family, system, x, b1, mode) = _fold_start(problem, opts, curve)
     sign = 1.0 if curve.stop2 > curve.start2 else -1.0
     y = np.append(x, b1)
 
@@ -504,8 +508,12 @@ class EventCurves:
             raise ParameterError("curve", curve.kind, "pitchfork, hopf or fold",
                                  "branch-point curves are not followed")
         from twistkit.continuation.codim2 import degenerate_points
+        from twistkit.continuation.driver import continuation
 
         out.codim2.extend(degenerate_points(problem, out))
+        if curve.branches and out.base is None:
+            prob = problem_at(problem, curve.param2, curve.start2)
+            out.base = continuation(prob, self.corrector, options)
         return out
 
 
