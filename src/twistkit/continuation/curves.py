@@ -271,7 +271,7 @@ def _twisted_curves(problem: Problem, algorithm: PseudoArclength, curve: CurveOp
             pa, pb = pts[-2][1], pts[-1][1]
             k = rivals[-1][1]
             f = lambda s, eq=eq, k=k: eq.critical(s) - eq.critical(s, k)  # noqa: E731
-            end = float(sopt.brentq(f, pa, pb, xtol=1e-15, rtol=4e-16))
+            end = float(sopt.brentq(f, pa, pb, xtol=1e-15, rtol=1e-15))
         elif not lo <= pts[-1][1] <= hi:
             end = curve.stop2
         if end is not None:
@@ -359,16 +359,45 @@ def _delay_curves(problem: Problem, opts: ContinuationOptions, curve: CurveOptio
 
 
 # ------------------------------------------------------------------ fold curves
+class _CubicShift:
+    """The equations of ``rep`` (built at ``b3 = b3_0``) at another ``b3``: the cubic gain
+    enters the field only as ``-(b3 - b3_0) v^3``, also outside ``b3 >= 0`` (a predictor
+    may step there)."""
+
+    def __init__(self, rep: RelativeEquilibriumProblem, shift: float):
+        self.rep, self.shift = rep, float(shift)
+        self.n, self.weights = rep.n, rep.weights
+
+    def residual(self, x: np.ndarray, p: float) -> np.ndarray:
+        out = np.array(self.rep.residual(x, p))
+        out[:-1] -= self.shift * x[:-1] ** 3
+        return out
+
+    def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
+        gx, gp = self.rep.jacobian(x, p)
+        gx = np.array(gx)
+        k = self.n
+        gx[np.arange(k), np.arange(k)] -= 3 * self.shift * x[:k] ** 2
+        return gx, gp
+
+    def fold_period(self, y: np.ndarray) -> int | None:
+        return None
+
+
 class _ModelFamily:
     """The bifurcating branch's equations in ``b1`` at each value of the second parameter
-    (a few cached: the finite differences in ``p2`` ask for neighbouring values)."""
+    (a few cached: the finite differences in ``p2`` ask for neighbouring values; in ``b3``
+    one set of equations with the cubic gain shifted, :class:`_CubicShift`)."""
 
     def __init__(self, problem: Problem, param2: str, mode: int, lattice: str):
         self.problem, self.param2, self.mode, self.lattice = problem, param2, mode, lattice
         self._cache: dict[float, RelativeEquilibriumProblem] = {}
+        self._base = RelativeEquilibriumProblem(problem, "b1", mode, lattice=lattice)
 
-    def __call__(self, p2: float) -> RelativeEquilibriumProblem:
+    def __call__(self, p2: float):
         p2 = float(p2)
+        if self.param2 == "b3":
+            return _CubicShift(self._base, p2 - self.problem.params.b3)
         rep = self._cache.get(p2)
         if rep is None:
             if len(self._cache) > 6:
@@ -455,6 +484,55 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
         out.messages.append(f"fold curve: {trace.message}")
 
 
+def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
+                          opts: ContinuationOptions, curve: CurveOptions, point: Codim2Point,
+                          out: Curves) -> None:
+    """The fold curve of the bifurcating branch born at a degenerate pitchfork: started on
+    the subcritical side (``g_3 > 0``) a little off the point, followed to the end of the
+    range there and back towards the point, where it ends (the fold merges with the
+    pitchfork)."""
+    from twistkit.continuation.codim2 import cubic_coefficient
+
+    lo, hi = curve.bounds2
+    delta = 0.02 * (hi - lo)
+    mode = int((point.modes or [1])[0])
+    sides = [s for s in (point.value2 + delta, point.value2 - delta) if lo <= s <= hi]
+    side = next((s for s in sides if cubic_coefficient(
+        problem_at(problem, curve.param2, s), mode,
+        TwistedCrossing(problem, curve.param2, mode).critical(s)) > 0), None)
+    if side is None:
+        return
+    end = hi if side > point.value2 else lo
+    parts = []
+    for stop in (end, point.value2):
+        if stop == side:
+            continue
+        sub = dataclasses.replace(curve, kind="fold", start2=side, stop2=stop, at2=(),
+                                  branches=False)
+        tmp = Curves(out.param, out.param2, out.model)
+        try:
+            _fold_curve(problem, algorithm, opts, sub, tmp)
+        except ParameterError as err:
+            out.messages.append(f"fold curve from the degenerate pitchfork at "
+                                f"{curve.param2} = {point.value2:.6g}: {err}")
+            return
+        parts.append(tmp.curves[0])
+    if not parts:
+        return
+    first = parts[0]
+    vals, vals2 = first.values, first.values2
+    if len(parts) == 2:
+        # the way back passes the point onto the mirror image of the branch (-v): keep it
+        # up to its closest approach, then the point itself
+        back = parts[1]
+        k = int(np.argmin(np.abs(back.values2 - point.value2)))
+        vals = np.concatenate([[point.value], back.values[k::-1], first.values[1:]])
+        vals2 = np.concatenate([[point.value2], back.values2[k::-1], first.values2[1:]])
+    out.curves.append(Curve("fold", out.param, out.param2, vals, vals2, mode))
+    out.messages.append(f"curve {len(out.curves) - 1}: the fold curve of the branch born at "
+                        f"the degenerate pitchfork {curve.param2} = {point.value2:.6g}")
+
+
 def _fold_at(system: FoldSystem, y: np.ndarray, p2: float, newton: NewtonOptions
              ) -> np.ndarray | None:
     """The fold at the second parameter ``p2`` from the guess ``y = (x, b1)``."""
@@ -511,6 +589,8 @@ class EventCurves:
         from twistkit.continuation.driver import continuation
 
         out.codim2.extend(degenerate_points(problem, out))
+        for pt in [p for p in out.codim2 if p.kind == "degenerate-pitchfork"]:
+            _fold_from_degenerate(problem, self.corrector, options, curve, pt, out)
         if curve.branches and out.base is None:
             prob = problem_at(problem, curve.param2, curve.start2)
             out.base = continuation(prob, self.corrector, options)
