@@ -9,7 +9,13 @@ import pytest
 
 import twistkit as tk
 from twistkit.cli import main
-from twistkit.continuation import ContinuationOptions, PseudoArclength, continuation, open_branches
+from twistkit.continuation import (
+    ContinuationOptions,
+    PseudoArclength,
+    continuation,
+    open_branches,
+    twisted_spectrum,
+)
 from twistkit.continuation.curve_results import Curves
 from twistkit.continuation.curves import CurveOptions, EventCurves, curve_continuation
 from twistkit.errors import ParameterError
@@ -88,7 +94,7 @@ def test_delay_hopf_curve_is_the_critical_delay():
     res = curve_continuation(prob, EventCurves(), ContinuationOptions(start=0.3, stop=1.0),
                              CurveOptions("hopf", "delay", 0.0, 5.0, at2=(2.0,)))
     assert res.curves and all(c.kind == "hopf" for c in res.curves)
-    lam, _ = tk.continuation.twisted_spectrum(prob, "b1", 0.0)
+    lam, _ = twisted_spectrum(prob, "b1", 0.0)
     for cv in res.curves:
         for b, t in list(zip(cv.values, cv.values2))[::10]:
             assert abs(critical_delay(lam, b).tau_c - t) < 1e-9

@@ -307,7 +307,9 @@ def _delay_curves(problem: Problem, opts: ContinuationOptions, curve: CurveOptio
                              "no such event of the delayed twisted state")
     _check_twisted_zero(problem)
     lam, modes = twisted_spectrum(problem, "b1", 0.0)
-    a = np.asarray(lam)
+    # modes l and n - l (-l) are complex conjugates: the same critical delay, kept once
+    half = problem.n // 2 + 1
+    a, modes = np.asarray(lam)[:half], modes[:half]
 
     def tau_c(b1: float, mode: int | None = None) -> tuple[float, int]:
         th = critical_delay(a if mode is None else a[[mode]], b1)
