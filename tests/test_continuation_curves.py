@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 
+import jsonschema
 import numpy as np
 import pytest
 
 import twistkit as tk
 from twistkit.cli import main
+from twistkit.cli.schemas import load_schema
 from twistkit.continuation import (
     ContinuationOptions,
     PseudoArclength,
@@ -152,6 +154,7 @@ def test_cli_curve_json_and_saved_files(capsys, tmp_path):
                  "--to", "0.6", "--curve", "pitchfork", "--param2", "b3", "--to2", "1",
                  "--at2", "0.5", "--json", "--out", str(tmp_path / "o")])
     doc = json.loads(capsys.readouterr().out)
+    jsonschema.Draft202012Validator(load_schema("continue")).validate(doc)
     assert code == 0 and doc["branches"] and doc["curves"][0]["kind"] == "pitchfork"
     assert doc["points2"] == [{"curve": 0, "value": doc["points2"][0]["value"],
                                "value2": 0.5}]
