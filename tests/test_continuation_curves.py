@@ -46,7 +46,8 @@ def test_pitchfork_curve_in_kappa_is_the_exact_critical_gain():
         assert abs(p.value - sp.critical_b1(1, p.value2, 0.0)[0]) < 1e-10
     cv = res.curves[0]
     assert cv.values2[0] == 0.4 and cv.values2[-1] == 0.05
-    err = [abs(b - sp.critical_b1(1, k, 0.0)[0]) for b, k in zip(cv.values, cv.values2)]
+    err = [abs(b - sp.critical_b1(1, k, 0.0)[0])
+           for b, k in zip(cv.values, cv.values2, strict=True)]
     assert max(err) < 1e-10
 
 
@@ -98,7 +99,7 @@ def test_delay_hopf_curve_is_the_critical_delay():
     assert res.curves and all(c.kind == "hopf" for c in res.curves)
     lam, _ = twisted_spectrum(prob, "b1", 0.0)
     for cv in res.curves:
-        for b, t in list(zip(cv.values, cv.values2))[::10]:
+        for b, t in list(zip(cv.values, cv.values2, strict=True))[::10]:
             assert abs(critical_delay(lam, b).tau_c - t) < 1e-9
     (p,) = res.points2
     assert abs(critical_delay(lam, p.value).tau_c - 2.0) < 1e-9

@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize as sopt
 
+from twistkit.continuation.crossing import TwistedCrossing, problem_at
 from twistkit.continuation.curve_results import Codim2Point, Curves
 from twistkit.continuation.problem import RelativeEquilibriumProblem
 from twistkit.models.base import Problem
@@ -40,13 +41,13 @@ def cubic_coefficient(problem: Problem, mode: int, b1: float) -> float:
 
     Examples
     --------
-    Supercritical with the paper's cubic gain, subcritical without it (CL, q = 1,
+    Supercritical with a cubic gain b3 = 1, subcritical without it (CL, q = 1,
     kappa = 0.4):
 
     >>> import twistkit as tk
     >>> cl = lambda b3: tk.ContinuumProblem(tk.Params(q=1, kappa=0.4, b3=b3), modes=32)
     >>> b1c = tk.theory.spectrum.critical_b1(1, 0.4, 0.0)[0]
-    >>> cubic_coefficient(cl(0.5), 1, b1c) < 0 < cubic_coefficient(cl(0.0), 1, b1c)
+    >>> cubic_coefficient(cl(1.0), 1, b1c) < 0 < cubic_coefficient(cl(0.0), 1, b1c)
     True
     """
     rep = RelativeEquilibriumProblem(problem, "b1", mode)
@@ -75,8 +76,6 @@ def degenerate_points(problem: Problem, res: Curves) -> list[Codim2Point]:
     """The degenerate pitchforks on the pitchfork curves of ``res`` (module docstring):
     where ``g_3`` changes sign between two points of a curve, located by Brent's method on
     ``g_3`` along the curve (its first parameter the exact critical gain there)."""
-    from twistkit.continuation.curves import TwistedCrossing, problem_at
-
     out: list[Codim2Point] = []
     for idx, cv in enumerate(res.curves):
         if cv.kind != "pitchfork" or cv.mode is None or cv.param2 == "delay":

@@ -114,7 +114,7 @@ class Curves:
             branches.append(Branch(f"{c.kind}-curve", c.mode, np.asarray(c.values, float),
                                    np.asarray(c.values2, float).reshape(k, 1), np.zeros(k),
                                    np.zeros(k, bool), np.zeros(k)))
-        events = [Event(p.kind, float(p.value), p.curve, (p.modes or [None])[0], None)
+        events = [Event(p.kind, float(p.value), p.curve, p.modes[0] if p.modes else None, None)
                   for p in self.codim2]
         points = [UserPoint(p.curve, float(p.value), 0.0, False, None, None, 0.0)
                   for p in self.points2]

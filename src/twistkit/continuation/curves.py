@@ -9,7 +9,7 @@ one-parameter run (parameter ``options.param``, here ``b1``) as a second paramet
   its own block of the ring's symmetry: the critical eigenvector lies in that fixed
   subspace), so the minimally augmented system of the crossing of mode ``l`` is the scalar
   equation ``Re lambda_l(b1; p2) = 0`` of the exact spectrum
-  (:func:`~twistkit.continuation.twisted.twisted_spectrum`), followed by pseudo-arclength in
+  (:class:`~.crossing.TwistedCrossing`), followed by pseudo-arclength in
   ``(b1, p2)``.  Where another mode becomes critical first (a corner of the boundary) the
   curve ends in a ``mode-interaction`` point (:mod:`.codim2`) and goes on with that mode.
 * ``fold``: the folds of the bifurcating branch, pseudo-arclength on the minimally
@@ -34,6 +34,7 @@ import numpy as np
 import scipy.optimize as sopt
 
 from twistkit.continuation.base import NewtonOptions, StartPoint, StepControl, finite_option
+from twistkit.continuation.crossing import TwistedCrossing, problem_at, step_span
 from twistkit.continuation.curve_results import Codim2Point, Curve, CurvePoint, Curves
 from twistkit.continuation.locate import FoldSystem, locate_fold
 from twistkit.continuation.options import ContinuationOptions
@@ -44,7 +45,7 @@ from twistkit.errors import ParameterError
 from twistkit.models.base import Problem
 
 __all__ = ["CurveOptions", "EventCurves", "curve_continuation", "CURVE_KINDS",
-           "SECOND_PARAMETERS", "problem_at"]
+           "SECOND_PARAMETERS", "problem_at", "TwistedCrossing"]
 
 #: Kinds of codimension-one curve.
 CURVE_KINDS = ("pitchfork", "hopf", "fold", "branch-point")
@@ -124,24 +125,6 @@ class CurveOptions:
         return min(self.start2, self.stop2), max(self.start2, self.stop2)
 
 
-def problem_at(problem: Problem, name: str, value: float) -> Problem:
-    """``problem`` with the second parameter ``name`` at ``value`` (``delay`` is not a model
-    parameter: the problem itself)."""
-    if name == "delay":
-        return problem
-    return problem.with_params(problem.params.replace(**{name: float(value)}))
-
-
-def _step_span(name: str, p: float, h: float) -> tuple[float, float]:
-    """The two values of a difference quotient in ``name`` around ``p``: ``p -+ h``, made
-    one-sided at the ends of the parameter's range (b3 >= 0, kappa <= 1/2)."""
-    if name in ("b3", "delay") and p - h < 0:
-        return p, p + h
-    if name == "kappa" and p + h > 0.5:
-        return p - h, p
-    return p - h, p + h
-
-
 class _Range:
     """Stop criterion of a curve: the second parameter leaves its range; calls ``hook``."""
 
@@ -161,70 +144,6 @@ class _Range:
 
 
 # ------------------------------------------------------------------ twisted-state curves
-class TwistedCrossing:
-    """``Re lambda_l(b1; p2) = 0``: the crossing of mode ``l`` of the twisted state, as
-    :class:`~.base.BranchEquations` with state ``(b1,)`` and parameter ``p2``.
-
-    Examples
-    --------
-    >>> import twistkit as tk
-    >>> eq = TwistedCrossing(tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=32),
-    ...                      "sigma", 1)
-    >>> abs(float(eq.residual(np.array([eq.critical(0.0)]), 0.0)[0])) < 1e-14
-    True
-    """
-
-    n = 1
-    weights = np.ones(2)
-
-    def __init__(self, problem: Problem, param2: str, mode: int):
-        self.problem, self.param2, self.mode = problem, param2, int(mode)
-        self._memo: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-
-    def eigenvalue(self, b1: float, p2: float, mode: int | None = None) -> complex:
-        """``lambda_l(b1; p2)`` of the twisted state ``v = 0``: ``lambda_l(0; p2) - b1``."""
-        lam, modes = self._spectrum(p2)
-        l = self.mode if mode is None else mode
-        return complex(lam[int(np.flatnonzero(modes == l)[0])]) - b1
-
-    def _spectrum(self, p2: float) -> tuple[np.ndarray, np.ndarray]:
-        key = float(p2)
-        got = self._memo.get(key)
-        if got is None:
-            if len(self._memo) > 16:
-                self._memo.clear()
-            prob = problem_at(self.problem, self.param2, key)
-            got = self._memo[key] = twisted_spectrum(prob, "b1", 0.0)
-        return got
-
-    def critical(self, p2: float, mode: int | None = None) -> float:
-        """``b1`` where mode ``mode`` crosses at ``p2`` (the twisted state ``v = 0``: the gain
-        enters the spectrum only as ``-b1``)."""
-        return self.eigenvalue(0.0, p2, mode).real
-
-    def residual(self, x: np.ndarray, p: float) -> np.ndarray:
-        return np.array([self.eigenvalue(float(x[0]), p).real])
-
-    def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
-        h1, h2 = 1e-6, 1e-6 * max(1.0, abs(p))
-        b = float(x[0])
-        d1 = (self.eigenvalue(b + h1, p).real - self.eigenvalue(b - h1, p).real) / (2 * h1)
-        lo, hi = _step_span(self.param2, p, h2)
-        d2 = (self.eigenvalue(b, hi).real - self.eigenvalue(b, lo).real) / (hi - lo)
-        return np.array([[d1]]), np.array([d2])
-
-    def fold_period(self, y: np.ndarray) -> int | None:
-        return None
-
-    def rival(self, p2: float) -> tuple[float, int]:
-        """The largest crossing gain of the other modes at ``p2`` and its mode."""
-        lam, modes = self._spectrum(p2)
-        l = np.minimum(modes, self.problem.n - modes)
-        keep = (l != 0) & (l != self.mode)
-        i = int(np.argmax(np.where(keep, lam.real, -np.inf)))
-        return float(lam[i].real), int(l[i])
-
-
 def _check_twisted_zero(problem: Problem) -> None:
     if twisted_offset(problem, "b1", max(problem.params.b1, 1e-3)) != 0.0:
         raise ParameterError("target", problem.params.target,
@@ -340,7 +259,7 @@ def _delay_curves(problem: Problem, opts: ContinuationOptions, curve: CurveOptio
                 j = np.flatnonzero(np.diff(np.sign(taus - t)) != 0)
                 if j.size:
                     b_lo, b_hi = seg[int(j[0])][0], seg[int(j[0]) + 1][0]
-                    root = sopt.brentq(lambda b: tau_c(b, mode)[0] - t, b_lo, b_hi,
+                    root = sopt.brentq(lambda b, t=t: tau_c(b, mode)[0] - t, b_lo, b_hi,
                                        xtol=1e-14)
                     out.points2.append(CurvePoint(idx, float(root), float(t)))
 
@@ -432,7 +351,7 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
     j = min(i + 1, len(br) - 1)
     tangent = np.append(np.append(br.states[j] - br.states[max(i - 1, 0)], 0.0), 0.0)
     system = FoldSystem(family, tangent[:-1], tangent[:-1], curve.start2,
-                        lambda p, h: _step_span(curve.param2, p, h))
+                        lambda p, h: step_span(curve.param2, p, h))
     got = locate_fold(system, x0, float(br.values[i]), opts.newton, tangent=tangent)
     if not got.converged:
         raise ParameterError("curve", curve.kind, "a fold that Newton locates",
@@ -559,8 +478,10 @@ class EventCurves:
     >>> prob = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=32)
     >>> res = EventCurves().follow(prob, ContinuationOptions(start=0.0, stop=0.6),
     ...                            CurveOptions("pitchfork", "kappa", 0.4, 0.3))
-    >>> res.curves[0].mode, round(float(res.curves[0].values[-1]), 6)
-    (1, 0.270933)
+    >>> from twistkit.theory.spectrum import critical_b1
+    >>> cv = res.curves[0]
+    >>> cv.mode, bool(abs(cv.values[-1] - critical_b1(1, 0.3, 0.0)[0]) < 1e-12)
+    (1, True)
     """
 
     corrector: PseudoArclength = field(default_factory=PseudoArclength)

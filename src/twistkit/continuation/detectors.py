@@ -117,8 +117,9 @@ class ScanContext:
 
 @dataclass(frozen=True)
 class Located:
-    """A located event with the state there (``None`` for a fold the Newton did not reach) and, for a branch point,
-    the branch's tangent next to it (the start of a secondary switch)."""
+    """A located event with the state there (``None`` for a fold Newton did not reach)
+    and, for a branch point, the branch's tangent next to it (the start of a secondary
+    switch)."""
 
     event: Event
     x: np.ndarray | None = None
