@@ -36,6 +36,7 @@ SUBCOMMANDS = [
     "sweep",
     "bifurcation",
     "continue_",
+    "map",
     "ensemble",
     "basin",
     "convergence",

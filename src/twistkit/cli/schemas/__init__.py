@@ -18,8 +18,8 @@ from typing import Any
 __all__ = ["SCHEMA_NAMES", "load_schema", "schema_text", "fields_epilog"]
 
 #: The subcommands with ``--json``, each with its schema.
-SCHEMA_NAMES = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "ensemble",
-                "basin", "convergence", "benchmark", "warmup", "reproduce")
+SCHEMA_NAMES = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "map",
+                "ensemble", "basin", "convergence", "benchmark", "warmup", "reproduce")
 
 
 def schema_text(name: str) -> str:

@@ -1,0 +1,263 @@
+"""Stability maps in two parameters, drawn from the curves of events.
+
+``stability_map(problem, options)`` follows the curves that bound the regions of a map in
+``(b1, y)`` (:mod:`.curves`), ``y`` one of ``b3``, ``sigma``, ``kappa`` (CL) or ``delay``:
+
+* the twisted state's stability boundary ``b1_c(y)`` (pitchfork or Hopf curve, with its
+  mode-interaction corners): the twisted state is stable for ``b1 > b1_c(y)``;
+* the fold curve ``b1_f(y)`` of the bifurcating branch where it bifurcates subcritically
+  (started at a degenerate pitchfork, or at the lower end of ``y`` when the bifurcation is
+  subcritical there): the branch's stable (upper) part reaches up to ``b1_f``; where the
+  bifurcation is supercritical it reaches up to ``b1_c``.  Between ``b1_c`` and ``b1_f``
+  both are stable (hysteresis);
+* with ``delay``, the twisted state's Hopf curve ``tau_c(b1)``: stable for ``tau < tau_c``
+  (the bifurcating branches of the delayed loop are not followed).
+
+The regions are then evaluated on a fine grid from those curves (:class:`StabilityMap`,
+codes :data:`REGIONS`), never from a grid of simulations; :func:`brute_force_regions` gives
+that grid of simulations for comparison.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from twistkit.continuation.base import finite_option, integer_option
+from twistkit.continuation.codim2 import cubic_coefficient
+from twistkit.continuation.crossing import TwistedCrossing, problem_at
+from twistkit.continuation.curve_results import Curves
+from twistkit.continuation.curves import CurveOptions, EventCurves
+from twistkit.continuation.options import ContinuationOptions
+from twistkit.errors import ParameterError
+from twistkit.models.base import Problem
+
+__all__ = ["MapOptions", "StabilityMap", "stability_map", "brute_force_regions", "REGIONS",
+           "MAP_Y"]
+
+#: Region codes of a map: bit 1 the twisted state stable, bit 2 the bifurcating branch.
+REGIONS = {0: "none", 1: "twisted", 2: "branch", 3: "both"}
+#: Second axes of a map.
+MAP_Y = ("b3", "sigma", "kappa", "delay")
+
+
+@dataclass(frozen=True)
+class MapOptions:
+    """The axes of a map (validated on construction).
+
+    Parameters
+    ----------
+    x : tuple
+        ``(name, start, stop)`` of the horizontal axis; ``name`` is ``b1``, ``0 <= start <
+        stop``.
+    y : tuple
+        ``(name, start, stop)`` of the vertical axis, ``name`` one of :data:`MAP_Y`,
+        ``start < stop`` within the parameter's range.
+    resolution : int
+        Grid points per axis the regions are evaluated on, ``>= 2``.
+
+    Examples
+    --------
+    >>> MapOptions(("b1", 0.0, 0.6), ("b3", 0.0, 1.0)).resolution
+    201
+    """
+
+    x: tuple[str, float, float] = ("b1", 0.0, 0.6)
+    y: tuple[str, float, float] = ("b3", 0.0, 1.0)
+    resolution: int = 201
+
+    def __post_init__(self) -> None:
+        xname, x0, x1 = self.x
+        if xname != "b1":
+            raise ParameterError("x", xname, "b1 (the horizontal axis of a map)")
+        x0 = finite_option("x", x0, "b1=START:STOP with 0 <= START < STOP")
+        x1 = finite_option("x", x1, "b1=START:STOP with 0 <= START < STOP")
+        if not 0 <= x0 < x1 or x1 > 1e4:
+            raise ParameterError("x", f"b1={x0:g}:{x1:g}", "b1=START:STOP with 0 <= START < "
+                                 "STOP <= 1e4")
+        yname, y0, y1 = self.y
+        if yname not in MAP_Y:
+            raise ParameterError("y", yname, "one of " + ", ".join(MAP_Y))
+        y0 = finite_option("y", y0, "NAME=START:STOP with START < STOP")
+        y1 = finite_option("y", y1, "NAME=START:STOP with START < STOP")
+        if not y0 < y1:
+            raise ParameterError("y", f"{yname}={y0:g}:{y1:g}", "NAME=START:STOP with "
+                                 "START < STOP")
+        try:
+            CurveOptions("hopf" if yname == "delay" else "pitchfork", yname, y0, y1)
+        except ParameterError as err:
+            raise ParameterError("y", f"{yname}={y0:g}:{y1:g}", err.allowed) from None
+        integer_option("resolution", self.resolution, 2, "an integer resolution >= 2")
+        object.__setattr__(self, "x", ("b1", x0, x1))
+        object.__setattr__(self, "y", (yname, y0, y1))
+
+
+@dataclass
+class StabilityMap:
+    """A map: the curves bounding its regions, and the regions on a grid.
+
+    ``regions[j, i]`` is the code (:data:`REGIONS`) at ``(xs[i], ys[j])``.
+    """
+
+    x: str
+    y: str
+    xs: np.ndarray
+    ys: np.ndarray
+    regions: np.ndarray
+    curves: Curves
+    messages: list[str] = field(default_factory=list)
+
+    def fractions(self) -> dict[str, float]:
+        """The share of the map each region covers."""
+        return {name: float(np.mean(self.regions == code)) for code, name in REGIONS.items()}
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``twistkit map --json``."""
+        return {"x": self.x, "y": self.y,
+                "x_range": [float(self.xs[0]), float(self.xs[-1])],
+                "y_range": [float(self.ys[0]), float(self.ys[-1])],
+                **self.curves.to_dict(), "regions": self.fractions(),
+                "messages": list(self.messages)}
+
+
+def _boundary(curves: Curves, kinds: tuple[str, ...], ys: np.ndarray) -> np.ndarray:
+    """``b1`` of the curves of ``kinds`` at each ``y`` (nan where none; the largest where
+    several)."""
+    out = np.full(ys.size, np.nan)
+    for cv in curves.curves:
+        if cv.kind not in kinds or len(cv) < 2:
+            continue
+        v2, v = np.asarray(cv.values2), np.asarray(cv.values)
+        order = np.argsort(v2)
+        v2, v = v2[order], v[order]
+        inside = (ys >= v2[0]) & (ys <= v2[-1])
+        got = np.interp(ys[inside], v2, v)
+        cur = out[inside]
+        out[inside] = np.where(np.isnan(cur), got, np.fmax(cur, got))
+    return out
+
+
+def _delay_regions(curves: Curves, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    tau = np.full(xs.size, np.inf)
+    for cv in curves.curves:
+        v, v2 = np.asarray(cv.values), np.asarray(cv.values2)
+        inside = (xs >= v.min()) & (xs <= v.max())
+        tau[inside] = np.interp(xs[inside], v, v2)
+    b1c = _critical_without_delay(curves)
+    stable = (ys[:, None] < tau[None, :]) & (xs[None, :] > b1c)
+    return stable.astype(int)
+
+
+def _critical_without_delay(curves: Curves) -> float:
+    return float(curves.params.get("b1c", -math.inf))
+
+
+def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
+    """The stability map of ``problem`` over ``options``' axes (module docstring).
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> prob = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=16)
+    >>> m = stability_map(prob, MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 21))
+    >>> sorted(p.kind for p in m.curves.codim2)
+    ['degenerate-pitchfork']
+    >>> int(m.regions[0, -1]), int(m.regions[0, 0])  # b3 = 0: twisted at b1 = 0.5
+    (1, 2)
+    """
+    (_, x0, x1), (yname, y0, y1) = options.x, options.y
+    xs = np.linspace(x0, x1, options.resolution)
+    ys = np.linspace(y0, y1, options.resolution)
+    start = problem.with_params(problem.params.replace(b1=x0)) if yname != "delay" else \
+        problem.with_params(problem.params.replace(b1=x0))
+    start = problem_at(start, yname, y0)
+    copts = ContinuationOptions(start=x0, stop=x1) if x0 != x1 else ContinuationOptions()
+    algo = EventCurves()
+    kind = _boundary_kind(start, yname, y0)
+    curves = algo.follow(start, copts, CurveOptions(kind, yname, y0, y1))
+    messages = list(curves.messages)
+    if yname == "delay":
+        from twistkit.continuation.twisted import twisted_spectrum
+
+        lam, _ = twisted_spectrum(start, "b1", 0.0)
+        curves.params["b1c"] = float(np.max(lam.real[1:]))
+        return StabilityMap("b1", yname, xs, ys, _delay_regions(curves, xs, ys), curves,
+                            messages)
+    has_fold = any(c.kind == "fold" for c in curves.curves)
+    mode = curves.curves[0].mode or 1
+    if not has_fold and kind == "pitchfork":
+        b1c = TwistedCrossing(start, yname, mode).critical(y0)
+        if cubic_coefficient(start, mode, b1c) > 0:
+            try:
+                folds = algo.follow(start, copts, CurveOptions("fold", yname, y0, y1))
+                curves.curves.extend(folds.curves)
+                n0 = len(curves.curves) - len(folds.curves)
+                curves.codim2.extend(dataclasses.replace(p, curve=p.curve + n0)
+                                     for p in folds.codim2)
+            except ParameterError as err:
+                messages.append(f"no fold curve: {err}")
+    b1c = _boundary(curves, ("pitchfork", "hopf"), ys)
+    b1f = _boundary(curves, ("fold",), ys)
+    top = np.where(np.isnan(b1f), b1c, np.fmax(b1f, b1c))
+    twisted = xs[None, :] > b1c[:, None]
+    branch = xs[None, :] < top[:, None]
+    regions = twisted.astype(int) + 2 * branch.astype(int)
+    return StabilityMap("b1", yname, xs, ys, regions, curves, messages)
+
+
+def _boundary_kind(problem: Problem, yname: str, y0: float) -> str:
+    if yname == "delay":
+        return "hopf"
+    from twistkit.continuation.twisted import twisted_spectrum
+
+    lam, modes = twisted_spectrum(problem, "b1", 0.0)
+    lam = np.where(modes == 0, -np.inf, lam.real) + 1j * lam.imag
+    i = int(np.argmax(lam.real))
+    return "hopf" if abs(lam[i].imag) > 1e-12 else "pitchfork"
+
+
+def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.ndarray,
+                        t_end: float = 800.0, threshold: float = 0.05) -> np.ndarray:
+    """Region codes from simulations at every grid point (for comparison with a map).
+
+    At each ``(b1, y)`` two runs of ``problem.rhs`` (SciPy's ``LSODA``, ``rtol = 1e-8``) to
+    ``t_end``: one from the twisted state with a small perturbation (``1e-2`` times the
+    modes 1 to 4), one from the bifurcating branch's shape (a mode-``q`` sine of amplitude
+    1).  The twisted state counts as stable if the first ends with ``max |v| <
+    threshold``, the branch if the second ends with a mode-``q`` amplitude ``r >=
+    threshold`` that no longer changes (by less than ``1e-3`` over the last quarter of the
+    run: a steady state or a rotating wave).  ``delay`` is not supported.
+    """
+    import scipy.integrate as sint
+
+    if yname == "delay":
+        raise ParameterError("y", yname, "b3, sigma or kappa for a brute-force map")
+    out = np.zeros((ys.size, xs.size), int)
+    q = problem.params.q
+    x = np.asarray(problem.x, float)
+    small = 1e-2 * sum(np.sin(2 * np.pi * k * x + k) for k in range(1, 5))
+    big = np.sin(2 * np.pi * q * x)
+    wave = np.exp(-2j * np.pi * q * x)
+
+    def amp(v: np.ndarray) -> float:
+        return float(2 * abs(np.mean(v * wave)))
+
+    for j, y in enumerate(ys):
+        for i, b1 in enumerate(xs):
+            prob = problem_at(problem.with_params(problem.params.replace(b1=float(b1))),
+                              yname, float(y))
+            code = 0
+            for bit, v0 in ((1, small), (2, big)):
+                sol = sint.solve_ivp(prob.rhs, (0.0, t_end), v0, method="LSODA",
+                                     rtol=1e-8, atol=1e-10, t_eval=[0.75 * t_end, t_end])
+                late, last = sol.y[:, 0], sol.y[:, -1]
+                if bit == 1 and float(np.max(np.abs(last))) < threshold:
+                    code |= 1
+                elif bit == 2 and amp(last) >= threshold and abs(amp(last) - amp(late)) < 1e-3:
+                    code |= 2
+            out[j, i] = code
+    return out

@@ -1,0 +1,114 @@
+"""Stability maps from curves of events (continuation.maps, viz.maps, twistkit map)."""
+
+from __future__ import annotations
+
+import json
+
+import jsonschema
+import numpy as np
+import pytest
+
+import twistkit as tk
+from twistkit.cli import main
+from twistkit.cli.schemas import load_schema
+from twistkit.continuation import open_branches
+from twistkit.continuation.curve_results import Curves
+from twistkit.continuation.maps import MapOptions, brute_force_regions, stability_map
+from twistkit.errors import ParameterError
+from twistkit.theory import spectrum as sp
+
+CL = ["--model", "cl", "--modes", "16", "--q", "1", "--kappa", "0.4"]
+
+
+def _cl(**kw) -> tk.ContinuumProblem:
+    return tk.ContinuumProblem(tk.Params(**(dict(q=1, kappa=0.4) | kw)), modes=16)
+
+
+def test_map_regions_follow_the_exact_boundary_and_the_fold_curve():
+    m = stability_map(_cl(), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 51))
+    b1c = sp.critical_b1(1, 0.4, 0.0)[0]
+    twisted = (m.regions & 1).astype(bool)
+    assert np.array_equal(twisted, np.broadcast_to(m.xs[None, :] > b1c, m.regions.shape))
+    (dp,) = [p for p in m.curves.codim2 if p.kind == "degenerate-pitchfork"]
+    both = m.regions == 3
+    rows = np.flatnonzero(both.any(axis=1))
+    # hysteresis only on the subcritical side of the degenerate point, widest at b3 = 0
+    assert rows.size and m.ys[rows].max() < dp.value2 and rows.min() == 0
+    widths = both.sum(axis=1)
+    assert np.all(np.diff(widths[rows]) <= 0)
+    assert not (m.regions == 0).any()
+    assert (m.regions[:, m.xs < b1c] == 2).all()
+
+
+def test_map_agrees_with_simulations_on_a_small_grid():
+    """A 5 x 5 version of the brute-force comparison: every mismatch lies within one grid
+    cell of a curve (where the dynamics slow down)."""
+    m = stability_map(_cl(), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 5))
+    bf = brute_force_regions(_cl(), m.xs, "b3", m.ys, t_end=600.0)
+    bad = np.argwhere(bf != m.regions)
+    assert len(bad) <= 2
+    dx = m.xs[1] - m.xs[0]
+    for j, i in bad:
+        near = [np.min(np.hypot((cv.values - m.xs[i]) / dx,
+                                (cv.values2 - m.ys[j]) / (m.ys[1] - m.ys[0])))
+                for cv in m.curves.curves]
+        assert min(near) <= 1.5
+
+
+def test_delay_map_is_stable_below_the_critical_delay():
+    from twistkit.continuation import twisted_spectrum
+    from twistkit.theory.robustness.delay import critical_delay
+
+    prob = _cl(b3=0.5)
+    m = stability_map(prob, MapOptions(("b1", 0.0, 1.0), ("delay", 0.0, 5.0), 21))
+    lam, _ = twisted_spectrum(prob, "b1", 0.0)
+    for i in (8, 12, 20):
+        tau_c = critical_delay(lam, m.xs[i]).tau_c
+        col = m.regions[:, i]
+        assert np.array_equal(col == 1, m.ys < tau_c)
+
+
+@pytest.mark.parametrize("bad, name", [
+    (dict(x=("b3", 0.0, 1.0)), "x"), (dict(x=("b1", 0.5, 0.1)), "x"),
+    (dict(y=("omega", 0.0, 1.0)), "y"), (dict(y=("kappa", 0.1, 0.9)), "y"),
+    (dict(resolution=1), "resolution"),
+])
+def test_map_options_refuse_bad_axes(bad, name):
+    with pytest.raises(ParameterError) as err:
+        MapOptions(**bad)
+    assert err.value.name == name
+
+
+def test_cli_map_json_plot_and_saved_curves(capsys, tmp_path):
+    out, png = tmp_path / "m", tmp_path / "map.png"
+    code = main(["map", *CL, "--x", "b1=0:0.5", "--y", "b3=0:1", "--resolution", "21",
+                 "--json", "--out", str(out), "--plot", str(png)])
+    doc = json.loads(capsys.readouterr().out)
+    jsonschema.Draft202012Validator(load_schema("map")).validate(doc)
+    assert code == 0 and png.stat().st_size > 0
+    assert abs(sum(doc["regions"].values()) - 1) < 1e-12 and doc["regions"]["both"] > 0
+    assert [p["kind"] for p in doc["codim2"]] == ["degenerate-pitchfork"]
+    saved = Curves.from_branches(open_branches(out))
+    assert saved.to_dict()["curves"] == doc["curves"]
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--x", "b1=0:0.5", "--y", "kappa=0.1:0.4", "--model", "km", "--n", "30"], "--y"),
+    (["--x", "b1=0.5:0.1", "--y", "b3=0:1", *CL], "--x"),
+    (["--x", "b1=0:0.5", "--y", "b3", *CL], "--y"),
+    (["--x", "b1=0:0.5", "--y", "b3=0:1", "--resolution", "1", *CL], "--resolution"),
+])
+def test_cli_map_bad_input_exits_2_with_one_line(capsys, tmp_path, argv, flag):
+    out = tmp_path / "m"
+    code = main(["map", *argv, "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and flag in err
+    assert not out.exists()
+
+
+def test_cli_map_overlay_needs_a_sweep_store(capsys, tmp_path):
+    code = main(["map", *CL, "--x", "b1=0:0.5", "--y", "b3=0:1", "--plot",
+                 str(tmp_path / "m.png"), "--overlay-sweep", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "--overlay-sweep" in err and "sweep store" in err
+    assert not (tmp_path / "m.png").exists()
