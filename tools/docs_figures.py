@@ -296,6 +296,14 @@ def fig3a() -> plt.Figure:
     return fig
 
 
+@figure("stability_map")
+def stability_map() -> plt.Figure:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "scripts"))
+    from stability_map import stability_map_figure  # docs/scripts/stability_map.py
+
+    return stability_map_figure()
+
+
 def main(outdir: str, names: list[str] | None = None) -> None:
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)

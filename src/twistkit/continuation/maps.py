@@ -179,7 +179,7 @@ def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
     algo = EventCurves()
     kind = _boundary_kind(start, yname, y0)
     curves = algo.follow(start, copts, CurveOptions(kind, yname, y0, y1))
-    messages = list(curves.messages)
+    messages = curves.messages
     if yname == "delay":
         from twistkit.continuation.twisted import twisted_spectrum
 
@@ -200,6 +200,8 @@ def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
                                      for p in folds.codim2)
             except ParameterError as err:
                 messages.append(f"no fold curve: {err}")
+    if kind == "pitchfork":
+        _other_family_folds(start, algo, copts, CurveOptions(kind, yname, y0, y1), curves)
     b1c = _boundary(curves, ("pitchfork", "hopf"), ys)
     b1f = _boundary(curves, ("fold",), ys)
     top = np.where(np.isnan(b1f), b1c, np.fmax(b1f, b1c))
@@ -207,6 +209,31 @@ def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
     branch = xs[None, :] < top[:, None]
     regions = twisted.astype(int) + 2 * branch.astype(int)
     return StabilityMap("b1", yname, xs, ys, regions, curves, messages)
+
+
+def _other_family_folds(problem: Problem, algo: EventCurves, copts: ContinuationOptions,
+                        curve: CurveOptions, curves: Curves) -> None:
+    """Add the fold curves of the midpoint lattice family (:class:`~.options.SwitchOptions`):
+    on a discrete ring or grid the two families fold at different gains, and the one pinned
+    stably is the one whose fold lies further out (the regions take the outermost fold)."""
+    fold_kinds = [c for c in curves.curves if c.kind == "fold"]
+    if not fold_kinds:
+        return
+    mid = dataclasses.replace(copts, switching=dataclasses.replace(copts.switching,
+                                                                   lattice="midpoint"))
+    try:
+        if any(p.kind == "degenerate-pitchfork" for p in curves.codim2):
+            other = algo.follow(problem, mid, curve)
+        else:
+            other = algo.follow(problem, mid, dataclasses.replace(curve, kind="fold"))
+    except ParameterError as err:
+        curves.messages.append(f"midpoint family: {err}")
+        return
+    n0 = len(curves.curves)
+    new = [c for c in other.curves if c.kind == "fold"]
+    curves.curves.extend(new)
+    curves.messages.append(f"curves {n0}..{n0 + len(new) - 1}: fold curves of the midpoint "
+                           "lattice family")
 
 
 def _boundary_kind(problem: Problem, yname: str, y0: float) -> str:
@@ -224,15 +251,21 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
                         t_end: float = 800.0, threshold: float = 0.05) -> np.ndarray:
     """Region codes from simulations at every grid point (for comparison with a map).
 
-    At each ``(b1, y)`` two runs of ``problem.rhs`` (SciPy's ``LSODA``, ``rtol = 1e-8``) to
+    At each ``(b1, y)`` runs of ``problem.rhs`` (SciPy's ``LSODA``, ``rtol = 1e-8``) to
     ``t_end``: one from the twisted state with a small perturbation (``1e-2`` times the
-    modes 1 to 4), one from the bifurcating branch's shape (a mode-``q`` sine of amplitude
-    1).  The twisted state counts as stable if the first ends with ``max |v| <
-    threshold``, the branch if the second ends with a mode-``q`` amplitude ``r >=
-    threshold`` that no longer changes (by less than ``1e-3`` over the last quarter of the
-    run: a steady state or a rotating wave).  ``delay`` is not supported.
+    modes 1 to 4), and from the bifurcating branch: the states of a one-parameter
+    continuation at that ``y`` (both lattice families) nearest ``b1``, the stable ones
+    first, else a mode-``q`` sine of amplitude 1.  The twisted state counts as stable if
+    the first run ends with ``max |v| < threshold``; the branch if a run from it ends with
+    a mode-``q`` amplitude ``r >= threshold`` that it also had a quarter of the run before
+    and with ``max |v - mean(v)| < 2.5`` (a modulated state or rotating wave, not another
+    twisted state).  ``delay`` is not supported.
     """
     import scipy.integrate as sint
+
+    from twistkit.continuation.driver import continuation
+    from twistkit.continuation.options import SwitchOptions
+    from twistkit.continuation.palc import PseudoArclength
 
     if yname == "delay":
         raise ParameterError("y", yname, "b3, sigma or kappa for a brute-force map")
@@ -240,24 +273,45 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
     q = problem.params.q
     x = np.asarray(problem.x, float)
     small = 1e-2 * sum(np.sin(2 * np.pi * k * x + k) for k in range(1, 5))
-    big = np.sin(2 * np.pi * q * x)
     wave = np.exp(-2j * np.pi * q * x)
 
     def amp(v: np.ndarray) -> float:
         return float(2 * abs(np.mean(v * wave)))
 
+    copts = ContinuationOptions(start=float(xs[0]), stop=float(xs[-1]),
+                                switching=SwitchOptions(lattice="both"))
     for j, y in enumerate(ys):
+        base = problem_at(problem.with_params(problem.params.replace(b1=float(xs[0]))),
+                          yname, float(y))
+        res = continuation(base, PseudoArclength(), copts)
         for i, b1 in enumerate(xs):
-            prob = problem_at(problem.with_params(problem.params.replace(b1=float(b1))),
-                              yname, float(y))
+            prob = base.with_params(base.params.replace(b1=float(b1)))
+            starts = _branch_starts(res, float(b1), q, x)
             code = 0
-            for bit, v0 in ((1, small), (2, big)):
+            for bit, v0 in [(1, small)] + [(2, v) for v in starts]:
+                if bit == 2 and code & 2:
+                    break
                 sol = sint.solve_ivp(prob.rhs, (0.0, t_end), v0, method="LSODA",
                                      rtol=1e-8, atol=1e-10, t_eval=[0.75 * t_end, t_end])
                 late, last = sol.y[:, 0], sol.y[:, -1]
                 if bit == 1 and float(np.max(np.abs(last))) < threshold:
                     code |= 1
-                elif bit == 2 and amp(last) >= threshold and abs(amp(last) - amp(late)) < 1e-3:
+                elif bit == 2 and min(amp(last), amp(late)) >= threshold and float(
+                        np.max(np.abs(last - np.mean(last)))) < 2.5:
                     code |= 2
             out[j, i] = code
     return out
+
+
+def _branch_starts(res, b1: float, q: int, x: np.ndarray) -> list[np.ndarray]:
+    """States of the bifurcating branches of ``res`` nearest ``b1`` within their range (the
+    stable ones first), or a mode-``q`` sine of amplitude 1 if none reaches ``b1``."""
+    cands = []
+    for br in res.branches[1:]:
+        vals = np.asarray(br.values)
+        for k in range(len(vals) - 1):
+            if (vals[k] - b1) * (vals[k + 1] - b1) <= 0:
+                m = k if abs(vals[k] - b1) <= abs(vals[k + 1] - b1) else k + 1
+                cands.append((not bool(br.stable[m]), -float(br.r[m]), br.states[m]))
+    cands.sort(key=lambda c: (c[0], c[1]))
+    return [c[2] for c in cands[:2]] or [np.sin(2 * np.pi * q * x)]
