@@ -129,6 +129,7 @@ class FoldSystem:
         self.span = span if span is not None else (lambda p, h: (p - h, p + h))
         self.m = self.b.size
         self.n = self.m + 1
+        self._memo: tuple | None = None
         self.weights = np.append(at(self.p2).weights[:-1], [1.0, 1.0])
 
     def fold_period(self, y: np.ndarray) -> int | None:
@@ -145,7 +146,7 @@ class FoldSystem:
         x, p1 = y[:-1], float(y[-1])
         gx, gp = eq.jacobian(x, p1)
         gx, gp = np.array(gx), np.array(gp)
-        g, v, w = fold_test(gx, self.b, self.c)
+        g, v, w = self._test(gx, (np.asarray(y, float).tobytes(), float(p2)))
         h = FD_STEP * max(1.0, float(np.max(np.abs(x)))) / max(float(np.max(np.abs(v))),
                                                                1e-300)
         gxp, gpp = eq.jacobian(x + h * v, p1)
@@ -155,11 +156,21 @@ class FoldSystem:
         g_p1 = -float(w @ (gpp - np.asarray(gpm))) / (2 * h)
         return eq, gx, gp, g, v, w, gx_x, g_p1
 
+    def _test(self, gx: np.ndarray, key: tuple) -> tuple[float, np.ndarray, np.ndarray]:
+        """:func:`fold_test` of ``gx`` with the current borders, remembered for ``key``."""
+        key = (key, self.b.tobytes(), self.c.tobytes())
+        if self._memo is not None and self._memo[0] == key:
+            return self._memo[1]
+        got = fold_test(gx, self.b, self.c)
+        self._memo = (key, got)
+        return got
+
     def residual(self, y: np.ndarray, p2: float) -> np.ndarray:
         eq = self.at(p2)
         x, p1 = y[:-1], float(y[-1])
-        gx = np.array(eq.jacobian(x, p1)[0])
-        return np.append(eq.residual(x, p1), fold_test(gx, self.b, self.c)[0])
+        gx = np.asarray(eq.jacobian(x, p1)[0])
+        g = self._test(gx, (y.tobytes(), float(p2)))[0]
+        return np.append(eq.residual(x, p1), g)
 
     def jacobian(self, y: np.ndarray, p2: float, rows: int | None = None
                  ) -> tuple[np.ndarray, np.ndarray]:
@@ -171,9 +182,14 @@ class FoldSystem:
         a[:m, m] = gp
         a[m, :m] = gx_x
         a[m, m] = g_p1
+        # d/dp2: G_p2 and g_p2 = -w^T G_{x p2} v by differences of G and G_x v (no solve)
         lo, hi = self.span(p2, 1e-6 * max(1.0, abs(p2)))
-        d = (self.residual(y, hi) - self.residual(y, lo)) / (hi - lo)
-        return a, d
+        x, p1 = y[:-1], float(y[-1])
+        e_hi, e_lo = self.at(hi), self.at(lo)
+        d_g = (np.asarray(e_hi.residual(x, p1)) - np.asarray(e_lo.residual(x, p1))) / (hi - lo)
+        d_gx_v = (np.asarray(e_hi.jacobian(x, p1)[0]) @ v
+                  - np.asarray(e_lo.jacobian(x, p1)[0]) @ v) / (hi - lo)
+        return a, np.append(d_g, -float(w @ d_gx_v))
 
 
 @dataclass(frozen=True)
