@@ -235,12 +235,18 @@ def fig_4a(modes: int | None = None):
     (``beta0 > 0``, Theorem 4.1), panel (b) the subcritical case ``q = 1, kappa = 0.4,
     sigma = 0, b3 = 0`` (``beta0 < 0``, Remark 4.2(i)); both by pseudo-arclength
     continuation of the CL (:func:`twistkit.reproduce.continued.case_branches`): the
-    subcritical branch is followed through its fold.
+    subcritical branch is followed through its fold.  Panels (c) and (d) are the two
+    cases' stability maps in ``(b1, b3)`` from continued curves
+    (:func:`twistkit.reproduce.maps.case_map`), with the degenerate pitchfork where the
+    bifurcation turns subcritical.
     """
     from twistkit.reproduce.continued import CONT_MODES, case_branches, fig4a_cases
+    from twistkit.reproduce.maps import MAP_MODES, case_map
+    from twistkit.viz.maps import plot_map
 
     modes = CONT_MODES if modes is None else int(modes)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=90, layout="constrained")
+    fig, grid = plt.subplots(2, 2, figsize=(10, 7.6), dpi=90, layout="constrained")
+    axes = grid[0]
     arrays: dict = {}
     attrs: dict = {"figure": "fig:4a", "modes": modes}
     for ax, case, lab in zip(axes, fig4a_cases(), "ab", strict=True):
@@ -272,8 +278,21 @@ def fig_4a(modes: int | None = None):
         arrays[f"folds_{lab}"] = (f"fold_{lab}", d["folds"])
         attrs.update({f"beta0_{lab}": beta, f"b1q_{lab}": d["b1q"],
                       **{f"{k}_{lab}": float(v) for k, v in case.items()}})
+    map_modes = min(MAP_MODES, modes)
+    attrs["map_modes"] = map_modes
+    for ax, case, lab in zip(grid[1], fig4a_cases(), "cd", strict=True):
+        smap, checks = case_map(case, modes=map_modes)
+        plot_map(smap, ax=ax)
+        ax.axhline(case["b3"], color="0.3", lw=0.8, ls=":")
+        ax.set_title(f"({lab}) stability map, q={case['q']}, κ={case['kappa']:g}, σ=0 "
+                     f"(CL, M={map_modes}); dotted: b3 of panel ({'ab'[lab == 'd']})",
+                     fontsize=9)
+        attrs.update({f"{k}_{lab}": float(v) for k, v in checks.items()})
+        attrs[f"map_regions_{lab}"] = ",".join(f"{k}={v:.4f}"
+                                               for k, v in smap.fractions().items())
     fig.suptitle("fig:4a: bifurcation diagrams from computed branches (pseudo-arclength "
-                 "continuation of the CL)", fontsize=10)
+                 "continuation of the CL) and stability maps from continued curves",
+                 fontsize=10)
     return fig, xr.Dataset(arrays, attrs=attrs)
 
 

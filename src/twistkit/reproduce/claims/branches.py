@@ -5,6 +5,8 @@ continuation against the simulations and the theory."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from twistkit.reproduce.claims.base import Claim, ClaimContext, fmt, theory_missing
@@ -124,6 +126,48 @@ def _c_cont_4a(ctx, lab: str):
                          "folds": [float(f) for f in folds]})
 
 
+def _c_map_degenerate(ctx):
+    """fig:4a(c, d): the degenerate pitchfork of the maps against the closed-form beta."""
+    cid = "cont-4a-map-degenerate"
+    st = ("fig:4a(c, d), section 4: the bifurcation turns from super- to subcritical where "
+          "beta changes sign; the degenerate pitchfork located on the continued pitchfork "
+          "curve in b3 lies at the closed-form zero of beta (where it has one in [0, 1.5])")
+    ds = ctx.bif("fig:4a")
+    if ds is None or "b3_degenerate_c" not in ds.attrs:
+        return Claim(cid, st, "fig:4a", "zero of beta", "not computed", "", None)
+    vals, ok, parts = {}, True, []
+    for lab in "cd":
+        got, ref = float(ds.attrs[f"b3_degenerate_{lab}"]), float(ds.attrs[f"b3_beta_zero_{lab}"])
+        ref = ref if ref <= 1.5 else math.nan
+        q = int(ds.attrs[f"q_{'ab'[lab == 'd']}"])
+        both_none = math.isnan(got) and math.isnan(ref)
+        diff = abs(got - ref) if not both_none else 0.0
+        ok = ok and (both_none or diff <= 1e-6)
+        vals[f"({lab}) q={q}"] = {"continued": got, "closed_form": ref, "diff": diff}
+        parts.append(f"q={q}: " + ("none in either" if both_none else
+                                   f"{fmt(got)} vs {fmt(ref)}"))
+    return Claim(cid, st, "fig:4a", "b3 where beta = 0", "; ".join(parts),
+                 "|b3_continued - b3_beta0| <= 1e-6 (the CL's discretisation error, "
+                 "M = " + str(int(ds.attrs.get("map_modes", 0))) + "), or no zero in "
+                 "either", ok, values=vals)
+
+
+def _c_map_fold(ctx):
+    """fig:4a(d): the fold curve at b3 = 0 against the fold of the one-parameter run."""
+    cid = "cont-4a-map-fold"
+    st = ("fig:4a(b, d): the fold curve of the subcritical branch, followed in b3 from the "
+          "degenerate pitchfork, ends at b3 = 0 on the fold of the one-parameter continuation")
+    ds = ctx.bif("fig:4a")
+    if ds is None or "fold_curve_b3_0_d" not in ds.attrs:
+        return Claim(cid, st, "fig:4a", "the same fold", "not computed", "", None)
+    a, b = float(ds.attrs["fold_curve_b3_0_d"]), float(ds.attrs["fold_one_parameter_b3_0_d"])
+    diff = abs(a - b)
+    ok = bool(math.isfinite(diff) and diff <= 1e-8)
+    return Claim(cid, st, "fig:4a", "the same fold", f"b1 = {fmt(a)} vs {fmt(b)} "
+                 f"(|diff| = {fmt(diff)})", "|diff| <= 1e-8", ok,
+                 values={"curve": a, "one_parameter": b, "diff": diff})
+
+
 def continued_claims(ctx: ClaimContext) -> list[Claim]:
     """The continued branch against the simulations, then its onset against the network's
     critical gain, for each bifurcation figure."""
@@ -133,4 +177,5 @@ def continued_claims(ctx: ClaimContext) -> list[Claim]:
 
 def fig_4a_claims(ctx: ClaimContext) -> list[Claim]:
     """fig:4a's supercritical (a) and subcritical (b) branches."""
-    return [_c_cont_4a(ctx, "a"), _c_cont_4a(ctx, "b")]
+    return [_c_cont_4a(ctx, "a"), _c_cont_4a(ctx, "b"), _c_map_degenerate(ctx),
+            _c_map_fold(ctx)]
