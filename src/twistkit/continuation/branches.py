@@ -267,7 +267,9 @@ class Branches:
         nan = lambda b: np.full(len(b), np.nan)  # noqa: E731
         ds = xr.Dataset(
             {
-                "branch": ("point", cat(lambda b: np.full(len(b), self.branches.index(b)))),
+                "branch": ("point", np.concatenate(
+                    [np.full(len(b), i) for i, b in enumerate(self.branches)])
+                    if self.branches else np.zeros(0)),
                 "value": ("point", cat(lambda b: np.asarray(b.values, float))),
                 "r": ("point", cat(lambda b: np.asarray(b.r, float))),
                 "stable": ("point", cat(lambda b: np.asarray(b.stable, bool))),

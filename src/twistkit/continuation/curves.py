@@ -36,6 +36,7 @@ import scipy.optimize as sopt
 from twistkit.continuation.base import NewtonOptions, StartPoint, StepControl, finite_option
 from twistkit.continuation.crossing import TwistedCrossing, problem_at, step_span
 from twistkit.continuation.curve_results import Codim2Point, Curve, CurvePoint, Curves
+from twistkit.continuation.foldcurve import trace_fold_curve
 from twistkit.continuation.locate import FoldSystem, locate_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.palc import PseudoArclength
@@ -365,16 +366,10 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
     sign = 1.0 if curve.stop2 > curve.start2 else -1.0
     y = np.append(x, b1)
 
-    def refresh(yy: np.ndarray, p: float) -> str | None:
-        system.refresh(yy[:-1], float(yy[-1]), p)
-        return None
-
-    newton = dataclasses.replace(opts.newton, chord=False)
-    tangent = np.zeros(y.size + 1)
-    tangent[-1] = sign
-    trace = algorithm.trace(system, StartPoint(y, curve.start2, tangent), curve.step,
-                            newton, _Range(curve, refresh))
-    pts = [(t.x, float(t.p), t.tangent) for t in trace.points]
+    rng = _Range(curve)
+    points, message = trace_fold_curve(system, y, curve.start2, sign, curve.step,
+                                       opts.newton, rng.check)
+    pts = [(t.y, float(t.p2), t.tangent) for t in points]
     lo, hi = curve.bounds2
     if len(pts) >= 2 and not lo <= pts[-1][1] <= hi:
         (ya, pa, _), (yb, pb, tb) = pts[-2], pts[-1]
@@ -401,8 +396,8 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
                 got = _fold_at(system, (1 - t) * ya + t * yb, a, opts.newton)
                 if got is not None:
                     out.points2.append(CurvePoint(index, float(got[-1]), float(a)))
-    if trace.message and trace.message != "left the range":
-        out.messages.append(f"fold curve: {trace.message}")
+    if message and message != "left the range":
+        out.messages.append(f"fold curve: {message}")
 
 
 def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,

@@ -172,9 +172,7 @@ def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
     (_, x0, x1), (yname, y0, y1) = options.x, options.y
     xs = np.linspace(x0, x1, options.resolution)
     ys = np.linspace(y0, y1, options.resolution)
-    start = problem.with_params(problem.params.replace(b1=x0)) if yname != "delay" else \
-        problem.with_params(problem.params.replace(b1=x0))
-    start = problem_at(start, yname, y0)
+    start = problem_at(problem.with_params(problem.params.replace(b1=x0)), yname, y0)
     copts = ContinuationOptions(start=x0, stop=x1) if x0 != x1 else ContinuationOptions()
     algo = EventCurves()
     kind = _boundary_kind(start, yname, y0)
@@ -190,8 +188,8 @@ def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
     has_fold = any(c.kind == "fold" for c in curves.curves)
     mode = curves.curves[0].mode or 1
     if not has_fold and kind == "pitchfork":
-        b1c = TwistedCrossing(start, yname, mode).critical(y0)
-        if cubic_coefficient(start, mode, b1c) > 0:
+        gain = TwistedCrossing(start, yname, mode).critical(y0)
+        if cubic_coefficient(start, mode, gain) > 0:
             try:
                 folds = algo.follow(start, copts, CurveOptions("fold", yname, y0, y1))
                 curves.curves.extend(folds.curves)
