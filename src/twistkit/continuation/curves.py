@@ -483,7 +483,15 @@ class EventCurves:
 
     def follow(self, problem: Problem, options: ContinuationOptions, curve: CurveOptions
                ) -> Curves:
-        """The curves of ``curve.kind`` in ``(options.param, curve.param2)``."""
+        """The curves of ``curve.kind`` in ``(options.param, curve.param2)``, with
+        ``options.blas_threads`` BLAS threads."""
+        from twistkit.continuation.driver import _blas_limit
+
+        with _blas_limit(options.blas_threads):
+            return self._follow(problem, options, curve)
+
+    def _follow(self, problem: Problem, options: ContinuationOptions, curve: CurveOptions
+                ) -> Curves:
         if options.param != "b1":
             raise ParameterError("param", options.param, "b1 (the first parameter of a curve)")
         if curve.param2 not in ("delay",):

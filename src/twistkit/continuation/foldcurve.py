@@ -112,7 +112,7 @@ class _Frame:
             r = b - (gx @ u + b * float(c @ u))
             du = self.solve(r)
             u = u + du
-            if float(np.max(np.abs(du))) <= 1e-15 * max(float(np.max(np.abs(u))), 1e-300):
+            if float(np.max(np.abs(du))) <= 1e-14 * max(float(np.max(np.abs(u))), 1e-300):
                 break
         return 1.0 - 1.0 / float(c @ u)
 
@@ -171,8 +171,10 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
             if h < step.ds_min:
                 return pts, f"Newton did not converge with ds >= ds_min at p2 = {z[-1]:.6g}"
         z, iters = got
-        system.refresh(z[:m], float(z[m]), float(z[m + 1]))
         frame = _Frame(system, z, tau, wts)
+        # the next step's borders: the null vectors here
+        system.b = frame.w / max(float(np.linalg.norm(frame.w)), 1e-300)
+        system.c = frame.v / max(float(np.linalg.norm(frame.v)), 1e-300)
         new = frame.step(e)
         tau = new / np.sqrt(float(np.sum(wts * new * new)))
         pts.append(FoldCurvePoint(z[:-1].copy(), float(z[-1]), tau))
