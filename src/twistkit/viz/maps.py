@@ -39,7 +39,7 @@ def open_map_sweep(path: str | os.PathLike, x: str, y: str, *, name: str = "over
     store = Path(path)
     allowed = f"a sweep store over {x} and {y} (twistkit sweep --grid {x}=... --grid {y}=...)"
     if not (store / "sweep.json").exists():
-        raise ParameterError(name, str(path), allowed, "is not a sweep store")
+        raise ParameterError(name, str(path), allowed, "not a sweep store")
     try:
         ds = open_sweep(store)
     except Exception as err:  # noqa: BLE001 - a damaged store raises anything
@@ -47,7 +47,7 @@ def open_map_sweep(path: str | os.PathLike, x: str, y: str, *, name: str = "over
                              f"unreadable ({type(err).__name__})") from None
     if x not in ds.dims or y not in ds.dims or "r" not in ds:
         raise ParameterError(name, str(path), allowed,
-                             f"has the grid {', '.join(map(str, ds.dims)) or 'none'}")
+                             f"a sweep over {', '.join(map(str, ds.dims)) or 'nothing'}")
     return ds
 
 
