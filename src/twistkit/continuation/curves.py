@@ -462,6 +462,21 @@ def _fold_at(system: FoldSystem, y: np.ndarray, p2: float, newton: NewtonOptions
 
 
 # ------------------------------------------------------------------ the algorithm
+def _blas_threads(threads: int | None):
+    """``threadpoolctl.threadpool_limits`` for BLAS (as the one-parameter runs), or a
+    no-op without it or for ``None``."""
+    import contextlib
+
+    if threads is None:
+        return contextlib.nullcontext()
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl ships with scikit-learn/scipy
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=threads, user_api="blas")
+
+
+
 @dataclass(frozen=True)
 class EventCurves:
     """Continuation of curves of events in a second parameter (module docstring), with the
@@ -485,9 +500,7 @@ class EventCurves:
                ) -> Curves:
         """The curves of ``curve.kind`` in ``(options.param, curve.param2)``, with
         ``options.blas_threads`` BLAS threads."""
-        from twistkit.continuation.driver import _blas_limit
-
-        with _blas_limit(options.blas_threads):
+        with _blas_threads(options.blas_threads):
             return self._follow(problem, options, curve)
 
     def _follow(self, problem: Problem, options: ContinuationOptions, curve: CurveOptions
