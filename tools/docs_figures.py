@@ -364,6 +364,12 @@ def store_layout() -> plt.Figure:
     ax.axis("off")
     ax.set_title(f"layout of a sweep store ({len(points)} points over b1 x sigma)", fontsize=9)
     return fig
+@figure("stability_map")
+def stability_map() -> plt.Figure:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "scripts"))
+    from stability_map import stability_map_figure  # docs/scripts/stability_map.py
+
+    return stability_map_figure()
 
 
 def main(outdir: str, names: list[str] | None = None) -> None:
