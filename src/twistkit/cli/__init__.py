@@ -38,6 +38,7 @@ SUBCOMMANDS = [
     "continue_",
     "ensemble",
     "basin",
+    "design",
     "convergence",
     "benchmark",
     "warmup",

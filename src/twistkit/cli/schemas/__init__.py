@@ -19,7 +19,7 @@ __all__ = ["SCHEMA_NAMES", "load_schema", "schema_text", "fields_epilog"]
 
 #: The subcommands with ``--json``, each with its schema.
 SCHEMA_NAMES = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "ensemble",
-                "basin", "convergence", "benchmark", "warmup", "reproduce")
+                "basin", "design", "convergence", "benchmark", "warmup", "reproduce")
 
 
 def schema_text(name: str) -> str:
