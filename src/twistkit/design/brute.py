@@ -1,6 +1,7 @@
 """The brute-force search :func:`~twistkit.design.design` is checked against: every point of
-a ``grid x grid`` lattice in ``(b1, b3)`` is evaluated, then a second lattice of the same
-size over the cells next to the best point.
+a ``grid x grid`` lattice in ``(b1, b3)`` is evaluated, then in every column ``b3`` the
+admissible boundary is refined by ``grid`` more gains between its last inadmissible and its
+first admissible ``b1`` (so about ``2 grid^2`` points in all).
 
 A point is admissible when the twisted state meets the linear requirements there (the
 exact formulas, evaluated directly) or, with ``r_max``, when the bifurcating branch of its
@@ -104,7 +105,7 @@ def brute_force(problem: DesignProblem, requirements: Requirements,
     >>> bf = brute_force(DesignProblem(tk.Params(n=40, q=2, kappa=0.4)),
     ...                  Requirements(margin=0.1), grid=11)
     >>> bf.feasible, bf.evaluations
-    (True, 242)
+    (True, 132)
     """
     obj = objective or Objective()
     opts = options or DesignOptions()
@@ -117,12 +118,20 @@ def brute_force(problem: DesignProblem, requirements: Requirements,
     val, count = _lattice(problem, req, obj, lin, b1s, b3s)
     if not np.isfinite(val).any():
         return BruteForce(False, None, None, None, count)
-    i, j = np.unravel_index(int(np.argmin(val)), val.shape)
-    f1 = np.linspace(b1s[max(i - 1, 0)], b1s[min(i + 1, grid - 1)], grid)
-    f3 = np.linspace(b3s[max(j - 1, 0)], b3s[min(j + 1, grid - 1)], grid)
-    fine, more = _lattice(problem, req, obj, lin, f1, f3)
-    count += more
-    if np.isfinite(fine).any() and fine.min() <= val[i, j]:
-        a, b = np.unravel_index(int(np.argmin(fine)), fine.shape)
-        return BruteForce(True, float(f1[a]), float(f3[b]), float(fine[a, b]), count)
-    return BruteForce(True, float(b1s[i]), float(b3s[j]), float(val[i, j]), count)
+    best = (math.inf, math.nan, math.nan)
+    for j, b3 in enumerate(b3s):
+        col = val[:, j]
+        if not np.isfinite(col).any():
+            continue
+        i = int(np.argmin(col))
+        best = min(best, (float(col[i]), float(b1s[i]), float(b3)))
+        if i == 0:
+            continue
+        # refine the column's boundary between its last inadmissible and first admissible b1
+        f1 = np.linspace(b1s[i - 1], b1s[i], grid)
+        fine, more = _lattice(problem, req, obj, lin, f1, np.array([b3]))
+        count += more
+        k = int(np.argmin(fine[:, 0]))
+        if np.isfinite(fine[k, 0]):
+            best = min(best, (float(fine[k, 0]), float(f1[k]), float(b3)))
+    return BruteForce(True, best[1], best[2], best[0], count)

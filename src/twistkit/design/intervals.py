@@ -24,7 +24,7 @@ from twistkit.design.requirements import Requirements
 __all__ = ["GainSet", "linear_sets", "intersect", "conflicts", "SCAN", "XTOL", "STABLE_EPS"]
 
 #: Intervals of the sign scan of each requirement on ``[0, B]``.
-SCAN = 16
+SCAN = 12
 #: Tolerance of Brent's method on each boundary.
 XTOL = 1e-12
 #: The smallest decay rate counted as stable when no margin is asked for.

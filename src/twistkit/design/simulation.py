@@ -18,7 +18,11 @@ from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import RunSettings
 
-__all__ = ["run_at", "decay_rate", "noisy_rms", "settled_r", "control_effort"]
+__all__ = ["run_at", "decay_rate", "noisy_rms", "settled_r", "control_effort", "SCIPY_N"]
+
+#: Largest ``n`` of the deterministic runs integrated by SciPy's DOP853 (larger ones use the
+#: compiled default).
+SCIPY_N = 64
 
 
 def run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, init: str,
@@ -33,9 +37,12 @@ def run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, ini
                      perturbations=pert, init=init)
     every = save_every if save_every is not None else t_end / 400
     quiet = noise == 0 and delay == 0
+    # small deterministic runs: SciPy's DOP853, the reference, without a compile
+    method = {"method": "DOP853"} if quiet and problem.params.n <= SCIPY_N and not problem.cl \
+        else {}
     settings = RunSettings(t_end=t_end, save_every=every, seed=seed,
                            rtol=1e-10 if quiet else RunSettings().rtol,
-                           atol=1e-15 if quiet else RunSettings().atol)
+                           atol=1e-20 if quiet else RunSettings().atol, **method)
     return simulate(params, settings, spec)
 
 
@@ -47,9 +54,9 @@ def _norm(res: SimulationResult) -> np.ndarray:
 def decay_rate(problem: DesignProblem, b1: float, b3: float, controlled: str,
                predicted: float, seed: int = 0, delay: float = 0.0) -> float:
     """The slowest decay rate measured: the slope of ``log ||v(t)||`` over the second half
-    of a run from ``gaussian:1e-4`` long enough for ``||v||`` to fall by about ``e^14``
+    of a run from ``gaussian:1e-4`` long enough for ``||v||`` to fall by about ``e^20``
     at the ``predicted`` rate."""
-    t_end = min(14.0 / max(predicted, 1e-3), 2e4)
+    t_end = min(20.0 / max(predicted, 1e-3), 2e4)
     res = run_at(problem, b1, b3, controlled, init="gaussian:1e-4", t_end=t_end, seed=seed,
                  delay=delay)
     t = np.asarray(res.t, float)
@@ -64,7 +71,7 @@ def noisy_rms(problem: DesignProblem, b1: float, b3: float, controlled: str, noi
     """Stationary rms deviation under noise: ``sqrt`` of the mean over ``seeds`` runs of the
     time-averaged mean square over ``[t_end/2, t_end]``, ``t_end = 2000`` correlation times
     of the slowest mode (at least 200)."""
-    t_end = float(min(max(200.0, 2000.0 / max(rate, 1e-3)), 2e4))
+    t_end = float(10 * round(min(max(200.0, 2000.0 / max(rate, 1e-3)), 2e4) / 10))
     per = []
     for s in range(seeds):
         res = run_at(problem, b1, b3, controlled, init="gaussian:1e-9", t_end=t_end,

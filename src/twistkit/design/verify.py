@@ -58,6 +58,18 @@ def _check(measured: float, predicted: float, tol: float, relative: bool) -> dic
             "error": err, "tolerance": tol, "relative": relative, "ok": bool(err <= tol)}
 
 
+def _delayed_rate(problem: DesignProblem, result: DesignResult, tau: float) -> float | None:
+    """Minus the rightmost root of the delayed loop (Lambert W) with every node controlled;
+    ``None`` for partial control."""
+    from twistkit.design.linear import TwistedLinear
+    from twistkit.theory.robustness import delay_abscissa
+
+    if result.controlled.strip() != "all" or result.b1 is None:
+        return None
+    lin = TwistedLinear(problem.params, problem.graph, problem.cl)
+    return -delay_abscissa(lin.a, result.b1, tau)
+
+
 def verify_design(problem: DesignProblem, requirements: Requirements, result: DesignResult,
                   options: VerifyOptions | None = None) -> dict[str, Any]:
     """The checks of the module docstring at ``result``'s optimum (a feasible design).
@@ -73,8 +85,8 @@ def verify_design(problem: DesignProblem, requirements: Requirements, result: De
     --------
     >>> import twistkit as tk
     >>> from twistkit.design import design
-    >>> prob = DesignProblem(tk.Params(n=20, q=1, kappa=0.3))
-    >>> req = Requirements(margin=0.2)
+    >>> prob = DesignProblem(tk.Params(n=20, q=1, kappa=0.4))
+    >>> req = Requirements(margin=0.05)
     >>> out = verify_design(prob, req, design(prob, req))
     >>> out["decay_rate"]["ok"]
     True
@@ -95,7 +107,9 @@ def verify_design(problem: DesignProblem, requirements: Requirements, result: De
             got = decay_rate(problem, b1, b3, ctrl, rate, opts.seed,
                              delay=requirements.delay_max)
             sims += 1
-            out["delayed_decay_rate"] = {"measured": got, "delay": requirements.delay_max,
+            pred = _delayed_rate(problem, result, requirements.delay_max)
+            out["delayed_decay_rate"] = {"measured": got, "predicted": pred,
+                                         "delay": requirements.delay_max,
                                          "ok": bool(got > 0)}
         if requirements.noise is not None and cert.get("predicted_rms") is not None:
             rms, per = noisy_rms(problem, b1, b3, ctrl, requirements.noise.noise, rate,
