@@ -223,7 +223,7 @@ def test_basin_decision_stops_as_soon_as_the_interval_decides():
 
 def test_verify_measures_the_predicted_decay_rate():
     prob = DesignProblem(tk.Params(n=20, q=1, kappa=0.4))
-    req = Requirements(margin=0.05)
+    req = Requirements(margin=0.2)
     res = design(prob, req)
     out = verify_design(prob, req, res)
     assert out["decay_rate"]["error"] <= 0.02 and out["ok"]

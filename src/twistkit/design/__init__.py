@@ -19,8 +19,8 @@ from twistkit.design.requirements import (
     Requirements,
 )
 from twistkit.design.result import DesignResult, RequirementValue
-from twistkit.design.solve import DesignOptions, critical_gain, design
 from twistkit.design.run import run_design
+from twistkit.design.solve import DesignOptions, critical_gain, design
 from twistkit.design.verify import VerifyOptions, verify_design
 
 __all__ = [

@@ -198,7 +198,8 @@ class TwistedLinear:
             self.counter.add("spectrum")
             th = critical_delay(self.a, b1)
             return math.inf if th.tau_c is None else float(th.tau_c)
-        if self.blocks is None or int(self.mask[: self.blocks.shape[1]].sum()) != 1:
+        if self.blocks is None or self.mask is None or \
+                int(self.mask[: self.blocks.shape[1]].sum()) != 1:
             raise ParameterError(
                 "controlled", self.spec, "all, or every:m with m dividing n, with a delay "
                 "(the critical delay of other control sets is not implemented)")

@@ -81,7 +81,7 @@ class DesignProblem:
             raise ParameterError("graph", self.graph, "ring or complete")
         m = self.modes
         if isinstance(m, bool) or not isinstance(m, int) or m < 8 or m <= 2 * self.params.q:
-            raise ParameterError("modes", m, f"an integer modes >= 8 and > 2 q")
+            raise ParameterError("modes", m, "an integer modes >= 8 and > 2 q")
         object.__setattr__(self, "cl", bool(self.cl))
 
     @property

@@ -14,15 +14,12 @@ import numpy as np
 
 from twistkit.design.requirements import DesignProblem
 from twistkit.experiments.simulate import SimulationResult, simulate
+from twistkit.models.initial import parse_initial
 from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import RunSettings
 
-__all__ = ["run_at", "decay_rate", "noisy_rms", "settled_r", "control_effort", "SCIPY_N"]
-
-#: Largest ``n`` of the deterministic runs integrated by SciPy's DOP853 (larger ones use the
-#: compiled default).
-SCIPY_N = 64
+__all__ = ["run_at", "decay_rate", "noisy_rms", "settled_r", "control_effort"]
 
 
 def run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, init: str,
@@ -34,15 +31,12 @@ def run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, ini
     if controlled.strip() != "all" or noise > 0 or delay > 0:
         pert = Perturbations(noise=noise, delay=delay, controlled=controlled)
     spec = ModelSpec("cl" if problem.cl else "km", graph=problem.graph, modes=problem.modes,
-                     perturbations=pert, init=init)
+                     perturbations=pert, init=parse_initial(init))
     every = save_every if save_every is not None else t_end / 400
     quiet = noise == 0 and delay == 0
-    # small deterministic runs: SciPy's DOP853, the reference, without a compile
-    method = {"method": "DOP853"} if quiet and problem.params.n <= SCIPY_N and not problem.cl \
-        else {}
     settings = RunSettings(t_end=t_end, save_every=every, seed=seed,
                            rtol=1e-10 if quiet else RunSettings().rtol,
-                           atol=1e-20 if quiet else RunSettings().atol, **method)
+                           atol=1e-16 if quiet else RunSettings().atol)
     return simulate(params, settings, spec)
 
 

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from twistkit.design.basin import BasinDecision, sequential_basin
-from twistkit.design.intervals import GainSet, conflicts, intersect, linear_sets
+from twistkit.design.intervals import conflicts, intersect, linear_sets
 from twistkit.design.linear import Counter, TwistedLinear
 from twistkit.design.modulated import ModulatedBound, branch_point, modulated_bound
 from twistkit.design.requirements import DesignProblem, Objective, Requirements
@@ -252,9 +252,12 @@ def _certificate(problem: DesignProblem, req: Requirements, lin: TwistedLinear,
     assert req.r_max is not None and cand.branch is not None
     b1c = critical_gain(problem)
     exact = branch_point(problem, b1c, cand.b1, cand.b3, req.r_max, counter)
-    r, max_re = (cand.branch.r, cand.branch.max_re) if exact is None else exact[:2]
-    cert["spectral_abscissa"] = float(max_re)
-    cert["r"] = float(r)
+    if exact is None:
+        r, max_re = cand.branch.r, cand.branch.max_re
+    else:
+        r, max_re = exact[0], exact[1]
+    cert["spectral_abscissa"] = float(max_re) if max_re is not None else math.nan
+    cert["r"] = float(r) if r is not None else math.nan
     cert["critical_gain"] = b1c
     return cert
 
