@@ -6,7 +6,8 @@ Usage::
 
     python benchmarks/bench_design.py [--only NAME,...] [--no-verify] [--json FILE]
 
-Each case prints the optimum, the brute-force optimum, their relative difference in the
+The brute-force search does not sample basins: for ``margin+basin`` it is the optimum of
+the other requirements.  Each case prints the optimum, the brute-force optimum, their relative difference in the
 objective, both evaluation counts and their ratio, and the verification checks.
 """
 
@@ -18,6 +19,7 @@ import time
 
 import twistkit as tk
 from twistkit.design import (
+    BasinBound,
     DesignProblem,
     NoiseBound,
     Objective,
@@ -40,6 +42,9 @@ CASES = {
     "r-max supercritical": (Q2, Requirements(r_max=0.2, b3_max=2.0), Objective(w=0.02)),
     "r-max subcritical": (Q2, Requirements(r_max=0.2, b3_max=0.01), Objective(w=0.02)),
     "min-controlled": (Q1, Requirements(margin=0.02, min_controlled="every"), Objective()),
+    "margin+basin": (Q2, Requirements(margin=0.1, basin=BasinBound(0.9, "paper",
+                                                                   max_samples=200)),
+                     Objective()),
     "every:2 margin+delay+noise": (TUT, Requirements(controlled="every:2", margin=0.05,
                                                      delay_max=2.0,
                                                      noise=NoiseBound(1e-4, 0.025)),

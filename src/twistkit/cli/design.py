@@ -38,7 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--model", default="km", choices=("km", "cl"),
                    help="km: n oscillators; cl: the continuum limit (default km)")
     g.add_argument("--modes", default="64", help="CL collocation points of the continued "
-                   "branches (default %(default)s)")
+                   "branches (" + own_default("modes", "64", "every branch point of --r-max "
+                                              "solves dense systems of this size") + ")")
     g.add_argument("--graph", default="ring", choices=("ring", "complete"),
                    help="graph of the oscillators (default ring)")
     r = p.add_argument_group("requirements")

@@ -60,9 +60,9 @@ class GainSet:
         for lo, hi in self.intervals:
             if hi >= self.top and lo > 0:
                 parts.append(f"b1 >= {lo:.4g}")
-            elif lo <= 0 and hi < self.top:
+            elif lo <= 10 * STABLE_EPS and hi < self.top:
                 parts.append(f"b1 <= {hi:.4g}")
-            elif lo <= 0:
+            elif lo <= 10 * STABLE_EPS:
                 parts.append(f"any b1 <= {self.top:.4g}")
             else:
                 parts.append(f"{lo:.4g} <= b1 <= {hi:.4g}")

@@ -19,10 +19,10 @@ from twistkit.models.perturbations import Perturbations
 from twistkit.models.spec import ModelSpec
 from twistkit.params import RunSettings
 
-__all__ = ["run_at", "decay_rate", "noisy_rms", "settled_r", "control_effort"]
+__all__ = ["decay_rate", "noisy_rms", "settled_r", "control_effort"]
 
 
-def run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, init: str,
+def _run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, init: str,
            t_end: float, seed: int = 0, noise: float = 0.0, delay: float = 0.0,
            save_every: float | None = None) -> SimulationResult:
     """One simulation at ``(b1, b3)`` with the control set, noise and delay given."""
@@ -48,10 +48,10 @@ def _norm(res: SimulationResult) -> np.ndarray:
 def decay_rate(problem: DesignProblem, b1: float, b3: float, controlled: str,
                predicted: float, seed: int = 0, delay: float = 0.0) -> float:
     """The slowest decay rate measured: the slope of ``log ||v(t)||`` over the second half
-    of a run from ``gaussian:1e-4`` long enough for ``||v||`` to fall by about ``e^20``
-    at the ``predicted`` rate."""
-    t_end = min(20.0 / max(predicted, 1e-3), 2e4)
-    res = run_at(problem, b1, b3, controlled, init="gaussian:1e-4", t_end=t_end, seed=seed,
+    of a run from ``gaussian:1e-3`` long enough for ``||v||`` to fall by about ``e^25``
+    at the ``predicted`` rate (the faster modes have died out by then)."""
+    t_end = min(25.0 / max(predicted, 1e-3), 2e4)
+    res = _run_at(problem, b1, b3, controlled, init="gaussian:1e-3", t_end=t_end, seed=seed,
                  delay=delay)
     t = np.asarray(res.t, float)
     y = np.log(np.maximum(_norm(res), 1e-300))
@@ -63,12 +63,12 @@ def decay_rate(problem: DesignProblem, b1: float, b3: float, controlled: str,
 def noisy_rms(problem: DesignProblem, b1: float, b3: float, controlled: str, noise: float,
               rate: float, seeds: int = 4) -> tuple[float, list[float]]:
     """Stationary rms deviation under noise: ``sqrt`` of the mean over ``seeds`` runs of the
-    time-averaged mean square over ``[t_end/2, t_end]``, ``t_end = 2000`` correlation times
-    of the slowest mode (at least 200)."""
-    t_end = float(10 * round(min(max(200.0, 2000.0 / max(rate, 1e-3)), 2e4) / 10))
+    time-averaged mean square over ``[t_end/2, t_end]``, ``t_end = 400`` correlation times
+    of the slowest mode (at least 200, at most 4000)."""
+    t_end = float(10 * round(min(max(200.0, 400.0 / max(rate, 1e-3)), 4e3) / 10))
     per = []
     for s in range(seeds):
-        res = run_at(problem, b1, b3, controlled, init="gaussian:1e-9", t_end=t_end,
+        res = _run_at(problem, b1, b3, controlled, init="gaussian:1e-9", t_end=t_end,
                      seed=s, noise=noise, save_every=0.1)
         per.append(float(res.summary()["rms_deviation"]))
     return float(math.sqrt(np.mean(np.square(per)))), per
@@ -78,7 +78,7 @@ def settled_r(problem: DesignProblem, b1: float, b3: float, rate: float, seed: i
               ) -> float:
     """The amplitude ``r`` of the state reached from ``gaussian:1e-3`` (full control)."""
     t_end = float(min(max(400.0, 40.0 / max(rate, 1e-3)), 4e4))
-    res = run_at(problem, b1, b3, "all", init="gaussian:1e-3", t_end=t_end, seed=seed)
+    res = _run_at(problem, b1, b3, "all", init="gaussian:1e-3", t_end=t_end, seed=seed)
     return abs(float(res.summary()["r"]))
 
 
@@ -88,7 +88,7 @@ def control_effort(problem: DesignProblem, b1: float, b3: float, controlled: str
     (``c`` the control mask; ``v`` wrapped to ``(-pi, pi]``), by the trapezoidal rule."""
     from twistkit.theory.robustness import control_mask
 
-    res = run_at(problem, b1, b3, controlled, init=init, t_end=t_end, seed=seed,
+    res = _run_at(problem, b1, b3, controlled, init=init, t_end=t_end, seed=seed,
                  save_every=t_end / 2000)
     v = np.angle(np.exp(1j * np.asarray(res.v, float)))
     mask = (np.ones(v.shape[1]) if problem.cl or controlled.strip() == "all"

@@ -59,7 +59,12 @@ def plot_design(result: DesignResult, path: str | os.PathLike[str] | None = None
     b3 = np.linspace(0.0, b3_top, 200)
     mask = feasible_mask(result, b1, b3)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    ax.contourf(b1, b3, mask.T.astype(float), levels=[0.5, 1.5], colors=["C2"], alpha=0.25)
+    from matplotlib.colors import ListedColormap
+
+    ax.imshow(mask.T.astype(float), origin="lower", extent=(0.0, span, 0.0, b3_top),
+              aspect="auto", cmap=ListedColormap([(1, 1, 1, 0), (0.17, 0.63, 0.17, 0.3)]),
+              vmin=0, vmax=1, interpolation="nearest")
+    ax.fill_between([], [], color=(0.17, 0.63, 0.17, 0.3), label="feasible")
     styles = iter(["-", "--", "-.", ":"] * 4)
     for k, (label, intervals) in enumerate(bd.get("sets", {}).items()):
         ls = next(styles)
