@@ -105,7 +105,7 @@ def brute_force(problem: DesignProblem, requirements: Requirements,
     >>> bf = brute_force(DesignProblem(tk.Params(n=40, q=2, kappa=0.4)),
     ...                  Requirements(margin=0.1), grid=11)
     >>> bf.feasible, bf.evaluations
-    (True, 132)
+    (True, 242)
     """
     obj = objective or Objective()
     opts = options or DesignOptions()
