@@ -7,8 +7,9 @@ Usage::
     python benchmarks/bench_design.py [--only NAME,...] [--no-verify] [--json FILE]
 
 The brute-force search does not sample basins: for ``margin+basin`` it is the optimum of
-the other requirements.  Each case prints the optimum, the brute-force optimum, their relative difference in the
-objective, both evaluation counts and their ratio, and the verification checks.
+the other requirements.  Each case prints the optimum, the brute-force optimum, their
+relative difference in the objective, both evaluation counts and their ratio, and the
+verification checks.
 """
 
 from __future__ import annotations
