@@ -243,3 +243,15 @@ def test_design_is_deterministic():
     b = design(Q2, dataclasses.replace(Requirements(r_max=0.2, b3_max=1.0)),
                Objective(w=0.02))
     assert a.to_dict() == b.to_dict()
+
+
+def test_effort_objective_is_minimised_inside_the_admitted_interval():
+    from twistkit.design.simulation import control_effort
+
+    prob = DesignProblem(tk.Params(n=20, q=1, kappa=0.4))
+    obj = Objective("effort", init="gaussian:0.3", t_end=50)
+    res = design(prob, Requirements(margin=0.05, b1_max=1.5), obj)
+    lo = design(prob, Requirements(margin=0.05, b1_max=1.5)).b1
+    assert res.feasible and lo <= res.b1 <= 1.5 and res.evaluations["simulation"] > 3
+    at_lo = control_effort(prob, lo, 0.0, "all", "gaussian:0.3", 50)
+    assert res.objective <= at_lo
