@@ -206,6 +206,12 @@ class Requirements:
         if not isinstance(self.controlled, str):
             raise ParameterError("controlled", self.controlled,
                                  "all, every:m, fraction:p or file:PATH")
+        if self.r_max is not None and (self.min_controlled is not None
+                                       or self.controlled.strip() != "all"):
+            bad = ("min_controlled", self.min_controlled) if self.min_controlled else \
+                ("controlled", self.controlled)
+            raise ParameterError(bad[0], bad[1], "every node controlled with r_max (its "
+                                 "branches are continued under full control)")
         if self.min_controlled is not None and self.controlled.strip() != "all":
             raise ParameterError("controlled", self.controlled,
                                  "all when the fewest controlled nodes are searched for")
