@@ -255,3 +255,11 @@ def test_effort_objective_is_minimised_inside_the_admitted_interval():
     assert res.feasible and lo <= res.b1 <= 1.5 and res.evaluations["simulation"] > 3
     at_lo = control_effort(prob, lo, 0.0, "all", "gaussian:0.3", 50)
     assert res.objective <= at_lo
+
+
+def test_verify_does_not_measure_a_marginal_decay_rate():
+    req = Requirements(r_max=0.2, b3_max=0.01)
+    res = design(Q2, req, Objective(w=0.02))
+    out = verify_design(Q2, req, res)
+    assert out["decay_rate"]["ok"] is None and out["decay_rate"]["measured"] is None
+    assert out["simulations"] == 0 and out["ok"] is True

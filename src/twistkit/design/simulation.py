@@ -33,7 +33,7 @@ def _run_at(problem: DesignProblem, b1: float, b3: float, controlled: str, *, in
     spec = ModelSpec("cl" if problem.cl else "km", graph=problem.graph, modes=problem.modes,
                      perturbations=pert, init=parse_initial(init))
     every = save_every if save_every is not None else t_end / 400
-    quiet = noise == 0 and delay == 0
+    quiet = noise == 0
     settings = RunSettings(t_end=t_end, save_every=every, seed=seed,
                            rtol=1e-10 if quiet else RunSettings().rtol,
                            atol=1e-16 if quiet else RunSettings().atol)

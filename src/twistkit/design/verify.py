@@ -21,7 +21,10 @@ from twistkit.design.result import DesignResult
 from twistkit.design.simulation import decay_rate, noisy_rms, settled_r
 from twistkit.errors import ParameterError
 
-__all__ = ["VerifyOptions", "verify_design"]
+__all__ = ["VerifyOptions", "verify_design", "MIN_RATE"]
+
+#: Smallest decay rate that is measured (a slower one needs runs of more than ``25 / rate``).
+MIN_RATE = 1e-4
 
 
 @dataclass(frozen=True)
@@ -99,7 +102,12 @@ def verify_design(problem: DesignProblem, requirements: Requirements, result: De
     out: dict[str, Any] = {}
     sims = 0
     rate = -float(cert["spectral_abscissa"])
-    if result.state == "twisted":
+    if result.state == "twisted" and rate < MIN_RATE:
+        out["decay_rate"] = {"measured": None, "predicted": rate, "error": None,
+                             "tolerance": opts.rate_rtol, "relative": True, "ok": None,
+                             "note": f"a decay rate below {MIN_RATE:g} (a marginal state) is "
+                             "not measured"}
+    elif result.state == "twisted":
         out["decay_rate"] = _check(decay_rate(problem, b1, b3, ctrl, rate, opts.seed), rate,
                                    opts.rate_rtol, True)
         sims += 1
@@ -130,5 +138,6 @@ def verify_design(problem: DesignProblem, requirements: Requirements, result: De
         out["basin"] = {**dec.to_dict(), "bound": requirements.basin.p_min,
                         "ok": bool(dec.hi >= requirements.basin.p_min)}
     out["simulations"] = sims
-    out["ok"] = all(v["ok"] for v in out.values() if isinstance(v, dict) and "ok" in v)
+    out["ok"] = all(v["ok"] for v in out.values()
+                    if isinstance(v, dict) and v.get("ok") is not None)
     return out
