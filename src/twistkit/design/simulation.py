@@ -47,7 +47,8 @@ def _norm(res: SimulationResult) -> np.ndarray:
 
 def decay_rate(problem: DesignProblem, b1: float, b3: float, controlled: str,
                predicted: float, seed: int = 0, delay: float = 0.0) -> float:
-    """The slowest decay rate measured: the slope of ``log ||v(t)||`` over the second half
+    """The slowest decay rate measured: the slope of ``log ||v(t)||`` (of its local maxima
+    when it oscillates) over the second half
     of a run from ``gaussian:1e-3`` long enough for ``||v||`` to fall by about ``e^25``
     at the ``predicted`` rate (the faster modes have died out by then)."""
     t_end = min(25.0 / max(predicted, 1e-3), 2e4)
@@ -55,8 +56,13 @@ def decay_rate(problem: DesignProblem, b1: float, b3: float, controlled: str,
                  delay=delay)
     t = np.asarray(res.t, float)
     y = np.log(np.maximum(_norm(res), 1e-300))
-    sel = t >= 0.5 * t_end
-    slope = np.polyfit(t[sel], y[sel], 1)[0]
+    sel = np.flatnonzero(t >= 0.5 * t_end)
+    ts, ys = t[sel], y[sel]
+    # an oscillating slowest mode makes ||v|| dip twice a period: fit its local maxima
+    peaks = np.flatnonzero((ys[1:-1] > ys[:-2]) & (ys[1:-1] >= ys[2:])) + 1
+    if peaks.size >= 3:
+        ts, ys = ts[peaks], ys[peaks]
+    slope = np.polyfit(ts, ys, 1)[0]
     return float(-slope)
 
 
