@@ -12,13 +12,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from twistkit.cli.schemas import SCHEMA_NAMES
+
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMAS = ROOT / "src" / "twistkit" / "cli" / "schemas"
 #: Where the page is generated in the site.
 PAGE = "reference/json-output.md"
-#: The order of the subcommands on the page (those of the CLI reference).
-ORDER = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "ensemble",
-         "basin", "convergence", "benchmark", "warmup", "reproduce")
+#: The order of the subcommands on the page: every subcommand with a schema, in the order
+#: of the package's list (so that a schema added there appears here).
+ORDER = SCHEMA_NAMES
 
 CONVENTION = """\
 Every subcommand with `--json` prints one JSON document on stdout, described by a JSON

@@ -39,6 +39,7 @@ SUBCOMMANDS = [
     "map",
     "ensemble",
     "basin",
+    "design",
     "convergence",
     "benchmark",
     "warmup",

@@ -19,7 +19,8 @@ __all__ = ["SCHEMA_NAMES", "load_schema", "schema_text", "fields_epilog"]
 
 #: The subcommands with ``--json``, each with its schema.
 SCHEMA_NAMES = ("simulate", "theory", "table1", "sweep", "bifurcation", "continue", "map",
-                "ensemble", "basin", "convergence", "benchmark", "warmup", "reproduce")
+                "ensemble", "basin", "design", "convergence", "benchmark", "warmup",
+                "reproduce")
 
 
 def schema_text(name: str) -> str:
