@@ -133,8 +133,20 @@ def bandwidth(n: int = 10_000_000, threads: int = 1, repeats: int = 3) -> dict[s
     finally:
         numba.set_num_threads(saved)
     gb = 8.0 * n / 1e9
-    return {"n": n, "threads": used, "read": round(4 * gb / t_read, 2),
-            "write": round(gb / t_write, 2), "update": round(gb / t_update, 2)}
+    return {"n": n, "threads": used, "read": _gbps(4 * gb, t_read),
+            "write": _gbps(gb, t_write), "update": _gbps(gb, t_update)}
+
+
+def _gbps(gb: float, seconds: float) -> float:
+    """``gb / seconds`` to four significant digits (never rounded to zero: a small row on a
+    busy machine can take long enough that two decimals would give 0 GB/s).
+
+    Examples
+    --------
+    >>> _gbps(8e-5, 0.02), _gbps(0.08, 0.004)
+    (0.004, 20.0)
+    """
+    return float(f"{gb / seconds:.4g}")
 
 
 def ring_floor_ns(bw: dict[str, Any], traffic: dict[str, int] | None = None) -> float:
