@@ -81,6 +81,7 @@ nav:
       - Basins of twisted states: tutorials/basins.md
       - Bring your own graph: tutorials/own_graph.md
       - Robustness of the control: tutorials/robustness.md
+      - Designing a controller: tutorials/design.md
   - How-to guides:
       - howto/index.md
       - Find the critical gain: howto/critical-gain.md
@@ -89,6 +90,8 @@ nav:
       - Delayed, noisy or partial control: howto/robust-control.md
       - Use your own graph or kernel: howto/own-graph.md
       - Run a sweep on a cluster: howto/cluster-sweep.md
+      - Draw a stability map: howto/stability-map.md
+      - Design the least control: howto/design.md
       - Reproduce the paper: howto/reproduce.md
   - Explanation:
       - explanation/index.md

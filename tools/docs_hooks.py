@@ -69,6 +69,7 @@ API_SECTIONS = [
     (("twistkit.continuation",), "Continuation"),
     (("twistkit.experiments.basin",), "Basins of attraction"),
     (("twistkit.experiments",), "Experiments"),
+    (("twistkit.design",), "Controller design"),
     (("twistkit.viz",), "Figures"),
 ]
 

@@ -72,6 +72,27 @@ class Curves:
     """The curves of one run with their codimension-two points and ``--at2`` points, and
     the one-parameter run at the curves' start (``base``).
 
+    Attributes
+    ----------
+    param, param2 : str
+        The first parameter (``b1``) and the second (``b3``, ``sigma``, ``kappa``,
+        ``delay``).
+    model : str
+        The model's name (as in :meth:`Problem.describe`).
+    curves : list of Curve
+        The curves, in the order they were followed.
+    codim2 : list of Codim2Point
+        Codimension-two points, each on one curve (index ``curve``), of a kind in
+        :data:`CODIM2_KINDS`.
+    points2 : list of CurvePoint
+        The curves solved exactly at the requested second-parameter values.
+    params : dict
+        The model's parameters at the start of the curves.
+    messages : list of str
+        Notes of the run (curves that end early, extra curves added).
+    base : Branches or None
+        The one-parameter run at the start of the curves (``None`` if not run).
+
     Examples
     --------
     >>> c = Curve("fold", "b1", "b3", np.array([0.3, 0.31]), np.array([0.0, 0.1]), 1)

@@ -482,6 +482,15 @@ class EventCurves:
     """Continuation of curves of events in a second parameter (module docstring), with the
     pseudo-arclength ``corrector`` on the minimally augmented systems.
 
+    Call :meth:`follow` with the problem, the one-parameter options (``param = "b1"``) and
+    the :class:`CurveOptions` of the curve.
+
+    Parameters
+    ----------
+    corrector : PseudoArclength
+        The predictor-corrector that traces each curve (and the one-parameter runs a fold
+        curve starts from); default settings unless given.
+
     Examples
     --------
     >>> import twistkit as tk
@@ -499,7 +508,31 @@ class EventCurves:
     def follow(self, problem: Problem, options: ContinuationOptions, curve: CurveOptions
                ) -> Curves:
         """The curves of ``curve.kind`` in ``(options.param, curve.param2)``, with
-        ``options.blas_threads`` BLAS threads."""
+        ``options.blas_threads`` BLAS threads.
+
+        Parameters
+        ----------
+        problem : Problem
+            The model (a network or its continuum limit) at the start of the curve.
+        options : ContinuationOptions
+            The one-parameter run: ``param`` must be ``b1``; its range bounds a delay
+            curve and a fold curve's starting branch.
+        curve : CurveOptions
+            The event, the second parameter and its range.
+
+        Returns
+        -------
+        Curves
+            The curves with their codimension-two points, the points at ``curve.at2`` and,
+            for a fold curve or with ``curve.branches``, the one-parameter run as ``base``.
+
+        Raises
+        ------
+        ParameterError
+            For a first parameter other than ``b1``, a second parameter the model lacks, or
+            a curve that cannot start there (e.g. a pitchfork where the twisted state's
+            first instability at ``start2`` is a Hopf bifurcation).
+        """
         with _blas_threads(options.blas_threads):
             return self._follow(problem, options, curve)
 
@@ -540,6 +573,26 @@ def curve_continuation(problem: Problem, algorithm: EventCurves, options: Contin
                        curve: CurveOptions) -> Curves:
     """``algorithm.follow(problem, options, curve)``: the curves of an event in a second
     parameter.
+
+    Parameters
+    ----------
+    problem : Problem
+        The model (a network or its continuum limit); the second parameter is varied
+        from ``curve.start2``.
+    algorithm : EventCurves
+        The curve continuation, with its pseudo-arclength corrector.
+    options : ContinuationOptions
+        The one-parameter run in ``b1`` (``options.param`` must be ``b1``).
+    curve : CurveOptions
+        What to follow: ``pitchfork``, ``hopf`` or ``fold`` in ``b3``, ``sigma``, ``kappa``
+        or ``delay``, from ``start2`` to ``stop2``.
+
+    Returns
+    -------
+    Curves
+        ``curves`` (first parameter ``values``, second ``values2``, critical ``mode``),
+        ``codim2`` (mode interactions, cusps, degenerate pitchforks, ...), ``points2`` (the
+        curves solved at ``curve.at2``) and ``messages``.
 
     Examples
     --------

@@ -101,6 +101,30 @@ class StabilityMap:
     """A map: the curves bounding its regions, and the regions on a grid.
 
     ``regions[j, i]`` is the code (:data:`REGIONS`) at ``(xs[i], ys[j])``.
+
+    Attributes
+    ----------
+    x, y : str
+        The names of the axes: ``b1`` and one of :data:`MAP_Y`.
+    xs, ys : numpy.ndarray
+        The grid of each axis (``resolution`` points from start to stop).
+    regions : numpy.ndarray of int, shape ``(len(ys), len(xs))``
+        Region codes: bit 1 the twisted state stable, bit 2 the bifurcating branch.
+    curves : Curves
+        The curves of events that bound the regions.
+    messages : list of str
+        Notes of the run (curves not found, extra families added).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from twistkit.continuation.curve_results import Curves
+    >>> m = StabilityMap("b1", "b3", np.linspace(0, 1, 2), np.linspace(0, 1, 2),
+    ...                  np.array([[2, 1], [0, 3]]), Curves("b1", "b3", "km"))
+    >>> m.fractions()
+    {'none': 0.25, 'twisted': 0.25, 'branch': 0.25, 'both': 0.25}
+    >>> m.to_dict()["x_range"]
+    [0.0, 1.0]
     """
 
     x: str
@@ -158,6 +182,21 @@ def _critical_without_delay(curves: Curves) -> float:
 
 def stability_map(problem: Problem, options: MapOptions) -> StabilityMap:
     """The stability map of ``problem`` over ``options``' axes (module docstring).
+
+    Parameters
+    ----------
+    problem : Problem
+        The model (a network or its continuum limit); its ``b1`` and its value of the
+        second axis are replaced by the lower ends of the axes.
+    options : MapOptions
+        The axes ``x = ("b1", start, stop)`` and ``y = (name, start, stop)`` and the
+        resolution of the grid of regions.
+
+    Returns
+    -------
+    StabilityMap
+        The curves that bound the regions (stability boundary, fold curves, or the Hopf
+        curve in ``delay``) and the region codes on the ``resolution x resolution`` grid.
 
     Examples
     --------

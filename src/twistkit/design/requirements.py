@@ -96,6 +96,13 @@ class NoiseBound:
     """Noise of intensity ``noise`` (``sqrt(2 D) dW`` per node) and the largest stationary
     rms deviation allowed, ``rms_max``.
 
+    Parameters
+    ----------
+    noise : float
+        Noise intensity ``D > 0`` of each node.
+    rms_max : float
+        Largest predicted stationary rms deviation from the twisted state, ``> 0``.
+
     Examples
     --------
     >>> NoiseBound(1e-4, 0.02).rms_max
@@ -117,6 +124,24 @@ class BasinBound:
     """At least a fraction ``p_min`` of the initial states drawn from ``init`` reach the
     chosen state, decided at the confidence level ``confidence`` by sequential Wilson
     intervals over at most ``max_samples`` samples in batches of ``batch``.
+
+    Parameters
+    ----------
+    p_min : float
+        Smallest basin fraction accepted, ``0 < p_min < 1``.
+    init : str
+        The distribution of initial states (an ``--init`` value: ``paper``, ``uniform``,
+        ``gaussian:EPS``, ...).
+    confidence : float
+        Confidence level of the decision, ``0.5 < confidence < 1``.
+    max_samples : int
+        Most initial states simulated, ``>= 1``.
+    batch : int
+        Samples simulated between two decisions, ``>= 1``.
+    seed : int
+        Seed of the samples, ``>= 0``.
+    t_max : float
+        Longest run of one sample, ``> 0``.
 
     Examples
     --------
@@ -230,6 +255,17 @@ class Objective:
     """What the design minimises: ``b1 + w b3`` (``kind="gains"``) or the control effort
     ``(1/n) int_0^t_end sum_k (b1 v_k + b3 v_k^3)^2 dt`` along the transient from ``init``
     (``kind="effort"``, measured by simulation).
+
+    Parameters
+    ----------
+    kind : {"gains", "effort"}
+        Minimise the weighted gains or the control effort.
+    w : float
+        Weight of ``b3`` in ``b1 + w b3``, ``>= 0``.
+    init : str
+        Initial condition of the effort's transient (an ``--init`` value).
+    t_end : float
+        Length of the effort's transient, ``> 0``.
 
     Examples
     --------

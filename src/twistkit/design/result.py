@@ -31,6 +31,7 @@ class DesignResult:
     Attributes
     ----------
     feasible : bool
+        Whether some gains meet every requirement.
     b1, b3 : float or None
         The optimal gains (``None`` when infeasible).
     controlled : str
@@ -40,6 +41,7 @@ class DesignResult:
     objective : float or None
         The objective at the optimum.
     requirements : list of RequirementValue
+        Each requirement's value, bound and slack at the chosen gains.
     certificate : dict
         Spectral abscissa, critical delay, predicted rms, branch amplitude, basin interval
         (those the requirements ask for).
@@ -49,8 +51,21 @@ class DesignResult:
         For an infeasible request: the requirements that conflict and by how much.
     boundaries : dict
         Each requirement's boundary in the ``(b1, b3)`` plane (for the figure).
+    objective_kind : str
+        ``gains`` or ``effort`` (the :class:`~twistkit.design.Objective` minimised).
     verify : dict or None
         Simulations at the optimum beside the predictions.
+    problem : str
+        A label of the design problem.
+
+    Examples
+    --------
+    >>> res = DesignResult(True, 0.6, 0.0, "all", "twisted", 0.6, "gains",
+    ...                    evaluations={"spectra": 12, "simulations": 1})
+    >>> res.n_evaluations
+    13
+    >>> res.to_dict()["gains"]
+    {'b1': 0.6, 'b3': 0.0}
     """
 
     feasible: bool

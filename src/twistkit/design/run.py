@@ -19,6 +19,27 @@ def run_design(problem: DesignProblem, requirements: Requirements,
     :func:`~twistkit.design.verify_design` at the optimum (in ``result.verify``; not run
     for an infeasible request).
 
+    Parameters
+    ----------
+    problem : DesignProblem
+        The twisted state and its network.
+    requirements : Requirements
+        What the controlled state must meet.
+    objective : Objective, optional
+        What is minimised; default ``b1 + b3``.
+    options : DesignOptions, optional
+        Settings of the solver; the defaults unless given.
+    verify : VerifyOptions, optional
+        Run the verifying simulations with these tolerances; without it none are run.
+    progress : callable or ProgressLike, optional
+        Receives ``(done, total)`` control sets tried.
+
+    Returns
+    -------
+    DesignResult
+        The design; ``verify`` holds the dict of :func:`~twistkit.design.verify_design`
+        when it was run, else ``None``.
+
     Examples
     --------
     >>> import twistkit as tk

@@ -31,6 +31,21 @@ MIN_RATE = 1e-4
 class VerifyOptions:
     """Tolerances and sizes of the verification (validated on construction).
 
+    Parameters
+    ----------
+    rate_rtol : float
+        Relative tolerance of the measured decay rate, ``> 0``.
+    r_atol : float
+        Absolute tolerance of the measured amplitude ``r``, ``> 0``.
+    rms_rtol : float
+        Relative tolerance of the measured rms deviation under noise, ``> 0``.
+    seeds : int
+        Noisy runs averaged for the rms, ``>= 1``.
+    basin_samples : int
+        Fresh initial states for the basin fraction, ``>= 1``.
+    seed : int
+        Seed of the deterministic runs' small initial perturbation.
+
     Examples
     --------
     >>> VerifyOptions().rate_rtol
@@ -77,12 +92,28 @@ def verify_design(problem: DesignProblem, requirements: Requirements, result: De
                   options: VerifyOptions | None = None) -> dict[str, Any]:
     """The checks of the module docstring at ``result``'s optimum (a feasible design).
 
+    Parameters
+    ----------
+    problem : DesignProblem
+        The design problem ``result`` was found for.
+    requirements : Requirements
+        Its requirements: they choose the checks (delay, noise, basin).
+    result : DesignResult
+        A feasible design, with its certificate of predictions.
+    options : VerifyOptions, optional
+        Tolerances and sizes; the defaults unless given.
+
     Returns
     -------
     dict
         ``decay_rate``, ``r``, ``rms``, ``delayed_decay_rate``, ``basin`` (those that
         apply), each with ``measured``, ``predicted``, ``error``, ``tolerance`` and ``ok``;
         ``ok`` overall and the ``simulations`` run.
+
+    Raises
+    ------
+    ParameterError
+        For an infeasible design.
 
     Examples
     --------
