@@ -29,6 +29,7 @@ from twistkit.continuation.detectors import (
     TracedPoints,
     scan_branch,
 )
+from twistkit.continuation.linalg import linear_algebra_for
 from twistkit.continuation.newton import solve_at
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.points import SPEED_TOL, PointAnalysis, PointData
@@ -82,14 +83,16 @@ def _check_problem(problem: Problem, opts: ContinuationOptions) -> Problem:
     step limits whose points would not fit in memory and ranges where the twisted state is
     no equilibrium."""
     n = int(problem.n)
-    if opts.switching.switch and n > MAX_DENSE_N:
+    dense = not linear_algebra_for(opts.linear_algebra, n).matrix_free
+    if opts.switching.switch and dense and n > MAX_DENSE_N:
         # the size parameter the problem was built with: collocation points or nodes
         name = "modes" if "modes" in problem.describe() else "n"
         gib = 5 * 8 * float(n) ** 2 / 2**30
         raise ParameterError(
             name, n, f"{name} <= {MAX_DENSE_N} for the continuation of a bifurcating branch",
             f"too large: its dense Jacobians would need about {gib:.1f} GiB and each LU / "
-            f"eigenvalue problem O({name}^3) work")
+            f"eigenvalue problem O({name}^3) work (linear_algebra = matrix-free needs "
+            "neither)")
     if opts.switching.switch:
         # every traced point keeps its state, tangent and a copy in the branch (8 B each),
         # on up to three branches (two lattice families and a secondary one)
@@ -410,6 +413,10 @@ def _secondary(result: Branches, points: list[UserPoint], first: FollowedBranch,
     """Switch at the first branch point of ``first`` and trace the secondary branch."""
     bp = first.scan.branch_points[0]
     event = bp.event
+    if first.equations.linalg.matrix_free:
+        result.messages.append("the secondary switch needs the null space of a dense "
+                               "Jacobian: not made on the matrix-free path")
+        return
     assert bp.x is not None and bp.tangent is not None
     got = switch_secondary(first.equations, opts.step.ds, opts.newton,
                            StartPoint(bp.x, event.value, bp.tangent))
@@ -431,7 +438,9 @@ def _continuation(problem: Problem, algorithm: ContinuationAlgorithm,
     sw = opts.switching
     result = Branches(parameter=opts.param, model=problem.describe().get("model", ""),
                       params={**problem.params.to_dict(), "modes_or_n": problem.n,
-                              "lattice": sw.lattice})
+                              "lattice": sw.lattice,
+                              "linear_algebra": linear_algebra_for(opts.linear_algebra,
+                                                                   problem.n).name})
     result.branches.append(twisted_branch(problem, opts))
     points = _twisted_points(problem, opts)
     ev = first_instability(problem, opts)

@@ -25,7 +25,7 @@ import scipy.linalg as sla
 from twistkit.continuation.base import BranchEquations, NewtonOptions
 
 __all__ = ["Border", "NewtonResult", "BorderedFactors", "periodic_fold", "tangent",
-           "bordered_tangent", "bordered_newton", "solve_at", "wdot", "CHORD_RATE"]
+           "bordered_tangent", "bordered_newton", "dense_bordered_newton", "solve_at", "wdot", "CHORD_RATE"]
 
 #: A chord step must reduce the residual by at least this factor, else the Jacobian is
 #: refreshed (:func:`bordered_newton`).
@@ -183,6 +183,27 @@ def bordered_newton(equations: BranchEquations, y0: np.ndarray, newton: NewtonOp
     ...                                                                     maxiter=20))
     >>> out.converged, round(float(out.y[0]), 12)
     (True, 1.414213562373)
+    """
+    linalg = getattr(equations, "linalg", None)
+    if linalg is not None:  # the equations' own linear algebra (dense or matrix-free)
+        return linalg.newton(equations, y0, newton, border, factors, fold)
+    return dense_bordered_newton(equations, y0, newton, border, factors, fold)
+
+
+def dense_bordered_newton(equations: BranchEquations, y0: np.ndarray, newton: NewtonOptions,
+                          border: Border | None = None, factors: BorderedFactors | None = None,
+                          fold: tuple[int, int] | None = None) -> NewtonResult:
+    """:func:`bordered_newton` with dense LU factors (its docstring).
+
+    Examples
+    --------
+    >>> class Line:
+    ...     n, weights = 1, np.ones(2)
+    ...     def residual(self, x, p): return np.array([x[0] - p])
+    ...     def jacobian(self, x, p, rows=None): return np.array([[1.0]]), np.array([-1.0])
+    ...     def fold_period(self, y): return None
+    >>> dense_bordered_newton(Line(), np.array([0.0, 2.0]), NewtonOptions()).y.tolist()
+    [2.0, 2.0]
     """
     tol = newton.tol
     y = np.array(y0, dtype=float)

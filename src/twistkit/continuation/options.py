@@ -27,6 +27,7 @@ from twistkit.continuation.detectors import (
     Detector,
     UserPointDetector,
 )
+from twistkit.continuation.linalg import check_linear_algebra
 from twistkit.errors import ParameterError
 from twistkit.params import Params
 
@@ -195,6 +196,11 @@ class ContinuationOptions:
     switching : SwitchOptions
         Branch switching; ``switching.amplitude0`` must be below ``r_max`` (the error names
         ``amplitude0`` and says the ``r_max`` it must stay below).
+    linear_algebra : {"auto", "dense", "matrix-free"}
+        Linear algebra of the bifurcating branches (:mod:`~twistkit.continuation.linalg`):
+        dense LU and LAPACK eigenvalues, or Newton-Krylov and Lanczos / Arnoldi on
+        Jacobian-vector products; ``auto`` is dense up to
+        :data:`~twistkit.continuation.linalg.CROSSOVER_N` unknowns.
 
     Examples
     --------
@@ -213,9 +219,11 @@ class ContinuationOptions:
     newton: NewtonOptions = field(default_factory=NewtonOptions)
     events: EventOptions = field(default_factory=EventOptions)
     switching: SwitchOptions = field(default_factory=SwitchOptions)
+    linear_algebra: str = "auto"
 
     def __post_init__(self) -> None:
         _check_parameter_name(self.param)
+        check_linear_algebra(self.linear_algebra)
         start = finite_option("start", self.start, "a finite number")
         stop = finite_option("stop", self.stop, f"a finite number != start ({start:g})")
         if stop == start:

@@ -123,14 +123,17 @@ class PseudoArclength(ContinuationAlgorithm):
         def fold_of(yy: np.ndarray) -> tuple[int, int] | None:
             return periodic_fold(yy, equations.n, equations.fold_period(yy))
 
-        def jac(yy: np.ndarray, fold: tuple[int, int] | None):
-            return equations.jacobian(yy[:-1], yy[-1], rows=None if fold is None else fold[1])
+        def tangent_at(yy: np.ndarray, prev: np.ndarray, fold: tuple[int, int] | None):
+            linalg = getattr(equations, "linalg", None)
+            if linalg is not None:  # the equations' own linear algebra
+                return linalg.tangent(equations, yy, prev, fold)
+            gx, gp = equations.jacobian(yy[:-1], yy[-1], rows=None if fold is None else fold[1])
+            return bordered_tangent(gx, gp, prev, w, fold)
 
         tangent0 = np.asarray(start.tangent, dtype=float)
         fold = fold_of(y) if fold_of(tangent0) else None
-        gx, gp = jac(y, fold)
         lu: BorderedFactors | None
-        tau, lu = bordered_tangent(gx, gp, tangent0, w, fold)
+        tau, lu = tangent_at(y, tangent0, fold)
         out = Trace(points=[TracePoint(y[:-1].copy(), float(y[-1]), tau, 0)])
         marks = np.sort(np.asarray(targets, dtype=float))
         h = step.ds
@@ -156,9 +159,8 @@ class PseudoArclength(ContinuationAlgorithm):
                     return out
             ynew = got.y
             fold = fold_of(ynew) if fold_of(tau) else None
-            gx, gp = jac(ynew, fold)
             try:
-                tau, lu = bordered_tangent(gx, gp, tau, w, fold)
+                tau, lu = tangent_at(ynew, tau, fold)
             except sla.LinAlgError:
                 out.status = Status.SOLVER_FAILED
                 out.message = f"singular bordered matrix at p = {ynew[-1]:.6g}"

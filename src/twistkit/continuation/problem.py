@@ -44,12 +44,15 @@ from twistkit.continuation.jacobian import (
     spectral_derivative,
     spectral_derivative_matrix,
 )
+from twistkit.continuation.linalg import DenseJacobianError, LinearAlgebra
+from twistkit.continuation.linalg.dense import DenseLinearAlgebra
 from twistkit.continuation.points import Spectrum
 from twistkit.errors import ParameterError
 from twistkit.estimators import leading_term
 from twistkit.models.base import Problem
 
-__all__ = ["RelativeEquilibriumProblem", "with_parameter", "check_parameter", "LATTICES"]
+__all__ = ["RelativeEquilibriumProblem", "with_parameter", "check_parameter", "LATTICES",
+           "classify_spectrum"]
 
 
 def with_parameter(problem: Problem, name: str, value: float) -> Problem:
@@ -115,8 +118,11 @@ class RelativeEquilibriumProblem:
     17
     """
 
-    def __init__(self, problem: Problem, param: str, mode: int, lattice: str = "node"):
+    def __init__(self, problem: Problem, param: str, mode: int, lattice: str = "node",
+                 linalg: LinearAlgebra | None = None):
         check_parameter(problem, param)
+        #: The linear algebra of Newton, the tangent and the spectra (dense by default).
+        self.linalg: LinearAlgebra = DenseLinearAlgebra() if linalg is None else linalg
         self.base = problem
         self.model = problem.describe().get("model", "")
         self.param = param
@@ -127,7 +133,7 @@ class RelativeEquilibriumProblem:
         self.x_nodes = np.asarray(problem.x, dtype=float)
         self.offset = problem.node_offset
         self.theta = np.asarray(problem.theta, dtype=float)
-        self.D = spectral_derivative_matrix(self.n)
+        self._dmat: np.ndarray | None = None
         if lattice not in LATTICES:
             raise ParameterError("lattice", lattice, "one of " + ", ".join(LATTICES))
         self.lattice = lattice
@@ -143,6 +149,13 @@ class RelativeEquilibriumProblem:
         self._bloch_last: tuple | None = None
         #: weights of the arclength norm on (v, c, p): rms of v, plain c and p
         self.weights = np.concatenate([np.full(self.n, 1.0 / self.n), [1.0, 1.0]])
+
+    @property
+    def D(self) -> np.ndarray:
+        """The dense spectral derivative (built on first use: ``N^2`` entries)."""
+        if self._dmat is None:
+            self._dmat = spectral_derivative_matrix(self.n)
+        return self._dmat
 
     # ---------------------------------------------------------------- model at p
     def model_at(self, p: float) -> Problem:
@@ -211,6 +224,8 @@ class RelativeEquilibriumProblem:
         fixed point is that of the residual, which keeps it).
         The last one is remembered: :meth:`spectrum` at the same ``(x, p)`` (the tangent
         and the stability of a new point) reuses its block ``dF/dv + c D`` (read-only)."""
+        if self.linalg.matrix_free:
+            raise DenseJacobianError("a dense Jacobian was asked for on the matrix-free path")
         key = (float(p), np.asarray(x, dtype=float).tobytes(), rows)
         if self._last_jac is not None and self._last_jac[0] == key:
             return self._last_jac[1], self._last_jac[2]
@@ -271,6 +286,12 @@ class RelativeEquilibriumProblem:
 
     def floquet(self, x: np.ndarray, p: float, blocks: list[int] | None = None
                 ) -> Multipliers | None:
+        """Floquet multipliers of the rotating wave ``x = (V, c)`` by the linear algebra
+        :attr:`linalg` (:meth:`dense_floquet` on the dense path)."""
+        return self.linalg.floquet(self, x, p, blocks)
+
+    def dense_floquet(self, x: np.ndarray, p: float, blocks: list[int] | None = None
+                      ) -> Multipliers | None:
         """Floquet multipliers of the rotating wave ``x = (V, c)`` over its period
         ``1 / (l |c|)``, from the Bloch blocks of ``A = dF/dv + c D``
         (:func:`~.floquet.floquet_multipliers`; ``blocks`` as for
@@ -301,6 +322,11 @@ class RelativeEquilibriumProblem:
         return float(self.amp_row @ x[:-1])
 
     def spectrum(self, x: np.ndarray, p: float) -> Spectrum:
+        """The co-moving spectrum by the linear algebra :attr:`linalg` (:meth:`dense_spectrum`
+        on the dense path, Lanczos / Arnoldi on the Bloch blocks on the matrix-free one)."""
+        return self.linalg.spectrum(self, x, p)
+
+    def dense_spectrum(self, x: np.ndarray, p: float) -> Spectrum:
         """Eigenvalues in the co-moving frame with the neutral translation mode removed.
 
         The linearisation of ``v_t = F(v) + c v_x`` at ``V`` is ``A = dF/dv + c D``; the
@@ -352,37 +378,48 @@ class RelativeEquilibriumProblem:
             symmetric = abs(c) <= SYMMETRIC_C and \
                 float(np.max(np.abs(a - a.T))) <= 1e-12 * max(scale, 1.0)
             lam, vec = _rightmost_symmetric(a) if symmetric else _rightmost(a)
-        neutral: complex | None = None
-        if vec is not None and vec.shape[0] < dv.size:  # Bloch block 0: the first period
-            dv = dv[: vec.shape[0]]
-        nrm = float(np.linalg.norm(dv))
-        best, best_align = -1, NEUTRAL_ALIGN
-        small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL) if nrm > 0 else np.zeros(0, int)
-        if vec is None and small.size:
-            # eigenvectors only when a candidate exists (inverse iteration from D V would
-            # align with D V at every shift, since D V is itself an eigenvector)
-            lam, vec = np.linalg.eig(a)
-            small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL)
-        aligned: complex | None = None
-        if vec is not None and nrm > 0 and vec.shape[1]:
-            # columns are the block-0 eigenvectors (Bloch) or all of them
-            cos = np.abs(vec.conj().T @ dv) / (np.linalg.norm(vec, axis=0) * nrm)
-            top = int(np.argmax(cos))
-            if cos[top] > NEUTRAL_ALIGN:
-                aligned = complex(lam[top])
-            for i in small:
-                if i < cos.size and cos[i] > best_align:
-                    best, best_align = int(i), float(cos[i])
-        if best >= 0:
-            neutral = complex(lam[best])
-            lam = np.delete(lam, best)
-        lam = np.asarray(lam, dtype=complex)
-        lam = lam[np.argsort(-lam.real)]
-        rest = lam
-        if aligned is not None and not (neutral is not None and neutral == aligned):
-            rest = np.delete(lam, int(np.argmin(np.abs(lam - aligned))))
-        unaligned_max = float(rest[0].real) if rest.size else -np.inf
-        return Spectrum(lam, neutral, aligned, unaligned_max)
+        return classify_spectrum(lam, vec, dv, a if not done else None)
+
+
+def classify_spectrum(lam: np.ndarray, vec: np.ndarray | None, dv: np.ndarray,
+                      a: np.ndarray | None = None) -> Spectrum:
+    """The :class:`Spectrum` of eigenvalues ``lam`` (with the eigenvectors ``vec`` of Bloch
+    block 0 on one period, or of the whole matrix, as columns for the first eigenvalues):
+    the translation mode aligned with ``dv = D V`` removed (``NEUTRAL_TOL``,
+    ``NEUTRAL_ALIGN``, :meth:`RelativeEquilibriumProblem.spectrum`).  ``a``: the matrix,
+    whose eigenvectors are computed when ``vec`` is ``None`` and a candidate exists."""
+    neutral: complex | None = None
+    if vec is not None and vec.shape[0] < dv.size:  # Bloch block 0: the first period
+        dv = dv[: vec.shape[0]]
+    nrm = float(np.linalg.norm(dv))
+    best, best_align = -1, NEUTRAL_ALIGN
+    small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL) if nrm > 0 else np.zeros(0, int)
+    if vec is None and small.size:
+        # eigenvectors only when a candidate exists (inverse iteration from D V would
+        # align with D V at every shift, since D V is itself an eigenvector)
+        lam, vec = np.linalg.eig(a)
+        small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL)
+    aligned: complex | None = None
+    if vec is not None and nrm > 0 and vec.shape[1]:
+        # columns are the block-0 eigenvectors (Bloch) or all of them
+        cos = np.abs(vec.conj().T @ dv) / np.maximum(np.linalg.norm(vec, axis=0) * nrm,
+                                                     1e-300)
+        top = int(np.argmax(cos))
+        if cos[top] > NEUTRAL_ALIGN:
+            aligned = complex(lam[top])
+        for i in small:
+            if i < cos.size and cos[i] > best_align:
+                best, best_align = int(i), float(cos[i])
+    if best >= 0:
+        neutral = complex(lam[best])
+        lam = np.delete(lam, best)
+    lam = np.asarray(lam, dtype=complex)
+    lam = lam[np.argsort(-lam.real)]
+    rest = lam
+    if aligned is not None and not (neutral is not None and neutral == aligned):
+        rest = np.delete(lam, int(np.argmin(np.abs(lam - aligned))))
+    unaligned_max = float(rest[0].real) if rest.size else -np.inf
+    return Spectrum(lam, neutral, aligned, unaligned_max)
 
 
 #: Centres of the representative of a modulated state (:class:`RelativeEquilibriumProblem`).

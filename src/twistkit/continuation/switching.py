@@ -28,6 +28,7 @@ from twistkit.continuation.branches import Event
 from twistkit.continuation.newton import Border, bordered_newton, periodic_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.problem import RelativeEquilibriumProblem
+from twistkit.continuation.linalg import linear_algebra_for
 from twistkit.continuation.twisted import twisted_offset, twisted_spectrum
 from twistkit.models.base import Problem
 
@@ -57,7 +58,8 @@ def switch_branch(problem: Problem, opts: ContinuationOptions, event: Event
     Examples
     --------
     >>> import twistkit as tk
-    >>> from twistkit.continuation.twisted import first_instability
+    >>> from twistkit.continuation.linalg import linear_algebra_for
+from twistkit.continuation.twisted import first_instability
     >>> prob = tk.ContinuumProblem(tk.Params(q=2, kappa=0.4, b3=0.5), modes=32)
     >>> opts = ContinuationOptions(start=0.6, stop=0.4)
     >>> got = switch_branch(prob, opts, first_instability(prob, opts))
@@ -67,7 +69,8 @@ def switch_branch(problem: Problem, opts: ContinuationOptions, event: Event
     if event.mode is None:
         raise ValueError("branch switching needs the critical mode of the event")
     sw = opts.switching
-    rep = RelativeEquilibriumProblem(problem, opts.param, event.mode, lattice=sw.lattice)
+    rep = RelativeEquilibriumProblem(problem, opts.param, event.mode, lattice=sw.lattice,
+                                     linalg=linear_algebra_for(opts.linear_algebra, problem.n))
     amp0 = float(sw.amplitude0)
     tol = opts.newton.tol
     lam, modes = twisted_spectrum(problem, opts.param, event.value, tol)
