@@ -29,7 +29,8 @@ if TYPE_CHECKING:
 #: Library option names reported under another CLI flag (``start`` is the value given to
 #: the flag of the continuation parameter, e.g. ``--b1``; ``path`` is the output directory,
 #: ``sweep`` the store of --overlay-sweep).
-_FLAGS = {"stop": "to", "path": "out", "sweep": "overlay_sweep"}
+_FLAGS = {"stop": "to", "path": "out", "sweep": "overlay_sweep",
+          "linear_algebra": "linear_algebra"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -78,6 +79,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --plot: overlay the r of a sweep store (twistkit sweep / "
                    "bifurcation --out DIR) along the continued parameter, with the same "
                    "model and fixed parameters (checked before the run)")
+    p.add_argument("--linear-algebra", default="auto", metavar="auto|dense|matrix-free",
+                   help="linear algebra of the bifurcating branches: dense LU and eigenvalue "
+                   "problems, or matrix-free Newton-Krylov and Lanczos/Arnoldi on "
+                   "Jacobian-vector products (no n x n matrix; for large n); auto (default): "
+                   "dense up to 1000 unknowns, matrix-free above")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     progress_args(p)
     output_args(p, out="dir", plot="file")
@@ -103,6 +109,7 @@ def options_from_args(args: argparse.Namespace, start: float) -> ContinuationOpt
                          max_steps=_int("max_steps", args.max_steps)),
         events=EventOptions(at=at),
         switching=SwitchOptions(secondary=args.secondary, lattice=args.lattice),
+        linear_algebra=args.linear_algebra,
     )
 
 
@@ -165,7 +172,8 @@ def _run(args: argparse.Namespace) -> int:
         with atomic_path(plot, suffix=plot.suffix) as tmp:
             fig.savefig(tmp, dpi=150, format=plot.suffix[1:].lower())
     if args.json:
-        print_json(result.to_dict())
+        print_json({**result.to_dict(),
+                    "linear_algebra": result.params.get("linear_algebra", "dense")})
         return 0
     _print_text(result, args.param)
     if saved is not None:

@@ -34,8 +34,8 @@ from twistkit.continuation.linalg.operators import (
     CirculantInverse,
     bordered_operator,
     bordered_preconditioner,
+    Linearisation,
     circulant_symbol,
-    comoving_matvec,
     essential_edge,
     symmetric_part_matvec,
 )
@@ -63,8 +63,8 @@ FULL_BLOCK_MAX = 4096
 #: Eigenvalues, Lanczos vectors and restarts of the isolated-eigenvalue solve, and how far
 #: right of the edge an eigenvalue counts as isolated.
 ISOLATED_K = 3
-ISOLATED_NCV = 24
-ISOLATED_RESTARTS = 12
+ISOLATED_NCV = 20
+ISOLATED_RESTARTS = 8
 EDGE_GAP = 1e-6
 #: Blocks of at most this size are solved densely from their matvecs (ARPACK needs
 #: ``k < m - 1``); ``BLOCK_DENSE * m`` products, negligible.
@@ -126,6 +126,7 @@ class MatrixFreeLinearAlgebra:
             raise ParameterError("eig_tol", self.eig_tol, "0 <= eig_tol < 1")
         object.__setattr__(self, "_stats", KrylovStats())
         object.__setattr__(self, "_blocks", {})
+        object.__setattr__(self, "_warm", {})
 
     @property
     def stats(self) -> KrylovStats:
@@ -143,9 +144,7 @@ class MatrixFreeLinearAlgebra:
         v, c, p = y[:n], float(y[n]), float(y[n + 1])
         dvv = spectral_derivative(v)
         inv = CirculantInverse(circulant_symbol(rep, v, c, p))
-
-        def top(d: np.ndarray) -> np.ndarray:
-            return comoving_matvec(rep, v, c, p, d)
+        top = Linearisation(rep, v, c, p)
 
         if border is None:
             cols = dvv[:, None]
@@ -219,9 +218,11 @@ class MatrixFreeLinearAlgebra:
 
     # ------------------------------------------------------------------ eigenvalues
     def _top(self, rep, v: np.ndarray, c: float, p: float):
+        lin = Linearisation(rep, v, c, p)
+
         def top(d: np.ndarray) -> np.ndarray:
             self.stats.eig_products += 1
-            return comoving_matvec(rep, v, c, p, d)
+            return lin(d)
         return top
 
     def symmetric(self, rep, v: np.ndarray, c: float, p: float) -> bool:
@@ -289,11 +290,14 @@ class MatrixFreeLinearAlgebra:
         s0 = top + SHIFT_MARGIN
         return s0, CirculantInverse(circulant_symbol(rep, v, c, p) - s0)
 
-    def _isolated(self, op, v0: np.ndarray, edge: float):
+    def _isolated(self, op, v0: np.ndarray, edge: float, j: int = 0):
         """The eigenvalues of a large symmetric block right of its essential spectrum (edge
         ``edge``), by Lanczos with at most :data:`ISOLATED_RESTARTS` restarts, and the edge
         itself for the cluster below it (:data:`FULL_BLOCK_MAX`)."""
         m = op.shape[0]
+        warm = self._warm.get((j, m))  # type: ignore[attr-defined]
+        if warm is not None:  # the previous point's isolated eigenvectors, plus a little noise
+            v0 = warm + 1e-3 * np.linalg.norm(warm) / np.sqrt(m) * v0
         try:
             lam, vec = spla.eigsh(op, k=ISOLATED_K, which="LA", v0=v0, tol=self.eig_tol,
                                   ncv=min(m - 1, ISOLATED_NCV), maxiter=ISOLATED_RESTARTS)
@@ -302,6 +306,8 @@ class MatrixFreeLinearAlgebra:
         lam = np.asarray(lam, dtype=float)
         keep = lam > edge + EDGE_GAP
         lam, vec = lam[keep], vec[:, keep]
+        if lam.size:
+            self._warm[(j, m)] = vec.sum(axis=1)  # type: ignore[attr-defined]
         order = np.argsort(-lam)
         # the cluster at the edge: one eigenvalue standing for it (no vector)
         lam = np.append(lam[order], edge)
@@ -322,7 +328,7 @@ class MatrixFreeLinearAlgebra:
         v0 = np.random.default_rng(0).standard_normal(m).astype(op.dtype)
         ncv = min(m - 1, max(4 * k + 1, 40))
         if sym and m > FULL_BLOCK_MAX:
-            return self._isolated(op, v0, edge)
+            return self._isolated(op, v0, edge, blk.j)
         if sym:
             lam, vec = spla.eigsh(op, k=k, which="LA", v0=v0, tol=self.eig_tol, ncv=ncv,
                                   maxiter=100 * m)

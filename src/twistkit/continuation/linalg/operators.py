@@ -30,13 +30,53 @@ from scipy.sparse.linalg import LinearOperator
 
 from twistkit.continuation.jacobian import spectral_derivative
 
-__all__ = ["comoving_matvec", "circulant_symbol", "CirculantInverse", "BlochBlock",
+__all__ = ["Linearisation", "comoving_matvec", "circulant_symbol", "CirculantInverse",
+           "BlochBlock",
            "bordered_operator", "bordered_preconditioner", "coupling_apply",
            "symmetric_part_matvec", "essential_edge", "SYMBOL_FLOOR"]
 
 #: Smallest modulus of a preconditioner eigenvalue, relative to the largest (a twisted
 #: state at its bifurcation has a zero eigenvalue; the bordering carries that direction).
 SYMBOL_FLOOR = 1e-10
+
+
+class Linearisation:
+    """``A = dF/dv + c D`` at ``(v, c, p)`` of a branch's equations ``rep``, with what every
+    product shares computed once: ``a = e^{i sigma} conj(z)``, ``z = exp(i (theta + v))``
+    and the diagonal ``delta = Re(a S(z)) + b1 + 3 b3 v^2``, so that a product is one
+    coupling product ``S(z dv)`` (the model's windowed sums on the ring or FFT convolution,
+    O(n) / O(n log n)) and, for ``c != 0``, one spectral derivative:
+    ``A dv = Re(a S(z dv)) - delta dv + c D dv``, the model's ``jvp`` (checked against it
+    in the tests)."""
+
+    def __init__(self, rep: Any, v: np.ndarray, c: float, p: float):
+        prob = rep.model_at(p)
+        self.apply = _coupling(prob)
+        self.z = np.exp(1j * (rep.theta + v))
+        self.a = np.exp(1j * prob.params.sigma) * np.conj(self.z)
+        d1, d3 = rep._gain_shift(p)
+        self.delta = (np.real(self.a * self.apply(self.z)) + prob.params.b1 + d1
+                      + 3 * (prob.params.b3 + d3) * v * v)
+        self.c = float(c)
+
+    def __call__(self, dv: np.ndarray) -> np.ndarray:
+        out = np.real(self.a * self.apply(self.z * dv))
+        out -= self.delta * dv
+        if self.c:
+            out += self.c * spectral_derivative(dv)
+        return out
+
+
+def _coupling(prob: Any):
+    """The model's coupling product ``S(u) = (1/n) sum_d w(d) u_{k+d}``: the graph's own
+    (KM: windowed sums on the ring), the grid convolution (CL), else by FFT."""
+    graph = getattr(prob, "graph", None)
+    if graph is not None:
+        return graph.apply
+    convolve = getattr(prob, "convolve", None)
+    if convolve is not None:
+        return convolve
+    return lambda u: coupling_apply(prob, u)
 
 
 def comoving_matvec(rep: Any, v: np.ndarray, c: float, p: float, dv: np.ndarray
