@@ -33,6 +33,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-kuramoto", action="store_true", help="skip item (c)")
     p.add_argument("--no-cold-start", action="store_true",
                    help="skip item (h), the first simulate with an empty numba cache")
+    p.add_argument("--only", default=None, metavar="continuation-scaling",
+                   help="run one item alone: continuation-scaling (matrix-free continuation: "
+                   "cost per Newton iteration and per step for n = 1e3 .. 1e6 with the "
+                   "fitted exponents, the fig:5a4 branch at n = 1e5 with its peak memory, "
+                   "and the n = 1000 panel against twistkit bifurcation; --quick: n <= 1e5)")
     p.add_argument("--markdown", default=None, help="write the tables to FILE.md")
     p.add_argument("--plot", default=None, help="write the log-log rhs plot to FILE.png")
     progress_args(p)
@@ -53,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
     scale_n = None if args.scale_n is None else parse_int(
         args.scale_n, "scale_n", "an integer scale_n >= 1000")
     scale_t = None if args.scale_t is None else parse_expr(args.scale_t, "scale_t")
+    if args.only is not None:
+        return _only(args)
     with progress_bar(args, "benchmark", "items") as bar:
         res = run_benchmarks(args.quick, rhs_max_n=rhs_max_n, scale_n=scale_n,
                              scale_t=scale_t, with_reproduce=args.with_reproduce,
@@ -63,4 +70,36 @@ def run(args: argparse.Namespace) -> int:
         print_json(res)
     else:
         print(text)
+    return 0
+
+
+def _only(args: argparse.Namespace) -> int:
+    """``--only ITEM``: one item, its JSON or a few lines of text."""
+    from twistkit.errors import ParameterError
+
+    if args.only != "continuation-scaling":
+        raise ParameterError("only", args.only, "continuation-scaling")
+    from twistkit.bench.continuation_scaling import bench_continuation_scaling
+
+    ns = (1000, 10_000, 100_000) if args.quick else (1000, 10_000, 100_000, 1_000_000)
+    res = bench_continuation_scaling(ns, branch_n=10_000 if args.quick else 100_000,
+                                     panel=not args.quick)
+    if args.json:
+        print_json(res)
+        return 0
+    for r in res["rows"]:
+        print(f"n = {r['n']:>8d}: Newton iteration {r['newton_s_per_iteration']:.3g} s "
+              f"(CPU {r['newton_cpu_s_per_iteration']:.3g} s), step {r['step_s']:.3g} s "
+              f"(CPU {r['step_cpu_s']:.3g} s), load {r['load_before']}")
+    print(f"exponents (CPU): Newton iteration {res['exponent_newton']:.3f}, "
+          f"step {res['exponent_step']:.3f}")
+    br = res.get("branch")
+    if br and "wall_s" in br:
+        print(f"fig:5a4 branch at n = {br['n']}: {br['wall_s']:.1f} s (CPU {br['cpu_s']:.1f} "
+              f"s), peak RSS {br['peak_rss_mb']:.0f} MB, {br['user_points']} user points")
+    pan = res.get("panel")
+    if pan and pan.get("speedup"):
+        print(f"n = 1000 panel: continuation {pan['continuation']['wall_s']:.2f} s, "
+              f"bifurcation {pan['bifurcation']['wall_s']:.2f} s, "
+              f"speed-up {pan['speedup']:.2f}")
     return 0

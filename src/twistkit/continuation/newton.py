@@ -25,7 +25,8 @@ import scipy.linalg as sla
 from twistkit.continuation.base import BranchEquations, NewtonOptions
 
 __all__ = ["Border", "NewtonResult", "BorderedFactors", "periodic_fold", "tangent",
-           "bordered_tangent", "bordered_newton", "dense_bordered_newton", "solve_at", "wdot", "CHORD_RATE"]
+           "bordered_tangent", "bordered_newton", "dense_bordered_newton", "solve_at", "wdot",
+           "CHORD_RATE"]
 
 #: A chord step must reduce the residual by at least this factor, else the Jacobian is
 #: refreshed (:func:`bordered_newton`).

@@ -150,6 +150,11 @@ class RelativeEquilibriumProblem:
         #: weights of the arclength norm on (v, c, p): rms of v, plain c and p
         self.weights = np.concatenate([np.full(self.n, 1.0 / self.n), [1.0, 1.0]])
 
+    def classify(self, lam: np.ndarray, vec: np.ndarray | None, dv: np.ndarray) -> Spectrum:
+        """:func:`classify_spectrum` (the translation mode removed), for the linear
+        algebra objects."""
+        return classify_spectrum(lam, vec, dv)
+
     @property
     def D(self) -> np.ndarray:
         """The dense spectral derivative (built on first use: ``N^2`` entries)."""
@@ -394,7 +399,7 @@ def classify_spectrum(lam: np.ndarray, vec: np.ndarray | None, dv: np.ndarray,
     nrm = float(np.linalg.norm(dv))
     best, best_align = -1, NEUTRAL_ALIGN
     small = np.flatnonzero(np.abs(lam) < NEUTRAL_TOL) if nrm > 0 else np.zeros(0, int)
-    if vec is None and small.size:
+    if vec is None and small.size and a is not None:
         # eigenvectors only when a candidate exists (inverse iteration from D V would
         # align with D V at every shift, since D V is itself an eigenvector)
         lam, vec = np.linalg.eig(a)

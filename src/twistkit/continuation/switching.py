@@ -25,10 +25,10 @@ import numpy as np
 
 from twistkit.continuation.base import NewtonOptions, StartPoint
 from twistkit.continuation.branches import Event
+from twistkit.continuation.linalg import linear_algebra_for
 from twistkit.continuation.newton import Border, bordered_newton, periodic_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.problem import RelativeEquilibriumProblem
-from twistkit.continuation.linalg import linear_algebra_for
 from twistkit.continuation.twisted import twisted_offset, twisted_spectrum
 from twistkit.models.base import Problem
 

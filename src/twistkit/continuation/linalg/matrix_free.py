@@ -32,9 +32,9 @@ from twistkit.continuation.jacobian import spectral_derivative
 from twistkit.continuation.linalg.operators import (
     BlochBlock,
     CirculantInverse,
+    Linearisation,
     bordered_operator,
     bordered_preconditioner,
-    Linearisation,
     circulant_symbol,
     essential_edge,
     symmetric_part_matvec,
@@ -131,7 +131,7 @@ class MatrixFreeLinearAlgebra:
     @property
     def stats(self) -> KrylovStats:
         """The work done so far (reset with :meth:`reset_stats`)."""
-        return self._stats  # type: ignore[attr-defined,no-any-return]
+        return self._stats  # type: ignore[attr-defined]
 
     def reset_stats(self) -> None:
         """Zero :attr:`stats`."""
@@ -366,11 +366,10 @@ class MatrixFreeLinearAlgebra:
 
     def spectrum(self, rep, x: np.ndarray, p: float):
         """The co-moving spectrum from the block eigenpairs, the translation mode removed as
-        on the dense path (:func:`~twistkit.continuation.problem.classify_spectrum`)."""
-        from twistkit.continuation.problem import classify_spectrum
-
+        on the dense path (the equations' ``classify``,
+        :func:`~twistkit.continuation.problem.classify_spectrum`)."""
         lam, vec = self.eigenpairs(rep, x, p)
-        return classify_spectrum(lam, vec, spectral_derivative(x[:-1]))
+        return rep.classify(lam, vec, spectral_derivative(x[:-1]))
 
     def floquet(self, rep, x: np.ndarray, p: float, blocks: list[int] | None = None
                 ) -> Multipliers | None:

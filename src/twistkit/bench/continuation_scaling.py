@@ -1,0 +1,234 @@
+"""Continuation that scales: the cost of matrix-free continuation against ``n``.
+
+``twistkit benchmark --only continuation-scaling`` runs :func:`bench_continuation_scaling`:
+
+* per ``n`` (default ``10^3 .. 10^6``), on the fig:5a4 branch of the KM (``q = 2``,
+  ``kappa = 0.4``, ``sigma = 0``, ``b3 = 0.5``) near ``b1 = 0.45``: the wall and CPU time of
+  one Newton iteration (Newton-GMRES at a neighbouring parameter) and of one continuation
+  step (predictor, corrector, tangent and the leading eigenvalues of the point, as the
+  driver computes them), with the GMRES iterations per solve and the operator products;
+* the exponents ``a`` of the fits ``cost ~ n^a`` (least squares in log-log);
+* the whole fig:5a4-type run at ``branch_n`` (default ``10^5``): twisted branch, switch,
+  the modulated branch with 21 user points and their stability, in a fresh interpreter so
+  that its peak RSS is its own;
+* at ``n = 1000``, the same panel by continuation (``auto``: dense there) against a warm
+  brute-force ``twistkit bifurcation`` panel of the same 21 gains, in the same run.
+
+The machine may be shared: every timing is reported with the load average before it and
+with the process CPU time beside the wall time.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+__all__ = ["bench_continuation_scaling", "fig5a4_case", "SCALING_NS"]
+
+#: Sizes of the scaling fit.
+SCALING_NS = (1000, 10_000, 100_000, 1_000_000)
+
+_CASE = dict(q=2, kappa=0.4, sigma=0.0, b3=0.5)
+
+
+def fig5a4_case() -> tuple[dict[str, Any], float, tuple[float, ...]]:
+    """The fig:5a4 panel ``q = 2``: parameters, ``b1q`` and its 21 gains ``0.7 .. 1.1 b1q``.
+
+    Examples
+    --------
+    >>> params, b1q, gains = fig5a4_case()
+    >>> len(gains), round(b1q, 4)
+    (21, 0.528)
+    """
+    from twistkit.theory import spectrum
+
+    b1q = float(spectrum.b1q(2, 0.4, 0.0))
+    gains = tuple(round(0.7 * b1q + 0.4 * b1q * i / 20, 6) for i in range(21))
+    return dict(_CASE), b1q, gains
+
+
+def _load() -> float:
+    try:
+        return round(os.getloadavg()[0], 2)
+    except OSError:  # pragma: no cover
+        return float("nan")
+
+
+def _timed(fn):
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - w0, time.process_time() - c0
+
+
+def _scaling_row(n: int, steps: int) -> dict[str, Any]:
+    import twistkit as tk
+    from twistkit.continuation.base import NewtonOptions, StartPoint, StepControl
+    from twistkit.continuation.linalg.matrix_free import MatrixFreeLinearAlgebra
+    from twistkit.continuation.palc import PseudoArclength
+    from twistkit.continuation.points import PointAnalysis
+    from twistkit.continuation.problem import RelativeEquilibriumProblem
+
+    prob = tk.KuramotoProblem(tk.Params(n=n, b1=0.45, **_CASE), backend="numpy")
+    la = MatrixFreeLinearAlgebra()
+    rep = RelativeEquilibriumProblem(prob, "b1", 2, linalg=la)
+    newton = NewtonOptions()
+    guess = np.append(np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45)
+    got = la.newton(rep, guess, NewtonOptions(maxiter=30))
+    if not got.converged:
+        raise RuntimeError(f"no modulated state found at n = {n}")
+    y = got.y
+    # one corrector at a neighbouring parameter: the cost of a Newton iteration
+    moved = y.copy()
+    moved[-1] = 0.44
+    la.reset_stats()
+    load = _load()
+    res, wall, cpu = _timed(lambda: la.newton(rep, moved, newton))
+    st = la.stats
+    row: dict[str, Any] = {
+        "n": n, "load_before": load,
+        "newton_iterations": res.iterations,
+        "newton_s_per_iteration": wall / res.iterations,
+        "newton_cpu_s_per_iteration": cpu / res.iterations,
+        "gmres_iterations_per_solve": st.krylov_iterations / max(st.solves, 1),
+    }
+    analysis = PointAnalysis(rep)
+
+    class _Analyse:  # the driver's stop criterion: the spectrum of every new point
+        def check(self, x: np.ndarray, p: float) -> str | None:
+            analysis.at(x, p)
+            return None
+
+    tangent = np.zeros(n + 2)
+    tangent[-1] = -1.0
+    la.reset_stats()
+    load = _load()
+    trace, wall, cpu = _timed(lambda: PseudoArclength().trace(
+        rep, StartPoint(y[:-1], float(y[-1]), tangent),
+        StepControl(ds=0.005, ds_max=0.005, max_steps=steps), newton, _Analyse()))
+    st = la.stats
+    taken = len(trace.points) - 1
+    row.update({
+        "steps": taken, "step_load_before": load,
+        "step_s": wall / max(taken, 1), "step_cpu_s": cpu / max(taken, 1),
+        "eig_products_per_step": st.eig_products / max(taken, 1),
+        "newton_iterations_per_step": st.newton_iterations / max(taken, 1),
+    })
+    return row
+
+
+def _exponent(ns: list[int], values: list[float]) -> float | None:
+    if len(ns) < 2:
+        return None
+    return float(np.polyfit(np.log(ns), np.log(values), 1)[0])
+
+
+_BRANCH = """
+import json, resource, sys, time
+import twistkit as tk
+from twistkit.bench.continuation_scaling import fig5a4_case
+from twistkit.continuation import ContinuationOptions, EventOptions, PseudoArclength, continuation
+n, la = int(sys.argv[1]), sys.argv[2]
+params, b1q, gains = fig5a4_case()
+prob = tk.KuramotoProblem(tk.Params(n=n, **params), backend="numpy")
+opts = ContinuationOptions(start=1.1 * b1q + 0.01, stop=0.7 * b1q - 1e-3,
+                           events=EventOptions(at=gains), linear_algebra=la)
+w0, c0 = time.perf_counter(), time.process_time()
+res = continuation(prob, PseudoArclength(), opts)
+wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+pts = [p for p in res.points if p.branch == 1]
+print(json.dumps(dict(n=n, linear_algebra=res.params["linear_algebra"], wall_s=wall,
+                      cpu_s=cpu, peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF)
+                      .ru_maxrss / 1024, user_points=len(pts),
+                      stable=[bool(p.stable) for p in pts], r=[p.r for p in pts],
+                      events=[[e.kind, e.value] for e in res.events])))
+"""
+
+
+def _branch_run(n: int, linear_algebra: str, timeout: float) -> dict[str, Any]:
+    """The fig:5a4-type run in a fresh interpreter (its own peak RSS)."""
+    load = _load()
+    proc = subprocess.run([sys.executable, "-c", _BRANCH, str(n), linear_algebra],
+                          capture_output=True, text=True, timeout=timeout)
+    if proc.returncode != 0:
+        return {"n": n, "error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
+    out = json.loads(proc.stdout)
+    out["load_before"] = load
+    return out
+
+
+def _bifurcation_panel(n: int, gains: tuple[float, ...], timeout: float) -> dict[str, Any]:
+    """A warm brute-force ``twistkit bifurcation`` panel (second of two calls)."""
+    from twistkit.bench.timing import cli_json
+
+    args = ["bifurcation", "--n", str(n), "--q", "2", "--kappa", "0.4", "--b3", "0.5",
+            "--b1", ",".join(f"{g:g}" for g in gains), "--no-progress"]
+    cli_json(args, timeout=timeout)  # warms the numba cache and the sweep store's imports
+    load = _load()
+    w0 = time.perf_counter()
+    cli_json(args, timeout=timeout)
+    return {"n": n, "wall_s": time.perf_counter() - w0, "load_before": load}
+
+
+def bench_continuation_scaling(ns: tuple[int, ...] = SCALING_NS, *, steps: int = 4,
+                               branch_n: int | None = 100_000, panel: bool = True,
+                               timeout: float = 900) -> dict[str, Any]:
+    """The scaling of matrix-free continuation (module docstring).
+
+    Parameters
+    ----------
+    ns : tuple of int
+        Sizes of the per-iteration and per-step costs.
+    steps : int
+        Continuation steps timed per size.
+    branch_n : int or None
+        Size of the whole fig:5a4-type run (``None``: skipped).
+    panel : bool
+        Time the n = 1000 panel by continuation against ``twistkit bifurcation``.
+    timeout : float
+        Seconds allowed to each subprocess.
+
+    Returns
+    -------
+    dict
+        ``rows`` (one per ``n``), ``exponent_newton``, ``exponent_step``, ``branch`` and
+        ``panel``.
+
+    Examples
+    --------
+    >>> out = bench_continuation_scaling((500, 1000), steps=1, branch_n=None, panel=False)
+    >>> [r["n"] for r in out["rows"]], out["exponent_step"] is not None
+    ([500, 1000], True)
+    """
+    from threadpoolctl import threadpool_limits
+
+    rows = []
+    with threadpool_limits(limits=1, user_api="blas"):
+        for n in ns:
+            rows.append(_scaling_row(int(n), steps))
+    nn = [r["n"] for r in rows]
+    out: dict[str, Any] = {
+        "case": dict(_CASE), "rows": rows,
+        "exponent_newton": _exponent(nn, [r["newton_cpu_s_per_iteration"] for r in rows]),
+        "exponent_step": _exponent(nn, [r["step_cpu_s"] for r in rows]),
+        "exponent_basis": "process CPU time (the machine may be shared)",
+    }
+    if branch_n is not None:
+        out["branch"] = _branch_run(int(branch_n), "matrix-free", timeout)
+    if panel:
+        _, _, gains = fig5a4_case()
+        # alternate: continuation, bifurcation, continuation (best of the two)
+        a = _branch_run(1000, "auto", timeout)
+        b = _bifurcation_panel(1000, gains, timeout)
+        c = _branch_run(1000, "auto", timeout)
+        best = min((x for x in (a, c) if "wall_s" in x), key=lambda x: x["wall_s"],
+                   default=a)
+        out["panel"] = {"continuation": best, "bifurcation": b,
+                        "speedup": (b["wall_s"] / best["wall_s"]) if "wall_s" in best
+                        else None}
+    return out
