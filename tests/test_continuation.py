@@ -210,16 +210,18 @@ def test_bad_options(build, name):
 
 
 def test_sizes_beyond_the_dense_route_are_refused():
-    """A bifurcating branch needs dense N x N Jacobians: N > MAX_DENSE_N is refused before
-    any work (the KM by its n, the CL by its modes); the twisted branch alone is allowed."""
+    """On the dense path a bifurcating branch needs dense N x N Jacobians: N > MAX_DENSE_N is
+    refused before any work (the KM by its n, the CL by its modes); the twisted branch alone
+    is allowed."""
     from twistkit.continuation.driver import MAX_DENSE_N
 
     big = MAX_DENSE_N + 1
+    dense = ContinuationOptions(start=0.6, stop=0.5, linear_algebra="dense")
     with pytest.raises(tk.ParameterError) as err:
-        continuation(_km(n=big), PALC, ContinuationOptions(start=0.6, stop=0.5))
+        continuation(_km(n=big), PALC, dense)
     assert err.value.name == "n" and "GiB" in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(tk.ParameterError) as err:
-        continuation(_cl(modes=big), PALC, ContinuationOptions(start=0.6, stop=0.5))
+        continuation(_cl(modes=big), PALC, dense)
     assert err.value.name == "modes"
     opts = ContinuationOptions(start=0.6, stop=0.5, switching=SwitchOptions(switch=False))
     res = continuation(_km(n=big), PALC, opts)
@@ -262,7 +264,8 @@ def test_cli_json_plot_and_out(tmp_path, capsys):
     (["--b1", "0.6", "--to", "0.3", "--at", "0.9"], "--at"),
     (["--b1", "0.6", "--to", "0.3", "--n", "20000", "--linear-algebra", "dense"], "--n"),
     (["--b1", "0.6", "--to", "0.3", "--lattice", "edge"], "--lattice"),
-    (["--model", "cl", "--modes", "9000", "--b1", "0.6", "--to", "0.3"], "--modes"),
+    (["--model", "cl", "--modes", "9000", "--b1", "0.6", "--to", "0.3",
+      "--linear-algebra", "dense"], "--modes"),
 ])
 def test_cli_bad_input_exits_2(argv, flag, tmp_path, capsys):
     from twistkit.cli import main

@@ -83,7 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="linear algebra of the bifurcating branches: dense LU and eigenvalue "
                    "problems, or matrix-free Newton-Krylov and Lanczos/Arnoldi on "
                    "Jacobian-vector products (no n x n matrix; for large n); auto (default): "
-                   "dense up to 1000 unknowns, matrix-free above")
+                   "dense up to 1500 unknowns, matrix-free above")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     progress_args(p)
     output_args(p, out="dir", plot="file")
@@ -172,8 +172,7 @@ def _run(args: argparse.Namespace) -> int:
         with atomic_path(plot, suffix=plot.suffix) as tmp:
             fig.savefig(tmp, dpi=150, format=plot.suffix[1:].lower())
     if args.json:
-        print_json({**result.to_dict(),
-                    "linear_algebra": result.params.get("linear_algebra", "dense")})
+        print_json(result.to_dict())
         return 0
     _print_text(result, args.param)
     if saved is not None:

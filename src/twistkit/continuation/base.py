@@ -16,14 +16,15 @@ import abc
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from twistkit.errors import ParameterError
 from twistkit.solve.solution import Status
 
-__all__ = ["BranchEquations", "StopCriterion", "StepControl", "NewtonOptions", "StartPoint",
+__all__ = ["BranchEquations", "OwnLinearAlgebra", "StopCriterion", "StepControl",
+           "NewtonOptions", "StartPoint",
            "TracePoint", "Trace", "ContinuationAlgorithm", "finite_option", "integer_option",
            "DS_MIN", "DS_MAX", "DS_FLOOR", "PARAMETERS"]
 
@@ -98,6 +99,15 @@ class BranchEquations(Protocol):
         """The period ``m`` (nodes) after which the state part of ``y`` repeats, if the
         linear solves may work on that symmetric subspace, else ``None``."""
         ...
+
+
+@runtime_checkable
+class OwnLinearAlgebra(Protocol):
+    """Equations that bring their own linear algebra
+    (:class:`~twistkit.continuation.linalg.LinearAlgebra`, dense or matrix-free): Newton and
+    the tangent are then solved by it instead of by dense LU of :meth:`jacobian`."""
+
+    linalg: Any
 
 
 class StopCriterion(Protocol):

@@ -240,6 +240,7 @@ class Branches:
         return {
             "parameter": self.parameter,
             "model": self.model,
+            "linear_algebra": str(self.params.get("linear_algebra", "dense")),
             "branches": [
                 {"kind": b.kind, "values": lst(b.values), "r": lst(b.r),
                  "stable": [bool(s) for s in b.stable], "speed": lst(b.speed),

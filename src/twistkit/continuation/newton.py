@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from twistkit.continuation.base import BranchEquations, NewtonOptions
+from twistkit.continuation.base import BranchEquations, NewtonOptions, OwnLinearAlgebra
 
 __all__ = ["Border", "NewtonResult", "BorderedFactors", "periodic_fold", "tangent",
            "bordered_tangent", "bordered_newton", "dense_bordered_newton", "solve_at", "wdot",
@@ -185,9 +185,8 @@ def bordered_newton(equations: BranchEquations, y0: np.ndarray, newton: NewtonOp
     >>> out.converged, round(float(out.y[0]), 12)
     (True, 1.414213562373)
     """
-    linalg = getattr(equations, "linalg", None)
-    if linalg is not None:  # the equations' own linear algebra (dense or matrix-free)
-        return linalg.newton(equations, y0, newton, border, factors, fold)
+    if isinstance(equations, OwnLinearAlgebra):  # dense or matrix-free, their own
+        return equations.linalg.newton(equations, y0, newton, border, factors, fold)
     return dense_bordered_newton(equations, y0, newton, border, factors, fold)
 
 

@@ -31,6 +31,7 @@ from twistkit.continuation.base import (
     BranchEquations,
     ContinuationAlgorithm,
     NewtonOptions,
+    OwnLinearAlgebra,
     StartPoint,
     StepControl,
     StopCriterion,
@@ -124,9 +125,8 @@ class PseudoArclength(ContinuationAlgorithm):
             return periodic_fold(yy, equations.n, equations.fold_period(yy))
 
         def tangent_at(yy: np.ndarray, prev: np.ndarray, fold: tuple[int, int] | None):
-            linalg = getattr(equations, "linalg", None)
-            if linalg is not None:  # the equations' own linear algebra
-                return linalg.tangent(equations, yy, prev, fold)
+            if isinstance(equations, OwnLinearAlgebra):  # their own linear algebra
+                return equations.linalg.tangent(equations, yy, prev, fold)
             gx, gp = equations.jacobian(yy[:-1], yy[-1], rows=None if fold is None else fold[1])
             return bordered_tangent(gx, gp, prev, w, fold)
 

@@ -58,8 +58,7 @@ def switch_branch(problem: Problem, opts: ContinuationOptions, event: Event
     Examples
     --------
     >>> import twistkit as tk
-    >>> from twistkit.continuation.linalg import linear_algebra_for
-from twistkit.continuation.twisted import first_instability
+    >>> from twistkit.continuation.twisted import first_instability
     >>> prob = tk.ContinuumProblem(tk.Params(q=2, kappa=0.4, b3=0.5), modes=32)
     >>> opts = ContinuationOptions(start=0.6, stop=0.4)
     >>> got = switch_branch(prob, opts, first_instability(prob, opts))

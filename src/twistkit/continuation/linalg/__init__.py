@@ -36,11 +36,13 @@ LINEAR_ALGEBRA_CHOICES = ("auto", "dense", "matrix-free")
 
 #: Unknowns (KM nodes or CL collocation points) up to which ``auto`` picks the dense linear
 #: algebra.  Measured on the fig:5a4 branch of the KM (q = 2, kappa = 0.4, sigma = 0,
-#: b3 = 0.5, 21 user points, ``twistkit benchmark --only continuation-scaling`` with
-#: ``--crossover``): the two paths cost the same near n = 600 (the dense point costs
-#: ``O((n / l)^3)`` on the Bloch blocks, the matrix-free one ``O(n)`` products with a
-#: larger constant); the dense path is exact to rounding, so the crossover is rounded up.
-CROSSOVER_N = 1000
+#: b3 = 0.5, 21 user points, the whole continuation both ways in turn,
+#: ``benchmarks/bench_continuation_agreement.py``): at n = 1000 the dense path is faster
+#: (8.1 s against 10.6 s on a shared machine), at n = 2000 the matrix-free one (4.5 s
+#: against 4.9 s of CPU time); the dense point costs ``O((n / l)^3)`` on the Bloch blocks,
+#: the matrix-free one ``O(n)`` per product.  The crossover lies between the two; the
+#: dense path is exact to rounding, so ties go to it.
+CROSSOVER_N = 1500
 
 
 class DenseJacobianError(RuntimeError):

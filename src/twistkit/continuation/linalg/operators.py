@@ -70,12 +70,13 @@ class Linearisation:
 def _coupling(prob: Any):
     """The model's coupling product ``S(u) = (1/n) sum_d w(d) u_{k+d}``: the graph's own
     (KM: windowed sums on the ring), the grid convolution (CL), else by FFT."""
-    graph = getattr(prob, "graph", None)
-    if graph is not None:
-        return graph.apply
-    convolve = getattr(prob, "convolve", None)
-    if convolve is not None:
-        return convolve
+    from twistkit.models.continuum import ContinuumProblem
+    from twistkit.models.network import KuramotoProblem
+
+    if isinstance(prob, KuramotoProblem):
+        return prob.graph.apply
+    if isinstance(prob, ContinuumProblem):
+        return prob.convolve
     return lambda u: coupling_apply(prob, u)
 
 
