@@ -118,13 +118,14 @@ def test_dense_and_matrix_free_paths_agree(case):
     assert [b.kind for b in dense.branches] == [b.kind for b in free.branches]
     assert len(dense.branches) == 2
     assert free.params["linear_algebra"] == "matrix-free"
-    pd = {(u.branch, u.value): u for u in dense.points}
-    pm = {(u.branch, u.value): u for u in free.points}
-    assert pd.keys() == pm.keys() and any(b == 1 for b, _ in pd)
-    for k in pd:
-        assert abs(pd[k].r - pm[k].r) < 1e-9
-        assert abs(pd[k].max_re - pm[k].max_re) < 1e-8
-        assert pd[k].stable == pm[k].stable
+    # in order: a branch through a fold passes a user value twice
+    pd, pm = dense.points, free.points
+    assert [(u.branch, u.value) for u in pd] == [(u.branch, u.value) for u in pm]
+    assert any(u.branch == 1 for u in pd)
+    for a, b in zip(pd, pm, strict=True):
+        assert abs(a.r - b.r) < 1e-9
+        assert abs(a.max_re - b.max_re) < 1e-8
+        assert a.stable == b.stable
     assert [e.kind for e in dense.events] == [e.kind for e in free.events]
     for a, b in zip(dense.events, free.events, strict=True):
         assert abs(a.value - b.value) < 1e-8

@@ -25,6 +25,7 @@ import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -163,15 +164,20 @@ def _branch_run(n: int, linear_algebra: str, timeout: float) -> dict[str, Any]:
 
 
 def _bifurcation_panel(n: int, gains: tuple[float, ...], timeout: float) -> dict[str, Any]:
-    """A warm brute-force ``twistkit bifurcation`` panel (second of two calls)."""
+    """A warm brute-force ``twistkit bifurcation`` panel (the second of two calls, each into
+    a store of its own, so that nothing is resumed)."""
+    import tempfile
+
     from twistkit.bench.timing import cli_json
 
     args = ["bifurcation", "--n", str(n), "--q", "2", "--kappa", "0.4", "--b3", "0.5",
             "--b1", ",".join(f"{g:g}" for g in gains), "--no-progress"]
-    cli_json(args, timeout=timeout)  # warms the numba cache and the sweep store's imports
-    load = _load()
-    w0 = time.perf_counter()
-    cli_json(args, timeout=timeout)
+    with tempfile.TemporaryDirectory() as tmp:
+        # the first call warms the numba cache and the imports
+        cli_json([*args, "--out", str(Path(tmp) / "a")], timeout=timeout)
+        load = _load()
+        w0 = time.perf_counter()
+        cli_json([*args, "--out", str(Path(tmp) / "b")], timeout=timeout)
     return {"n": n, "wall_s": time.perf_counter() - w0, "load_before": load}
 
 
