@@ -154,11 +154,13 @@ print(json.dumps(dict(n=n, linear_algebra=res.params["linear_algebra"], wall_s=w
 def _branch_run(n: int, linear_algebra: str, timeout: float) -> dict[str, Any]:
     """The fig:5a4-type run in a fresh interpreter (its own peak RSS)."""
     load = _load()
+    w0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-c", _BRANCH, str(n), linear_algebra],
                           capture_output=True, text=True, timeout=timeout)
     if proc.returncode != 0:
         return {"n": n, "error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
     out = json.loads(proc.stdout)
+    out["process_wall_s"] = time.perf_counter() - w0  # with the interpreter's start
     out["load_before"] = load
     return out
 
@@ -234,7 +236,9 @@ def bench_continuation_scaling(ns: tuple[int, ...] = SCALING_NS, *, steps: int =
         c = _branch_run(1000, "auto", timeout)
         best = min((x for x in (a, c) if "wall_s" in x), key=lambda x: x["wall_s"],
                    default=a)
+        ok = "wall_s" in best
         out["panel"] = {"continuation": best, "bifurcation": b,
-                        "speedup": (b["wall_s"] / best["wall_s"]) if "wall_s" in best
+                        "speedup": b["wall_s"] / best["wall_s"] if ok else None,
+                        "speedup_process": (b["wall_s"] / best["process_wall_s"]) if ok
                         else None}
     return out

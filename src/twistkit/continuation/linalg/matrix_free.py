@@ -64,7 +64,7 @@ FULL_BLOCK_MAX = 4096
 #: right of the edge an eigenvalue counts as isolated.
 ISOLATED_K = 3
 ISOLATED_NCV = 20
-ISOLATED_RESTARTS = 8
+ISOLATED_RESTARTS = 4
 EDGE_GAP = 1e-6
 #: Blocks of at most this size are solved densely from their matvecs (ARPACK needs
 #: ``k < m - 1``); ``BLOCK_DENSE * m`` products, negligible.

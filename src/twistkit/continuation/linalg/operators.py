@@ -35,6 +35,10 @@ __all__ = ["Linearisation", "comoving_matvec", "circulant_symbol", "CirculantInv
            "bordered_operator", "bordered_preconditioner", "coupling_apply",
            "symmetric_part_matvec", "essential_edge", "SYMBOL_FLOOR"]
 
+#: ``|c|`` up to which the co-moving speed counts as zero (sigma = 0, where ``c`` is the
+#: phase condition's multiplier at rounding level), as
+#: :data:`twistkit.continuation.problem.SYMMETRIC_C`.
+SYMMETRIC_C = 1e-12
 #: Smallest modulus of a preconditioner eigenvalue, relative to the largest (a twisted
 #: state at its bifurcation has a zero eigenvalue; the bordering carries that direction).
 SYMBOL_FLOOR = 1e-10
@@ -57,7 +61,8 @@ class Linearisation:
         d1, d3 = rep._gain_shift(p)
         self.delta = (np.real(self.a * self.apply(self.z)) + prob.params.b1 + d1
                       + 3 * (prob.params.b3 + d3) * v * v)
-        self.c = float(c)
+        # c at rounding level (sigma = 0) is dropped, as the dense Jacobian drops it
+        self.c = float(c) if abs(c) > SYMMETRIC_C else 0.0
 
     def __call__(self, dv: np.ndarray) -> np.ndarray:
         out = np.real(self.a * self.apply(self.z * dv))
@@ -126,10 +131,13 @@ class CirculantInverse:
         small = np.abs(lam) < floor
         lam = np.where(small, floor + 0j, lam)
         self.inv = 1.0 / lam
+        # a real circulant: real vectors by half-length real FFTs
+        self.half = self.inv[: lam.size // 2 + 1]
 
     def __call__(self, f: np.ndarray) -> np.ndarray:
-        out = sfft.ifft(sfft.fft(f) * self.inv)
-        return out.real if np.isrealobj(f) else out
+        if np.isrealobj(f):
+            return sfft.irfft(sfft.rfft(f) * self.half, f.shape[-1])
+        return sfft.ifft(sfft.fft(f) * self.inv)
 
 
 class BlochBlock:
