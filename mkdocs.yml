@@ -102,6 +102,7 @@ nav:
       - Finite-n effects: explanation/finite-n.md
       - Robustness: explanation/robustness.md
       - Numerical methods and accuracy: explanation/numerics.md
+      - Matrix-free continuation: explanation/matrix-free-continuation.md
       - Errata: explanation/errata.md
       - Architecture: explanation/architecture.md
       - Reliability: explanation/reliability.md

@@ -372,6 +372,22 @@ def stability_map() -> plt.Figure:
     return stability_map_figure()
 
 
+@figure("design_region")
+def design_region() -> plt.Figure:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "scripts"))
+    from design_region import design_region_figure  # docs/scripts/design_region.py
+
+    return design_region_figure()
+
+
+@figure("matrix_free_scaling")
+def matrix_free_scaling() -> plt.Figure:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "scripts"))
+    from matrix_free_scaling import scaling_figure  # docs/scripts/matrix_free_scaling.py
+
+    return scaling_figure()
+
+
 def main(outdir: str, names: list[str] | None = None) -> None:
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)

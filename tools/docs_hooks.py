@@ -341,10 +341,14 @@ def _katex_files() -> dict[str, bytes]:
 
 # ----------------------------------------------------------------------------- figures
 def _figures(code_hash: str) -> dict[str, bytes]:
-    """``{name.png: bytes}`` of ``tools/docs_figures.py`` (cached like the tutorials)."""
+    """``{name.png: bytes}`` of ``tools/docs_figures.py`` (cached like the tutorials, keyed
+    also by the scripts under ``docs/scripts`` and the data under ``docs/data`` it draws)."""
     import subprocess
 
-    key = hashlib.sha256(FIGURES_SCRIPT.read_bytes() + code_hash.encode()).hexdigest()[:16]
+    inputs = [FIGURES_SCRIPT, *sorted((ROOT / "docs" / "scripts").glob("*.py")),
+              *sorted((ROOT / "docs" / "data").glob("*.json"))]
+    key = hashlib.sha256(b"".join(p.read_bytes() for p in inputs)
+                         + code_hash.encode()).hexdigest()[:16]
     cache = _cache_dir() / f"figures-{key}"
     if not (cache / "done").is_file():
         start = time.perf_counter()

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 #: the flag of the continuation parameter, e.g. ``--b1``; ``path`` is the output directory,
 #: ``sweep`` the store of --overlay-sweep).
 _FLAGS = {"stop": "to", "path": "out", "sweep": "overlay_sweep", "stop2": "to2",
-          "start2": "param2"}
+          "start2": "param2", "linear_algebra": "linear_algebra"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -93,6 +93,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "V1,V2,... where the curves are solved exactly")
     c.add_argument("--delay", default="0", metavar="TAU", help="with --param2 delay: the "
                    "delay the Hopf curve starts at (default 0)")
+    p.add_argument("--linear-algebra", default="auto", metavar="auto|dense|matrix-free",
+                   help="linear algebra of the bifurcating branches: dense LU and eigenvalue "
+                   "problems, or matrix-free Newton-Krylov and Lanczos/Arnoldi on "
+                   "Jacobian-vector products (no n x n matrix; for large n); auto (default): "
+                   "dense up to 1500 unknowns, matrix-free above")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     progress_args(p)
     output_args(p, out="dir", plot="file")
@@ -118,6 +123,7 @@ def options_from_args(args: argparse.Namespace, start: float) -> ContinuationOpt
                          max_steps=_int("max_steps", args.max_steps)),
         events=EventOptions(at=at),
         switching=SwitchOptions(secondary=args.secondary, lattice=args.lattice),
+        linear_algebra=args.linear_algebra,
     )
 
 

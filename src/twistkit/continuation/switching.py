@@ -25,6 +25,7 @@ import numpy as np
 
 from twistkit.continuation.base import NewtonOptions, StartPoint
 from twistkit.continuation.branches import Event
+from twistkit.continuation.linalg import linear_algebra_for
 from twistkit.continuation.newton import Border, bordered_newton, periodic_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.problem import RelativeEquilibriumProblem
@@ -67,7 +68,8 @@ def switch_branch(problem: Problem, opts: ContinuationOptions, event: Event
     if event.mode is None:
         raise ValueError("branch switching needs the critical mode of the event")
     sw = opts.switching
-    rep = RelativeEquilibriumProblem(problem, opts.param, event.mode, lattice=sw.lattice)
+    rep = RelativeEquilibriumProblem(problem, opts.param, event.mode, lattice=sw.lattice,
+                                     linalg=linear_algebra_for(opts.linear_algebra, problem.n))
     amp0 = float(sw.amplitude0)
     tol = opts.newton.tol
     lam, modes = twisted_spectrum(problem, opts.param, event.value, tol)
