@@ -128,7 +128,9 @@ def test_dense_and_matrix_free_paths_agree(case):
         assert a.stable == b.stable
     assert [e.kind for e in dense.events] == [e.kind for e in free.events]
     for a, b in zip(dense.events, free.events, strict=True):
-        assert abs(a.value - b.value) < 1e-8
+        # folds: the dense path solves the minimally augmented system, the matrix-free path
+        # places them by the parabola through three branch points (of the order of the step)
+        assert abs(a.value - b.value) < (1e-4 if a.kind == "fold" else 1e-8)
 
 
 def test_leading_eigenvalues_and_multipliers_agree_at_a_rotating_wave():

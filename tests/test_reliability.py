@@ -181,7 +181,8 @@ def test_input_file_contents_key_the_sweep_configuration(flag, tmp_path):
 
 
 _REQUIRED = {"sweep": ["--grid", "b1=0.1,0.2"], "bifurcation": ["--b1", "0.1:0.2:2"],
-             "continue": ["--to", "0.3"]}
+             "continue": ["--to", "0.3"], "map": ["--x", "b1=0.1:0.5", "--y", "b3=0:1"],
+             "design": ["--margin", "0.1", "--basin-min", "0.5"]}
 
 
 def _cases():

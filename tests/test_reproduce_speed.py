@@ -147,6 +147,13 @@ def test_simulation_result_computes_u_and_the_fit_once_and_read_only():
     assert back._memo == {} and np.array_equal(back.u, u)
 
 
+def _same(value):
+    """``value`` with a float NaN replaced by a marker that compares equal to itself."""
+    if isinstance(value, float) and value != value:
+        return "nan"
+    return value
+
+
 def test_figures_written_by_this_process_equal_those_the_workers_write(smoke_report, tmp_path):  # noqa: F811
     """With a scheduler of its own (workers that may not share this file system) the
     reproduction writes the figures itself as the tasks return them; the embedded cluster's
@@ -173,8 +180,9 @@ def test_figures_written_by_this_process_equal_those_the_workers_write(smoke_rep
     for nc in sorted((embedded / "data").glob("*.nc")):
         a, b = xr.open_dataset(nc).load(), xr.open_dataset(out / "data" / nc.name).load()
         assert a.attrs["figure"] == b.attrs["figure"]
-        assert {k: v for k, v in a.attrs.items() if k not in skip} == {
-            k: v for k, v in b.attrs.items() if k not in skip}
+        # NaN marks a value that does not exist (a degenerate point a case lacks): equal here
+        assert {k: _same(v) for k, v in a.attrs.items() if k not in skip} == {
+            k: _same(v) for k, v in b.attrs.items() if k not in skip}
         a.attrs, b.attrs = {}, {}
         xr.testing.assert_identical(a, b)
     assert (json.loads((out / "claims.json").read_text())

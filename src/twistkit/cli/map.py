@@ -85,7 +85,8 @@ def _run(args: argparse.Namespace) -> int:
     from twistkit.io import atomic_path
 
     opts = MapOptions(_axis("x", args.x), _axis("y", args.y),
-                      parse_int(args.resolution, "resolution", "an integer resolution >= 2"))
+                      parse_int(args.resolution, "resolution",
+                                "an integer 2 <= resolution <= 4001"))
     params = params_from_args(args)
     plot = None
     if args.plot is not None:

@@ -36,6 +36,7 @@ import numpy as np
 from twistkit.continuation.base import NewtonOptions, finite_option
 from twistkit.continuation.branches import Event, UserPoint
 from twistkit.continuation.floquet import crossing_kind
+from twistkit.continuation.linalg import DenseJacobianError
 from twistkit.continuation.locate import FoldSystem, locate_fold
 from twistkit.continuation.newton import solve_at
 from twistkit.continuation.points import (
@@ -216,9 +217,13 @@ class FoldDetector:
         taus = segment.trace.tangents
         j = min((i, i + 1), key=lambda k: abs(taus[k][-1]))
         system = FoldSystem(lambda _p2: rep, taus[j][:-1], taus[j][:-1])
-        got = locate_fold(system, pts[j][0], pts[j][1], context.newton, tangent=taus[j])
-        near = abs(got.p - float(np.polyval(cf, s))) <= 10 * abs(p3[2] - p3[0]) + 1e-12
-        if got.converged and near:
+        try:
+            got = locate_fold(system, pts[j][0], pts[j][1], context.newton, tangent=taus[j])
+        except DenseJacobianError:  # the matrix-free path: the fold by its parabola
+            got = None
+        near = got is not None and (abs(got.p - float(np.polyval(cf, s)))
+                                    <= 10 * abs(p3[2] - p3[0]) + 1e-12)
+        if got is not None and got.converged and near:
             ev = Event("fold", got.p, context.branch, None, rep.r(got.x))
             return [Located(ev, got.x)]
         ev = Event("fold", float(np.polyval(cf, s)), context.branch, None,

@@ -45,6 +45,11 @@ REGIONS = {0: "none", 1: "twisted", 2: "branch", 3: "both"}
 MAP_Y = ("b3", "sigma", "kappa", "delay")
 
 
+
+#: The finest grid of regions per axis: the regions of a map are drawn from its curves, so a
+#: grid finer than the figure's pixels adds memory (``resolution^2`` cells) and nothing else.
+MAX_RESOLUTION = 4001
+
 @dataclass(frozen=True)
 class MapOptions:
     """The axes of a map (validated on construction).
@@ -91,7 +96,9 @@ class MapOptions:
             CurveOptions("hopf" if yname == "delay" else "pitchfork", yname, y0, y1)
         except ParameterError as err:
             raise ParameterError("y", f"{yname}={y0:g}:{y1:g}", err.allowed) from None
-        integer_option("resolution", self.resolution, 2, "an integer resolution >= 2")
+        allowed = f"an integer 2 <= resolution <= {MAX_RESOLUTION}"
+        if integer_option("resolution", self.resolution, 2, allowed) > MAX_RESOLUTION:
+            raise ParameterError("resolution", self.resolution, allowed)
         object.__setattr__(self, "x", ("b1", x0, x1))
         object.__setattr__(self, "y", (yname, y0, y1))
 

@@ -47,6 +47,12 @@ def _optional(obj: Any, name: str, allowed: str, *, positive: bool = True) -> No
         object.__setattr__(obj, name, _number(value, name, allowed, positive=positive))
 
 
+#: The largest network a design accepts: every candidate gain costs exact spectra, and the
+#: requirements on a modulated state, a basin or ``--verify`` cost continuations and
+#: simulations of the whole network.
+MAX_DESIGN_N = 100_000
+
+
 @dataclass(frozen=True)
 class DesignProblem:
     """The twisted state to be controlled.
@@ -83,6 +89,10 @@ class DesignProblem:
         if isinstance(m, bool) or not isinstance(m, int) or m < 8 or m <= 2 * self.params.q:
             raise ParameterError("modes", m, "an integer modes >= 8 and > 2 q")
         object.__setattr__(self, "cl", bool(self.cl))
+        if not self.cl and self.params.n > MAX_DESIGN_N:
+            raise ParameterError("n", self.params.n, f"n <= {MAX_DESIGN_N} (a design solves "
+                                 "the exact spectrum, continues branches and simulates at "
+                                 "every candidate gain), or --model cl")
 
     @property
     def label(self) -> str:
