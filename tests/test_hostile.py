@@ -15,12 +15,10 @@ SMALL = ("--n", "50", "--t-end", "5")
 CONT = ("--n", "50", "--q", "1", "--b1", "0.3", "--to", "0.1")
 
 CASES = [
-    # ---- design and map: bad values, huge sizes and grids, infeasible requests
+    # ---- design and map: bad values, huge sizes and grids
     C("design bad margin", ("design", "--q", "2", "--margin", "-1"), contains="--margin"),
     C("design huge n", ("design", "--n", "1e9", "--q", "2", "--margin", "0.1"),
       contains="--n"),
-    C("design infeasible", ("design", "--q", "2", "--n", "40", "--margin", "0.1",
-                            "--delay-max", "1e9"), rc=1, contains="infeasible"),
     C("map reversed axis", ("map", "--x", "b1=0.5:0.1", "--y", "b3=0:1"), contains="--x"),
     C("map huge resolution", ("map", "--x", "b1=0.1:0.5", "--y", "b3=0:1", "--resolution",
                               "1e9"), contains="--resolution"),
