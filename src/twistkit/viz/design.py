@@ -87,7 +87,7 @@ def plot_design(result: DesignResult, path: str | os.PathLike[str] | None = None
     if not result.feasible:
         title += " (infeasible)"
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(loc="upper right")
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path)

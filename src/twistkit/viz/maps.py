@@ -100,7 +100,7 @@ def plot_map(smap: StabilityMap, *, sweep: Any = None, ax: Any = None, threshold
     handles = [Patch(color=_COLOURS[k], label=_TEXT[k]) for k in sorted(REGIONS)
                if np.any(smap.regions == k)]
     lines, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=handles + lines, fontsize=8, loc="best")
+    ax.legend(handles=handles + lines, loc="best")
     ax.set_xlabel("$b_1$")
     ylabel = {"b3": "$b_3$", "sigma": r"$\sigma$", "kappa": r"$\kappa$",
               "delay": r"$\tau$"}[smap.y]
