@@ -210,11 +210,15 @@ def test_real_cluster_survives_worker_death(tmp_path):
             target.send_signal(signal.SIGKILL)
             target.wait(10)
 
-        grid = {"b1": [0.05, 0.08, 0.1, 0.15, 0.2, 0.3]}
-        settings = RunSettings(t_end=60, save_every=1)
+        # the oscillating branch (sigma != 0) keeps the adaptive steps small: each point takes
+        # a few tenths of a second warm, so a worker is still busy when the first point ends
+        # (a converging point finishes in milliseconds once the kernels are cached)
+        base = Params(n=1000, q=2, kappa=0.4, sigma=math.pi / 3, b1=0.2, b3=0.5)
+        grid = {"b1": [0.2, 0.21, 0.22, 0.23, 0.24, 0.255]}
+        settings = RunSettings(t_end=1500, save_every=50)
         st: dict = {}
-        ds = sweep(BASE, settings, grid, out=tmp_path / "s", scheduler=address,
-                       t_max=300, progress=kill_busy_worker, stats=st)
+        ds = sweep(base, settings, grid, out=tmp_path / "s", scheduler=address,
+                       t_max=1500, progress=kill_busy_worker, stats=st)
         watcher.close()
         assert killed["tasks"]  # the worker was killed with work assigned to it
         assert workers[0].poll() is not None or workers[1].poll() is not None
@@ -224,7 +228,7 @@ def test_real_cluster_survives_worker_death(tmp_path):
         assert (ds.status == "success").all()
         for b1 in grid["b1"]:
             pt = ds.sel(b1=b1)
-            ref = simulate(BASE.replace(b1=b1), settings.replace(t_end=float(pt.t_reached)))
+            ref = simulate(base.replace(b1=b1), settings.replace(t_end=float(pt.t_reached)))
             assert float(pt.r) == pytest.approx(ref.summary()["r"], rel=1e-6, abs=1e-9)
     finally:
         for p in procs:
