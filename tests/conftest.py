@@ -29,3 +29,15 @@ def subprocess_env() -> dict[str, str]:
 @pytest.fixture
 def python() -> str:
     return sys.executable
+
+
+def pytest_collection_modifyitems(config, items):
+    """Group tests for ``pytest -n`` (pytest-xdist, ``--dist loadgroup``): the tests of one
+    module share a worker, so module-scoped fixtures are built once, and every test that uses
+    the smoke reproduction shares one worker, so the reproduction runs once."""
+    for item in items:
+        if "smoke_report" in getattr(item, "fixturenames", ()):
+            group = "smoke-reproduction"
+        else:
+            group = item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group(group))
