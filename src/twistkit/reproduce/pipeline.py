@@ -26,8 +26,9 @@ import math
 import os
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import asdict, is_dataclass, replace
+from dataclasses import asdict, dataclass, is_dataclass, replace
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from twistkit.errors import ParameterError
@@ -61,14 +62,31 @@ TABLE1_FIELDS = ("quantity", "kappa", "q", "published", "ours", "abs_diff", "fla
                  "published_text")
 
 
-def load_theory():
-    """The :mod:`twistkit.theory` package with the modules the report needs, or ``None``."""
+@dataclass(frozen=True)
+class TheoryModules:
+    """The theory modules the report uses, and the figures drawn from them.
+
+    Attributes
+    ----------
+    spectrum, normal_form, table1 : module
+        :mod:`twistkit.theory.spectrum`, :mod:`twistkit.theory.normal_form`,
+        :mod:`twistkit.theory.table1`.
+    figures : module
+        :mod:`twistkit.viz.theory`, the figures of sections 3 and 4.
+    """
+
+    spectrum: ModuleType
+    normal_form: ModuleType
+    table1: ModuleType
+    figures: ModuleType
+
+
+def load_theory() -> TheoryModules | None:
+    """The theory modules the report needs, or ``None`` where one cannot be imported."""
     try:
-        pkg = importlib.import_module("twistkit.theory")
-        for name in ("spectrum", "normal_form", "table1"):
-            importlib.import_module(f"twistkit.theory.{name}")
-        pkg.figures = importlib.import_module("twistkit.viz.theory")  # type: ignore[attr-defined]
-        return pkg
+        mods = {name: importlib.import_module(f"twistkit.theory.{name}")
+                for name in ("spectrum", "normal_form", "table1")}
+        return TheoryModules(**mods, figures=importlib.import_module("twistkit.viz.theory"))
     except ImportError:
         return None
 

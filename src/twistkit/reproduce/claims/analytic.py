@@ -237,7 +237,9 @@ def theory_claims(theory) -> list[Claim]:
     """The claims of sections 1-4 that need only :mod:`twistkit.theory` (no run, no figure).
 
     The part of :func:`evaluate_claims` that the reproduction evaluates on a worker while the
-    simulations run; ``theory`` is the package (or ``None``: the claims are then missing).
+    simulations run; ``theory`` holds the theory modules
+    (:class:`~twistkit.reproduce.pipeline.TheoryModules`, or ``None``: the claims are then
+    missing).
     """
     ctx = ClaimContext(experiments={}, panel_run=_no_run, bif=_no_run, t_end=0.0,
                        theory=theory)

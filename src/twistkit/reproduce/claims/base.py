@@ -97,7 +97,7 @@ class ClaimContext:
     ``panel_run(fig_id, label)`` returns the cached run ``Dataset`` of a trajectory panel;
     ``bif(fig_id)`` the bifurcation figure's dataset (``None`` if not computed);
     ``evidence`` extra runs (``{"network_target": {label: Dataset}}``); ``theory`` the
-    :mod:`twistkit.theory` package or ``None``.
+    theory modules (``TheoryModules`` of :mod:`twistkit.reproduce.pipeline`) or ``None``.
     """
 
     experiments: dict
