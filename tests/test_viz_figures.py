@@ -129,6 +129,53 @@ def test_sweep_over_two_parameters_is_a_heat_map():
     assert ax.collections and ax.collections[0].get_array().size == 6
 
 
+def _critical_line(fig, name):
+    (line,) = [ln for ln in fig.axes[0].lines if ln.get_gid() == f"critical:{name}"]
+    return np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+
+
+def test_heat_map_over_b1_and_b3_draws_the_critical_gain():
+    b1, b3 = np.array([0.0, 0.1, 0.2]), np.array([0.2, 0.5])
+    cfg = {"format": "twistkit-sweep/1", "grid": {"b1": b1.tolist(), "b3": b3.tolist()},
+           "model": "km", "base_params": PARAMS}
+    ds = xr.Dataset({"r": (("b1", "b3"), np.zeros((3, 2))),
+                     "status": (("b1", "b3"), np.full((3, 2), "success", dtype=object))},
+                    coords={"b1": b1, "b3": b3}, attrs={"model": "km", "config": json.dumps(cfg)})
+    xs, ys = _critical_line(viz_sweep.plot_sweep(ds), "b1c")
+    b1c, _ = finite_n_critical_b1(PARAMS["n"], PARAMS["q"], PARAMS["kappa"], PARAMS["sigma"])
+    assert xs[0] == pytest.approx(0.2) and xs[-1] == pytest.approx(0.5)  # along b3 (x)
+    assert ys == pytest.approx(np.full(xs.size, b1c), abs=1e-12)  # b1c is free of b3
+
+
+def test_heat_map_over_sigma_and_b1_follows_the_critical_gain_in_sigma():
+    b1, sigma = np.array([0.1, 0.3]), np.array([0.0, 0.5, 1.0])
+    cfg = {"format": "twistkit-sweep/1", "grid": {"sigma": sigma.tolist(), "b1": b1.tolist()},
+           "model": "km", "base_params": PARAMS}
+    ds = xr.Dataset({"r": (("sigma", "b1"), np.zeros((3, 2))),
+                     "status": (("sigma", "b1"), np.full((3, 2), "success", dtype=object))},
+                    coords={"sigma": sigma, "b1": b1},
+                    attrs={"model": "km", "config": json.dumps(cfg)})
+    xs, ys = _critical_line(viz_sweep.plot_sweep(ds), "b1c")   # b1 on x, sigma on y
+    for i in (0, len(ys) // 2, len(ys) - 1):
+        expected, _ = finite_n_critical_b1(PARAMS["n"], PARAMS["q"], PARAMS["kappa"], ys[i])
+        assert xs[i] == pytest.approx(expected, abs=1e-12)
+    assert ys[0] == 0.0 and ys[-1] == 1.0
+
+
+def test_heat_map_over_delay_and_b1_draws_the_critical_delay():
+    b1, delay = np.array([0.6, 0.8, 1.0]), np.array([0.5, 2.5])
+    cfg = {"format": "twistkit-sweep/1", "grid": {"b1": b1.tolist(), "delay": delay.tolist()},
+           "model": "km", "base_params": PARAMS}
+    ds = xr.Dataset({"r": (("b1", "delay"), np.zeros((3, 2))),
+                     "status": (("b1", "delay"), np.full((3, 2), "success", dtype=object))},
+                    coords={"b1": b1, "delay": delay},
+                    attrs={"model": "km", "config": json.dumps(cfg)})
+    xs, ys = _critical_line(viz_sweep.plot_sweep(ds), "tau_c")   # delay on x, b1 on y
+    for i in (0, len(ys) - 1):
+        assert xs[i] == pytest.approx(viz_sweep.critical_delay_of({**PARAMS, "b1": ys[i]}))
+    assert np.all(np.diff(xs) < 0)  # a larger gain tolerates a shorter delay
+
+
 def _basin_result(params: tk.Params, frac: float, samples: int = 10) -> BasinResult:
     hit = int(round(frac * samples))
     w = np.array([params.q] * hit + [0] * (samples - hit))

@@ -16,7 +16,7 @@ import numpy as np
 from twistkit.solve.solution import Status
 from twistkit.viz.common import mark_critical, param_title, pyplot, styled
 
-__all__ = ["plot_sweep", "sweep_axes", "critical_delay_of"]
+__all__ = ["plot_sweep", "sweep_axes", "critical_delay_of", "critical_curve"]
 
 
 def _config(ds: Any) -> dict[str, Any]:
@@ -60,6 +60,78 @@ def critical_delay_of(base: dict[str, Any]) -> float | None:
     except Exception:  # noqa: BLE001 - no marker where the theory does not apply
         return None
     return float(tau) if tau is not None and np.isfinite(tau) and tau > 0 else None
+
+
+#: Parameters along which theory's critical gain or delay is drawn on a heat map.
+_CURVE_ALONG = ("b1", "b3", "sigma", "kappa")
+#: Points of a heat map's critical curve.
+CURVE_POINTS = 81
+
+
+def _critical_at(base: dict[str, Any], what: str) -> float | None:
+    """Theory's critical gain (``what = "b1"``: the finite-n one where ``n`` is given) or
+    critical delay (``"delay"``) at the parameters ``base``; ``None`` where there is none."""
+    if what == "delay":
+        return critical_delay_of(base)
+    try:
+        from twistkit.theory.report import TheoryPoint, theory_report
+
+        point = TheoryPoint(q=int(base["q"]), kappa=float(base["kappa"]),
+                            sigma=float(base.get("sigma", 0.0)), b3=float(base.get("b3", 0.0)),
+                            b1=float(base.get("b1", 0.0)),
+                            n=int(base["n"]) if base.get("n") else None)
+        rep = theory_report(point)
+    except Exception:  # noqa: BLE001 - no curve where the theory does not apply
+        return None
+    value = rep.get("finite_n_critical_b1") if base.get("n") else rep.get("critical_b1")
+    return float(value) if value is not None and np.isfinite(value) else None
+
+
+def critical_curve(base: dict[str, Any], xname: str, yname: str, x: np.ndarray,
+                   y: np.ndarray) -> tuple[np.ndarray, np.ndarray, str] | None:
+    """Theory's stability boundary of the twisted state over a heat map's axes.
+
+    The critical delay ``tau_c`` as a function of the other axis where one axis is
+    ``delay``, else the critical gain ``b1c`` where one is ``b1`` (the finite-n gain where
+    ``base`` has ``n``); the other axis must be one of ``b1``, ``b3``, ``sigma``, ``kappa``.
+
+    Parameters
+    ----------
+    base : dict
+        The sweep's base parameters (``q``, ``kappa``, ...).
+    xname, yname : str
+        The names of the horizontal and vertical axes.
+    x, y : numpy.ndarray
+        Their grid values (the curve spans their range).
+
+    Returns
+    -------
+    tuple or None
+        ``(xs, ys, name)``: the curve's points in axis coordinates (``NaN`` where theory
+        gives no value) and ``"b1c"`` or ``"tau_c"``; ``None`` for other axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> base = {"q": 1, "kappa": 0.3, "sigma": 0.0, "b3": 0.5, "b1": 0.3}
+    >>> xs, ys, name = critical_curve(base, "b3", "b1", np.array([0.0, 1.0]),
+    ...                               np.array([-0.2, 0.2]))
+    >>> name, bool(np.allclose(ys, ys[0]))   # b1c does not depend on b3
+    ('b1c', True)
+    """
+    names = (xname, yname)
+    what = "delay" if "delay" in names else "b1" if "b1" in names else None
+    if what is None:
+        return None
+    along = yname if xname == what else xname
+    if along not in _CURVE_ALONG or along == what:
+        return None
+    grid = x if along == xname else y
+    values = np.linspace(float(np.min(grid)), float(np.max(grid)), CURVE_POINTS)
+    crit = np.array([c if (c := _critical_at({**base, along: float(v)}, what)) is not None
+                     else np.nan for v in values])
+    name = "b1c" if what == "b1" else "tau_c"
+    return (values, crit, name) if along == xname else (crit, values, name)
 
 
 def _base(ds: Any) -> dict[str, Any]:
@@ -143,9 +215,24 @@ def _heat_map(ds: Any, axes: list[str], base: dict[str, Any], model: str) -> Any
     y = np.asarray(sel[yname].values, float)
     mesh = ax.pcolormesh(x, y, np.where(ok, r, np.nan), shading="nearest", cmap="viridis")
     fig.colorbar(mesh, ax=ax, label="r (mode-q amplitude)")
+    fixed_here = {k: float(sel[k].values) for k in sel.coords if sel[k].ndim == 0
+                  and np.issubdtype(sel[k].dtype, np.number)}
+    curve = critical_curve({**base, **fixed_here}, xname, yname, x, y)
+    legend = False
+    if curve is not None and np.isfinite(curve[0]).any() and np.isfinite(curve[1]).any():
+        xs, ys, name = curve
+        what = "critical gain b1c" if name == "b1c" else "critical delay tau_c"
+        xlim, ylim = ax.get_xlim(), ax.get_ylim()  # the curve may leave the grid
+        ax.plot(xs, ys, color="white", ls="-.", lw=1.4, label=f"{what} (theory)",
+                gid=f"critical:{name}")
+        ax.set_xlim(xlim)
+        ax.set_ylim(ylim)
+        legend = True
     if (~ok).any():
         yy, xx = np.nonzero(~ok)
         ax.plot(x[xx], y[yy], "x", color="red", ms=7, label="not a success (status)")
+        legend = True
+    if legend:
         ax.legend(loc="upper right")
     ax.set_xlabel(xname)
     ax.set_ylabel(yname)
