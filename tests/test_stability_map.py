@@ -112,3 +112,52 @@ def test_cli_map_overlay_needs_a_sweep_store(capsys, tmp_path):
     err = capsys.readouterr().err.strip()
     assert code == 2 and "--overlay-sweep" in err and "sweep store" in err
     assert not (tmp_path / "m.png").exists()
+
+
+def _km(**kw) -> tk.KuramotoProblem:
+    p = dict(n=40, q=1, kappa=0.4, b1=0.0, b3=0.0) | kw
+    return tk.KuramotoProblem(tk.Params(**p), backend="numpy")
+
+
+def _at(res, b1: float, stable: bool) -> list[tuple[float, np.ndarray]]:
+    """``(r, state)`` of the bifurcating branches' points round ``b1`` (interpolated
+    linearly), of the stable or the unstable parts."""
+    out = []
+    for br in res.branches[1:]:
+        v = np.asarray(br.values)
+        for k in range(len(v) - 1):
+            if (v[k] - b1) * (v[k + 1] - b1) <= 0 and v[k] != v[k + 1] and bool(
+                    br.stable[k]) == bool(br.stable[k + 1]) == stable:
+                t = (b1 - v[k]) / (v[k + 1] - v[k])
+                out.append(((1 - t) * br.r[k] + t * br.r[k + 1],
+                            (1 - t) * br.states[k] + t * br.states[k + 1]))
+    return out
+
+
+def test_km_hysteresis_simulations_land_on_the_branch_the_map_predicts():
+    """At three points between the pitchfork and the fold (both stable), runs started just
+    below the unstable branch end on the twisted state, runs started just above it on the
+    stable bifurcating branch."""
+    import scipy.integrate as sint
+
+    from twistkit.continuation import ContinuationOptions, PseudoArclength, continuation
+    from twistkit.continuation.options import SwitchOptions
+
+    m = stability_map(_km(), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 0.4), 41))
+    x = np.asarray(_km().x)
+    wave = np.exp(-2j * np.pi * x)
+    opts = ContinuationOptions(start=0.0, stop=0.5, switching=SwitchOptions(lattice="both"))
+    for b3 in (0.0, 0.08, 0.16):
+        j = int(np.argmin(np.abs(m.ys - b3)))
+        inside = np.flatnonzero(m.regions[j] == 3)
+        assert inside.size >= 2
+        b1 = float(m.xs[(inside[0] + inside[-1]) // 2])
+        res = continuation(_km(b3=b3), PseudoArclength(), opts)
+        r_saddle, saddle = min(_at(res, b1, False), key=lambda c: c[0])
+        r_stable = max(c[0] for c in _at(res, b1, True))
+        assert 0 < r_saddle < r_stable
+        prob = _km(b3=b3, b1=b1)
+        ends = [sint.solve_ivp(prob.rhs, (0.0, 800.0), f * saddle, method="LSODA",
+                               rtol=1e-8, atol=1e-10).y[:, -1] for f in (0.8, 1.2)]
+        assert float(np.max(np.abs(ends[0]))) < 1e-3
+        assert abs(2 * abs(np.mean(ends[1] * wave)) - r_stable) < 0.01

@@ -65,18 +65,21 @@ class _Frame:
         g = 1.0 - 1.0 / float(c @ u)
         v = (1.0 - g) * u
         w = (1.0 - g) * sla.lu_solve(self.lu, c, trans=1, check_finite=False)
-        h = FD_STEP * max(1.0, float(np.max(np.abs(x)))) / max(float(np.max(np.abs(v))),
-                                                               1e-300)
-        jp, gpp = eq.jacobian(x + h * v, p1)
-        jp, gpp = np.array(jp), np.array(gpp)
-        jm, gpm = eq.jacobian(x - h * v, p1)
-        g_x = -((jp.T @ w) - (np.asarray(jm).T @ w)) / (2 * h)
-        g_p1 = -float(w @ (gpp - np.asarray(gpm))) / (2 * h)
+        # the second parameter's derivatives first: at the same (x, p1) the equations of a
+        # neighbouring p2 may reuse the Jacobian just built
         lo, hi = system.span(p2, 1e-6 * max(1.0, abs(p2)))
         e_hi, e_lo = system.at(hi), system.at(lo)
         gp2 = (np.asarray(e_hi.residual(x, p1)) - np.asarray(e_lo.residual(x, p1))) / (hi - lo)
         g_p2 = -float(w @ ((np.asarray(e_hi.jacobian(x, p1)[0]) @ v
                             - np.asarray(e_lo.jacobian(x, p1)[0]) @ v) / (hi - lo)))
+        h = FD_STEP * max(1.0, float(np.max(np.abs(x)))) / max(float(np.max(np.abs(v))),
+                                                               1e-300)
+        jp, gpp = eq.jacobian(x + h * v, p1)
+        g_x = np.asarray(jp).T @ w
+        gpp = np.array(gpp)
+        jm, gpm = eq.jacobian(x - h * v, p1)
+        g_x = -(g_x - np.asarray(jm).T @ w) / (2 * h)
+        g_p1 = -float(w @ (gpp - np.asarray(gpm))) / (2 * h)
         self.v, self.w = v, w
         # the extended matrix: state columns gx, parameter columns E, rows F^T, corner D
         tw = weights * prev
@@ -104,25 +107,27 @@ class _Frame:
         y = self._solve_p(r)
         return y + self.yU * (float(self.c @ y[: self.m]) / self.den)
 
-    def test(self, gx: np.ndarray) -> float:
-        """``g`` at a Jacobian ``gx`` near the frame's: ``P u = b`` by refinement."""
+    def test(self, gx: np.ndarray, rtol: float = 1e-14) -> float:
+        """``g`` at a Jacobian ``gx`` near the frame's: ``P u = b`` by refinement, until the
+        update is below ``rtol`` relative to ``u``."""
         b, c = self.b, self.c
         u = self.solve(b)
         for _ in range(REFINE_STEPS):
             r = b - (gx @ u + b * float(c @ u))
             du = self.solve(r)
             u = u + du
-            if float(np.max(np.abs(du))) <= 1e-14 * max(float(np.max(np.abs(u))), 1e-300):
+            if float(np.max(np.abs(du))) <= rtol * max(float(np.max(np.abs(u))), 1e-300):
                 break
         return 1.0 - 1.0 / float(c @ u)
 
 
-def _residual(system: FoldSystem, frame: _Frame, z: np.ndarray) -> tuple[np.ndarray, float]:
+def _residual(system: FoldSystem, frame: _Frame, z: np.ndarray, rtol: float
+              ) -> tuple[np.ndarray, float]:
     m = system.m
     x, p1, p2 = z[:m], float(z[m]), float(z[m + 1])
     eq = system.at(p2)
     gres = np.asarray(eq.residual(x, p1))
-    g = frame.test(np.asarray(eq.jacobian(x, p1)[0]))
+    g = frame.test(np.asarray(eq.jacobian(x, p1)[0]), rtol)
     return gres, g
 
 
@@ -160,10 +165,13 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
     tau = frame.step(e)
     tau /= np.sqrt(float(np.sum(wts * tau * tau)))
     pts = [FoldCurvePoint(z[:-1].copy(), float(z[-1]), tau)]
+    system.b = frame.w / max(float(np.linalg.norm(frame.w)), 1e-300)
+    system.c = frame.v / max(float(np.linalg.norm(frame.v)), 1e-300)
     h = step.ds
     for _ in range(step.max_steps):
         while True:
             pred = z + h * tau
+            frame = _Frame(system, pred, tau, wts)
             got = _correct(system, frame, pred, tau, wts, newton)
             if got is not None:
                 break
@@ -171,8 +179,8 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
             if h < step.ds_min:
                 return pts, f"Newton did not converge with ds >= ds_min at p2 = {z[-1]:.6g}"
         z, iters = got
-        frame = _Frame(system, z, tau, wts)
-        # the next step's borders: the null vectors here
+        # the predictor's frame is O(h^2) from the point: its null vectors are the next
+        # step's borders, its tangent the point's to that order
         system.b = frame.w / max(float(np.linalg.norm(frame.w)), 1e-300)
         system.c = frame.v / max(float(np.linalg.norm(frame.v)), 1e-300)
         new = frame.step(e)
@@ -193,7 +201,8 @@ def _correct(system: FoldSystem, frame: _Frame, pred: np.ndarray, tau: np.ndarra
     row = wts * tau
     prev = np.inf
     for it in range(1, 3 * newton.maxiter + 1):
-        gres, g = _residual(system, frame, z)
+        # g to a ten-thousandth of the last residual: the early iterates need no more
+        gres, g = _residual(system, frame, z, min(1e-8, max(1e-14, 1e-4 * prev)))
         res = max(float(np.max(np.abs(gres))), abs(g))
         if not np.isfinite(res) or (it > 3 and res > 10 * prev):
             return None

@@ -36,8 +36,8 @@ from twistkit.continuation.options import ContinuationOptions
 from twistkit.errors import ParameterError
 from twistkit.models.base import Problem
 
-__all__ = ["MapOptions", "StabilityMap", "stability_map", "brute_force_regions", "REGIONS",
-           "MAP_Y"]
+__all__ = ["MapOptions", "StabilityMap", "stability_map", "brute_force_regions",
+           "sweep_agreement", "REGIONS", "MAP_Y"]
 
 #: Region codes of a map: bit 1 the twisted state stable, bit 2 the bifurcating branch.
 REGIONS = {0: "none", 1: "twisted", 2: "branch", 3: "both"}
@@ -298,12 +298,19 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
     At each ``(b1, y)`` runs of ``problem.rhs`` (SciPy's ``LSODA``, ``rtol = 1e-8``) to
     ``t_end``: one from the twisted state with a small perturbation (``1e-2`` times the
     modes 1 to 4), and from the bifurcating branch: the states of a one-parameter
-    continuation at that ``y`` (both lattice families) nearest ``b1``, the stable ones
-    first, else a mode-``q`` sine of amplitude 1.  The twisted state counts as stable if
-    the first run ends with ``max |v| < threshold``; the branch if a run from it ends with
-    a mode-``q`` amplitude ``r >= threshold`` that it also had a quarter of the run before
-    and with ``max |v - mean(v)| < 2.5`` (a modulated state or rotating wave, not another
-    twisted state).  ``delay`` is not supported.
+    continuation at that ``y`` (both lattice families, up to ``r = 3``) at ``b1``
+    (interpolated between its two points round ``b1``, or extrapolated from a branch's end
+    within one grid step), the stable ones first, else a mode-``q`` sine of amplitude 1.
+    The twisted state counts as stable if the first run ends with ``max |v| < threshold``;
+    the branch if a run from it ends with a mode-``q`` amplitude
+    ``a = 2 |<v, e^{2 pi i q x}>|`` of at least ``threshold`` that it also had a quarter of
+    the run before, and that equals the amplitude of the branch's state it started from to
+    ``0.02 + 0.05 a`` (it stayed on the branch, up to the ring's translations and
+    reflection); from the sine, if the phases ``theta + v`` still wind ``q`` times round
+    the ring.  The branch's state is compared, not a bound on ``v``: at large amplitude the
+    branch deforms continuously into states that wind differently (at ``b1 = b3 = 0``,
+    ``q = 1``, ``kappa = 0.4`` its stable state has ``max |v| = 3.04`` and winds 0 times).
+    ``delay`` is not supported.
     """
     import scipy.integrate as sint
 
@@ -316,13 +323,15 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
     out = np.zeros((ys.size, xs.size), int)
     q = problem.params.q
     x = np.asarray(problem.x, float)
+    theta = np.asarray(problem.theta, float)
     small = 1e-2 * sum(np.sin(2 * np.pi * k * x + k) for k in range(1, 5))
     wave = np.exp(-2j * np.pi * q * x)
 
     def amp(v: np.ndarray) -> float:
         return float(2 * abs(np.mean(v * wave)))
 
-    copts = ContinuationOptions(start=float(xs[0]), stop=float(xs[-1]),
+    reach = float(xs[1] - xs[0]) if xs.size > 1 else 0.0
+    copts = ContinuationOptions(start=float(xs[0]), stop=float(xs[-1]), r_max=3.0,
                                 switching=SwitchOptions(lattice="both"))
     for j, y in enumerate(ys):
         base = problem_at(problem.with_params(problem.params.replace(b1=float(xs[0]))),
@@ -330,7 +339,7 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
         res = continuation(base, PseudoArclength(), copts)
         for i, b1 in enumerate(xs):
             prob = base.with_params(base.params.replace(b1=float(b1)))
-            starts = _branch_starts(res, float(b1), q, x)
+            starts, fallback = _branch_starts(res, float(b1), q, x, reach)
             code = 0
             for bit, v0 in [(1, small)] + [(2, v) for v in starts]:
                 if bit == 2 and code & 2:
@@ -338,24 +347,115 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
                 sol = sint.solve_ivp(prob.rhs, (0.0, t_end), v0, method="LSODA",
                                      rtol=1e-8, atol=1e-10, t_eval=[0.75 * t_end, t_end])
                 late, last = sol.y[:, 0], sol.y[:, -1]
+                a = amp(last)
                 if bit == 1 and float(np.max(np.abs(last))) < threshold:
                     code |= 1
-                elif bit == 2 and min(amp(last), amp(late)) >= threshold and float(
-                        np.max(np.abs(last - np.mean(last)))) < 2.5:
-                    code |= 2
+                elif bit == 2 and min(a, amp(late)) >= threshold:
+                    if fallback:
+                        on = _winding(theta + last) == q
+                    else:
+                        on = abs(a - amp(v0)) <= 0.02 + 0.05 * a
+                    code |= 2 if on else 0
             out[j, i] = code
     return out
 
 
-def _branch_starts(res, b1: float, q: int, x: np.ndarray) -> list[np.ndarray]:
-    """States of the bifurcating branches of ``res`` nearest ``b1`` within their range (the
-    stable ones first), or a mode-``q`` sine of amplitude 1 if none reaches ``b1``."""
+def _winding(u: np.ndarray) -> int:
+    """The winding number of the phases ``u`` round the ring (consecutive differences
+    wrapped into ``[-pi, pi)``)."""
+    d = np.mod(np.diff(u, append=u[:1]) + np.pi, 2 * np.pi) - np.pi
+    return int(round(float(d.sum()) / (2 * np.pi)))
+
+
+def _branch_starts(res, b1: float, q: int, x: np.ndarray, reach: float
+                   ) -> tuple[list[np.ndarray], bool]:
+    """States of the bifurcating branches of ``res`` at ``b1``, interpolated between the
+    two points round it, or extrapolated linearly from a branch's end within ``reach`` (the
+    stable ones first, the largest amplitude first), or a mode-``q`` sine of amplitude 1
+    if none reaches ``b1`` (then ``True`` second)."""
     cands = []
     for br in res.branches[1:]:
         vals = np.asarray(br.values)
-        for k in range(len(vals) - 1):
-            if (vals[k] - b1) * (vals[k + 1] - b1) <= 0:
-                m = k if abs(vals[k] - b1) <= abs(vals[k + 1] - b1) else k + 1
-                cands.append((not bool(br.stable[m]), -float(br.r[m]), br.states[m]))
+        if len(vals) < 2:
+            continue
+        pairs = [(k, k + 1) for k in range(len(vals) - 1)
+                 if (vals[k] - b1) * (vals[k + 1] - b1) <= 0 and vals[k] != vals[k + 1]]
+        if not pairs and abs(vals[-1] - b1) <= reach and vals[-1] != vals[-2]:
+            pairs = [(len(vals) - 2, len(vals) - 1)]
+        for k, k1 in pairs:
+            t = (b1 - vals[k]) / (vals[k1] - vals[k])
+            m = k if t < 0.5 else k1
+            state = (1 - t) * np.asarray(br.states[k]) + t * np.asarray(br.states[k1])
+            cands.append((not bool(br.stable[m]), -float(br.r[m]), state))
     cands.sort(key=lambda c: (c[0], c[1]))
-    return [c[2] for c in cands[:2]] or [np.sin(2 * np.pi * q * x)]
+    if not cands:
+        return [np.sin(2 * np.pi * q * x)], True
+    return [c[2] for c in cands[:2]], False
+
+
+def curve_distance(m: StabilityMap, x: float, y: float) -> float:
+    """The distance from ``(x, y)`` to the nearest curve of ``m``, in grid cells of its
+    axes: ``max(|dx| / cell_x, |dy| / cell_y)`` (at most 1: the curve passes through one
+    of the eight cells round the point, or the point's own); ``inf`` without curves."""
+    cx, cy = m.xs[1] - m.xs[0], m.ys[1] - m.ys[0]
+    best = math.inf
+    for cv in m.curves.curves:
+        v, v2 = np.asarray(cv.values, float), np.asarray(cv.values2, float)
+        px, py = (v - x) / cx, (v2 - y) / cy
+        if px.size == 1:
+            best = min(best, float(max(abs(px[0]), abs(py[0]))))
+            continue
+        # the polyline, sampled at a twentieth of a cell
+        seg = np.maximum(np.abs(np.diff(px)), np.abs(np.diff(py)))
+        for k in range(px.size - 1):
+            t = np.linspace(0.0, 1.0, max(2, int(math.ceil(20 * seg[k])) + 1))
+            sx = px[k] + t * (px[k + 1] - px[k])
+            sy = py[k] + t * (py[k + 1] - py[k])
+            best = min(best, float(np.min(np.maximum(np.abs(sx), np.abs(sy)))))
+    return best
+
+
+def sweep_agreement(m: StabilityMap, regions: np.ndarray) -> dict[str, Any]:
+    """Compare a map with region codes from simulations on the map's own grid
+    (:func:`brute_force_regions` at ``m.xs``, ``m.ys``).
+
+    Parameters
+    ----------
+    m : StabilityMap
+        The map (its curves and its regions).
+    regions : numpy.ndarray of int, shape ``m.regions.shape``
+        The region codes of the simulations.
+
+    Returns
+    -------
+    dict
+        ``agreement`` (the share of grid points with equal codes), ``cells`` (their
+        number) and ``mismatches``: for each point that differs, its ``x`` and ``y``, the
+        ``map`` and ``sweep`` codes and ``distance``, the distance to the nearest curve
+        in grid cells (:func:`curve_distance`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from twistkit.continuation.curve_results import Curve, Curves
+    >>> cv = Curves("b1", "b3", "cl", curves=[Curve("pitchfork", "b1", "b3",
+    ...     np.array([0.5, 0.5]), np.array([0.0, 1.0]), 1)])
+    >>> xs = ys = np.linspace(0.0, 1.0, 5)
+    >>> m = StabilityMap("b1", "b3", xs, ys, np.where(xs > 0.5, 1, 2)[None, :].repeat(5, 0),
+    ...                  cv)
+    >>> sweep = m.regions.copy(); sweep[2, 2] = 3
+    >>> out = sweep_agreement(m, sweep)
+    >>> out["agreement"], out["mismatches"][0]["distance"]
+    (0.96, 0.0)
+    """
+    regions = np.asarray(regions)
+    if regions.shape != m.regions.shape:
+        raise ParameterError("regions", f"shape {regions.shape}",
+                             f"the map's grid, shape {m.regions.shape}")
+    bad = np.argwhere(regions != m.regions)
+    out = [{"x": float(m.xs[i]), "y": float(m.ys[j]), "map": int(m.regions[j, i]),
+            "sweep": int(regions[j, i]),
+            "distance": curve_distance(m, float(m.xs[i]), float(m.ys[j]))}
+           for j, i in bad]
+    return {"agreement": 1.0 - len(bad) / regions.size, "cells": int(regions.size),
+            "mismatches": out}
