@@ -13,7 +13,12 @@ from twistkit.cli import main
 from twistkit.cli.schemas import load_schema
 from twistkit.continuation import open_branches
 from twistkit.continuation.curve_results import Curves
-from twistkit.continuation.maps import MapOptions, brute_force_regions, stability_map
+from twistkit.continuation.maps import (
+    MapOptions,
+    brute_force_regions,
+    stability_map,
+    sweep_agreement,
+)
 from twistkit.errors import ParameterError
 from twistkit.theory import spectrum as sp
 
@@ -41,18 +46,33 @@ def test_map_regions_follow_the_exact_boundary_and_the_fold_curve():
 
 
 def test_map_agrees_with_simulations_on_a_small_grid():
-    """A 5 x 5 version of the brute-force comparison: every mismatch lies within one grid
-    cell of a curve (where the dynamics slow down)."""
+    """A 5 x 5 version of the brute-force comparison (benchmarks/bench_curves.py
+    --agreement runs the 21 x 21 one): every mismatch lies within one grid cell of a curve
+    (where the dynamics slow down)."""
     m = stability_map(_cl(), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 5))
     bf = brute_force_regions(_cl(), m.xs, "b3", m.ys, t_end=600.0)
-    bad = np.argwhere(bf != m.regions)
-    assert len(bad) <= 2
-    dx = m.xs[1] - m.xs[0]
-    for j, i in bad:
-        near = [np.min(np.hypot((cv.values - m.xs[i]) / dx,
-                                (cv.values2 - m.ys[j]) / (m.ys[1] - m.ys[0])))
-                for cv in m.curves.curves]
-        assert min(near) <= 1.5
+    got = sweep_agreement(m, bf)
+    assert got["cells"] == 25 and got["agreement"] >= 0.92
+    assert all(mm["distance"] <= 1.0 for mm in got["mismatches"])
+    # the branch's stable states at b3 = 0 reach max |v| > 2.5 (and wind 0 times) below
+    # b1 = 0.15: the simulations land there, as the map says
+    assert (bf[0, m.xs < 0.13] == 2).all() and (m.regions[0, m.xs < 0.13] == 2).all()
+
+
+def test_sweep_agreement_measures_the_distance_to_the_nearest_curve():
+    m = stability_map(_cl(), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 11))
+    b1c = sp.critical_b1(1, 0.4, 0.0)[0]
+    sweep = m.regions.copy()
+    i = int(np.argmin(np.abs(m.xs - b1c)))
+    sweep[9, i] ^= 1  # b3 = 0.9: above the degenerate point, only the pitchfork curve
+    sweep[9, 0] ^= 2
+    got = sweep_agreement(m, sweep)
+    assert got["agreement"] == 1 - 2 / 121
+    near, far = sorted(got["mismatches"], key=lambda mm: mm["distance"])
+    assert near["distance"] == pytest.approx(abs(m.xs[i] - b1c) / (m.xs[1] - m.xs[0]))
+    assert far["x"] == 0.0 and far["distance"] == pytest.approx(b1c / (m.xs[1] - m.xs[0]))
+    with pytest.raises(ParameterError):
+        sweep_agreement(m, sweep[:5])
 
 
 def test_delay_map_is_stable_below_the_critical_delay():

@@ -12,11 +12,14 @@ the regular ``P = G_x + b c^T``:
 
 and the extended Jacobian ``A = [[G_x, G_p1, G_p2], [g_x, g_p1, g_p2], [t^T]]`` is
 ``A_P - (b, 0, 0)(c, 0, 0)^T`` with ``A_P`` solved by ``P``'s factors and a 2 x 2 Schur
-complement, the rank-one difference by Sherman-Morrison.  The corrector is a chord Newton
-on these factors; at its iterates ``g`` is evaluated exactly, ``P u = b`` being solved by
-iterative refinement preconditioned with the same factors.  One LU factorisation and three
-Jacobians per point, where a dense pseudo-arclength step on the minimally augmented system
-needs several of each.
+complement, the rank-one difference by Sherman-Morrison.  The factors are those at the
+predictor (``O(h^2)`` from the point the corrector finds): the corrector is a chord Newton
+on them, and at the point they give its tangent and the next step's borders (the null
+vectors ``w``, ``v``) to that order.  At the corrector's iterates ``g`` is evaluated to a
+ten-thousandth of the last residual, ``P u = b`` being solved by iterative refinement
+preconditioned with the same factors.  One LU factorisation and three Jacobians per point
+besides one Jacobian per iteration, where a dense pseudo-arclength step on the minimally
+augmented system needs several of each.
 """
 
 from __future__ import annotations

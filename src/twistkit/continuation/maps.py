@@ -324,7 +324,7 @@ def brute_force_regions(problem: Problem, xs: np.ndarray, yname: str, ys: np.nda
     q = problem.params.q
     x = np.asarray(problem.x, float)
     theta = np.asarray(problem.theta, float)
-    small = 1e-2 * sum(np.sin(2 * np.pi * k * x + k) for k in range(1, 5))
+    small = 1e-2 * np.sum([np.sin(2 * np.pi * k * x + k) for k in range(1, 5)], axis=0)
     wave = np.exp(-2j * np.pi * q * x)
 
     def amp(v: np.ndarray) -> float:
