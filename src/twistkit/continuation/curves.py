@@ -305,6 +305,11 @@ class _CubicShift:
     def fold_period(self, y: np.ndarray) -> int | None:
         return None
 
+    def reflection(self, v: np.ndarray) -> np.ndarray | None:
+        """The node permutation under which ``v`` is odd, if any (the fold curve then
+        works on that reflection's fixed subspace)."""
+        return self.rep._reflection(v)
+
 
 class _ModelFamily:
     """The bifurcating branch's equations in ``b1`` at each value of the second parameter

@@ -32,6 +32,13 @@ import scipy.linalg as sla
 from twistkit.continuation.base import NewtonOptions, StepControl
 from twistkit.continuation.locate import FD_STEP, FoldSystem
 
+#: ``|c|`` below which a branch's state is an equilibrium (as in :mod:`.problem`).
+SYMMETRIC_C = 1e-12
+
+
+def _unit(a: np.ndarray) -> np.ndarray:
+    return a / max(float(np.linalg.norm(a)), 1e-300)
+
 __all__ = ["FoldCurvePoint", "trace_fold_curve"]
 
 #: A corrector that converged in at most this many chord iterations lets the step grow.
@@ -134,6 +141,69 @@ def _residual(system: FoldSystem, frame: _Frame, z: np.ndarray, rtol: float
     return gres, g
 
 
+class _OddEquations:
+    """The equations of a branch ``x = (v, c)`` restricted to the states odd under a
+    reflection of the ring (``v[refl] = -v``, ``c = 0``): the unknowns are ``a = v[keep]``,
+    one node of each pair ``{k, refl[k]}`` (a node its own image carries ``v = 0``).  The
+    field maps these states to odd ones, so ``G[keep]`` is all of ``G`` there, and the
+    Jacobian is ``J[keep][:, keep] - J[keep][:, refl[keep]]``."""
+
+    def __init__(self, eq, keep: np.ndarray, refl: np.ndarray, size: int):
+        self.eq, self.keep, self.image, self.size = eq, keep, refl[keep], size
+        self.n = keep.size
+        # the arclength weights: each unknown stands for two nodes
+        self.weights = np.append(2 * np.asarray(eq.weights)[keep], 1.0)
+
+    def full(self, a: np.ndarray) -> np.ndarray:
+        x = np.zeros(self.size)
+        x[self.keep] = a
+        x[self.image] = -a
+        return x
+
+    def residual(self, a: np.ndarray, p: float) -> np.ndarray:
+        return np.asarray(self.eq.residual(self.full(a), p))[self.keep]
+
+    def jacobian(self, a: np.ndarray, p: float, rows: int | None = None):
+        gx, gp = self.eq.jacobian(self.full(a), p)
+        top = np.asarray(gx)[self.keep]
+        return top[:, self.keep] - top[:, self.image], np.asarray(gp)[self.keep]
+
+    def fold_period(self, y: np.ndarray) -> int | None:
+        return None
+
+
+def _odd_reduction(system: FoldSystem, y0: np.ndarray, p2: float):
+    """``(keep, refl)`` if the fold ``y0 = (v, c, p1)`` is odd under a reflection of the
+    ring with ``c = 0`` (``eq.reflection(v)`` of the equations gives the permutation),
+    else ``None``."""
+    eq = system.at(p2)
+    find = getattr(eq, "reflection", None)
+    m = system.m
+    if find is None or abs(float(y0[m - 1])) > SYMMETRIC_C:
+        return None
+    refl = find(np.asarray(y0[: m - 1]))
+    if refl is None:
+        return None
+    # the equations must commute with the reflection: J maps an odd vector to an odd one
+    r = np.zeros(m)
+    r[: m - 1] = np.sin(np.arange(1, m))
+    r[: m - 1] -= r[: m - 1][refl]
+    jr = np.asarray(eq.jacobian(np.asarray(y0[:m]), float(y0[m]))[0]) @ r
+    if float(np.max(np.abs(jr[: m - 1][refl] + jr[: m - 1]))) > 1e-9 * max(
+            float(np.max(np.abs(jr))), 1e-300) or abs(float(jr[m - 1])) > 1e-9 * max(
+            float(np.max(np.abs(jr))), 1e-300):
+        return None
+    idx = np.arange(refl.size)
+    return idx[idx < refl], refl
+
+
+def _reduced(system: FoldSystem, keep: np.ndarray, refl: np.ndarray) -> FoldSystem:
+    size = system.m
+    red = FoldSystem(lambda p2: _OddEquations(system.at(p2), keep, refl, size),
+                     system.b[keep], system.c[keep], system.p2, system.span)
+    return red
+
+
 def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
                      step: StepControl, newton: NewtonOptions, stop) -> tuple[list, str]:
     """Follow the fold curve from the fold ``y0 = (x, p1)`` at ``p2`` towards ``sign`` in
@@ -157,6 +227,32 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
     >>> len(pts), bool(max(abs(p.y[1] - p.p2) for p in pts) < 1e-10)
     (6, True)
     """
+    sym = _odd_reduction(system, np.asarray(y0, float), p2)
+    if sym is None:
+        return _trace(system, np.asarray(y0, float), p2, sign, step, newton, stop)
+    # on the reflection's fixed subspace: half the unknowns, the even modes (the ring's
+    # translation among them) left out
+    keep, refl = sym
+    red = _reduced(system, keep, refl)
+    size = system.m
+
+    def full(a: np.ndarray) -> np.ndarray:
+        x = np.zeros(size)
+        x[keep], x[refl[keep]] = a, -a
+        return x
+
+    y0 = np.asarray(y0, float)
+    pts, why = _trace(red, np.append(y0[keep], y0[-1]), p2, sign, step, newton,
+                      lambda y, q: stop(np.append(full(y[:-1]), y[-1]), q))
+    system.b = _unit(full(red.b))
+    system.c = _unit(full(red.c))
+    return [FoldCurvePoint(np.append(full(t.y[:-1]), t.y[-1]), t.p2,
+                           np.concatenate([full(t.tangent[:-2]), t.tangent[-2:]]))
+            for t in pts], why
+
+
+def _trace(system: FoldSystem, y0: np.ndarray, p2: float, sign: float, step: StepControl,
+           newton: NewtonOptions, stop) -> tuple[list, str]:
     m = system.m
     wts = np.append(system.weights[:-1], system.weights[-1])
     z = np.append(np.asarray(y0, float), float(p2))
