@@ -1,0 +1,63 @@
+"""Fold curves by pseudo-arclength (continuation.foldcurve): the reflection's fixed
+subspace gives the same curve as the full system."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import twistkit as tk
+from twistkit.continuation import ContinuationOptions, StepControl
+from twistkit.continuation import foldcurve as fc
+from twistkit.continuation.curves import CurveOptions, EventCurves, curve_continuation
+
+OPTS = ContinuationOptions(start=0.0, stop=0.6)
+
+
+def _fold_curve(n: int = 24):
+    prob = tk.KuramotoProblem(tk.Params(n=n, q=1, kappa=0.4, b1=0.0, b3=0.0),
+                              backend="numpy")
+    step = StepControl(ds=0.01, ds_max=0.02, max_steps=15)
+    return curve_continuation(prob, EventCurves(), OPTS,
+                              CurveOptions("fold", "b3", 0.0, 0.3, step=step)).curves[0]
+
+
+def test_fold_curve_on_the_odd_subspace_equals_the_full_one(monkeypatch):
+    used = []
+    orig = fc._odd_reduction
+
+    def spy(*args):
+        got = orig(*args)
+        used.append(got is not None)
+        return got
+
+    monkeypatch.setattr(fc, "_odd_reduction", spy)
+    odd = _fold_curve()
+    monkeypatch.setattr(fc, "_odd_reduction", lambda *args: None)
+    full = _fold_curve()
+    assert used == [True] and len(odd) == len(full) == 16
+    assert np.max(np.abs(odd.values - full.values)) < 1e-12
+    assert np.max(np.abs(odd.values2 - full.values2)) < 1e-12
+    # the states are odd under the reflection x -> -x (nodes x_k = k / n)
+    refl = (-np.arange(1, 25)) % 24 - 1
+    assert odd.states.shape == (16, 24)
+    assert np.max(np.abs(odd.states[:, refl] + odd.states)) < 1e-12
+
+
+def test_odd_equations_jacobian_is_the_derivative_of_their_residual():
+    from twistkit.continuation.problem import RelativeEquilibriumProblem
+
+    prob = tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1),
+                              backend="numpy")
+    rep = RelativeEquilibriumProblem(prob, "b1", 1)
+    refl = rep._refl
+    idx = np.arange(12)
+    keep = idx[idx < refl]
+    eq = fc._OddEquations(rep, keep, refl, 13)
+    a = 0.3 * np.sin(2 * np.pi * (keep + 1) / 12)
+    jac, gp = eq.jacobian(a, 0.2)
+    h = 1e-6
+    fd = np.column_stack([(eq.residual(a + h * e, 0.2) - eq.residual(a - h * e, 0.2)) / (2 * h)
+                          for e in np.eye(keep.size)])
+    assert jac.shape == (keep.size, keep.size)
+    assert np.max(np.abs(jac - fd)) < 1e-8
+    assert np.max(np.abs(gp + a)) < 1e-14  # dG/db1 = -v
