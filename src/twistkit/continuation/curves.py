@@ -296,9 +296,9 @@ class _CubicShift:
         return out
 
     def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
-        gx, gp = self.rep.jacobian(x, p)
+        gx, gp = self.rep.jacobian(x, p, rows)
         gx = np.array(gx)
-        k = self.n
+        k = self.n if rows is None else int(rows)
         gx[np.arange(k), np.arange(k)] -= 3 * self.shift * x[:k] ** 2
         return gx, gp
 

@@ -150,9 +150,17 @@ class _OddEquations:
 
     def __init__(self, eq, keep: np.ndarray, refl: np.ndarray, size: int):
         self.eq, self.keep, self.image, self.size = eq, keep, refl[keep], size
-        self.n = keep.size
+        self.n = r = keep.size
         # the arclength weights: each unknown stands for two nodes
         self.weights = np.append(2 * np.asarray(eq.weights)[keep], 1.0)
+        # on an equispaced ring the kept nodes are the first r and their images a
+        # descending run: then only r rows of the Jacobian are built, read as views
+        self._rows = r if np.array_equal(keep, np.arange(r)) else None
+        i0 = int(self.image[0]) if r else 0
+        self._cols: tuple[slice, slice] | None = None
+        if self._rows is not None and r and np.array_equal(self.image, i0 - np.arange(r)) \
+                and i0 - r >= -1:
+            self._cols = (slice(0, r), slice(i0, i0 - r if i0 - r >= 0 else None, -1))
 
     def full(self, a: np.ndarray) -> np.ndarray:
         x = np.zeros(self.size)
@@ -164,9 +172,13 @@ class _OddEquations:
         return np.asarray(self.eq.residual(self.full(a), p))[self.keep]
 
     def jacobian(self, a: np.ndarray, p: float, rows: int | None = None):
-        gx, gp = self.eq.jacobian(self.full(a), p)
+        gx, gp = self.eq.jacobian(self.full(a), p, self._rows)
+        gp = np.asarray(gp)[self.keep]
+        if self._cols is not None:
+            top = np.asarray(gx)[: self.n]
+            return top[:, self._cols[0]] - top[:, self._cols[1]], gp
         top = np.asarray(gx)[self.keep]
-        return top[:, self.keep] - top[:, self.image], np.asarray(gp)[self.keep]
+        return top[:, self.keep] - top[:, self.image], gp
 
     def fold_period(self, y: np.ndarray) -> int | None:
         return None
