@@ -65,6 +65,7 @@ def km_fold(n: int, points: int = 50) -> dict:
     one = _continuation(prob, PseudoArclength(), OPTS)
     t_one = time.perf_counter() - t0
     one_points = sum(len(b) for b in one.branches[1:]) + len(one.branches[0])
+    branch_points = sum(len(b) for b in one.branches[1:])
     step = StepControl(ds=0.004, ds_max=0.008, max_steps=points - 1)
     start_s = []
     inner = _curves._fold_start
@@ -90,6 +91,7 @@ def km_fold(n: int, points: int = 50) -> dict:
             "start_s": sum(start_s), "curve_s": curve_s,
             "curve_s_per_point": curve_s / max(got - 1, 1),
             "one_parameter_s": t_one, "one_parameter_points": one_points,
+            "one_parameter_branch_points": branch_points,
             "one_parameter_s_per_point": t_one / max(one_points, 1)}
 
 

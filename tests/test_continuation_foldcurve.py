@@ -61,3 +61,17 @@ def test_odd_equations_jacobian_is_the_derivative_of_their_residual():
     assert jac.shape == (keep.size, keep.size)
     assert np.max(np.abs(jac - fd)) < 1e-8
     assert np.max(np.abs(gp + a)) < 1e-14  # dG/db1 = -v
+
+
+def test_traced_points_are_the_folds_of_one_parameter_runs():
+    """Five of the traced points themselves (not re-solved at chosen values) against the
+    exact folds of one-parameter continuations at their second parameter."""
+    from twistkit.continuation import PseudoArclength, continuation
+
+    cv = _fold_curve()
+    for k in (3, 6, 9, 12, 15):
+        prob = tk.KuramotoProblem(tk.Params(n=24, q=1, kappa=0.4, b1=0.0,
+                                            b3=float(cv.values2[k])), backend="numpy")
+        one = continuation(prob, PseudoArclength(), OPTS)
+        folds = [e.value for e in one.events if e.kind == "fold"]
+        assert len(folds) == 1 and abs(folds[0] - cv.values[k]) < 1e-8
