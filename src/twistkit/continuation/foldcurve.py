@@ -186,8 +186,10 @@ class _OddEquations:
 
 def _odd_reduction(system: FoldSystem, y0: np.ndarray, p2: float):
     """``(keep, refl)`` if the fold ``y0 = (v, c, p1)`` is odd under a reflection of the
-    ring with ``c = 0`` (``eq.reflection(v)`` of the equations gives the permutation),
-    else ``None``."""
+    ring with ``c = 0`` (``eq.reflection(v)`` of the equations gives the permutation) and
+    the Jacobian there commutes with it, else ``None``.  Equations offer ``reflection``
+    only where the second parameter keeps the symmetry (``b3``: the cubic gain is odd), so
+    the whole curve stays in the fixed subspace."""
     eq = system.at(p2)
     find = getattr(eq, "reflection", None)
     m = system.m
