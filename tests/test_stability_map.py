@@ -59,6 +59,17 @@ def test_map_agrees_with_simulations_on_a_small_grid():
     assert (bf[0, m.xs < 0.13] == 2).all() and (m.regions[0, m.xs < 0.13] == 2).all()
 
 
+@pytest.mark.slow
+def test_map_agrees_with_simulations_on_the_21_by_21_grid():
+    """The acceptance comparison: the CL's (32 modes) map against simulations at all 441
+    points, at least 98 % equal, every mismatch within one grid cell of a curve."""
+    prob = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=32)
+    m = stability_map(prob, MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 21))
+    got = sweep_agreement(m, brute_force_regions(prob, m.xs, "b3", m.ys))
+    assert got["cells"] == 441 and got["agreement"] >= 0.98
+    assert all(mm["distance"] <= 1.0 for mm in got["mismatches"])
+
+
 def test_sweep_agreement_measures_the_distance_to_the_nearest_curve():
     m = stability_map(_cl(), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0), 11))
     b1c = sp.critical_b1(1, 0.4, 0.0)[0]
