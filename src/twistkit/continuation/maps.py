@@ -396,7 +396,18 @@ def _branch_starts(res, b1: float, q: int, x: np.ndarray, reach: float
 def curve_distance(m: StabilityMap, x: float, y: float) -> float:
     """The distance from ``(x, y)`` to the nearest curve of ``m``, in grid cells of its
     axes: ``max(|dx| / cell_x, |dy| / cell_y)`` (at most 1: the curve passes through one
-    of the eight cells round the point, or the point's own); ``inf`` without curves."""
+    of the eight cells round the point, or the point's own); ``inf`` without curves.
+
+    Examples
+    --------
+    >>> from twistkit.continuation.curve_results import Curve, Curves
+    >>> cv = Curves("b1", "b3", "cl", curves=[Curve("fold", "b1", "b3",
+    ...     np.array([0.2, 0.4]), np.array([0.0, 1.0]), 1)])
+    >>> xs = ys = np.linspace(0.0, 1.0, 11)
+    >>> m = StabilityMap("b1", "b3", xs, ys, np.zeros((11, 11), int), cv)
+    >>> round(curve_distance(m, 0.0, 0.0), 12), round(curve_distance(m, 0.3, 0.5), 12)
+    (2.0, 0.0)
+    """
     cx, cy = m.xs[1] - m.xs[0], m.ys[1] - m.ys[0]
     best = math.inf
     for cv in m.curves.curves:
