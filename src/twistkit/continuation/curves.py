@@ -296,14 +296,19 @@ class _CubicShift:
         return out
 
     def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
-        gx, gp = self.rep.jacobian(x, p)
+        gx, gp = self.rep.jacobian(x, p, rows)
         gx = np.array(gx)
-        k = self.n
+        k = self.n if rows is None else int(rows)
         gx[np.arange(k), np.arange(k)] -= 3 * self.shift * x[:k] ** 2
         return gx, gp
 
     def fold_period(self, y: np.ndarray) -> int | None:
         return None
+
+    def reflection(self, v: np.ndarray) -> np.ndarray | None:
+        """The node permutation under which ``v`` is odd, if any (the fold curve then
+        works on that reflection's fixed subspace)."""
+        return self.rep._reflection(v)
 
 
 class _ModelFamily:

@@ -12,11 +12,14 @@ the regular ``P = G_x + b c^T``:
 
 and the extended Jacobian ``A = [[G_x, G_p1, G_p2], [g_x, g_p1, g_p2], [t^T]]`` is
 ``A_P - (b, 0, 0)(c, 0, 0)^T`` with ``A_P`` solved by ``P``'s factors and a 2 x 2 Schur
-complement, the rank-one difference by Sherman-Morrison.  The corrector is a chord Newton
-on these factors; at its iterates ``g`` is evaluated exactly, ``P u = b`` being solved by
-iterative refinement preconditioned with the same factors.  One LU factorisation and three
-Jacobians per point, where a dense pseudo-arclength step on the minimally augmented system
-needs several of each.
+complement, the rank-one difference by Sherman-Morrison.  The factors are those at the
+predictor (``O(h^2)`` from the point the corrector finds): the corrector is a chord Newton
+on them, and at the point they give its tangent and the next step's borders (the null
+vectors ``w``, ``v``) to that order.  At the corrector's iterates ``g`` is evaluated to a
+ten-thousandth of the last residual, ``P u = b`` being solved by iterative refinement
+preconditioned with the same factors.  One LU factorisation and three Jacobians per point
+besides one Jacobian per iteration, where a dense pseudo-arclength step on the minimally
+augmented system needs several of each.
 """
 
 from __future__ import annotations
@@ -28,6 +31,13 @@ import scipy.linalg as sla
 
 from twistkit.continuation.base import NewtonOptions, StepControl
 from twistkit.continuation.locate import FD_STEP, FoldSystem
+
+#: ``|c|`` below which a branch's state is an equilibrium (as in :mod:`.problem`).
+SYMMETRIC_C = 1e-12
+
+
+def _unit(a: np.ndarray) -> np.ndarray:
+    return a / max(float(np.linalg.norm(a)), 1e-300)
 
 __all__ = ["FoldCurvePoint", "trace_fold_curve"]
 
@@ -65,18 +75,21 @@ class _Frame:
         g = 1.0 - 1.0 / float(c @ u)
         v = (1.0 - g) * u
         w = (1.0 - g) * sla.lu_solve(self.lu, c, trans=1, check_finite=False)
-        h = FD_STEP * max(1.0, float(np.max(np.abs(x)))) / max(float(np.max(np.abs(v))),
-                                                               1e-300)
-        jp, gpp = eq.jacobian(x + h * v, p1)
-        jp, gpp = np.array(jp), np.array(gpp)
-        jm, gpm = eq.jacobian(x - h * v, p1)
-        g_x = -((jp.T @ w) - (np.asarray(jm).T @ w)) / (2 * h)
-        g_p1 = -float(w @ (gpp - np.asarray(gpm))) / (2 * h)
+        # the second parameter's derivatives first: at the same (x, p1) the equations of a
+        # neighbouring p2 may reuse the Jacobian just built
         lo, hi = system.span(p2, 1e-6 * max(1.0, abs(p2)))
         e_hi, e_lo = system.at(hi), system.at(lo)
         gp2 = (np.asarray(e_hi.residual(x, p1)) - np.asarray(e_lo.residual(x, p1))) / (hi - lo)
         g_p2 = -float(w @ ((np.asarray(e_hi.jacobian(x, p1)[0]) @ v
                             - np.asarray(e_lo.jacobian(x, p1)[0]) @ v) / (hi - lo)))
+        h = FD_STEP * max(1.0, float(np.max(np.abs(x)))) / max(float(np.max(np.abs(v))),
+                                                               1e-300)
+        jp, gpp = eq.jacobian(x + h * v, p1)
+        g_x = np.asarray(jp).T @ w
+        gpp = np.array(gpp)
+        jm, gpm = eq.jacobian(x - h * v, p1)
+        g_x = -(g_x - np.asarray(jm).T @ w) / (2 * h)
+        g_p1 = -float(w @ (gpp - np.asarray(gpm))) / (2 * h)
         self.v, self.w = v, w
         # the extended matrix: state columns gx, parameter columns E, rows F^T, corner D
         tw = weights * prev
@@ -104,26 +117,105 @@ class _Frame:
         y = self._solve_p(r)
         return y + self.yU * (float(self.c @ y[: self.m]) / self.den)
 
-    def test(self, gx: np.ndarray) -> float:
-        """``g`` at a Jacobian ``gx`` near the frame's: ``P u = b`` by refinement."""
+    def test(self, gx: np.ndarray, rtol: float = 1e-14) -> float:
+        """``g`` at a Jacobian ``gx`` near the frame's: ``P u = b`` by refinement, until the
+        update is below ``rtol`` relative to ``u``."""
         b, c = self.b, self.c
         u = self.solve(b)
         for _ in range(REFINE_STEPS):
             r = b - (gx @ u + b * float(c @ u))
             du = self.solve(r)
             u = u + du
-            if float(np.max(np.abs(du))) <= 1e-14 * max(float(np.max(np.abs(u))), 1e-300):
+            if float(np.max(np.abs(du))) <= rtol * max(float(np.max(np.abs(u))), 1e-300):
                 break
         return 1.0 - 1.0 / float(c @ u)
 
 
-def _residual(system: FoldSystem, frame: _Frame, z: np.ndarray) -> tuple[np.ndarray, float]:
+def _residual(system: FoldSystem, frame: _Frame, z: np.ndarray, rtol: float
+              ) -> tuple[np.ndarray, float]:
     m = system.m
     x, p1, p2 = z[:m], float(z[m]), float(z[m + 1])
     eq = system.at(p2)
     gres = np.asarray(eq.residual(x, p1))
-    g = frame.test(np.asarray(eq.jacobian(x, p1)[0]))
+    g = frame.test(np.asarray(eq.jacobian(x, p1)[0]), rtol)
     return gres, g
+
+
+class _OddEquations:
+    """The equations of a branch ``x = (v, c)`` restricted to the states odd under a
+    reflection of the ring (``v[refl] = -v``, ``c = 0``): the unknowns are ``a = v[keep]``,
+    one node of each pair ``{k, refl[k]}`` (a node its own image carries ``v = 0``).  The
+    field maps these states to odd ones, so ``G[keep]`` is all of ``G`` there, and the
+    Jacobian is ``J[keep][:, keep] - J[keep][:, refl[keep]]``."""
+
+    def __init__(self, eq, keep: np.ndarray, refl: np.ndarray, size: int):
+        self.eq, self.keep, self.image, self.size = eq, keep, refl[keep], size
+        self.n = r = keep.size
+        # the arclength weights: each unknown stands for two nodes
+        self.weights = np.append(2 * np.asarray(eq.weights)[keep], 1.0)
+        # on an equispaced ring the kept nodes are the first r and their images a
+        # descending run: then only r rows of the Jacobian are built, read as views
+        self._rows = r if np.array_equal(keep, np.arange(r)) else None
+        i0 = int(self.image[0]) if r else 0
+        self._cols: tuple[slice, slice] | None = None
+        if self._rows is not None and r and np.array_equal(self.image, i0 - np.arange(r)) \
+                and i0 - r >= -1:
+            self._cols = (slice(0, r), slice(i0, i0 - r if i0 - r >= 0 else None, -1))
+
+    def full(self, a: np.ndarray) -> np.ndarray:
+        x = np.zeros(self.size)
+        x[self.keep] = a
+        x[self.image] = -a
+        return x
+
+    def residual(self, a: np.ndarray, p: float) -> np.ndarray:
+        return np.asarray(self.eq.residual(self.full(a), p))[self.keep]
+
+    def jacobian(self, a: np.ndarray, p: float, rows: int | None = None):
+        gx, gp = self.eq.jacobian(self.full(a), p, self._rows)
+        gp = np.asarray(gp)[self.keep]
+        if self._cols is not None:
+            top = np.asarray(gx)[: self.n]
+            return top[:, self._cols[0]] - top[:, self._cols[1]], gp
+        top = np.asarray(gx)[self.keep]
+        return top[:, self.keep] - top[:, self.image], gp
+
+    def fold_period(self, y: np.ndarray) -> int | None:
+        return None
+
+
+def _odd_reduction(system: FoldSystem, y0: np.ndarray, p2: float):
+    """``(keep, refl)`` if the fold ``y0 = (v, c, p1)`` is odd under a reflection of the
+    ring with ``c = 0`` (``eq.reflection(v)`` of the equations gives the permutation) and
+    the Jacobian there commutes with it, else ``None``.  Equations offer ``reflection``
+    only where the second parameter keeps the symmetry (``b3``: the cubic gain is odd), so
+    the whole curve stays in the fixed subspace."""
+    eq = system.at(p2)
+    find = getattr(eq, "reflection", None)
+    m = system.m
+    if find is None or abs(float(y0[m - 1])) > SYMMETRIC_C:
+        return None
+    refl = find(np.asarray(y0[: m - 1]))
+    if refl is None:
+        return None
+    # the equations must commute with the reflection: J maps an odd vector to an odd one
+    r = np.zeros(m)
+    r[: m - 1] = np.sin(np.arange(1, m))
+    r[: m - 1] -= r[: m - 1][refl]
+    jr = np.asarray(eq.jacobian(np.asarray(y0[:m]), float(y0[m]))[0]) @ r
+    if float(np.max(np.abs(jr[: m - 1][refl] + jr[: m - 1]))) > 1e-9 * max(
+            float(np.max(np.abs(jr))), 1e-300) or abs(float(jr[m - 1])) > 1e-9 * max(
+            float(np.max(np.abs(jr))), 1e-300):
+        return None
+    idx = np.arange(refl.size)
+    return idx[idx < refl], refl
+
+
+def _reduced(system: FoldSystem, keep: np.ndarray, refl: np.ndarray) -> FoldSystem:
+    size = system.m
+    red = FoldSystem(lambda p2: _OddEquations(system.at(p2), keep, refl, size),
+                     system.b[keep], system.c[keep], system.p2, system.span)
+    return red
 
 
 def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
@@ -149,6 +241,32 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
     >>> len(pts), bool(max(abs(p.y[1] - p.p2) for p in pts) < 1e-10)
     (6, True)
     """
+    sym = _odd_reduction(system, np.asarray(y0, float), p2)
+    if sym is None:
+        return _trace(system, np.asarray(y0, float), p2, sign, step, newton, stop)
+    # on the reflection's fixed subspace: half the unknowns, the even modes (the ring's
+    # translation among them) left out
+    keep, refl = sym
+    red = _reduced(system, keep, refl)
+    size = system.m
+
+    def full(a: np.ndarray) -> np.ndarray:
+        x = np.zeros(size)
+        x[keep], x[refl[keep]] = a, -a
+        return x
+
+    y0 = np.asarray(y0, float)
+    pts, why = _trace(red, np.append(y0[keep], y0[-1]), p2, sign, step, newton,
+                      lambda y, q: stop(np.append(full(y[:-1]), y[-1]), q))
+    system.b = _unit(full(red.b))
+    system.c = _unit(full(red.c))
+    return [FoldCurvePoint(np.append(full(t.y[:-1]), t.y[-1]), t.p2,
+                           np.concatenate([full(t.tangent[:-2]), t.tangent[-2:]]))
+            for t in pts], why
+
+
+def _trace(system: FoldSystem, y0: np.ndarray, p2: float, sign: float, step: StepControl,
+           newton: NewtonOptions, stop) -> tuple[list, str]:
     m = system.m
     wts = np.append(system.weights[:-1], system.weights[-1])
     z = np.append(np.asarray(y0, float), float(p2))
@@ -160,10 +278,13 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
     tau = frame.step(e)
     tau /= np.sqrt(float(np.sum(wts * tau * tau)))
     pts = [FoldCurvePoint(z[:-1].copy(), float(z[-1]), tau)]
+    system.b = frame.w / max(float(np.linalg.norm(frame.w)), 1e-300)
+    system.c = frame.v / max(float(np.linalg.norm(frame.v)), 1e-300)
     h = step.ds
     for _ in range(step.max_steps):
         while True:
             pred = z + h * tau
+            frame = _Frame(system, pred, tau, wts)
             got = _correct(system, frame, pred, tau, wts, newton)
             if got is not None:
                 break
@@ -171,8 +292,8 @@ def trace_fold_curve(system: FoldSystem, y0: np.ndarray, p2: float, sign: float,
             if h < step.ds_min:
                 return pts, f"Newton did not converge with ds >= ds_min at p2 = {z[-1]:.6g}"
         z, iters = got
-        frame = _Frame(system, z, tau, wts)
-        # the next step's borders: the null vectors here
+        # the predictor's frame is O(h^2) from the point: its null vectors are the next
+        # step's borders, its tangent the point's to that order
         system.b = frame.w / max(float(np.linalg.norm(frame.w)), 1e-300)
         system.c = frame.v / max(float(np.linalg.norm(frame.v)), 1e-300)
         new = frame.step(e)
@@ -193,7 +314,8 @@ def _correct(system: FoldSystem, frame: _Frame, pred: np.ndarray, tau: np.ndarra
     row = wts * tau
     prev = np.inf
     for it in range(1, 3 * newton.maxiter + 1):
-        gres, g = _residual(system, frame, z)
+        # g to a ten-thousandth of the last residual: the early iterates need no more
+        gres, g = _residual(system, frame, z, min(1e-8, max(1e-14, 1e-4 * prev)))
         res = max(float(np.max(np.abs(gres))), abs(g))
         if not np.isfinite(res) or (it > 3 and res > 10 * prev):
             return None
