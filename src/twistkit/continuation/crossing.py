@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from twistkit.continuation.problem import RelativeEquilibriumProblem
 from twistkit.continuation.twisted import twisted_spectrum
 from twistkit.models.base import Problem
 
-__all__ = ["TwistedCrossing", "problem_at", "step_span"]
+__all__ = ["TwistedCrossing", "problem_at", "step_span", "CubicShift", "ModelFamily"]
 
 
 def problem_at(problem: Problem, name: str, value: float) -> Problem:
@@ -98,3 +99,52 @@ class TwistedCrossing:
         keep = (l != 0) & (l != self.mode)
         i = int(np.argmax(np.where(keep, lam.real, -np.inf)))
         return float(lam[i].real), int(l[i])
+
+
+class CubicShift:
+    """The equations of ``rep`` (built at ``b3 = b3_0``) at another ``b3``: the cubic gain
+    enters the field only as ``-(b3 - b3_0) v^3``, also outside ``b3 >= 0`` (a predictor
+    may step there)."""
+
+    def __init__(self, rep: RelativeEquilibriumProblem, shift: float):
+        self.rep, self.shift = rep, float(shift)
+        self.n, self.weights = rep.n, rep.weights
+
+    def residual(self, x: np.ndarray, p: float) -> np.ndarray:
+        out = np.array(self.rep.residual(x, p))
+        out[:-1] -= self.shift * x[:-1] ** 3
+        return out
+
+    def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
+        gx, gp = self.rep.jacobian(x, p)
+        gx = np.array(gx)
+        k = self.n
+        gx[np.arange(k), np.arange(k)] -= 3 * self.shift * x[:k] ** 2
+        return gx, gp
+
+    def fold_period(self, y: np.ndarray) -> int | None:
+        return None
+
+
+class ModelFamily:
+    """The bifurcating branch's equations in ``b1`` at each value of the second parameter
+    (a few cached: the finite differences in ``p2`` ask for neighbouring values; in ``b3``
+    one set of equations with the cubic gain shifted, :class:`CubicShift`)."""
+
+    def __init__(self, problem: Problem, param2: str, mode: int, lattice: str):
+        self.problem, self.param2, self.mode, self.lattice = problem, param2, mode, lattice
+        self._cache: dict[float, RelativeEquilibriumProblem] = {}
+        self._base = RelativeEquilibriumProblem(problem, "b1", mode, lattice=lattice)
+
+    def __call__(self, p2: float):
+        p2 = float(p2)
+        if self.param2 == "b3":
+            return CubicShift(self._base, p2 - self.problem.params.b3)
+        rep = self._cache.get(p2)
+        if rep is None:
+            if len(self._cache) > 6:
+                self._cache.clear()
+            rep = RelativeEquilibriumProblem(problem_at(self.problem, self.param2, p2), "b1",
+                                             self.mode, lattice=self.lattice)
+            self._cache[p2] = rep
+        return rep

@@ -34,13 +34,13 @@ import numpy as np
 import scipy.optimize as sopt
 
 from twistkit.continuation.base import NewtonOptions, StartPoint, StepControl, finite_option
-from twistkit.continuation.crossing import TwistedCrossing, problem_at, step_span
+from twistkit.continuation.crossing import ModelFamily, TwistedCrossing, problem_at, step_span
 from twistkit.continuation.curve_results import Codim2Point, Curve, CurvePoint, Curves
 from twistkit.continuation.foldcurve import trace_fold_curve
 from twistkit.continuation.locate import FoldSystem, locate_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.palc import PseudoArclength
-from twistkit.continuation.problem import RelativeEquilibriumProblem, check_parameter
+from twistkit.continuation.problem import check_parameter
 from twistkit.continuation.twisted import twisted_offset, twisted_spectrum
 from twistkit.errors import ParameterError
 from twistkit.models.base import Problem
@@ -281,55 +281,6 @@ def _delay_curves(problem: Problem, opts: ContinuationOptions, curve: CurveOptio
 
 
 # ------------------------------------------------------------------ fold curves
-class _CubicShift:
-    """The equations of ``rep`` (built at ``b3 = b3_0``) at another ``b3``: the cubic gain
-    enters the field only as ``-(b3 - b3_0) v^3``, also outside ``b3 >= 0`` (a predictor
-    may step there)."""
-
-    def __init__(self, rep: RelativeEquilibriumProblem, shift: float):
-        self.rep, self.shift = rep, float(shift)
-        self.n, self.weights = rep.n, rep.weights
-
-    def residual(self, x: np.ndarray, p: float) -> np.ndarray:
-        out = np.array(self.rep.residual(x, p))
-        out[:-1] -= self.shift * x[:-1] ** 3
-        return out
-
-    def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
-        gx, gp = self.rep.jacobian(x, p)
-        gx = np.array(gx)
-        k = self.n
-        gx[np.arange(k), np.arange(k)] -= 3 * self.shift * x[:k] ** 2
-        return gx, gp
-
-    def fold_period(self, y: np.ndarray) -> int | None:
-        return None
-
-
-class _ModelFamily:
-    """The bifurcating branch's equations in ``b1`` at each value of the second parameter
-    (a few cached: the finite differences in ``p2`` ask for neighbouring values; in ``b3``
-    one set of equations with the cubic gain shifted, :class:`_CubicShift`)."""
-
-    def __init__(self, problem: Problem, param2: str, mode: int, lattice: str):
-        self.problem, self.param2, self.mode, self.lattice = problem, param2, mode, lattice
-        self._cache: dict[float, RelativeEquilibriumProblem] = {}
-        self._base = RelativeEquilibriumProblem(problem, "b1", mode, lattice=lattice)
-
-    def __call__(self, p2: float):
-        p2 = float(p2)
-        if self.param2 == "b3":
-            return _CubicShift(self._base, p2 - self.problem.params.b3)
-        rep = self._cache.get(p2)
-        if rep is None:
-            if len(self._cache) > 6:
-                self._cache.clear()
-            rep = RelativeEquilibriumProblem(problem_at(self.problem, self.param2, p2), "b1",
-                                             self.mode, lattice=self.lattice)
-            self._cache[p2] = rep
-        return rep
-
-
 def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions):
     """The fold of the one-parameter run at ``start2``, located exactly: ``(family, x, b1)``."""
     from twistkit.continuation.driver import continuation
@@ -346,7 +297,7 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
     br = res.branches[ev.branch]
     i = int(np.argmin(np.abs(br.values - ev.value)))
     c = 0.0 if br.speed is None else float(br.speed[i])
-    family = _ModelFamily(problem, curve.param2, int(br.mode or 1), opts.switching.lattice
+    family = ModelFamily(problem, curve.param2, int(br.mode or 1), opts.switching.lattice
                           if opts.switching.lattice != "both" else "node")
     x0 = np.append(br.states[i], c)
     j = min(i + 1, len(br) - 1)
@@ -555,8 +506,9 @@ class EventCurves:
         elif curve.kind == "fold":
             _fold_curve(problem, self.corrector, options, curve, out)
         else:
-            raise ParameterError("curve", curve.kind, "pitchfork, hopf or fold",
-                                 "branch-point curves are not followed")
+            from twistkit.continuation.bpcurve import branch_point_curve
+
+            branch_point_curve(problem, self.corrector, options, curve, out)
         from twistkit.continuation.codim2 import degenerate_points
         from twistkit.continuation.driver import continuation
 
