@@ -83,8 +83,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c = p.add_argument_group("curves of events in a second parameter")
     c.add_argument("--curve", default=None, metavar="KIND",
                    help="follow the curve of an event of the run in a second parameter: "
-                   "pitchfork or hopf (the twisted state's stability boundary), fold (of the "
-                   "bifurcating branch); needs --param b1, --param2 and --to2")
+                   "pitchfork or hopf (the twisted state's stability boundary), fold or "
+                   "branch-point (of the bifurcating branch: its first fold or symmetry-"
+                   "breaking branch point); needs --param b1, --param2 and --to2")
     c.add_argument("--param2", default=None, help="the second parameter: b3, sigma, kappa "
                    "(CL only) or delay (with --curve hopf); it starts at its flag's value")
     c.add_argument("--to2", default=None, metavar="STOP2", help="end of the second "

@@ -244,13 +244,18 @@ def no_branch_point(kind: str, where: str, found: str, reason: str) -> Parameter
 
 
 class _Stop:
-    """Refreshes the borders at every point of the curve; ends it outside ``[lo, hi]``."""
+    """Refreshes the borders at every point of the curve; ends it where the second parameter
+    leaves ``[lo, hi]`` or ``b1`` the one-parameter run's range ``bounds``."""
 
-    def __init__(self, system: BranchPointSystem, lo: float, hi: float):
-        self.system, self.lo, self.hi = system, lo, hi
+    def __init__(self, system: BranchPointSystem, lo: float, hi: float,
+                 bounds: tuple[float, float]):
+        self.system, self.lo, self.hi, self.bounds = system, lo, hi, bounds
 
     def check(self, y: np.ndarray, p2: float) -> str | None:
         self.system.refresh(y, p2)
+        b_lo, b_hi = self.bounds
+        if not b_lo <= float(y[-1]) <= b_hi:
+            return f"b1 left [{b_lo:g}, {b_hi:g}] at {p2:.6g}"
         span = self.hi - self.lo
         if not self.lo - 1e-12 * span <= p2 <= self.hi + 1e-12 * span:
             return "left the range"
@@ -300,16 +305,20 @@ def _start(problem: Problem, algorithm: PseudoArclength, opts: ContinuationOptio
 
 
 def _solve2(system: BranchPointSystem, pts: list[tuple[np.ndarray, float]], a: float,
-            newton: NewtonOptions) -> np.ndarray | None:
-    """The branch point at the second parameter ``a`` from the traced points around it."""
-    for (ya, pa), (yb, pb) in zip(pts[:-1], pts[1:], strict=True):
-        if (pa - a) * (pb - a) <= 0 and pa != pb:
-            t = (a - pa) / (pb - pa)
-            saved = system.b.copy(), system.c.copy()
-            got = locate_branch_point(system, (1 - t) * ya + t * yb, a, newton)
-            system.b, system.c = saved
-            return got
-    return None
+            newton: NewtonOptions) -> list[np.ndarray]:
+    """The branch points at the second parameter ``a``, one from each segment of the traced
+    points that brackets it (a point of the trace at ``a`` itself counts once)."""
+    out: list[np.ndarray] = []
+    for j, ((ya, pa), (yb, pb)) in enumerate(zip(pts[:-1], pts[1:], strict=True)):
+        if pa == pb or (pa - a) * (pb - a) > 0 or (pa == a and j > 0):
+            continue
+        t = (a - pa) / (pb - pa)
+        saved = system.b.copy(), system.c.copy()
+        got = locate_branch_point(system, (1 - t) * ya + t * yb, a, newton)
+        system.b, system.c = saved
+        if got is not None:
+            out.append(got)
+    return out
 
 
 def branch_point_curve(problem: Problem, algorithm: PseudoArclength,
@@ -341,22 +350,27 @@ def branch_point_curve(problem: Problem, algorithm: PseudoArclength,
     tangent = np.zeros(y.size + 1)
     tangent[-1] = sign
     trace = algorithm.trace(system, StartPoint(y, curve.start2, tangent), curve.step,
-                            opts.newton, _Stop(system, lo, hi))
+                            opts.newton, _Stop(system, lo, hi, opts.bounds))
     pts = [(t.x, float(t.p)) for t in trace.points]
     if len(pts) >= 2 and not lo <= pts[-1][1] <= hi:
         edge = hi if pts[-1][1] > hi else lo
-        got = _solve2(system, pts, edge, opts.newton)
+        got = _solve2(system, pts[-2:], edge, opts.newton)
         pts.pop()
-        if got is not None:
-            pts.append((got, edge))
+        if got:
+            pts.append((got[0], edge))
     index = len(out.curves)
     out.curves.append(Curve("branch-point", "b1", curve.param2,
                             np.array([float(p[0][-1]) for p in pts]),
                             np.array([p[1] for p in pts]), mode,
                             states=np.array([system.state(p[0])[:-1] for p in pts])))
     for a in curve.at2:
-        got = _solve2(system, pts, a, opts.newton)
-        if got is not None:
+        for got in _solve2(system, pts, a, opts.newton):
             out.points2.append(CurvePoint(index, float(got[-1]), float(a)))
     if trace.message and trace.message != "left the range":
         out.messages.append(f"branch-point curve: {trace.message}")
+    speeds = [abs(float(system.state(p[0])[-1])) for p in pts]
+    if max(speeds, default=0.0) > 1e-9:
+        out.messages.append(f"curve {index}: where the branch is a rotating wave (c != 0) "
+                            "the one-parameter run reports this crossing as period-doubling "
+                            "(its critical vector is antiperiodic: the Floquet multiplier of "
+                            "the symmetry-reduced return map is -1)")
