@@ -364,8 +364,8 @@ def branch_point_curve(problem: Problem, algorithm: PseudoArclength,
                             np.array([p[1] for p in pts]), mode,
                             states=np.array([system.state(p[0])[:-1] for p in pts])))
     for a in curve.at2:
-        for got in _solve2(system, pts, a, opts.newton):
-            out.points2.append(CurvePoint(index, float(got[-1]), float(a)))
+        for y2 in _solve2(system, pts, a, opts.newton):
+            out.points2.append(CurvePoint(index, float(y2[-1]), float(a)))
     if trace.message and trace.message != "left the range":
         out.messages.append(f"branch-point curve: {trace.message}")
     speeds = [abs(float(system.state(p[0])[-1])) for p in pts]
