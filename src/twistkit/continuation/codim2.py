@@ -17,8 +17,30 @@
   are central differences of the analytic Jacobian along ``s``; ``J`` is regularised on
   its kernel ``{sin, cos}`` of the mode pair.  The zero of ``g_3`` along the curve is found
   by Brent's method (:func:`cubic_coefficient`, :func:`degenerate_points`).
-* ``mode-interaction`` (two modes critical at once) and ``hopf-hopf`` points are found while
-  the curves are followed (:mod:`.curves`); ``cusp`` points of fold curves too.
+* ``bautin``: on a Hopf curve of the twisted state (sigma != 0), where the real part of the
+  first Lyapunov coefficient's numerator ``c_1`` changes sign (the boundary between super-
+  and subcritical Hopf bifurcation).  With the critical mode ``q_l = exp(2 pi i l x)``
+  (``J q_l = i omega q_l``: the linearisation is circulant, so ``q_l`` is exact and the
+  adjoint vector is ``p = q_l / N``),
+
+  .. math::
+
+      c_1 = \tfrac12 \bar p^T C(q, q, \bar q) - \bar p^T B(q, J^{-1} B(q, \bar q))
+            + \tfrac12 \bar p^T B(\bar q, (2 i \omega - J)^{-1} B(q, q))
+
+  (Kuznetsov, *Elements of Applied Bifurcation Theory*, eq. (3.20)), so that the complex
+  amplitude obeys ``z' = (mu + i omega) z + c_1 |z|^2 z`` (``Re c_1 < 0``: supercritical,
+  the first Lyapunov coefficient is ``Re c_1 / omega``).  At sigma = 0 it is the
+  pitchfork's: ``g_3 = Re c_1 / 4`` (``v = a sin = 2 Re(z q)`` with ``z = -i a / 2``).  ``B``
+  and ``C`` are central differences of the analytic Jacobian (Richardson-extrapolated over
+  two steps), complex arguments by polarisation (:func:`hopf_coefficient`,
+  :func:`bautin_points`).
+* the Hopf frequency ``omega = Im lambda_l`` along a Hopf curve: where it vanishes the
+  critical pair becomes a double zero (a Bogdanov-Takens point if it is a Jordan block);
+  located by Brent's method and checked for a Jordan block (:func:`frequency_zeros`).
+* ``mode-interaction`` (two modes critical at once), ``hopf-hopf`` and ``zero-hopf`` points
+  are found while the curves are followed (:mod:`.curves`); ``cusp`` points of fold curves
+  too.
 """
 
 from __future__ import annotations
@@ -31,7 +53,11 @@ from twistkit.continuation.curve_results import Codim2Point, Curves
 from twistkit.continuation.problem import RelativeEquilibriumProblem
 from twistkit.models.base import Problem
 
-__all__ = ["cubic_coefficient", "degenerate_points"]
+__all__ = ["cubic_coefficient", "degenerate_points", "hopf_coefficient", "bautin_points",
+           "frequency_zeros", "FD_STEPS"]
+
+#: The two steps of the Richardson-extrapolated differences of :func:`hopf_coefficient`.
+FD_STEPS = (2e-3, 1e-3)
 
 
 def cubic_coefficient(problem: Problem, mode: int, b1: float) -> float:
@@ -97,3 +123,137 @@ def degenerate_points(problem: Problem, res: Curves) -> list[Codim2Point]:
                 out.append(Codim2Point("degenerate-pitchfork", idx, eq.critical(root), root,
                                        [int(cv.mode)]))
     return out
+
+
+def _forms(rep: RelativeEquilibriumProblem, b1: float, h: float):
+    """``B(u, w)`` and ``C(u, u, w)`` of the field at ``v = 0`` by central differences of the
+    Jacobian with step ``h`` (real arguments)."""
+    j0 = np.array(rep.field_jacobian(np.zeros(rep.n), b1))
+    memo: dict[tuple[bytes, float], np.ndarray] = {}
+
+    def jac(u: np.ndarray, s: float) -> np.ndarray:
+        key = (u.tobytes(), s)
+        if key not in memo:
+            memo[key] = np.array(rep.field_jacobian(s * h * u, b1))
+        return memo[key]
+
+    def bil(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        return (jac(u, 1.0) @ w - jac(u, -1.0) @ w) / (2 * h)
+
+    def tri(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        return (jac(u, 1.0) @ w + jac(u, -1.0) @ w - 2 * j0 @ w) / h**2
+
+    return j0, bil, tri
+
+
+def _c1_at(rep: RelativeEquilibriumProblem, mode: int, b1: float, h: float) -> complex:
+    n = rep.n
+    ang = 2 * np.pi * mode * rep.x_nodes
+    a, b = np.cos(ang), np.sin(ang)
+    q = a + 1j * b
+    j0, bil, tri = _forms(rep, b1, h)
+    omega = float((np.conj(q) @ (j0 @ q)).imag / n)
+
+    def bc(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        xr, xi, yr, yi = x.real, x.imag, y.real, y.imag
+        if not xi.any() and not yi.any():
+            return bil(xr, yr).astype(complex)
+        return bil(xr, yr) - bil(xi, yi) + 1j * (bil(xr, yi) + bil(xi, yr))
+
+    # C(q, q, conj q) = C(a,a,a) + C(b,b,a) + i (C(a,a,b) + C(b,b,b))
+    cqqq = tri(a, a) + tri(b, a) + 1j * (tri(a, b) + tri(b, b))
+    p = q / n
+    h1 = np.linalg.solve(j0, bc(q, np.conj(q)).real)
+    h2 = np.linalg.solve(2j * omega * np.eye(n) - j0, bc(q, q))
+    c1 = (0.5 * np.conj(p) @ cqqq - np.conj(p) @ bc(q, h1.astype(complex))
+          + 0.5 * np.conj(p) @ bc(np.conj(q), h2))
+    return complex(c1)
+
+
+def hopf_coefficient(problem: Problem, mode: int, b1: float) -> complex:
+    """``c_1`` of the twisted state's mode-``mode`` crossing at the gain ``b1`` (module
+    docstring): ``Re c_1 < 0`` supercritical, ``> 0`` subcritical; meaningful where ``b1`` is
+    that mode's critical gain.  At sigma = 0 ``Re c_1 / 4`` is :func:`cubic_coefficient`.
+
+    Examples
+    --------
+    The closed-form cubic coefficient of section 4, ``-Re c_1 / 4 = beta`` (CL, q = 1,
+    kappa = 0.4, sigma = 0.3, b3 = 0.5):
+
+    >>> import twistkit as tk
+    >>> from twistkit.theory import normal_form as nf
+    >>> prob = tk.ContinuumProblem(tk.Params(q=1, kappa=0.4, sigma=0.3, b3=0.5), modes=32)
+    >>> b1c = nf.coefficients(1, 0.4, 0.3, 0.5).b1q
+    >>> c1 = hopf_coefficient(prob, 1, b1c)
+    >>> bool(abs(-c1.real / 4 - nf.coefficients(1, 0.4, 0.3, 0.5).beta) < 1e-8)
+    True
+    """
+    rep = RelativeEquilibriumProblem(problem, "b1", mode)
+    (h2, h1) = FD_STEPS
+    c_coarse, c_fine = _c1_at(rep, mode, b1, h2), _c1_at(rep, mode, b1, h1)
+    r = (h2 / h1) ** 2
+    return (r * c_fine - c_coarse) / (r - 1)
+
+
+def _sign_changes(f, vals2: np.ndarray) -> list[float]:
+    """Zeros of ``f`` along ``vals2`` (a handful of samples, then Brent on a sign change)."""
+    grid = np.linspace(vals2[0], vals2[-1], min(len(vals2), 9)) if vals2.size > 1 else vals2
+    g = [f(float(p)) for p in grid]
+    out = []
+    for a, b, ga, gb in zip(grid[:-1], grid[1:], g[:-1], g[1:], strict=True):
+        if ga == 0.0:
+            out.append(float(a))
+        elif ga * gb < 0:
+            out.append(float(sopt.brentq(f, float(a), float(b), xtol=1e-12, rtol=1e-14)))
+    return out
+
+
+def bautin_points(problem: Problem, res: Curves) -> list[Codim2Point]:
+    """The Bautin points on the Hopf curves of ``res`` (module docstring): where ``Re c_1``
+    changes sign between two points of a curve with ``omega != 0`` there, located by
+    Brent's method (the first parameter the exact critical gain)."""
+    out: list[Codim2Point] = []
+    for idx, cv in enumerate(res.curves):
+        if cv.kind != "hopf" or cv.mode is None or cv.param2 == "delay":
+            continue
+        eq = TwistedCrossing(problem, cv.param2, cv.mode)
+        mode = int(cv.mode)
+
+        def re_c1(p2: float, eq=eq, cv=cv, mode=mode) -> float:
+            prob = problem_at(problem, cv.param2, p2)
+            return hopf_coefficient(prob, mode, eq.critical(p2)).real
+
+        for root in _sign_changes(re_c1, np.asarray(cv.values2, float)):
+            if abs(eq.eigenvalue(0.0, root).imag) > 1e-9:
+                out.append(Codim2Point("bautin", idx, eq.critical(root), root, [mode]))
+    return out
+
+
+def frequency_zeros(problem: Problem, res: Curves) -> tuple[list[Codim2Point], list[str]]:
+    """Where the Hopf frequency ``omega`` of a Hopf curve of ``res`` vanishes (module
+    docstring): a ``bogdanov-takens`` point if the double zero there is a Jordan block of
+    the Jacobian, otherwise a note (a semisimple double zero: the modes ``+-l`` of the
+    ring's circulant linearisation have independent eigenvectors, a pitchfork of the
+    symmetric system, no Bogdanov-Takens point)."""
+    points: list[Codim2Point] = []
+    notes: list[str] = []
+    for idx, cv in enumerate(res.curves):
+        if cv.kind != "hopf" or cv.mode is None or cv.param2 == "delay":
+            continue
+        eq = TwistedCrossing(problem, cv.param2, cv.mode)
+        vals2 = np.asarray(cv.values2, float)
+        for root in _sign_changes(lambda p2, eq=eq: eq.eigenvalue(0.0, p2).imag, vals2):
+            b1 = eq.critical(root)
+            rep = RelativeEquilibriumProblem(problem_at(problem, cv.param2, root), "b1",
+                                             int(cv.mode))
+            j0 = np.array(rep.field_jacobian(np.zeros(rep.n), b1))
+            sv = np.linalg.svd(j0, compute_uv=False)
+            kernel = int(np.sum(sv <= 1e-8 * sv[0]))
+            if kernel >= 2:
+                notes.append(f"curve {idx}: the Hopf frequency vanishes at {cv.param2} = "
+                             f"{root:.10g} ({res.param} = {b1:.10g}), where the critical "
+                             f"eigenvalues of the modes +-{cv.mode} are a semisimple double "
+                             f"zero ({kernel} null vectors): no Bogdanov-Takens point")
+            else:
+                points.append(Codim2Point("bogdanov-takens", idx, b1, root, [int(cv.mode)]))
+    return points, notes

@@ -208,12 +208,19 @@ def _twisted_curves(problem: Problem, algorithm: PseudoArclength, curve: CurveOp
         if not rivals or end is None:
             return
         k = rivals[-1][1]
-        out.codim2.append(Codim2Point("mode-interaction", index, eq.critical(end), end,
-                                      [mode, k]))
+        out.codim2.append(Codim2Point(_corner_kind(eq, end, mode, k), index,
+                                      eq.critical(end), end, [mode, k]))
         mode, p2 = k, end
         if (curve.stop2 - p2) * sign <= 0:
             return
     del eq0
+
+
+def _corner_kind(eq: TwistedCrossing, p2: float, mode: int, other: int) -> str:
+    """Two modes critical at once: ``mode-interaction`` (two real crossings),
+    ``hopf-hopf`` (two pairs) or ``zero-hopf`` (a pair and a real eigenvalue)."""
+    pairs = sum(abs(eq.eigenvalue(0.0, p2, m).imag) > 1e-12 for m in (mode, other))
+    return ("mode-interaction", "zero-hopf", "hopf-hopf")[pairs]
 
 
 # ------------------------------------------------------------------ delay Hopf curve
@@ -354,17 +361,22 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
 def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
                           opts: ContinuationOptions, curve: CurveOptions, point: Codim2Point,
                           out: Curves) -> None:
-    """The fold curve of the bifurcating branch born at a degenerate pitchfork: started on
-    the subcritical side (``g_3 > 0``) a little off the point, followed to the end of the
-    range there and back towards the point, where it ends (the fold merges with the
-    pitchfork)."""
-    from twistkit.continuation.codim2 import cubic_coefficient
+    """The fold curve of the bifurcating branch born at a degenerate pitchfork or a Bautin
+    point: started on the subcritical side (``g_3 > 0``, ``Re c_1 > 0``) a little off the
+    point, followed to the end of the range there and back towards the point, where it
+    ends (the fold merges with the pitchfork or Hopf curve)."""
+    from twistkit.continuation.codim2 import cubic_coefficient, hopf_coefficient
+
+    def criticality(prob: Problem, mode: int, b1: float) -> float:
+        if point.kind == "bautin":
+            return hopf_coefficient(prob, mode, b1).real
+        return cubic_coefficient(prob, mode, b1)
 
     lo, hi = curve.bounds2
     delta = 0.02 * (hi - lo)
     mode = int((point.modes or [1])[0])
     sides = [s for s in (point.value2 + delta, point.value2 - delta) if lo <= s <= hi]
-    side = next((s for s in sides if cubic_coefficient(
+    side = next((s for s in sides if criticality(
         problem_at(problem, curve.param2, s), mode,
         TwistedCrossing(problem, curve.param2, mode).critical(s)) > 0), None)
     if side is None:
@@ -380,7 +392,7 @@ def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
         try:
             _fold_curve(problem, algorithm, opts, sub, tmp)
         except ParameterError as err:
-            out.messages.append(f"fold curve from the degenerate pitchfork at "
+            out.messages.append(f"fold curve from the {point.kind} point at "
                                 f"{curve.param2} = {point.value2:.6g}: {err}")
             return
         parts.append(tmp.curves[0])
@@ -397,7 +409,7 @@ def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
         vals2 = np.concatenate([[point.value2], back.values2[k::-1], first.values2[1:]])
     out.curves.append(Curve("fold", out.param, out.param2, vals, vals2, mode))
     out.messages.append(f"curve {len(out.curves) - 1}: the fold curve of the branch born at "
-                        f"the degenerate pitchfork {curve.param2} = {point.value2:.6g}")
+                        f"the {point.kind} point {curve.param2} = {point.value2:.6g}")
 
 
 def _fold_at(system: FoldSystem, y: np.ndarray, p2: float, newton: NewtonOptions
@@ -509,11 +521,19 @@ class EventCurves:
             from twistkit.continuation.bpcurve import branch_point_curve
 
             branch_point_curve(problem, self.corrector, options, curve, out)
-        from twistkit.continuation.codim2 import degenerate_points
+        from twistkit.continuation.codim2 import (
+            bautin_points,
+            degenerate_points,
+            frequency_zeros,
+        )
         from twistkit.continuation.driver import continuation
 
         out.codim2.extend(degenerate_points(problem, out))
-        for pt in [p for p in out.codim2 if p.kind == "degenerate-pitchfork"]:
+        out.codim2.extend(bautin_points(problem, out))
+        bt, notes = frequency_zeros(problem, out)
+        out.codim2.extend(bt)
+        out.messages.extend(notes)
+        for pt in [p for p in out.codim2 if p.kind in ("degenerate-pitchfork", "bautin")]:
             _fold_from_degenerate(problem, self.corrector, options, curve, pt, out)
         if curve.branches and out.base is None:
             prob = problem_at(problem, curve.param2, curve.start2)
