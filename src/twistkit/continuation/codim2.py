@@ -25,8 +25,8 @@
 
   .. math::
 
-      c_1 = \tfrac12 \bar p^T C(q, q, \bar q) - \bar p^T B(q, J^{-1} B(q, \bar q))
-            + \tfrac12 \bar p^T B(\bar q, (2 i \omega - J)^{-1} B(q, q))
+      c_1 = \\tfrac12 \\bar p^T C(q, q, \\bar q) - \\bar p^T B(q, J^{-1} B(q, \\bar q))
+            + \\tfrac12 \\bar p^T B(\\bar q, (2 i \\omega - J)^{-1} B(q, q))
 
   (Kuznetsov, *Elements of Applied Bifurcation Theory*, eq. (3.20)), so that the complex
   amplitude obeys ``z' = (mu + i omega) z + c_1 |z|^2 z`` (``Re c_1 < 0``: supercritical,
