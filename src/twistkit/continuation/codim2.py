@@ -48,13 +48,15 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize as sopt
 
+from twistkit.continuation.base import NewtonOptions
 from twistkit.continuation.crossing import TwistedCrossing, problem_at
 from twistkit.continuation.curve_results import Codim2Point, Curves
+from twistkit.continuation.locate import FoldSystem
 from twistkit.continuation.problem import RelativeEquilibriumProblem
 from twistkit.models.base import Problem
 
 __all__ = ["cubic_coefficient", "degenerate_points", "hopf_coefficient", "bautin_points",
-           "frequency_zeros", "FD_STEPS"]
+           "frequency_zeros", "locate_cusp", "fold_quadratic", "FD_STEPS"]
 
 #: The two steps of the Richardson-extrapolated differences of :func:`hopf_coefficient`.
 FD_STEPS = (2e-3, 1e-3)
@@ -257,3 +259,131 @@ def frequency_zeros(problem: Problem, res: Curves) -> tuple[list[Codim2Point], l
             else:
                 points.append(Codim2Point("bogdanov-takens", idx, b1, root, [int(cv.mode)]))
     return points, notes
+
+
+def _on_curve(system: FoldSystem, za: np.ndarray, zb: np.ndarray, row: np.ndarray, s: float,
+              newton: NewtonOptions) -> tuple[np.ndarray, float] | None:
+    """The fold curve's point ``z = (x, p1, p2)`` at arclength ``s`` along ``row`` from
+    ``za`` (Newton from the chord to ``zb``) and the ``p2`` component of its tangent."""
+    span = float(row @ (zb - za))
+    z = za + (s / span) * (zb - za)
+    e = np.zeros(za.size)
+    e[-1] = 1.0
+    for _ in range(3 * newton.maxiter):
+        a, dp = system.jacobian(z[:-1], float(z[-1]))
+        big = np.vstack([np.column_stack([a, dp]), row])
+        r = np.append(system.residual(z[:-1], float(z[-1])), float(row @ (z - za)) - s)
+        try:
+            dz = np.linalg.solve(big, -r)
+        except np.linalg.LinAlgError:
+            return None
+        z = z + dz
+        if float(np.max(np.abs(r))) <= newton.tol and float(np.max(np.abs(dz))) <= 1e-13:
+            break
+    else:
+        return None
+    a, dp = system.jacobian(z[:-1], float(z[-1]))
+    tau = np.linalg.solve(np.vstack([np.column_stack([a, dp]), row]), e)
+    return z, float(tau[-1] / np.linalg.norm(tau))
+
+
+def locate_cusp(system: FoldSystem, za: np.ndarray, zb: np.ndarray, tangent: np.ndarray,
+                newton: NewtonOptions) -> np.ndarray | None:
+    """The cusp between two traced points ``za``, ``zb`` (``(x, p1, p2)``) of a fold curve
+    whose tangents' ``p2`` components have opposite signs: where the fold curve's tangent
+    has no ``p2`` component (at a cusp the fold's quadratic coefficient vanishes and the
+    curve in ``(p1, p2)`` turns back on itself), by the Illinois method on that component
+    in the arclength ``s`` along ``tangent`` (the unit tangent at ``za``), each point solved
+    by Newton on the fold system with the arclength condition.  ``None`` if the fold's
+    quadratic coefficient (:func:`fold_quadratic`) has the same sign at both points (the
+    curve turns in ``p2`` without a cusp) or a solve fails.
+
+    Examples
+    --------
+    The folds of ``x^3 - p2 x + p1 = 0`` form the cusp ``27 p1^2 = 4 p2^3``, with the point
+    at ``p1 = p2 = 0`` (:class:`~.locate.FoldSystem`):
+
+    >>> from twistkit.continuation.locate import FoldSystem
+    >>> class Cubic:
+    ...     n, weights = 1, np.ones(2)
+    ...     def __init__(self, p2): self.p2 = p2
+    ...     def residual(self, x, p): return np.array([x[0] ** 3 - self.p2 * x[0] + p])
+    ...     def jacobian(self, x, p, rows=None):
+    ...         return np.array([[3 * x[0] ** 2 - self.p2]]), np.ones(1)
+    ...     def fold_period(self, y): return None
+    >>> sys = FoldSystem(Cubic, np.ones(1), np.ones(1))
+    >>> point = lambda x: np.array([x, 2 * x ** 3, 3 * x ** 2])  # (x, p1, p2) on the curve
+    >>> tangent = np.array([1.0, 0.06, -0.6]) / np.linalg.norm([1.0, 0.06, -0.6])  # x = -0.1
+    >>> z = locate_cusp(sys, point(-0.1), point(0.15), tangent, NewtonOptions(tol=1e-14))
+    >>> bool(np.max(np.abs(z)) < 1e-9)
+    True
+    """
+    za, zb = np.asarray(za, float), np.asarray(zb, float)
+    row = system.weights * np.asarray(tangent, float)
+    system.refresh(za[:-2], float(za[-2]), float(za[-1]))
+    if fold_quadratic(system, za) * fold_quadratic(system, zb) > 0:
+        return None  # a turn of the curve in p2, not a cusp
+    lo, hi = 0.0, float(row @ (zb - za))
+    a = _on_curve(system, za, zb, row, lo, newton)
+    b = _on_curve(system, za, zb, row, hi, newton)
+    if a is None or b is None or a[1] * b[1] > 0:
+        return None
+    (za_, fa), (zb_, fb) = a, b
+    side = 0
+    for _ in range(60):
+        s = (lo * fb - hi * fa) / (fb - fa)
+        got = _on_curve(system, za, zb, row, s, newton)
+        if got is None:
+            return None
+        z, f = got
+        if f * fb > 0:
+            hi, zb_, fb = s, z, f
+            if side == -1:
+                fa /= 2
+            side = -1
+        else:
+            lo, za_, fa = s, z, f
+            if side == 1:
+                fb /= 2
+            side = 1
+        if f == 0 or abs(float(zb_[-1] - za_[-1])) <= 1e-13 and abs(hi - lo) <= 1e-9:
+            break
+    return za_ if abs(fa) < abs(fb) else zb_
+
+
+def fold_quadratic(system: FoldSystem, z: np.ndarray) -> float:
+    """The fold's quadratic coefficient ``a = w^T G_xx(v, v)`` at the point ``z = (x, p1,
+    p2)`` of a fold curve, with the null vectors ``v``, ``w`` of the system's bordered
+    matrix at its current borders (their orientation follows the borders, so the signs
+    at nearby points compare; unit ``v``): it vanishes at a cusp.
+
+    Examples
+    --------
+    ``x^3 - p2 x + p1``: ``a = 6 x`` changes sign at the cusp ``x = 0``
+    (:func:`locate_cusp`'s example):
+
+    >>> from twistkit.continuation.locate import FoldSystem
+    >>> class Cubic:
+    ...     n, weights = 1, np.ones(2)
+    ...     def __init__(self, p2): self.p2 = p2
+    ...     def residual(self, x, p): return np.array([x[0] ** 3 - self.p2 * x[0] + p])
+    ...     def jacobian(self, x, p, rows=None):
+    ...         return np.array([[3 * x[0] ** 2 - self.p2]]), np.ones(1)
+    ...     def fold_period(self, y): return None
+    >>> sys = FoldSystem(Cubic, np.ones(1), np.ones(1))
+    >>> [round(fold_quadratic(sys, np.array([x, 2 * x**3, 3 * x**2])), 6) for x in (-0.1, 0.2)]
+    [-0.6, 1.2]
+    """
+    from twistkit.continuation.locate import FD_STEP, fold_test
+
+    m = system.m
+    x, p1, p2 = np.asarray(z[:m], float), float(z[m]), float(z[m + 1])
+    eq = system.at(p2)
+    gx = np.asarray(eq.jacobian(x, p1)[0])
+    _, v, w = fold_test(gx, system.b, system.c)
+    scale = float(np.linalg.norm(v))
+    v, w = v / scale, w / max(float(np.linalg.norm(w)), 1e-300)
+    h = FD_STEP * max(1.0, float(np.max(np.abs(x))))
+    jp = np.asarray(eq.jacobian(x + h * v, p1)[0])
+    jm = np.asarray(eq.jacobian(x - h * v, p1)[0])
+    return float(w @ ((jp - jm) @ v) / (2 * h))

@@ -129,8 +129,9 @@ class CurveOptions:
 class _Range:
     """Stop criterion of a curve: the second parameter leaves its range; calls ``hook``."""
 
-    def __init__(self, curve: CurveOptions, hook=None):
-        self.lo, self.hi = curve.bounds2
+    def __init__(self, curve: CurveOptions, hook=None,
+                 bounds: tuple[float, float] | None = None):
+        self.lo, self.hi = curve.bounds2 if bounds is None else bounds
         self.hook = hook
 
     def check(self, x: np.ndarray, p: float) -> str | None:
@@ -288,8 +289,10 @@ def _delay_curves(problem: Problem, opts: ContinuationOptions, curve: CurveOptio
 
 
 # ------------------------------------------------------------------ fold curves
-def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions):
-    """The fold of the one-parameter run at ``start2``, located exactly: ``(family, x, b1)``."""
+def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions,
+                smallest: bool = False):
+    """The fold of the one-parameter run at ``start2`` (its first, or with ``smallest`` the
+    one of smallest ``r``), located exactly: ``(run, (family, system, x, b1, mode))``."""
     from twistkit.continuation.driver import continuation
 
     prob = problem_at(problem, curve.param2, curve.start2)
@@ -300,7 +303,7 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
                              f"{curve.param2} = {curve.start2:g} (found: "
                              + (", ".join(sorted({e.kind for e in res.events})) or "none")
                              + ")", "no fold at the start")
-    ev = folds[0]
+    ev = min(folds, key=lambda e: math.inf if e.r is None else e.r) if smallest else folds[0]
     br = res.branches[ev.branch]
     i = int(np.argmin(np.abs(br.values - ev.value)))
     c = 0.0 if br.speed is None else float(br.speed[i])
@@ -319,16 +322,20 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
 
 
 def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: ContinuationOptions,
-                curve: CurveOptions, out: Curves) -> None:
-    out.base, (family, system, x, b1, mode) = _fold_start(problem, opts, curve)
+                curve: CurveOptions, out: Curves, smallest: bool = False,
+                bounds: tuple[float, float] | None = None) -> None:
+    """Append the fold curve from the fold of the run at ``curve.start2`` (``smallest``: the
+    fold of smallest ``r``), started towards ``curve.stop2`` and ended where the second
+    parameter leaves ``bounds`` (default the curve's range)."""
+    out.base, (family, system, x, b1, mode) = _fold_start(problem, opts, curve, smallest)
     sign = 1.0 if curve.stop2 > curve.start2 else -1.0
     y = np.append(x, b1)
 
-    rng = _Range(curve)
+    rng = _Range(curve, bounds=bounds)
     points, message = trace_fold_curve(system, y, curve.start2, sign, curve.step,
                                        opts.newton, rng.check)
     pts = [(t.y, float(t.p2), t.tangent) for t in points]
-    lo, hi = curve.bounds2
+    lo, hi = rng.lo, rng.hi
     if len(pts) >= 2 and not lo <= pts[-1][1] <= hi:
         (ya, pa, _), (yb, pb, tb) = pts[-2], pts[-1]
         edge = hi if pb > hi else lo
@@ -341,11 +348,15 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
     states = np.array([p[0][:-2] for p in pts])
     out.curves.append(Curve("fold", "b1", curve.param2, np.array([p[0][-1] for p in pts]),
                             np.array([p[1] for p in pts]), mode, states=states))
-    for i in range(1, len(pts) - 1):
+    from twistkit.continuation.codim2 import locate_cusp
+
+    for i in range(len(pts) - 1):
         if pts[i][2][-1] * pts[i + 1][2][-1] < 0:
-            j = i if abs(pts[i][2][-1]) < abs(pts[i + 1][2][-1]) else i + 1
-            out.codim2.append(Codim2Point("cusp", index, float(pts[j][0][-1]), pts[j][1],
-                                          None))
+            za, zb = (np.append(pts[k][0], pts[k][1]) for k in (i, i + 1))
+            z = locate_cusp(system, za, zb, pts[i][2], opts.newton)
+            if z is not None:  # else a turn in p2 without a cusp
+                out.codim2.append(Codim2Point("cusp", index, float(z[-2]), float(z[-1]),
+                                              None))
     for a in curve.at2:
         for i in range(len(pts) - 1):
             (ya, pa, _), (yb, pb, _) = pts[i], pts[i + 1]
@@ -376,13 +387,17 @@ def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
     delta = 0.02 * (hi - lo)
     mode = int((point.modes or [1])[0])
     sides = [s for s in (point.value2 + delta, point.value2 - delta) if lo <= s <= hi]
-    side = next((s for s in sides if criticality(
-        problem_at(problem, curve.param2, s), mode,
-        TwistedCrossing(problem, curve.param2, mode).critical(s)) > 0), None)
+    if point.kind == "bautin":
+        side = _small_fold_side(problem, opts, curve.param2, sides)
+    else:
+        side = next((s for s in sides if criticality(
+            problem_at(problem, curve.param2, s), mode,
+            TwistedCrossing(problem, curve.param2, mode).critical(s)) > 0), None)
     if side is None:
         return
     end = hi if side > point.value2 else lo
-    parts = []
+    parts: list[Curve] = []
+    cusps: list[Codim2Point] = []
     for stop in (end, point.value2):
         if stop == side:
             continue
@@ -390,26 +405,48 @@ def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
                                   branches=False)
         tmp = Curves(out.param, out.param2, out.model)
         try:
-            _fold_curve(problem, algorithm, opts, sub, tmp)
+            _fold_curve(problem, algorithm, opts, sub, tmp, smallest=point.kind == "bautin",
+                        bounds=(lo, hi) if stop == end else None)
         except ParameterError as err:
             out.messages.append(f"fold curve from the {point.kind} point at "
                                 f"{curve.param2} = {point.value2:.6g}: {err}")
             return
         parts.append(tmp.curves[0])
+        cusps.extend(p for p in tmp.codim2 if p.kind == "cusp" and not parts[1:])
     if not parts:
         return
     first = parts[0]
     vals, vals2 = first.values, first.values2
     if len(parts) == 2:
         # the way back passes the point onto the mirror image of the branch (-v): keep it
-        # up to its closest approach, then the point itself
+        # up to its closest approach (short of the point itself), then the point
         back = parts[1]
-        k = int(np.argmin(np.abs(back.values2 - point.value2)))
+        near = np.abs(back.values2 - point.value2)
+        near[near <= 1e-12 * (hi - lo)] = np.inf
+        k = int(np.argmin(near))
         vals = np.concatenate([[point.value], back.values[k::-1], first.values[1:]])
         vals2 = np.concatenate([[point.value2], back.values2[k::-1], first.values2[1:]])
     out.curves.append(Curve("fold", out.param, out.param2, vals, vals2, mode))
+    out.codim2.extend(dataclasses.replace(p, curve=len(out.curves) - 1) for p in cusps)
     out.messages.append(f"curve {len(out.curves) - 1}: the fold curve of the branch born at "
                         f"the {point.kind} point {curve.param2} = {point.value2:.6g}")
+
+
+def _small_fold_side(problem: Problem, opts: ContinuationOptions, param2: str,
+                     sides: list[float]) -> float | None:
+    """Of the values ``sides`` of the second parameter next to a Bautin point, the one whose
+    one-parameter run has the fold of smallest amplitude (the fold born at the point:
+    which side it is on depends on the sign of the next, quintic, coefficient)."""
+    from twistkit.continuation.driver import continuation
+
+    best: tuple[float, float] | None = None
+    for s in sides:
+        res = continuation(problem_at(problem, param2, s), PseudoArclength(), opts)
+        rs = [float(e.r) for e in res.events
+              if e.kind == "fold" and e.branch >= 1 and e.r is not None]
+        if rs and (best is None or min(rs) < best[0]):
+            best = (min(rs), s)
+    return None if best is None else best[1]
 
 
 def _fold_at(system: FoldSystem, y: np.ndarray, p2: float, newton: NewtonOptions
