@@ -242,9 +242,11 @@ def _run_curves(args: argparse.Namespace, problem, opts, curve) -> int:
         print(f"curve {i}: {cv.kind}, mode {cv.mode}, {len(cv)} points, {cv.param2} in "
               f"[{min(cv.values2):.6g}, {max(cv.values2):.6g}], {cv.param} in "
               f"[{min(cv.values):.6g}, {max(cv.values):.6g}]")
-    for pt in res.codim2:
-        print(f"{pt.kind} on curve {pt.curve}: {args.param} = {pt.value:.10g}, "
-              f"{curve.param2} = {pt.value2:.10g}" + (f", modes {pt.modes}" if pt.modes else ""))
+    if res.codim2:
+        from twistkit.continuation.curve_results import format_codim2
+
+        print("codimension-two points:")
+        print(format_codim2(res))
     for u in res.points2:
         print(f"curve {u.curve} at {curve.param2} = {u.value2:.10g}: {args.param} = "
               f"{u.value:.12g}")

@@ -184,7 +184,15 @@ class BranchPointSystem:
 
 def start_borders(gx: np.ndarray, qa: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Left and right singular vectors of the smallest singular value of the antiperiodic
-    block ``Q_a^T gx Q_a`` and that value relative to the largest (``(w, v, ratio)``)."""
+    block ``Q_a^T gx Q_a`` and that value relative to the largest (``(w, v, ratio)``).
+
+    Examples
+    --------
+    >>> qs, qa = shift_bases(2, 2)
+    >>> w, v, ratio = start_borders(np.diag([1.0, 1.0, 1.0]) - 0.5 * np.ones((3, 3)), qa)
+    >>> round(ratio, 12)
+    1.0
+    """
     u, s, vt = np.linalg.svd(qa.T @ gx @ qa)
     return u[:, -1], vt[-1], float(s[-1] / max(s[0], 1e-300))
 
@@ -192,7 +200,16 @@ def start_borders(gx: np.ndarray, qa: np.ndarray) -> tuple[np.ndarray, np.ndarra
 def check_symmetry(x: np.ndarray, kernel: np.ndarray, mode: int) -> str | None:
     """Why the shift symmetry cannot be used at the branch point (``None`` if it can): the
     state ``x = (v, c)`` must be periodic over ``N / l`` nodes and the critical vector
-    ``kernel`` (the smallest singular vector of ``G_x``) antiperiodic."""
+    ``kernel`` (the smallest singular vector of ``G_x``) antiperiodic.
+
+    Examples
+    --------
+    >>> x = np.array([1.0, 2.0, 1.0, 2.0, 0.0])
+    >>> check_symmetry(x, np.array([1.0, 0.0, -1.0, 0.0, 0.0]), 2) is None
+    True
+    >>> check_symmetry(x, np.array([1.0, 0.0, 1.0, 0.0, 0.0]), 2)[:24]
+    'the critical vector keep'
+    """
     n = x.size - 1
     if mode % 2 or n % mode:
         return f"the branch's mode l = {mode} is odd or does not divide the size {n}"

@@ -21,12 +21,39 @@ import numpy as np
 
 from twistkit.continuation.branches import Branch, Branches, Event, UserPoint
 
-__all__ = ["Curve", "Codim2Point", "CurvePoint", "Curves", "CODIM2_KINDS"]
+__all__ = ["Curve", "Codim2Point", "CurvePoint", "Curves", "CODIM2_KINDS", "CODIM2_LABELS",
+           "format_codim2"]
 
 #: Kinds of codimension-two point.
 CODIM2_KINDS = ("degenerate-pitchfork", "bautin", "mode-interaction", "zero-hopf",
                 "hopf-hopf", "bogdanov-takens", "cusp")
+#: The two-letter label of each kind (MatCont's where it has one: GH generalised Hopf,
+#: ZH zero-Hopf, HH Hopf-Hopf, BT Bogdanov-Takens, CP cusp; DP degenerate pitchfork,
+#: MI mode interaction).
+CODIM2_LABELS = {"degenerate-pitchfork": "DP", "bautin": "GH", "mode-interaction": "MI",
+                 "zero-hopf": "ZH", "hopf-hopf": "HH", "bogdanov-takens": "BT", "cusp": "CP"}
 _PREFIX = "curves: "
+
+
+def format_codim2(res: Curves) -> str:
+    """The codimension-two points of ``res`` as a table (one row each, numbered from 1,
+    with the label of :data:`CODIM2_LABELS`, the curve, both parameters and the modes).
+
+    Examples
+    --------
+    >>> c = Curve("pitchfork", "b1", "b3", np.array([0.137, 0.137]), np.array([0.0, 1.0]), 1)
+    >>> res = Curves("b1", "b3", "cl", curves=[c],
+    ...              codim2=[Codim2Point("degenerate-pitchfork", 0, 0.137, 0.66, [1])])
+    >>> print(format_codim2(res))
+    LAB  TY  CURVE                  b1                  b3  MODES  KIND
+      1  DP      0        0.1370000000        0.6600000000  1      degenerate-pitchfork
+    """
+    rows = [f"LAB  TY  CURVE  {res.param:>18}  {res.param2:>18}  MODES  KIND"]
+    for i, p in enumerate(res.codim2, start=1):
+        modes = ",".join(str(m) for m in p.modes) if p.modes else "-"
+        rows.append(f"{i:>3}  {CODIM2_LABELS.get(p.kind, '??')}  {p.curve:>5}  "
+                    f"{p.value:>18.10f}  {p.value2:>18.10f}  {modes:<5}  {p.kind}")
+    return "\n".join(rows)
 
 
 @dataclass
