@@ -62,7 +62,7 @@ def test_bautin_point_in_b3_is_the_zero_of_the_closed_form_beta(hopf_b3):
 
 def test_bautin_point_in_sigma_is_the_zero_of_the_closed_form_beta():
     res = curve_continuation(_cl(sigma=0.05, b3=0.3), EventCurves(), OPTS,
-                             CurveOptions("hopf", "sigma", 0.05, 0.6))
+                             CurveOptions("hopf", "sigma", 0.05, 0.6, folds=False))
     (pt,) = [p for p in res.codim2 if p.kind == "bautin"]
     assert abs(pt.value2 - _beta_zero("sigma", 0.05, 0.6, b3=0.3)) < 1e-9
     assert abs(pt.value - sp.b1q(1, 0.4, pt.value2)) < 1e-10
@@ -171,3 +171,20 @@ def test_hopf_frequency_vanishes_only_at_sigma_zero_where_the_double_zero_is_sem
     for sigma in (-0.3, -0.1, 0.1, 0.3):  # the sign of omega is that of -sin(sigma)
         lam, modes = twisted_spectrum(_cl(sigma=sigma), "b1", 0.0)
         assert np.sign(lam[list(modes).index(1)].imag) == -np.sign(sigma)
+
+
+def test_bautin_point_of_the_network_separates_its_one_parameter_criticality():
+    """The ring (n = 20) has no closed form: its Bautin point is checked by one-parameter
+    runs on either side (subcritical below it, supercritical above)."""
+    def km(b3: float) -> tk.KuramotoProblem:
+        return tk.KuramotoProblem(tk.Params(n=20, q=1, kappa=0.4, sigma=0.3, b3=b3),
+                                  backend="numpy")
+    res = curve_continuation(km(0.1), EventCurves(), OPTS,
+                             CurveOptions("hopf", "b3", 0.1, 0.2, folds=False))
+    assert [c.kind for c in res.curves] == ["hopf"]
+    (pt,) = [p for p in res.codim2 if p.kind == "bautin"]
+    assert 0.1 < pt.value2 < 0.2
+    side, stable = _criticality(km(pt.value2 - 0.05))
+    assert side > 0 and not stable
+    side, stable = _criticality(km(pt.value2 + 0.05))
+    assert side < 0 and stable

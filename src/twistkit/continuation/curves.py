@@ -76,6 +76,9 @@ class CurveOptions:
     branches : bool
         Also run the one-parameter continuation at ``start2`` and keep it as the result's
         ``base`` (a fold curve needs it to start in any case).
+    folds : bool
+        Start the fold curve of the bifurcating branch at each degenerate-pitchfork and
+        Bautin point found (default ``True``).
 
     Examples
     --------
@@ -90,6 +93,7 @@ class CurveOptions:
     at2: tuple[float, ...] = ()
     step: StepControl = field(default_factory=lambda: StepControl(ds=0.01, max_steps=300))
     branches: bool = False
+    folds: bool = True
 
     def __post_init__(self) -> None:
         if self.kind not in CURVE_KINDS:
@@ -570,7 +574,8 @@ class EventCurves:
         bt, notes = frequency_zeros(problem, out)
         out.codim2.extend(bt)
         out.messages.extend(notes)
-        for pt in [p for p in out.codim2 if p.kind in ("degenerate-pitchfork", "bautin")]:
+        starts = ("degenerate-pitchfork", "bautin") if curve.folds else ()
+        for pt in [p for p in out.codim2 if p.kind in starts]:
             _fold_from_degenerate(problem, self.corrector, options, curve, pt, out)
         if curve.branches and out.base is None:
             prob = problem_at(problem, curve.param2, curve.start2)
