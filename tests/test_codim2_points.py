@@ -188,3 +188,27 @@ def test_bautin_point_of_the_network_separates_its_one_parameter_criticality():
     assert side > 0 and not stable
     side, stable = _criticality(km(pt.value2 + 0.05))
     assert side < 0 and stable
+
+
+@pytest.mark.parametrize("prob, curve", [
+    (tk.KuramotoProblem(tk.Params(n=40, q=1, kappa=0.4), backend="numpy"),
+     CurveOptions("fold", "b3", 0.0, 0.5)),
+    (_cl(), CurveOptions("fold", "kappa", 0.4, 0.25)),
+])
+def test_no_bogdanov_takens_or_zero_hopf_on_fold_curves(prob, curve):
+    """On the fold curves of the modulated branch every eigenvalue but the fold's and the
+    (pinned) translation's stays in the left half-plane: the test function of
+    Bogdanov-Takens and zero-Hopf points keeps its sign (below -0.05) over the range."""
+    from twistkit.continuation.codim2 import fold_other_eigenvalue
+    from twistkit.continuation.crossing import ModelFamily
+    from twistkit.continuation.locate import FoldSystem
+
+    res = curve_continuation(prob, EventCurves(), OPTS, curve)
+    (cv,) = res.curves
+    assert cv.values2[-1] == curve.stop2
+    assert not [p for p in res.codim2 if p.kind in ("bogdanov-takens", "zero-hopf")]
+    system = FoldSystem(ModelFamily(prob, curve.param2, 1, "node"), np.ones(prob.n + 1),
+                        np.ones(prob.n + 1), curve.start2)
+    psi = [fold_other_eigenvalue(system, np.concatenate([v, [0.0, b1, p2]])).real
+           for v, b1, p2 in zip(cv.states, cv.values, cv.values2, strict=True)]
+    assert max(psi) < -0.05

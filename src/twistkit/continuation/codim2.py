@@ -38,12 +38,18 @@
 * the Hopf frequency ``omega = Im lambda_l`` along a Hopf curve: where it vanishes the
   critical pair becomes a double zero (a Bogdanov-Takens point if it is a Jordan block);
   located by Brent's method and checked for a Jordan block (:func:`frequency_zeros`).
+* on a fold curve of the bifurcating branch: ``cusp`` points, where the fold's quadratic
+  coefficient changes sign (:func:`fold_quadratic`, located where the curve's tangent has
+  no second-parameter component, :func:`locate_cusp`), and ``bogdanov-takens`` /
+  ``zero-hopf`` points, where a second real eigenvalue or a pair of the co-moving
+  Jacobian reaches zero (:func:`fold_other_eigenvalue`, :func:`fold_curve_points`).
 * ``mode-interaction`` (two modes critical at once), ``hopf-hopf`` and ``zero-hopf`` points
-  are found while the curves are followed (:mod:`.curves`); ``cusp`` points of fold curves
-  too.
+  of the twisted state's curves are found while the curves are followed (:mod:`.curves`).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import scipy.optimize as sopt
@@ -56,7 +62,8 @@ from twistkit.continuation.problem import RelativeEquilibriumProblem
 from twistkit.models.base import Problem
 
 __all__ = ["cubic_coefficient", "degenerate_points", "hopf_coefficient", "bautin_points",
-           "frequency_zeros", "locate_cusp", "fold_quadratic", "FD_STEPS"]
+           "frequency_zeros", "locate_cusp", "fold_quadratic", "fold_other_eigenvalue",
+           "fold_curve_points", "FD_STEPS"]
 
 #: The two steps of the Richardson-extrapolated differences of :func:`hopf_coefficient`.
 FD_STEPS = (2e-3, 1e-3)
@@ -387,3 +394,84 @@ def fold_quadratic(system: FoldSystem, z: np.ndarray) -> float:
     jp = np.asarray(eq.jacobian(x + h * v, p1)[0])
     jm = np.asarray(eq.jacobian(x - h * v, p1)[0])
     return float(w @ ((jp - jm) @ v) / (2 * h))
+
+
+def fold_other_eigenvalue(system: FoldSystem, z: np.ndarray) -> complex:
+    """The rightmost eigenvalue of the co-moving Jacobian ``dF/dv + c D`` at the point
+    ``z = (v, c, b1, p2)`` of a fold curve, the translation's (its eigenvector along
+    ``D v``; on a grid or ring it is pinned away from zero) and the fold's (the nearest
+    zero of the others) left out: the test function of Bogdanov-Takens and zero-Hopf
+    points on a fold curve, where a second real eigenvalue or a pair reaches zero.
+
+    Examples
+    --------
+    >>> class Diag:
+    ...     n, weights = 3, np.ones(5)
+    ...     def __init__(self, p2): self.p2 = p2
+    ...     def jacobian(self, x, p, rows=None):
+    ...         return np.diag([0.0, 1e-9, self.p2 - 1.0, 0.0]), np.zeros(4)
+    >>> sys = FoldSystem(Diag, np.ones(4), np.ones(4))
+    >>> fold_other_eigenvalue(sys, np.zeros(6)).real  # v = 0: the two nearest zero go
+    -1.0
+    """
+    from twistkit.continuation.jacobian import spectral_derivative
+
+    m = system.m
+    eq = system.at(float(z[m + 1]))
+    x = np.asarray(z[:m], float)
+    gx = np.asarray(eq.jacobian(x, float(z[m]))[0])
+    lam, vec = np.linalg.eig(gx[:-1, :-1])
+    keep = np.ones(lam.size, bool)
+    dv = spectral_derivative(x[:-1])
+    if float(np.linalg.norm(dv)) > 0:  # the translation: the eigenvector along D v
+        align = np.abs(vec.conj().T @ dv) / np.linalg.norm(vec, axis=0)
+        keep[int(np.argmax(align))] = False
+    else:
+        keep[int(np.argmin(np.abs(lam)))] = False
+    idx = np.flatnonzero(keep)
+    keep[idx[int(np.argmin(np.abs(lam[idx])))]] = False  # the fold's
+    rest = lam[keep]
+    return complex(rest[int(np.argmax(rest.real))]) if rest.size else complex(-np.inf)
+
+
+def fold_curve_points(system: FoldSystem, pts: list[np.ndarray], index: int,
+                      locate) -> list[Codim2Point]:
+    """Bogdanov-Takens and zero-Hopf points between the points ``pts`` (each ``(v, c, b1,
+    p2)``) of fold curve ``index``: where the real part of :func:`fold_other_eigenvalue`
+    changes sign, located by Brent's method in ``p2`` on the folds ``locate(guess, p2)``
+    (``None`` if Newton fails) and classified by that eigenvalue's imaginary part there.
+
+    Examples
+    --------
+    See :func:`fold_other_eigenvalue`; the points of a fold curve are found by
+    :func:`~twistkit.continuation.curves.curve_continuation`.
+    """
+    out: list[Codim2Point] = []
+    vals = [fold_other_eigenvalue(system, z) for z in pts]
+    for i in range(len(pts) - 1):
+        fa, fb = vals[i].real, vals[i + 1].real
+        za, zb = pts[i], pts[i + 1]
+        pa, pb = float(za[-1]), float(zb[-1])
+        if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb >= 0 or pa == pb:
+            continue
+
+        def at(p2: float, za=za, zb=zb, pa=pa, pb=pb) -> np.ndarray | None:
+            t = (p2 - pa) / (pb - pa)
+            y = locate((1 - t) * za[:-1] + t * zb[:-1], p2)
+            return None if y is None else np.append(y, p2)
+
+        def f(p2: float, at=at) -> float:
+            z = at(p2)
+            return math.nan if z is None else fold_other_eigenvalue(system, z).real
+
+        try:
+            root = float(sopt.brentq(f, min(pa, pb), max(pa, pb), xtol=1e-12))
+        except ValueError:  # a fold Newton did not reach inside the bracket
+            continue
+        z = at(root)
+        if z is None:
+            continue
+        lam = fold_other_eigenvalue(system, z)
+        kind = "zero-hopf" if abs(lam.imag) > 1e-8 else "bogdanov-takens"
+        out.append(Codim2Point(kind, index, float(z[-2]), root, None))
+    return out

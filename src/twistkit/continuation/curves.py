@@ -361,6 +361,13 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
             if z is not None:  # else a turn in p2 without a cusp
                 out.codim2.append(Codim2Point("cusp", index, float(z[-2]), float(z[-1]),
                                               None))
+    from twistkit.continuation.codim2 import fold_curve_points
+
+    def locate(guess: np.ndarray, p2: float) -> np.ndarray | None:
+        return _fold_at(system, guess, p2, opts.newton)
+
+    out.codim2.extend(fold_curve_points(system, [np.append(p[0], p[1]) for p in pts], index,
+                                        locate))
     for a in curve.at2:
         for i in range(len(pts) - 1):
             (ya, pa, _), (yb, pb, _) = pts[i], pts[i + 1]

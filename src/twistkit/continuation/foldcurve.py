@@ -28,6 +28,7 @@ import scipy.linalg as sla
 
 from twistkit.continuation.base import NewtonOptions, StepControl
 from twistkit.continuation.locate import FD_STEP, FoldSystem
+from twistkit.errors import ParameterError
 
 __all__ = ["FoldCurvePoint", "trace_fold_curve"]
 
@@ -193,7 +194,10 @@ def _correct(system: FoldSystem, frame: _Frame, pred: np.ndarray, tau: np.ndarra
     row = wts * tau
     prev = np.inf
     for it in range(1, 3 * newton.maxiter + 1):
-        gres, g = _residual(system, frame, z)
+        try:
+            gres, g = _residual(system, frame, z)
+        except ParameterError:  # an iterate left the model's range (kappa > 1/2): no step
+            return None
         res = max(float(np.max(np.abs(gres))), abs(g))
         if not np.isfinite(res) or (it > 3 and res > 10 * prev):
             return None
