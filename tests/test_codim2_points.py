@@ -212,3 +212,21 @@ def test_no_bogdanov_takens_or_zero_hopf_on_fold_curves(prob, curve):
     psi = [fold_other_eigenvalue(system, np.concatenate([v, [0.0, b1, p2]])).real
            for v, b1, p2 in zip(cv.states, cv.values, cv.values2, strict=True)]
     assert max(psi) < -0.05
+
+
+def test_the_map_marks_and_labels_the_bautin_point_and_the_cusp():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from twistkit.continuation.maps import MapOptions, stability_map
+    from twistkit.viz.maps import plot_map
+
+    smap = stability_map(_cl(sigma=0.3), MapOptions(("b1", 0.0, 0.5), ("b3", 0.0, 1.0),
+                                                    resolution=11))
+    points = {p.kind: p for p in smap.curves.codim2}
+    assert sorted(points) == ["bautin", "cusp"]
+    assert abs(points["bautin"].value2 - _beta_zero("b3", 0.0, 2.0, sigma=0.3)) < 1e-9
+    fig = plot_map(smap)
+    labels = {t.get_text(): t.xy for t in fig.axes[0].texts}
+    assert labels["GH"] == (points["bautin"].value, points["bautin"].value2)
+    assert labels["CP"] == (points["cusp"].value, points["cusp"].value2)
