@@ -105,6 +105,19 @@ def test_no_branch_point_at_the_start_is_refused():
     assert err.value.name == "curve" and "no branch point at the start" in str(err.value)
 
 
+def test_a_branch_point_that_keeps_the_shift_symmetry_is_refused():
+    """q = 1 rotating waves (sigma = 0.3) have a branch point at large amplitude: mode 1 has
+    no half-period shift, so no antiperiodic critical vector to follow."""
+    from twistkit.continuation.base import StepControl
+
+    run = ContinuationOptions(start=0.0, stop=0.6, step=StepControl(ds=0.002, max_steps=2000))
+    with pytest.raises(ParameterError) as err:
+        curve_continuation(_cl(q=1, sigma=0.3, b3=0.158), EventCurves(), run,
+                           CurveOptions("branch-point", "b3", 0.158, 0.3))
+    assert err.value.name == "curve" and "mode l = 1 is odd" in str(err.value)
+    assert "antiperiodic" in str(err.value)
+
+
 def test_cli_branch_point_curve_json_files_and_refusal(capsys, tmp_path):
     base = ["continue", "--model", "km", "--n", "60", "--kappa", "0.4", "--b3", "0.5",
             "--b1", "0.6", "--to", "0.3", "--curve", "branch-point", "--param2", "b3",

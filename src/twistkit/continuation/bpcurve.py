@@ -309,7 +309,10 @@ def _start(problem: Problem, algorithm: PseudoArclength, opts: ContinuationOptio
     kernel = np.linalg.svd(gx)[2][-1]
     why = check_symmetry(x, kernel, mode)
     if why:
-        raise no_branch_point(curve.kind, where, found, f"at b1 = {ev.value:.6g} {why}")
+        raise ParameterError("curve", curve.kind, f"a branch point of the one-parameter run at "
+                             f"{where} whose critical vector is antiperiodic under the shift "
+                             f"by N / l nodes, l even (found: {found})",
+                             f"not followed: at b1 = {ev.value:.6g} {why}")
     qs, qa = shift_bases(eq.n, mode)
     w, v, _ = start_borders(gx, qa)
     system = BranchPointSystem(family, (qs, qa), (w, v),
