@@ -34,13 +34,13 @@ import numpy as np
 import scipy.optimize as sopt
 
 from twistkit.continuation.base import NewtonOptions, StartPoint, StepControl, finite_option
-from twistkit.continuation.crossing import TwistedCrossing, problem_at, step_span
+from twistkit.continuation.crossing import ModelFamily, TwistedCrossing, problem_at, step_span
 from twistkit.continuation.curve_results import Codim2Point, Curve, CurvePoint, Curves
 from twistkit.continuation.foldcurve import trace_fold_curve
 from twistkit.continuation.locate import FoldSystem, locate_fold
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.palc import PseudoArclength
-from twistkit.continuation.problem import RelativeEquilibriumProblem, check_parameter
+from twistkit.continuation.problem import check_parameter
 from twistkit.continuation.twisted import twisted_offset, twisted_spectrum
 from twistkit.errors import ParameterError
 from twistkit.models.base import Problem
@@ -76,6 +76,9 @@ class CurveOptions:
     branches : bool
         Also run the one-parameter continuation at ``start2`` and keep it as the result's
         ``base`` (a fold curve needs it to start in any case).
+    folds : bool
+        Start the fold curve of the bifurcating branch at each degenerate-pitchfork and
+        Bautin point found (default ``True``).
 
     Examples
     --------
@@ -90,6 +93,7 @@ class CurveOptions:
     at2: tuple[float, ...] = ()
     step: StepControl = field(default_factory=lambda: StepControl(ds=0.01, max_steps=300))
     branches: bool = False
+    folds: bool = True
 
     def __post_init__(self) -> None:
         if self.kind not in CURVE_KINDS:
@@ -129,8 +133,9 @@ class CurveOptions:
 class _Range:
     """Stop criterion of a curve: the second parameter leaves its range; calls ``hook``."""
 
-    def __init__(self, curve: CurveOptions, hook=None):
-        self.lo, self.hi = curve.bounds2
+    def __init__(self, curve: CurveOptions, hook=None,
+                 bounds: tuple[float, float] | None = None):
+        self.lo, self.hi = curve.bounds2 if bounds is None else bounds
         self.hook = hook
 
     def check(self, x: np.ndarray, p: float) -> str | None:
@@ -208,12 +213,19 @@ def _twisted_curves(problem: Problem, algorithm: PseudoArclength, curve: CurveOp
         if not rivals or end is None:
             return
         k = rivals[-1][1]
-        out.codim2.append(Codim2Point("mode-interaction", index, eq.critical(end), end,
-                                      [mode, k]))
+        out.codim2.append(Codim2Point(_corner_kind(eq, end, mode, k), index,
+                                      eq.critical(end), end, [mode, k]))
         mode, p2 = k, end
         if (curve.stop2 - p2) * sign <= 0:
             return
     del eq0
+
+
+def _corner_kind(eq: TwistedCrossing, p2: float, mode: int, other: int) -> str:
+    """Two modes critical at once: ``mode-interaction`` (two real crossings),
+    ``hopf-hopf`` (two pairs) or ``zero-hopf`` (a pair and a real eigenvalue)."""
+    pairs = sum(abs(eq.eigenvalue(0.0, p2, m).imag) > 1e-12 for m in (mode, other))
+    return ("mode-interaction", "zero-hopf", "hopf-hopf")[pairs]
 
 
 # ------------------------------------------------------------------ delay Hopf curve
@@ -281,62 +293,10 @@ def _delay_curves(problem: Problem, opts: ContinuationOptions, curve: CurveOptio
 
 
 # ------------------------------------------------------------------ fold curves
-class _CubicShift:
-    """The equations of ``rep`` (built at ``b3 = b3_0``) at another ``b3``: the cubic gain
-    enters the field only as ``-(b3 - b3_0) v^3``, also outside ``b3 >= 0`` (a predictor
-    may step there)."""
-
-    def __init__(self, rep: RelativeEquilibriumProblem, shift: float):
-        self.rep, self.shift = rep, float(shift)
-        self.n, self.weights = rep.n, rep.weights
-
-    def residual(self, x: np.ndarray, p: float) -> np.ndarray:
-        out = np.array(self.rep.residual(x, p))
-        out[:-1] -= self.shift * x[:-1] ** 3
-        return out
-
-    def jacobian(self, x: np.ndarray, p: float, rows: int | None = None):
-        gx, gp = self.rep.jacobian(x, p, rows)
-        gx = np.array(gx)
-        k = self.n if rows is None else int(rows)
-        gx[np.arange(k), np.arange(k)] -= 3 * self.shift * x[:k] ** 2
-        return gx, gp
-
-    def fold_period(self, y: np.ndarray) -> int | None:
-        return None
-
-    def reflection(self, v: np.ndarray) -> np.ndarray | None:
-        """The node permutation under which ``v`` is odd, if any (the fold curve then
-        works on that reflection's fixed subspace)."""
-        return self.rep._reflection(v)
-
-
-class _ModelFamily:
-    """The bifurcating branch's equations in ``b1`` at each value of the second parameter
-    (a few cached: the finite differences in ``p2`` ask for neighbouring values; in ``b3``
-    one set of equations with the cubic gain shifted, :class:`_CubicShift`)."""
-
-    def __init__(self, problem: Problem, param2: str, mode: int, lattice: str):
-        self.problem, self.param2, self.mode, self.lattice = problem, param2, mode, lattice
-        self._cache: dict[float, RelativeEquilibriumProblem] = {}
-        self._base = RelativeEquilibriumProblem(problem, "b1", mode, lattice=lattice)
-
-    def __call__(self, p2: float):
-        p2 = float(p2)
-        if self.param2 == "b3":
-            return _CubicShift(self._base, p2 - self.problem.params.b3)
-        rep = self._cache.get(p2)
-        if rep is None:
-            if len(self._cache) > 6:
-                self._cache.clear()
-            rep = RelativeEquilibriumProblem(problem_at(self.problem, self.param2, p2), "b1",
-                                             self.mode, lattice=self.lattice)
-            self._cache[p2] = rep
-        return rep
-
-
-def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions):
-    """The fold of the one-parameter run at ``start2``, located exactly: ``(family, x, b1)``."""
+def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions,
+                smallest: bool = False):
+    """The fold of the one-parameter run at ``start2`` (its first, or with ``smallest`` the
+    one of smallest ``r``), located exactly: ``(run, (family, system, x, b1, mode))``."""
     from twistkit.continuation.driver import continuation
 
     prob = problem_at(problem, curve.param2, curve.start2)
@@ -347,11 +307,11 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
                              f"{curve.param2} = {curve.start2:g} (found: "
                              + (", ".join(sorted({e.kind for e in res.events})) or "none")
                              + ")", "no fold at the start")
-    ev = folds[0]
+    ev = min(folds, key=lambda e: math.inf if e.r is None else e.r) if smallest else folds[0]
     br = res.branches[ev.branch]
     i = int(np.argmin(np.abs(br.values - ev.value)))
     c = 0.0 if br.speed is None else float(br.speed[i])
-    family = _ModelFamily(problem, curve.param2, int(br.mode or 1), opts.switching.lattice
+    family = ModelFamily(problem, curve.param2, int(br.mode or 1), opts.switching.lattice
                           if opts.switching.lattice != "both" else "node")
     x0 = np.append(br.states[i], c)
     j = min(i + 1, len(br) - 1)
@@ -366,16 +326,20 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
 
 
 def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: ContinuationOptions,
-                curve: CurveOptions, out: Curves) -> None:
-    out.base, (family, system, x, b1, mode) = _fold_start(problem, opts, curve)
+                curve: CurveOptions, out: Curves, smallest: bool = False,
+                bounds: tuple[float, float] | None = None) -> None:
+    """Append the fold curve from the fold of the run at ``curve.start2`` (``smallest``: the
+    fold of smallest ``r``), started towards ``curve.stop2`` and ended where the second
+    parameter leaves ``bounds`` (default the curve's range)."""
+    out.base, (family, system, x, b1, mode) = _fold_start(problem, opts, curve, smallest)
     sign = 1.0 if curve.stop2 > curve.start2 else -1.0
     y = np.append(x, b1)
 
-    rng = _Range(curve)
+    rng = _Range(curve, bounds=bounds)
     points, message = trace_fold_curve(system, y, curve.start2, sign, curve.step,
                                        opts.newton, rng.check)
     pts = [(t.y, float(t.p2), t.tangent) for t in points]
-    lo, hi = curve.bounds2
+    lo, hi = rng.lo, rng.hi
     if len(pts) >= 2 and not lo <= pts[-1][1] <= hi:
         (ya, pa, _), (yb, pb, tb) = pts[-2], pts[-1]
         edge = hi if pb > hi else lo
@@ -388,11 +352,22 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
     states = np.array([p[0][:-2] for p in pts])
     out.curves.append(Curve("fold", "b1", curve.param2, np.array([p[0][-1] for p in pts]),
                             np.array([p[1] for p in pts]), mode, states=states))
-    for i in range(1, len(pts) - 1):
+    from twistkit.continuation.codim2 import locate_cusp
+
+    for i in range(len(pts) - 1):
         if pts[i][2][-1] * pts[i + 1][2][-1] < 0:
-            j = i if abs(pts[i][2][-1]) < abs(pts[i + 1][2][-1]) else i + 1
-            out.codim2.append(Codim2Point("cusp", index, float(pts[j][0][-1]), pts[j][1],
-                                          None))
+            za, zb = (np.append(pts[k][0], pts[k][1]) for k in (i, i + 1))
+            z = locate_cusp(system, za, zb, pts[i][2], opts.newton)
+            if z is not None:  # else a turn in p2 without a cusp
+                out.codim2.append(Codim2Point("cusp", index, float(z[-2]), float(z[-1]),
+                                              None))
+    from twistkit.continuation.codim2 import fold_curve_points
+
+    def locate(guess: np.ndarray, p2: float) -> np.ndarray | None:
+        return _fold_at(system, guess, p2, opts.newton)
+
+    out.codim2.extend(fold_curve_points(system, [np.append(p[0], p[1]) for p in pts], index,
+                                        locate))
     for a in curve.at2:
         for i in range(len(pts) - 1):
             (ya, pa, _), (yb, pb, _) = pts[i], pts[i + 1]
@@ -408,23 +383,32 @@ def _fold_curve(problem: Problem, algorithm: PseudoArclength, opts: Continuation
 def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
                           opts: ContinuationOptions, curve: CurveOptions, point: Codim2Point,
                           out: Curves) -> None:
-    """The fold curve of the bifurcating branch born at a degenerate pitchfork: started on
-    the subcritical side (``g_3 > 0``) a little off the point, followed to the end of the
-    range there and back towards the point, where it ends (the fold merges with the
-    pitchfork)."""
-    from twistkit.continuation.codim2 import cubic_coefficient
+    """The fold curve of the bifurcating branch born at a degenerate pitchfork or a Bautin
+    point: started on the subcritical side (``g_3 > 0``, ``Re c_1 > 0``) a little off the
+    point, followed to the end of the range there and back towards the point, where it
+    ends (the fold merges with the pitchfork or Hopf curve)."""
+    from twistkit.continuation.codim2 import cubic_coefficient, hopf_coefficient
+
+    def criticality(prob: Problem, mode: int, b1: float) -> float:
+        if point.kind == "bautin":
+            return hopf_coefficient(prob, mode, b1).real
+        return cubic_coefficient(prob, mode, b1)
 
     lo, hi = curve.bounds2
     delta = 0.02 * (hi - lo)
     mode = int((point.modes or [1])[0])
     sides = [s for s in (point.value2 + delta, point.value2 - delta) if lo <= s <= hi]
-    side = next((s for s in sides if cubic_coefficient(
-        problem_at(problem, curve.param2, s), mode,
-        TwistedCrossing(problem, curve.param2, mode).critical(s)) > 0), None)
+    if point.kind == "bautin":
+        side = _small_fold_side(problem, opts, curve.param2, sides)
+    else:
+        side = next((s for s in sides if criticality(
+            problem_at(problem, curve.param2, s), mode,
+            TwistedCrossing(problem, curve.param2, mode).critical(s)) > 0), None)
     if side is None:
         return
     end = hi if side > point.value2 else lo
-    parts = []
+    parts: list[Curve] = []
+    cusps: list[Codim2Point] = []
     for stop in (end, point.value2):
         if stop == side:
             continue
@@ -432,26 +416,48 @@ def _fold_from_degenerate(problem: Problem, algorithm: PseudoArclength,
                                   branches=False)
         tmp = Curves(out.param, out.param2, out.model)
         try:
-            _fold_curve(problem, algorithm, opts, sub, tmp)
+            _fold_curve(problem, algorithm, opts, sub, tmp, smallest=point.kind == "bautin",
+                        bounds=(lo, hi) if stop == end else None)
         except ParameterError as err:
-            out.messages.append(f"fold curve from the degenerate pitchfork at "
+            out.messages.append(f"fold curve from the {point.kind} point at "
                                 f"{curve.param2} = {point.value2:.6g}: {err}")
             return
         parts.append(tmp.curves[0])
+        cusps.extend(p for p in tmp.codim2 if p.kind == "cusp" and not parts[1:])
     if not parts:
         return
     first = parts[0]
     vals, vals2 = first.values, first.values2
     if len(parts) == 2:
         # the way back passes the point onto the mirror image of the branch (-v): keep it
-        # up to its closest approach, then the point itself
+        # up to its closest approach (short of the point itself), then the point
         back = parts[1]
-        k = int(np.argmin(np.abs(back.values2 - point.value2)))
+        near = np.abs(back.values2 - point.value2)
+        near[near <= 1e-12 * (hi - lo)] = np.inf
+        k = int(np.argmin(near))
         vals = np.concatenate([[point.value], back.values[k::-1], first.values[1:]])
         vals2 = np.concatenate([[point.value2], back.values2[k::-1], first.values2[1:]])
     out.curves.append(Curve("fold", out.param, out.param2, vals, vals2, mode))
+    out.codim2.extend(dataclasses.replace(p, curve=len(out.curves) - 1) for p in cusps)
     out.messages.append(f"curve {len(out.curves) - 1}: the fold curve of the branch born at "
-                        f"the degenerate pitchfork {curve.param2} = {point.value2:.6g}")
+                        f"the {point.kind} point {curve.param2} = {point.value2:.6g}")
+
+
+def _small_fold_side(problem: Problem, opts: ContinuationOptions, param2: str,
+                     sides: list[float]) -> float | None:
+    """Of the values ``sides`` of the second parameter next to a Bautin point, the one whose
+    one-parameter run has the fold of smallest amplitude (the fold born at the point:
+    which side it is on depends on the sign of the next, quintic, coefficient)."""
+    from twistkit.continuation.driver import continuation
+
+    best: tuple[float, float] | None = None
+    for s in sides:
+        res = continuation(problem_at(problem, param2, s), PseudoArclength(), opts)
+        rs = [float(e.r) for e in res.events
+              if e.kind == "fold" and e.branch >= 1 and e.r is not None]
+        if rs and (best is None or min(rs) < best[0]):
+            best = (min(rs), s)
+    return None if best is None else best[1]
 
 
 def _fold_at(system: FoldSystem, y: np.ndarray, p2: float, newton: NewtonOptions
@@ -560,13 +566,23 @@ class EventCurves:
         elif curve.kind == "fold":
             _fold_curve(problem, self.corrector, options, curve, out)
         else:
-            raise ParameterError("curve", curve.kind, "pitchfork, hopf or fold",
-                                 "branch-point curves are not followed")
-        from twistkit.continuation.codim2 import degenerate_points
+            from twistkit.continuation.bpcurve import branch_point_curve
+
+            branch_point_curve(problem, self.corrector, options, curve, out)
+        from twistkit.continuation.codim2 import (
+            bautin_points,
+            degenerate_points,
+            frequency_zeros,
+        )
         from twistkit.continuation.driver import continuation
 
         out.codim2.extend(degenerate_points(problem, out))
-        for pt in [p for p in out.codim2 if p.kind == "degenerate-pitchfork"]:
+        out.codim2.extend(bautin_points(problem, out))
+        bt, notes = frequency_zeros(problem, out)
+        out.codim2.extend(bt)
+        out.messages.extend(notes)
+        starts = ("degenerate-pitchfork", "bautin") if curve.folds else ()
+        for pt in [p for p in out.codim2 if p.kind in starts]:
             _fold_from_degenerate(problem, self.corrector, options, curve, pt, out)
         if curve.branches and out.base is None:
             prob = problem_at(problem, curve.param2, curve.start2)

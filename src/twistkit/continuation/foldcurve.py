@@ -31,6 +31,7 @@ import scipy.linalg as sla
 
 from twistkit.continuation.base import NewtonOptions, StepControl
 from twistkit.continuation.locate import FD_STEP, FoldSystem
+from twistkit.errors import ParameterError
 
 #: ``|c|`` below which a branch's state is an equilibrium (as in :mod:`.problem`).
 SYMMETRIC_C = 1e-12
@@ -315,7 +316,10 @@ def _correct(system: FoldSystem, frame: _Frame, pred: np.ndarray, tau: np.ndarra
     prev = np.inf
     for it in range(1, 3 * newton.maxiter + 1):
         # g to a ten-thousandth of the last residual: the early iterates need no more
-        gres, g = _residual(system, frame, z, min(1e-8, max(1e-14, 1e-4 * prev)))
+        try:
+            gres, g = _residual(system, frame, z, min(1e-8, max(1e-14, 1e-4 * prev)))
+        except ParameterError:  # an iterate left the model's range (kappa > 1/2): no step
+            return None
         res = max(float(np.max(np.abs(gres))), abs(g))
         if not np.isfinite(res) or (it > 3 and res > 10 * prev):
             return None
