@@ -120,15 +120,21 @@ class _Frame:
 
     def test(self, gx: np.ndarray, rtol: float = 1e-14) -> float:
         """``g`` at a Jacobian ``gx`` near the frame's: ``P u = b`` by refinement, until the
-        update is below ``rtol`` relative to ``u``."""
+        update is below ``rtol`` relative to ``u``; ``inf`` where the refinement does not
+        contract (the corrector then rejects the step)."""
         b, c = self.b, self.c
         u = self.solve(b)
+        last = np.inf
         for _ in range(REFINE_STEPS):
             r = b - (gx @ u + b * float(c @ u))
             du = self.solve(r)
             u = u + du
-            if float(np.max(np.abs(du))) <= rtol * max(float(np.max(np.abs(u))), 1e-300):
+            size = float(np.max(np.abs(du)))
+            if size <= rtol * max(float(np.max(np.abs(u))), 1e-300):
                 break
+            if not size < last:  # no contraction: ``gx`` is too far from the frame's
+                return np.inf
+            last = size
         return 1.0 - 1.0 / float(c @ u)
 
 
