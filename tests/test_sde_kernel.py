@@ -9,6 +9,7 @@ import pytest
 
 import twistkit as tk
 import twistkit.solve.sde as sde
+from twistkit.solve.kernels._normals import fill_normals, normal_state
 from twistkit.solve.sde import SDEOptions, increments, sde_steps, solve_sde
 from twistkit.theory import robustness as R
 
@@ -32,26 +33,28 @@ def test_same_increments_give_the_numpy_steppers_states(scheme):
     assert np.abs(fast - ref).max() < 1e-12
 
 
-def test_noise_drawn_ahead_is_the_noise_drawn_in_turn(monkeypatch):
-    """Several chunks, the last one shorter: the same numbers, the same states, bitwise."""
-    monkeypatch.setattr(sde, "CHUNK_NUMBERS", 2 * 32 * 9)  # 9 steps per chunk
-    noise = sde._Noise(7, (9, 2, 32), True, ahead=True)
-    drawn = [noise.next(k, more=i < 3).copy() for i, k in enumerate((9, 9, 9, 4))]
-    noise.close()
-    ref = np.random.default_rng(7).standard_normal((31, 2, 32))
+def test_normals_drawn_in_the_step_are_the_buffered_ones(monkeypatch):
+    """Several chunks, the last one shorter: the compiled stepper drawing each step's normals
+    gives bitwise the states of the same stepper reading them from chunk buffers."""
+    monkeypatch.setattr(sde, "CHUNK_NUMBERS", 2 * 32 * 9)  # 9 steps per chunk, 100 steps
+    noise = sde._Noise(7, (9, 2, 32), True, draw=False)
+    drawn = [noise.next(k).copy() for k in (9, 9, 9, 4)]
+    ref = np.empty((31, 2, 32))
+    fill_normals(normal_state(7), ref.reshape(-1))
     assert np.array_equal(np.concatenate(drawn), ref)
     o = SDEOptions(t_end=1.0, dt=0.01, D=0.01, seed=2, save_every=0.1)
     prob = _km(32)
-    ahead = solve_sde(prob, np.zeros(32), o)
-    monkeypatch.setattr(sde._Noise, "__init__", _inline_init)
-    inline = solve_sde(prob, np.zeros(32), o)
-    assert ahead.extra["compiled"] and np.array_equal(ahead.y, inline.y)
+    inside = solve_sde(prob, np.zeros(32), o)
+    monkeypatch.setattr(sde._Noise, "__init__", _buffered_init)
+    buffered = solve_sde(prob, np.zeros(32), o)
+    assert inside.extra["compiled"] and np.array_equal(inside.y, buffered.y)
+    assert not np.allclose(inside.y[-1], 0.0, atol=1e-3)  # the noise moved the state
 
 
 _ORIGINAL_INIT = sde._Noise.__init__
 
 
-def _inline_init(self, seed, shape, noisy, ahead):
+def _buffered_init(self, seed, shape, noisy, draw):
     _ORIGINAL_INIT(self, seed, shape, noisy, False)
 
 

@@ -16,9 +16,11 @@ Schemes (fixed step ``h``; ``dW`` and ``dZ = int_t^{t+h} (W_s - W_t) ds`` per co
 
 The increments are exact in law: ``dW = sqrt(h) U1``, ``dZ = h^{3/2} (U1 + U2/sqrt(3))/2``
 with independent standard normals ``U1, U2`` (``Var dZ = h^3/3``, ``Cov(dW, dZ) = h^2/2``),
-drawn from ``numpy.random.default_rng(seed)`` step by step as ``(U1, U2)`` rows of ``n``
-(``U1`` only for ``heun`` and ``euler``), so a run is reproducible for a fixed seed whatever
-the chunking.
+drawn step by step as ``(U1, U2)`` rows of ``n`` (``U1`` only for ``heun`` and ``euler``)
+from the compiled xoshiro256++ and ziggurat generator of
+:mod:`twistkit.solve.kernels._normals` seeded with ``seed``: the compiled stepper draws them
+inside the step, the NumPy stepper in chunks, the same numbers in the same order, so a run
+is reproducible for a fixed seed whatever the chunking and the path.
 
 Why not a library: ``sdeint``'s loops take a dense ``n x n`` diffusion (its ``itoSRI2`` is
 O(n^2) per step in the repeated integrals), ``diffrax`` needs JAX and ``torchsde`` needs
@@ -39,7 +41,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import threading
 import time
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -102,7 +103,7 @@ class SDEOptions:
     D : float
         Noise intensity ``>= 0``: every component gets ``sqrt(2 D) dW``.
     seed : int
-        Seed of ``numpy.random.default_rng`` (``>= 0``).
+        Seed of the noise generator (``>= 0``; :mod:`twistkit.solve.kernels._normals`).
     save_every : float
         Output interval, an integer multiple of ``dt``, ``<= t_end``.
     scheme : {"sra1", "heun", "euler"}
@@ -246,51 +247,38 @@ def _spec(problem: Integrable) -> KernelSpec | None:
 
 
 class _Noise:
-    """The standard normals of a run, chunk by chunk, from ``default_rng(seed)`` in order.
+    """The standard normals of a run, in chunks of steps, from the compiled generator of
+    :mod:`twistkit.solve.kernels._normals` seeded with ``seed``.
 
-    With ``ahead`` (the compiled stepper, which runs without the GIL) the next chunk is drawn
-    on a second thread while the current one is stepped (NumPy's generator releases the GIL
-    while it fills an array): two buffers, the same numbers in the same order as drawing
-    each chunk when it is needed, so a run's results do not depend on it.
+    With ``draw`` (the compiled stepper) no chunk is filled here: the stepper draws each
+    step's normals itself from :attr:`state` into the one row pair of :meth:`next`, the same
+    numbers in the same order as the buffers filled for the NumPy stepper, so both give the
+    same path for a seed, whatever the chunking.
     """
 
-    def __init__(self, seed: int, shape: tuple[int, int, int], noisy: bool, ahead: bool):
-        self.rng = np.random.default_rng(seed)
+    def __init__(self, seed: int, shape: tuple[int, int, int], noisy: bool, draw: bool):
+        from twistkit.solve.kernels._normals import normal_state
+
         self.noisy = noisy
-        self.ahead = ahead and noisy
-        self.bufs = [np.zeros(shape)] + ([np.empty(shape)] if self.ahead else [])
-        self.turn = 0
-        self.pending: threading.Thread | None = None
-        self.pending_k = 0
+        self.draw = draw and noisy
+        self.state = normal_state(seed) if noisy else np.zeros(0, dtype=np.uint64)
+        rows = (1,) + shape[1:] if self.draw or not noisy else shape
+        self.buf = np.zeros(rows)
 
-    def _fill(self, buf: np.ndarray, k: int) -> None:
-        self.rng.standard_normal(out=buf[:k])
+    def next(self, k: int) -> np.ndarray:
+        """The normals of the next ``k`` steps (one row pair when the stepper draws them,
+        or for a run without noise: zeros)."""
+        if not self.noisy or self.draw:
+            return self.buf
+        from twistkit.solve.kernels._normals import fill_normals
 
-    def next(self, k: int, more: bool) -> np.ndarray:
-        """The normals of the next ``k`` steps; ``more``: another chunk follows (at most
-        as long as this one), which ``ahead`` starts drawing now."""
-        if not self.noisy:
-            return self.bufs[0][:k]
-        buf = self.bufs[self.turn]
-        if self.pending is not None:
-            self.pending.join()
-            self.pending = None
-            if self.pending_k < k:  # not expected: chunks only shrink at the end
-                self._fill(buf[self.pending_k:], k - self.pending_k)
-        else:
-            self._fill(buf, k)
-        if self.ahead and more:
-            self.turn ^= 1
-            nxt = self.bufs[self.turn]
-            self.pending_k = k
-            self.pending = threading.Thread(target=self._fill, args=(nxt, k), daemon=True)
-            self.pending.start()
-        return buf[:k]
+        fill_normals(self.state, self.buf[:k].reshape(-1))
+        return self.buf[:k]
 
-    def close(self) -> None:
-        if self.pending is not None:
-            self.pending.join()
-            self.pending = None
+    @property
+    def stepper_state(self) -> np.ndarray:
+        """The generator state the stepper draws from (empty: it draws nothing)."""
+        return self.state if self.draw else np.zeros(0, dtype=np.uint64)
 
 
 class _Stepper:
@@ -311,19 +299,26 @@ class _Stepper:
             self.K[1] = self.forcing
             self.a = stage_coefficients(self.scheme, g, h)
 
-    def run(self, y, U, step0, yout, iout):
-        """Steps over the standard normals ``U`` (shape ``(steps, 1 or 2, n)``)."""
+    def run(self, y, U, step0, yout, iout, steps=None, rng=None):
+        """``steps`` steps (default ``U.shape[0]``) over the standard normals ``U`` (shape
+        ``(steps, 1 or 2, n)``, or one row pair reused for every step), or with a non-empty
+        generator state ``rng`` (compiled stepper only) over normals drawn step by step."""
+        steps = U.shape[0] if steps is None else steps
         if self.spec is not None:
             from twistkit.solve.kernels._sde import sde_chunk
 
-            return sde_chunk(*self.spec.args(), y, U, self.scheme, self.g, self.h, self.a,
-                             step0, self.stride, yout, iout, self.K, *self.work)
+            rng = np.zeros(0, dtype=np.uint64) if rng is None else rng
+            return sde_chunk(*self.spec.args(), y, U, steps, rng, self.scheme, self.g,
+                             self.h, self.a, step0, self.stride, yout, iout, self.K,
+                             *self.work)
         f = self.problem.rhs
         h, g, fo = self.h, self.g, self.forcing
         sh = math.sqrt(h)
-        for s in range(U.shape[0]):
+        one = U.shape[0] < steps
+        for s in range(steps):
             t = (step0 + s) * h
-            dw = sh * U[s, 0]
+            r = 0 if one else s
+            dw = sh * U[r, 0]
             k1 = f(t, y) + fo
             if self.scheme == 0:
                 y += h * k1 + g * dw
@@ -331,7 +326,7 @@ class _Stepper:
                 k2 = f(t + h, y + h * k1 + g * dw) + fo
                 y += 0.5 * h * (k1 + k2) + g * dw
             else:
-                dz = 0.5 * h * sh * (U[s, 0] + U[s, 1] / math.sqrt(3.0))
+                dz = 0.5 * h * sh * (U[r, 0] + U[r, 1] / math.sqrt(3.0))
                 k2 = f(t + 0.75 * h, y + 0.75 * h * k1 + 1.5 * g * dz / h) + fo
                 y += h * (k1 / 3.0 + 2.0 * k2 / 3.0) + g * dw
             if (step0 + s + 1) % self.stride == 0:
@@ -512,18 +507,15 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
     nsteps = o.n_steps
     iout, ok, done = 1, True, 0
     rows = 2 if o.scheme == "sra1" else 1
-    noise = _Noise(o.seed, (chunk, rows, n), o.D > 0, ahead=st.spec is not None)
-    try:
-        while done < nsteps and ok:
-            k = min(chunk, nsteps - done)
-            U = noise.next(k, more=done + k < nsteps)
-            with np.errstate(over="ignore", invalid="ignore"):
-                iout, ok = st.run(y, U, done, yout, iout)
-            done += k
-            if progress is not None:
-                progress(done * h)
-    finally:
-        noise.close()
+    noise = _Noise(o.seed, (chunk, rows, n), o.D > 0, draw=st.spec is not None)
+    while done < nsteps and ok:
+        k = min(chunk, nsteps - done)
+        U = noise.next(k)
+        with np.errstate(over="ignore", invalid="ignore"):
+            iout, ok = st.run(y, U, done, yout, iout, k, noise.stepper_state)
+        done += k
+        if progress is not None:
+            progress(done * h)
     if ok and nsteps % o.stride:  # t_end is not a multiple of save_every
         yout[iout] = y
         iout += 1

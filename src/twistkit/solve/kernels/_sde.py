@@ -1,8 +1,12 @@
 """Compiled fixed-step SDE loops of :mod:`twistkit.solve.sde` over the fused KM/CL stage.
 
-One call advances the state over a chunk of steps whose standard normals ``U`` (shape
-``(steps, 1 or 2, n)``) are given; nothing of size ``n`` is allocated, and no Python runs
-between the steps.  Each drift evaluation is the fused stage kernel of the ODE path
+One call advances the state over a chunk of ``steps`` steps.  Its standard normals are
+drawn inside the step (``draw``: :func:`~twistkit.solve.kernels._normals.fill_normals` into
+the one row pair ``U[0]``, shape ``(1, 1 or 2, n)``, from the generator state ``rng``), or
+given (``U`` of shape ``(steps, 1 or 2, n)``: the convergence tests' Brownian paths; a
+``U`` of fewer rows than steps, with ``rng`` empty, is its first row pair for every step:
+zeros for a run without noise).
+Nothing of size ``n`` is allocated, and no Python runs between the steps.  Each drift evaluation is the fused stage kernel of the ODE path
 (:func:`~twistkit.solve.kernels._numba.stage_rhs`), which forms the stage argument
 ``y + h sum_j a_j K_j`` block by block inside its first pass, so the schemes' intermediate
 states are never stored.  The work rows ``K`` (shape ``(4, n)``) hold
@@ -32,10 +36,12 @@ from numba import njit
 
 from twistkit.solve.kernels._cache import drop_stale_indexes
 from twistkit.solve.kernels._codegen import wide_vectors
+from twistkit.solve.kernels._normals import fill_normals
 from twistkit.solve.kernels._numba import stage_rhs
 
 # compiled with _numba's stage kernel inside: a cache older than it is stale
-drop_stale_indexes(__file__, ("_numba.py", "_sincos.py", "_codegen.py", "_layout.py"))
+drop_stale_indexes(__file__, ("_numba.py", "_sincos.py", "_codegen.py", "_layout.py",
+                              "_normals.py"))
 
 SQRT3 = math.sqrt(3.0)
 
@@ -48,9 +54,10 @@ def stage_coefficients(scheme: int, g: float, h: float) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def sde_chunk(ipar, fpar, theta, w, y, U, scheme, g, h, a, step0, stride, yout, iout, K,
-              cw, sw, bc, bs):
-    """Advance ``y`` over ``U.shape[0]`` steps (see the module docstring).
+def sde_chunk(ipar, fpar, theta, w, y, U, steps, rng, scheme, g, h, a, step0, stride, yout,
+              iout, K, cw, sw, bc, bs):
+    """Advance ``y`` over ``steps`` steps (see the module docstring; ``rng`` of length 0:
+    the normals are given in ``U``, else drawn into ``U[0]`` step by step).
 
     ``K[1]`` must hold the forcing.  Saves ``y`` into ``yout[iout]`` after every global
     step that is a multiple of ``stride``; returns ``(iout, finite)`` and stops at the first
@@ -65,8 +72,14 @@ def sde_chunk(ipar, fpar, theta, w, y, U, scheme, g, h, a, step0, stride, yout, 
     z = K[2]
     k2 = K[3]
     keep = y[:0]
-    for s in range(U.shape[0]):
-        u1 = U[s, 0]
+    draw = rng.shape[0] > 0
+    reuse = draw or U.shape[0] < steps
+    for s in range(steps):
+        r = 0 if reuse else s
+        if draw:
+            for row in range(U.shape[1]):
+                fill_normals(rng, U[0, row])
+        u1 = U[r, 0]
         stage_rhs(ipar, fpar, theta, w, y, K, a, np.int64(0), h, k1, cw, sw, bc, bs, keep)
         if scheme == 0:
             for i in range(n):
@@ -78,7 +91,7 @@ def sde_chunk(ipar, fpar, theta, w, y, U, scheme, g, h, a, step0, stride, yout, 
             for i in range(n):
                 y[i] += h * (0.5 * (k1[i] + k2[i]) + fo[i]) + gw * u1[i]
         else:
-            u2 = U[s, 1]
+            u2 = U[r, 1]
             for i in range(n):
                 z[i] = u1[i] + u2[i] / SQRT3
             stage_rhs(ipar, fpar, theta, w, y, K, a, np.int64(3), h, k2, cw, sw, bc, bs, keep)
