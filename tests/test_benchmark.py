@@ -137,7 +137,7 @@ def test_report_and_figure_with_goals(tmp_path):
     res = _report_result(rhs=rows, rhs_single_core=[dict(r, threads=1) for r in rows
                                                    if r["backend"] == "numba"])
     text = write_report(res, tmp_path / "r.md", tmp_path / "r.png")
-    assert "### Goals" in text and "| yes |" in text and "**no**" in text
+    assert "### Goals" in text and "| met |" in text and "**not met**" in text
     assert (tmp_path / "r.md").read_text() == text
     assert (tmp_path / "r.png").read_bytes()[:4] == b"\x89PNG"
 

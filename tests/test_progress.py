@@ -192,7 +192,7 @@ def test_warm_up_reports_its_steps():
 def test_benchmark_reports_each_item(monkeypatch):
     import twistkit.bench.benchmark as bm
 
-    for name in ("bench_rhs", "bench_bandwidth", "bench_paper_run", "bench_hard_case",
+    for name in ("bench_rhs", "bench_rhs_floor", "bench_paper_run", "bench_hard_case",
                  "bench_sweep", "bench_memory", "bench_cli_cost"):
         monkeypatch.setattr(bm, name, lambda *a, **k: _Everything())
     monkeypatch.setattr(bm, "best_scale_run", lambda runs: {"bytes_per_osc": 1.0})

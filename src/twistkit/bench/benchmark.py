@@ -14,21 +14,27 @@ Items (each a function returning a JSON-serialisable ``dict``):
     so the peak RSS is that run's alone);
 (g) :func:`bench_hard_case` -- the hard case (sigma = pi/3), warm and as one CLI call;
 (h) :func:`bench_cold_start` -- the first ``twistkit simulate`` with an empty numba cache;
-(i) :func:`bench_bandwidth` -- this machine's memory bandwidth, and the floor it puts under
-    the ring rhs above the caches (:mod:`twistkit.bench.bandwidth`);
+(i) :func:`~twistkit.bench.floor.bench_rhs_floor` -- this machine's memory bandwidth, the
+    floor it puts under the ring rhs above the caches (:mod:`twistkit.bench.bandwidth`), and
+    the rhs against it in both designs (cos/sin stored, or recomputed at the window's edges:
+    :mod:`twistkit.solve.kernels.ring_recompute`);
 (j) :func:`~twistkit.bench.startup.bench_cli_cost` -- the CLI's per-call cost: a tiny
     ``twistkit simulate`` against ``import numpy, numba``, medians of calls taken in turn;
 (k) :func:`~twistkit.bench.peers.bench_peers` (``peers=True``) -- the ODE, delayed and noisy
     cases against JiTCODE, JiTCDDE, JiTCSDE and diffrax (the optional extra ``peers``).
 
-Items (a)-(e), (g) and (i) are in :mod:`twistkit.bench.items`, (f) in
+Items (a)-(e) and (g) are in :mod:`twistkit.bench.items`, (i) in :mod:`twistkit.bench.floor`,
+(f) in
 :mod:`twistkit.bench.scale`, (h) in :mod:`twistkit.bench.coldstart`, (j) in
 :mod:`twistkit.bench.startup`, (k) in :mod:`twistkit.bench.peers`; this module runs them
 all (:func:`run_benchmarks`) and checks the goals (:data:`GOALS`, :func:`goals`).
 
-Timings are the best of several repeats (the machine may be shared); ratios are measured in
-the same run.  :func:`twistkit.bench.report.write_report` writes the Markdown tables and the
-log-log plot.
+Every figure behind a goal is the median of at least :data:`~twistkit.bench.timing.ROUNDS`
+runs taken in turn with what it is compared against (the machine may be shared; a single
+timing within a run is the best of repeats lasting a fraction of a second), ratios are
+measured in the same run, and every section carries the load averages at its end
+(``load``) besides the machine line at the start.
+:func:`twistkit.bench.report.write_report` writes the Markdown tables and the log-log plot.
 """
 
 from __future__ import annotations
@@ -39,8 +45,8 @@ import time
 from typing import Any
 
 from twistkit.bench.coldstart import bench_cold_start
+from twistkit.bench.floor import bench_rhs_floor
 from twistkit.bench.items import (
-    bench_bandwidth,
     bench_hard_case,
     bench_kuramoto,
     bench_paper_run,
@@ -51,7 +57,7 @@ from twistkit.bench.items import (
 from twistkit.bench.peers import bench_peers
 from twistkit.bench.scale import bench_memory, best_scale_run, check_scale_run
 from twistkit.bench.startup import bench_cli_cost
-from twistkit.bench.timing import kernel_info, machine_info
+from twistkit.bench.timing import ROUNDS, kernel_info, load_line, machine_info
 from twistkit.errors import ParameterError
 from twistkit.progress import ProgressArg, check_progress, report
 
@@ -112,6 +118,7 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
     log(f"(a) rhs cost for n = {', '.join(f'{n:.0e}' for n in ns)}")
     rows = bench_rhs(ns, min_time=0.15 if quick else 0.5)
     out["rhs"] = rows
+    out["rhs_load"] = load_line()
     out["rhs_ns_per_osc"] = {str(r["n"]): r["ns_per_osc"] for r in rows
                              if r["graph"] == "ring" and r["backend"] == "numba"}
     out["rhs_ns_per_osc_numpy"] = {str(r["n"]): r["ns_per_osc"] for r in rows
@@ -121,33 +128,35 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
     log("(a') rhs cost on one core")
     single = bench_rhs(ns, backends=("numba",), min_time=0.15 if quick else 0.5, threads=1)
     out["rhs_single_core"] = single
+    out["rhs_single_core_load"] = load_line()
     out["rhs_ns_per_osc_single_core"] = {str(r["n"]): r["ns_per_osc"] for r in single
                                          if r["graph"] == "ring"}
     out["rhs_ns_per_osc_complete_single_core"] = {
         str(r["n"]): r["ns_per_osc"] for r in single if r["graph"] == "complete"}
-    log(f"(i) memory bandwidth at n = {ns[-1]:.0e}, and the floor it puts under the ring rhs")
-    out["bandwidth"] = bench_bandwidth(ns[-1], repeats=2 if quick else 3)
-    out["rhs_floor_ns_per_osc"] = out["bandwidth"]["floor_ns_per_osc"]
+    log(f"(i) memory bandwidth at n = {ns[-1]:.0e}, and the ring rhs against its floor")
+    out["rhs_floor"] = bench_rhs_floor(ns[-1], rounds=ROUNDS, repeats=2)
+    out["bandwidth"] = out["rhs_floor"]["bandwidth"]
+    out["rhs_floor_ns_per_osc"] = out["rhs_floor"]["floor_ns_per_osc"]
     log("(b) the paper's run against NumPy + SciPy")
-    paper = bench_paper_run(repeats=2 if quick else 3)
-    out["paper_run"] = paper
+    paper = bench_paper_run(repeats=ROUNDS)
+    out["paper_run"] = _loaded(paper)
     for k in ("paper_run_s", "baseline_run_s", "ratio_vs_baseline"):
         out[k] = paper[k]
     log("(g) the hard case (sigma = pi/3) against NumPy + SciPy, warm and one CLI call")
-    hard = bench_hard_case(repeats=2 if quick else 3)
-    out["hard_case"] = hard
+    hard = bench_hard_case(repeats=ROUNDS)
+    out["hard_case"] = _loaded(hard)
     for k in ("ratio_warm", "ratio_cli", "ns_per_osc_eval", "first_call_overhead_s"):
         out[f"hard_case_{k}"] = hard[k]
     if kuramoto:
         log("(c) the uncontrolled problem against the kuramoto package")
-        out["kuramoto"] = bench_kuramoto((1000,) if quick else (1000, 2000),
-                                         t_end=5.0 if quick else 20.0)
+        out["kuramoto"] = _loaded(bench_kuramoto((1000,) if quick else (1000, 2000),
+                                                 t_end=5.0 if quick else 20.0))
     else:
         out["kuramoto"] = {"available": False, "message": "skipped (--no-kuramoto)"}
     if with_reproduce:
         log("(d) twistkit reproduce (warm, then a fresh numba cache)")
-        out["reproduce"] = bench_reproduce(("default",) if quick else ("default", "full"),
-                                           repeats=1 if quick else 2)
+        out["reproduce"] = _loaded(bench_reproduce(
+            ("default",) if quick else ("default", "full"), repeats=ROUNDS))
     else:
         avail = importlib.util.find_spec("twistkit.reproduce") is not None
         out["reproduce"] = {"available": avail, "message": (
@@ -155,23 +164,23 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
             else "twistkit.reproduce is not available")}
     log("(e) sweep throughput")
     try:
-        out["sweep"] = bench_sweep(quick=quick)
+        out["sweep"] = _loaded(bench_sweep(quick=quick))
     except Exception as err:  # the sweep engine is someone else's; report, don't die
         out["sweep"] = {"available": False, "message": f"bench_sweep failed: {err}"}
     if cold_start:
         log("(h) cold start: first twistkit simulate with an empty numba cache")
-        out["cold_start"] = bench_cold_start()
+        out["cold_start"] = _loaded(bench_cold_start(rounds=ROUNDS))
     else:
         out["cold_start"] = {"available": False, "message": "skipped (--no-cold-start)"}
     log("(j) the CLI's per-call cost: a tiny simulate against import numpy, numba")
-    out["cli_cost"] = bench_cli_cost(repeats=3 if quick else 5)
+    out["cli_cost"] = bench_cli_cost(repeats=ROUNDS if quick else 5)
     if peers:
         log("(k) the ODE, delayed and noisy cases against JiTCODE, JiTCDDE, JiTCSDE, diffrax")
-        out["peers"] = bench_peers(quick=quick, repeats=3)
+        out["peers"] = _loaded(bench_peers(quick=quick, repeats=ROUNDS))
     else:
         out["peers"] = {"available": False, "message": "not run (pass --peers)"}
     log(f"(f) memory and scale: ring n = {sn:.0e}, t = {st:g}")
-    out["memory"] = best_scale_run([bench_memory(sn, st) for _ in range(1 if quick else 2)])
+    out["memory"] = _loaded(best_scale_run([bench_memory(sn, st) for _ in range(ROUNDS)]))
     out["memory_bytes_per_osc"] = out["memory"].get("bytes_per_osc")
     report(progress, items, items, "goals")
     out["goals"] = goals(out)
@@ -181,6 +190,12 @@ def run_benchmarks(quick: bool = False, *, rhs_max_n: int | None = None,
         pass
     out["total_s"] = round(time.perf_counter() - t_start, 1)
     return out
+
+
+def _loaded(section: dict[str, Any]) -> dict[str, Any]:
+    """``section`` with the load averages at its end (``load``), unless it has them."""
+    section.setdefault("load", load_line())
+    return section
 
 
 #: The goals: (key, description, target, 'min' (figure >= target) or 'max').
@@ -244,21 +259,52 @@ def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
         "scale_memory": mem.get("bytes_per_osc") if at_scale else None,
     }
     figure["cli_call"] = res.get("cli_cost", {}).get("beyond_imports_s")
-    floor = res.get("rhs_floor_ns_per_osc") or {}
-    if floor:
-        top = str(floor.get("n"))
-        one = res.get("rhs_ns_per_osc_single_core", {}).get(top)
-        par = res.get("rhs_ns_per_osc", {}).get(top)
-        if one and floor.get("one_core"):
-            figure["rhs_floor_single"] = round(one / floor["one_core"], 2)
-        if par and floor.get("threads"):
-            figure["rhs_floor_threads"] = round(par / floor["threads"], 2)
+    rf = res.get("rhs_floor") or {}
+    for key, mode in (("rhs_floor_single", "one_core"), ("rhs_floor_threads", "threads")):
+        part = rf.get(mode) or {}
+        if part.get("faster"):  # the kept design's time over its own traffic's floor
+            figure[key] = part["ratio_stored" if part["faster"] == "stored"
+                               else "ratio_recompute"]
     for row in (res.get("peers") or {}).get("cases", []):
         figure[f"peers_{row['case']}"] = row.get("ratio_best")
+    runs = _goal_runs(res)
     out = []
     for key, text, target, sense in GOALS:
         x = figure.get(key)
         met = None if x is None else (x >= target if sense == "min" else x <= target)
+        k = runs.get(key.split("_")[0] if key.startswith(("peers", "reproduce")) else key)
         out.append({"goal": key, "what": text, "target": target,
-                    "sense": ">=" if sense == "min" else "<=", "measured": x, "met": met})
+                    "sense": ">=" if sense == "min" else "<=", "measured": x, "met": met,
+                    "runs": None if x is None else k,
+                    "statistic": None if x is None or not k else
+                    ("median" if k >= ROUNDS else "best")})
     return out
+
+
+def _goal_runs(res: dict[str, Any]) -> dict[str, int | None]:
+    """The number of runs (taken in turn) behind each goal's figure, by goal key (``peers``
+    and ``reproduce`` for all of theirs)."""
+    def count(xs: Any) -> int | None:
+        return len(xs) if isinstance(xs, list) and xs else None
+
+    hard = (res.get("hard_case") or {}).get("runs", {})
+    rhs = [len(r.get("runs", [])) for r in res.get("rhs", []) if r.get("backend") == "numba"]
+    one = [len(r.get("runs", [])) for r in res.get("rhs_single_core", [])]
+    sw = res.get("sweep") or {}
+    cold = res.get("cold_start") or {}
+    mem = res.get("memory") or {}
+    out: dict[str, int | None] = {k: count(hard.get("warm_s")) for k in
+                                  ("hard_warm", "hard_cli", "first_call", "hard_ns")}
+    out["rhs_threads"] = min(rhs) if rhs else None
+    out["rhs_single"] = min(one) if one else None
+    for key in ("long", "short"):
+        out[f"sweep_{key}"] = (sw.get(key) or {}).get("repeats")
+    out["cold"] = out["cold_warmup"] = out["help"] = cold.get("rounds")
+    out["reproduce"] = (res.get("reproduce") or {}).get("repeats")
+    out["scale_time"] = out["scale_memory"] = count(mem.get("wall_all"))
+    out["cli_call"] = (res.get("cli_cost") or {}).get("repeats")
+    out["rhs_floor_single"] = out["rhs_floor_threads"] = (res.get("rhs_floor") or {}).get(
+        "rounds")
+    out["peers"] = (res.get("peers") or {}).get("repeats")
+    return out
+

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from twistkit.bench.timing import best_time, cli_json
+from twistkit.bench.timing import ROUNDS, best_time, cli_json, in_turn, load_line, median
 from twistkit.params import Params, RunSettings
 
 __all__ = [
@@ -48,11 +48,14 @@ PAPER_PARAMS: dict[str, Any] = dict(n=1000, q=2, kappa=0.4, sigma=0.0, b1=0.55, 
 def bench_rhs(ns: tuple[int, ...] = (1000, 10_000, 100_000, 1_000_000, 10_000_000),
               graphs: tuple[str, ...] = ("ring", "complete"),
               backends: tuple[str, ...] = ("numpy", "numba"),
-              min_time: float = 0.3, threads: int | None = None) -> list[dict[str, Any]]:
+              min_time: float = 0.3, threads: int | None = None,
+              rounds: int = ROUNDS) -> list[dict[str, Any]]:
     """ns per oscillator per rhs evaluation (random state, paper's feedback gains).
 
     ``threads``: numba's thread count during the measurement (``None``: the default, i.e. the
-    configuration a run uses; ``1``: one core).
+    configuration a run uses; ``1``: one core).  Each numba figure is the median of
+    ``rounds`` sweeps over all ``n`` (each the best of repeats lasting ``min_time``; all
+    listed under ``runs``); the NumPy reference is timed in the first sweep only.
 
     numba: the in-place kernel the integrators use (``NumbaRHS.into``); numpy: the reference
     :meth:`KuramotoProblem.rhs` (allocates its temporaries, as it always does).
@@ -66,7 +69,7 @@ def bench_rhs(ns: tuple[int, ...] = (1000, 10_000, 100_000, 1_000_000, 10_000_00
     if threads is not None:
         numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
     try:
-        rows = _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem)
+        rows = _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem, rounds)
     finally:
         numba.set_num_threads(saved)
     used = threads if threads is not None else saved
@@ -75,9 +78,13 @@ def bench_rhs(ns: tuple[int, ...] = (1000, 10_000, 100_000, 1_000_000, 10_000_00
     return rows
 
 
-def _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem) -> list[dict[str, Any]]:
+def _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem, rounds
+                    ) -> list[dict[str, Any]]:
+    """The rows of :func:`bench_rhs`: at each ``n``, ``rounds`` rounds over the graphs and
+    backends in turn (only one ``n``'s rows in memory at a time)."""
     rows = []
     for n in ns:
+        calls = []
         for graph in graphs:
             kappa = 0.5 if graph == "complete" else 0.4
             p = Params(n=n, q=2, kappa=kappa, b1=0.55, b3=0.5)
@@ -95,10 +102,17 @@ def _bench_rhs_rows(ns, graphs, backends, min_time, KuramotoProblem) -> list[dic
                     call = partial(rhs.into, v, out)
                 else:
                     call = partial(prob.rhs, 0.0, v)
-
+                calls.append(({"n": n, "graph": graph, "backend": backend}, call))
+        runs: list[list[float]] = [[] for _ in calls]
+        for r in range(max(1, rounds)):
+            for (row, call), got in zip(calls, runs, strict=True):
+                if r and row["backend"] != "numba":
+                    continue
                 dt = best_time(call, min_time=min_time, min_reps=2 if n >= 1e7 else 3)
-                rows.append({"n": n, "graph": graph, "backend": backend,
-                             "ns_per_osc": round(dt / n * 1e9, 3)})
+                got.append(round(dt / n * 1e9, 3))
+        rows += [{**row, "ns_per_osc": median(got), "runs": got}
+                 for (row, _), got in zip(calls, runs, strict=True)]
+        del calls
     return rows
 
 
@@ -209,11 +223,13 @@ def bench_reproduce(modes: tuple[str, ...] = ("default", "full"),
             if proc.returncode != 0:
                 row["error"] = (proc.stderr.strip().splitlines() or ["?"])[-1]
             runs.append(row)
+    walls: dict[str, list[float]] = {}
     for r in runs:
-        if "error" in r:
-            continue
-        key = f"{r['mode']}_{r['cache']}_s"
-        out[key] = min(out.get(key, math.inf), r["wall_s"])
+        if "error" not in r:
+            walls.setdefault(f"{r['mode']}_{r['cache']}_s", []).append(r["wall_s"])
+    for key, xs in walls.items():
+        out[key] = median(xs)
+    out["repeats"] = max(1, repeats)
     return out
 
 
@@ -240,14 +256,15 @@ def _hard_cli_args(t_end: float) -> list[str]:
             "--atol", f"{HARD_TOL['atol']:g}"]
 
 
-def bench_hard_case(t_end: float = 1000.0, repeats: int = 2) -> dict[str, Any]:
+def bench_hard_case(t_end: float = 1000.0, repeats: int = ROUNDS) -> dict[str, Any]:
     """The hard case (sigma = pi/3, q = 2, kappa = 0.4, b1 = 0.255, b3 = 0.5, n = 1000).
 
-    Three timings of the same run, with the same tolerances, in this run: twistkit in a warm
-    process (best of ``repeats``), one ``twistkit simulate`` CLI call (its reported
-    ``wall_s``, first-call overhead included, and the whole process), and the plain NumPy +
-    SciPy DOP853 baseline (best of ``repeats``).  The first-call overhead is the CLI's
-    ``wall_s`` minus the warm wall time.
+    Three timings of the same run, with the same tolerances, taken in turn ``repeats`` times
+    (:func:`~twistkit.bench.timing.in_turn`): twistkit in a warm process, one
+    ``twistkit simulate`` CLI call (its reported ``wall_s``, first-call overhead included,
+    and the whole process), and the plain NumPy + SciPy DOP853 baseline.  Every figure is
+    the median of its runs (all listed under ``runs``); the first-call overhead is the
+    median of the CLI's ``wall_s`` minus the warm wall time of the same round.
     """
     from twistkit.bench.baselines import numpy_scipy_run
     from twistkit.experiments.simulate import simulate
@@ -255,25 +272,43 @@ def bench_hard_case(t_end: float = 1000.0, repeats: int = 2) -> dict[str, Any]:
     p = Params(**HARD_PARAMS)
     st = RunSettings(t_end=t_end, **HARD_TOL)
     simulate(p, st.replace(t_end=1.0))  # load the compiled code
-    runs = [simulate(p, st) for _ in range(repeats)]
-    best = min(runs, key=lambda r: r.wall_s)
-    cli, cli_process = cli_json(_hard_cli_args(t_end))
-    base = min((numpy_scipy_run(p, t_end=t_end, seed=st.seed, **HARD_TOL)
-                for _ in range(repeats)), key=lambda b: b["wall_s"])
+    keep: dict[str, Any] = {}
+    cli_walls: list[float] = []
+
+    def warm() -> float:
+        keep["warm"] = simulate(p, st)
+        return float(keep["warm"].wall_s)
+
+    def cli() -> float:
+        out, process = cli_json(_hard_cli_args(t_end))
+        cli_walls.append(float(out["wall_s"]))
+        return process
+
+    def baseline() -> float:
+        keep["base"] = numpy_scipy_run(p, t_end=t_end, seed=st.seed, **HARD_TOL)
+        return float(keep["base"]["wall_s"])
+
+    runs = in_turn({"warm": warm, "cli_process": cli, "baseline": baseline}, max(1, repeats))
+    w, b = median(runs["warm"]), median(runs["baseline"])
+    cw = median(cli_walls)
+    best, base = keep["warm"], keep["base"]
     nfev = best.solution.nfev
-    cli_wall = float(cli["wall_s"])
     return {
         "params": {**HARD_PARAMS, "sigma": "pi/3"}, "t_end": t_end, **HARD_TOL,
-        "method": st.method,
-        "warm_s": round(best.wall_s, 4), "nfev": nfev, "nsteps": best.solution.nsteps,
-        "ns_per_osc_eval": round(best.wall_s / nfev / p.n * 1e9, 2),
-        "cli_wall_s": round(cli_wall, 4), "cli_process_s": round(cli_process, 3),
-        "first_call_overhead_s": round(max(cli_wall - best.wall_s, 0.0), 4),
-        "baseline_s": round(base["wall_s"], 4), "baseline_nfev": base["nfev"],
+        "method": st.method, "statistic": f"median of {len(runs['warm'])} runs taken in turn",
+        "warm_s": round(w, 4), "nfev": nfev, "nsteps": best.solution.nsteps,
+        "ns_per_osc_eval": round(w / nfev / p.n * 1e9, 2),
+        "cli_wall_s": round(cw, 4), "cli_process_s": round(median(runs["cli_process"]), 3),
+        "first_call_overhead_s": round(max(median(
+            [c - x for c, x in zip(cli_walls, runs["warm"], strict=True)]), 0.0), 4),
+        "baseline_s": round(b, 4), "baseline_nfev": base["nfev"],
         "nfev_ratio_vs_baseline": round(nfev / base["nfev"], 4),
-        "ratio_warm": round(base["wall_s"] / best.wall_s, 2),
-        "ratio_cli": round(base["wall_s"] / cli_wall, 2),
+        "ratio_warm": round(b / w, 2),
+        "ratio_cli": round(b / cw, 2),
         "max_abs_diff_vs_baseline": float(np.max(np.abs(best.u[-1] - base["u"][-1]))),
+        "runs": {"warm_s": runs["warm"], "cli_wall_s": cli_walls,
+                 "cli_process_s": runs["cli_process"], "baseline_s": runs["baseline"]},
+        "load": load_line(),
     }
 
 

@@ -9,7 +9,9 @@ run, the run as the median of ``repeats`` runs taken in turn with twistkit's (so
 change of the machine's load falls on all of them), the ratio to twistkit's run, and the
 agreement: final states within :data:`AGREE` of twistkit's, or for the noise, the rms
 deviation of each within its statistical error (batch means) of the Ornstein-Uhlenbeck
-prediction (:func:`twistkit.theory.robustness.noise_msd`).
+prediction (:func:`twistkit.theory.robustness.noise_msd`), and of the stationary value of
+the tool's own scheme at its step (:func:`scheme_rms`: the weak error of a scheme whose
+stage noise is not SRA1's shows there, not as a disagreement of the code).
 
 The peers are an optional extra (``pip install twistkit[peers]``); without them
 :func:`bench_peers` returns ``available: False`` and a message saying so.
@@ -43,7 +45,8 @@ from twistkit.bench.peer_models import (
 )
 from twistkit.params import Params, RunSettings
 
-__all__ = ["bench_peers", "peers_available", "CASES", "AGREE", "SKIP_MESSAGE"]
+__all__ = ["bench_peers", "peers_available", "scheme_rms", "CASES", "AGREE", "SKIP_MESSAGE",
+           "STAGE_NOISE"]
 
 #: Final states of the deterministic cases agree with twistkit's to this (max abs).
 AGREE = 1e-6
@@ -53,6 +56,13 @@ SKIP_MESSAGE = "skipped: install twistkit[peers] (JiTCODE, JiTCDDE, JiTCSDE, dif
 _DEEP_STACK = 1 << 30
 #: Transient left out of the noise statistics (time units).
 _NOISE_TRANSIENT = 20.0
+
+#: Weight ``c`` of the stage noise ``c g dZ / h`` in each tool's two-stage additive-noise
+#: scheme ``H = y + (3/4) h f(y) + c g dZ / h``, ``y+ = y + h (f(y) + 2 f(H)) / 3 + g dW``:
+#: Rößler's SRA1 has ``c = 3/2`` (twistkit's ``sra1``, diffrax's ``SRA1``); JiTCSDE's
+#: additive scheme has ``c = 1/2`` (``argument = state + 0.75*fh_1 + 0.5*g_1*I_10/h`` in
+#: its ``jitced_template.c``), whose stationary variance is off by ``O(h)``.
+STAGE_NOISE = {"twistkit": 1.5, "jitcsde": 0.5, "diffrax": 1.5}
 
 #: The cases: name -> kind, parameters, run (full and quick ``t_end``) and peers.
 CASES: dict[str, dict[str, Any]] = {
@@ -130,18 +140,49 @@ def _twistkit_runner(case: RingCase, params: Params, spec: dict[str, Any]
     return lambda: solve_sde(prob, case.y0, so).y
 
 
-def _noise_stats(Y: np.ndarray, params: Params, D: float) -> dict[str, float]:
+def scheme_rms(lam: np.ndarray, D: float, h: float, c: float) -> float:
+    """Stationary rms deviation of the linearised noisy ring under a two-stage scheme of
+    :data:`STAGE_NOISE` weight ``c`` at the step ``h`` (real spectrum ``lam``, all ``< 0``).
+
+    Per mode, ``z = -lam h``: ``y+ = a y + g sqrt(h) ((1 - z c/3) U1 - (z c/3) U2/sqrt 3)``
+    with ``a = 1 - z + z^2/2``, so its stationary variance is
+    ``2 D h ((1 - z c/3)^2 + z^2 c^2/27) / (1 - a^2)``; for ``c = 3/2`` it is the OU value
+    ``D / -lam`` to ``O(z^2)``, for other ``c`` off by ``O(z)``.
+
+    Examples
+    --------
+    >>> lam = np.array([-0.7, -1.0])
+    >>> ou = math.sqrt(np.mean(1e-4 / -lam))
+    >>> abs(scheme_rms(lam, 1e-4, 0.05, 1.5) / ou - 1) < 1e-3
+    True
+    >>> scheme_rms(lam, 1e-4, 0.05, 0.5) / ou > 1.01
+    True
+    """
+    z = -np.real(np.asarray(lam)) * h
+    a = 1 - z + z * z / 2
+    var = 2 * D * h * ((1 - z * c / 3) ** 2 + (z * c) ** 2 / 27) / (1 - a * a)
+    return math.sqrt(float(np.mean(var)))
+
+
+def _noise_stats(Y: np.ndarray, params: Params, D: float, dt: float, tool: str
+                 ) -> dict[str, Any]:
     """rms deviation after the transient (states one time unit apart), its error by ten
-    batch means, and the OU prediction."""
+    batch means, the OU prediction and the stationary value of the tool's scheme."""
     from twistkit.theory import robustness as R
 
     ms = np.mean(np.asarray(Y)[int(_NOISE_TRANSIENT):] ** 2, axis=1)
     batches = np.array([b.mean() for b in np.array_split(ms, 10)])
     rms = math.sqrt(float(ms.mean()))
     err = 0.5 * float(batches.std(ddof=1)) / math.sqrt(len(batches)) / rms
-    pred = math.sqrt(R.noise_msd(R.twisted_spectrum(params), D))
+    lam = R.twisted_spectrum(params)
+    pred = math.sqrt(R.noise_msd(lam, D))
+    own = scheme_rms(lam, D, dt, STAGE_NOISE[tool])
     return {"rms": rms, "rms_error": err, "rms_theory": pred,
-            "agree": bool(abs(rms - pred) <= 3 * err + 1e-3 * pred)}
+            "z_theory": round((rms - pred) / err, 2),
+            "agree": bool(abs(rms - pred) <= 3 * err + 1e-3 * pred),
+            "rms_scheme": own, "stage_noise": STAGE_NOISE[tool],
+            "z_scheme": round((rms - own) / err, 2),
+            "agree_scheme": bool(abs(rms - own) <= 3 * err + 1e-3 * own)}
 
 
 def _deep(make: Callable[[RingCase], Any], case: RingCase) -> tuple[Any, float]:
@@ -213,14 +254,16 @@ def _run_case(name: str, quick: bool, repeats: int, which: dict[str, bool]) -> d
     row["twistkit"] = {"setup_s": round(tk_setup, 3), "run_s": round(tk_med, 6),
                        "runs_s": [round(x, 6) for x in tk_times]}
     if spec["kind"] == "sde":
-        row["twistkit"]["noise"] = _noise_stats(ref, params, case.extra["D"])
+        row["twistkit"]["noise"] = _noise_stats(ref, params, case.extra["D"],
+                                                case.extra["dt"], "twistkit")
     for peer, times in peer_times.items():
         entry = peers[peer]
         med = statistics.median(times)
         entry.update(run_s=round(med, 6), runs_s=[round(x, 6) for x in times],
                      ratio=float(f"{med / tk_med:.3g}"))
         if spec["kind"] == "sde":
-            entry["noise"] = _noise_stats(outs[peer], params, case.extra["D"])
+            entry["noise"] = _noise_stats(outs[peer], params, case.extra["D"],
+                                          case.extra["dt"], peer)
             entry["agree"] = entry["noise"]["agree"]
         else:
             diff = float(np.max(np.abs(np.asarray(outs[peer]) - ref)))

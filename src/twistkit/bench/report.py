@@ -39,15 +39,19 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
               + (f", {kin['vector_bits']}-bit vectors" if kin.get("vector_bits") else "")
               + (f", parallel above n = {kin['parallel_threshold']}"
                  if kin.get("parallel_threshold") else "")
-              + ".  Times are the best of several repeats; the machine may be shared.", ""]
+              + ".  Every figure behind a goal is the median of the runs named in the goal "
+              "table, taken in turn with what it is compared against (the machine may be "
+              "shared); each section gives the load averages at its end.", ""]
     if res.get("goals"):
-        lines += ["### Goals", "", "| goal | target | measured | met |",
-                  "|---|---:|---:|:---:|"]
+        lines += ["### Goals", "", "| goal | target | measured | runs | met |",
+                  "|---|---:|---:|---|:---:|"]
         for g in res["goals"]:
             x = g["measured"]
-            mark = "-" if g["met"] is None else ("yes" if g["met"] else "**no**")
+            mark = "-" if g["met"] is None else ("met" if g["met"] else "**not met**")
+            k = g.get("runs")
+            how = "-" if not k else f"{g.get('statistic') or 'median'} of {k}"
             lines.append(f"| {g['what']} | {g['sense']} {g['target']:g} | "
-                         f"{'not measured' if x is None else f'{x:g}'} | {mark} |")
+                         f"{'not measured' if x is None else f'{x:g}'} | {how} | {mark} |")
         lines.append("")
         fl = res.get("rhs_floor_ns_per_osc")
         if fl:
@@ -55,6 +59,7 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                       f"machine's memory bandwidth (item (i)): {fl['one_core']:.2f} ns per "
                       f"oscillator on one core, {fl['threads']:.2f} ns with "
                       f"{fl['thread_count']} threads.", ""]
+    lines += _floor_lines(res.get("rhs_floor"))
     lines += _peer_lines(res.get("peers")) + _cli_cost_lines(res.get("cli_cost"))
     lines += ["### (a) Right-hand side, ns per oscillator per evaluation", "",
               "| n | ring numpy | ring numba | ring numba, 1 core | complete numpy | "
@@ -191,6 +196,28 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
     if md_path is not None:
         write_text_atomic(md_path, text)
     return text
+
+
+def _floor_lines(fl: dict[str, Any] | None) -> list[str]:
+    """Item (i): both designs of the ring rhs against their traffic floors."""
+    if not fl or "one_core" not in fl:
+        return []
+    tr = fl["traffic_bytes_per_node"]
+    lines = [f"### (i) The ring rhs at n = {fl['n']:.0e} against its traffic floor", "",
+             f"Medians of {fl['rounds']} rounds taken in turn (bandwidth, then each design); "
+             f"ratios are medians of the rounds' ratios; load average {fl.get('load')} at the "
+             f"end.  Stored: {fl['designs']['stored']} "
+             f"({sum(tr['stored'].values())} B per node); recompute: "
+             f"{fl['designs']['recompute']} ({sum(tr['recompute'].values())} B per node).", "",
+             "| | threads | stored ns/osc | its floor | ratio | recompute ns/osc | its floor "
+             "| ratio | faster |", "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+    for key, name in (("one_core", "one core"), ("threads", "default threads")):
+        p = fl[key]
+        lines.append(f"| {name} | {p['threads']} | {p['stored_ns']:.2f} | {p['floor_ns']:.2f} | "
+                     f"{p['ratio_stored']:.2f} | {p['recompute_ns']:.2f} | "
+                     f"{p['recompute_floor_ns']:.2f} | {p['ratio_recompute']:.2f} | "
+                     f"{p['faster']} |")
+    return lines + [""]
 
 
 def _peer_lines(peers: dict[str, Any] | None) -> list[str]:

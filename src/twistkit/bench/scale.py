@@ -105,22 +105,24 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
 
 
 def best_scale_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
-    """The fastest of repeated :func:`bench_memory` runs, with every run's wall time
-    (``wall_all``) and the largest peak memory per oscillator (``bytes_per_osc_all``); a
-    failed run is reported only if every run failed.
+    """The median run of repeated :func:`bench_memory` runs (by wall time; of an even
+    number the faster of the middle two), with every run's wall time (``wall_all``) and peak
+    memory per oscillator (``bytes_per_osc_all``); a failed run is reported only if every
+    run failed.
 
     Examples
     --------
     >>> best_scale_run([{"wall_s": 2.0, "bytes_per_osc": 9.0}, {"wall_s": 1.0,
-    ...                 "bytes_per_osc": 9.5}])["wall_s"]
-    1.0
+    ...                 "bytes_per_osc": 9.5}, {"wall_s": 3.0, "bytes_per_osc": 9.1}])["wall_s"]
+    2.0
     >>> best_scale_run([{"error": ["x"]}])
     {'error': ['x']}
     """
     good = [r for r in runs if "error" not in r and "wall_s" in r]
     if not good:
         return runs[-1]
-    best = dict(min(good, key=lambda r: r["wall_s"]))
+    ranked = sorted(good, key=lambda r: r["wall_s"])
+    best = dict(ranked[(len(ranked) - 1) // 2])
     best["wall_all"] = [r["wall_s"] for r in good]
     best["bytes_per_osc_all"] = [r.get("bytes_per_osc") for r in good]
     return best

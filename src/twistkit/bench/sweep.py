@@ -15,7 +15,7 @@ free cores is 2.  Besides the configurable sweep, two fixed cases show both ends
 
 from __future__ import annotations
 
-import math
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -26,12 +26,12 @@ __all__ = ["bench_sweep", "sweep_case", "CASES"]
 #: The fixed cases: sweep parameters and the number of points (normal, quick).
 CASES: dict[str, dict[str, Any]] = {
     "long": {"n": 2000, "t_end": 6000.0, "sigma": 1.0, "b1": (0.01, 0.05),
-             "points": (16, 4)},
+             "points": (16, 4), "repeats": 3},
     "short": {"n": 200, "t_end": 100.0, "sigma": 0.0, "b1": (0.02, 0.3),
               "points": (600, 150), "repeats": 5},
 }
-#: ``repeats`` (default 1): timed runs per worker count, alternating, the order reversed
-#: every other round (1, 2, 2, 1, 1, ...), the best of each kept.  The short case takes a
+#: ``repeats``: timed runs per worker count, alternating, the order reversed every other
+#: round (1, 2, 2, 1, 1, ...), the median of each kept.  The short case takes a
 #: few seconds, and both worker counts may run the same code (all points in this process),
 #: so one timing each would compare noise.
 
@@ -69,7 +69,7 @@ def sweep_case(name: str, quick: bool = False, workers: tuple[int, int] = (1, 2)
         ``{"points", "point_s", "t1_s", "t2_s", "ratio", "identical", "batch",
         "in_process"}``: ``point_s`` the mean seconds of one point (the points' own
         ``wall_s``, from the 1-worker run), ``t1_s`` / ``t2_s`` the wall times of the whole
-        sweep (cluster start included; the best of the case's ``repeats``, alternating),
+        sweep (cluster start included; the median of the case's ``repeats``, alternating),
         ``ratio = t1_s / t2_s`` (the throughput of
         ``workers[1]`` over that of ``workers[0]``), ``identical`` whether the results
         (every array but ``wall_s``) agree, ``batch`` / ``in_process`` what
@@ -85,17 +85,17 @@ def sweep_case(name: str, quick: bool = False, workers: tuple[int, int] = (1, 2)
     settings = RunSettings(t_end=case["t_end"])
     lo_b1, hi_b1 = case["b1"]
     grid = {"b1": np.linspace(lo_b1, hi_b1, points)}
-    repeats = max(1, int(case.get("repeats", 1)))
-    best: dict[int, float] = {}
+    repeats = max(1, int(case.get("repeats", 3)))
+    walls_by: dict[int, list[float]] = {w: [] for w in workers}
     first: dict[int, Any] = {}
     _warm_up()
     with tempfile.TemporaryDirectory(prefix=f"twistkit-bench-{name}-") as tmp:
         for rep in range(repeats):
             for w in (workers if rep % 2 == 0 else workers[::-1]):
                 wall, res = _time_sweep(base, settings, grid, Path(tmp) / f"w{w}-{rep}", w)
-                best[w] = min(best.get(w, math.inf), wall)
+                walls_by[w].append(round(wall, 3))
                 first.setdefault(w, res)
-    walls = [best[w] for w in workers]
+    walls = [statistics.median(walls_by[w]) for w in workers]
     results = [first[w] for w in workers]
     ds = [r.dataset.drop_vars("wall_s") for r in results]
     return {
@@ -104,7 +104,8 @@ def sweep_case(name: str, quick: bool = False, workers: tuple[int, int] = (1, 2)
         "t1_s": round(walls[0], 3),
         "t2_s": round(walls[1], 3),
         "ratio": round(walls[0] / walls[1], 3),
-        "repeats": repeats,
+        "repeats": repeats, "statistic": "median",
+        "runs_s": {str(w): walls_by[w] for w in workers},
         "identical": bool(ds[0].equals(ds[1])),
         "batch": [r.stats["batch"] for r in results],
         "in_process": [r.stats["in_process"] for r in results],

@@ -1,5 +1,6 @@
-"""Shared pieces of the benchmark: best-of-repeats timing, the machine and kernel
-description, and a CLI call in a fresh interpreter."""
+"""Shared pieces of the benchmark: timing (best of repeats within one run, medians of runs
+taken in turn), the machine and kernel description, the load line each section carries,
+and a CLI call in a fresh interpreter."""
 
 from __future__ import annotations
 
@@ -7,13 +8,58 @@ import json
 import math
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import time
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["best_time", "machine_info", "kernel_info", "cli_json"]
+__all__ = ["best_time", "in_turn", "median", "load_line", "machine_info", "kernel_info",
+           "cli_json", "ROUNDS"]
+
+#: Runs taken in turn behind every goal's figure (its median).
+ROUNDS = 3
+
+
+def in_turn(fns: dict[str, Callable[[], float]], rounds: int = ROUNDS) -> dict[str, list[float]]:
+    """Each of ``fns`` (returning a figure, e.g. seconds) called once per round, in turn, for
+    ``rounds`` rounds, the order reversed every other round (so that a change of the
+    machine's load falls on all of them): the figures by name.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> out = in_turn({"a": lambda: calls.append("a") or 1.0,
+    ...                "b": lambda: calls.append("b") or 2.0}, rounds=3)
+    >>> calls, out
+    (['a', 'b', 'b', 'a', 'a', 'b'], {'a': [1.0, 1.0, 1.0], 'b': [2.0, 2.0, 2.0]})
+    """
+    out: dict[str, list[float]] = {k: [] for k in fns}
+    names = list(fns)
+    for r in range(max(1, int(rounds))):
+        for k in (names if r % 2 == 0 else names[::-1]):
+            out[k].append(float(fns[k]()))
+    return out
+
+
+def median(xs: list[float], digits: int = 4) -> float:
+    """The median of ``xs`` to ``digits`` significant digits.
+
+    Examples
+    --------
+    >>> median([3.0, 1.0, 2.0]), median([0.123456, 0.2])
+    (2.0, 0.1617)
+    """
+    return float(f"{statistics.median(xs):.{digits}g}")
+
+
+def load_line() -> list[float]:
+    """The load averages now (1, 5, 15 minutes), for a section's machine line."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:  # pragma: no cover
+        return []
 
 
 def best_time(fn: Callable[[], Any], min_time: float = 0.3, min_reps: int = 3,

@@ -5,8 +5,8 @@ drawn inside the step (``draw``: :func:`~twistkit.solve.kernels._normals.fill_no
 the one row pair ``U[0]``, shape ``(1, 1 or 2, n)``, from the generator state ``rng``), or
 given (``U`` of shape ``(steps, 1 or 2, n)``: the convergence tests' Brownian paths; a
 ``U`` of fewer rows than steps, with ``rng`` empty, is its first row pair for every step:
-zeros for a run without noise).
-Nothing of size ``n`` is allocated, and no Python runs between the steps.  Each drift evaluation is the fused stage kernel of the ODE path
+zeros for a run without noise).  Nothing of size ``n`` is allocated, and no Python runs
+between the steps.  Each drift evaluation is the fused stage kernel of the ODE path
 (:func:`~twistkit.solve.kernels._numba.stage_rhs`), which forms the stage argument
 ``y + h sum_j a_j K_j`` block by block inside its first pass, so the schemes' intermediate
 states are never stored.  The work rows ``K`` (shape ``(4, n)``) hold
