@@ -41,13 +41,13 @@ def bench_rhs_floor(n: int = 10_000_000, rounds: int = ROUNDS, repeats: int = 2,
     import numba
 
     from twistkit.bench.bandwidth import RING_TRAFFIC, bandwidth, ring_floor_ns
+    from twistkit.models.network import KuramotoProblem
+    from twistkit.solve.kernels.numba_backend import NumbaRHS
     from twistkit.solve.kernels.ring_recompute import (
         RECOMPUTE_TRAFFIC,
         ring_rhs_recompute,
         ring_rhs_recompute_par,
     )
-    from twistkit.models.network import KuramotoProblem
-    from twistkit.solve.kernels.numba_backend import NumbaRHS
 
     prob = KuramotoProblem(Params(n=n, q=2, kappa=0.4, b1=0.55, b3=0.5), backend="numpy")
     spec = prob.kernel_spec()
