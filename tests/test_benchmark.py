@@ -192,3 +192,40 @@ def test_report_shows_the_bandwidth_and_the_floor(tmp_path):
     text = write_report(res)
     assert "### (i) Memory bandwidth (rows of n = 2e+04)" in text
     assert f"{bw['floor_ns_per_osc']['one_core']:.2f} ns per oscillator on one core" in text
+
+
+def test_goals_say_how_many_runs_and_which_statistic():
+    """A goal measured from runs taken in turn carries their number and ``median``; one
+    from fewer runs than ROUNDS says ``best``; an unmeasured goal carries neither."""
+    from twistkit.bench.benchmark import goals
+    from twistkit.bench.timing import ROUNDS
+
+    res = _fake_result(
+        hard_case={"ratio_warm": 12.0, "ratio_cli": 6.0, "first_call_overhead_s": 0.05,
+                   "ns_per_osc_eval": 7.0, "runs": {"warm_s": [0.1] * ROUNDS}},
+        cli_cost={"beyond_imports_s": 0.1, "repeats": 5},
+        rhs_floor={"rounds": ROUNDS,
+                   "one_core": {"faster": "stored", "ratio_stored": 1.2,
+                                "ratio_recompute": 2.0},
+                   "threads": {"faster": "recompute", "ratio_stored": 1.5,
+                               "ratio_recompute": 1.3}},
+        sweep={"long": {"ratio": 1.9, "repeats": 1}, "short": {"ratio": 1.1, "repeats": 5}})
+    g = {row["goal"]: row for row in goals(res)}
+    assert g["hard_warm"]["runs"] == ROUNDS and g["hard_warm"]["statistic"] == "median"
+    assert g["cli_call"]["runs"] == 5 and g["cli_call"]["met"] is True
+    # the floor goals take the faster design's ratio to its own floor
+    assert g["rhs_floor_single"]["measured"] == 1.2 and g["rhs_floor_single"]["met"] is True
+    assert g["rhs_floor_threads"]["measured"] == 1.3 and g["rhs_floor_threads"]["met"] is False
+    assert g["sweep_long"]["statistic"] == "best" and g["sweep_short"]["statistic"] == "median"
+    assert g["reproduce_fresh"]["runs"] is None and g["reproduce_fresh"]["statistic"] is None
+
+
+def test_in_turn_alternates_and_median_rounds():
+    from twistkit.bench.timing import in_turn, median
+
+    seen = []
+    out = in_turn({"x": lambda: seen.append("x") or len(seen),
+                   "y": lambda: seen.append("y") or -len(seen)}, rounds=4)
+    assert seen == ["x", "y", "y", "x", "x", "y", "y", "x"]
+    assert out == {"x": [1, 4, 5, 8], "y": [-2, -3, -6, -7]}
+    assert median([1.0, 100.0, 2.0]) == 2.0 and median([1.23456789], 3) == 1.23

@@ -85,7 +85,7 @@ def bench_rhs_floor(n: int = 10_000_000, rounds: int = ROUNDS, repeats: int = 2,
     for mode, got in runs.items():
         part: dict[str, Any] = {"threads": modes[mode][0]}
         for key in ("floor", "recompute_floor", "stored", "recompute"):
-            part[f"{key}_ns"] = median(got[key])
+            part[f"{key}_ns"] = median(got[key], 6)
             part[f"{key}_runs"] = got[key]
         part["ratio_stored"] = median([a / b for a, b in zip(got["stored"], got["floor"],
                                                               strict=True)], 3)
