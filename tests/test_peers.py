@@ -81,3 +81,15 @@ def test_goals_say_met_or_not_from_the_best_peer_ratio():
     met = {g["goal"]: g["met"] for g in goals(res)}
     assert met["peers_ode"] is True and met["peers_sde"] is False
     assert met["peers_dde"] is None and met["cli_call"] is True
+
+
+def test_scheme_rms_is_the_ou_value_for_sra1_and_off_by_order_h_otherwise():
+    """SRA1's stage noise (c = 3/2) keeps the stationary rms to O(h^2); JiTCSDE's (c = 1/2)
+    moves it by about z/3 per mode (z = -lam h), the size of its disagreement with OU."""
+    lam = -np.linspace(0.7, 1.3, 50)
+    ou = float(np.sqrt(np.mean(1e-4 / -lam)))
+    err = [abs(peers.scheme_rms(lam, 1e-4, h, 1.5) / ou - 1) for h in (0.1, 0.05)]
+    assert err[1] < 1e-3 and 3.0 < err[0] / err[1] < 5.0
+    off = [peers.scheme_rms(lam, 1e-4, h, 0.5) / ou - 1 for h in (0.1, 0.05)]
+    assert 1.7 < off[0] / off[1] < 2.3 and off[1] > 0.005
+    assert peers.STAGE_NOISE["jitcsde"] == 0.5 and peers.STAGE_NOISE["twistkit"] == 1.5

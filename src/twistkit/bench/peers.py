@@ -176,13 +176,15 @@ def _noise_stats(Y: np.ndarray, params: Params, D: float, dt: float, tool: str
     err = 0.5 * float(batches.std(ddof=1)) / math.sqrt(len(batches)) / rms
     lam = R.twisted_spectrum(params)
     pred = math.sqrt(R.noise_msd(lam, D))
-    own = scheme_rms(lam, D, dt, STAGE_NOISE[tool])
-    return {"rms": rms, "rms_error": err, "rms_theory": pred,
-            "z_theory": round((rms - pred) / err, 2),
-            "agree": bool(abs(rms - pred) <= 3 * err + 1e-3 * pred),
-            "rms_scheme": own, "stage_noise": STAGE_NOISE[tool],
-            "z_scheme": round((rms - own) / err, 2),
-            "agree_scheme": bool(abs(rms - own) <= 3 * err + 1e-3 * own)}
+    out: dict[str, Any] = {"rms": rms, "rms_error": err, "rms_theory": pred,
+                           "z_theory": round((rms - pred) / err, 2),
+                           "agree": bool(abs(rms - pred) <= 3 * err + 1e-3 * pred)}
+    c = STAGE_NOISE.get(tool)
+    if c is not None:  # a tool of known scheme: its own stationary value too
+        own = scheme_rms(lam, D, dt, c)
+        out.update(rms_scheme=own, stage_noise=c, z_scheme=round((rms - own) / err, 2),
+                   agree_scheme=bool(abs(rms - own) <= 3 * err + 1e-3 * own))
+    return out
 
 
 def _deep(make: Callable[[RingCase], Any], case: RingCase) -> tuple[Any, float]:
