@@ -42,6 +42,12 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
               + ".  Every figure behind a goal is the median of the runs named in the goal "
               "table, taken in turn with what it is compared against (the machine may be "
               "shared); each section gives the load averages at its end.", ""]
+    later = res.get("sections_measured") or {}
+    if later:
+        lines += ["Sections measured in a later run, each with its own load line: " + "; ".join(
+            f"{name} on {info.get('date')} (load average {info.get('loadavg')} at the start, "
+            f"{info.get('loadavg_end')} at the end)" for name, info in later.items())
+                  + ".", ""]
     if res.get("goals"):
         lines += ["### Goals", "", "| goal | target | measured | runs | met |",
                   "|---|---:|---:|---|:---:|"]
@@ -236,12 +242,16 @@ def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
               "compilation (twistkit: the first call, which loads the compiled kernels).  "
               f"Final states agree when within {peers.get('agree_tol', 1e-6):g} of "
               "twistkit's; for the noise, when the rms deviation is within three standard "
-              "errors of the Ornstein-Uhlenbeck prediction.", "",
+              "errors of the Ornstein-Uhlenbeck prediction; \"own scheme\" compares it with "
+              "the stationary value of the tool's scheme at its step (a scheme's weak error "
+              "shows there).", "",
               "| case | tool (formulation) | setup s | run s | run / twistkit's | agreement |",
               "|---|---|---:|---:|---:|---|"]
     for row in peers.get("cases", []):
         tk = row["twistkit"]
         what = f"{row['label']}, n = {row['n']}, t = {row['t_end']:g}"
+        if row.get("load"):
+            what += f" (load average {row['load']} at its end)"
         lines.append(f"| {what} | twistkit | {tk['setup_s']:.2f} | {tk['run_s']:.3f} | 1 | "
                      f"{_noise_text(tk.get('noise'))} |")
         for e in row["peers"]:
@@ -260,8 +270,13 @@ def _noise_text(noise: dict[str, Any] | None) -> str:
     if not noise:
         return ""
     ok = "yes" if noise["agree"] else "**no**"
-    return (f"{ok}: rms {noise['rms']:.5g} +- {noise['rms_error']:.2g}, "
+    text = (f"{ok}: rms {noise['rms']:.5g} +- {noise['rms_error']:.2g}, "
             f"theory {noise['rms_theory']:.5g}")
+    if "rms_scheme" in noise:
+        own = "yes" if noise["agree_scheme"] else "**no**"
+        text += (f"; own scheme (stage noise {noise['stage_noise']:g}) "
+                 f"{noise['rms_scheme']:.5g}: {own}")
+    return text
 
 
 def _cli_cost_lines(cost: dict[str, Any] | None) -> list[str]:
