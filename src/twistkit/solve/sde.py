@@ -298,6 +298,8 @@ class _Stepper:
             self.K = np.zeros((4, n))  # f(y), forcing, noise row, f(stage)
             self.K[1] = self.forcing
             self.a = stage_coefficients(self.scheme, g, h)
+            if not np.any(self.forcing):
+                self.a[1] = 0.0  # the stage kernel skips a row of weight 0: no forcing row read
 
     def run(self, y, U, step0, yout, iout, steps=None, rng=None):
         """``steps`` steps (default ``U.shape[0]``) over the standard normals ``U`` (shape

@@ -154,14 +154,13 @@ def fill_normals(s, out):
         s3 = _rotl(s3, _R45)
         idx = np.int64(r & _MASK8)
         rabs = (r >> _B9) & _M52
-        x = np.float64(np.int64(rabs)) * _WI[idx]
-        negative = ((r >> _B8) & _ONE) == _ONE
-        if negative:
-            x = -x
+        # the sign bit as a factor +-1, not a branch (which would be mispredicted half the time)
+        sign = 1.0 - 2.0 * np.float64(np.int64((r >> _B8) & _ONE))
+        x = np.float64(np.int64(rabs)) * (_WI[idx] * sign)
         if rabs < _KI[idx]:
             out[i] = x
         else:
             s[0], s[1], s[2], s[3] = s0, s1, s2, s3
-            out[i] = _slow(s, idx, x, negative)
+            out[i] = _slow(s, idx, x, sign < 0.0)
             s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
     s[0], s[1], s[2], s[3] = s0, s1, s2, s3
