@@ -218,6 +218,7 @@ def test_goals_say_how_many_runs_and_which_statistic():
     assert g["rhs_floor_threads"]["measured"] == 1.3 and g["rhs_floor_threads"]["met"] is False
     assert g["sweep_long"]["statistic"] == "best" and g["sweep_short"]["statistic"] == "median"
     assert g["reproduce_fresh"]["runs"] is None and g["reproduce_fresh"]["statistic"] is None
+    assert g["rhs_single"]["statistic"] == "best"  # rows without runs: a single timing
 
 
 def test_in_turn_alternates_and_median_rounds():

@@ -272,12 +272,11 @@ def goals(res: dict[str, Any]) -> list[dict[str, Any]]:
     for key, text, target, sense in GOALS:
         x = figure.get(key)
         met = None if x is None else (x >= target if sense == "min" else x <= target)
-        k = runs.get(key.split("_")[0] if key.startswith(("peers", "reproduce")) else key)
+        k = runs.get(key, runs.get(key.split("_")[0]))
+        statistic = None if x is None else "median" if k and k >= ROUNDS else "best"
         out.append({"goal": key, "what": text, "target": target,
                     "sense": ">=" if sense == "min" else "<=", "measured": x, "met": met,
-                    "runs": None if x is None else k,
-                    "statistic": None if x is None or not k else
-                    ("median" if k >= ROUNDS else "best")})
+                    "runs": k or None if x is not None else None, "statistic": statistic})
     return out
 
 
@@ -305,6 +304,9 @@ def _goal_runs(res: dict[str, Any]) -> dict[str, int | None]:
     out["cli_call"] = (res.get("cli_cost") or {}).get("repeats")
     out["rhs_floor_single"] = out["rhs_floor_threads"] = (res.get("rhs_floor") or {}).get(
         "rounds")
-    out["peers"] = (res.get("peers") or {}).get("repeats")
+    peers = res.get("peers") or {}
+    out["peers"] = peers.get("repeats")
+    for row in peers.get("cases", []):  # a case measured again carries its own count
+        out[f"peers_{row['case']}"] = row.get("repeats", peers.get("repeats"))
     return out
 

@@ -103,5 +103,6 @@ def bench_rhs_floor(n: int = 10_000_000, rounds: int = ROUNDS, repeats: int = 2,
                         "traffic_bytes_per_node": RING_TRAFFIC}
     res["floor_ns_per_osc"] = {"n": n, "one_core": res["one_core"]["floor_ns"],
                                "threads": res["threads"]["floor_ns"], "thread_count": threads}
+    res["bandwidth"]["floor_ns_per_osc"] = res["floor_ns_per_osc"]
     res["load"] = load_line()
     return res

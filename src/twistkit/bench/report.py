@@ -55,7 +55,8 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
             x = g["measured"]
             mark = "-" if g["met"] is None else ("met" if g["met"] else "**not met**")
             k = g.get("runs")
-            how = "-" if not k else f"{g.get('statistic') or 'median'} of {k}"
+            how = (f"{g.get('statistic') or 'median'} of {k}" if k
+                   else g.get("statistic") or "-")
             lines.append(f"| {g['what']} | {g['sense']} {g['target']:g} | "
                          f"{'not measured' if x is None else f'{x:g}'} | {how} | {mark} |")
         lines.append("")
