@@ -230,3 +230,15 @@ def test_in_turn_alternates_and_median_rounds():
     assert seen == ["x", "y", "y", "x", "x", "y", "y", "x"]
     assert out == {"x": [1, 4, 5, 8], "y": [-2, -3, -6, -7]}
     assert median([1.0, 100.0, 2.0]) == 2.0 and median([1.23456789], 3) == 1.23
+
+
+def test_report_names_sections_measured_in_a_later_run():
+    from twistkit.bench.report import write_report
+
+    res = _report_result(rhs=[], rhs_single_core=[],
+                         sections_measured={"(k) peers, noisy case": {
+                             "date": "2030-01-02", "loadavg": [1.0, 2.0, 3.0],
+                             "loadavg_end": [1.5, 2.0, 3.0]}})
+    text = write_report(res)
+    assert "(k) peers, noisy case on 2030-01-02 (load average [1.0, 2.0, 3.0]" in text
+    assert text.index("Sections measured in a later run") < text.index("### Goals")
