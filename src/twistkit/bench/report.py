@@ -264,6 +264,13 @@ def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
                      f"{'yes' if e['agree'] else '**no**'} ({e['max_abs_diff']:.1e})")
             lines.append(f"| | {tool} | {e['setup_s']:.1f} | {e['run_s']:.3f} | "
                          f"{e['ratio']:.1f}x | {agree} |")
+    for row in peers.get("cases", []):
+        more = row.get("runs_of_this_case")
+        if more:
+            lines += ["", f"The {row['label']} case was measured {len(more)} times (each the "
+                      "median of its runs taken in turn); best peer's run / twistkit's: "
+                      + ", ".join(f"{r['ratio']:g} (load average {r['loadavg'][0]:g} at the "
+                                  "start)" for r in more) + "."]
     return lines + [""]
 
 
