@@ -246,6 +246,17 @@ def _spec(problem: Integrable) -> KernelSpec | None:
     return spec
 
 
+def _compiled_drift(problem: Integrable, n: int) -> Integrable:
+    """``problem`` with its compiled right-hand side where the stepper has one (the power
+    iteration of :func:`decay_rate` then costs a tenth of the NumPy rhs's time)."""
+    spec = _spec(problem)
+    if spec is None:
+        return problem
+    from twistkit.solve.kernels.numba_backend import NumbaRHS
+
+    return FunctionProblem(NumbaRHS(spec), n)
+
+
 class _Noise:
     """The standard normals of a run, in chunks of steps, from the compiled generator of
     :mod:`twistkit.solve.kernels._normals` seeded with ``seed``.
@@ -499,7 +510,7 @@ def solve_sde(problem: Integrable, y0: np.ndarray, options: SDEOptions, *,
     if own is not None:
         forcing = own if forcing is None else own + forcing
     o = options
-    check_stability(problem, n, o.dt, o.scheme)
+    check_stability(_compiled_drift(problem, n), n, o.dt, o.scheme)
     t_eval = o.t_eval()
     yout = np.empty((len(t_eval), n))
     yout[0] = y
