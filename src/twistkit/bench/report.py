@@ -39,15 +39,26 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
               + (f", {kin['vector_bits']}-bit vectors" if kin.get("vector_bits") else "")
               + (f", parallel above n = {kin['parallel_threshold']}"
                  if kin.get("parallel_threshold") else "")
-              + ".  Times are the best of several repeats; the machine may be shared.", ""]
+              + ".  Every figure behind a goal is the median of the runs named in the goal "
+              "table, taken in turn with what it is compared against (the machine may be "
+              "shared); each section gives the load averages at its end.", ""]
+    later = res.get("sections_measured") or {}
+    if later:
+        lines += ["Sections measured in a later run, each with its own load line: " + "; ".join(
+            f"{name} on {info.get('date')} (load average {info.get('loadavg')} at the start, "
+            f"{info.get('loadavg_end')} at the end)" for name, info in later.items())
+                  + ".", ""]
     if res.get("goals"):
-        lines += ["### Goals", "", "| goal | target | measured | met |",
-                  "|---|---:|---:|:---:|"]
+        lines += ["### Goals", "", "| goal | target | measured | runs | met |",
+                  "|---|---:|---:|---|:---:|"]
         for g in res["goals"]:
             x = g["measured"]
-            mark = "-" if g["met"] is None else ("yes" if g["met"] else "**no**")
+            mark = "-" if g["met"] is None else ("met" if g["met"] else "**not met**")
+            k = g.get("runs")
+            how = (f"{g.get('statistic') or 'median'} of {k}" if k
+                   else g.get("statistic") or "-")
             lines.append(f"| {g['what']} | {g['sense']} {g['target']:g} | "
-                         f"{'not measured' if x is None else f'{x:g}'} | {mark} |")
+                         f"{'not measured' if x is None else f'{x:g}'} | {how} | {mark} |")
         lines.append("")
         fl = res.get("rhs_floor_ns_per_osc")
         if fl:
@@ -55,6 +66,7 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
                       f"machine's memory bandwidth (item (i)): {fl['one_core']:.2f} ns per "
                       f"oscillator on one core, {fl['threads']:.2f} ns with "
                       f"{fl['thread_count']} threads.", ""]
+    lines += _floor_lines(res.get("rhs_floor"))
     lines += _peer_lines(res.get("peers")) + _cli_cost_lines(res.get("cli_cost"))
     lines += ["### (a) Right-hand side, ns per oscillator per evaluation", "",
               "| n | ring numpy | ring numba | ring numba, 1 core | complete numpy | "
@@ -193,6 +205,28 @@ def write_report(res: dict[str, Any], md_path: str | os.PathLike | None = None,
     return text
 
 
+def _floor_lines(fl: dict[str, Any] | None) -> list[str]:
+    """Item (i): both designs of the ring rhs against their traffic floors."""
+    if not fl or "one_core" not in fl:
+        return []
+    tr = fl["traffic_bytes_per_node"]
+    lines = [f"### (i) The ring rhs at n = {fl['n']:.0e} against its traffic floor", "",
+             f"Medians of {fl['rounds']} rounds taken in turn (bandwidth, then each design); "
+             f"ratios are medians of the rounds' ratios; load average {fl.get('load')} at the "
+             f"end.  Stored: {fl['designs']['stored']} "
+             f"({sum(tr['stored'].values())} B per node); recompute: "
+             f"{fl['designs']['recompute']} ({sum(tr['recompute'].values())} B per node).", "",
+             "| | threads | stored ns/osc | its floor | ratio | recompute ns/osc | its floor "
+             "| ratio | faster |", "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+    for key, name in (("one_core", "one core"), ("threads", "default threads")):
+        p = fl[key]
+        lines.append(f"| {name} | {p['threads']} | {p['stored_ns']:.2f} | {p['floor_ns']:.2f} | "
+                     f"{p['ratio_stored']:.2f} | {p['recompute_ns']:.2f} | "
+                     f"{p['recompute_floor_ns']:.2f} | {p['ratio_recompute']:.2f} | "
+                     f"{p['faster']} |")
+    return lines + [""]
+
+
 def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
     """Item (k): one row per case and tool, setup and run apart, ratios and agreement."""
     if not peers:
@@ -209,12 +243,16 @@ def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
               "compilation (twistkit: the first call, which loads the compiled kernels).  "
               f"Final states agree when within {peers.get('agree_tol', 1e-6):g} of "
               "twistkit's; for the noise, when the rms deviation is within three standard "
-              "errors of the Ornstein-Uhlenbeck prediction.", "",
+              "errors of the Ornstein-Uhlenbeck prediction; \"own scheme\" compares it with "
+              "the stationary value of the tool's scheme at its step (a scheme's weak error "
+              "shows there).", "",
               "| case | tool (formulation) | setup s | run s | run / twistkit's | agreement |",
               "|---|---|---:|---:|---:|---|"]
     for row in peers.get("cases", []):
         tk = row["twistkit"]
         what = f"{row['label']}, n = {row['n']}, t = {row['t_end']:g}"
+        if row.get("load"):
+            what += f" (load average {row['load']} at its end)"
         lines.append(f"| {what} | twistkit | {tk['setup_s']:.2f} | {tk['run_s']:.3f} | 1 | "
                      f"{_noise_text(tk.get('noise'))} |")
         for e in row["peers"]:
@@ -226,6 +264,13 @@ def _peer_lines(peers: dict[str, Any] | None) -> list[str]:
                      f"{'yes' if e['agree'] else '**no**'} ({e['max_abs_diff']:.1e})")
             lines.append(f"| | {tool} | {e['setup_s']:.1f} | {e['run_s']:.3f} | "
                          f"{e['ratio']:.1f}x | {agree} |")
+    for row in peers.get("cases", []):
+        more = row.get("runs_of_this_case")
+        if more:
+            lines += ["", f"The {row['label']} case was measured {len(more)} times (each the "
+                      "median of its runs taken in turn); best peer's run / twistkit's: "
+                      + ", ".join(f"{r['ratio']:g} (load average {r['loadavg'][0]:g} at the "
+                                  "start)" for r in more) + "."]
     return lines + [""]
 
 
@@ -233,8 +278,13 @@ def _noise_text(noise: dict[str, Any] | None) -> str:
     if not noise:
         return ""
     ok = "yes" if noise["agree"] else "**no**"
-    return (f"{ok}: rms {noise['rms']:.5g} +- {noise['rms_error']:.2g}, "
+    text = (f"{ok}: rms {noise['rms']:.5g} +- {noise['rms_error']:.2g}, "
             f"theory {noise['rms_theory']:.5g}")
+    if "rms_scheme" in noise:
+        own = "yes" if noise["agree_scheme"] else "**no**"
+        text += (f"; own scheme (stage noise {noise['stage_noise']:g}) "
+                 f"{noise['rms_scheme']:.5g}: {own}")
+    return text
 
 
 def _cli_cost_lines(cost: dict[str, Any] | None) -> list[str]:
