@@ -21,6 +21,7 @@ from twistkit.continuation.linalg import (
     linear_algebra_for,
 )
 from twistkit.continuation.linalg.dense import DenseLinearAlgebra
+from twistkit.continuation.linalg.fold import fold_gradient
 from twistkit.continuation.linalg.matrix_free import MatrixFreeLinearAlgebra
 from twistkit.continuation.linalg.operators import (
     BlochBlock,
@@ -128,9 +129,62 @@ def test_dense_and_matrix_free_paths_agree(case):
         assert a.stable == b.stable
     assert [e.kind for e in dense.events] == [e.kind for e in free.events]
     for a, b in zip(dense.events, free.events, strict=True):
-        # folds: the dense path solves the minimally augmented system, the matrix-free path
-        # places them by the parabola through three branch points (of the order of the step)
-        assert abs(a.value - b.value) < (1e-4 if a.kind == "fold" else 1e-8)
+        # folds by Newton on the minimally augmented system on both paths
+        assert abs(a.value - b.value) < 1e-9
+
+
+def test_user_points_beside_a_fold_are_solved_on_both_sides():
+    # 0.3082 lies 2.8e-4 below the fold (0.30848) and inside a traced segment on each side
+    prob, kw = CASES["subcritical"]
+    dense, free = _pair(prob, dict(kw, events=EventOptions(at=(0.3082,))))
+    for res in (dense, free):
+        near = sorted(u.r for u in res.points if u.branch == 1 and u.value == 0.3082)
+        assert len(near) == 2 and near[1] - near[0] > 0.02
+    rd = sorted(u.r for u in dense.points if u.branch == 1)
+    rf = sorted(u.r for u in free.points if u.branch == 1)
+    assert np.max(np.abs(np.subtract(rd, rf))) < 1e-9
+
+
+@pytest.mark.parametrize("sigma", [0.0, 1.0])
+def test_fold_test_function_derivatives_are_those_of_the_dense_jacobian(sigma):
+    prob = _km(n=40, q=1, sigma=sigma, b3=0.3)
+    for param in ("b1", "b3", "sigma"):
+        dense = RelativeEquilibriumProblem(prob, param, 1)
+        free = RelativeEquilibriumProblem(prob, param, 1, linalg=MatrixFreeLinearAlgebra())
+        rng = np.random.default_rng(3)
+        v = 0.4 * np.sin(2 * np.pi * free.x_nodes) + 0.1 * rng.standard_normal(40)
+        p = getattr(prob.params, param) + 0.01
+        y = np.append(v, [0.03, p])
+        gx = dense.jacobian(y[:-1], p)[0]
+        lin = Linearisation(free, v, 0.03, p)
+        at = np.column_stack([lin.transpose(e) for e in np.eye(40)])
+        assert np.max(np.abs(at - gx[:-1, :-1].T)) < 1e-12
+        phi, psi = rng.standard_normal((2, 41))
+        grad = fold_gradient(free, y, phi, psi)
+        h = 1e-6
+        fd = []
+        for k in range(42):
+            e = np.zeros(42)
+            e[k] = h
+            hi = dense.jacobian((y + e)[:-1], (y + e)[-1])[0]
+            lo = dense.jacobian((y - e)[:-1], (y - e)[-1])[0]
+            fd.append(-psi @ ((hi - lo) @ phi) / (2 * h))
+        assert np.max(np.abs(grad - np.array(fd))) < 1e-6 * np.max(np.abs(grad))
+
+
+def test_matrix_free_fold_is_the_dense_one():
+    prob = _km(n=120, q=1, b3=0.0)
+    res = continuation(prob, PseudoArclength(), ContinuationOptions(
+        start=0.05, stop=0.4, newton=TIGHT, linear_algebra="dense"))
+    fold = next(e for e in res.events if e.kind == "fold")
+    br = res.branches[1]
+    i = int(np.argmin(np.abs(br.values - fold.value)))
+    free = RelativeEquilibriumProblem(prob, "b1", 1, linalg=MatrixFreeLinearAlgebra())
+    x0 = np.append(br.states[i], 0.0)
+    tau = np.append(np.gradient(br.states, axis=0)[i], [0.0, 0.0])
+    got = free.linalg.locate_fold(free, x0, float(br.values[i]), TIGHT, tau)
+    assert got.converged and abs(got.p - fold.value) < 1e-10
+    assert np.max(np.abs(free.residual(got.x, got.p))) < 1e-11
 
 
 def test_leading_eigenvalues_and_multipliers_agree_at_a_rotating_wave():

@@ -8,7 +8,8 @@ A branch is a sequence of points ``(x_i, p_i)`` with unit tangents ``tau_i`` and
 kind an earlier detector already reported on the same segment is not reported again.
 
 * :class:`FoldDetector`: the parameter component of the tangent changes sign; the fold is
-  located by Newton on the minimally augmented system (:func:`~.locate.locate_fold`) from
+  located by Newton on the minimally augmented system (:func:`~.locate.locate_fold`; on the
+  matrix-free path :func:`~.linalg.fold.locate_fold`, with bordered Krylov solves) from
   the traced point nearest it, independent of the step size; should that fail, it is the
   vertex of the parabola ``p(s)`` through points ``i - 1, i, i + 1``.
 * :class:`BifurcationDetector`: the test function ``unaligned_max`` (the rightmost
@@ -19,7 +20,8 @@ kind an earlier detector already reported on the same segment is not reported ag
 * :class:`PeriodDoublingDetector`: the test function ``pd_test`` (``log |mu*|`` of the real
   negative multiplier nearest ``-1``) changes sign, also when that multiplier is not the
   rightmost one.
-* :class:`UserPointDetector`: the branch solved exactly at given parameter values.
+* :class:`UserPointDetector`: the branch solved exactly at given parameter values (near a
+  fold on the segment's own side of it, :func:`solve_between`).
 
 Near a fold the fixed-parameter solves of the locating are ill-posed, so the crossing
 detectors skip the segments where the tangent turns; no detector reports on the first
@@ -33,12 +35,12 @@ from typing import Protocol
 
 import numpy as np
 
-from twistkit.continuation.base import NewtonOptions, finite_option
+from twistkit.continuation.base import NewtonOptions, OwnLinearAlgebra, finite_option
 from twistkit.continuation.branches import Event, UserPoint
 from twistkit.continuation.floquet import crossing_kind
 from twistkit.continuation.linalg import DenseJacobianError
-from twistkit.continuation.locate import FoldSystem, locate_fold
-from twistkit.continuation.newton import solve_at
+from twistkit.continuation.locate import FoldResult, FoldSystem, locate_fold
+from twistkit.continuation.newton import Border, bordered_newton, periodic_fold, solve_at
 from twistkit.continuation.points import (
     LEADING_KEPT,
     BranchProblem,
@@ -52,12 +54,16 @@ from twistkit.errors import ParameterError
 __all__ = ["TracedPoints", "Segment", "ScanContext", "Located", "BranchScan", "Detector",
            "FoldDetector", "BifurcationDetector", "PeriodDoublingDetector",
            "UserPointDetector", "DEFAULT_DETECTORS", "BIFURCATION_KINDS", "scan_branch",
-           "locate_crossing", "LOCATE_ITERATIONS"]
+           "locate_crossing", "LOCATE_ITERATIONS", "near_fold", "solve_between", "FOLD_SHARE"]
 
 #: Kinds of event the :class:`BifurcationDetector` classifies a crossing as.
 BIFURCATION_KINDS = ("branch-point", "hopf", "torus", "period-doubling")
-#: Largest number of regula falsi steps of :func:`locate_crossing`.
+#: Largest number of regula falsi steps of :func:`locate_crossing` and
+#: :func:`solve_between`.
 LOCATE_ITERATIONS = 40
+#: Share ``|tau_p| sqrt(W_p)`` of the parameter in the unit tangent below which a user
+#: point is solved by :func:`solve_between` (as ``PseudoArclength.land_min``).
+FOLD_SHARE = 0.2
 
 
 @dataclass(frozen=True)
@@ -216,11 +222,17 @@ class FoldDetector:
         # Newton on the minimally augmented system from the traced point nearest the fold
         taus = segment.trace.tangents
         j = min((i, i + 1), key=lambda k: abs(taus[k][-1]))
-        system = FoldSystem(lambda _p2: rep, taus[j][:-1], taus[j][:-1])
-        try:
-            got = locate_fold(system, pts[j][0], pts[j][1], context.newton, tangent=taus[j])
-        except DenseJacobianError:  # the matrix-free path: the fold by its parabola
-            got = None
+        got: FoldResult | None
+        if isinstance(rep, OwnLinearAlgebra) and rep.linalg.matrix_free:
+            # the same equations with bordered Krylov solves
+            got = rep.linalg.locate_fold(rep, pts[j][0], pts[j][1], context.newton, taus[j])
+        else:
+            system = FoldSystem(lambda _p2: rep, taus[j][:-1], taus[j][:-1])
+            try:
+                got = locate_fold(system, pts[j][0], pts[j][1], context.newton,
+                                  tangent=taus[j])
+            except DenseJacobianError:  # equations without a dense Jacobian
+                got = None
         near = got is not None and (abs(got.p - float(np.polyval(cf, s)))
                                     <= 10 * abs(p3[2] - p3[0]) + 1e-12)
         if got is not None and got.converged and near:
@@ -298,11 +310,68 @@ class BifurcationDetector:
         return [Located(Event(kind, float(p), context.branch, None, rep.r(x)), x, tangent)]
 
 
+def near_fold(segment: Segment, weights: np.ndarray) -> bool:
+    """Whether the branch turns on ``segment`` or the parameter's share of the unit tangent
+    (``|tau_p| sqrt(W_p)``) is below :data:`FOLD_SHARE` at one of its ends: a solve at fixed
+    parameter from an interpolated state may then converge on the other side of the fold."""
+    taus = segment.trace.tangents
+    share = min(abs(float(taus[k][-1])) for k in (segment.index, segment.index + 1))
+    return segment.turns or share * float(np.sqrt(weights[-1])) < FOLD_SHARE
+
+
+def solve_between(context: ScanContext, segment: Segment, value: float
+                  ) -> np.ndarray | None:
+    """The state of the branch at the parameter ``value`` between the ends of ``segment``
+    (whose parameters bracket it), on the segment's side of a fold.
+
+    The points ``y(s)`` of the branch on the hyperplanes ``<d, y - y_a - s d>_W = 0``
+    (``d = y_b - y_a``, the chord; transverse to the branch, so the bordered solves stay
+    well conditioned at a fold) are solved for ``s`` in ``[0, 1]`` by Illinois on
+    ``p(s) - value``, until ``|p - value| <= 1e-13 (1 + |value|)``; the point is then
+    corrected at the fixed parameter ``value`` from there (a step of that size, which stays
+    on the same side).  ``None`` if a solve fails."""
+    (xa, pa), (xb, pb) = segment.a, segment.b
+    rep = context.problem
+    ya, yb = np.append(xa, pa), np.append(xb, pb)
+    d = yb - ya
+    row = rep.weights * d
+    fold = periodic_fold(ya, rep.n, rep.fold_period(ya)) if periodic_fold(
+        d, rep.n, rep.fold_period(d)) else None
+    sa, sb, fa, fb = 0.0, 1.0, pa - value, pb - value
+    y, side = ya, 0
+    for _ in range(LOCATE_ITERATIONS):
+        s = (sa * fb - sb * fa) / (fb - fa)
+        guess = ya + s * d
+        got = bordered_newton(rep, guess, context.newton, Border(row, float(row @ guess)),
+                              fold=fold)
+        if not got.converged:
+            return None
+        y = got.y
+        f = float(y[-1]) - value
+        if abs(f) <= 1e-13 * (1 + abs(value)):
+            break
+        if f * fb > 0:
+            sb, fb = s, f
+            if side == -1:
+                fa /= 2
+            side = -1
+        else:
+            sa, fa = s, f
+            if side == 1:
+                fb /= 2
+            side = 1
+    y = y.copy()
+    y[-1] = value
+    out = bordered_newton(rep, y, context.newton, fold=fold)
+    return out.y[:-1] if out.converged else None
+
+
 @dataclass(frozen=True)
 class UserPointDetector:
     """The branch solved exactly at the parameter values ``values`` (AUTO's user points):
     a point of the trace that landed on a value is taken as it is, otherwise Newton at that
-    value from the interpolated state.
+    value from the interpolated state, or, near a fold (:func:`near_fold`), from the point
+    of the branch at that value on the segment (:func:`solve_between`).
 
     Examples
     --------
@@ -325,6 +394,8 @@ class UserPointDetector:
                 continue
             if pa == a or pb == a:  # a traced point landed on it
                 x: np.ndarray | None = xa if pa == a else xb
+            elif near_fold(segment, rep.weights):
+                x = solve_between(context, segment, a)
             else:
                 t = (a - pa) / (pb - pa)
                 x = solve_at(rep, (1 - t) * xa + t * xb, a, context.newton)

@@ -29,6 +29,7 @@ import scipy.sparse.linalg as spla
 from twistkit.continuation.base import NewtonOptions, finite_option, integer_option
 from twistkit.continuation.floquet import Multipliers, floquet_multipliers
 from twistkit.continuation.jacobian import spectral_derivative
+from twistkit.continuation.linalg.fold import locate_fold
 from twistkit.continuation.linalg.operators import (
     BlochBlock,
     CirculantInverse,
@@ -39,6 +40,7 @@ from twistkit.continuation.linalg.operators import (
     essential_edge,
     symmetric_part_matvec,
 )
+from twistkit.continuation.locate import FoldResult
 from twistkit.continuation.newton import Border, NewtonResult, wdot
 from twistkit.errors import ParameterError
 
@@ -157,15 +159,19 @@ class MatrixFreeLinearAlgebra:
         return (bordered_operator(top, cols, rows, corner),
                 bordered_preconditioner(inv, cols, rows, corner))
 
-    def _solve(self, op, pre, rhs: np.ndarray, atol: float) -> np.ndarray | None:
+    def _solve(self, op, pre, rhs: np.ndarray, atol: float, rtol: float | None = None
+               ) -> np.ndarray | None:
+        """GMRES on ``op`` with the preconditioner ``pre`` to the relative residual ``rtol``
+        (default :attr:`rtol`) or the absolute one ``atol``; ``None`` if it breaks down."""
         stats = self.stats
         count = [0]
 
         def cb(_):
             count[0] += 1
 
-        d, info = spla.gmres(op, rhs, M=pre, rtol=self.rtol, atol=atol, restart=self.restart,
-                             maxiter=self.max_krylov, callback=cb, callback_type="pr_norm")
+        d, info = spla.gmres(op, rhs, M=pre, rtol=self.rtol if rtol is None else rtol,
+                             atol=atol, restart=self.restart, maxiter=self.max_krylov,
+                             callback=cb, callback_type="pr_norm")
         stats.solves += 1
         stats.krylov_iterations += count[0]
         if info < 0 or not np.all(np.isfinite(d)):
@@ -215,6 +221,12 @@ class MatrixFreeLinearAlgebra:
         if t is None or not np.all(np.isfinite(t)) or not np.any(t):
             raise sla.LinAlgError("the bordered tangent system did not converge")
         return t / np.sqrt(wdot(t, t, w)), None
+
+    def locate_fold(self, rep, x0: np.ndarray, p0: float, newton: NewtonOptions,
+                    tangent: np.ndarray) -> FoldResult:
+        """The fold near ``(x0, p0)`` by Newton on the minimally augmented system with
+        bordered GMRES solves (:func:`~.fold.locate_fold`)."""
+        return locate_fold(self, rep, x0, p0, newton, tangent)
 
     # ------------------------------------------------------------------ eigenvalues
     def _top(self, rep, v: np.ndarray, c: float, p: float):

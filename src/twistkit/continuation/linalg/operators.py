@@ -71,6 +71,15 @@ class Linearisation:
             out += self.c * spectral_derivative(dv)
         return out
 
+    def transpose(self, y: np.ndarray) -> np.ndarray:
+        """``A^T y = Re(z S(a y)) - delta y - c D y`` for an even coupling (``S`` symmetric)
+        and the skew spectral derivative ``D``: one coupling product, as :meth:`__call__`."""
+        out = np.real(self.z * self.apply(self.a * y))
+        out -= self.delta * y
+        if self.c:
+            out -= self.c * spectral_derivative(y)
+        return out
+
 
 def _coupling(prob: Any):
     """The model's coupling product ``S(u) = (1/n) sum_d w(d) u_{k+d}``: the graph's own
