@@ -17,6 +17,7 @@ Reference: H. B. Keller, *Lectures on Numerical Methods in Bifurcation Problems*
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,8 +26,8 @@ import scipy.linalg as sla
 from twistkit.continuation.base import BranchEquations, NewtonOptions, OwnLinearAlgebra
 
 __all__ = ["Border", "NewtonResult", "BorderedFactors", "periodic_fold", "tangent",
-           "bordered_tangent", "bordered_newton", "dense_bordered_newton", "solve_at", "wdot",
-           "CHORD_RATE"]
+           "bordered_tangent", "bordered_newton", "dense_bordered_newton", "newton_loop",
+           "forcing_term", "Solver", "solve_at", "wdot", "CHORD_RATE"]
 
 #: A chord step must reduce the residual by at least this factor, else the Jacobian is
 #: refreshed (:func:`bordered_newton`).
@@ -206,33 +207,94 @@ def dense_bordered_newton(equations: BranchEquations, y0: np.ndarray, newton: Ne
     >>> dense_bordered_newton(Line(), np.array([0.0, 2.0]), NewtonOptions()).y.tolist()
     [2.0, 2.0]
     """
+    m = np.asarray(y0).size - 1
+    rows = None if fold is None else fold[1]
+
+    def linearise(y: np.ndarray) -> Solver | None:
+        gx, gp = equations.jacobian(y[:-1], y[-1], rows=rows)
+        if border is None:
+            a = gx
+        else:
+            a = np.zeros((m + 1, m + 1))
+            a[:m, :m] = gx
+            a[:m, m] = gp
+            a[m] = border.row
+        try:
+            lu = BorderedFactors(a, fold)
+        except (sla.LinAlgError, ValueError):
+            return None
+        return lambda rhs, forcing: lu.solve(rhs)
+
+    first = None if factors is None else (lambda rhs, forcing: factors.solve(rhs))
+    return newton_loop(equations, y0, newton, border, linearise, first)
+
+
+#: A linear solver of one Newton iteration: ``solver(rhs, forcing)`` is the update ``d`` of
+#: ``M d = rhs`` (to the relative residual ``forcing`` where the solver is iterative), or
+#: ``None`` if the solve failed.
+Solver = Callable[[np.ndarray, float], "np.ndarray | None"]
+
+#: Bounds of the forcing term of inexact Newton (:func:`newton_loop`).
+FORCING_MAX = 1e-2
+FORCING_MIN = 1e-7
+
+
+def forcing_term(res: float, prev: float, tol: float) -> float:
+    """The relative accuracy the next linear solve needs (Eisenstat and Walker 1996, choice
+    2, safeguarded): ``0.9 (res / prev)^2``, at least what reaches ``tol`` in one more step
+    (``0.5 tol / res``), within ``[FORCING_MIN, FORCING_MAX]``; ``FORCING_MIN`` at the first
+    iteration.  Exact solvers ignore it.
+
+    Examples
+    --------
+    >>> forcing_term(1e-6, 1e-3, 1e-10)
+    5e-05
+    """
+    if not np.isfinite(prev):
+        return FORCING_MIN
+    eta = max(0.9 * (res / prev) ** 2, 0.5 * tol / max(res, 1e-300))
+    return float(min(FORCING_MAX, max(FORCING_MIN, eta)))
+
+
+def newton_loop(equations: BranchEquations, y0: np.ndarray, newton: NewtonOptions,
+                border: Border | None, linearise: Callable[[np.ndarray], Solver | None],
+                first: Solver | None = None) -> NewtonResult:
+    """The Newton iteration of :func:`bordered_newton` over a linear algebra:
+    ``linearise(y)`` returns the :data:`Solver` of the (bordered) Jacobian at ``y`` (dense
+    LU, or preconditioned GMRES), ``None`` if it cannot.
+
+    With ``newton.chord`` a solver is reused while the residual contracts by at least
+    ``CHORD_RATE`` (``first``, a nearby matrix's, replaces the first linearisation); each
+    solve is asked for the relative accuracy :func:`forcing_term`.  Converged when
+    ``max |G| <= newton.tol`` and the last update is below ``1e3 tol + 1e-6``; non-finite
+    values, a failed solve or a growing residual end it unconverged.
+
+    Examples
+    --------
+    >>> class Line:
+    ...     n, weights = 1, np.ones(2)
+    ...     def residual(self, x, p): return np.array([x[0] - p])
+    >>> solve = lambda y: (lambda rhs, forcing: rhs)  # the Jacobian at fixed p is 1
+    >>> newton_loop(Line(), np.array([0.0, 2.0]), NewtonOptions(), None, solve).y.tolist()
+    [2.0, 2.0]
+    """
     tol = newton.tol
     y = np.array(y0, dtype=float)
-    m = y.size - 1
-    prev = np.inf
-    lu = factors if newton.chord else None
-    rows = None if fold is None else fold[1]
+    prev = np.inf  # the residual after the previous iteration
+    solver = first if newton.chord else None
     g = equations.residual(y[:-1], y[-1])
+    # the residuals at the iterate and at the one before it (the forcing term's history)
+    cur, older = (float(np.max(np.abs(g))) if np.all(np.isfinite(g)) else np.inf), np.inf
     for it in range(1, newton.maxiter + 1):
-        x, p = y[:-1], y[-1]
         if not np.all(np.isfinite(g)):
             return NewtonResult(y, it, False)
-        if lu is None:
-            gx, gp = equations.jacobian(x, p, rows=rows)
-            if border is None:
-                a = gx
-            else:
-                a = np.zeros((m + 1, m + 1))
-                a[:m, :m] = gx
-                a[:m, m] = gp
-                a[m] = border.row
-            try:
-                lu = BorderedFactors(a, fold)
-            except (sla.LinAlgError, ValueError):
+        if solver is None:
+            solver = linearise(y)
+            if solver is None:
                 return NewtonResult(y, it, False)
         rhs = -g if border is None else -np.append(g, border.row @ y - border.target)
-        d = lu.solve(rhs)
-        if not np.all(np.isfinite(d)):
+        d = solver(rhs, forcing_term(cur, older, tol))
+        if d is None or not np.all(np.isfinite(d)):
             return NewtonResult(y, it, False)
         dy = np.append(d, 0.0) if border is None else d
         y = y + dy
@@ -243,8 +305,9 @@ def dense_bordered_newton(equations: BranchEquations, y0: np.ndarray, newton: Ne
         if res <= tol and np.max(np.abs(dy)) <= 1e3 * tol + 1e-6:
             return NewtonResult(y, it, True)
         if not newton.chord or res > CHORD_RATE * prev:
-            lu = None  # slow contraction: a fresh Jacobian
+            solver = None  # slow contraction: a fresh Jacobian
         prev = res
+        older, cur = cur, res
     return NewtonResult(y, newton.maxiter, False)
 
 

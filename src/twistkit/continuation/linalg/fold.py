@@ -157,12 +157,12 @@ def locate_fold(la: Any, rep: Any, x0: np.ndarray, p0: float, newton: NewtonOpti
     >>> prob = tk.KuramotoProblem(tk.Params(n=60, q=1, kappa=0.4, b3=0.0), backend="numpy")
     >>> la = MatrixFreeLinearAlgebra()
     >>> rep = RelativeEquilibriumProblem(prob, "b1", 1, linalg=la)
-    >>> x0 = np.append(1.2 * np.sin(2 * np.pi * rep.x_nodes), 0.0)
-    >>> y = la.newton(rep, np.append(x0, 0.2), NewtonOptions(maxiter=30)).y
+    >>> x0 = np.append(0.9 * np.sin(2 * np.pi * rep.x_nodes), 0.0)
+    >>> y = la.newton(rep, np.append(x0, 0.3), NewtonOptions(maxiter=30)).y
     >>> tau = np.append(np.sin(2 * np.pi * rep.x_nodes), [0.0, 0.0])
     >>> out = locate_fold(la, rep, y[:-1], float(y[-1]), NewtonOptions(tol=1e-12), tau)
-    >>> out.converged
-    True
+    >>> out.converged, round(out.p, 6)
+    (True, 0.311879)
     """
     n = rep.n
     y = np.append(np.asarray(x0, dtype=float), float(p0))

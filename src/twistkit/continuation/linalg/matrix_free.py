@@ -20,6 +20,7 @@ Lanczos / Arnoldi on the Bloch blocks (:mod:`.operators` for the products).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,7 +42,7 @@ from twistkit.continuation.linalg.operators import (
     symmetric_part_matvec,
 )
 from twistkit.continuation.locate import FoldResult
-from twistkit.continuation.newton import Border, NewtonResult, wdot
+from twistkit.continuation.newton import Border, NewtonResult, Solver, newton_loop, wdot
 from twistkit.errors import ParameterError
 
 __all__ = ["MatrixFreeLinearAlgebra", "KrylovStats"]
@@ -93,8 +94,10 @@ class MatrixFreeLinearAlgebra:
     Parameters
     ----------
     rtol : float
-        Relative residual of each GMRES solve (the forcing term of inexact Newton),
-        ``0 < rtol < 1``; the absolute floor is ``0.01 tol`` of Newton.
+        Smallest relative residual asked of a GMRES solve, ``0 < rtol < 1``: inexact Newton
+        asks each solve for the larger of ``rtol`` and the forcing term of Eisenstat and
+        Walker (:func:`~twistkit.continuation.newton.forcing_term`); the absolute floor
+        is ``0.01 tol`` of Newton.
     restart : int
         GMRES restart length, ``>= 5``.
     max_krylov : int
@@ -140,13 +143,19 @@ class MatrixFreeLinearAlgebra:
         object.__setattr__(self, "_stats", KrylovStats())
 
     # ------------------------------------------------------------------ linear systems
-    def _system(self, rep, y: np.ndarray, border: Border | None):
-        """The bordered operator at ``y`` and its preconditioner."""
+    def _system(self, rep, y: np.ndarray, border: Border | None,
+                fold: tuple[int, int] | None = None):
+        """The bordered operator at ``y`` and its preconditioner; with ``fold = (n, m)``
+        their restrictions to the states that repeat after ``m`` nodes (the ``Z_l``-fixed
+        subspace of a symmetric ``y``, as the dense path's
+        :class:`~twistkit.continuation.newton.BorderedFactors`): the operator acts on one
+        period (``A`` on the tiled vector, the border rows summed over the copies), the
+        circulant preconditioner is the one of the symbol's every ``l``-th entry."""
         n = rep.n
         v, c, p = y[:n], float(y[n]), float(y[n + 1])
         dvv = spectral_derivative(v)
-        inv = CirculantInverse(circulant_symbol(rep, v, c, p))
-        top = Linearisation(rep, v, c, p)
+        sym = circulant_symbol(rep, v, c, p)
+        lin = Linearisation(rep, v, c, p)
 
         if border is None:
             cols = dvv[:, None]
@@ -156,8 +165,28 @@ class MatrixFreeLinearAlgebra:
             cols = np.column_stack([dvv, rep.field_dp(v, p)])
             rows = np.vstack([rep.phase_row, border.row[:n]])
             corner = np.array([[0.0, 0.0], [border.row[n], border.row[n + 1]]])
+        if fold is None:
+            return (bordered_operator(lin, cols, rows, corner),
+                    bordered_preconditioner(CirculantInverse(sym), cols, rows, corner))
+        m = fold[1]
+        l = n // m
+
+        def top(phi: np.ndarray) -> np.ndarray:
+            return lin(np.tile(phi, l))[:m]
+
+        cols, rows = cols[:m], rows.reshape(rows.shape[0], l, m).sum(axis=1)
         return (bordered_operator(top, cols, rows, corner),
-                bordered_preconditioner(inv, cols, rows, corner))
+                bordered_preconditioner(CirculantInverse(sym[::l]), cols, rows, corner))
+
+    def _folded(self, op, pre, fold: tuple[int, int] | None, rhs: np.ndarray, atol: float,
+                rtol: float | None = None) -> np.ndarray | None:
+        """:meth:`_solve` of the full system, on the fixed subspace of ``fold`` (the
+        right-hand side has the symmetry; the solution is tiled back)."""
+        if fold is None:
+            return self._solve(op, pre, rhs, atol, rtol)
+        n, m = fold
+        d = self._solve(op, pre, np.concatenate([rhs[:m], rhs[n:]]), atol, rtol)
+        return None if d is None else np.concatenate([np.tile(d[:m], n // m), d[m:]])
 
     def _solve(self, op, pre, rhs: np.ndarray, atol: float, rtol: float | None = None
                ) -> np.ndarray | None:
@@ -181,32 +210,21 @@ class MatrixFreeLinearAlgebra:
     def newton(self, rep, y0: np.ndarray, newton: NewtonOptions, border: Border | None = None,
                factors: object = None, fold: tuple[int, int] | None = None) -> NewtonResult:
         """Inexact Newton-GMRES on ``G = 0`` with the ``border`` equation (or at fixed
-        ``p``), stopping as :func:`~twistkit.continuation.newton.bordered_newton` does
-        (``factors`` and ``fold``, the dense path's LU and subspace, are not used: a solve
-        costs O(n) products on the whole ring)."""
-        tol = newton.tol
-        y = np.array(y0, dtype=float)
-        prev = np.inf
-        g = rep.residual(y[:-1], y[-1])
-        for it in range(1, newton.maxiter + 1):
+        ``p``): the loop of :func:`~twistkit.continuation.newton.newton_loop` with a fresh
+        preconditioned bordered operator at every iterate, on the fixed subspace of
+        ``fold`` where one is given (:meth:`_system`; ``factors``, the dense path's LU,
+        are not used)."""
+        atol = 0.01 * newton.tol
+
+        def linearise(y: np.ndarray) -> Solver:
             self.stats.newton_iterations += 1
-            if not np.all(np.isfinite(g)):
-                return NewtonResult(y, it, False)
-            op, pre = self._system(rep, y, border)
-            rhs = -g if border is None else -np.append(g, border.row @ y - border.target)
-            d = self._solve(op, pre, rhs, 0.01 * tol)
-            if d is None:
-                return NewtonResult(y, it, False)
-            dy = np.append(d, 0.0) if border is None else d
-            y = y + dy
-            g = rep.residual(y[:-1], y[-1])
-            res = float(np.max(np.abs(g)))
-            if not np.isfinite(res) or (it > 3 and res > 10 * prev):
-                return NewtonResult(y, it, False)
-            if res <= tol and np.max(np.abs(dy)) <= 1e3 * tol + 1e-6:
-                return NewtonResult(y, it, True)
-            prev = res
-        return NewtonResult(y, newton.maxiter, False)
+            op, pre = self._system(rep, y, border, fold)
+            return lambda rhs, forcing: self._folded(op, pre, fold, rhs, atol,
+                                                     max(forcing, self.rtol))
+
+        # a fresh linearisation every iteration (the chord saves nothing without factors)
+        return newton_loop(rep, y0, dataclasses.replace(newton, chord=False), border,
+                           linearise)
 
     def tangent(self, rep, y: np.ndarray, prev: np.ndarray,
                 fold: tuple[int, int] | None = None) -> tuple[np.ndarray, None]:
@@ -214,10 +232,10 @@ class MatrixFreeLinearAlgebra:
         ``[G_x G_p; W prev] tau = (0, 1)`` by GMRES (no factors to reuse: ``None``)."""
         w = rep.weights
         border = Border(w * prev, 0.0)
-        op, pre = self._system(rep, y, border)
+        op, pre = self._system(rep, y, border, fold)
         rhs = np.zeros(y.size)
         rhs[-1] = 1.0
-        t = self._solve(op, pre, rhs, 1e-12)
+        t = self._folded(op, pre, fold, rhs, 1e-12)
         if t is None or not np.all(np.isfinite(t)) or not np.any(t):
             raise sla.LinAlgError("the bordered tangent system did not converge")
         return t / np.sqrt(wdot(t, t, w)), None
