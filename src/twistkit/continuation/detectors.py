@@ -319,47 +319,84 @@ def near_fold(segment: Segment, weights: np.ndarray) -> bool:
     return segment.turns or share * float(np.sqrt(weights[-1])) < FOLD_SHARE
 
 
+def _hermite(segment: Segment, weights: np.ndarray):
+    """The cubic Hermite curve ``y(t)``, ``t in [0, 1]``, through the ends of ``segment``
+    with their unit tangents (scaled by the chord's ``W`` length), and its derivative."""
+    (xa, pa), (xb, pb) = segment.a, segment.b
+    ya, yb = np.append(xa, pa), np.append(xb, pb)
+    i = segment.index
+    d = yb - ya
+    length = float(np.sqrt(np.sum(weights * d * d)))
+    ta = np.asarray(segment.trace.tangents[i], dtype=float) * length
+    tb = np.asarray(segment.trace.tangents[i + 1], dtype=float) * length
+    if ta @ (weights * d) < 0:  # tangents oriented along the segment
+        ta = -ta
+    if tb @ (weights * d) < 0:
+        tb = -tb
+
+    def curve(t: float) -> tuple[np.ndarray, np.ndarray]:
+        h = (2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2)
+        dh = (6 * t**2 - 6 * t, 3 * t**2 - 4 * t + 1, -6 * t**2 + 6 * t, 3 * t**2 - 2 * t)
+        return (h[0] * ya + h[1] * ta + h[2] * yb + h[3] * tb,
+                dh[0] * ya + dh[1] * ta + dh[2] * yb + dh[3] * tb)
+
+    return curve
+
+
 def solve_between(context: ScanContext, segment: Segment, value: float
                   ) -> np.ndarray | None:
     """The state of the branch at the parameter ``value`` between the ends of ``segment``
     (whose parameters bracket it), on the segment's side of a fold.
 
-    The points ``y(s)`` of the branch on the hyperplanes ``<d, y - y_a - s d>_W = 0``
-    (``d = y_b - y_a``, the chord; transverse to the branch, so the bordered solves stay
-    well conditioned at a fold) are solved for ``s`` in ``[0, 1]`` by Illinois on
-    ``p(s) - value``, until ``|p - value| <= 1e-13 (1 + |value|)``; the point is then
-    corrected at the fixed parameter ``value`` from there (a step of that size, which stays
-    on the same side).  ``None`` if a solve fails."""
+    The branch between the ends is approximated by the cubic Hermite curve ``y(t)`` of
+    their states and tangents; the points of the branch on the hyperplanes through
+    ``y(t)`` normal to ``y'(t)`` (transverse to the branch, so the bordered solves stay well
+    conditioned at a fold) are solved for ``t`` in ``[0, 1]`` by Illinois on
+    ``p(t) - value``, from the root of the curve's own ``p(t) = value``, until the state
+    solves ``G(x, value) = 0`` to Newton's tolerance; if the last point is not yet there
+    it is corrected at the fixed parameter ``value`` (a small step, which stays on the
+    same side).  ``None`` if a solve fails."""
     (xa, pa), (xb, pb) = segment.a, segment.b
     rep = context.problem
-    ya, yb = np.append(xa, pa), np.append(xb, pb)
-    d = yb - ya
-    row = rep.weights * d
+    w = rep.weights
+    curve = _hermite(segment, w)
+    ya = np.append(xa, pa)
     fold = periodic_fold(ya, rep.n, rep.fold_period(ya)) if periodic_fold(
-        d, rep.n, rep.fold_period(d)) else None
+        np.append(xb, pb) - ya, rep.n, rep.fold_period(np.append(xb, pb) - ya)) else None
     sa, sb, fa, fb = 0.0, 1.0, pa - value, pb - value
+    # the first guess: where the curve's parameter reaches the value (a few secant steps)
+    t = sa - fa * (sb - sa) / (fb - fa)
+    for _ in range(8):
+        pt = float(curve(t)[0][-1]) - value
+        slope = float(curve(t)[1][-1])
+        if slope == 0 or not 0 <= t - pt / slope <= 1:
+            break
+        t -= pt / slope
     y, side = ya, 0
     for _ in range(LOCATE_ITERATIONS):
-        s = (sa * fb - sb * fa) / (fb - fa)
-        guess = ya + s * d
-        got = bordered_newton(rep, guess, context.newton, Border(row, float(row @ guess)),
+        point, normal = curve(t)
+        row = w * normal
+        got = bordered_newton(rep, point, context.newton, Border(row, float(row @ point)),
                               fold=fold)
         if not got.converged:
             return None
         y = got.y
         f = float(y[-1]) - value
-        if abs(f) <= 1e-13 * (1 + abs(value)):
-            break
+        if np.max(np.abs(rep.residual(y[:-1], value))) <= context.newton.tol:
+            return y[:-1]
         if f * fb > 0:
-            sb, fb = s, f
+            sb, fb = t, f
             if side == -1:
                 fa /= 2
             side = -1
         else:
-            sa, fa = s, f
+            sa, fa = t, f
             if side == 1:
                 fb /= 2
             side = 1
+        if abs(f) <= 1e-13 * (1 + abs(value)) or sb - sa <= 1e-15:
+            break
+        t = (sa * fb - sb * fa) / (fb - fa)
     y = y.copy()
     y[-1] = value
     out = bordered_newton(rep, y, context.newton, fold=fold)
@@ -370,8 +407,8 @@ def solve_between(context: ScanContext, segment: Segment, value: float
 class UserPointDetector:
     """The branch solved exactly at the parameter values ``values`` (AUTO's user points):
     a point of the trace that landed on a value is taken as it is, otherwise Newton at that
-    value from the interpolated state, or, near a fold (:func:`near_fold`), from the point
-    of the branch at that value on the segment (:func:`solve_between`).
+    value from the interpolated state, or, near a fold (:func:`near_fold`), as the point of
+    the branch at that value on the segment (:func:`solve_between`).
 
     Examples
     --------

@@ -141,7 +141,13 @@ class _BranchEnd:
         opts = self.opts
         lo, hi = opts.bounds
         span = hi - lo
-        self.analysis.at(x, p)
+        # the spectrum of a traced point as an estimate where the linear algebra offers one
+        # (test functions and stability of the trace; user points get the full one)
+        la = self.equations.linalg
+        cheap = getattr(la, "estimates", None)
+        with (cheap() if cheap is not None and p not in opts.events.user_values
+              else contextlib.nullcontext()):
+            self.analysis.at(x, p)
         if self.steps is not None:
             self.steps.point(p)
         # the range first: a point outside it is replaced by the one on its edge

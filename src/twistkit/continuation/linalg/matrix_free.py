@@ -20,7 +20,9 @@ Lanczos / Arnoldi on the Bloch blocks (:mod:`.operators` for the products).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,6 +71,13 @@ ISOLATED_K = 3
 ISOLATED_NCV = 20
 ISOLATED_RESTARTS = 4
 EDGE_GAP = 1e-6
+#: Estimates (:meth:`MatrixFreeLinearAlgebra.estimates`): the Ritz values' relative
+#: accuracy, the restarts of the isolated-eigenvalue Lanczos, and the distance from zero of
+#: the stability and bifurcation test functions below which the point's spectrum is
+#: computed to full accuracy after all.
+ESTIMATE_TOL = 1e-7
+ESTIMATE_RESTARTS = 1
+ESTIMATE_MARGIN = 1e-3
 #: Blocks of at most this size are solved densely from their matvecs (ARPACK needs
 #: ``k < m - 1``); ``BLOCK_DENSE * m`` products, negligible.
 BLOCK_DENSE = 32
@@ -132,6 +141,7 @@ class MatrixFreeLinearAlgebra:
         object.__setattr__(self, "_stats", KrylovStats())
         object.__setattr__(self, "_blocks", {})
         object.__setattr__(self, "_warm", {})
+        object.__setattr__(self, "_estimate", False)
 
     @property
     def stats(self) -> KrylovStats:
@@ -141,6 +151,22 @@ class MatrixFreeLinearAlgebra:
     def reset_stats(self) -> None:
         """Zero :attr:`stats`."""
         object.__setattr__(self, "_stats", KrylovStats())
+
+    @contextlib.contextmanager
+    def estimates(self) -> Iterator[None]:
+        """Within it, :meth:`spectrum` of a symmetric operator (``sigma = 0``) is a cheap
+        estimate: Ritz values to :data:`ESTIMATE_TOL` from at most
+        :data:`ESTIMATE_RESTARTS` restarts of the Lanczos warm-started at the previous
+        point's eigenvectors, unless the largest real part or the bifurcation test function
+        (``unaligned_max``) lies within :data:`ESTIMATE_MARGIN` of zero, where the full
+        computation decides the sign.  Used for the traced points of a branch; user points
+        and the locating of events get full accuracy."""
+        before = self._estimate  # type: ignore[has-type]
+        object.__setattr__(self, "_estimate", True)
+        try:
+            yield
+        finally:
+            object.__setattr__(self, "_estimate", before)
 
     # ------------------------------------------------------------------ linear systems
     def _system(self, rep, y: np.ndarray, border: Border | None,
@@ -272,15 +298,16 @@ class MatrixFreeLinearAlgebra:
         every Bloch block ``j <= l/2`` (blocks ``l - j`` as conjugates), their block labels,
         the block-0 eigenvectors on one period (columns: the first eigenvalues) and whether
         the Lanczos path was taken.  Remembered for the last point."""
-        key = (float(p), np.asarray(x, dtype=float).tobytes())
+        v, c = x[:-1], float(x[-1])
+        sym = self.symmetric(rep, v, c, p)
+        rough = bool(self._estimate and sym)  # type: ignore[attr-defined]
+        key = (float(p), np.asarray(x, dtype=float).tobytes(), rough)
         cache = self._blocks  # type: ignore[attr-defined]
         if key in cache:
             return cache[key]
-        v, c = x[:-1], float(x[-1])
         n = rep.n
         period = rep._bloch_period(v) or n
         l = n // period
-        sym = self.symmetric(rep, v, c, p)
         top = self._top(rep, v, 0.0 if sym else c, p)
         shift = None if sym else self._shift(rep, v, c, p)
         edge = essential_edge(rep, v, p)
@@ -328,9 +355,12 @@ class MatrixFreeLinearAlgebra:
         warm = self._warm.get((j, m))  # type: ignore[attr-defined]
         if warm is not None:  # the previous point's isolated eigenvectors, plus a little noise
             v0 = warm + 1e-3 * np.linalg.norm(warm) / np.sqrt(m) * v0
+        rough = self._estimate  # type: ignore[attr-defined]
         try:
-            lam, vec = spla.eigsh(op, k=ISOLATED_K, which="LA", v0=v0, tol=self.eig_tol,
-                                  ncv=min(m - 1, ISOLATED_NCV), maxiter=ISOLATED_RESTARTS)
+            lam, vec = spla.eigsh(op, k=ISOLATED_K, which="LA", v0=v0,
+                                  tol=ESTIMATE_TOL if rough else self.eig_tol,
+                                  ncv=min(m - 1, ISOLATED_NCV),
+                                  maxiter=ESTIMATE_RESTARTS if rough else ISOLATED_RESTARTS)
         except spla.ArpackNoConvergence as err:
             lam, vec = err.eigenvalues, err.eigenvectors
         lam = np.asarray(lam, dtype=float)
@@ -360,7 +390,8 @@ class MatrixFreeLinearAlgebra:
         if sym and m > FULL_BLOCK_MAX:
             return self._isolated(op, v0, edge, blk.j)
         if sym:
-            lam, vec = spla.eigsh(op, k=k, which="LA", v0=v0, tol=self.eig_tol, ncv=ncv,
+            tol = ESTIMATE_TOL if self._estimate else self.eig_tol  # type: ignore[attr-defined]
+            lam, vec = spla.eigsh(op, k=k, which="LA", v0=v0, tol=tol, ncv=ncv,
                                   maxiter=100 * m)
         else:
             s0, inverse = shift
@@ -399,7 +430,15 @@ class MatrixFreeLinearAlgebra:
         on the dense path (the equations' ``classify``,
         :func:`~twistkit.continuation.problem.classify_spectrum`)."""
         lam, vec = self.eigenpairs(rep, x, p)
-        return rep.classify(lam, vec, spectral_derivative(x[:-1]))
+        out = rep.classify(lam, vec, spectral_derivative(x[:-1]))
+        if self._estimate and min(abs(out.max_re),  # type: ignore[attr-defined]
+                                  abs(out.unaligned_max)) < ESTIMATE_MARGIN:
+            object.__setattr__(self, "_estimate", False)
+            try:
+                return self.spectrum(rep, x, p)
+            finally:
+                object.__setattr__(self, "_estimate", True)
+        return out
 
     def floquet(self, rep, x: np.ndarray, p: float, blocks: list[int] | None = None
                 ) -> Multipliers | None:
