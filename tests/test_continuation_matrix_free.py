@@ -187,6 +187,43 @@ def test_matrix_free_fold_is_the_dense_one():
     assert np.max(np.abs(free.residual(got.x, got.p))) < 1e-11
 
 
+@pytest.mark.parametrize("n", [300, 20000])
+def test_spectrum_estimates_are_cheaper_and_agree(n):
+    prob = _km(n=n, b1=0.45)
+    la = MatrixFreeLinearAlgebra()
+    rep = RelativeEquilibriumProblem(prob, "b1", 2, linalg=la)
+    x = solve_at(rep, np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45,
+                 NewtonOptions(maxiter=30))
+    assert x is not None
+    full = la.spectrum(rep, x, 0.45)
+    products = la.stats.eig_products
+    la._blocks.clear()
+    la.reset_stats()
+    with la.estimates():
+        est = la.spectrum(rep, x, 0.45)
+    assert la.stats.eig_products < products
+    assert abs(est.max_re - full.max_re) < 1e-6
+    assert abs(est.unaligned_max - full.unaligned_max) < 1e-6
+    assert not la._estimate  # the context is left
+
+
+def test_spectrum_estimates_near_zero_are_computed_in_full(monkeypatch):
+    import twistkit.continuation.linalg.matrix_free as mf
+
+    rep = RelativeEquilibriumProblem(_km(n=300, b1=0.45), "b1", 2,
+                                     linalg=MatrixFreeLinearAlgebra())
+    la = rep.linalg
+    x = solve_at(rep, np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45,
+                 NewtonOptions(maxiter=30))
+    full = la.spectrum(rep, x, 0.45)
+    la._blocks.clear()
+    monkeypatch.setattr(mf, "ESTIMATE_MARGIN", 1.0)  # every test value is "near zero"
+    monkeypatch.setattr(mf, "ESTIMATE_TOL", 1e-1)
+    with la.estimates():
+        got = la.spectrum(rep, x, 0.45)
+    assert np.array_equal(got.eigenvalues, full.eigenvalues)
+
+
 def test_leading_eigenvalues_and_multipliers_agree_at_a_rotating_wave():
     prob = _km(n=120, sigma=PI3)
     dense = RelativeEquilibriumProblem(prob, "b1", 2, linalg=DenseLinearAlgebra())

@@ -5,8 +5,8 @@
 * per ``n`` (default ``10^3 .. 10^6``), on the fig:5a4 branch of the KM (``q = 2``,
   ``kappa = 0.4``, ``sigma = 0``, ``b3 = 0.5``) near ``b1 = 0.45``: the wall and CPU time of
   one Newton iteration (Newton-GMRES at a neighbouring parameter) and of one continuation
-  step (predictor, corrector, tangent and the leading eigenvalues of the point, as the
-  driver computes them), with the GMRES iterations per solve and the operator products;
+  step (predictor, corrector, tangent and the estimate of the leading eigenvalues of the
+  point, as the driver computes them for a traced point), with the GMRES iterations per solve and the operator products;
 * the exponents ``a`` of the fits ``cost ~ n^a`` (least squares in log-log);
 * the whole fig:5a4-type run at ``branch_n`` (default ``10^5``): twisted branch, switch,
   the modulated branch with 21 user points and their stability, in a fresh interpreter so
@@ -100,9 +100,10 @@ def _scaling_row(n: int, steps: int) -> dict[str, Any]:
     }
     analysis = PointAnalysis(rep)
 
-    class _Analyse:  # the driver's stop criterion: the spectrum of every new point
+    class _Analyse:  # the driver's stop criterion: the spectrum (estimate) of every point
         def check(self, x: np.ndarray, p: float) -> str | None:
-            analysis.at(x, p)
+            with la.estimates():
+                analysis.at(x, p)
             return None
 
     tangent = np.zeros(n + 2)

@@ -171,8 +171,9 @@ def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, 
         if abs(pb - pa) <= context.locate_tol:
             break
         pm = (pa * fb - pb * fa) / (fb - fa)
-        t = (pm - pa) / (pb - pa)
-        xm = solve_at(context.problem, (1 - t) * xa + t * xb, pm, context.newton)
+        # the start: the Hermite curve of the whole segment (which brackets the crossing)
+        guess = hermite_guess(segment, context.problem.weights, pm)
+        xm = solve_at(context.problem, guess, pm, context.newton)
         if xm is None:
             break
         fm = test.value(context, xm, pm)
@@ -343,6 +344,29 @@ def _hermite(segment: Segment, weights: np.ndarray):
     return curve
 
 
+def _curve_root(curve, value: float, fa: float, fb: float) -> float:
+    """Where the parameter of the Hermite ``curve`` reaches ``value`` (Newton steps from
+    the linear interpolation, kept in ``[0, 1]``; ``fa``, ``fb``: ``p - value`` at the
+    ends)."""
+    t = -fa / (fb - fa)
+    for _ in range(8):
+        point, normal = curve(t)
+        pt, slope = float(point[-1]) - value, float(normal[-1])
+        if slope == 0 or not 0 <= t - pt / slope <= 1:
+            break
+        t -= pt / slope
+    return t
+
+
+def hermite_guess(segment: Segment, weights: np.ndarray, value: float) -> np.ndarray:
+    """The state of the Hermite curve of ``segment`` (:func:`solve_between`) where its
+    parameter is ``value``: a start for Newton at that parameter, within ``O(ds^4)`` of the
+    branch away from folds."""
+    pa, pb = segment.a[1], segment.b[1]
+    curve = _hermite(segment, weights)
+    return curve(_curve_root(curve, value, pa - value, pb - value))[0][:-1]
+
+
 def solve_between(context: ScanContext, segment: Segment, value: float
                   ) -> np.ndarray | None:
     """The state of the branch at the parameter ``value`` between the ends of ``segment``
@@ -364,14 +388,7 @@ def solve_between(context: ScanContext, segment: Segment, value: float
     fold = periodic_fold(ya, rep.n, rep.fold_period(ya)) if periodic_fold(
         np.append(xb, pb) - ya, rep.n, rep.fold_period(np.append(xb, pb) - ya)) else None
     sa, sb, fa, fb = 0.0, 1.0, pa - value, pb - value
-    # the first guess: where the curve's parameter reaches the value (a few secant steps)
-    t = sa - fa * (sb - sa) / (fb - fa)
-    for _ in range(8):
-        pt = float(curve(t)[0][-1]) - value
-        slope = float(curve(t)[1][-1])
-        if slope == 0 or not 0 <= t - pt / slope <= 1:
-            break
-        t -= pt / slope
+    t = _curve_root(curve, value, fa, fb)
     y, side = ya, 0
     for _ in range(LOCATE_ITERATIONS):
         point, normal = curve(t)

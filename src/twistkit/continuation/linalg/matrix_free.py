@@ -161,7 +161,7 @@ class MatrixFreeLinearAlgebra:
         (``unaligned_max``) lies within :data:`ESTIMATE_MARGIN` of zero, where the full
         computation decides the sign.  Used for the traced points of a branch; user points
         and the locating of events get full accuracy."""
-        before = self._estimate  # type: ignore[has-type]
+        before = self._estimate  # type: ignore[attr-defined]
         object.__setattr__(self, "_estimate", True)
         try:
             yield
