@@ -59,8 +59,15 @@ def case(n: int, name: str, tol: float) -> dict:
         out[f"{la}_wall_s"] = time.perf_counter() - w
         out[f"{la}_cpu_s"] = time.process_time() - c
     d, m = res["dense"], res["matrix-free"]
-    pd = {(u.branch, u.value): u for u in d.points}
-    pm = {(u.branch, u.value): u for u in m.points}
+    def keyed(points):  # a value passed twice (a fold between) keeps both, by r
+        out, seen = {}, {}
+        for u in sorted(points, key=lambda u: (u.branch, u.value, u.r)):
+            k = (u.branch, u.value)
+            seen[k] = seen.get(k, -1) + 1
+            out[(*k, seen[k])] = u
+        return out
+
+    pd, pm = keyed(d.points), keyed(m.points)
     common = sorted(set(pd) & set(pm))
     out["kinds"] = [b.kind for b in d.branches], [b.kind for b in m.branches]
     out["user_points"] = [len(pd), len(pm), len(common)]

@@ -30,6 +30,7 @@ segment except the user points.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -61,6 +62,8 @@ BIFURCATION_KINDS = ("branch-point", "hopf", "torus", "period-doubling")
 #: Largest number of regula falsi steps of :func:`locate_crossing` and
 #: :func:`solve_between`.
 LOCATE_ITERATIONS = 40
+#: Largest number of Newton iterations of each solve of :func:`locate_crossing`.
+LOCATE_NEWTON = 6
 #: Share ``|tau_p| sqrt(W_p)`` of the parameter in the unit tangent below which a user
 #: point is solved by :func:`solve_between` (as ``PseudoArclength.land_min``).
 FOLD_SHARE = 0.2
@@ -163,17 +166,23 @@ def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, 
     """Illinois (regula falsi) on ``test`` at fixed parameter between the ends of
     ``segment``, where it takes the values ``fa`` and ``fb`` of opposite signs.
 
-    Stops when the bracket is below ``context.locate_tol``, a solve fails or the test is
-    undefined; returns ``(p, x)`` at the end with the smaller ``|test|``."""
+    Each solve starts from the Hermite curve of the segment (:func:`hermite_guess`) and
+    takes at most :data:`LOCATE_NEWTON` Newton iterations.  Stops when the bracket is below
+    ``context.locate_tol``, a solve fails or the test is undefined; returns ``(p, x)`` at
+    the end with the smaller ``|test|``."""
     (xa, pa), (xb, pb) = segment.a, segment.b
     side = 0
+    # from the Hermite curve's state Newton converges in a few iterations or not at all
+    # (at fixed parameter next to the crossing the Jacobian is nearly singular)
+    newton = dataclasses.replace(context.newton,
+                                 maxiter=min(context.newton.maxiter, LOCATE_NEWTON))
     for _ in range(LOCATE_ITERATIONS):
         if abs(pb - pa) <= context.locate_tol:
             break
         pm = (pa * fb - pb * fa) / (fb - fa)
         # the start: the Hermite curve of the whole segment (which brackets the crossing)
         guess = hermite_guess(segment, context.problem.weights, pm)
-        xm = solve_at(context.problem, guess, pm, context.newton)
+        xm = solve_at(context.problem, guess, pm, newton)
         if xm is None:
             break
         fm = test.value(context, xm, pm)
