@@ -243,14 +243,16 @@ def forcing_term(res: float, prev: float, tol: float) -> float:
     """The relative accuracy the next linear solve needs (Eisenstat and Walker 1996, choice
     2, safeguarded): ``0.9 (res / prev)^2``, at least what reaches ``tol`` in one more step
     (``0.5 tol / res``), within ``[FORCING_MIN, FORCING_MAX]``; ``FORCING_MIN`` at the first
-    iteration.  Exact solvers ignore it.
+    iteration and after an exact zero.  Exact solvers ignore it.
 
     Examples
     --------
     >>> forcing_term(1e-6, 1e-3, 1e-10)
     5e-05
+    >>> forcing_term(1e-9, 0.0, 1e-10) == FORCING_MIN  # no history to go by
+    True
     """
-    if not np.isfinite(prev):
+    if not np.isfinite(prev) or prev <= 0:
         return FORCING_MIN
     eta = max(0.9 * (res / prev) ** 2, 0.5 * tol / max(res, 1e-300))
     return float(min(FORCING_MAX, max(FORCING_MIN, eta)))
