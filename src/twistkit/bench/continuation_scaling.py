@@ -6,7 +6,8 @@
   ``kappa = 0.4``, ``sigma = 0``, ``b3 = 0.5``) near ``b1 = 0.45``: the wall and CPU time of
   one Newton iteration (Newton-GMRES at a neighbouring parameter) and of one continuation
   step (predictor, corrector, tangent and the estimate of the leading eigenvalues of the
-  point, as the driver computes them for a traced point), with the GMRES iterations per solve and the operator products;
+  point, as the driver computes them for a traced point), with the GMRES iterations per
+  solve and the operator products;
 * the exponents ``a`` of the fits ``cost ~ n^a`` (least squares in log-log);
 * the whole fig:5a4-type run at ``branch_n`` (default ``10^5``): twisted branch, switch,
   the modulated branch with 21 user points and their stability, in a fresh interpreter so
