@@ -277,6 +277,30 @@ def test_newton_krylov_solves_a_point_to_newton_accuracy():
     assert free.linalg.stats.krylov_iterations > 0
 
 
+def test_newton_krylov_on_the_symmetric_subspace_is_the_whole_ring_solution():
+    from twistkit.continuation.newton import Border, periodic_fold
+
+    prob = _km(n=400, b1=0.45)
+    la = MatrixFreeLinearAlgebra()
+    rep = RelativeEquilibriumProblem(prob, "b1", 2, linalg=la)
+    x = solve_at(rep, np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45, TIGHT)
+    assert x is not None
+    y = np.append(x, 0.45)
+    fold = periodic_fold(y, 400, rep.fold_period(y))
+    assert fold == (400, 200)
+    prev = np.zeros(402)
+    prev[-1] = -1.0
+    whole, folded = [la.tangent(rep, y, prev, f)[0] for f in (None, fold)]
+    assert np.max(np.abs(whole - folded)) < 1e-6
+    pred = y + 0.02 * folded
+    row = rep.weights * folded
+    got = [la.newton(rep, pred, TIGHT, Border(row, float(row @ pred)), fold=f)
+           for f in (None, fold)]
+    assert all(g.converged for g in got)
+    assert np.max(np.abs(got[0].y - got[1].y)) < 1e-10
+    assert periodic_fold(got[1].y, 400, 200) == fold  # the iterates keep the symmetry
+
+
 def test_automatic_choice_by_size():
     assert linear_algebra_for("auto", CROSSOVER_N).name == "dense"
     assert linear_algebra_for("auto", CROSSOVER_N + 1).name == "matrix-free"
