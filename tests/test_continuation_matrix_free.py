@@ -21,6 +21,7 @@ from twistkit.continuation.linalg import (
     linear_algebra_for,
 )
 from twistkit.continuation.linalg.dense import DenseLinearAlgebra
+from twistkit.continuation.linalg.fold import fold_gradient
 from twistkit.continuation.linalg.matrix_free import MatrixFreeLinearAlgebra
 from twistkit.continuation.linalg.operators import (
     BlochBlock,
@@ -128,9 +129,99 @@ def test_dense_and_matrix_free_paths_agree(case):
         assert a.stable == b.stable
     assert [e.kind for e in dense.events] == [e.kind for e in free.events]
     for a, b in zip(dense.events, free.events, strict=True):
-        # folds: the dense path solves the minimally augmented system, the matrix-free path
-        # places them by the parabola through three branch points (of the order of the step)
-        assert abs(a.value - b.value) < (1e-4 if a.kind == "fold" else 1e-8)
+        # folds by Newton on the minimally augmented system on both paths
+        assert abs(a.value - b.value) < 1e-9
+
+
+def test_user_points_beside_a_fold_are_solved_on_both_sides():
+    # 0.3082 lies 2.8e-4 below the fold (0.30848) and inside a traced segment on each side
+    prob, kw = CASES["subcritical"]
+    dense, free = _pair(prob, dict(kw, events=EventOptions(at=(0.3082,))))
+    for res in (dense, free):
+        near = sorted(u.r for u in res.points if u.branch == 1 and u.value == 0.3082)
+        assert len(near) == 2 and near[1] - near[0] > 0.02
+    rd = sorted(u.r for u in dense.points if u.branch == 1)
+    rf = sorted(u.r for u in free.points if u.branch == 1)
+    assert np.max(np.abs(np.subtract(rd, rf))) < 1e-9
+
+
+@pytest.mark.parametrize("sigma", [0.0, 1.0])
+def test_fold_test_function_derivatives_are_those_of_the_dense_jacobian(sigma):
+    prob = _km(n=40, q=1, sigma=sigma, b3=0.3)
+    for param in ("b1", "b3", "sigma"):
+        dense = RelativeEquilibriumProblem(prob, param, 1)
+        free = RelativeEquilibriumProblem(prob, param, 1, linalg=MatrixFreeLinearAlgebra())
+        rng = np.random.default_rng(3)
+        v = 0.4 * np.sin(2 * np.pi * free.x_nodes) + 0.1 * rng.standard_normal(40)
+        p = getattr(prob.params, param) + 0.01
+        y = np.append(v, [0.03, p])
+        gx = dense.jacobian(y[:-1], p)[0]
+        lin = Linearisation(free, v, 0.03, p)
+        at = np.column_stack([lin.transpose(e) for e in np.eye(40)])
+        assert np.max(np.abs(at - gx[:-1, :-1].T)) < 1e-12
+        phi, psi = rng.standard_normal((2, 41))
+        grad = fold_gradient(free, y, phi, psi)
+        h = 1e-6
+        fd = []
+        for k in range(42):
+            e = np.zeros(42)
+            e[k] = h
+            hi = dense.jacobian((y + e)[:-1], (y + e)[-1])[0]
+            lo = dense.jacobian((y - e)[:-1], (y - e)[-1])[0]
+            fd.append(-psi @ ((hi - lo) @ phi) / (2 * h))
+        assert np.max(np.abs(grad - np.array(fd))) < 1e-6 * np.max(np.abs(grad))
+
+
+def test_matrix_free_fold_is_the_dense_one():
+    prob = _km(n=120, q=1, b3=0.0)
+    res = continuation(prob, PseudoArclength(), ContinuationOptions(
+        start=0.05, stop=0.4, newton=TIGHT, linear_algebra="dense"))
+    fold = next(e for e in res.events if e.kind == "fold")
+    br = res.branches[1]
+    i = int(np.argmin(np.abs(br.values - fold.value)))
+    free = RelativeEquilibriumProblem(prob, "b1", 1, linalg=MatrixFreeLinearAlgebra())
+    x0 = np.append(br.states[i], 0.0)
+    tau = np.append(np.gradient(br.states, axis=0)[i], [0.0, 0.0])
+    got = free.linalg.locate_fold(free, x0, float(br.values[i]), TIGHT, tau)
+    assert got.converged and abs(got.p - fold.value) < 1e-10
+    assert np.max(np.abs(free.residual(got.x, got.p))) < 1e-11
+
+
+@pytest.mark.parametrize("n", [300, 20000])
+def test_spectrum_estimates_are_cheaper_and_agree(n):
+    prob = _km(n=n, b1=0.45)
+    la = MatrixFreeLinearAlgebra()
+    rep = RelativeEquilibriumProblem(prob, "b1", 2, linalg=la)
+    x = solve_at(rep, np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45,
+                 NewtonOptions(maxiter=30))
+    assert x is not None
+    full = la.spectrum(rep, x, 0.45)
+    products = la.stats.eig_products
+    la._blocks.clear()
+    la.reset_stats()
+    with la.estimates():
+        est = la.spectrum(rep, x, 0.45)
+    assert la.stats.eig_products < products
+    assert abs(est.max_re - full.max_re) < 1e-6
+    assert abs(est.unaligned_max - full.unaligned_max) < 1e-6
+    assert not la._estimate  # the context is left
+
+
+def test_spectrum_estimates_near_zero_are_computed_in_full(monkeypatch):
+    import twistkit.continuation.linalg.matrix_free as mf
+
+    rep = RelativeEquilibriumProblem(_km(n=300, b1=0.45), "b1", 2,
+                                     linalg=MatrixFreeLinearAlgebra())
+    la = rep.linalg
+    x = solve_at(rep, np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45,
+                 NewtonOptions(maxiter=30))
+    full = la.spectrum(rep, x, 0.45)
+    la._blocks.clear()
+    monkeypatch.setattr(mf, "ESTIMATE_MARGIN", 1.0)  # every test value is "near zero"
+    monkeypatch.setattr(mf, "ESTIMATE_TOL", 1e-1)
+    with la.estimates():
+        got = la.spectrum(rep, x, 0.45)
+    assert np.array_equal(got.eigenvalues, full.eigenvalues)
 
 
 def test_leading_eigenvalues_and_multipliers_agree_at_a_rotating_wave():
@@ -184,6 +275,30 @@ def test_newton_krylov_solves_a_point_to_newton_accuracy():
     assert np.max(np.abs(free.residual(xf, 0.45))) < 1e-12
     assert np.max(np.abs(xf - xd)) < 1e-10
     assert free.linalg.stats.krylov_iterations > 0
+
+
+def test_newton_krylov_on_the_symmetric_subspace_is_the_whole_ring_solution():
+    from twistkit.continuation.newton import Border, periodic_fold
+
+    prob = _km(n=400, b1=0.45)
+    la = MatrixFreeLinearAlgebra()
+    rep = RelativeEquilibriumProblem(prob, "b1", 2, linalg=la)
+    x = solve_at(rep, np.append(0.78 * np.sin(4 * np.pi * rep.x_nodes), 0.0), 0.45, TIGHT)
+    assert x is not None
+    y = np.append(x, 0.45)
+    fold = periodic_fold(y, 400, rep.fold_period(y))
+    assert fold == (400, 200)
+    prev = np.zeros(402)
+    prev[-1] = -1.0
+    whole, folded = [la.tangent(rep, y, prev, f)[0] for f in (None, fold)]
+    assert np.max(np.abs(whole - folded)) < 1e-6
+    pred = y + 0.02 * folded
+    row = rep.weights * folded
+    got = [la.newton(rep, pred, TIGHT, Border(row, float(row @ pred)), fold=f)
+           for f in (None, fold)]
+    assert all(g.converged for g in got)
+    assert np.max(np.abs(got[0].y - got[1].y)) < 1e-10
+    assert periodic_fold(got[1].y, 400, 200) == fold  # the iterates keep the symmetry
 
 
 def test_automatic_choice_by_size():

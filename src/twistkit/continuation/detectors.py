@@ -8,7 +8,8 @@ A branch is a sequence of points ``(x_i, p_i)`` with unit tangents ``tau_i`` and
 kind an earlier detector already reported on the same segment is not reported again.
 
 * :class:`FoldDetector`: the parameter component of the tangent changes sign; the fold is
-  located by Newton on the minimally augmented system (:func:`~.locate.locate_fold`) from
+  located by Newton on the minimally augmented system (:func:`~.locate.locate_fold`; on the
+  matrix-free path :func:`~.linalg.fold.locate_fold`, with bordered Krylov solves) from
   the traced point nearest it, independent of the step size; should that fail, it is the
   vertex of the parabola ``p(s)`` through points ``i - 1, i, i + 1``.
 * :class:`BifurcationDetector`: the test function ``unaligned_max`` (the rightmost
@@ -19,7 +20,8 @@ kind an earlier detector already reported on the same segment is not reported ag
 * :class:`PeriodDoublingDetector`: the test function ``pd_test`` (``log |mu*|`` of the real
   negative multiplier nearest ``-1``) changes sign, also when that multiplier is not the
   rightmost one.
-* :class:`UserPointDetector`: the branch solved exactly at given parameter values.
+* :class:`UserPointDetector`: the branch solved exactly at given parameter values (near a
+  fold on the segment's own side of it, :func:`solve_between`).
 
 Near a fold the fixed-parameter solves of the locating are ill-posed, so the crossing
 detectors skip the segments where the tangent turns; no detector reports on the first
@@ -28,17 +30,18 @@ segment except the user points.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from twistkit.continuation.base import NewtonOptions, finite_option
+from twistkit.continuation.base import NewtonOptions, OwnLinearAlgebra, finite_option
 from twistkit.continuation.branches import Event, UserPoint
 from twistkit.continuation.floquet import crossing_kind
 from twistkit.continuation.linalg import DenseJacobianError
-from twistkit.continuation.locate import FoldSystem, locate_fold
-from twistkit.continuation.newton import solve_at
+from twistkit.continuation.locate import FoldResult, FoldSystem, locate_fold
+from twistkit.continuation.newton import Border, bordered_newton, periodic_fold, solve_at
 from twistkit.continuation.points import (
     LEADING_KEPT,
     BranchProblem,
@@ -52,12 +55,18 @@ from twistkit.errors import ParameterError
 __all__ = ["TracedPoints", "Segment", "ScanContext", "Located", "BranchScan", "Detector",
            "FoldDetector", "BifurcationDetector", "PeriodDoublingDetector",
            "UserPointDetector", "DEFAULT_DETECTORS", "BIFURCATION_KINDS", "scan_branch",
-           "locate_crossing", "LOCATE_ITERATIONS"]
+           "locate_crossing", "LOCATE_ITERATIONS", "near_fold", "solve_between", "FOLD_SHARE"]
 
 #: Kinds of event the :class:`BifurcationDetector` classifies a crossing as.
 BIFURCATION_KINDS = ("branch-point", "hopf", "torus", "period-doubling")
-#: Largest number of regula falsi steps of :func:`locate_crossing`.
+#: Largest number of regula falsi steps of :func:`locate_crossing` and
+#: :func:`solve_between`.
 LOCATE_ITERATIONS = 40
+#: Largest number of Newton iterations of each solve of :func:`locate_crossing`.
+LOCATE_NEWTON = 6
+#: Share ``|tau_p| sqrt(W_p)`` of the parameter in the unit tangent below which a user
+#: point is solved by :func:`solve_between` (as ``PseudoArclength.land_min``).
+FOLD_SHARE = 0.2
 
 
 @dataclass(frozen=True)
@@ -157,16 +166,23 @@ def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, 
     """Illinois (regula falsi) on ``test`` at fixed parameter between the ends of
     ``segment``, where it takes the values ``fa`` and ``fb`` of opposite signs.
 
-    Stops when the bracket is below ``context.locate_tol``, a solve fails or the test is
-    undefined; returns ``(p, x)`` at the end with the smaller ``|test|``."""
+    Each solve starts from the Hermite curve of the segment (:func:`hermite_guess`) and
+    takes at most :data:`LOCATE_NEWTON` Newton iterations.  Stops when the bracket is below
+    ``context.locate_tol``, a solve fails or the test is undefined; returns ``(p, x)`` at
+    the end with the smaller ``|test|``."""
     (xa, pa), (xb, pb) = segment.a, segment.b
     side = 0
+    # from the Hermite curve's state Newton converges in a few iterations or not at all
+    # (at fixed parameter next to the crossing the Jacobian is nearly singular)
+    newton = dataclasses.replace(context.newton,
+                                 maxiter=min(context.newton.maxiter, LOCATE_NEWTON))
     for _ in range(LOCATE_ITERATIONS):
         if abs(pb - pa) <= context.locate_tol:
             break
         pm = (pa * fb - pb * fa) / (fb - fa)
-        t = (pm - pa) / (pb - pa)
-        xm = solve_at(context.problem, (1 - t) * xa + t * xb, pm, context.newton)
+        # the start: the Hermite curve of the whole segment (which brackets the crossing)
+        guess = hermite_guess(segment, context.problem.weights, pm)
+        xm = solve_at(context.problem, guess, pm, newton)
         if xm is None:
             break
         fm = test.value(context, xm, pm)
@@ -216,11 +232,17 @@ class FoldDetector:
         # Newton on the minimally augmented system from the traced point nearest the fold
         taus = segment.trace.tangents
         j = min((i, i + 1), key=lambda k: abs(taus[k][-1]))
-        system = FoldSystem(lambda _p2: rep, taus[j][:-1], taus[j][:-1])
-        try:
-            got = locate_fold(system, pts[j][0], pts[j][1], context.newton, tangent=taus[j])
-        except DenseJacobianError:  # the matrix-free path: the fold by its parabola
-            got = None
+        got: FoldResult | None
+        if isinstance(rep, OwnLinearAlgebra) and rep.linalg.matrix_free:
+            # the same equations with bordered Krylov solves
+            got = rep.linalg.locate_fold(rep, pts[j][0], pts[j][1], context.newton, taus[j])
+        else:
+            system = FoldSystem(lambda _p2: rep, taus[j][:-1], taus[j][:-1])
+            try:
+                got = locate_fold(system, pts[j][0], pts[j][1], context.newton,
+                                  tangent=taus[j])
+            except DenseJacobianError:  # equations without a dense Jacobian
+                got = None
         near = got is not None and (abs(got.p - float(np.polyval(cf, s)))
                                     <= 10 * abs(p3[2] - p3[0]) + 1e-12)
         if got is not None and got.converged and near:
@@ -298,11 +320,121 @@ class BifurcationDetector:
         return [Located(Event(kind, float(p), context.branch, None, rep.r(x)), x, tangent)]
 
 
+def near_fold(segment: Segment, weights: np.ndarray) -> bool:
+    """Whether the branch turns on ``segment`` or the parameter's share of the unit tangent
+    (``|tau_p| sqrt(W_p)``) is below :data:`FOLD_SHARE` at one of its ends: a solve at fixed
+    parameter from an interpolated state may then converge on the other side of the fold."""
+    taus = segment.trace.tangents
+    share = min(abs(float(taus[k][-1])) for k in (segment.index, segment.index + 1))
+    return segment.turns or share * float(np.sqrt(weights[-1])) < FOLD_SHARE
+
+
+def _hermite(segment: Segment, weights: np.ndarray):
+    """The cubic Hermite curve ``y(t)``, ``t in [0, 1]``, through the ends of ``segment``
+    with their unit tangents (scaled by the chord's ``W`` length), and its derivative."""
+    (xa, pa), (xb, pb) = segment.a, segment.b
+    ya, yb = np.append(xa, pa), np.append(xb, pb)
+    i = segment.index
+    d = yb - ya
+    length = float(np.sqrt(np.sum(weights * d * d)))
+    ta = np.asarray(segment.trace.tangents[i], dtype=float) * length
+    tb = np.asarray(segment.trace.tangents[i + 1], dtype=float) * length
+    if ta @ (weights * d) < 0:  # tangents oriented along the segment
+        ta = -ta
+    if tb @ (weights * d) < 0:
+        tb = -tb
+
+    def curve(t: float) -> tuple[np.ndarray, np.ndarray]:
+        h = (2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2)
+        dh = (6 * t**2 - 6 * t, 3 * t**2 - 4 * t + 1, -6 * t**2 + 6 * t, 3 * t**2 - 2 * t)
+        return (h[0] * ya + h[1] * ta + h[2] * yb + h[3] * tb,
+                dh[0] * ya + dh[1] * ta + dh[2] * yb + dh[3] * tb)
+
+    return curve
+
+
+def _curve_root(curve, value: float, fa: float, fb: float) -> float:
+    """Where the parameter of the Hermite ``curve`` reaches ``value`` (Newton steps from
+    the linear interpolation, kept in ``[0, 1]``; ``fa``, ``fb``: ``p - value`` at the
+    ends)."""
+    t = -fa / (fb - fa)
+    for _ in range(8):
+        point, normal = curve(t)
+        pt, slope = float(point[-1]) - value, float(normal[-1])
+        if slope == 0 or not 0 <= t - pt / slope <= 1:
+            break
+        t -= pt / slope
+    return t
+
+
+def hermite_guess(segment: Segment, weights: np.ndarray, value: float) -> np.ndarray:
+    """The state of the Hermite curve of ``segment`` (:func:`solve_between`) where its
+    parameter is ``value``: a start for Newton at that parameter, within ``O(ds^4)`` of the
+    branch away from folds."""
+    pa, pb = segment.a[1], segment.b[1]
+    curve = _hermite(segment, weights)
+    return curve(_curve_root(curve, value, pa - value, pb - value))[0][:-1]
+
+
+def solve_between(context: ScanContext, segment: Segment, value: float
+                  ) -> np.ndarray | None:
+    """The state of the branch at the parameter ``value`` between the ends of ``segment``
+    (whose parameters bracket it), on the segment's side of a fold.
+
+    The branch between the ends is approximated by the cubic Hermite curve ``y(t)`` of
+    their states and tangents; the points of the branch on the hyperplanes through
+    ``y(t)`` normal to ``y'(t)`` (transverse to the branch, so the bordered solves stay well
+    conditioned at a fold) are solved for ``t`` in ``[0, 1]`` by Illinois on
+    ``p(t) - value``, from the root of the curve's own ``p(t) = value``, until the state
+    solves ``G(x, value) = 0`` to Newton's tolerance; if the last point is not yet there
+    it is corrected at the fixed parameter ``value`` (a small step, which stays on the
+    same side).  ``None`` if a solve fails."""
+    (xa, pa), (xb, pb) = segment.a, segment.b
+    rep = context.problem
+    w = rep.weights
+    curve = _hermite(segment, w)
+    ya = np.append(xa, pa)
+    fold = periodic_fold(ya, rep.n, rep.fold_period(ya)) if periodic_fold(
+        np.append(xb, pb) - ya, rep.n, rep.fold_period(np.append(xb, pb) - ya)) else None
+    sa, sb, fa, fb = 0.0, 1.0, pa - value, pb - value
+    t = _curve_root(curve, value, fa, fb)
+    y, side = ya, 0
+    for _ in range(LOCATE_ITERATIONS):
+        point, normal = curve(t)
+        row = w * normal
+        got = bordered_newton(rep, point, context.newton, Border(row, float(row @ point)),
+                              fold=fold)
+        if not got.converged:
+            return None
+        y = got.y
+        f = float(y[-1]) - value
+        if np.max(np.abs(rep.residual(y[:-1], value))) <= context.newton.tol:
+            return y[:-1]
+        if f * fb > 0:
+            sb, fb = t, f
+            if side == -1:
+                fa /= 2
+            side = -1
+        else:
+            sa, fa = t, f
+            if side == 1:
+                fb /= 2
+            side = 1
+        if abs(f) <= 1e-13 * (1 + abs(value)) or sb - sa <= 1e-15:
+            break
+        t = (sa * fb - sb * fa) / (fb - fa)
+    y = y.copy()
+    y[-1] = value
+    out = bordered_newton(rep, y, context.newton, fold=fold)
+    return out.y[:-1] if out.converged else None
+
+
 @dataclass(frozen=True)
 class UserPointDetector:
     """The branch solved exactly at the parameter values ``values`` (AUTO's user points):
     a point of the trace that landed on a value is taken as it is, otherwise Newton at that
-    value from the interpolated state.
+    value from the interpolated state, or, near a fold (:func:`near_fold`), as the point of
+    the branch at that value on the segment (:func:`solve_between`).
 
     Examples
     --------
@@ -325,6 +457,8 @@ class UserPointDetector:
                 continue
             if pa == a or pb == a:  # a traced point landed on it
                 x: np.ndarray | None = xa if pa == a else xb
+            elif near_fold(segment, rep.weights):
+                x = solve_between(context, segment, a)
             else:
                 t = (a - pa) / (pb - pa)
                 x = solve_at(rep, (1 - t) * xa + t * xb, a, context.newton)

@@ -20,6 +20,9 @@ Lanczos / Arnoldi on the Bloch blocks (:mod:`.operators` for the products).
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +32,7 @@ import scipy.sparse.linalg as spla
 from twistkit.continuation.base import NewtonOptions, finite_option, integer_option
 from twistkit.continuation.floquet import Multipliers, floquet_multipliers
 from twistkit.continuation.jacobian import spectral_derivative
+from twistkit.continuation.linalg.fold import locate_fold
 from twistkit.continuation.linalg.operators import (
     BlochBlock,
     CirculantInverse,
@@ -39,7 +43,8 @@ from twistkit.continuation.linalg.operators import (
     essential_edge,
     symmetric_part_matvec,
 )
-from twistkit.continuation.newton import Border, NewtonResult, wdot
+from twistkit.continuation.locate import FoldResult
+from twistkit.continuation.newton import Border, NewtonResult, Solver, newton_loop, wdot
 from twistkit.errors import ParameterError
 
 __all__ = ["MatrixFreeLinearAlgebra", "KrylovStats"]
@@ -66,6 +71,13 @@ ISOLATED_K = 3
 ISOLATED_NCV = 20
 ISOLATED_RESTARTS = 4
 EDGE_GAP = 1e-6
+#: Estimates (:meth:`MatrixFreeLinearAlgebra.estimates`): the Ritz values' relative
+#: accuracy, the restarts of the isolated-eigenvalue Lanczos, and the distance from zero of
+#: the stability and bifurcation test functions below which the point's spectrum is
+#: computed to full accuracy after all.
+ESTIMATE_TOL = 1e-7
+ESTIMATE_RESTARTS = 1
+ESTIMATE_MARGIN = 1e-3
 #: Blocks of at most this size are solved densely from their matvecs (ARPACK needs
 #: ``k < m - 1``); ``BLOCK_DENSE * m`` products, negligible.
 BLOCK_DENSE = 32
@@ -91,8 +103,10 @@ class MatrixFreeLinearAlgebra:
     Parameters
     ----------
     rtol : float
-        Relative residual of each GMRES solve (the forcing term of inexact Newton),
-        ``0 < rtol < 1``; the absolute floor is ``0.01 tol`` of Newton.
+        Smallest relative residual asked of a GMRES solve, ``0 < rtol < 1``: inexact Newton
+        asks each solve for the larger of ``rtol`` and the forcing term of Eisenstat and
+        Walker (:func:`~twistkit.continuation.newton.forcing_term`); the absolute floor
+        is ``0.01 tol`` of Newton.
     restart : int
         GMRES restart length, ``>= 5``.
     max_krylov : int
@@ -127,6 +141,7 @@ class MatrixFreeLinearAlgebra:
         object.__setattr__(self, "_stats", KrylovStats())
         object.__setattr__(self, "_blocks", {})
         object.__setattr__(self, "_warm", {})
+        object.__setattr__(self, "_estimate", False)
 
     @property
     def stats(self) -> KrylovStats:
@@ -137,14 +152,36 @@ class MatrixFreeLinearAlgebra:
         """Zero :attr:`stats`."""
         object.__setattr__(self, "_stats", KrylovStats())
 
+    @contextlib.contextmanager
+    def estimates(self) -> Iterator[None]:
+        """Within it, :meth:`spectrum` of a symmetric operator (``sigma = 0``) is a cheap
+        estimate: Ritz values to :data:`ESTIMATE_TOL` from at most
+        :data:`ESTIMATE_RESTARTS` restarts of the Lanczos warm-started at the previous
+        point's eigenvectors, unless the largest real part or the bifurcation test function
+        (``unaligned_max``) lies within :data:`ESTIMATE_MARGIN` of zero, where the full
+        computation decides the sign.  Used for the traced points of a branch; user points
+        and the locating of events get full accuracy."""
+        before = self._estimate  # type: ignore[attr-defined]
+        object.__setattr__(self, "_estimate", True)
+        try:
+            yield
+        finally:
+            object.__setattr__(self, "_estimate", before)
+
     # ------------------------------------------------------------------ linear systems
-    def _system(self, rep, y: np.ndarray, border: Border | None):
-        """The bordered operator at ``y`` and its preconditioner."""
+    def _system(self, rep, y: np.ndarray, border: Border | None,
+                fold: tuple[int, int] | None = None):
+        """The bordered operator at ``y`` and its preconditioner; with ``fold = (n, m)``
+        their restrictions to the states that repeat after ``m`` nodes (the ``Z_l``-fixed
+        subspace of a symmetric ``y``, as the dense path's
+        :class:`~twistkit.continuation.newton.BorderedFactors`): the operator acts on one
+        period (``A`` on the tiled vector, the border rows summed over the copies), the
+        circulant preconditioner is the one of the symbol's every ``l``-th entry."""
         n = rep.n
         v, c, p = y[:n], float(y[n]), float(y[n + 1])
         dvv = spectral_derivative(v)
-        inv = CirculantInverse(circulant_symbol(rep, v, c, p))
-        top = Linearisation(rep, v, c, p)
+        sym = circulant_symbol(rep, v, c, p)
+        lin = Linearisation(rep, v, c, p)
 
         if border is None:
             cols = dvv[:, None]
@@ -154,18 +191,42 @@ class MatrixFreeLinearAlgebra:
             cols = np.column_stack([dvv, rep.field_dp(v, p)])
             rows = np.vstack([rep.phase_row, border.row[:n]])
             corner = np.array([[0.0, 0.0], [border.row[n], border.row[n + 1]]])
-        return (bordered_operator(top, cols, rows, corner),
-                bordered_preconditioner(inv, cols, rows, corner))
+        if fold is None:
+            return (bordered_operator(lin, cols, rows, corner),
+                    bordered_preconditioner(CirculantInverse(sym), cols, rows, corner))
+        m = fold[1]
+        l = n // m
 
-    def _solve(self, op, pre, rhs: np.ndarray, atol: float) -> np.ndarray | None:
+        def top(phi: np.ndarray) -> np.ndarray:
+            return lin(np.tile(phi, l))[:m]
+
+        cols, rows = cols[:m], rows.reshape(rows.shape[0], l, m).sum(axis=1)
+        return (bordered_operator(top, cols, rows, corner),
+                bordered_preconditioner(CirculantInverse(sym[::l]), cols, rows, corner))
+
+    def _folded(self, op, pre, fold: tuple[int, int] | None, rhs: np.ndarray, atol: float,
+                rtol: float | None = None) -> np.ndarray | None:
+        """:meth:`_solve` of the full system, on the fixed subspace of ``fold`` (the
+        right-hand side has the symmetry; the solution is tiled back)."""
+        if fold is None:
+            return self._solve(op, pre, rhs, atol, rtol)
+        n, m = fold
+        d = self._solve(op, pre, np.concatenate([rhs[:m], rhs[n:]]), atol, rtol)
+        return None if d is None else np.concatenate([np.tile(d[:m], n // m), d[m:]])
+
+    def _solve(self, op, pre, rhs: np.ndarray, atol: float, rtol: float | None = None
+               ) -> np.ndarray | None:
+        """GMRES on ``op`` with the preconditioner ``pre`` to the relative residual ``rtol``
+        (default :attr:`rtol`) or the absolute one ``atol``; ``None`` if it breaks down."""
         stats = self.stats
         count = [0]
 
         def cb(_):
             count[0] += 1
 
-        d, info = spla.gmres(op, rhs, M=pre, rtol=self.rtol, atol=atol, restart=self.restart,
-                             maxiter=self.max_krylov, callback=cb, callback_type="pr_norm")
+        d, info = spla.gmres(op, rhs, M=pre, rtol=self.rtol if rtol is None else rtol,
+                             atol=atol, restart=self.restart, maxiter=self.max_krylov,
+                             callback=cb, callback_type="pr_norm")
         stats.solves += 1
         stats.krylov_iterations += count[0]
         if info < 0 or not np.all(np.isfinite(d)):
@@ -175,32 +236,21 @@ class MatrixFreeLinearAlgebra:
     def newton(self, rep, y0: np.ndarray, newton: NewtonOptions, border: Border | None = None,
                factors: object = None, fold: tuple[int, int] | None = None) -> NewtonResult:
         """Inexact Newton-GMRES on ``G = 0`` with the ``border`` equation (or at fixed
-        ``p``), stopping as :func:`~twistkit.continuation.newton.bordered_newton` does
-        (``factors`` and ``fold``, the dense path's LU and subspace, are not used: a solve
-        costs O(n) products on the whole ring)."""
-        tol = newton.tol
-        y = np.array(y0, dtype=float)
-        prev = np.inf
-        g = rep.residual(y[:-1], y[-1])
-        for it in range(1, newton.maxiter + 1):
+        ``p``): the loop of :func:`~twistkit.continuation.newton.newton_loop` with a fresh
+        preconditioned bordered operator at every iterate, on the fixed subspace of
+        ``fold`` where one is given (:meth:`_system`; ``factors``, the dense path's LU,
+        are not used)."""
+        atol = 0.01 * newton.tol
+
+        def linearise(y: np.ndarray) -> Solver:
             self.stats.newton_iterations += 1
-            if not np.all(np.isfinite(g)):
-                return NewtonResult(y, it, False)
-            op, pre = self._system(rep, y, border)
-            rhs = -g if border is None else -np.append(g, border.row @ y - border.target)
-            d = self._solve(op, pre, rhs, 0.01 * tol)
-            if d is None:
-                return NewtonResult(y, it, False)
-            dy = np.append(d, 0.0) if border is None else d
-            y = y + dy
-            g = rep.residual(y[:-1], y[-1])
-            res = float(np.max(np.abs(g)))
-            if not np.isfinite(res) or (it > 3 and res > 10 * prev):
-                return NewtonResult(y, it, False)
-            if res <= tol and np.max(np.abs(dy)) <= 1e3 * tol + 1e-6:
-                return NewtonResult(y, it, True)
-            prev = res
-        return NewtonResult(y, newton.maxiter, False)
+            op, pre = self._system(rep, y, border, fold)
+            return lambda rhs, forcing: self._folded(op, pre, fold, rhs, atol,
+                                                     max(forcing, self.rtol))
+
+        # a fresh linearisation every iteration (the chord saves nothing without factors)
+        return newton_loop(rep, y0, dataclasses.replace(newton, chord=False), border,
+                           linearise)
 
     def tangent(self, rep, y: np.ndarray, prev: np.ndarray,
                 fold: tuple[int, int] | None = None) -> tuple[np.ndarray, None]:
@@ -208,13 +258,19 @@ class MatrixFreeLinearAlgebra:
         ``[G_x G_p; W prev] tau = (0, 1)`` by GMRES (no factors to reuse: ``None``)."""
         w = rep.weights
         border = Border(w * prev, 0.0)
-        op, pre = self._system(rep, y, border)
+        op, pre = self._system(rep, y, border, fold)
         rhs = np.zeros(y.size)
         rhs[-1] = 1.0
-        t = self._solve(op, pre, rhs, 1e-12)
+        t = self._folded(op, pre, fold, rhs, 1e-12)
         if t is None or not np.all(np.isfinite(t)) or not np.any(t):
             raise sla.LinAlgError("the bordered tangent system did not converge")
         return t / np.sqrt(wdot(t, t, w)), None
+
+    def locate_fold(self, rep, x0: np.ndarray, p0: float, newton: NewtonOptions,
+                    tangent: np.ndarray) -> FoldResult:
+        """The fold near ``(x0, p0)`` by Newton on the minimally augmented system with
+        bordered GMRES solves (:func:`~.fold.locate_fold`)."""
+        return locate_fold(self, rep, x0, p0, newton, tangent)
 
     # ------------------------------------------------------------------ eigenvalues
     def _top(self, rep, v: np.ndarray, c: float, p: float):
@@ -242,15 +298,16 @@ class MatrixFreeLinearAlgebra:
         every Bloch block ``j <= l/2`` (blocks ``l - j`` as conjugates), their block labels,
         the block-0 eigenvectors on one period (columns: the first eigenvalues) and whether
         the Lanczos path was taken.  Remembered for the last point."""
-        key = (float(p), np.asarray(x, dtype=float).tobytes())
+        v, c = x[:-1], float(x[-1])
+        sym = self.symmetric(rep, v, c, p)
+        rough = bool(self._estimate and sym)  # type: ignore[attr-defined]
+        key = (float(p), np.asarray(x, dtype=float).tobytes(), rough)
         cache = self._blocks  # type: ignore[attr-defined]
         if key in cache:
             return cache[key]
-        v, c = x[:-1], float(x[-1])
         n = rep.n
         period = rep._bloch_period(v) or n
         l = n // period
-        sym = self.symmetric(rep, v, c, p)
         top = self._top(rep, v, 0.0 if sym else c, p)
         shift = None if sym else self._shift(rep, v, c, p)
         edge = essential_edge(rep, v, p)
@@ -298,9 +355,12 @@ class MatrixFreeLinearAlgebra:
         warm = self._warm.get((j, m))  # type: ignore[attr-defined]
         if warm is not None:  # the previous point's isolated eigenvectors, plus a little noise
             v0 = warm + 1e-3 * np.linalg.norm(warm) / np.sqrt(m) * v0
+        rough = self._estimate  # type: ignore[attr-defined]
         try:
-            lam, vec = spla.eigsh(op, k=ISOLATED_K, which="LA", v0=v0, tol=self.eig_tol,
-                                  ncv=min(m - 1, ISOLATED_NCV), maxiter=ISOLATED_RESTARTS)
+            lam, vec = spla.eigsh(op, k=ISOLATED_K, which="LA", v0=v0,
+                                  tol=ESTIMATE_TOL if rough else self.eig_tol,
+                                  ncv=min(m - 1, ISOLATED_NCV),
+                                  maxiter=ESTIMATE_RESTARTS if rough else ISOLATED_RESTARTS)
         except spla.ArpackNoConvergence as err:
             lam, vec = err.eigenvalues, err.eigenvectors
         lam = np.asarray(lam, dtype=float)
@@ -330,7 +390,8 @@ class MatrixFreeLinearAlgebra:
         if sym and m > FULL_BLOCK_MAX:
             return self._isolated(op, v0, edge, blk.j)
         if sym:
-            lam, vec = spla.eigsh(op, k=k, which="LA", v0=v0, tol=self.eig_tol, ncv=ncv,
+            tol = ESTIMATE_TOL if self._estimate else self.eig_tol  # type: ignore[attr-defined]
+            lam, vec = spla.eigsh(op, k=k, which="LA", v0=v0, tol=tol, ncv=ncv,
                                   maxiter=100 * m)
         else:
             s0, inverse = shift
@@ -369,7 +430,15 @@ class MatrixFreeLinearAlgebra:
         on the dense path (the equations' ``classify``,
         :func:`~twistkit.continuation.problem.classify_spectrum`)."""
         lam, vec = self.eigenpairs(rep, x, p)
-        return rep.classify(lam, vec, spectral_derivative(x[:-1]))
+        out = rep.classify(lam, vec, spectral_derivative(x[:-1]))
+        if self._estimate and min(abs(out.max_re),  # type: ignore[attr-defined]
+                                  abs(out.unaligned_max)) < ESTIMATE_MARGIN:
+            object.__setattr__(self, "_estimate", False)
+            try:
+                return self.spectrum(rep, x, p)
+            finally:
+                object.__setattr__(self, "_estimate", True)
+        return out
 
     def floquet(self, rep, x: np.ndarray, p: float, blocks: list[int] | None = None
                 ) -> Multipliers | None:
