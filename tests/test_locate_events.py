@@ -112,3 +112,27 @@ def test_locate_fold_of_a_parabola():
                       np.array([0.3]), 0.1, NewtonOptions(tol=1e-14))
     assert got.converged and got.p == pytest.approx(0.25, abs=1e-14)
     assert abs(got.x[0]) < 1e-7
+
+
+def test_user_points_between_the_last_traced_point_and_the_fold_are_found_twice():
+    """Values beyond every traced parameter but short of the fold: the branch passes each
+    twice inside the segment that turns.  Both solutions are found, one on either side of
+    the fold's amplitude, and their split follows the fold's normal form
+    ``(r_+ - r_-)^2 ~ (b1_fold - b1)``."""
+    n = 40
+    plain = continuation(_subcritical_km(n), PALC, ContinuationOptions(
+        start=0.0, stop=0.6, step=StepControl(ds=0.01)))
+    (fold,) = [e for e in plain.events if e.kind == "fold"]
+    traced = max(float(np.max(b.values)) for b in plain.branches if b.kind != "twisted")
+    assert traced < fold.value
+    gap = fold.value - traced
+    values = (traced + 0.25 * gap, traced + 0.75 * gap)
+    res = continuation(_subcritical_km(n), PALC, ContinuationOptions(
+        start=0.0, stop=0.6, step=StepControl(ds=0.01), events=EventOptions(at=values)))
+    splits = []
+    for v in values:
+        rs = sorted(u.r for u in res.points if u.value == v and u.branch > 0)
+        assert len(rs) == 2 and rs[0] < fold.r < rs[1], rs
+        splits.append(rs[1] - rs[0])
+    ratio = (splits[0] / splits[1]) ** 2
+    assert ratio == pytest.approx((fold.value - values[0]) / (fold.value - values[1]), rel=0.05)

@@ -500,6 +500,8 @@ def scan_branch(trace: TracedPoints, context: ScanContext, detectors: tuple[Dete
     """
     located: list[Located] = []
     points: list[UserPoint] = []
+    values = tuple(v for det in detectors if isinstance(det, UserPointDetector)
+                   for v in det.values)
     for i in range(len(trace) - 1):
         segment = Segment(i, trace)
         kinds: set[str] = set()
@@ -510,4 +512,29 @@ def scan_branch(trace: TracedPoints, context: ScanContext, detectors: tuple[Dete
                 elif found.event.kind not in kinds:
                     kinds.add(found.event.kind)
                     located.append(found)
+                    if found.event.kind == "fold" and values:
+                        points += _beyond_ends(segment, found, values, context)
     return BranchScan(located, points)
+
+
+def _beyond_ends(segment: Segment, fold: Located, values: tuple[float, ...],
+                 context: ScanContext) -> list[UserPoint]:
+    """The user points of a segment that turns at ``fold`` whose values lie between both
+    ends' parameters and the fold's: the branch passes them twice within the segment, so
+    neither end brackets them.  Solved on the two halves of the segment split at the fold
+    (the fold's tangent: the chord's state part, the parameter's share zero)."""
+    (xa, pa), (xb, pb) = segment.a, segment.b
+    pf = fold.event.value
+    gap = tuple(v for v in values if (v - pa) * (pf - v) > 0 and (v - pb) * (pf - v) > 0)
+    if fold.x is None or not gap:
+        return []
+    w = context.problem.weights
+    d = np.append(xb - xa, 0.0)
+    tau = d / max(float(np.sqrt(np.sum(w * d * d))), 1e-300)
+    tangents = segment.trace.tangents
+    halves = TracedPoints([segment.a, (fold.x, pf), segment.b],
+                          [tangents[segment.index], tau, tangents[segment.index + 1]],
+                          [segment.data_a, context.analysis.at(fold.x, pf), segment.data_b])
+    det = UserPointDetector(gap)
+    return [u for k in (0, 1) for u in det.scan(Segment(k, halves), context)
+            if isinstance(u, UserPoint)]
