@@ -405,3 +405,27 @@ def test_continuation_with_a_coupling_kernel_bifurcates_at_its_critical_gain(cap
     assert ev["kind"] == "pitchfork" and ev["mode"] == mode
     assert abs(ev["value"] - b1q) < 1e-9
     assert [b["kind"] for b in out["branches"]][:2] == ["twisted", "modulated"]
+
+
+def test_a_branch_point_newton_cannot_approach_is_reported_with_its_bracket(monkeypatch):
+    """Where the solves at fixed parameter fail next to a crossing, the event keeps the
+    bracket it reached and the branch's message says how wide it is."""
+    from twistkit.continuation import detectors
+
+    opts = ContinuationOptions(start=0.6, stop=0.34)
+    exact = [e for e in continuation(_cl(modes=48), PALC, opts).events
+             if e.kind == "branch-point" and e.branch == 1][0]
+    real = detectors.solve_at
+    calls = {"n": 0}
+
+    def failing_after_two(rep, guess, p, newton):
+        calls["n"] += 1
+        return None if calls["n"] > 2 else real(rep, guess, p, newton)
+
+    monkeypatch.setattr(detectors, "solve_at", failing_after_two)
+    res = continuation(_cl(modes=48), PALC, opts)
+    (bp,) = [e for e in res.events if e.kind == "branch-point" and e.branch == 1]
+    msg = res.branches[1].message
+    assert "branch-point at b1 = " in msg and "located only to within" in msg
+    width = float(msg.split("located only to within ")[1].split(" ")[0])
+    assert abs(bp.value - exact.value) <= width and width > 1e-9

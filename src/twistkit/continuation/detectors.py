@@ -134,6 +134,9 @@ class Located:
     event: Event
     x: np.ndarray | None = None
     tangent: np.ndarray | None = None
+    #: The width of the parameter bracket where a solve next to the event failed before
+    #: the bracket reached the locating tolerance (``None``: located to the tolerance).
+    within: float | None = None
 
 
 @dataclass
@@ -162,16 +165,18 @@ class Detector(Protocol):
 
 
 def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, fa: float,
-                    fb: float) -> tuple[float, np.ndarray]:
+                    fb: float) -> tuple[float, np.ndarray, float | None]:
     """Illinois (regula falsi) on ``test`` at fixed parameter between the ends of
     ``segment``, where it takes the values ``fa`` and ``fb`` of opposite signs.
 
     Each solve starts from the Hermite curve of the segment (:func:`hermite_guess`) and
     takes at most :data:`LOCATE_NEWTON` Newton iterations.  Stops when the bracket is below
     ``context.locate_tol``, a solve fails or the test is undefined; returns ``(p, x)`` at
-    the end with the smaller ``|test|``."""
+    the end with the smaller ``|test|``, and the bracket's width where a failed solve
+    stopped it short of the tolerance (else ``None``)."""
     (xa, pa), (xb, pb) = segment.a, segment.b
     side = 0
+    failed = False
     # from the Hermite curve's state Newton converges in a few iterations or not at all
     # (at fixed parameter next to the crossing the Jacobian is nearly singular)
     newton = dataclasses.replace(context.newton,
@@ -183,10 +188,9 @@ def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, 
         # the start: the Hermite curve of the whole segment (which brackets the crossing)
         guess = hermite_guess(segment, context.problem.weights, pm)
         xm = solve_at(context.problem, guess, pm, newton)
-        if xm is None:
-            break
-        fm = test.value(context, xm, pm)
-        if fm is None:
+        fm = None if xm is None else test.value(context, xm, pm)
+        if xm is None or fm is None:
+            failed = True
             break
         if fm * fb > 0:
             pb, xb, fb = pm, xm, fm
@@ -200,7 +204,8 @@ def locate_crossing(test: CrossingTest, context: ScanContext, segment: Segment, 
             side = 1
         if fm == 0:
             break
-    return (pa, xa) if abs(fa) < abs(fb) else (pb, xb)
+    within = abs(pb - pa) if failed and abs(pb - pa) > context.locate_tol else None
+    return (pa, xa, within) if abs(fa) < abs(fb) else (pb, xb, within)
 
 
 class CrossingTest(Protocol):
@@ -270,9 +275,9 @@ class PeriodDoublingDetector:
         ga, gb = segment.data_a.pd_test, segment.data_b.pd_test
         if segment.index < 1 or segment.turns or ga is None or gb is None or ga * gb >= 0:
             return []
-        p, x = locate_crossing(self, context, segment, ga, gb)
+        p, x, within = locate_crossing(self, context, segment, ga, gb)
         return [Located(Event("period-doubling", float(p), context.branch, None,
-                              context.problem.r(x)), x)]
+                              context.problem.r(x)), x, within=within)]
 
 
 @dataclass(frozen=True)
@@ -307,7 +312,7 @@ class BifurcationDetector:
         dc = da if abs(ga) < abs(gb) else db
         lam = dc.leading
         crit = lam[int(np.argmin(np.abs(lam.real - dc.unaligned_max)))]
-        p, x = locate_crossing(self, context, segment, ga, gb)
+        p, x, within = locate_crossing(self, context, segment, ga, gb)
         mu = None
         if context.oscillating:
             at = rep.spectrum(x, p).eigenvalues
@@ -317,7 +322,8 @@ class BifurcationDetector:
         if kind not in self.kinds:
             return []
         tangent = segment.trace.tangents[segment.index + 1]
-        return [Located(Event(kind, float(p), context.branch, None, rep.r(x)), x, tangent)]
+        return [Located(Event(kind, float(p), context.branch, None, rep.r(x)), x, tangent,
+                        within)]
 
 
 def near_fold(segment: Segment, weights: np.ndarray) -> bool:

@@ -259,6 +259,12 @@ def _trace(start: BranchStart, algorithm: ContinuationAlgorithm, analysis: Point
                           oscillating)
     scan = scan_branch(traced, context, opts.events.scanning)
     br.message += _translation_notes(traced, rep.param)
+    for loc in scan.located:
+        if loc.within is not None:
+            br.message += (f"; the {loc.event.kind} at {rep.param} = {loc.event.value:.8g} is "
+                           f"located only to within {loc.within:.2g} in {rep.param}: Newton at "
+                           f"fixed {rep.param} did not converge closer to it (a smaller --ds "
+                           "puts a traced point nearer)")
     return FollowedBranch(br, scan, rep, analysis)
 
 
