@@ -125,11 +125,6 @@ class CubicShift:
     def fold_period(self, y: np.ndarray) -> int | None:
         return None
 
-    def reflection(self, v: np.ndarray) -> np.ndarray | None:
-        """The node permutation under which ``v`` is odd, if any (the fold curve then
-        works on that reflection's fixed subspace)."""
-        return self.rep._reflection(v)
-
 
 class ModelFamily:
     """The bifurcating branch's equations in ``b1`` at each value of the second parameter
@@ -153,3 +148,9 @@ class ModelFamily:
                                              self.mode, lattice=self.lattice)
             self._cache[p2] = rep
         return rep
+
+    def reflection(self, v: np.ndarray) -> np.ndarray | None:
+        """The node permutation of a reflection of the ring under which ``v`` is odd, where
+        the second parameter keeps that symmetry (``b3``: the cubic gain is odd in ``v``),
+        else ``None`` (a fold curve in ``b3`` may then work on the fixed subspace)."""
+        return self._base._reflection(v) if self.param2 == "b3" else None

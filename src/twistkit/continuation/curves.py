@@ -317,7 +317,7 @@ def _fold_start(problem: Problem, opts: ContinuationOptions, curve: CurveOptions
     j = min(i + 1, len(br) - 1)
     tangent = np.append(np.append(br.states[j] - br.states[max(i - 1, 0)], 0.0), 0.0)
     system = FoldSystem(family, tangent[:-1], tangent[:-1], curve.start2,
-                        lambda p, h: step_span(curve.param2, p, h))
+                        lambda p, h: step_span(curve.param2, p, h), family.reflection)
     got = locate_fold(system, x0, float(br.values[i]), opts.newton, tangent=tangent)
     if not got.converged:
         raise ParameterError("curve", curve.kind, "a fold that Newton locates",

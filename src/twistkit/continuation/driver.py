@@ -143,9 +143,7 @@ class _BranchEnd:
         span = hi - lo
         # the spectrum of a traced point as an estimate where the linear algebra offers one
         # (test functions and stability of the trace; user points get the full one)
-        la = self.equations.linalg
-        cheap = getattr(la, "estimates", None)
-        with (cheap() if cheap is not None and p not in opts.events.user_values
+        with (self.equations.linalg.estimates() if p not in opts.events.user_values
               else contextlib.nullcontext()):
             self.analysis.at(x, p)
         if self.steps is not None:

@@ -193,16 +193,15 @@ class _OddEquations:
 
 def _odd_reduction(system: FoldSystem, y0: np.ndarray, p2: float):
     """``(keep, refl)`` if the fold ``y0 = (v, c, p1)`` is odd under a reflection of the
-    ring with ``c = 0`` (``eq.reflection(v)`` of the equations gives the permutation) and
-    the Jacobian there commutes with it, else ``None``.  Equations offer ``reflection``
-    only where the second parameter keeps the symmetry (``b3``: the cubic gain is odd), so
-    the whole curve stays in the fixed subspace."""
+    ring with ``c = 0`` (``system.reflection(v)`` gives the permutation) and the Jacobian
+    there commutes with it, else ``None``.  A system has ``reflection`` only where the
+    second parameter keeps the symmetry (``b3``: the cubic gain is odd), so the whole curve
+    stays in the fixed subspace."""
     eq = system.at(p2)
-    find = getattr(eq, "reflection", None)
     m = system.m
-    if find is None or abs(float(y0[m - 1])) > SYMMETRIC_C:
+    if system.reflection is None or abs(float(y0[m - 1])) > SYMMETRIC_C:
         return None
-    refl = find(np.asarray(y0[: m - 1]))
+    refl = system.reflection(np.asarray(y0[: m - 1]))
     if refl is None:
         return None
     # the equations must commute with the reflection: J maps an odd vector to an odd one

@@ -101,6 +101,10 @@ class FoldSystem:
     span : callable, optional
         ``span(p2, h)``: the two values of the difference quotient in ``p2`` (default
         ``(p2 - h, p2 + h)``; one-sided at the end of a parameter's range).
+    reflection : callable, optional
+        ``reflection(v)``: the permutation of the nodes under which the state ``v`` is odd,
+        or ``None``, for a second parameter that keeps the ring's reflection symmetry (a
+        fold curve then works on the fixed subspace, :func:`~.foldcurve.trace_fold_curve`).
 
     Examples
     --------
@@ -120,8 +124,12 @@ class FoldSystem:
 
     def __init__(self, at: Callable[[float], BranchEquations], b: np.ndarray, c: np.ndarray,
                  p2: float = 0.0,
-                 span: Callable[[float, float], tuple[float, float]] | None = None):
+                 span: Callable[[float, float], tuple[float, float]] | None = None,
+                 reflection: Callable[[np.ndarray], np.ndarray | None] | None = None):
         self.at = at
+        #: ``reflection(v)``: the node permutation under which a state ``v`` is odd where
+        #: the second parameter keeps that symmetry (``None``: no such symmetry is used)
+        self.reflection = reflection
         self.b = _unit(np.asarray(b, dtype=float))
         self.c = _unit(np.asarray(c, dtype=float))
         self.p2 = float(p2)

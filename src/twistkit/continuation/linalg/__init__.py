@@ -22,6 +22,7 @@ matrix-free above.
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any, Protocol
 
 import numpy as np
@@ -75,6 +76,11 @@ class LinearAlgebra(Protocol):
     def floquet(self, rep: Any, x: np.ndarray, p: float, blocks: list[int] | None = None
                 ) -> Any:
         """Floquet multipliers of a rotating wave, ``None`` for an equilibrium."""
+        ...
+
+    def estimates(self) -> contextlib.AbstractContextManager[None]:
+        """A context within which :meth:`spectrum` may return a cheaper estimate (for the
+        traced points of a branch; the dense path computes in full)."""
         ...
 
 

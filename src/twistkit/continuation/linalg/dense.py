@@ -5,6 +5,7 @@ dense_spectrum`)."""
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,3 +58,7 @@ class DenseLinearAlgebra:
                 ) -> Multipliers | None:
         """Floquet multipliers from the dense Bloch blocks."""
         return rep.dense_floquet(x, p, blocks)
+
+    def estimates(self) -> contextlib.AbstractContextManager[None]:
+        """No estimates: the dense spectrum is exact and as cheap either way."""
+        return contextlib.nullcontext()
