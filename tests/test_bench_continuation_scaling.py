@@ -29,3 +29,17 @@ def test_cli_refuses_an_unknown_item(capsys):
     rc = main(["benchmark", "--only", "everything"])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and err.count("\n") == 0 and "--only" in err
+
+
+def test_branch_run_reports_its_own_peak_memory_not_its_parents():
+    """The branch runs in a child process: its peak RSS is the child's, even when the
+    parent holds far more at the fork (``ru_maxrss`` would report the parent's)."""
+    import numpy as np
+
+    from twistkit.bench.continuation_scaling import _branch_run
+
+    held = np.ones(600 * 2**20 // 8)  # 600 MB touched in the parent
+    out = _branch_run(200, "dense", timeout=300)
+    assert "error" not in out, out
+    assert 0 < out["peak_rss_mb"] < 400 < held.nbytes / 2**20
+    assert out["user_points"] > 0

@@ -132,9 +132,10 @@ def _exponent(ns: list[int], values: list[float]) -> float | None:
 
 
 _BRANCH = """
-import json, resource, sys, time
+import json, sys, time
 import twistkit as tk
 from twistkit.bench.continuation_scaling import fig5a4_case
+from twistkit.bench.scale import peak_rss_kb
 from twistkit.continuation import ContinuationOptions, EventOptions, PseudoArclength, continuation
 n, la = int(sys.argv[1]), sys.argv[2]
 params, b1q, gains = fig5a4_case()
@@ -146,8 +147,7 @@ res = continuation(prob, PseudoArclength(), opts)
 wall, cpu = time.perf_counter() - w0, time.process_time() - c0
 pts = [p for p in res.points if p.branch == 1]
 print(json.dumps(dict(n=n, linear_algebra=res.params["linear_algebra"], wall_s=wall,
-                      cpu_s=cpu, peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF)
-                      .ru_maxrss / 1024, user_points=len(pts),
+                      cpu_s=cpu, peak_rss_mb=peak_rss_kb() / 1024, user_points=len(pts),
                       stable=[bool(p.stable) for p in pts], r=[p.r for p in pts],
                       events=[[e.kind, e.value] for e in res.events])))
 """

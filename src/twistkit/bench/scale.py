@@ -27,14 +27,20 @@ __all__ = [
     "best_scale_run",
     "check_scale_run",
     "bench_memory",
+    "peak_rss_kb",
 ]
 
 
-def _peak_rss_kb() -> int:
+def peak_rss_kb() -> int:
     """Peak RSS of this process image: ``VmHWM`` (reset by ``exec``), else ``getrusage``.
 
     ``ru_maxrss`` survives ``fork + exec`` on Linux, so a child of a large process would
     report its parent's peak; ``VmHWM`` belongs to the child's own address space.
+
+    Examples
+    --------
+    >>> peak_rss_kb() > 0
+    True
     """
     try:
         with open("/proc/self/status") as fh:
@@ -57,7 +63,7 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     """One large ring run (paper's parameters) keeping only the final state.
 
     Reports wall time, steps, the final-state observables and the peak RSS
-    (:func:`_peak_rss_kb`) above the RSS before the run, per oscillator.
+    (:func:`peak_rss_kb`) above the RSS before the run, per oscillator.
     """
     from twistkit import estimators as est
     from twistkit.models.network import KuramotoProblem, paper_initial_deviation
@@ -92,7 +98,7 @@ def scale_run(n: int, t_end: float = 100.0, *, seed: int = 0, rtol: float = 1e-1
     del y0
     v = sol.y[-1]
     fit = est.leading_term(prob.theta + v, p.q, offset=1)
-    peak = _peak_rss_kb()
+    peak = peak_rss_kb()
     return {
         "n": n, "t_end": t_end, "status": sol.status.name.lower(), "wall_s": round(wall, 2),
         "nfev": sol.nfev, "nsteps": sol.nsteps,
