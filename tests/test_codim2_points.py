@@ -230,3 +230,26 @@ def test_the_map_marks_and_labels_the_bautin_point_and_the_cusp():
     labels = {t.get_text(): t.xy for t in fig.axes[0].texts}
     assert labels["GH"] == (points["bautin"].value, points["bautin"].value2)
     assert labels["CP"] == (points["cusp"].value, points["cusp"].value2)
+
+
+def test_fold_test_function_from_the_rightmost_symmetric_eigenpairs_is_the_full_ones(
+        monkeypatch):
+    """On the KM ring at sigma = 0 the Jacobian is symmetric: the few rightmost eigenpairs
+    give the same Bogdanov-Takens/zero-Hopf test function as all eigenpairs."""
+    from twistkit.continuation import codim2
+    from twistkit.continuation.crossing import ModelFamily
+    from twistkit.continuation.locate import FoldSystem
+
+    prob = tk.KuramotoProblem(tk.Params(n=40, q=1, kappa=0.4), backend="numpy")
+    res = curve_continuation(prob, EventCurves(), OPTS, CurveOptions("fold", "b3", 0.0, 0.3))
+    (cv,) = res.curves
+    system = FoldSystem(ModelFamily(prob, "b3", 1, "node"), np.ones(prob.n + 1),
+                        np.ones(prob.n + 1), 0.0)
+    zs = [np.concatenate([v, [0.0, b1, p2]])
+          for v, b1, p2 in list(zip(cv.states, cv.values, cv.values2, strict=True))[::4]]
+    few = [codim2.fold_other_eigenvalue(system, z) for z in zs]
+    monkeypatch.setattr(codim2, "SYMMETRIC_RIGHTMOST", 10**9)  # every eigenpair
+    full = [codim2.fold_other_eigenvalue(system, z) for z in zs]
+    assert len(zs) >= 3
+    assert np.allclose(np.real(few), np.real(full), atol=1e-10)
+    assert np.max(np.abs(np.imag(full))) < 1e-12

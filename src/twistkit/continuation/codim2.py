@@ -52,6 +52,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.optimize as sopt
 
 from twistkit.continuation.base import NewtonOptions
@@ -67,6 +68,9 @@ __all__ = ["cubic_coefficient", "degenerate_points", "hopf_coefficient", "bautin
 
 #: The two steps of the Richardson-extrapolated differences of :func:`hopf_coefficient`.
 FD_STEPS = (2e-3, 1e-3)
+#: Rightmost eigenpairs of a symmetric Jacobian computed on a fold curve: the translation's,
+#: the fold's and six more (:func:`fold_other_eigenvalue`).
+SYMMETRIC_RIGHTMOST = 8
 
 
 def cubic_coefficient(problem: Problem, mode: int, b1: float) -> float:
@@ -420,7 +424,15 @@ def fold_other_eigenvalue(system: FoldSystem, z: np.ndarray) -> complex:
     eq = system.at(float(z[m + 1]))
     x = np.asarray(z[:m], float)
     gx = np.asarray(eq.jacobian(x, float(z[m]))[0])
-    lam, vec = np.linalg.eig(gx[:-1, :-1])
+    jv = gx[:-1, :-1]
+    size = jv.shape[0]
+    if size > SYMMETRIC_RIGHTMOST and float(np.max(np.abs(jv - jv.T))) <= 1e-12 * max(
+            float(np.max(np.abs(jv))), 1e-300):
+        # a symmetric Jacobian (sigma = 0 on a ring): its few rightmost eigenpairs suffice
+        lam, vec = sla.eigh(jv, subset_by_index=[size - SYMMETRIC_RIGHTMOST, size - 1],
+                            check_finite=False)
+    else:
+        lam, vec = np.linalg.eig(jv)
     keep = np.ones(lam.size, bool)
     dv = spectral_derivative(x[:-1])
     if float(np.linalg.norm(dv)) > 0:  # the translation: the eigenvector along D v
