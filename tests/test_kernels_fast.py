@@ -276,6 +276,17 @@ def test_native_simulation_does_not_start_numba(tmp_path):
     assert out.stdout.split() == ["True", "False"]
 
 
+def test_library_built_by_another_process_is_opened_after_none_was_found(monkeypatch):
+    """A process that looked for the library before another one built it (parallel test
+    workers, cluster workers) opens it once ``build()`` finds it."""
+    from twistkit.solve.kernels import _native
+
+    _native_or_skip()
+    monkeypatch.setattr(_native, "_LOADED", {"fn": None})  # an earlier load() found none
+    assert _native.build() is not None
+    assert _native.load() is not None
+
+
 def test_native_switch_and_key(monkeypatch):
     native = _native_or_skip()
     monkeypatch.setenv("TWISTKIT_NATIVE", "0")

@@ -191,6 +191,9 @@ def build(quiet: bool = True) -> Path | None:
     """
     found = library_path()
     if found is not None:
+        if "fn" in _LOADED and _LOADED["fn"] is None:
+            # built by another process after this one found none: the next load() opens it
+            _LOADED.pop("fn")
         return found
     if not sys.platform.startswith("linux"):
         return None
