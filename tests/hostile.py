@@ -277,9 +277,28 @@ def run_case(case: HostileCase, tmp: Path, fixtures: Path | None = None) -> Outc
     return out
 
 
+def compile_kernels() -> None:
+    """Compile the serial numba kernels and the native library once, before any case runs.
+
+    A case's time limit is for the command's own work: on a fresh checkout the first
+    command that integrates compiles its kernels (tens of seconds, more while other test
+    processes compile too), which no case should be charged for.  Later calls only load
+    the cache (about a second).
+    """
+    env = dict(os.environ, PYTHONPATH=str(SRC), TWISTKIT_NO_PROGRESS="1")
+    subprocess.run([sys.executable, "-m", "twistkit", "warmup", "--serial-only"],
+                   capture_output=True, text=True, env=env, stdin=subprocess.DEVNULL,
+                   timeout=1800, check=True)
+
+
 def run_cases(cases: Iterable[HostileCase], root: Path, workers: int = 2) -> list[Outcome]:
-    """Run ``cases`` on ``workers`` threads, each in its own folder under ``root``."""
+    """Run ``cases`` on ``workers`` threads, each in its own folder under ``root``.
+
+    The kernels are compiled first (:func:`compile_kernels`), so that the per-case time
+    limits measure the commands, not the compiler.
+    """
     cases = list(cases)
+    compile_kernels()
     fixtures = root / "fixtures"
     make_fixtures(fixtures)
     with ThreadPoolExecutor(max_workers=workers) as pool:
