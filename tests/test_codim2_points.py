@@ -232,21 +232,28 @@ def test_the_map_marks_and_labels_the_bautin_point_and_the_cusp():
     assert labels["CP"] == (points["cusp"].value, points["cusp"].value2)
 
 
+@pytest.mark.parametrize("n, reflected", [(40, False), (40, True), (240, True)])
 def test_fold_test_function_from_the_rightmost_symmetric_eigenpairs_is_the_full_ones(
-        monkeypatch):
-    """On the KM ring at sigma = 0 the Jacobian is symmetric: the few rightmost eigenpairs
-    give the same Bogdanov-Takens/zero-Hopf test function as all eigenpairs."""
+        monkeypatch, n, reflected):
+    """On the KM ring at sigma = 0 the Jacobian is symmetric, and commutes with the
+    reflection under which the state is odd: the few rightmost eigenpairs (of the whole
+    Jacobian, or of its even and odd parts; every eigenpair up to 200 nodes, a few above)
+    give the same Bogdanov-Takens/zero-Hopf test function as every eigenpair of the
+    general eigensolver."""
     from twistkit.continuation import codim2
     from twistkit.continuation.crossing import ModelFamily
     from twistkit.continuation.locate import FoldSystem
 
-    prob = tk.KuramotoProblem(tk.Params(n=40, q=1, kappa=0.4), backend="numpy")
+    prob = tk.KuramotoProblem(tk.Params(n=n, q=1, kappa=0.4), backend="numpy")
     res = curve_continuation(prob, EventCurves(), OPTS, CurveOptions("fold", "b3", 0.0, 0.3))
     (cv,) = res.curves
-    system = FoldSystem(ModelFamily(prob, "b3", 1, "node"), np.ones(prob.n + 1),
-                        np.ones(prob.n + 1), 0.0)
+    family = ModelFamily(prob, "b3", 1, "node")
+    system = FoldSystem(family, np.ones(prob.n + 1), np.ones(prob.n + 1), 0.0,
+                        reflection=family.reflection if reflected else None)
     zs = [np.concatenate([v, [0.0, b1, p2]])
           for v, b1, p2 in list(zip(cv.states, cv.values, cv.values2, strict=True))[::4]]
+    if reflected:  # the states are odd under the reflection: the split is taken
+        assert all(family.reflection(z[:n]) is not None for z in zs)
     few = [codim2.fold_other_eigenvalue(system, z) for z in zs]
     monkeypatch.setattr(codim2, "SYMMETRIC_RIGHTMOST", 10**9)  # every eigenpair
     full = [codim2.fold_other_eigenvalue(system, z) for z in zs]

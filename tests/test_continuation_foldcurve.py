@@ -43,26 +43,6 @@ def test_fold_curve_on_the_odd_subspace_equals_the_full_one(monkeypatch):
     assert np.max(np.abs(odd.states[:, refl] + odd.states)) < 1e-12
 
 
-def test_odd_equations_jacobian_is_the_derivative_of_their_residual():
-    from twistkit.continuation.problem import RelativeEquilibriumProblem
-
-    prob = tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1),
-                              backend="numpy")
-    rep = RelativeEquilibriumProblem(prob, "b1", 1)
-    refl = rep._refl
-    idx = np.arange(12)
-    keep = idx[idx < refl]
-    eq = fc._OddEquations(rep, keep, refl, 13)
-    a = 0.3 * np.sin(2 * np.pi * (keep + 1) / 12)
-    jac, gp = eq.jacobian(a, 0.2)
-    h = 1e-6
-    fd = np.column_stack([(eq.residual(a + h * e, 0.2) - eq.residual(a - h * e, 0.2)) / (2 * h)
-                          for e in np.eye(keep.size)])
-    assert jac.shape == (keep.size, keep.size)
-    assert np.max(np.abs(jac - fd)) < 1e-8
-    assert np.max(np.abs(gp + a)) < 1e-14  # dG/db1 = -v
-
-
 def test_traced_points_are_the_folds_of_one_parameter_runs():
     """Five of the traced points themselves (not re-solved at chosen values) against the
     exact folds of one-parameter continuations at their second parameter."""

@@ -30,7 +30,7 @@ from twistkit.continuation.points import PointAnalysis
 from twistkit.continuation.problem import (
     RelativeEquilibriumProblem,
     _reflection_permutation,
-    _rightmost_symmetric,
+    rightmost_symmetric,
 )
 
 PALC = PseudoArclength()
@@ -58,19 +58,19 @@ def test_dihedral_blocks_give_the_full_spectrum(q, n, start, stop, at):
     v = x[:-1]
     m = rep._bloch_period(v)
     assert m == n // rep.mode
-    refl = rep._reflection(v)
+    refl = rep.reflection(v)
     assert refl is not None  # the phase condition picks the odd representative
     full = np.array(rep.jacobian(x, p)[0][:-1, :-1])
     rows = np.array(rep.jacobian(x, p, rows=m)[0][:m, :-1])
     assert np.array_equal(rows, full[:m])
     dense = np.sort(np.linalg.eigvalsh(0.5 * (full + full.T)))[::-1]
-    lam, vec = _rightmost_symmetric(rows, m, refl, check=True)
+    lam, vec = rightmost_symmetric(rows, m, refl, check=True)
     got = np.sort(lam)[::-1]
     k = min(got.size, 7)
     scale = np.max(np.abs(dense))
     assert np.max(np.abs(got[:k] - dense[:k])) < 1e-11 * scale
     # without the reflection: the plain Bloch blocks agree too
-    lam2, _ = _rightmost_symmetric(rows, m, None, check=True)
+    lam2, _ = rightmost_symmetric(rows, m, None, check=True)
     assert np.max(np.abs(np.sort(lam2)[::-1][:k] - dense[:k])) < 1e-11 * scale
     # block-0 vectors, tiled over the l periods, are eigenvectors of the full matrix
     for i in range(vec.shape[1]):
@@ -90,7 +90,7 @@ def test_reflection_permutation_of_the_grids():
 def test_check_refuses_a_nonsymmetric_matrix():
     rng = np.random.default_rng(1)
     a = rng.standard_normal((8, 8))
-    assert _rightmost_symmetric(a[:4], 4, None, check=True) is None
+    assert rightmost_symmetric(a[:4], 4, None, check=True) is None
 
 
 @pytest.mark.parametrize("model", ["km", "cl"])

@@ -397,6 +397,36 @@ def _benchmark_page(docs: Path) -> tuple[str, dict[str, bytes]]:
     return text, images
 
 
+#: Markers in pages that the build replaces by tables generated from benchmark output:
+#: ``{page: (marker, data file under docs/, renderer)}``.
+GENERATED_SECTIONS = {
+    "explanation/matrix-free-continuation.md": (
+        "<!-- generated: continuation-scaling -->", "data/continuation-scaling.json",
+        "twistkit.bench.continuation_scaling:scaling_report"),
+}
+
+
+def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
+    """Replace a page's marker of :data:`GENERATED_SECTIONS` by the tables and paragraphs
+    rendered from its benchmark output (a missing file is an error: ``mkdocs build
+    --strict`` must not publish a page without its measurements)."""
+    import importlib
+
+    got = GENERATED_SECTIONS.get(page.file.src_uri)
+    if got is None:
+        return markdown
+    marker, data, renderer = got
+    if marker not in markdown:
+        raise ValueError(f"{page.file.src_uri}: no {marker!r} to replace")
+    module, name = renderer.split(":")
+    render = getattr(importlib.import_module(module), name)
+    src = Path(config["docs_dir"]) / data
+    res = json.loads(src.read_text())
+    date = res.get("date") or time.strftime("%Y-%m-%d", time.gmtime(src.stat().st_mtime))
+    text = render(res) + f"\n(Measured on {date}; generated from `docs/{data}`.)\n"
+    return markdown.replace(marker, text)
+
+
 # ----------------------------------------------------------------------------- navigation
 #: Navigation sections whose pages are found on disk: a page of the folder that the ``nav`` of
 #: ``mkdocs.yml`` does not list is appended to its section, titled by its first heading, so a

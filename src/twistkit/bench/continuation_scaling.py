@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["bench_continuation_scaling", "fig5a4_case", "SCALING_NS"]
+__all__ = ["bench_continuation_scaling", "fig5a4_case", "scaling_report", "SCALING_NS"]
 
 #: Sizes of the scaling fit.
 SCALING_NS = (1000, 10_000, 100_000, 1_000_000)
@@ -206,8 +206,8 @@ def bench_continuation_scaling(ns: tuple[int, ...] = SCALING_NS, *, steps: int =
     Returns
     -------
     dict
-        ``rows`` (one per ``n``), ``exponent_newton``, ``exponent_step``, ``branch`` and
-        ``panel``.
+        ``date``, ``machine`` (:func:`~.timing.machine_info`), ``rows`` (one per ``n``),
+        ``exponent_newton``, ``exponent_step``, ``branch`` and ``panel``.
 
     Examples
     --------
@@ -217,12 +217,16 @@ def bench_continuation_scaling(ns: tuple[int, ...] = SCALING_NS, *, steps: int =
     """
     from threadpoolctl import threadpool_limits
 
+    from twistkit.bench.timing import machine_info
+
+    machine = machine_info()
     rows = []
     with threadpool_limits(limits=1, user_api="blas"):
         for n in ns:
             rows.append(_scaling_row(int(n), steps))
     nn = [r["n"] for r in rows]
     out: dict[str, Any] = {
+        "date": time.strftime("%Y-%m-%d", time.gmtime()), "machine": machine,
         "case": dict(_CASE), "rows": rows,
         "exponent_newton": _exponent(nn, [r["newton_cpu_s_per_iteration"] for r in rows]),
         "exponent_step": _exponent(nn, [r["step_cpu_s"] for r in rows]),
@@ -244,3 +248,71 @@ def bench_continuation_scaling(ns: tuple[int, ...] = SCALING_NS, *, steps: int =
                         "speedup_process": (b["wall_s"] / best["process_wall_s"]) if ok
                         else None}
     return out
+
+
+def _n_tex(n: int) -> str:
+    k = int(round(np.log10(n))) if n > 0 else 0
+    return f"$10^{{{k}}}$" if 10 ** k == n else f"{n}"
+
+
+def _g(x: Any, digits: int = 2) -> str:
+    return "-" if x is None else f"{float(x):.{digits}g}"
+
+
+def scaling_report(res: dict[str, Any]) -> str:
+    """Markdown of a :func:`bench_continuation_scaling` result: the table of costs per
+    ``n``, the fitted exponents, the whole run at ``branch_n`` and the ``n = 1000`` panel
+    against ``twistkit bifurcation`` (the parts present in ``res``).
+
+    Examples
+    --------
+    >>> row = dict(n=1000, load_before=1.0, newton_s_per_iteration=0.003,
+    ...            newton_cpu_s_per_iteration=0.003, gmres_iterations_per_solve=12.0,
+    ...            step_s=0.16, step_cpu_s=0.16, eig_products_per_step=327.0)
+    >>> text = scaling_report({"rows": [row], "exponent_newton": None, "exponent_step": None})
+    >>> text.splitlines()[2]
+    '| $10^{3}$ | 0.003 | 0.003 | 12 | 0.16 | 0.16 | 327 | 1 |'
+    """
+    lines = ["| $n$ | Newton iteration (wall s) | (CPU s) | GMRES iterations per solve "
+             "| step with eigenvalue estimate (wall s) | (CPU s) | operator products per "
+             "step | load before |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in res.get("rows", []):
+        lines.append(
+            f"| {_n_tex(int(r['n']))} | {_g(r['newton_s_per_iteration'])} "
+            f"| {_g(r['newton_cpu_s_per_iteration'])} "
+            f"| {r['gmres_iterations_per_solve']:.3g} | {_g(r['step_s'])} "
+            f"| {_g(r['step_cpu_s'])} | {r['eig_products_per_step']:.0f} "
+            f"| {r['load_before']:g} |")
+    out = ["\n".join(lines)]
+    en, es = res.get("exponent_newton"), res.get("exponent_step")
+    if en is not None and es is not None:
+        out.append(f"Fitted exponents $a$ of cost $\\propto n^a$ (least squares in log-log, "
+                   f"{res.get('exponent_basis', 'CPU time')}): {en:.2f} per Newton "
+                   f"iteration, {es:.2f} per step.")
+    br = res.get("branch")
+    if br is not None:
+        if "error" in br:
+            out.append(f"The whole fig:5a4-type run at $n$ = {br['n']} failed: {br['error']}")
+        else:
+            on = sum(br.get("stable", []))
+            out.append(
+                f"The whole fig:5a4-type run at $n$ = {_n_tex(int(br['n']))} "
+                f"(`{br['linear_algebra']}`: twisted branch, switch, the modulated branch "
+                f"with {br['user_points']} user points on it, {on} of them stable; events: "
+                + ", ".join(f"{k} at {v:.6g}" for k, v in br.get("events", []))
+                + f") took {br['wall_s']:.1f} s of wall time in its process "
+                f"({br['cpu_s']:.1f} s of CPU time; {br['process_wall_s']:.1f} s with the "
+                f"interpreter's start), with a peak resident memory of "
+                f"{br['peak_rss_mb']:.0f} MB (load average {br['load_before']:g} before it).")
+    pan = res.get("panel")
+    if pan is not None and pan.get("speedup") is not None:
+        c, b = pan["continuation"], pan["bifurcation"]
+        out.append(
+            f"At $n$ = 1000 the fig:5a4 panel by continuation ({c['user_points']} user "
+            f"points with their stability, `{c['linear_algebra']}`) took {c['wall_s']:.1f} s "
+            f"in its process ({c['process_wall_s']:.1f} s with the interpreter's start); a "
+            f"warm `twistkit bifurcation` panel of the same gains took {b['wall_s']:.1f} s "
+            f"in the same run: {pan['speedup']:.1f} and {pan['speedup_process']:.1f} times "
+            "faster.")
+    return "\n\n".join(out) + "\n"

@@ -59,7 +59,7 @@ from twistkit.continuation.base import NewtonOptions
 from twistkit.continuation.crossing import TwistedCrossing, problem_at
 from twistkit.continuation.curve_results import Codim2Point, Curves
 from twistkit.continuation.locate import FoldSystem
-from twistkit.continuation.problem import RelativeEquilibriumProblem
+from twistkit.continuation.problem import RelativeEquilibriumProblem, rightmost_symmetric
 from twistkit.models.base import Problem
 
 __all__ = ["cubic_coefficient", "degenerate_points", "hopf_coefficient", "bautin_points",
@@ -426,8 +426,16 @@ def fold_other_eigenvalue(system: FoldSystem, z: np.ndarray) -> complex:
     gx = np.asarray(eq.jacobian(x, float(z[m]))[0])
     jv = gx[:-1, :-1]
     size = jv.shape[0]
-    if size > SYMMETRIC_RIGHTMOST and float(np.max(np.abs(jv - jv.T))) <= 1e-12 * max(
-            float(np.max(np.abs(jv))), 1e-300):
+    symmetric = size > SYMMETRIC_RIGHTMOST and float(np.max(np.abs(jv - jv.T))) <= 1e-12 * max(
+        float(np.max(np.abs(jv))), 1e-300)
+    refl = system.reflection(x[:-1]) if symmetric and system.reflection is not None else None
+    if refl is not None:
+        # a symmetric Jacobian commuting with the ring's reflection (the state is odd under
+        # it): the rightmost eigenvalues of its even and odd parts, two problems of half
+        # the size; the vectors are the even part's (where the translation D v lies), and
+        # belong to the first eigenvalues
+        lam, vec = rightmost_symmetric(jv, period=size, reflection=refl)
+    elif symmetric:
         # a symmetric Jacobian (sigma = 0 on a ring): its few rightmost eigenpairs suffice
         lam, vec = sla.eigh(jv, subset_by_index=[size - SYMMETRIC_RIGHTMOST, size - 1],
                             check_finite=False)
@@ -435,7 +443,7 @@ def fold_other_eigenvalue(system: FoldSystem, z: np.ndarray) -> complex:
         lam, vec = np.linalg.eig(jv)
     keep = np.ones(lam.size, bool)
     dv = spectral_derivative(x[:-1])
-    if float(np.linalg.norm(dv)) > 0:  # the translation: the eigenvector along D v
+    if float(np.linalg.norm(dv)) > 0 and vec.shape[1]:  # the translation: along D v
         align = np.abs(vec.conj().T @ dv) / np.linalg.norm(vec, axis=0)
         keep[int(np.argmax(align))] = False
     else:

@@ -153,4 +153,4 @@ class ModelFamily:
         """The node permutation of a reflection of the ring under which ``v`` is odd, where
         the second parameter keeps that symmetry (``b3``: the cubic gain is odd in ``v``),
         else ``None`` (a fold curve in ``b3`` may then work on the fixed subspace)."""
-        return self._base._reflection(v) if self.param2 == "b3" else None
+        return self._base.reflection(v) if self.param2 == "b3" else None

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.integrate as sint
 
-from twistkit.continuation.base import ContinuationAlgorithm, StartPoint, Trace
+from twistkit.continuation.base import ContinuationAlgorithm, StartPoint, Trace, TracePoint
 from twistkit.continuation.branches import Branch, Branches, Event, UserPoint
 from twistkit.continuation.detectors import (
     BranchScan,
@@ -30,7 +30,8 @@ from twistkit.continuation.detectors import (
     scan_branch,
 )
 from twistkit.continuation.linalg import linear_algebra_for
-from twistkit.continuation.newton import solve_at
+from twistkit.continuation.newton import periodic_fold, solve_at
+from twistkit.continuation.oddspace import OddEquations, odd_subspace
 from twistkit.continuation.options import ContinuationOptions
 from twistkit.continuation.points import SPEED_TOL, PointAnalysis, PointData
 from twistkit.continuation.problem import (
@@ -205,6 +206,47 @@ class FollowedBranch:
     analysis: PointAnalysis
 
 
+@dataclass(frozen=True)
+class _FullStop:
+    """A stop criterion asked with the full state of a point traced on a subspace."""
+
+    inner: _BranchEnd
+    full: OddEquations
+
+    def check(self, x: np.ndarray, p: float) -> str | None:
+        return self.inner.check(self.full.full(x), p)
+
+
+def _trace_odd(rep: RelativeEquilibriumProblem, start: StartPoint,
+               algorithm: ContinuationAlgorithm, opts: ContinuationOptions,
+               end: _BranchEnd) -> Trace | None:
+    """The trace of a branch odd under the ring's reflection (sigma = 0: the branches
+    bifurcating from a twisted state) on that fixed subspace (:mod:`~.oddspace`: half the
+    unknowns, dense LU an eighth of the work), its points and tangents mapped back to the
+    full state; ``None`` where it does not apply (the dense linear algebra only, and not
+    where the Bloch fold of a ``Z_l``-symmetric state already reduces the solves)."""
+    if rep.linalg.matrix_free:
+        return None
+    y0 = np.append(np.asarray(start.x, dtype=float), float(start.p))
+    if periodic_fold(y0, rep.n, rep.fold_period(y0)) is not None:
+        return None
+    sym = odd_subspace(rep, rep.reflection, start.x, start.p)
+    if sym is None:
+        return None
+    keep, refl = sym
+    size = y0.size - 1
+    red = OddEquations(rep, keep, refl, size)
+    t = np.asarray(start.tangent, dtype=float)
+    got = algorithm.trace(red, StartPoint(np.asarray(start.x)[keep], start.p,
+                                          np.append(t[keep], t[-1])),
+                          opts.step, opts.newton, _FullStop(end, red),
+                          targets=opts.events.user_values)
+    got.points = [TracePoint(red.full(pt.x), pt.p,
+                             np.append(red.full(pt.tangent[:-1]), pt.tangent[-1]),
+                             pt.iterations) for pt in got.points]
+    return got
+
+
 def _traced_points(start: BranchStart, algorithm: ContinuationAlgorithm,
                    analysis: PointAnalysis, opts: ContinuationOptions,
                    steps: _Steps | None = None) -> tuple[Trace, TracedPoints]:
@@ -212,9 +254,11 @@ def _traced_points(start: BranchStart, algorithm: ContinuationAlgorithm,
     solution at the boundary; returns the trace's status and message and the points."""
     rep = start.equations
     lo, hi = opts.bounds
-    res = algorithm.trace(rep, start.start, opts.step, opts.newton,
-                          _BranchEnd(rep, analysis, opts, steps),
-                          targets=opts.events.user_values)
+    end = _BranchEnd(rep, analysis, opts, steps)
+    res = _trace_odd(rep, start.start, algorithm, opts, end)
+    if res is None:
+        res = algorithm.trace(rep, start.start, opts.step, opts.newton, end,
+                              targets=opts.events.user_values)
     pts = list(start.head) + [(pt.x, pt.p) for pt in res.points]
     taus = [start.start.tangent] * len(start.head) + [pt.tangent for pt in res.points]
     # drop a last point outside the range: solve it exactly at the boundary instead

@@ -31,10 +31,8 @@ import scipy.linalg as sla
 
 from twistkit.continuation.base import NewtonOptions, StepControl
 from twistkit.continuation.locate import FD_STEP, FoldSystem
+from twistkit.continuation.oddspace import OddEquations, odd_subspace
 from twistkit.errors import ParameterError
-
-#: ``|c|`` below which a branch's state is an equilibrium (as in :mod:`.problem`).
-SYMMETRIC_C = 1e-12
 
 
 def _unit(a: np.ndarray) -> np.ndarray:
@@ -148,78 +146,21 @@ def _residual(system: FoldSystem, frame: _Frame, z: np.ndarray, rtol: float
     return gres, g
 
 
-class _OddEquations:
-    """The equations of a branch ``x = (v, c)`` restricted to the states odd under a
-    reflection of the ring (``v[refl] = -v``, ``c = 0``): the unknowns are ``a = v[keep]``,
-    one node of each pair ``{k, refl[k]}`` (a node its own image carries ``v = 0``).  The
-    field maps these states to odd ones, so ``G[keep]`` is all of ``G`` there, and the
-    Jacobian is ``J[keep][:, keep] - J[keep][:, refl[keep]]``."""
-
-    def __init__(self, eq, keep: np.ndarray, refl: np.ndarray, size: int):
-        self.eq, self.keep, self.image, self.size = eq, keep, refl[keep], size
-        self.n = r = keep.size
-        # the arclength weights: each unknown stands for two nodes
-        self.weights = np.append(2 * np.asarray(eq.weights)[keep], 1.0)
-        # on an equispaced ring the kept nodes are the first r and their images a
-        # descending run: then only r rows of the Jacobian are built, read as views
-        self._rows = r if np.array_equal(keep, np.arange(r)) else None
-        i0 = int(self.image[0]) if r else 0
-        self._cols: tuple[slice, slice] | None = None
-        if self._rows is not None and r and np.array_equal(self.image, i0 - np.arange(r)) \
-                and i0 - r >= -1:
-            self._cols = (slice(0, r), slice(i0, i0 - r if i0 - r >= 0 else None, -1))
-
-    def full(self, a: np.ndarray) -> np.ndarray:
-        x = np.zeros(self.size)
-        x[self.keep] = a
-        x[self.image] = -a
-        return x
-
-    def residual(self, a: np.ndarray, p: float) -> np.ndarray:
-        return np.asarray(self.eq.residual(self.full(a), p))[self.keep]
-
-    def jacobian(self, a: np.ndarray, p: float, rows: int | None = None):
-        gx, gp = self.eq.jacobian(self.full(a), p, self._rows)
-        gp = np.asarray(gp)[self.keep]
-        if self._cols is not None:
-            top = np.asarray(gx)[: self.n]
-            return top[:, self._cols[0]] - top[:, self._cols[1]], gp
-        top = np.asarray(gx)[self.keep]
-        return top[:, self.keep] - top[:, self.image], gp
-
-    def fold_period(self, y: np.ndarray) -> int | None:
-        return None
-
-
 def _odd_reduction(system: FoldSystem, y0: np.ndarray, p2: float):
     """``(keep, refl)`` if the fold ``y0 = (v, c, p1)`` is odd under a reflection of the
     ring with ``c = 0`` (``system.reflection(v)`` gives the permutation) and the Jacobian
-    there commutes with it, else ``None``.  A system has ``reflection`` only where the
-    second parameter keeps the symmetry (``b3``: the cubic gain is odd), so the whole curve
-    stays in the fixed subspace."""
-    eq = system.at(p2)
+    there commutes with it, else ``None`` (:func:`~.oddspace.odd_subspace`).  A system has
+    ``reflection`` only where the second parameter keeps the symmetry (``b3``: the cubic
+    gain is odd), so the whole curve stays in the fixed subspace."""
+    if system.reflection is None:
+        return None
     m = system.m
-    if system.reflection is None or abs(float(y0[m - 1])) > SYMMETRIC_C:
-        return None
-    refl = system.reflection(np.asarray(y0[: m - 1]))
-    if refl is None:
-        return None
-    # the equations must commute with the reflection: J maps an odd vector to an odd one
-    r = np.zeros(m)
-    r[: m - 1] = np.sin(np.arange(1, m))
-    r[: m - 1] -= r[: m - 1][refl]
-    jr = np.asarray(eq.jacobian(np.asarray(y0[:m]), float(y0[m]))[0]) @ r
-    if float(np.max(np.abs(jr[: m - 1][refl] + jr[: m - 1]))) > 1e-9 * max(
-            float(np.max(np.abs(jr))), 1e-300) or abs(float(jr[m - 1])) > 1e-9 * max(
-            float(np.max(np.abs(jr))), 1e-300):
-        return None
-    idx = np.arange(refl.size)
-    return idx[idx < refl], refl
+    return odd_subspace(system.at(p2), system.reflection, np.asarray(y0[:m]), float(y0[m]))
 
 
 def _reduced(system: FoldSystem, keep: np.ndarray, refl: np.ndarray) -> FoldSystem:
     size = system.m
-    red = FoldSystem(lambda p2: _OddEquations(system.at(p2), keep, refl, size),
+    red = FoldSystem(lambda p2: OddEquations(system.at(p2), keep, refl, size),
                      system.b[keep], system.c[keep], system.p2, system.span)
     return red
 

@@ -52,6 +52,7 @@ from twistkit.estimators import leading_term
 from twistkit.models.base import Problem
 
 __all__ = ["RelativeEquilibriumProblem", "with_parameter", "check_parameter", "LATTICES",
+           "rightmost_symmetric",
            "classify_spectrum"]
 
 
@@ -259,11 +260,11 @@ class RelativeEquilibriumProblem:
         scale = max(float(np.max(np.abs(v))), 1e-300)
         return m if float(np.max(np.abs(np.roll(v, m) - v))) <= 1e-9 * scale else None
 
-    def _reflection(self, v: np.ndarray) -> np.ndarray | None:
+    def reflection(self, v: np.ndarray) -> np.ndarray | None:
         """The node permutation ``k -> k'`` with ``x_k' = -x_k`` (mod 1) if ``v`` is odd under
         it (``v_k' = -v_k``: the reflection-symmetric representative the phase condition
         selects at sigma = 0), else ``None``.  The Jacobian at such a state commutes with
-        the reflection, so :func:`_rightmost_symmetric` splits each real Bloch block into
+        the reflection, so :func:`rightmost_symmetric` splits each real Bloch block into
         its even and odd parts."""
         refl = self._refl
         if refl is None:
@@ -366,7 +367,7 @@ class RelativeEquilibriumProblem:
             # Bloch blocks from the first period's rows alone; a commutes with the shift,
             # so it is symmetric iff every block is Hermitian (checked in the solver)
             gx, _ = self.jacobian(x, p, rows=period)
-            got = _rightmost_symmetric(gx[:period, :-1], period, self._reflection(v),
+            got = rightmost_symmetric(gx[:period, :-1], period, self.reflection(v),
                                        check=True)
             if got is not None:
                 lam, vec = got
@@ -382,7 +383,7 @@ class RelativeEquilibriumProblem:
             scale = float(np.max(np.abs(a))) if a.size else 0.0
             symmetric = abs(c) <= SYMMETRIC_C and \
                 float(np.max(np.abs(a - a.T))) <= 1e-12 * max(scale, 1.0)
-            lam, vec = _rightmost_symmetric(a) if symmetric else _rightmost(a)
+            lam, vec = rightmost_symmetric(a) if symmetric else _rightmost(a)
         return classify_spectrum(lam, vec, dv, a if not done else None)
 
 
@@ -542,7 +543,7 @@ def _expand(vec: np.ndarray, basis, m: int) -> np.ndarray:
     return out
 
 
-def _rightmost_symmetric(a: np.ndarray, period: int | None = None,
+def rightmost_symmetric(a: np.ndarray, period: int | None = None,
                          reflection: np.ndarray | None = None, check: bool = False):
     """Eigenpairs of a symmetric ``a``: all of them up to ``DENSE_EIG_MAX``, else the
     ``LEADING + 1`` rightmost ones (LAPACK ``syevr`` with an index range; the extra one

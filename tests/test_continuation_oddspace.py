@@ -1,0 +1,98 @@
+"""The reflection's fixed subspace (twistkit.continuation.oddspace): its equations, where
+they apply, and one-parameter branches traced on it against the full space."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import twistkit as tk
+from twistkit.continuation import ContinuationOptions, PseudoArclength, continuation, driver
+from twistkit.continuation.oddspace import OddEquations, odd_subspace
+from twistkit.continuation.problem import RelativeEquilibriumProblem
+
+
+def test_odd_equations_jacobian_is_the_derivative_of_their_residual():
+    from twistkit.continuation.problem import RelativeEquilibriumProblem
+
+    prob = tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1),
+                              backend="numpy")
+    rep = RelativeEquilibriumProblem(prob, "b1", 1)
+    refl = rep._refl
+    idx = np.arange(12)
+    keep = idx[idx < refl]
+    eq = OddEquations(rep, keep, refl, 13)
+    a = 0.3 * np.sin(2 * np.pi * (keep + 1) / 12)
+    jac, gp = eq.jacobian(a, 0.2)
+    h = 1e-6
+    fd = np.column_stack([(eq.residual(a + h * e, 0.2) - eq.residual(a - h * e, 0.2)) / (2 * h)
+                          for e in np.eye(keep.size)])
+    assert jac.shape == (keep.size, keep.size)
+    assert np.max(np.abs(jac - fd)) < 1e-8
+    assert np.max(np.abs(gp + a)) < 1e-14  # dG/db1 = -v
+
+
+def test_odd_subspace_applies_only_to_odd_states_with_commuting_jacobian():
+    prob = tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1),
+                              backend="numpy")
+    rep = RelativeEquilibriumProblem(prob, "b1", 1)
+    v = 0.2 * np.sin(2 * np.pi * np.arange(1, 13) / 12)
+    keep, refl = odd_subspace(rep, rep.reflection, np.append(v, 0.0), 0.2)
+    assert np.array_equal(refl[keep] > keep, np.ones(keep.size, bool))
+    assert odd_subspace(rep, rep.reflection, np.append(v, 1e-6), 0.2) is None  # c != 0
+    assert odd_subspace(rep, rep.reflection, np.append(v + 0.01, 0.0), 0.2) is None
+    lagged = RelativeEquilibriumProblem(
+        tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1, sigma=0.3),
+                           backend="numpy"), "b1", 1)
+    # sigma != 0: the field does not commute with the reflection, even at an odd state
+    assert odd_subspace(lagged, lagged.reflection, np.append(v, 0.0), 0.2) is None
+
+
+@pytest.mark.parametrize("prob", [
+    tk.KuramotoProblem(tk.Params(n=60, q=1, kappa=0.4), backend="numpy"),
+    tk.KuramotoProblem(tk.Params(n=48, q=1, kappa=0.4, b3=0.4), backend="numpy"),
+    tk.ContinuumProblem(tk.Params(q=1, kappa=0.4), modes=64),
+], ids=["km", "km-b3", "cl"])
+def test_branches_traced_on_the_subspace_are_those_of_the_full_space(monkeypatch, prob):
+    """The bifurcating branch (odd under the reflection at sigma = 0) traced on the
+    reflection's fixed subspace has the points, events and stability of the same branch
+    traced in the full space, to rounding."""
+    opts = ContinuationOptions(start=0.0, stop=0.6)
+    used = []
+    inner = driver._trace_odd
+
+    def spy(*args):
+        got = inner(*args)
+        used.append(got is not None)
+        return got
+
+    monkeypatch.setattr(driver, "_trace_odd", spy)
+    odd = continuation(prob, PseudoArclength(), opts)
+    monkeypatch.setattr(driver, "_trace_odd", lambda *args: None)
+    full = continuation(prob, PseudoArclength(), opts)
+    assert any(used)
+    assert [len(b) for b in odd.branches] == [len(b) for b in full.branches]
+    for a, b in zip(odd.branches, full.branches, strict=True):
+        assert np.max(np.abs(a.values - b.values)) < 1e-10
+        assert np.max(np.abs(a.states - b.states)) < 1e-9
+        assert np.array_equal(a.stable, b.stable)
+    assert [e.kind for e in odd.events] == [e.kind for e in full.events]
+    for a, b in zip(odd.events, full.events, strict=True):
+        assert abs(a.value - b.value) < 1e-9
+
+
+def test_states_with_a_shift_symmetry_keep_the_bloch_reduction(monkeypatch):
+    """A q = 2 branch has the shift symmetry by n / 2: its solves already work on that
+    fixed subspace (the Bloch fold), and are not traced on the reflection's."""
+    used = []
+    inner = driver._trace_odd
+
+    def spy(*args):
+        got = inner(*args)
+        used.append(got is not None)
+        return got
+
+    monkeypatch.setattr(driver, "_trace_odd", spy)
+    prob = tk.KuramotoProblem(tk.Params(n=50, q=2, kappa=0.4), backend="numpy")
+    res = continuation(prob, PseudoArclength(), ContinuationOptions(start=0.0, stop=0.6))
+    assert len(res.branches) >= 2 and used == [False] * (len(res.branches) - 1)
