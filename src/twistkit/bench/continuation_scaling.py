@@ -310,9 +310,11 @@ def scaling_report(res: dict[str, Any]) -> str:
         c, b = pan["continuation"], pan["bifurcation"]
         out.append(
             f"At $n$ = 1000 the fig:5a4 panel by continuation ({c['user_points']} user "
-            f"points with their stability, `{c['linear_algebra']}`) took {c['wall_s']:.1f} s "
-            f"in its process ({c['process_wall_s']:.1f} s with the interpreter's start); a "
-            f"warm `twistkit bifurcation` panel of the same gains took {b['wall_s']:.1f} s "
-            f"in the same run: {pan['speedup']:.1f} and {pan['speedup_process']:.1f} times "
+            f"points on the modulated branch with their stability, "
+            f"`{c['linear_algebra']}`) took {c['wall_s']:.1f} s in its process "
+            f"({c['process_wall_s']:.1f} s with the interpreter's start); a warm `twistkit "
+            f"bifurcation` panel of the same gains took {b['wall_s']:.1f} s in the same run "
+            f"(a command, with its interpreter's start): {pan['speedup']:.1f} and "
+            f"{pan['speedup_process']:.1f} times "
             "faster.")
     return "\n\n".join(out) + "\n"

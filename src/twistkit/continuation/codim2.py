@@ -400,6 +400,23 @@ def fold_quadratic(system: FoldSystem, z: np.ndarray) -> float:
     return float(w @ ((jp - jm) @ v) / (2 * h))
 
 
+def _symmetric(a: np.ndarray) -> bool:
+    """Whether ``a = a^T`` to ``1e-12`` of its largest entry, tested on a probe vector:
+    ``|(a - a^T) u| <= 1e-12 max|a| sum|u|`` (rounding adds ``~1e-16`` of that; an
+    asymmetry that a generic ``u`` does not see has measure zero).
+
+    Examples
+    --------
+    >>> a = np.arange(9.0).reshape(3, 3)
+    >>> _symmetric(a + a.T), _symmetric(a)
+    (True, False)
+    """
+    u = np.sin(np.arange(1.0, a.shape[0] + 1.0))
+    d = a @ u - u @ a
+    return float(np.max(np.abs(d))) <= 1e-12 * max(float(np.max(np.abs(a))), 1e-300) * float(
+        np.sum(np.abs(u)))
+
+
 def fold_other_eigenvalue(system: FoldSystem, z: np.ndarray) -> complex:
     """The rightmost eigenvalue of the co-moving Jacobian ``dF/dv + c D`` at the point
     ``z = (v, c, b1, p2)`` of a fold curve, the translation's (its eigenvector along
@@ -426,8 +443,7 @@ def fold_other_eigenvalue(system: FoldSystem, z: np.ndarray) -> complex:
     gx = np.asarray(eq.jacobian(x, float(z[m]))[0])
     jv = gx[:-1, :-1]
     size = jv.shape[0]
-    symmetric = size > SYMMETRIC_RIGHTMOST and float(np.max(np.abs(jv - jv.T))) <= 1e-12 * max(
-        float(np.max(np.abs(jv))), 1e-300)
+    symmetric = size > SYMMETRIC_RIGHTMOST and _symmetric(jv)
     refl = system.reflection(x[:-1]) if symmetric and system.reflection is not None else None
     if refl is not None:
         # a symmetric Jacobian commuting with the ring's reflection (the state is odd under

@@ -530,8 +530,9 @@ def _parity_bases(rho: np.ndarray, sign: np.ndarray):
 def _restrict(b: np.ndarray, basis) -> np.ndarray:
     """``Q^T b Q`` for the sparse orthonormal basis ``Q`` of :func:`_parity_bases`."""
     i1, c1, i2, c2 = basis
-    bq = b[:, i1] * c1 + b[:, i2] * c2
-    return c1[:, None] * bq[i1] + c2[:, None] * bq[i2]
+    # the rows first (contiguous gathers), then the columns of the k x N result
+    rows = c1[:, None] * b[i1] + c2[:, None] * b[i2]
+    return rows[:, i1] * c1 + rows[:, i2] * c2
 
 
 def _expand(vec: np.ndarray, basis, m: int) -> np.ndarray:
@@ -593,7 +594,7 @@ def rightmost_symmetric(a: np.ndarray, period: int | None = None,
     tol = 1e-12 * max(float(np.max(np.abs(a[:m]))), 1.0)
     lams, vec0 = [], None
     for j in range(l // 2 + 1):
-        b = bloch_block(a, m, j)
+        b = a[:m] if l == 1 else bloch_block(a, m, j)  # one copy: the matrix itself
         real = j == 0 or 2 * j == l  # w^j = +-1: a real block
         if check and float(np.max(np.abs(b - b.conj().T))) > tol:
             return None
