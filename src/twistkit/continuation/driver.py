@@ -222,20 +222,24 @@ def _trace_odd(rep: RelativeEquilibriumProblem, start: StartPoint,
                end: _BranchEnd) -> Trace | None:
     """The trace of a branch odd under the ring's reflection (sigma = 0: the branches
     bifurcating from a twisted state) on that fixed subspace (:mod:`~.oddspace`: half the
-    unknowns, dense LU an eighth of the work), its points and tangents mapped back to the
-    full state; ``None`` where it does not apply (the dense linear algebra only, and not
-    where the Bloch fold of a ``Z_l``-symmetric state already reduces the solves)."""
+    unknowns, dense LU an eighth of the work; with the ``Z_l`` symmetry of a mode-``l``
+    state also folded to one period, ``N / (2 l)`` unknowns), its points and tangents
+    mapped back to the full state; ``None`` where it does not apply (the dense linear
+    algebra only)."""
     if rep.linalg.matrix_free:
         return None
     y0 = np.append(np.asarray(start.x, dtype=float), float(start.p))
-    if periodic_fold(y0, rep.n, rep.fold_period(y0)) is not None:
-        return None
     sym = odd_subspace(rep, rep.reflection, start.x, start.p)
     if sym is None:
         return None
     keep, refl = sym
     size = y0.size - 1
-    red = OddEquations(rep, keep, refl, size)
+    fold = periodic_fold(y0, rep.n, rep.fold_period(y0))
+    period = None if fold is None else fold[1]
+    if period is not None:  # one period: its nodes k < refl[k] (mod the period)
+        idx = np.arange(period)
+        keep = idx[idx < refl[:period] % period]
+    red = OddEquations(rep, keep, refl, size, period)
     t = np.asarray(start.tangent, dtype=float)
     got = algorithm.trace(red, StartPoint(np.asarray(start.x)[keep], start.p,
                                           np.append(t[keep], t[-1])),

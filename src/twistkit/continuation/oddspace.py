@@ -4,7 +4,8 @@ At sigma = 0 the field of a ring commutes with the reflection ``x -> 2 x_c - x``
 nodes combined with ``v -> -v``; the branches bifurcating from a twisted state are odd
 under it (``v_k' = -v_k``) with ``c = 0``.  Newton's method and the tangents along such a
 branch need only one node of each pair ``{k, k'}``: :class:`OddEquations` are the branch
-equations there (about ``N / 2`` unknowns, so a dense LU costs an eighth), and
+equations there (about ``N / 2`` unknowns, so a dense LU costs an eighth; a mode-``l``
+branch, which also repeats after ``N / l`` nodes, is folded to one period as well), and
 :func:`odd_subspace` says where they apply (the state odd, ``c = 0``, the Jacobian
 commuting with the reflection, checked on a probe vector).  Fold curves in ``b3``
 (:func:`~.foldcurve.trace_fold_curve`) and one-parameter branches
@@ -73,13 +74,36 @@ class OddEquations:
     reflection of the ring (``v[refl] = -v``, ``c = 0``): the unknowns are ``a = v[keep]``,
     one node of each pair ``{k, refl[k]}`` (a node its own image carries ``v = 0``).  The
     field maps these states to odd ones, so ``G[keep]`` is all of ``G`` there, and the
-    Jacobian is ``J[keep][:, keep] - J[keep][:, refl[keep]]``."""
+    Jacobian is ``J[keep][:, keep] - J[keep][:, refl[keep]]``.
 
-    def __init__(self, eq, keep: np.ndarray, refl: np.ndarray, size: int):
-        self.eq, self.keep, self.image, self.size = eq, keep, refl[keep], size
+    With ``period = m`` the states also repeat after ``m`` of the ``N = l m`` nodes (the
+    ``Z_l`` symmetry of a mode-``l`` branch): ``keep`` and the images are then nodes of the
+    first period (the reflection taken mod ``m``), the state is the odd period tiled ``l``
+    times, and the Jacobian's columns are first summed over the ``l`` copies (Bloch block
+    0, ``B = sum_s J[:, s m:(s+1) m]``): ``B[keep][:, keep] - B[keep][:, image]``, about
+    ``m / 2`` unknowns.
+
+    Examples
+    --------
+    >>> import twistkit as tk
+    >>> from twistkit.continuation.problem import RelativeEquilibriumProblem
+    >>> prob = tk.KuramotoProblem(tk.Params(n=12, q=2, kappa=0.4, b1=0.2), backend="numpy")
+    >>> rep = RelativeEquilibriumProblem(prob, "b1", 2)
+    >>> refl = (-np.arange(1, 13)) % 12 - 1
+    >>> eq = OddEquations(rep, np.array([0, 1]), refl, 13, period=6)
+    >>> eq.full(np.array([1.0, 2.0]))[:12].tolist()  # odd about node 2, period 6
+    [1.0, 2.0, 0.0, -2.0, -1.0, 0.0, 1.0, 2.0, 0.0, -2.0, -1.0, 0.0]
+    """
+
+    def __init__(self, eq, keep: np.ndarray, refl: np.ndarray, size: int,
+                 period: int | None = None):
+        m = size - 1 if period is None else int(period)
+        self.copies = 1 if period is None else (size - 1) // m
+        self.period = m
+        self.eq, self.keep, self.image, self.size = eq, keep, refl[keep] % m, size
         self.n = r = keep.size
-        # the arclength weights: each unknown stands for two nodes
-        self.weights = np.append(2 * np.asarray(eq.weights)[keep], 1.0)
+        # the arclength weights: each unknown stands for two nodes in each copy
+        self.weights = np.append(2 * self.copies * np.asarray(eq.weights)[keep], 1.0)
         # on an equispaced ring the kept nodes are the first r and their images a
         # descending run: then only r rows of the Jacobian are built, read as views
         self._rows = r if np.array_equal(keep, np.arange(r)) else None
@@ -90,9 +114,11 @@ class OddEquations:
             self._cols = (slice(0, r), slice(i0, i0 - r if i0 - r >= 0 else None, -1))
 
     def full(self, a: np.ndarray) -> np.ndarray:
+        one = np.zeros(self.period)
+        one[self.keep] = a
+        one[self.image] = -a
         x = np.zeros(self.size)
-        x[self.keep] = a
-        x[self.image] = -a
+        x[: self.period * self.copies] = np.tile(one, self.copies)
         return x
 
     def residual(self, a: np.ndarray, p: float) -> np.ndarray:
@@ -101,10 +127,12 @@ class OddEquations:
     def jacobian(self, a: np.ndarray, p: float, rows: int | None = None):
         gx, gp = self.eq.jacobian(self.full(a), p, self._rows)
         gp = np.asarray(gp)[self.keep]
+        top = np.asarray(gx)[: self.n] if self._rows is not None else np.asarray(gx)[self.keep]
+        if self.copies > 1:  # Bloch block 0: the columns summed over the copies
+            m = self.period
+            top = top[:, : m * self.copies].reshape(top.shape[0], self.copies, m).sum(axis=1)
         if self._cols is not None:
-            top = np.asarray(gx)[: self.n]
             return top[:, self._cols[0]] - top[:, self._cols[1]], gp
-        top = np.asarray(gx)[self.keep]
         return top[:, self.keep] - top[:, self.image], gp
 
     def fold_period(self, y: np.ndarray) -> int | None:
