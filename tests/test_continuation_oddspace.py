@@ -12,26 +12,6 @@ from twistkit.continuation.oddspace import OddEquations, odd_subspace
 from twistkit.continuation.problem import RelativeEquilibriumProblem
 
 
-def test_odd_equations_jacobian_is_the_derivative_of_their_residual():
-    from twistkit.continuation.problem import RelativeEquilibriumProblem
-
-    prob = tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1),
-                              backend="numpy")
-    rep = RelativeEquilibriumProblem(prob, "b1", 1)
-    refl = rep._refl
-    idx = np.arange(12)
-    keep = idx[idx < refl]
-    eq = OddEquations(rep, keep, refl, 13)
-    a = 0.3 * np.sin(2 * np.pi * (keep + 1) / 12)
-    jac, gp = eq.jacobian(a, 0.2)
-    h = 1e-6
-    fd = np.column_stack([(eq.residual(a + h * e, 0.2) - eq.residual(a - h * e, 0.2)) / (2 * h)
-                          for e in np.eye(keep.size)])
-    assert jac.shape == (keep.size, keep.size)
-    assert np.max(np.abs(jac - fd)) < 1e-8
-    assert np.max(np.abs(gp + a)) < 1e-14  # dG/db1 = -v
-
-
 def test_odd_subspace_applies_only_to_odd_states_with_commuting_jacobian():
     prob = tk.KuramotoProblem(tk.Params(n=12, q=1, kappa=0.4, b1=0.2, b3=0.1),
                               backend="numpy")
@@ -115,6 +95,7 @@ def test_odd_equations_on_one_period_differentiate_their_residual(q, period):
                           for e in np.eye(keep.size)])
     assert jac.shape == (keep.size, keep.size)
     assert np.max(np.abs(jac - fd)) < 1e-8
+    assert np.max(np.abs(gp + a)) < 1e-14  # dG/db1 = -v
     # the residual is all of G there: the rows left out are images of those kept
     full = np.asarray(rep.residual(eq.full(a), 0.3))
     assert np.max(np.abs(full[:n][refl] + full[:n])) < 1e-13 and abs(full[n]) < 1e-13
