@@ -38,7 +38,9 @@ class HostileCase:
 
     ``rc`` is the exit status expected (2: refused input; 1: a run failed with a clear
     status); ``contains`` must appear in the stderr line and ``absent`` must not;
-    ``timeout`` is the per-case limit in seconds.  ``file_size_limit``: the command runs
+    ``timeout`` is the per-case limit in seconds: it catches a command that runs away or
+    hangs, not a slow one (the cases take seconds alone, but run beside other test
+    processes that compile and integrate).  ``file_size_limit``: the command runs
     under ``RLIMIT_FSIZE`` of that many bytes (writes beyond fail with ``EFBIG``, as on a
     full disk); ``interrupt_after``: SIGINT is sent to its process group (a terminal's
     Ctrl-C) after that many seconds.
@@ -49,7 +51,7 @@ class HostileCase:
     rc: int = 2
     contains: str = ""
     absent: tuple[str, ...] = ()
-    timeout: float = 60.0
+    timeout: float = 300.0
     extra_lines_ok: bool = False
     stdout_ok: bool = False
     writes_ok: bool = False
